@@ -1,0 +1,230 @@
+//! The `check` job: every judge over a set of files.
+//!
+//! A file is expanded (includes), bridged, linted and validated by naga; with
+//! `--gl` the driver compiles the expanded source too. naga never becomes the
+//! only judge: an `unchecked` shader is decided by the driver.
+
+use std::path::{Path, PathBuf};
+
+use crate::diag::{Diagnostic, Location, Origin, Severity};
+use crate::gl::{self, DriverMessage};
+use crate::glsl::source::{self, Expanded, FsLoader, SourceLoader};
+use crate::glsl::validate::{self, Verdict};
+use crate::platform::headless::{self, HeadlessGl, Profile};
+use crate::stage::Stage;
+
+/// What one file got from every judge.
+pub struct FileReport {
+    pub path: PathBuf,
+    pub stage: Stage,
+    /// The combined verdict: naga/lint, then the driver when it ran.
+    pub verdict: Verdict,
+    /// naga's own verdict, before the driver.
+    pub naga_verdict: Verdict,
+    /// `Some(true)` when the driver compiled (and linked, if asked) it.
+    pub driver_ok: Option<bool>,
+    pub diagnostics: Vec<Diagnostic>,
+    /// The sources, for excerpts; `None` when the file could not be read.
+    pub expanded: Option<Expanded>,
+}
+
+impl FileReport {
+    pub fn first_error_line(&self, from_driver: bool) -> Option<u32> {
+        self.diagnostics
+            .iter()
+            .filter(|d| d.is_error() && ((d.origin == Origin::Driver) == from_driver))
+            .find_map(Diagnostic::line)
+    }
+}
+
+/// Runs the judges. Holds the headless GL contexts when `--gl` is on, made on first use.
+pub struct Checker {
+    use_gl: bool,
+    contexts: Vec<HeadlessGl>,
+}
+
+impl Checker {
+    pub fn new(use_gl: bool) -> Self {
+        Checker {
+            use_gl,
+            contexts: Vec::new(),
+        }
+    }
+
+    /// Checks a file from disk.
+    pub fn check_file(&mut self, path: &Path, stage: Stage, link: bool) -> FileReport {
+        let mut loader = FsLoader;
+        self.check_with(path, stage, link, &mut loader)
+    }
+
+    /// Checks a file through any loader (memory in tests, the reload worker's cache).
+    pub fn check_with(
+        &mut self,
+        path: &Path,
+        stage: Stage,
+        link: bool,
+        loader: &mut dyn SourceLoader,
+    ) -> FileReport {
+        let expanded = match source::expand(path, loader) {
+            Ok(e) => e,
+            Err(e) => {
+                return FileReport {
+                    path: path.to_path_buf(),
+                    stage,
+                    verdict: Verdict::Error,
+                    naga_verdict: Verdict::Error,
+                    driver_ok: None,
+                    diagnostics: vec![e.diagnostic],
+                    expanded: None,
+                };
+            }
+        };
+        let validation = validate::validate(&expanded, stage);
+        let mut diagnostics = validation.diagnostics;
+        let naga_verdict = validation.verdict;
+        let mut verdict = naga_verdict;
+        let mut driver_ok = None;
+        if self.use_gl {
+            let version = validation.bridged.version;
+            let profile = headless::for_glsl_version(
+                version.map_or(110, |v| v.number),
+                version.is_some_and(|v| v.compatibility),
+            );
+            match self.driver(profile, &expanded, stage, link) {
+                Ok(messages) => {
+                    let failed = messages.iter().any(|m| m.severity == Severity::Error);
+                    driver_ok = Some(!failed);
+                    diagnostics.extend(messages.iter().map(|m| driver_diagnostic(m, &expanded)));
+                    if failed {
+                        verdict = Verdict::Error;
+                    }
+                }
+                Err(e) => diagnostics.push(Diagnostic::warning(
+                    Origin::Driver,
+                    format!("no headless GL driver, so only naga judged this file: {e}"),
+                )),
+            }
+        }
+        FileReport {
+            path: path.to_path_buf(),
+            stage,
+            verdict,
+            naga_verdict,
+            driver_ok,
+            diagnostics,
+            expanded: Some(expanded),
+        }
+    }
+
+    fn context(&mut self, profile: Profile) -> Result<&HeadlessGl, headless::HeadlessError> {
+        let index = match self.contexts.iter().position(|c| c.profile() == profile) {
+            Some(i) => i,
+            None => {
+                self.contexts.push(HeadlessGl::new(profile)?);
+                self.contexts.len() - 1
+            }
+        };
+        let ctx = &self.contexts[index];
+        // Only one context is current per thread; make ours current before use.
+        ctx.make_current()?;
+        Ok(ctx)
+    }
+
+    /// Compiles (and links, if asked, or for a geometry shader) with the driver.
+    /// Returns every message; an error among them means the driver rejected it.
+    fn driver(
+        &mut self,
+        profile: Profile,
+        expanded: &Expanded,
+        stage: Stage,
+        link: bool,
+    ) -> Result<Vec<DriverMessage>, headless::HeadlessError> {
+        let gl = self.context(profile)?.gl().clone();
+        let compiled = match gl::compile_shader(&gl, stage, &expanded.text) {
+            Ok(c) => c,
+            Err(messages) => return Ok(messages),
+        };
+        let mut messages = compiled.log;
+        if link || stage == Stage::Geometry {
+            let helper = if stage == Stage::Geometry {
+                match gl::compile_shader(&gl, Stage::Vertex, gl::pass_through_vertex_for_geometry()) {
+                    Ok(v) => Some(v.shader),
+                    Err(m) => return Ok(m),
+                }
+            } else {
+                None
+            };
+            let mut shaders = vec![&compiled.shader];
+            shaders.extend(helper.as_ref());
+            match gl::link_program(&gl, &shaders) {
+                Ok(linked) => messages.extend(linked.log),
+                Err(m) => messages.extend(m),
+            }
+        }
+        Ok(messages)
+    }
+}
+
+fn driver_diagnostic(m: &DriverMessage, expanded: &Expanded) -> Diagnostic {
+    let mut d = Diagnostic::new(m.severity, Origin::Driver, m.message.clone());
+    if let Some(line) = m.line {
+        // Drivers number lines as the expanded source has them; map to the user's file.
+        if let Some(loc) = expanded.locate(line, m.column.unwrap_or(1)) {
+            d = d.at(loc);
+        }
+    }
+    d
+}
+
+/// The files to check under `paths`: files as given, folders searched for
+/// shader extensions (sorted, so output is stable).
+pub fn collect_files(paths: &[PathBuf], stage_override: Option<Stage>) -> std::io::Result<Vec<(PathBuf, Stage)>> {
+    let mut out = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            let mut found = Vec::new();
+            walk(path, &mut found)?;
+            found.sort();
+            for f in found {
+                if let Some(stage) = stage_override.or_else(|| Stage::from_path(&f)) {
+                    out.push((f, stage));
+                }
+            }
+        } else if path.is_file() {
+            let stage = stage_override.or_else(|| Stage::from_path(path)).ok_or_else(|| {
+                std::io::Error::other(format!(
+                    "{}: cannot tell the stage from the extension; use --stage vert|frag|geom",
+                    path.display()
+                ))
+            })?;
+            out.push((path.clone(), stage));
+        } else {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::NotFound,
+                format!("{}: no such file or folder", path.display()),
+            ));
+        }
+    }
+    Ok(out)
+}
+
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
+    for entry in std::fs::read_dir(dir)? {
+        let path = entry?.path();
+        if path.is_dir() {
+            walk(&path, out)?;
+        } else if Stage::from_path(&path).is_some() {
+            out.push(path);
+        }
+    }
+    Ok(())
+}
+
+/// A location for diagnostics that concern a whole file.
+pub fn file_location(path: &Path) -> Location {
+    Location {
+        file: path.to_path_buf(),
+        line: 1,
+        column: 1,
+    }
+}

@@ -1,0 +1,1610 @@
+//! The dialect bridge: GLSL 1.30–3.30 (core or compatibility) in, GLSL 450 with
+//! Vulkan rules out, for naga's front end.
+//!
+//! It works on [`token`](super::token) streams and never adds or removes a
+//! line, so naga's line numbers are the user's. Each rewrite is documented in
+//! docs/VALIDATION.md; the column map lets columns map back too.
+
+use std::collections::{HashMap, HashSet};
+
+use super::edit::{self, ColumnMap, Edit};
+use super::token::{self, Kind, Token};
+use crate::stage::Stage;
+
+/// The user's `#version` line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Version {
+    pub number: u32,
+    pub compatibility: bool,
+    /// 1-based line of the directive.
+    pub line: u32,
+}
+
+/// A construct naga cannot model; the shader is `unchecked` and the driver decides.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unsupported {
+    pub construct: String,
+    pub line: u32,
+    pub column: u32,
+}
+
+/// How a loose uniform was carried into GLSL 450.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum UniformCarrier {
+    /// Its own uniform block, in place.
+    Block,
+    /// A private global (bool, bvec, matCx2: blocks cannot hold them).
+    Private,
+    /// A texture plus a sampler.
+    Sampler,
+    /// A member of a user-declared uniform block.
+    BlockMember,
+}
+
+/// A uniform as the user declared it, for reflection and annotations.
+#[derive(Debug, Clone)]
+pub struct UniformDecl {
+    pub name: String,
+    /// The type as spelled (`vec3`, `sampler2D`, a struct name).
+    pub glsl_type: String,
+    /// The array size as spelled, if an array (`4`, `N`, or empty for `[]`).
+    pub array: Option<String>,
+    /// The GLSL initialiser text (`0.5` in `uniform float k = 0.5;`).
+    pub initializer: Option<String>,
+    pub line: u32,
+    pub column: u32,
+    pub carrier: UniformCarrier,
+}
+
+/// The bridge's output.
+#[derive(Debug, Clone)]
+pub struct Bridged {
+    pub text: String,
+    pub columns: ColumnMap,
+    pub version: Option<Version>,
+    pub unsupported: Vec<Unsupported>,
+    pub uniforms: Vec<UniformDecl>,
+    /// Defines to give naga's preprocessor, as the user's version would have them.
+    pub defines: Vec<(String, String)>,
+    /// `(bridged spelling, user spelling)` for names the bridge made or changed.
+    pub renames: Vec<(String, String)>,
+}
+
+impl Bridged {
+    /// Rewrites a naga message so that it speaks of the user's names.
+    pub fn user_message(&self, message: &str) -> String {
+        let mut out = message.to_string();
+        for (bridged, user) in &self.renames {
+            if out.contains(bridged.as_str()) {
+                out = out.replace(bridged.as_str(), user);
+            }
+        }
+        out
+    }
+}
+
+/// Prefix of every name the bridge invents, so they never clash with the user's.
+pub const PREFIX: &str = "_sl_";
+
+/// Texture functions removed from GLSL 450 and their modern forms.
+/// The bool says whether the old form returned vec4 from a shadow lookup.
+const TEXTURE_RENAMES: &[(&str, &str, bool)] = &[
+    ("texture1D", "texture", false),
+    ("texture1DProj", "textureProj", false),
+    ("texture1DLod", "textureLod", false),
+    ("texture1DProjLod", "textureProjLod", false),
+    ("texture2D", "texture", false),
+    ("texture2DProj", "textureProj", false),
+    ("texture2DLod", "textureLod", false),
+    ("texture2DProjLod", "textureProjLod", false),
+    ("texture3D", "texture", false),
+    ("texture3DProj", "textureProj", false),
+    ("texture3DLod", "textureLod", false),
+    ("texture3DProjLod", "textureProjLod", false),
+    ("textureCube", "texture", false),
+    ("textureCubeLod", "textureLod", false),
+    ("shadow1D", "texture", true),
+    ("shadow1DProj", "textureProj", true),
+    ("shadow1DLod", "textureLod", true),
+    ("shadow1DProjLod", "textureProjLod", true),
+    ("shadow2D", "texture", true),
+    ("shadow2DProj", "textureProj", true),
+    ("shadow2DLod", "textureLod", true),
+    ("shadow2DProjLod", "textureProjLod", true),
+];
+
+/// `gl_Max*` built-in constants, at the minimums GL 3.3 guarantees.
+pub const GL_MAX_CONSTANTS: &[(&str, u32)] = &[
+    ("gl_MaxVertexAttribs", 16),
+    ("gl_MaxVertexUniformComponents", 1024),
+    ("gl_MaxVaryingFloats", 60),
+    ("gl_MaxVaryingComponents", 60),
+    ("gl_MaxVertexOutputComponents", 64),
+    ("gl_MaxGeometryInputComponents", 64),
+    ("gl_MaxGeometryOutputComponents", 128),
+    ("gl_MaxFragmentInputComponents", 128),
+    ("gl_MaxVertexTextureImageUnits", 16),
+    ("gl_MaxCombinedTextureImageUnits", 48),
+    ("gl_MaxTextureImageUnits", 16),
+    ("gl_MaxFragmentUniformComponents", 1024),
+    ("gl_MaxDrawBuffers", 8),
+    ("gl_MaxClipDistances", 8),
+    ("gl_MaxClipPlanes", 8),
+    ("gl_MaxTextureUnits", 2),
+    ("gl_MaxTextureCoords", 8),
+    ("gl_MaxLights", 8),
+    ("gl_MaxGeometryTextureImageUnits", 16),
+    ("gl_MaxGeometryOutputVertices", 256),
+    ("gl_MaxGeometryTotalOutputComponents", 1024),
+    ("gl_MaxGeometryUniformComponents", 1024),
+    ("gl_MaxGeometryVaryingComponents", 64),
+];
+
+/// Words that are names in GLSL ≤ 3.30 but keywords (or Vulkan GLSL types) in
+/// 450, with the version that reserved them.
+const RESERVED_IN_450: &[(&str, u32)] = &[
+    ("sample", 400),
+    ("patch", 400),
+    ("subroutine", 400),
+    ("buffer", 430),
+    ("shared", 430),
+    ("coherent", 420),
+    ("volatile", 420),
+    ("restrict", 420),
+    ("readonly", 420),
+    ("writeonly", 420),
+    ("atomic_uint", 420),
+    ("precise", 400),
+    ("resource", 420),
+    ("sampler", 9999),
+    ("samplerShadow", 9999),
+    ("texture1D", 9999),
+    ("texture2D", 9999),
+    ("texture3D", 9999),
+    ("textureCube", 9999),
+    ("texture1DArray", 9999),
+    ("texture2DArray", 9999),
+    ("texture2DMS", 9999),
+    ("texture2DRect", 9999),
+    ("textureBuffer", 9999),
+    ("image1D", 420),
+    ("image2D", 420),
+    ("image3D", 420),
+    ("imageCube", 420),
+    ("image2DArray", 420),
+    ("image1DArray", 420),
+    ("image2DRect", 420),
+    ("imageBuffer", 420),
+    ("iimage2D", 420),
+    ("uimage2D", 420),
+    ("samplerCubeArray", 400),
+    ("samplerCubeArrayShadow", 400),
+    ("isamplerCubeArray", 400),
+    ("usamplerCubeArray", 400),
+    ("dmat2", 400),
+    ("dmat3", 400),
+    ("dmat4", 400),
+    ("demote", 9999),
+];
+
+/// Combined sampler types naga can model: (GLSL 330 type, texture type, sampler type, dims).
+const SAMPLERS: &[(&str, &str, &str)] = &[
+    ("sampler1D", "texture1D", "sampler"),
+    ("sampler2D", "texture2D", "sampler"),
+    ("sampler3D", "texture3D", "sampler"),
+    ("samplerCube", "textureCube", "sampler"),
+    ("sampler1DArray", "texture1DArray", "sampler"),
+    ("sampler2DArray", "texture2DArray", "sampler"),
+    ("sampler2DMS", "texture2DMS", "sampler"),
+    ("sampler2DMSArray", "texture2DMSArray", "sampler"),
+    ("sampler1DShadow", "texture1D", "samplerShadow"),
+    ("sampler2DShadow", "texture2D", "samplerShadow"),
+    ("samplerCubeShadow", "textureCube", "samplerShadow"),
+    ("sampler1DArrayShadow", "texture1DArray", "samplerShadow"),
+    ("sampler2DArrayShadow", "texture2DArray", "samplerShadow"),
+    ("isampler1D", "itexture1D", "sampler"),
+    ("isampler2D", "itexture2D", "sampler"),
+    ("isampler3D", "itexture3D", "sampler"),
+    ("isamplerCube", "itextureCube", "sampler"),
+    ("isampler1DArray", "itexture1DArray", "sampler"),
+    ("isampler2DArray", "itexture2DArray", "sampler"),
+    ("isampler2DMS", "itexture2DMS", "sampler"),
+    ("usampler1D", "utexture1D", "sampler"),
+    ("usampler2D", "utexture2D", "sampler"),
+    ("usampler3D", "utexture3D", "sampler"),
+    ("usamplerCube", "utextureCube", "sampler"),
+    ("usampler1DArray", "utexture1DArray", "sampler"),
+    ("usampler2DArray", "utexture2DArray", "sampler"),
+    ("usampler2DMS", "utexture2DMS", "sampler"),
+];
+
+/// Sampler types that naga has no model for at all.
+const UNMODELLED_SAMPLERS: &[&str] = &[
+    "sampler2DRect",
+    "sampler2DRectShadow",
+    "isampler2DRect",
+    "usampler2DRect",
+    "samplerBuffer",
+    "isamplerBuffer",
+    "usamplerBuffer",
+    "sampler2DMSArray",
+    "isampler2DMSArray",
+    "usampler2DMSArray",
+];
+
+/// Built-in functions naga's GLSL front end lacks.
+const UNMODELLED_FUNCTIONS: &[&str] = &["modf", "frexp", "ldexp"];
+
+/// Built-in variables of the compatibility profile naga does not have.
+const UNMODELLED_BUILTINS: &[&str] = &[
+    "gl_ModelViewMatrix",
+    "gl_ProjectionMatrix",
+    "gl_ModelViewProjectionMatrix",
+    "gl_TextureMatrix",
+    "gl_NormalMatrix",
+    "gl_Vertex",
+    "gl_Normal",
+    "gl_Color",
+    "gl_SecondaryColor",
+    "gl_MultiTexCoord0",
+    "gl_MultiTexCoord1",
+    "gl_TexCoord",
+    "gl_FrontColor",
+    "gl_BackColor",
+    "gl_FogCoord",
+    "gl_FogFragCoord",
+    "gl_FrontSecondaryColor",
+    "gl_BackSecondaryColor",
+    "gl_ClipVertex",
+    "gl_LightSource",
+    "gl_FrontMaterial",
+    "gl_BackMaterial",
+    "gl_Fog",
+    "gl_ClipPlane",
+    "gl_PrimitiveID",
+    "gl_PointCoord",
+    "gl_DepthRange",
+    "gl_LightModel",
+];
+
+pub fn is_sampler_type(name: &str) -> bool {
+    SAMPLERS.iter().any(|s| s.0 == name) || UNMODELLED_SAMPLERS.contains(&name)
+}
+
+fn is_integer_type(t: &str) -> bool {
+    matches!(
+        t,
+        "int" | "uint" | "ivec2" | "ivec3" | "ivec4" | "uvec2" | "uvec3" | "uvec4"
+    )
+}
+
+/// Matrix types and their column vector type and column count.
+fn matrix_columns(t: &str) -> Option<(&'static str, u32)> {
+    Some(match t {
+        "mat2" | "mat2x2" => ("vec2", 2),
+        "mat3" | "mat3x3" => ("vec3", 3),
+        "mat4" | "mat4x4" => ("vec4", 4),
+        "mat2x3" => ("vec3", 2),
+        "mat2x4" => ("vec4", 2),
+        "mat3x2" => ("vec2", 3),
+        "mat3x4" => ("vec4", 3),
+        "mat4x2" => ("vec2", 4),
+        "mat4x3" => ("vec3", 4),
+        _ => return None,
+    })
+}
+
+/// Types a std140 uniform block cannot hold in naga's model.
+fn needs_private_global(t: &str) -> bool {
+    matches!(
+        t,
+        "bool" | "bvec2" | "bvec3" | "bvec4" | "mat2" | "mat2x2" | "mat3x2" | "mat4x2"
+    )
+}
+
+const STORAGE_QUALIFIERS: &[&str] = &[
+    "const",
+    "uniform",
+    "in",
+    "out",
+    "inout",
+    "attribute",
+    "varying",
+    "centroid",
+    "flat",
+    "smooth",
+    "noperspective",
+    "invariant",
+    "highp",
+    "mediump",
+    "lowp",
+    "precise",
+    "buffer",
+    "shared",
+    "patch",
+    "sample",
+];
+
+/// Runs the bridge over expanded source.
+pub fn bridge(src: &str, stage: Stage) -> Bridged {
+    let tokens = token::tokenize(src);
+    let mut b = Bridge::new(src, &tokens, stage);
+    b.run();
+    let (text, columns) = edit::apply(src, std::mem::take(&mut b.edits));
+    Bridged {
+        text,
+        columns,
+        version: b.version,
+        unsupported: b.unsupported,
+        uniforms: b.uniforms,
+        defines: b.defines,
+        renames: b.renames.into_iter().collect(),
+    }
+}
+
+/// A sampler-typed name in scope: a uniform or a function parameter.
+#[derive(Debug, Clone)]
+struct SamplerVar {
+    combined: String,
+    sampler_name: String,
+    integer: bool,
+}
+
+struct Bridge<'a> {
+    src: &'a str,
+    toks: &'a [Token],
+    /// Indices into `toks` of code tokens (not trivia, not preprocessor lines).
+    code: Vec<usize>,
+    stage: Stage,
+    edits: Vec<Edit>,
+    version: Option<Version>,
+    unsupported: Vec<Unsupported>,
+    uniforms: Vec<UniformDecl>,
+    defines: Vec<(String, String)>,
+    renames: HashMap<String, String>,
+    next_binding: u32,
+    global_samplers: HashMap<String, SamplerVar>,
+    /// User function name → which parameter positions are samplers.
+    sampler_params: HashMap<String, Vec<usize>>,
+    /// Stores to make before main returns (matrix outputs), and loads at its start.
+    main_prologue: Vec<String>,
+    main_epilogue: Vec<String>,
+    /// Private declarations to put at global scope (gl_FragColor and friends).
+    globals_needed: Vec<String>,
+    declared_clip_distance: bool,
+}
+
+impl<'a> Bridge<'a> {
+    fn new(src: &'a str, toks: &'a [Token], stage: Stage) -> Self {
+        let code = toks
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| !t.is_trivia() && !t.directive)
+            .map(|(i, _)| i)
+            .collect();
+        Bridge {
+            src,
+            toks,
+            code,
+            stage,
+            edits: Vec::new(),
+            version: None,
+            unsupported: Vec::new(),
+            uniforms: Vec::new(),
+            defines: Vec::new(),
+            renames: HashMap::new(),
+            next_binding: 0,
+            global_samplers: HashMap::new(),
+            sampler_params: HashMap::new(),
+            main_prologue: Vec::new(),
+            main_epilogue: Vec::new(),
+            globals_needed: Vec::new(),
+            declared_clip_distance: false,
+        }
+    }
+
+    // ---- token helpers over the code stream ----
+
+    fn t(&self, k: usize) -> &'a str {
+        match self.code.get(k) {
+            Some(&i) => self.toks[i].text(self.src),
+            None => "",
+        }
+    }
+
+    fn tok(&self, k: usize) -> Token {
+        self.toks[self.code[k]]
+    }
+
+    fn kind(&self, k: usize) -> Option<Kind> {
+        self.code.get(k).map(|&i| self.toks[i].kind)
+    }
+
+    fn start(&self, k: usize) -> usize {
+        self.tok(k).start
+    }
+
+    fn end(&self, k: usize) -> usize {
+        self.tok(k).end
+    }
+
+    /// The code position of the bracket matching the opener at `k`.
+    fn matching(&self, k: usize) -> Option<usize> {
+        let open = self.t(k);
+        let close = match open {
+            "(" => ")",
+            "[" => "]",
+            "{" => "}",
+            _ => return None,
+        };
+        let mut depth = 0i32;
+        for j in k..self.code.len() {
+            let t = self.t(j);
+            if t == open {
+                depth += 1;
+            } else if t == close {
+                depth -= 1;
+                if depth == 0 {
+                    return Some(j);
+                }
+            }
+        }
+        None
+    }
+
+    fn insert(&mut self, offset: usize, text: impl Into<String>) {
+        self.edits.push(Edit {
+            start: offset,
+            end: offset,
+            text: text.into(),
+            early: false,
+        });
+    }
+
+    fn replace(&mut self, start: usize, end: usize, text: impl Into<String>) {
+        self.edits.push(Edit {
+            start,
+            end,
+            text: text.into(),
+            early: false,
+        });
+    }
+
+    /// Replaces code tokens `from..=to` with `text` on the first line, and
+    /// blanks the rest of the range line by line (keeping the newlines).
+    fn replace_range_keep_lines(&mut self, from: usize, to: usize, text: String) {
+        let start = self.start(from);
+        let end = self.end(to);
+        let region = &self.src[start..end];
+        match region.find('\n') {
+            None => self.replace(start, end, text),
+            Some(first_nl) => {
+                self.replace(start, start + first_nl, text);
+                let mut offset = start + first_nl + 1;
+                for piece in region[first_nl + 1..].split('\n') {
+                    if !piece.is_empty() {
+                        self.replace(offset, offset + piece.len(), "");
+                    }
+                    offset += piece.len() + 1;
+                }
+            }
+        }
+    }
+
+    fn unsupported(&mut self, k: usize, construct: impl Into<String>) {
+        let t = self.tok(k);
+        let construct = construct.into();
+        if !self.unsupported.iter().any(|u| u.construct == construct) {
+            self.unsupported.push(Unsupported {
+                construct,
+                line: t.line,
+                column: t.column,
+            });
+        }
+    }
+
+    fn user_version(&self) -> u32 {
+        self.version.map_or(110, |v| v.number)
+    }
+
+    // ---- the passes ----
+
+    fn run(&mut self) {
+        self.directives();
+        if self.stage == Stage::Geometry {
+            self.unsupported.push(Unsupported {
+                construct: "a geometry shader (naga's GLSL front end has no geometry stage)".into(),
+                line: self.version.map_or(1, |v| v.line),
+                column: 1,
+            });
+        }
+        self.collect_functions();
+        self.qualifiers();
+        self.globals();
+        self.expressions();
+        self.reserved_words();
+        self.place_globals();
+        self.entry_point();
+    }
+
+    /// naga needs an entry point; GLSL compiles a shader without `main` (only
+    /// linking needs one), so give naga an empty one on the last line.
+    fn entry_point(&mut self) {
+        let has_main = (1..self.code.len()).any(|k| {
+            self.t(k) == "main" && self.t(k + 1) == "(" && self.kind(k - 1) == Some(Kind::Ident)
+        });
+        // naga also insists that a vertex shader writes gl_Position; GLSL does not.
+        let writes_position = self.code.iter().any(|&i| self.toks[i].text(self.src) == "gl_Position");
+        let position = if self.stage == Stage::Vertex && !writes_position {
+            " gl_Position = vec4(0.0);"
+        } else {
+            ""
+        };
+        if !has_main {
+            if let Some(&last) = self.code.last() {
+                self.insert(self.toks[last].end, format!(" void main() {{{position} }}"));
+            }
+        } else if !position.is_empty() {
+            let main = (1..self.code.len())
+                .find(|&k| self.t(k) == "main" && self.t(k + 1) == "(" && self.kind(k - 1) == Some(Kind::Ident));
+            if let Some(brace) = main.and_then(|m| (m..self.code.len()).find(|&q| self.t(q) == "{")) {
+                self.insert(self.end(brace), position);
+            }
+        }
+    }
+
+    /// Qualifiers naga's parser rejects where GLSL allows them: precision
+    /// qualifiers on declarations and parameters, `const in` parameters, and
+    /// `precision` statements for types naga does not know.
+    fn qualifiers(&mut self) {
+        let mut k = 0;
+        while k < self.code.len() {
+            match self.t(k) {
+                "precision" => {
+                    let semi = (k..self.code.len()).find(|&q| self.t(q) == ";").unwrap_or(k);
+                    if (k..semi).any(|q| is_sampler_type(self.t(q))) {
+                        self.replace(self.start(k), self.end(semi), "");
+                    }
+                    k = semi + 1;
+                    continue;
+                }
+                "highp" | "mediump" | "lowp" => {
+                    self.replace(self.start(k), self.end(k), "");
+                }
+                "const" if self.t(k + 1) == "in" => {
+                    self.replace(self.start(k + 1), self.end(k + 1), "");
+                }
+                _ => {}
+            }
+            k += 1;
+        }
+    }
+
+    /// `#version`, `__VERSION__`, and the profile macros.
+    fn directives(&mut self) {
+        let mut i = 0;
+        while i < self.toks.len() {
+            let t = self.toks[i];
+            if !(t.directive && t.kind == Kind::Punct && t.text(self.src) == "#") {
+                i += 1;
+                continue;
+            }
+            // Gather this directive's tokens.
+            let mut j = i + 1;
+            let mut words = Vec::new();
+            while j < self.toks.len() && self.toks[j].directive && self.toks[j].kind != Kind::Newline
+            {
+                if !self.toks[j].is_trivia() {
+                    words.push(j);
+                }
+                j += 1;
+            }
+            let name = words.first().map(|&w| self.toks[w].text(self.src));
+            if name == Some("version") && self.version.is_none() {
+                let number = words
+                    .get(1)
+                    .and_then(|&w| self.toks[w].text(self.src).parse::<u32>().ok())
+                    .unwrap_or(0);
+                let profile = words.get(2).map(|&w| self.toks[w].text(self.src));
+                self.version = Some(Version {
+                    number,
+                    compatibility: profile == Some("compatibility"),
+                    line: t.line,
+                });
+                let last = *words.last().unwrap_or(&i);
+                self.replace(t.start, self.toks[last].end, "#version 450 core");
+            } else if name == Some("extension") {
+                // naga knows few extensions; the driver judges them.
+                let last = *words.last().unwrap_or(&i);
+                self.replace(t.start, self.toks[last].end, "");
+            } else if name == Some("line") {
+                // A #line would renumber naga's lines away from the user's.
+                let last = *words.last().unwrap_or(&i);
+                self.replace(t.start, self.toks[last].end, "");
+            }
+            for (n, &w) in words.iter().enumerate() {
+                let after_defined = n > 0
+                    && (self.toks[words[n - 1]].text(self.src) == "defined"
+                        || (n > 1
+                            && self.toks[words[n - 1]].text(self.src) == "("
+                            && self.toks[words[n - 2]].text(self.src) == "defined"));
+                if self.toks[w].text(self.src) == "##" {
+                    self.unsupported.push(Unsupported {
+                        construct: "token pasting (`##`) in a macro (naga's preprocessor lacks it)".into(),
+                        line: self.toks[w].line,
+                        column: self.toks[w].column,
+                    });
+                }
+                let _ = after_defined;
+            }
+            i = j;
+        }
+        let version = self.user_version();
+        // naga's preprocessor does not define __VERSION__; the user's value is what counts.
+        self.defines.push(("__VERSION__".into(), version.to_string()));
+        if version >= 150 && !self.version.is_some_and(|v| v.compatibility) {
+            self.defines.push(("GL_core_profile".into(), "1".into()));
+        }
+        if self.version.is_some_and(|v| v.compatibility) {
+            self.defines
+                .push(("GL_compatibility_profile".into(), "1".into()));
+        }
+        if version >= 130 {
+            self.defines
+                .push(("GL_FRAGMENT_PRECISION_HIGH".into(), "1".into()));
+        }
+    }
+
+    /// Finds user functions and which of their parameters are samplers.
+    fn collect_functions(&mut self) {
+        let mut depth = 0i32;
+        for k in 0..self.code.len() {
+            match self.t(k) {
+                "{" => depth += 1,
+                "}" => depth -= 1,
+                "(" if depth == 0 && k > 0 && self.kind(k - 1) == Some(Kind::Ident) => {
+                    let name = self.t(k - 1).to_string();
+                    let Some(close) = self.matching(k) else {
+                        continue;
+                    };
+                    let params = self.split_params(k + 1, close);
+                    let positions: Vec<usize> = params
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, p)| p.iter().any(|&q| is_sampler_type(self.t(q))))
+                        .map(|(i, _)| i)
+                        .collect();
+                    if !positions.is_empty() {
+                        self.sampler_params.insert(name, positions);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Splits `from..to` (exclusive) at top-level commas.
+    fn split_params(&self, from: usize, to: usize) -> Vec<Vec<usize>> {
+        let mut out = vec![Vec::new()];
+        let mut depth = 0;
+        for k in from..to {
+            match self.t(k) {
+                "(" | "[" | "{" => depth += 1,
+                ")" | "]" | "}" => depth -= 1,
+                "," if depth == 0 => {
+                    out.push(Vec::new());
+                    continue;
+                }
+                _ => {}
+            }
+            out.last_mut().unwrap().push(k);
+        }
+        if out.len() == 1 && out[0].is_empty() {
+            out.clear();
+        }
+        out
+    }
+
+    /// Walks the top-level items: declarations, blocks and functions.
+    fn globals(&mut self) {
+        // Explicit locations first, so automatic ones skip them.
+        let mut used_in: HashSet<u32> = HashSet::new();
+        let mut used_out: HashSet<u32> = HashSet::new();
+        let items = self.top_level_items();
+        for item in &items {
+            if let Item::Declaration { from, to } = *item {
+                if let Some((dir, loc)) = self.explicit_location(from, to) {
+                    let set = if dir == "in" { &mut used_in } else { &mut used_out };
+                    set.insert(loc);
+                }
+            }
+        }
+        let mut next_in = 0u32;
+        let mut next_out = 0u32;
+        for item in items {
+            match item {
+                Item::Declaration { from, to } => {
+                    self.declaration(from, to, &mut next_in, &mut next_out, &used_in, &used_out)
+                }
+                Item::Block { from, open, close, end } => self.block(from, open, close, end),
+                Item::Function { from, open_paren, close_paren, body } => {
+                    self.function(from, open_paren, close_paren, body)
+                }
+            }
+        }
+    }
+
+    fn top_level_items(&self) -> Vec<Item> {
+        let mut items = Vec::new();
+        let mut k = 0;
+        while k < self.code.len() {
+            let from = k;
+            let mut depth = 0i32;
+            let mut j = k;
+            let mut item = None;
+            while j < self.code.len() {
+                match self.t(j) {
+                    "(" | "[" => depth += 1,
+                    ")" | "]" => depth -= 1,
+                    ";" if depth == 0 => {
+                        item = Some(Item::Declaration { from, to: j });
+                        break;
+                    }
+                    "{" if depth == 0 => {
+                        let close = self.matching(j).unwrap_or(self.code.len() - 1);
+                        if j > from && self.t(j - 1) == ")" {
+                            let open_paren = (from..j).find(|&q| self.t(q) == "(").unwrap_or(from);
+                            item = Some(Item::Function {
+                                from,
+                                open_paren,
+                                close_paren: j - 1,
+                                body: (j, close),
+                            });
+                            j = close;
+                        } else {
+                            // Struct or interface block: run on to its ';'.
+                            let mut end = close + 1;
+                            while end < self.code.len() && self.t(end) != ";" {
+                                end += 1;
+                            }
+                            item = Some(Item::Block {
+                                from,
+                                open: j,
+                                close,
+                                end: end.min(self.code.len() - 1),
+                            });
+                            j = end;
+                        }
+                        break;
+                    }
+                    _ => {}
+                }
+                j += 1;
+            }
+            match item {
+                Some(it) => items.push(it),
+                None => break,
+            }
+            k = j + 1;
+        }
+        items
+    }
+
+    /// The `layout(location = N)` of an in/out declaration, if any.
+    fn explicit_location(&self, from: usize, to: usize) -> Option<(&'static str, u32)> {
+        let dir = (from..to).find_map(|k| match self.t(k) {
+            "in" | "attribute" => Some("in"),
+            "out" => Some("out"),
+            "varying" => Some(if self.stage == Stage::Vertex { "out" } else { "in" }),
+            _ => None,
+        })?;
+        let loc = (from..to).find(|&k| self.t(k) == "location")?;
+        if self.t(loc + 1) != "=" {
+            return None;
+        }
+        let n = parse_int(self.t(loc + 2))?;
+        Some((dir, n))
+    }
+
+    /// Splits a declaration into qualifiers, type and declarators.
+    fn parse_declaration(&self, from: usize, to: usize) -> Option<Decl> {
+        let mut k = from;
+        let mut quals = Vec::new();
+        let mut layout = None;
+        while k < to {
+            let t = self.t(k);
+            if t == "layout" && self.t(k + 1) == "(" {
+                let close = self.matching(k + 1)?;
+                layout = Some((k, close));
+                k = close + 1;
+                continue;
+            }
+            if STORAGE_QUALIFIERS.contains(&t) {
+                quals.push(k);
+                k += 1;
+                continue;
+            }
+            break;
+        }
+        if k >= to || self.kind(k) != Some(Kind::Ident) {
+            return None;
+        }
+        let ty = k;
+        k += 1;
+        let mut type_array = None;
+        if self.t(k) == "[" {
+            let close = self.matching(k)?;
+            type_array = Some((k, close));
+            k = close + 1;
+        }
+        let mut declarators = Vec::new();
+        while k < to {
+            if self.kind(k) != Some(Kind::Ident) {
+                return None;
+            }
+            let name = k;
+            k += 1;
+            let mut array = None;
+            if self.t(k) == "[" {
+                let close = self.matching(k)?;
+                array = Some((k, close));
+                k = close + 1;
+            }
+            let mut init = None;
+            if self.t(k) == "=" {
+                let start = k;
+                let mut depth = 0;
+                while k < to {
+                    match self.t(k) {
+                        "(" | "[" => depth += 1,
+                        ")" | "]" => depth -= 1,
+                        "," if depth == 0 => break,
+                        _ => {}
+                    }
+                    k += 1;
+                }
+                init = Some((start, k - 1));
+            }
+            declarators.push(Declarator { name, array, init });
+            if self.t(k) == "," {
+                k += 1;
+            } else {
+                break;
+            }
+        }
+        if k != to {
+            // Something else: a prototype, a precision statement.
+            return None;
+        }
+        Some(Decl {
+            from,
+            to,
+            layout,
+            quals,
+            ty,
+            type_array,
+            declarators,
+        })
+    }
+
+    /// How many locations an array declarator takes (1 when not an array or not a literal).
+    fn array_len(&self, range: Option<(usize, usize)>) -> u32 {
+        match range {
+            Some((o, c)) if c == o + 2 => parse_int(self.t(o + 1)).unwrap_or(1),
+            _ => 1,
+        }
+    }
+
+    fn has_qual(&self, d: &Decl, q: &str) -> bool {
+        d.quals.iter().any(|&k| self.t(k) == q)
+    }
+
+    fn array_text(&self, range: Option<(usize, usize)>) -> Option<String> {
+        range.map(|(o, c)| (o + 1..c).map(|k| self.t(k)).collect::<Vec<_>>().join(""))
+    }
+
+    fn declaration(
+        &mut self,
+        from: usize,
+        to: usize,
+        next_in: &mut u32,
+        next_out: &mut u32,
+        used_in: &HashSet<u32>,
+        used_out: &HashSet<u32>,
+    ) {
+        let Some(d) = self.parse_declaration(from, to) else {
+            // Prototypes (`float f(float, int);`), precision statements and
+            // `invariant gl_Position;` land here.
+            self.prototype(from, to);
+            return;
+        };
+        if d.declarators.is_empty() {
+            return;
+        }
+        let first_name = self.t(d.declarators[0].name);
+        if first_name.starts_with("gl_") {
+            // A redeclared built-in (gl_FragCoord's layout, gl_ClipDistance's size).
+            if first_name == "gl_ClipDistance" {
+                self.declared_clip_distance = true;
+            }
+            if first_name == "gl_FragCoord" || first_name == "gl_FragDepth" {
+                self.replace_range_keep_lines(from, to, String::new());
+            }
+            return;
+        }
+        if self.has_qual(&d, "uniform") {
+            self.uniform(&d);
+        } else if d.quals.iter().any(|&k| {
+            matches!(self.t(k), "in" | "out" | "attribute" | "varying")
+        }) {
+            self.varying(&d, next_in, next_out, used_in, used_out);
+        }
+    }
+
+    fn uniform(&mut self, d: &Decl) {
+        let ty = self.t(d.ty).to_string();
+        let uniform_tok = *d.quals.iter().find(|&&k| self.t(k) == "uniform").unwrap();
+        for dec in &d.declarators {
+            let t = self.tok(dec.name);
+            let carrier = if is_sampler_type(&ty) {
+                UniformCarrier::Sampler
+            } else if needs_private_global(&ty) {
+                UniformCarrier::Private
+            } else {
+                UniformCarrier::Block
+            };
+            self.uniforms.push(UniformDecl {
+                name: self.t(dec.name).to_string(),
+                glsl_type: ty.clone(),
+                array: self.array_text(dec.array.or(d.type_array)),
+                initializer: dec
+                    .init
+                    .map(|(s, e)| (s + 1..=e).map(|k| self.t(k)).collect::<Vec<_>>().join(" ")),
+                line: t.line,
+                column: t.column,
+                carrier,
+            });
+        }
+        if UNMODELLED_SAMPLERS.contains(&ty.as_str()) {
+            self.unsupported(d.ty, format!("`{ty}` (naga has no such texture type)"));
+            return;
+        }
+        if SAMPLERS.iter().any(|s| s.0 == ty)
+            && (d.type_array.is_some() || d.declarators.iter().any(|dec| dec.array.is_some()))
+        {
+            self.unsupported(d.ty, "an array of samplers (naga's GLSL front end has no binding arrays)");
+        }
+        if let Some(&(_, texture, sampler)) = SAMPLERS.iter().find(|s| s.0 == ty) {
+            // Combined sampler → a texture and a sampler per name, all on this line.
+            let mut text = String::new();
+            for dec in &d.declarators {
+                let name = self.t(dec.name).to_string();
+                let array = match dec.array.or(d.type_array) {
+                    Some((o, c)) => (o..=c).map(|k| self.t(k)).collect::<String>(),
+                    None => String::new(),
+                };
+                let sampler_name = format!("{PREFIX}s_{name}");
+                text.push_str(&format!(
+                    "layout(binding={}) uniform {texture} {name}{array}; layout(binding={}) uniform {sampler} {sampler_name};",
+                    self.next_binding,
+                    self.next_binding + 1
+                ));
+                self.next_binding += 2;
+                self.renames.insert(sampler_name.clone(), name.clone());
+                self.global_samplers.insert(
+                    name,
+                    SamplerVar {
+                        combined: ty.clone(),
+                        sampler_name,
+                        integer: ty.starts_with('i') || ty.starts_with('u'),
+                    },
+                );
+            }
+            let (from, to) = (d.layout.map_or(d.from, |l| l.0.min(d.from)), d.to);
+            self.replace_range_keep_lines(from, to, text);
+            return;
+        }
+        if let Some(layout) = d.layout {
+            // `layout(location=…)` on a loose uniform is 4.30; naga needs none.
+            self.replace_range_keep_lines(layout.0, layout.1, String::new());
+        }
+        if needs_private_global(&ty) || self.struct_needs_private(&ty) {
+            self.replace(self.start(uniform_tok), self.end(uniform_tok), "");
+            return;
+        }
+        // One block per declaration, in place: `layout(binding=N) uniform _sl_u_x { vec3 x; };`.
+        let first = self.t(d.declarators[0].name).to_string();
+        let block = format!("{PREFIX}u_{first}");
+        self.renames.insert(block.clone(), format!("uniform {first}"));
+        let binding = self.next_binding;
+        self.next_binding += 1;
+        self.replace(
+            self.start(uniform_tok),
+            self.end(uniform_tok),
+            format!("layout(binding={binding}) uniform {block} {{"),
+        );
+        for dec in &d.declarators {
+            if let Some((s, e)) = dec.init {
+                // Blocks cannot hold initialisers; reflection keeps the value as a default.
+                self.replace_range_keep_lines(s, e, String::new());
+            }
+        }
+        self.insert(self.end(d.to), " };");
+    }
+
+    fn struct_needs_private(&self, ty: &str) -> bool {
+        // A uniform of a struct type holding bools or samplers.
+        let Some(body) = self.struct_body(ty) else {
+            return false;
+        };
+        (body.0..body.1).any(|k| needs_private_global(self.t(k)))
+    }
+
+    /// The code range inside `struct NAME { ... }`.
+    fn struct_body(&self, name: &str) -> Option<(usize, usize)> {
+        let k = (1..self.code.len()).find(|&k| self.t(k - 1) == "struct" && self.t(k) == name)?;
+        if self.t(k + 1) != "{" {
+            return None;
+        }
+        Some((k + 2, self.matching(k + 1)?))
+    }
+
+    fn varying(
+        &mut self,
+        d: &Decl,
+        next_in: &mut u32,
+        next_out: &mut u32,
+        used_in: &HashSet<u32>,
+        used_out: &HashSet<u32>,
+    ) {
+        let ty = self.t(d.ty).to_string();
+        let old_qual = d
+            .quals
+            .iter()
+            .copied()
+            .find(|&k| matches!(self.t(k), "in" | "out" | "attribute" | "varying"))
+            .unwrap();
+        let dir = match self.t(old_qual) {
+            "in" | "attribute" => "in",
+            "out" => "out",
+            _ => {
+                if self.stage == Stage::Vertex {
+                    "out"
+                } else {
+                    "in"
+                }
+            }
+        };
+        if self.struct_body(&ty).is_some() {
+            self.unsupported(d.ty, "a struct used as a stage input or output");
+            return;
+        }
+        // Interpolated integers must be flat in Vulkan GLSL.
+        let interpolated = (self.stage == Stage::Vertex && dir == "out")
+            || (self.stage == Stage::Fragment && dir == "in");
+        let needs_flat = interpolated && is_integer_type(&ty) && !self.has_qual(d, "flat");
+        let explicit = d.layout.is_some_and(|(o, c)| (o..c).any(|k| self.t(k) == "location"));
+        let (next, used) = if dir == "in" {
+            (next_in, used_in)
+        } else {
+            (next_out, used_out)
+        };
+        let mut alloc = |count: u32| -> u32 {
+            // The first run of `count` free locations.
+            loop {
+                let start = *next;
+                if (start..start + count).all(|l| !used.contains(&l)) {
+                    *next = start + count;
+                    return start;
+                }
+                *next += 1;
+            }
+        };
+        let keep_quals: Vec<&str> = d
+            .quals
+            .iter()
+            .map(|&k| self.t(k))
+            .filter(|q| !matches!(*q, "in" | "out" | "attribute" | "varying"))
+            .collect();
+        let quals_text = keep_quals.join(" ");
+        let is_matrix = matrix_columns(&ty);
+        // Stage inputs of a vertex shader and outputs of a fragment shader are
+        // not interpolated; inputs/outputs there never need `flat`.
+        if let Some((column_ty, columns)) = is_matrix {
+            if d.declarators.iter().any(|dec| dec.array.is_some()) || d.type_array.is_some() {
+                self.unsupported(d.ty, "an array of matrices as a stage input or output");
+                return;
+            }
+            if explicit {
+                self.unsupported(d.ty, "a matrix stage input or output with an explicit location");
+                return;
+            }
+            let mut text = String::new();
+            for dec in &d.declarators {
+                let name = self.t(dec.name).to_string();
+                let base = alloc(columns);
+                let mut cols = Vec::new();
+                for c in 0..columns {
+                    let col = format!("{PREFIX}{name}_c{c}");
+                    self.renames.insert(col.clone(), format!("{name}[{c}]"));
+                    text.push_str(&format!(
+                        "layout(location={}) {quals_text} {dir} {column_ty} {col}; ",
+                        base + c
+                    ));
+                    cols.push(col);
+                }
+                text.push_str(&format!("{ty} {name};"));
+                if dir == "in" {
+                    self.main_prologue
+                        .push(format!("{name} = {ty}({});", cols.join(", ")));
+                } else {
+                    for (c, col) in cols.iter().enumerate() {
+                        self.main_epilogue.push(format!("{col} = {name}[{c}];"));
+                    }
+                }
+            }
+            self.replace_range_keep_lines(d.layout.map_or(d.from, |l| l.0), d.to, text);
+            return;
+        }
+        let new_qual = if self.t(old_qual) != dir { Some(dir) } else { None };
+        if d.declarators.len() == 1 {
+            let flat = if needs_flat { "flat " } else { "" };
+            if !explicit {
+                let count = self.array_len(d.declarators[0].array.or(d.type_array));
+                let loc = alloc(count);
+                self.insert(
+                    self.start(d.layout.map_or(d.from, |l| l.0)),
+                    format!("layout(location={loc}) {flat}"),
+                );
+            } else if needs_flat {
+                self.insert(self.start(d.from), "flat ");
+            }
+            if let Some(q) = new_qual {
+                self.replace(self.start(old_qual), self.end(old_qual), q);
+            }
+            return;
+        }
+        // Several names in one declaration: one declaration each, each with a location.
+        let type_text = match d.type_array {
+            Some((o, c)) => format!("{ty}{}", (o..=c).map(|k| self.t(k)).collect::<String>()),
+            None => ty.clone(),
+        };
+        let mut text = String::new();
+        for dec in &d.declarators {
+            let name = self.t(dec.name);
+            let array = match dec.array {
+                Some((o, c)) => (o..=c).map(|k| self.t(k)).collect::<String>(),
+                None => String::new(),
+            };
+            let count = self.array_len(dec.array.or(d.type_array));
+            let loc = alloc(count);
+            let flat = if needs_flat { "flat " } else { "" };
+            text.push_str(&format!(
+                "layout(location={loc}) {flat}{quals_text} {dir} {type_text} {name}{array}; "
+            ));
+        }
+        self.replace_range_keep_lines(d.layout.map_or(d.from, |l| l.0), d.to, text);
+    }
+
+    /// Interface blocks: uniform blocks get a binding; in/out blocks naga cannot model.
+    fn block(&mut self, from: usize, open: usize, close: usize, end: usize) {
+        let kind = (from..open).map(|k| self.t(k)).find(|t| {
+            matches!(*t, "uniform" | "in" | "out" | "buffer" | "varying" | "attribute")
+        });
+        match kind {
+            Some("uniform") => {
+                for k in open + 1..close {
+                    if needs_private_global(self.t(k)) {
+                        self.unsupported(k, format!("`{}` in a uniform block", self.t(k)));
+                    }
+                }
+                let uniform_tok = (from..open).find(|&k| self.t(k) == "uniform").unwrap();
+                let layout = (from..uniform_tok).find(|&k| self.t(k) == "layout");
+                let binding = self.next_binding;
+                self.next_binding += 1;
+                match layout {
+                    Some(l) if self.t(l + 1) == "(" => {
+                        // naga knows std140 and std430; shared/packed are std140-compatible.
+                        let lclose = self.matching(l + 1).unwrap_or(l + 1);
+                        for k in l + 2..lclose {
+                            if matches!(self.t(k), "shared" | "packed") {
+                                self.replace(self.start(k), self.end(k), "std140");
+                            }
+                        }
+                        self.insert(self.end(l + 1), format!("binding={binding}, "));
+                    }
+                    _ => self.insert(self.start(uniform_tok), format!("layout(binding={binding}) ")),
+                }
+                // Record members for reflection.
+                let mut k = open + 1;
+                while k < close {
+                    let stmt_end = (k..close).find(|&q| self.t(q) == ";").unwrap_or(close);
+                    if let Some(d) = self.parse_declaration(k, stmt_end) {
+                        for dec in &d.declarators {
+                            let t = self.tok(dec.name);
+                            self.uniforms.push(UniformDecl {
+                                name: self.t(dec.name).to_string(),
+                                glsl_type: self.t(d.ty).to_string(),
+                                array: self.array_text(dec.array.or(d.type_array)),
+                                initializer: None,
+                                line: t.line,
+                                column: t.column,
+                                carrier: UniformCarrier::BlockMember,
+                            });
+                        }
+                    }
+                    k = stmt_end + 1;
+                }
+            }
+            Some(_) => self.unsupported(open, "an interface block for stage inputs or outputs"),
+            None => {
+                // A struct: samplers inside it are the classic naga gap.
+                let is_struct = (from..open).any(|k| self.t(k) == "struct");
+                if is_struct {
+                    for k in open + 1..close {
+                        if is_sampler_type(self.t(k)) {
+                            self.unsupported(k, "a sampler inside a struct");
+                        }
+                    }
+                }
+            }
+        }
+        let _ = end;
+    }
+
+    /// Names unnamed parameters in a prototype and splits sampler parameters.
+    fn prototype(&mut self, from: usize, to: usize) {
+        let Some(open) = (from..to).find(|&k| self.t(k) == "(") else {
+            return;
+        };
+        if open == from || self.kind(open - 1) != Some(Kind::Ident) {
+            return;
+        }
+        let Some(close) = self.matching(open) else {
+            return;
+        };
+        self.parameters(open, close, false);
+    }
+
+    /// Rewrites a parameter list: unnamed parameters get names, sampler
+    /// parameters become a texture plus a sampler. Returns the sampler
+    /// parameters declared (for the body's scope).
+    fn parameters(&mut self, open: usize, close: usize, body: bool) -> HashMap<String, SamplerVar> {
+        let mut scope = HashMap::new();
+        let params = self.split_params(open + 1, close);
+        for (index, p) in params.iter().enumerate() {
+            let words: Vec<usize> = p.clone();
+            if words.is_empty() || (words.len() == 1 && self.t(words[0]) == "void") {
+                continue;
+            }
+            // The type is the last word before the name (or the last word if unnamed).
+            let Some(type_pos) = words
+                .iter()
+                .position(|&k| !STORAGE_QUALIFIERS.contains(&self.t(k)))
+            else {
+                continue;
+            };
+            let ty_k = words[type_pos];
+            let rest = &words[type_pos + 1..];
+            // `float[2]` array-typed, then maybe a name.
+            let mut r = 0;
+            if rest.first().is_some_and(|&k| self.t(k) == "[") {
+                r = rest.iter().position(|&k| self.t(k) == "]").map_or(rest.len(), |q| q + 1);
+            }
+            let name_k = rest.get(r).copied().filter(|&k| self.kind(k) == Some(Kind::Ident));
+            let ty = self.t(ty_k).to_string();
+            let name = match name_k {
+                Some(k) => self.t(k).to_string(),
+                None => {
+                    let invented = format!("{PREFIX}p{index}");
+                    let after = rest.get(r.wrapping_sub(1)).copied().filter(|_| r > 0).unwrap_or(ty_k);
+                    self.insert(self.end(after), format!(" {invented}"));
+                    invented
+                }
+            };
+            if let Some(&(_, texture, sampler)) = SAMPLERS.iter().find(|s| s.0 == ty) {
+                let sampler_name = format!("{PREFIX}s_{name}");
+                self.replace(self.start(ty_k), self.end(ty_k), texture);
+                let after = name_k.unwrap_or(ty_k);
+                self.insert(self.end(after), format!(", {sampler} {sampler_name}"));
+                self.renames.insert(sampler_name.clone(), name.clone());
+                scope.insert(
+                    name,
+                    SamplerVar {
+                        combined: ty.clone(),
+                        sampler_name,
+                        integer: ty.starts_with('i') || ty.starts_with('u'),
+                    },
+                );
+            } else if UNMODELLED_SAMPLERS.contains(&ty.as_str()) {
+                self.unsupported(ty_k, format!("`{ty}` (naga has no such texture type)"));
+            }
+        }
+        let _ = body;
+        scope
+    }
+
+    fn function(&mut self, from: usize, open_paren: usize, close_paren: usize, body: (usize, usize)) {
+        let name = self.t(open_paren - 1).to_string();
+        let scope = self.parameters(open_paren, close_paren, true);
+        self.function_body(body, &scope, name == "main");
+        let _ = from;
+    }
+
+    fn function_body(&mut self, (open, close): (usize, usize), params: &HashMap<String, SamplerVar>, is_main: bool) {
+        let lookup = |b: &Self, name: &str| -> Option<SamplerVar> {
+            params.get(name).or_else(|| b.global_samplers.get(name)).cloned()
+        };
+        // Call frames: (user function name or "", argument index, paren position).
+        let mut frames: Vec<(String, usize)> = Vec::new();
+        let mut k = open + 1;
+        while k < close {
+            let t = self.t(k);
+            match t {
+                "(" => {
+                    let callee = if k > 0 && self.kind(k - 1) == Some(Kind::Ident) {
+                        self.t(k - 1).to_string()
+                    } else {
+                        String::new()
+                    };
+                    frames.push((callee, 0));
+                }
+                ")" => {
+                    frames.pop();
+                }
+                "," => {
+                    if let Some(f) = frames.last_mut() {
+                        f.1 += 1;
+                    }
+                }
+                "return" if is_main && !self.main_epilogue.is_empty() => {
+                    let semi = (k..close).find(|&q| self.t(q) == ";").unwrap_or(k);
+                    let stores = self.main_epilogue.join(" ");
+                    self.insert(self.start(k), format!("{{ {stores} "));
+                    self.insert(self.end(semi), " }");
+                }
+                _ => {}
+            }
+            if self.kind(k) == Some(Kind::Ident) && self.t(k.saturating_sub(1)) != "." {
+                if let Some(var) = lookup(self, t) {
+                    // Extent of the use: the name and an optional index.
+                    let mut last = k;
+                    if self.t(k + 1) == "[" {
+                        last = self.matching(k + 1).unwrap_or(k);
+                    }
+                    let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
+                        self.sampler_params.get(callee).is_some_and(|ps| ps.contains(arg))
+                    });
+                    let outer_call = frames.last().map(|f| f.0.clone()).unwrap_or_default();
+                    if var.integer && outer_call.starts_with("texture") && outer_call != "textureSize" {
+                        self.unsupported(k, format!("`{outer_call}()` on an integer sampler"));
+                    }
+                    if pair_wanted {
+                        self.insert(self.end(last), format!(", {}", var.sampler_name));
+                    } else {
+                        self.insert(self.start(k), format!("{}(", var.combined));
+                        self.insert(self.end(last), format!(", {})", var.sampler_name));
+                    }
+                    k = last + 1;
+                    continue;
+                }
+            }
+            k += 1;
+        }
+        if is_main {
+            if !self.main_prologue.is_empty() {
+                let loads = self.main_prologue.join(" ");
+                self.insert(self.end(open), format!(" {loads}"));
+            }
+            if !self.main_epilogue.is_empty() {
+                let stores = self.main_epilogue.join(" ");
+                self.insert(self.start(close), format!("{stores} "));
+            }
+        }
+    }
+
+    /// Expression-level rewrites over every code token and macro body.
+    fn expressions(&mut self) {
+        let all: Vec<usize> = (0..self.toks.len())
+            .filter(|&i| !self.toks[i].is_trivia())
+            .collect();
+        let code_pos: HashMap<usize, usize> =
+            self.code.iter().enumerate().map(|(k, &i)| (i, k)).collect();
+        for (n, &i) in all.iter().enumerate() {
+            let t = self.toks[i];
+            if t.kind != Kind::Ident {
+                continue;
+            }
+            let text = t.text(self.src);
+            let next = all.get(n + 1).map(|&j| self.toks[j].text(self.src));
+            if let Some(&(_, modern, shadow)) = TEXTURE_RENAMES.iter().find(|r| r.0 == text) {
+                if next == Some("(") {
+                    if shadow && !t.directive {
+                        // The old shadow lookups returned vec4; texture() returns float.
+                        let close = code_pos
+                            .get(&all[n + 1])
+                            .and_then(|&open| self.matching(open));
+                        if let Some(close) = close {
+                            self.replace(t.start, t.end, format!("vec4({modern}"));
+                            self.insert(self.end(close), ")");
+                            continue;
+                        }
+                    }
+                    self.replace(t.start, t.end, modern);
+                }
+                continue;
+            }
+            match text {
+                "gl_VertexID" => self.replace(t.start, t.end, "int(gl_VertexIndex)"),
+                "gl_InstanceID" => self.replace(t.start, t.end, "int(gl_InstanceIndex)"),
+                "gl_FragColor" => {
+                    self.replace(t.start, t.end, format!("{PREFIX}FragColor"));
+                    self.renames
+                        .insert(format!("{PREFIX}FragColor"), "gl_FragColor".into());
+                    self.need_global(format!("vec4 {PREFIX}FragColor;"));
+                }
+                "gl_FragData" => {
+                    self.replace(t.start, t.end, format!("{PREFIX}FragData"));
+                    self.renames
+                        .insert(format!("{PREFIX}FragData"), "gl_FragData".into());
+                    self.need_global(format!("vec4 {PREFIX}FragData[8];"));
+                }
+                "gl_ClipDistance" if !self.declared_clip_distance => {
+                    // naga needs the array sized; GL 3.3 guarantees 8.
+                    let dir = if self.stage == Stage::Vertex { "out" } else { "in" };
+                    self.need_global(format!("{dir} float gl_ClipDistance[8];"));
+                }
+                _ => {}
+            }
+            if let Some(&(_, value)) = GL_MAX_CONSTANTS.iter().find(|c| c.0 == text) {
+                self.replace(t.start, t.end, value.to_string());
+                continue;
+            }
+            if !t.directive {
+                if UNMODELLED_FUNCTIONS.contains(&text) && next == Some("(") {
+                    if let Some(&k) = code_pos.get(&i) {
+                        self.unsupported(k, format!("the built-in `{text}()`"));
+                    }
+                }
+                if UNMODELLED_BUILTINS.contains(&text) {
+                    if let Some(&k) = code_pos.get(&i) {
+                        self.unsupported(k, format!("the built-in `{text}`"));
+                    }
+                }
+                if text.starts_with("gl_Max") {
+                    continue;
+                }
+                // `T[](…)` and `T name[] = T[](…)`: naga needs the size.
+                let Some(&k) = code_pos.get(&i) else {
+                    continue;
+                };
+                if self.t(k + 1) == "[" && self.t(k + 2) == "]" && self.t(k + 3) == "(" {
+                    if let Some(close) = self.matching(k + 3) {
+                        let count = self.split_params(k + 4, close).len();
+                        self.insert(self.end(k + 1), count.to_string());
+                        // A declarator `name[] = T[](…)` just before gets the same size.
+                        if k >= 4
+                            && self.t(k - 1) == "="
+                            && self.t(k - 2) == "]"
+                            && self.t(k - 3) == "["
+                        {
+                            self.insert(self.end(k - 3), count.to_string());
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn need_global(&mut self, decl: String) {
+        if !self.globals_needed.contains(&decl) {
+            self.globals_needed.push(decl);
+        }
+    }
+
+    /// Renames identifiers the user may use but 450 reserves.
+    fn reserved_words(&mut self) {
+        let version = self.user_version();
+        for i in 0..self.toks.len() {
+            let t = self.toks[i];
+            if t.kind != Kind::Ident {
+                continue;
+            }
+            let text = t.text(self.src);
+            let Some(&(_, since)) = RESERVED_IN_450.iter().find(|r| r.0 == text) else {
+                continue;
+            };
+            if version >= since {
+                continue;
+            }
+            // Texture function names followed by '(' were rewritten already.
+            if TEXTURE_RENAMES.iter().any(|r| r.0 == text) {
+                let next = self.toks[i + 1..].iter().find(|t| !t.is_trivia());
+                if next.is_some_and(|n| n.text(self.src) == "(") {
+                    continue;
+                }
+            }
+            let renamed = format!("{PREFIX}kw_{text}");
+            self.renames.insert(renamed.clone(), text.to_string());
+            self.replace(t.start, t.end, renamed);
+        }
+    }
+
+    /// Puts the private globals the rewrites need before the first global declaration
+    /// that is outside any preprocessor conditional.
+    fn place_globals(&mut self) {
+        if self.globals_needed.is_empty() {
+            return;
+        }
+        let mut depth = 0i32;
+        let mut target = None;
+        let mut i = 0;
+        while i < self.toks.len() {
+            let t = self.toks[i];
+            if t.directive && t.text(self.src) == "#" {
+                let word = self.toks[i + 1..]
+                    .iter()
+                    .find(|t| !t.is_trivia())
+                    .map(|t| t.text(self.src))
+                    .unwrap_or("");
+                match word {
+                    "if" | "ifdef" | "ifndef" => depth += 1,
+                    "endif" => depth -= 1,
+                    _ => {}
+                }
+            } else if !t.directive && !t.is_trivia() && depth == 0 {
+                target = Some(t.start);
+                break;
+            }
+            i += 1;
+        }
+        let text = self.globals_needed.join(" ") + " ";
+        match target {
+            Some(offset) => self.edits.push(Edit {
+                start: offset,
+                end: offset,
+                text,
+                early: true,
+            }),
+            None => {
+                if let Some(last) = self.code.last().copied() {
+                    self.insert(self.toks[last].end, format!(" {text}"));
+                }
+            }
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Item {
+    Declaration { from: usize, to: usize },
+    Block { from: usize, open: usize, close: usize, end: usize },
+    Function { from: usize, open_paren: usize, close_paren: usize, body: (usize, usize) },
+}
+
+#[derive(Debug, Clone)]
+struct Decl {
+    from: usize,
+    to: usize,
+    layout: Option<(usize, usize)>,
+    quals: Vec<usize>,
+    ty: usize,
+    type_array: Option<(usize, usize)>,
+    declarators: Vec<Declarator>,
+}
+
+#[derive(Debug, Clone)]
+struct Declarator {
+    name: usize,
+    array: Option<(usize, usize)>,
+    init: Option<(usize, usize)>,
+}
+
+fn parse_int(s: &str) -> Option<u32> {
+    let s = s.trim_end_matches(['u', 'U']);
+    if let Some(hex) = s.strip_prefix("0x").or_else(|| s.strip_prefix("0X")) {
+        u32::from_str_radix(hex, 16).ok()
+    } else {
+        s.parse().ok()
+    }
+}

@@ -1,0 +1,215 @@
+//! A GLSL tokenizer that knows comments, preprocessor lines and literals.
+//!
+//! The bridge and the lint work on these tokens rather than on regexes, so a
+//! `uniform` inside a comment or a `texture2D` inside a macro body is seen for
+//! what it is. Every token keeps its byte span, line and column, and the
+//! trivia (white space, comments) are tokens too, so the text can be rebuilt
+//! exactly.
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Ident,
+    Number,
+    Punct,
+    Space,
+    Newline,
+    LineComment,
+    BlockComment,
+    /// Anything the tokenizer does not know (a stray `@` or `$`, a non-ASCII character).
+    Other,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Token {
+    pub kind: Kind,
+    pub start: usize,
+    pub end: usize,
+    /// 1-based line and byte column of the first character.
+    pub line: u32,
+    pub column: u32,
+    /// Part of a preprocessor line (`#` first on its line, through continuations).
+    pub directive: bool,
+}
+
+impl Token {
+    pub fn text<'a>(&self, src: &'a str) -> &'a str {
+        &src[self.start..self.end]
+    }
+
+    pub fn is_trivia(&self) -> bool {
+        matches!(
+            self.kind,
+            Kind::Space | Kind::Newline | Kind::LineComment | Kind::BlockComment
+        )
+    }
+}
+
+/// Multi-character operators, longest first.
+const PUNCTS: &[&str] = &[
+    "<<=", ">>=", "++", "--", "&&", "||", "^^", "<=", ">=", "==", "!=", "+=", "-=", "*=", "/=",
+    "%=", "&=", "|=", "^=", "<<", ">>", "##",
+];
+
+pub fn tokenize(src: &str) -> Vec<Token> {
+    let bytes = src.as_bytes();
+    let mut tokens = Vec::new();
+    let mut pos = 0;
+    let mut line = 1u32;
+    let mut line_start = 0usize;
+    // Whether only white space has been seen on the current line.
+    let mut at_line_start = true;
+    let mut in_directive = false;
+    while pos < bytes.len() {
+        let start = pos;
+        let start_line = line;
+        let column = (start - line_start) as u32 + 1;
+        let c = bytes[pos];
+        let kind = if c == b'\n' {
+            pos += 1;
+            Kind::Newline
+        } else if let Some(len) = continuation(&bytes[pos..]) {
+            // A line continuation: the directive goes on.
+            pos += len;
+            Kind::Space
+        } else if c.is_ascii_whitespace() {
+            while pos < bytes.len() && bytes[pos] != b'\n' && bytes[pos].is_ascii_whitespace() {
+                pos += 1;
+            }
+            Kind::Space
+        } else if c == b'/' && bytes.get(pos + 1) == Some(&b'/') {
+            while pos < bytes.len() && bytes[pos] != b'\n' {
+                // A backslash at the end of a line comment continues it, as in C.
+                if bytes[pos] == b'\\' && bytes.get(pos + 1) == Some(&b'\n') {
+                    pos += 1;
+                }
+                pos += 1;
+            }
+            Kind::LineComment
+        } else if c == b'/' && bytes.get(pos + 1) == Some(&b'*') {
+            pos += 2;
+            while pos < bytes.len() && !(bytes[pos] == b'*' && bytes.get(pos + 1) == Some(&b'/')) {
+                pos += 1;
+            }
+            pos = (pos + 2).min(bytes.len());
+            Kind::BlockComment
+        } else if c.is_ascii_alphabetic() || c == b'_' {
+            while pos < bytes.len() && (bytes[pos].is_ascii_alphanumeric() || bytes[pos] == b'_') {
+                pos += 1;
+            }
+            Kind::Ident
+        } else if c.is_ascii_digit()
+            || (c == b'.' && bytes.get(pos + 1).is_some_and(u8::is_ascii_digit))
+        {
+            let hex = c == b'0' && matches!(bytes.get(pos + 1), Some(b'x' | b'X'));
+            pos += 1;
+            while pos < bytes.len() {
+                let b = bytes[pos];
+                if b.is_ascii_alphanumeric() || b == b'_' || b == b'.' {
+                    pos += 1;
+                } else if !hex && (b == b'+' || b == b'-') && matches!(bytes[pos - 1], b'e' | b'E')
+                {
+                    pos += 1;
+                } else {
+                    break;
+                }
+            }
+            Kind::Number
+        } else if c.is_ascii_punctuation() {
+            let rest = &src[pos..];
+            let len = PUNCTS
+                .iter()
+                .find(|p| rest.starts_with(**p))
+                .map_or(1, |p| p.len());
+            pos += len;
+            Kind::Punct
+        } else {
+            // One whole UTF-8 character.
+            let ch_len = src[pos..].chars().next().map_or(1, char::len_utf8);
+            pos += ch_len;
+            Kind::Other
+        };
+        if kind == Kind::Punct && c == b'#' && at_line_start {
+            in_directive = true;
+        }
+        let directive = in_directive;
+        tokens.push(Token {
+            kind,
+            start,
+            end: pos,
+            line: start_line,
+            column,
+            directive,
+        });
+        // Advance the line counter over every newline the token holds.
+        for (i, b) in bytes[start..pos].iter().enumerate() {
+            if *b == b'\n' {
+                line += 1;
+                line_start = start + i + 1;
+            }
+        }
+        match kind {
+            Kind::Newline => {
+                at_line_start = true;
+                in_directive = false;
+            }
+            // A block comment spanning lines inside a directive ends it, as in cpp.
+            Kind::BlockComment if src[start..pos].contains('\n') => {
+                at_line_start = false;
+                in_directive = false;
+            }
+            Kind::Space | Kind::BlockComment => {}
+            _ => at_line_start = false,
+        }
+    }
+    tokens
+}
+
+/// The length of a backslash-newline (or backslash-CRLF) at the start of `rest`.
+fn continuation(rest: &[u8]) -> Option<usize> {
+    match rest {
+        [b'\\', b'\n', ..] => Some(2),
+        [b'\\', b'\r', b'\n', ..] => Some(3),
+        _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinds(src: &str) -> Vec<(Kind, &str, bool)> {
+        tokenize(src)
+            .into_iter()
+            .filter(|t| !t.is_trivia())
+            .map(|t| (t.kind, t.text(src), t.directive))
+            .collect()
+    }
+
+    #[test]
+    fn round_trips_and_counts_lines() {
+        let src = "#version 330 core\n/* a\n b */ uniform vec3 x; // c\nfloat f = 1.5e-3 + .5;\n";
+        let toks = tokenize(src);
+        let rebuilt: String = toks.iter().map(|t| t.text(src)).collect();
+        assert_eq!(rebuilt, src);
+        let f = toks.iter().find(|t| t.text(src) == "f").unwrap();
+        assert_eq!((f.line, f.column), (4, 7));
+        let u = toks.iter().find(|t| t.text(src) == "uniform").unwrap();
+        assert_eq!((u.line, u.column), (3, 6));
+    }
+
+    #[test]
+    fn directives_and_operators() {
+        let k = kinds("#define T(a) texture2D(a, \\\n uv)\nx <<= 0x1Fu;");
+        assert!(k.iter().take_while(|t| t.1 != "x").all(|t| t.2));
+        assert!(k.contains(&(Kind::Ident, "uv", true)));
+        assert!(k.contains(&(Kind::Punct, "<<=", false)));
+        assert!(k.contains(&(Kind::Number, "0x1Fu", false)));
+    }
+
+    #[test]
+    fn hash_mid_line_is_not_a_directive() {
+        let k = kinds("a # b\n  # if 1\n");
+        assert_eq!(k[1], (Kind::Punct, "#", false));
+        assert_eq!(k[3], (Kind::Punct, "#", true));
+    }
+}

@@ -1,0 +1,224 @@
+//! naga's verdict on a bridged shader, mapped back to the user's lines.
+//!
+//! The stages run in order: bridge → lint → naga parse → naga validate. Each
+//! reports [`Diagnostic`]s; none of them panics on user input (naga itself is
+//! run under `catch_unwind`, and a panic there becomes an internal error).
+
+use std::panic::{self, AssertUnwindSafe};
+
+use naga::front::glsl::{Frontend, Options};
+use naga::valid::{Capabilities, ValidationFlags, Validator};
+
+use super::bridge::{self, Bridged};
+use super::lint;
+use super::source::Expanded;
+use crate::diag::{Diagnostic, Location, Origin, Severity};
+use crate::stage::Stage;
+
+/// naga's judgement of one shader.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    Ok,
+    /// naga cannot model something the shader uses; the driver decides.
+    Unchecked,
+    Error,
+}
+
+impl Verdict {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Ok => "ok",
+            Verdict::Unchecked => "unchecked",
+            Verdict::Error => "error",
+        }
+    }
+}
+
+/// Everything the naga path learned about a shader.
+pub struct Validation {
+    pub verdict: Verdict,
+    pub diagnostics: Vec<Diagnostic>,
+    pub bridged: Bridged,
+    /// The validated module, when naga accepted it.
+    pub module: Option<naga::Module>,
+}
+
+impl Validation {
+    /// Why the verdict is `unchecked`, one construct per entry.
+    pub fn unchecked_reasons(&self) -> Vec<String> {
+        self.bridged
+            .unsupported
+            .iter()
+            .map(|u| format!("{} (line {})", u.construct, u.line))
+            .collect()
+    }
+}
+
+/// Bridges, lints and validates an expanded shader.
+pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
+    let bridged = bridge::bridge(&expanded.text, stage);
+    let mut diagnostics = lint::lint(expanded, &bridged, stage);
+    let lint_failed = diagnostics.iter().any(Diagnostic::is_error);
+
+    for u in &bridged.unsupported {
+        diagnostics.push(
+            Diagnostic::warning(
+                Origin::Naga,
+                format!(
+                    "naga cannot check {}; this shader is unchecked and the driver decides",
+                    u.construct
+                ),
+            )
+            .at(locate(expanded, u.line, u.column)),
+        );
+    }
+    let unchecked = !bridged.unsupported.is_empty();
+
+    let mut module = None;
+    let mut naga_failed = false;
+    let can_parse = bridged.version.is_some() && stage != Stage::Geometry;
+    if can_parse {
+        match run_naga(&bridged, stage) {
+            Ok(m) => module = Some(m),
+            Err(errors) => {
+                naga_failed = true;
+                for (span, message) in errors {
+                    let mut d = Diagnostic::error(Origin::Naga, bridged.user_message(&message));
+                    if let Some((start, end)) = span {
+                        let (line, column) = position(&bridged, start);
+                        d = d
+                            .at(locate(expanded, line, column))
+                            .with_length(end.saturating_sub(start) as u32);
+                    }
+                    if message.contains("by zero") {
+                        // GLSL leaves division by zero undefined, not ill-formed.
+                        d.severity = Severity::Warning;
+                    } else if unchecked {
+                        // naga's complaint may be about the very construct it cannot model.
+                        d.severity = Severity::Note;
+                        d.message = format!("(not blocking: shader is unchecked) {}", d.message);
+                    }
+                    diagnostics.push(d);
+                }
+            }
+        }
+    }
+
+    let _ = naga_failed;
+    let verdict = if lint_failed || diagnostics.iter().any(Diagnostic::is_error)
+    {
+        Verdict::Error
+    } else if unchecked {
+        Verdict::Unchecked
+    } else {
+        Verdict::Ok
+    };
+    Validation {
+        verdict,
+        diagnostics,
+        bridged,
+        module,
+    }
+}
+
+/// `(span, message)` for each naga error; a span is byte offsets into the bridged text.
+type NagaErrors = Vec<(Option<(usize, usize)>, String)>;
+
+fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErrors> {
+    let naga_stage = match stage {
+        Stage::Vertex => naga::ShaderStage::Vertex,
+        Stage::Fragment => naga::ShaderStage::Fragment,
+        Stage::Geometry => unreachable!("geometry shaders never reach naga"),
+    };
+    let mut options = Options::from(naga_stage);
+    for (k, v) in &bridged.defines {
+        options.defines.insert(k.clone(), v.clone());
+    }
+    let text = bridged.text.as_str();
+    let outcome = panic::catch_unwind(AssertUnwindSafe(|| {
+        let mut frontend = Frontend::default();
+        let module = match frontend.parse(&options, text) {
+            Ok(m) => m,
+            Err(e) => {
+                return Err(e
+                    .errors
+                    .iter()
+                    .map(|err| {
+                        let span = err.meta.to_range().map(|r| (r.start, r.end));
+                        (span, err.kind.to_string())
+                    })
+                    .collect());
+            }
+        };
+        let mut validator = Validator::new(ValidationFlags::all(), Capabilities::all());
+        match validator.validate(&module) {
+            Ok(_) => Ok(module),
+            Err(e) => {
+                // The innermost span is the failing expression; the first is
+                // usually the whole function, which would point at its header.
+                let span = e
+                    .spans()
+                    .filter_map(|(s, _)| s.to_range())
+                    .min_by_key(|r| r.end - r.start)
+                    .map(|r| (r.start, r.end));
+                Err(vec![(span, error_chain(e.as_inner()))])
+            }
+        }
+    }));
+    match outcome {
+        Ok(result) => result,
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            Err(vec![(
+                None,
+                format!("internal error: naga panicked ({what}); the driver decides"),
+            )])
+        }
+    }
+}
+
+/// naga's validation errors nest ("Function 'main' is invalid" → "Expression
+/// [3] is invalid" → the real reason); the reason is what the user needs.
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut parts = vec![e.to_string()];
+    let mut source = e.source();
+    while let Some(s) = source {
+        parts.push(s.to_string());
+        source = s.source();
+    }
+    // Most specific first, then the context.
+    let reason = parts.pop().unwrap_or_default();
+    if parts.is_empty() {
+        reason
+    } else {
+        format!("{reason} (in {})", parts.join(" > "))
+    }
+}
+
+/// 1-based (line, column) in the bridged text for a byte offset, with the
+/// column mapped back to the expanded text.
+fn position(bridged: &Bridged, offset: usize) -> (u32, u32) {
+    let offset = offset.min(bridged.text.len());
+    let before = &bridged.text[..offset];
+    let line = before.matches('\n').count() as u32 + 1;
+    let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+    let column = (offset - line_start) as u32 + 1;
+    (line, bridged.columns.to_input(line, column))
+}
+
+fn locate(expanded: &Expanded, line: u32, column: u32) -> Location {
+    expanded.locate(line, column).unwrap_or_else(|| Location {
+        file: expanded.files[0].path.clone(),
+        line,
+        column,
+    })
+}
+
+/// Where a naga-free judge (lint) found something, in user terms.
+pub fn user_location(expanded: &Expanded, line: u32, column: u32) -> Location {
+    locate(expanded, line, column)
+}

@@ -1,0 +1,13 @@
+//! shadelab: a live workbench for OpenGL 3.3 shaders.
+//!
+//! The library holds every stage; `main.rs` is a thin CLI over it.
+//! Dependencies point one way: `glsl` (no GL) and `gl` are the leaves.
+
+pub mod check;
+pub mod corpus;
+pub mod diag;
+pub mod gl;
+pub mod glsl;
+pub mod platform;
+pub mod report;
+pub mod stage;
