@@ -147,7 +147,8 @@ impl Checker {
         let mut messages = compiled.log;
         if link || stage == Stage::Geometry {
             let helper = if stage == Stage::Geometry {
-                match gl::compile_shader(&gl, Stage::Vertex, gl::pass_through_vertex_for_geometry()) {
+                match gl::compile_shader(&gl, Stage::Vertex, gl::pass_through_vertex_for_geometry())
+                {
                     Ok(v) => Some(v.shader),
                     Err(m) => return Ok(m),
                 }
@@ -178,7 +179,10 @@ fn driver_diagnostic(m: &DriverMessage, expanded: &Expanded) -> Diagnostic {
 
 /// The files to check under `paths`: files as given, folders searched for
 /// shader extensions (sorted, so output is stable).
-pub fn collect_files(paths: &[PathBuf], stage_override: Option<Stage>) -> std::io::Result<Vec<(PathBuf, Stage)>> {
+pub fn collect_files(
+    paths: &[PathBuf],
+    stage_override: Option<Stage>,
+) -> std::io::Result<Vec<(PathBuf, Stage)>> {
     let mut out = Vec::new();
     for path in paths {
         if path.is_dir() {
@@ -191,12 +195,14 @@ pub fn collect_files(paths: &[PathBuf], stage_override: Option<Stage>) -> std::i
                 }
             }
         } else if path.is_file() {
-            let stage = stage_override.or_else(|| Stage::from_path(path)).ok_or_else(|| {
-                std::io::Error::other(format!(
-                    "{}: cannot tell the stage from the extension; use --stage vert|frag|geom",
-                    path.display()
-                ))
-            })?;
+            let stage = stage_override
+                .or_else(|| Stage::from_path(path))
+                .ok_or_else(|| {
+                    std::io::Error::other(format!(
+                        "{}: cannot tell the stage from the extension; use --stage vert|frag|geom",
+                        path.display()
+                    ))
+                })?;
             out.push((path.clone(), stage));
         } else {
             return Err(std::io::Error::new(

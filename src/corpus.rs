@@ -54,19 +54,36 @@ pub fn read_manifest(path: &Path) -> Result<Vec<Case>, ManifestError> {
         }
         let cols: Vec<&str> = row.split('\t').collect();
         if cols.len() != 5 {
-            return Err(bad(line, format!("expected 5 tab-separated columns, found {}", cols.len())));
+            return Err(bad(
+                line,
+                format!("expected 5 tab-separated columns, found {}", cols.len()),
+            ));
         }
-        let stage = Stage::from_short(cols[1])
-            .ok_or_else(|| bad(line, format!("stage `{}` is not vert, frag or geom", cols[1])))?;
+        let stage = Stage::from_short(cols[1]).ok_or_else(|| {
+            bad(
+                line,
+                format!("stage `{}` is not vert, frag or geom", cols[1]),
+            )
+        })?;
         let expect_pass = match cols[3] {
             "pass" => true,
             "fail" => false,
-            other => return Err(bad(line, format!("expect_result `{other}` is not pass or fail"))),
+            other => {
+                return Err(bad(
+                    line,
+                    format!("expect_result `{other}` is not pass or fail"),
+                ));
+            }
         };
         let check_link = match cols[4] {
             "true" => true,
             "false" => false,
-            other => return Err(bad(line, format!("check_link `{other}` is not true or false"))),
+            other => {
+                return Err(bad(
+                    line,
+                    format!("check_link `{other}` is not true or false"),
+                ));
+            }
         };
         cases.push(Case {
             path: base.join(cols[0]),
@@ -147,9 +164,10 @@ pub fn run(cases: &[Case], checker: &mut Checker, base: &Path) -> CorpusReport {
             }
         }
         if report.driver_ok.is_some() {
-            if let (Some(ours), Some(driver)) =
-                (report.first_error_line(false), report.first_error_line(true))
-            {
+            if let (Some(ours), Some(driver)) = (
+                report.first_error_line(false),
+                report.first_error_line(true),
+            ) {
                 r.line_match.compared += 1;
                 if ours == driver {
                     r.line_match.same_line += 1;

@@ -13,7 +13,11 @@ use shadelab::report::{self, Format};
 use shadelab::stage::Stage;
 
 #[derive(Parser)]
-#[command(name = "shadelab", version, about = "A live workbench for OpenGL 3.3 shaders")]
+#[command(
+    name = "shadelab",
+    version,
+    about = "A live workbench for OpenGL 3.3 shaders"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -71,7 +75,9 @@ fn run_check(paths: &[PathBuf], gl: bool, format: Format, stage: Option<Stage>) 
         }
     };
     if files.is_empty() {
-        eprintln!("shadelab: no shader files (.vert .vs .frag .fs .geom .gs) under the given paths");
+        eprintln!(
+            "shadelab: no shader files (.vert .vs .frag .fs .geom .gs) under the given paths"
+        );
         return ExitCode::from(2);
     }
     let mut checker = Checker::new(gl);

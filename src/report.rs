@@ -45,7 +45,10 @@ pub fn human(report: &FileReport) -> String {
     let mut ids = Vec::new();
     if let Some(expanded) = &report.expanded {
         for f in &expanded.files {
-            ids.push((f.path.clone(), files.add(f.path.display().to_string(), f.text.clone())));
+            ids.push((
+                f.path.clone(),
+                files.add(f.path.display().to_string(), f.text.clone()),
+            ));
         }
     }
     let config = Config::default();
@@ -95,7 +98,9 @@ fn byte_range(text: &str, line: u32, column: u32, length: u32) -> Option<std::op
     }
     let line_len = text[start..].find('\n').unwrap_or(text.len() - start);
     let col = (column.max(1) as usize - 1).min(line_len);
-    let len = (length as usize).max(1).min(line_len.saturating_sub(col).max(1));
+    let len = (length as usize)
+        .max(1)
+        .min(line_len.saturating_sub(col).max(1));
     let end = (start + col + len).min(text.len());
     Some(start + col..end.max(start + col))
 }
@@ -136,10 +141,10 @@ pub fn json(reports: &[FileReport]) -> String {
                 .iter()
                 .map(|d| JsonDiagnostic {
                     severity: d.severity.as_str(),
-                    file: d
-                        .location
-                        .as_ref()
-                        .map_or_else(|| r.path.display().to_string(), |l| l.file.display().to_string()),
+                    file: d.location.as_ref().map_or_else(
+                        || r.path.display().to_string(),
+                        |l| l.file.display().to_string(),
+                    ),
                     line: d.location.as_ref().map_or(0, |l| l.line),
                     column: d.location.as_ref().map_or(0, |l| l.column),
                     message: &d.message,

@@ -534,7 +534,10 @@ impl<'a> Bridge<'a> {
             self.t(k) == "main" && self.t(k + 1) == "(" && self.kind(k - 1) == Some(Kind::Ident)
         });
         // naga also insists that a vertex shader writes gl_Position; GLSL does not.
-        let writes_position = self.code.iter().any(|&i| self.toks[i].text(self.src) == "gl_Position");
+        let writes_position = self
+            .code
+            .iter()
+            .any(|&i| self.toks[i].text(self.src) == "gl_Position");
         let position = if self.stage == Stage::Vertex && !writes_position {
             " gl_Position = vec4(0.0);"
         } else {
@@ -545,9 +548,11 @@ impl<'a> Bridge<'a> {
                 self.insert(self.toks[last].end, format!(" void main() {{{position} }}"));
             }
         } else if !position.is_empty() {
-            let main = (1..self.code.len())
-                .find(|&k| self.t(k) == "main" && self.t(k + 1) == "(" && self.kind(k - 1) == Some(Kind::Ident));
-            if let Some(brace) = main.and_then(|m| (m..self.code.len()).find(|&q| self.t(q) == "{")) {
+            let main = (1..self.code.len()).find(|&k| {
+                self.t(k) == "main" && self.t(k + 1) == "(" && self.kind(k - 1) == Some(Kind::Ident)
+            });
+            if let Some(brace) = main.and_then(|m| (m..self.code.len()).find(|&q| self.t(q) == "{"))
+            {
                 self.insert(self.end(brace), position);
             }
         }
@@ -561,7 +566,9 @@ impl<'a> Bridge<'a> {
         while k < self.code.len() {
             match self.t(k) {
                 "precision" => {
-                    let semi = (k..self.code.len()).find(|&q| self.t(q) == ";").unwrap_or(k);
+                    let semi = (k..self.code.len())
+                        .find(|&q| self.t(q) == ";")
+                        .unwrap_or(k);
                     if (k..semi).any(|q| is_sampler_type(self.t(q))) {
                         self.replace(self.start(k), self.end(semi), "");
                     }
@@ -592,7 +599,9 @@ impl<'a> Bridge<'a> {
             // Gather this directive's tokens.
             let mut j = i + 1;
             let mut words = Vec::new();
-            while j < self.toks.len() && self.toks[j].directive && self.toks[j].kind != Kind::Newline
+            while j < self.toks.len()
+                && self.toks[j].directive
+                && self.toks[j].kind != Kind::Newline
             {
                 if !self.toks[j].is_trivia() {
                     words.push(j);
@@ -630,7 +639,8 @@ impl<'a> Bridge<'a> {
                             && self.toks[words[n - 2]].text(self.src) == "defined"));
                 if self.toks[w].text(self.src) == "##" {
                     self.unsupported.push(Unsupported {
-                        construct: "token pasting (`##`) in a macro (naga's preprocessor lacks it)".into(),
+                        construct: "token pasting (`##`) in a macro (naga's preprocessor lacks it)"
+                            .into(),
                         line: self.toks[w].line,
                         column: self.toks[w].column,
                     });
@@ -641,7 +651,8 @@ impl<'a> Bridge<'a> {
         }
         let version = self.user_version();
         // naga's preprocessor does not define __VERSION__; the user's value is what counts.
-        self.defines.push(("__VERSION__".into(), version.to_string()));
+        self.defines
+            .push(("__VERSION__".into(), version.to_string()));
         if version >= 150 && !self.version.is_some_and(|v| v.compatibility) {
             self.defines.push(("GL_core_profile".into(), "1".into()));
         }
@@ -714,7 +725,11 @@ impl<'a> Bridge<'a> {
         for item in &items {
             if let Item::Declaration { from, to } = *item {
                 if let Some((dir, loc)) = self.explicit_location(from, to) {
-                    let set = if dir == "in" { &mut used_in } else { &mut used_out };
+                    let set = if dir == "in" {
+                        &mut used_in
+                    } else {
+                        &mut used_out
+                    };
                     set.insert(loc);
                 }
             }
@@ -726,10 +741,18 @@ impl<'a> Bridge<'a> {
                 Item::Declaration { from, to } => {
                     self.declaration(from, to, &mut next_in, &mut next_out, &used_in, &used_out)
                 }
-                Item::Block { from, open, close, end } => self.block(from, open, close, end),
-                Item::Function { from, open_paren, close_paren, body } => {
-                    self.function(from, open_paren, close_paren, body)
-                }
+                Item::Block {
+                    from,
+                    open,
+                    close,
+                    end,
+                } => self.block(from, open, close, end),
+                Item::Function {
+                    from,
+                    open_paren,
+                    close_paren,
+                    body,
+                } => self.function(from, open_paren, close_paren, body),
             }
         }
     }
@@ -795,7 +818,11 @@ impl<'a> Bridge<'a> {
         let dir = (from..to).find_map(|k| match self.t(k) {
             "in" | "attribute" => Some("in"),
             "out" => Some("out"),
-            "varying" => Some(if self.stage == Stage::Vertex { "out" } else { "in" }),
+            "varying" => Some(if self.stage == Stage::Vertex {
+                "out"
+            } else {
+                "in"
+            }),
             _ => None,
         })?;
         let loc = (from..to).find(|&k| self.t(k) == "location")?;
@@ -934,9 +961,11 @@ impl<'a> Bridge<'a> {
         }
         if self.has_qual(&d, "uniform") {
             self.uniform(&d);
-        } else if d.quals.iter().any(|&k| {
-            matches!(self.t(k), "in" | "out" | "attribute" | "varying")
-        }) {
+        } else if d
+            .quals
+            .iter()
+            .any(|&k| matches!(self.t(k), "in" | "out" | "attribute" | "varying"))
+        {
             self.varying(&d, next_in, next_out, used_in, used_out);
         }
     }
@@ -972,7 +1001,10 @@ impl<'a> Bridge<'a> {
         if SAMPLERS.iter().any(|s| s.0 == ty)
             && (d.type_array.is_some() || d.declarators.iter().any(|dec| dec.array.is_some()))
         {
-            self.unsupported(d.ty, "an array of samplers (naga's GLSL front end has no binding arrays)");
+            self.unsupported(
+                d.ty,
+                "an array of samplers (naga's GLSL front end has no binding arrays)",
+            );
         }
         if let Some(&(_, texture, sampler)) = SAMPLERS.iter().find(|s| s.0 == ty) {
             // Combined sampler → a texture and a sampler per name, all on this line.
@@ -1015,7 +1047,8 @@ impl<'a> Bridge<'a> {
         // One block per declaration, in place: `layout(binding=N) uniform _sl_u_x { vec3 x; };`.
         let first = self.t(d.declarators[0].name).to_string();
         let block = format!("{PREFIX}u_{first}");
-        self.renames.insert(block.clone(), format!("uniform {first}"));
+        self.renames
+            .insert(block.clone(), format!("uniform {first}"));
         let binding = self.next_binding;
         self.next_binding += 1;
         self.replace(
@@ -1083,7 +1116,9 @@ impl<'a> Bridge<'a> {
         let interpolated = (self.stage == Stage::Vertex && dir == "out")
             || (self.stage == Stage::Fragment && dir == "in");
         let needs_flat = interpolated && is_integer_type(&ty) && !self.has_qual(d, "flat");
-        let explicit = d.layout.is_some_and(|(o, c)| (o..c).any(|k| self.t(k) == "location"));
+        let explicit = d
+            .layout
+            .is_some_and(|(o, c)| (o..c).any(|k| self.t(k) == "location"));
         let (next, used) = if dir == "in" {
             (next_in, used_in)
         } else {
@@ -1116,7 +1151,10 @@ impl<'a> Bridge<'a> {
                 return;
             }
             if explicit {
-                self.unsupported(d.ty, "a matrix stage input or output with an explicit location");
+                self.unsupported(
+                    d.ty,
+                    "a matrix stage input or output with an explicit location",
+                );
                 return;
             }
             let mut text = String::new();
@@ -1146,7 +1184,11 @@ impl<'a> Bridge<'a> {
             self.replace_range_keep_lines(d.layout.map_or(d.from, |l| l.0), d.to, text);
             return;
         }
-        let new_qual = if self.t(old_qual) != dir { Some(dir) } else { None };
+        let new_qual = if self.t(old_qual) != dir {
+            Some(dir)
+        } else {
+            None
+        };
         if d.declarators.len() == 1 {
             let flat = if needs_flat { "flat " } else { "" };
             if !explicit {
@@ -1189,7 +1231,10 @@ impl<'a> Bridge<'a> {
     /// Interface blocks: uniform blocks get a binding; in/out blocks naga cannot model.
     fn block(&mut self, from: usize, open: usize, close: usize, end: usize) {
         let kind = (from..open).map(|k| self.t(k)).find(|t| {
-            matches!(*t, "uniform" | "in" | "out" | "buffer" | "varying" | "attribute")
+            matches!(
+                *t,
+                "uniform" | "in" | "out" | "buffer" | "varying" | "attribute"
+            )
         });
         match kind {
             Some("uniform") => {
@@ -1213,7 +1258,10 @@ impl<'a> Bridge<'a> {
                         }
                         self.insert(self.end(l + 1), format!("binding={binding}, "));
                     }
-                    _ => self.insert(self.start(uniform_tok), format!("layout(binding={binding}) ")),
+                    _ => self.insert(
+                        self.start(uniform_tok),
+                        format!("layout(binding={binding}) "),
+                    ),
                 }
                 // Record members for reflection.
                 let mut k = open + 1;
@@ -1289,15 +1337,25 @@ impl<'a> Bridge<'a> {
             // `float[2]` array-typed, then maybe a name.
             let mut r = 0;
             if rest.first().is_some_and(|&k| self.t(k) == "[") {
-                r = rest.iter().position(|&k| self.t(k) == "]").map_or(rest.len(), |q| q + 1);
+                r = rest
+                    .iter()
+                    .position(|&k| self.t(k) == "]")
+                    .map_or(rest.len(), |q| q + 1);
             }
-            let name_k = rest.get(r).copied().filter(|&k| self.kind(k) == Some(Kind::Ident));
+            let name_k = rest
+                .get(r)
+                .copied()
+                .filter(|&k| self.kind(k) == Some(Kind::Ident));
             let ty = self.t(ty_k).to_string();
             let name = match name_k {
                 Some(k) => self.t(k).to_string(),
                 None => {
                     let invented = format!("{PREFIX}p{index}");
-                    let after = rest.get(r.wrapping_sub(1)).copied().filter(|_| r > 0).unwrap_or(ty_k);
+                    let after = rest
+                        .get(r.wrapping_sub(1))
+                        .copied()
+                        .filter(|_| r > 0)
+                        .unwrap_or(ty_k);
                     self.insert(self.end(after), format!(" {invented}"));
                     invented
                 }
@@ -1324,16 +1382,30 @@ impl<'a> Bridge<'a> {
         scope
     }
 
-    fn function(&mut self, from: usize, open_paren: usize, close_paren: usize, body: (usize, usize)) {
+    fn function(
+        &mut self,
+        from: usize,
+        open_paren: usize,
+        close_paren: usize,
+        body: (usize, usize),
+    ) {
         let name = self.t(open_paren - 1).to_string();
         let scope = self.parameters(open_paren, close_paren, true);
         self.function_body(body, &scope, name == "main");
         let _ = from;
     }
 
-    fn function_body(&mut self, (open, close): (usize, usize), params: &HashMap<String, SamplerVar>, is_main: bool) {
+    fn function_body(
+        &mut self,
+        (open, close): (usize, usize),
+        params: &HashMap<String, SamplerVar>,
+        is_main: bool,
+    ) {
         let lookup = |b: &Self, name: &str| -> Option<SamplerVar> {
-            params.get(name).or_else(|| b.global_samplers.get(name)).cloned()
+            params
+                .get(name)
+                .or_else(|| b.global_samplers.get(name))
+                .cloned()
         };
         // Call frames: (user function name or "", argument index, paren position).
         let mut frames: Vec<(String, usize)> = Vec::new();
@@ -1373,10 +1445,15 @@ impl<'a> Bridge<'a> {
                         last = self.matching(k + 1).unwrap_or(k);
                     }
                     let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
-                        self.sampler_params.get(callee).is_some_and(|ps| ps.contains(arg))
+                        self.sampler_params
+                            .get(callee)
+                            .is_some_and(|ps| ps.contains(arg))
                     });
                     let outer_call = frames.last().map(|f| f.0.clone()).unwrap_or_default();
-                    if var.integer && outer_call.starts_with("texture") && outer_call != "textureSize" {
+                    if var.integer
+                        && outer_call.starts_with("texture")
+                        && outer_call != "textureSize"
+                    {
                         self.unsupported(k, format!("`{outer_call}()` on an integer sampler"));
                     }
                     if pair_wanted {
@@ -1451,7 +1528,11 @@ impl<'a> Bridge<'a> {
                 }
                 "gl_ClipDistance" if !self.declared_clip_distance => {
                     // naga needs the array sized; GL 3.3 guarantees 8.
-                    let dir = if self.stage == Stage::Vertex { "out" } else { "in" };
+                    let dir = if self.stage == Stage::Vertex {
+                        "out"
+                    } else {
+                        "in"
+                    };
                     self.need_global(format!("{dir} float gl_ClipDistance[8];"));
                 }
                 _ => {}
@@ -1577,9 +1658,22 @@ impl<'a> Bridge<'a> {
 
 #[derive(Debug, Clone, Copy)]
 enum Item {
-    Declaration { from: usize, to: usize },
-    Block { from: usize, open: usize, close: usize, end: usize },
-    Function { from: usize, open_paren: usize, close_paren: usize, body: (usize, usize) },
+    Declaration {
+        from: usize,
+        to: usize,
+    },
+    Block {
+        from: usize,
+        open: usize,
+        close: usize,
+        end: usize,
+    },
+    Function {
+        from: usize,
+        open_paren: usize,
+        close_paren: usize,
+        body: (usize, usize),
+    },
 }
 
 #[derive(Debug, Clone)]

@@ -86,7 +86,8 @@ pub fn apply(src: &str, mut edits: Vec<Edit>) -> (String, ColumnMap) {
         kept.push(e);
     }
 
-    let mut out = String::with_capacity(src.len() + kept.iter().map(|e| e.text.len()).sum::<usize>());
+    let mut out =
+        String::with_capacity(src.len() + kept.iter().map(|e| e.text.len()).sum::<usize>());
     let line_count = src.matches('\n').count() + 1;
     let mut map = ColumnMap {
         lines: vec![Vec::new(); line_count],
@@ -98,18 +99,36 @@ pub fn apply(src: &str, mut edits: Vec<Edit>) -> (String, ColumnMap) {
 
     let mut pos = 0usize;
     let mut out_line_start = 0usize;
-    let copy = |out: &mut String, map: &mut ColumnMap, from: usize, to: usize, out_line_start: &mut usize| {
+    let copy = |out: &mut String,
+                map: &mut ColumnMap,
+                from: usize,
+                to: usize,
+                out_line_start: &mut usize| {
         // Copy input text, starting a fresh anchor on each line touched by edits.
         let mut seg_start = from;
         for (i, _) in src[from..to].match_indices('\n') {
             let nl = from + i;
-            push_copied(map, out, &line_starts, line_of(seg_start), seg_start, *out_line_start);
+            push_copied(
+                map,
+                out,
+                &line_starts,
+                line_of(seg_start),
+                seg_start,
+                *out_line_start,
+            );
             out.push_str(&src[seg_start..=nl]);
             *out_line_start = out.len();
             seg_start = nl + 1;
         }
         if seg_start < to {
-            push_copied(map, out, &line_starts, line_of(seg_start), seg_start, *out_line_start);
+            push_copied(
+                map,
+                out,
+                &line_starts,
+                line_of(seg_start),
+                seg_start,
+                *out_line_start,
+            );
             out.push_str(&src[seg_start..to]);
         }
     };
@@ -174,9 +193,15 @@ mod tests {
         // Replace "uniform" (8..15) and insert after ';' (23).
         let (out, map) = apply(
             src,
-            vec![edit(8, 15, "layout(binding=0) uniform B {"), edit(24, 24, " };")],
+            vec![
+                edit(8, 15, "layout(binding=0) uniform B {"),
+                edit(24, 24, " };"),
+            ],
         );
-        assert_eq!(out, "abc def\nlayout(binding=0) uniform B { vec3 x; };\nend\n");
+        assert_eq!(
+            out,
+            "abc def\nlayout(binding=0) uniform B { vec3 x; };\nend\n"
+        );
         assert_eq!(out.lines().count(), src.lines().count());
         // "x" is at output column 36 (1-based) and input column 14.
         let out_col = out.lines().nth(1).unwrap().find(" x;").unwrap() as u32 + 2;

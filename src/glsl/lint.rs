@@ -63,10 +63,18 @@ impl Linter<'_> {
                 };
                 self.out.push(d);
             }
-            Some(v) if !matches!(v.number, 110 | 120 | 130 | 140 | 150 | 330 | 400 | 410 | 420 | 430 | 440 | 450 | 460) => {
+            Some(v)
+                if !matches!(
+                    v.number,
+                    110 | 120 | 130 | 140 | 150 | 330 | 400 | 410 | 420 | 430 | 440 | 450 | 460
+                ) =>
+            {
                 self.out.push(
-                    Diagnostic::error(Origin::Lint, format!("#version {}: no such GLSL version", v.number))
-                        .at(user_location(self.expanded, v.line, 1)),
+                    Diagnostic::error(
+                        Origin::Lint,
+                        format!("#version {}: no such GLSL version", v.number),
+                    )
+                    .at(user_location(self.expanded, v.line, 1)),
                 );
             }
             _ => {}

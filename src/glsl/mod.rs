@@ -1,9 +1,9 @@
 //! The GLSL pipeline, with no GL: sources and includes, the dialect bridge,
 //! lint, naga validation and reflection.
 
-pub mod source;
-pub mod token;
 pub mod bridge;
 pub mod edit;
 pub mod lint;
+pub mod source;
+pub mod token;
 pub mod validate;

@@ -105,8 +105,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
     }
 
     let _ = naga_failed;
-    let verdict = if lint_failed || diagnostics.iter().any(Diagnostic::is_error)
-    {
+    let verdict = if lint_failed || diagnostics.iter().any(Diagnostic::is_error) {
         Verdict::Error
     } else if unchecked {
         Verdict::Unchecked
