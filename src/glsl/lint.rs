@@ -1,10 +1,14 @@
-//! What naga-after-the-bridge accepts but GLSL ≤ 3.30 rejects.
+//! What naga-after-the-bridge accepts but GLSL 1.30–3.30 rejects.
 //!
 //! naga checks Vulkan GLSL 450, which is looser than 1.30–3.30 in places
-//! (implicit int→uint, extra constructor arguments, reserved words). Each rule
-//! here is a rule of the user's GLSL version, checked on tokens.
+//! (implicit int→uint, reserved words, qualifier order, the fixed-function
+//! built-ins of 1.30). Each rule here is a rule of the user's GLSL version,
+//! checked on the user's tokens (not the bridged text), so every diagnostic
+//! lands on the user's own line. Rules are listed in docs/VALIDATION.md.
 
-use super::bridge::Bridged;
+use std::collections::{HashMap, HashSet};
+
+use super::bridge::{self, Bridged};
 use super::source::Expanded;
 use super::token::{self, Kind, Token};
 use super::validate::user_location;
@@ -13,34 +17,361 @@ use crate::stage::Stage;
 
 pub fn lint(expanded: &Expanded, bridged: &Bridged, stage: Stage) -> Vec<Diagnostic> {
     let tokens = token::tokenize(&expanded.text);
+    let version = bridged.version.map_or(110, |v| v.number);
+    let compatibility = version < 140 || bridged.version.is_some_and(|v| v.compatibility);
     let mut l = Linter {
         src: &expanded.text,
         expanded,
-        bridged,
         stage,
-        code: tokens
-            .iter()
-            .copied()
-            .filter(|t| !t.is_trivia() && !t.directive)
-            .collect(),
+        version,
+        compatibility,
+        all: tokens.clone(),
+        code: active_code(&expanded.text, &tokens, bridged),
         out: Vec::new(),
+        structs: HashSet::new(),
+        globals: HashMap::new(),
+        locals: HashMap::new(),
     };
-    l.version();
+    l.version_line(bridged);
+    l.collect_declarations();
+    l.reserved_words();
+    l.builtins();
+    l.qualifiers();
+    l.stage_interface();
+    l.interface_blocks();
+    l.assignments();
+    l.conversions();
+    l.literals();
+    l.indexing();
+    l.texel_offsets();
+    l.fragment_outputs();
+    l.frag_coord_layouts();
+    // One message per line and text is enough.
+    let mut seen = HashSet::new();
+    l.out.retain(|d| seen.insert((d.line(), d.message.clone())));
     l.out
+}
+
+/// A declared variable as far as the lint needs it.
+#[derive(Debug, Clone)]
+struct Var {
+    ty: String,
+    quals: Vec<String>,
+    /// `Some(None)`: an array of unknown size; `Some(Some(n))`: of size n.
+    array: Option<Option<u64>>,
 }
 
 struct Linter<'a> {
     src: &'a str,
     expanded: &'a Expanded,
-    bridged: &'a Bridged,
-    #[allow(dead_code)]
     stage: Stage,
+    version: u32,
+    /// The fixed-function built-ins exist (GLSL 1.30, or a compatibility profile).
+    compatibility: bool,
+    all: Vec<Token>,
     code: Vec<Token>,
     out: Vec<Diagnostic>,
+    structs: HashSet<String>,
+    globals: HashMap<String, Var>,
+    /// Locals and parameters; a name declared with two types is dropped.
+    locals: HashMap<String, Option<Var>>,
+}
+
+const BASIC_TYPES: &[&str] = &[
+    "void", "bool", "int", "uint", "float", "vec2", "vec3", "vec4", "bvec2", "bvec3", "bvec4",
+    "ivec2", "ivec3", "ivec4", "uvec2", "uvec3", "uvec4", "mat2", "mat3", "mat4", "mat2x2",
+    "mat2x3", "mat2x4", "mat3x2", "mat3x3", "mat3x4", "mat4x2", "mat4x3", "mat4x4",
+];
+
+const QUALIFIER_WORDS: &[&str] = &[
+    "const",
+    "uniform",
+    "in",
+    "out",
+    "inout",
+    "attribute",
+    "varying",
+    "centroid",
+    "flat",
+    "smooth",
+    "noperspective",
+    "invariant",
+    "highp",
+    "mediump",
+    "lowp",
+    "layout",
+];
+
+const OTHER_KEYWORDS: &[&str] = &[
+    "break",
+    "continue",
+    "do",
+    "for",
+    "while",
+    "switch",
+    "case",
+    "default",
+    "if",
+    "else",
+    "true",
+    "false",
+    "discard",
+    "return",
+    "struct",
+    "precision",
+];
+
+const ASSIGN_OPS: &[&str] = &[
+    "=", "+=", "-=", "*=", "/=", "%=", "<<=", ">>=", "&=", "|=", "^=",
+];
+
+/// Words GLSL 1.30 reserves for future use (section 3.6), with the version
+/// from which each is no longer merely reserved (it became a keyword or was dropped).
+const RESERVED: &[(&str, u32)] = &[
+    ("common", 9999),
+    ("partition", 9999),
+    ("active", 9999),
+    ("asm", 9999),
+    ("class", 9999),
+    ("union", 9999),
+    ("enum", 9999),
+    ("typedef", 9999),
+    ("template", 9999),
+    ("this", 9999),
+    ("goto", 9999),
+    ("inline", 9999),
+    ("noinline", 9999),
+    ("volatile", 420),
+    ("public", 9999),
+    ("static", 9999),
+    ("extern", 9999),
+    ("external", 9999),
+    ("interface", 9999),
+    ("long", 9999),
+    ("short", 9999),
+    ("double", 400),
+    ("half", 9999),
+    ("fixed", 9999),
+    ("unsigned", 9999),
+    ("superp", 9999),
+    ("input", 9999),
+    ("output", 9999),
+    ("hvec2", 9999),
+    ("hvec3", 9999),
+    ("hvec4", 9999),
+    ("dvec2", 400),
+    ("dvec3", 400),
+    ("dvec4", 400),
+    ("fvec2", 9999),
+    ("fvec3", 9999),
+    ("fvec4", 9999),
+    ("sampler2DRect", 140),
+    ("sampler3DRect", 9999),
+    ("sampler2DRectShadow", 140),
+    ("samplerBuffer", 140),
+    ("filter", 9999),
+    ("image1D", 420),
+    ("image2D", 420),
+    ("image3D", 420),
+    ("imageCube", 420),
+    ("iimage1D", 420),
+    ("iimage2D", 420),
+    ("iimage3D", 420),
+    ("iimageCube", 420),
+    ("uimage1D", 420),
+    ("uimage2D", 420),
+    ("uimage3D", 420),
+    ("uimageCube", 420),
+    ("image1DArray", 420),
+    ("image2DArray", 420),
+    ("iimage1DArray", 420),
+    ("iimage2DArray", 420),
+    ("uimage1DArray", 420),
+    ("uimage2DArray", 420),
+    ("image1DShadow", 9999),
+    ("image2DShadow", 9999),
+    ("image1DArrayShadow", 9999),
+    ("image2DArrayShadow", 9999),
+    ("imageBuffer", 420),
+    ("iimageBuffer", 420),
+    ("uimageBuffer", 420),
+    ("sizeof", 9999),
+    ("cast", 9999),
+    ("namespace", 9999),
+    ("using", 9999),
+    ("row_major", 140),
+    ("packed", 140),
+];
+
+/// Built-ins of the core language, by stage and the version that added them.
+const CORE_BUILTINS: &[(&str, &[Stage], u32)] = &[
+    ("gl_Position", &[Stage::Vertex, Stage::Geometry], 130),
+    ("gl_PointSize", &[Stage::Vertex, Stage::Geometry], 130),
+    (
+        "gl_ClipDistance",
+        &[Stage::Vertex, Stage::Fragment, Stage::Geometry],
+        130,
+    ),
+    ("gl_VertexID", &[Stage::Vertex], 130),
+    ("gl_InstanceID", &[Stage::Vertex], 140),
+    (
+        "gl_PerVertex",
+        &[Stage::Vertex, Stage::Geometry, Stage::Fragment],
+        150,
+    ),
+    ("gl_in", &[Stage::Geometry], 150),
+    ("gl_Layer", &[Stage::Geometry], 150),
+    ("gl_PrimitiveIDIn", &[Stage::Geometry], 150),
+    ("gl_PrimitiveID", &[Stage::Geometry, Stage::Fragment], 150),
+    ("gl_FragCoord", &[Stage::Fragment], 130),
+    ("gl_FrontFacing", &[Stage::Fragment], 130),
+    ("gl_PointCoord", &[Stage::Fragment], 130),
+    ("gl_FragDepth", &[Stage::Fragment], 130),
+    // Deprecated but still in the core language up to 3.30 (Mesa agrees).
+    ("gl_FragColor", &[Stage::Fragment], 130),
+    ("gl_FragData", &[Stage::Fragment], 130),
+    (
+        "gl_DepthRange",
+        &[Stage::Vertex, Stage::Fragment, Stage::Geometry],
+        130,
+    ),
+    (
+        "gl_DepthRangeParameters",
+        &[Stage::Vertex, Stage::Fragment, Stage::Geometry],
+        130,
+    ),
+];
+
+const ALL_STAGES: &[Stage] = &[Stage::Vertex, Stage::Fragment, Stage::Geometry];
+
+const CORE_CONSTANTS: &[(&str, u32)] = &[
+    ("gl_MaxVertexAttribs", 130),
+    ("gl_MaxVertexUniformComponents", 130),
+    ("gl_MaxVaryingFloats", 130),
+    ("gl_MaxVaryingComponents", 130),
+    ("gl_MaxVertexTextureImageUnits", 130),
+    ("gl_MaxCombinedTextureImageUnits", 130),
+    ("gl_MaxTextureImageUnits", 130),
+    ("gl_MaxFragmentUniformComponents", 130),
+    ("gl_MaxDrawBuffers", 130),
+    ("gl_MaxClipDistances", 130),
+    ("gl_MaxVertexOutputComponents", 150),
+    ("gl_MaxGeometryInputComponents", 150),
+    ("gl_MaxGeometryOutputComponents", 150),
+    ("gl_MaxFragmentInputComponents", 150),
+    ("gl_MaxGeometryTextureImageUnits", 150),
+    ("gl_MaxGeometryOutputVertices", 150),
+    ("gl_MaxGeometryTotalOutputComponents", 150),
+    ("gl_MaxGeometryUniformComponents", 150),
+    ("gl_MaxGeometryVaryingComponents", 150),
+];
+
+/// The fixed-function built-ins: in 1.30 and in compatibility profiles only.
+const COMPAT_BUILTINS: &[(&str, &[Stage])] = &[
+    ("gl_ClipVertex", &[Stage::Vertex]),
+    ("gl_Vertex", &[Stage::Vertex]),
+    ("gl_Normal", &[Stage::Vertex]),
+    ("gl_MultiTexCoord0", &[Stage::Vertex]),
+    ("gl_MultiTexCoord1", &[Stage::Vertex]),
+    ("gl_MultiTexCoord2", &[Stage::Vertex]),
+    ("gl_MultiTexCoord3", &[Stage::Vertex]),
+    ("gl_MultiTexCoord4", &[Stage::Vertex]),
+    ("gl_MultiTexCoord5", &[Stage::Vertex]),
+    ("gl_MultiTexCoord6", &[Stage::Vertex]),
+    ("gl_MultiTexCoord7", &[Stage::Vertex]),
+    ("gl_FogCoord", &[Stage::Vertex]),
+    ("gl_FrontColor", &[Stage::Vertex]),
+    ("gl_BackColor", &[Stage::Vertex]),
+    ("gl_FrontSecondaryColor", &[Stage::Vertex]),
+    ("gl_BackSecondaryColor", &[Stage::Vertex]),
+    ("gl_Color", ALL_STAGES),
+    ("gl_SecondaryColor", ALL_STAGES),
+    ("gl_TexCoord", ALL_STAGES),
+    ("gl_FogFragCoord", ALL_STAGES),
+    ("gl_ModelViewMatrix", ALL_STAGES),
+    ("gl_ProjectionMatrix", ALL_STAGES),
+    ("gl_ModelViewProjectionMatrix", ALL_STAGES),
+    ("gl_TextureMatrix", ALL_STAGES),
+    ("gl_NormalMatrix", ALL_STAGES),
+    ("gl_ModelViewMatrixInverse", ALL_STAGES),
+    ("gl_ProjectionMatrixInverse", ALL_STAGES),
+    ("gl_ModelViewProjectionMatrixInverse", ALL_STAGES),
+    ("gl_TextureMatrixInverse", ALL_STAGES),
+    ("gl_ModelViewMatrixTranspose", ALL_STAGES),
+    ("gl_ProjectionMatrixTranspose", ALL_STAGES),
+    ("gl_ModelViewProjectionMatrixTranspose", ALL_STAGES),
+    ("gl_TextureMatrixTranspose", ALL_STAGES),
+    ("gl_ModelViewMatrixInverseTranspose", ALL_STAGES),
+    ("gl_ProjectionMatrixInverseTranspose", ALL_STAGES),
+    ("gl_ModelViewProjectionMatrixInverseTranspose", ALL_STAGES),
+    ("gl_TextureMatrixInverseTranspose", ALL_STAGES),
+    ("gl_NormalScale", ALL_STAGES),
+    ("gl_ClipPlane", ALL_STAGES),
+    ("gl_Point", ALL_STAGES),
+    ("gl_PointParameters", ALL_STAGES),
+    ("gl_FrontMaterial", ALL_STAGES),
+    ("gl_BackMaterial", ALL_STAGES),
+    ("gl_MaterialParameters", ALL_STAGES),
+    ("gl_LightSource", ALL_STAGES),
+    ("gl_LightSourceParameters", ALL_STAGES),
+    ("gl_LightModel", ALL_STAGES),
+    ("gl_LightModelParameters", ALL_STAGES),
+    ("gl_FrontLightModelProduct", ALL_STAGES),
+    ("gl_BackLightModelProduct", ALL_STAGES),
+    ("gl_LightModelProducts", ALL_STAGES),
+    ("gl_FrontLightProduct", ALL_STAGES),
+    ("gl_BackLightProduct", ALL_STAGES),
+    ("gl_LightProducts", ALL_STAGES),
+    ("gl_TextureEnvColor", ALL_STAGES),
+    ("gl_EyePlaneS", ALL_STAGES),
+    ("gl_EyePlaneT", ALL_STAGES),
+    ("gl_EyePlaneR", ALL_STAGES),
+    ("gl_EyePlaneQ", ALL_STAGES),
+    ("gl_ObjectPlaneS", ALL_STAGES),
+    ("gl_ObjectPlaneT", ALL_STAGES),
+    ("gl_ObjectPlaneR", ALL_STAGES),
+    ("gl_ObjectPlaneQ", ALL_STAGES),
+    ("gl_Fog", ALL_STAGES),
+    ("gl_FogParameters", ALL_STAGES),
+    ("gl_MaxLights", ALL_STAGES),
+    ("gl_MaxClipPlanes", ALL_STAGES),
+    ("gl_MaxTextureUnits", ALL_STAGES),
+    ("gl_MaxTextureCoords", ALL_STAGES),
+];
+
+fn is_type_word(t: &str) -> bool {
+    BASIC_TYPES.contains(&t) || bridge::is_sampler_type(t)
+}
+
+fn is_signed_int(t: &str) -> bool {
+    matches!(t, "int" | "ivec2" | "ivec3" | "ivec4")
+}
+
+fn is_unsigned_int(t: &str) -> bool {
+    matches!(t, "uint" | "uvec2" | "uvec3" | "uvec4")
+}
+
+fn vector_size(t: &str) -> Option<char> {
+    match t {
+        "int" | "uint" | "float" | "bool" => Some('1'),
+        _ if t.ends_with(['2', '3', '4']) && t.contains("vec") => t.chars().last(),
+        _ => None,
+    }
 }
 
 impl Linter<'_> {
-    fn error_at(&mut self, tok: Token, message: impl Into<String>) {
+    fn t(&self, k: usize) -> &str {
+        self.code.get(k).map_or("", |t| t.text(self.src))
+    }
+
+    fn error_at(&mut self, k: usize, message: impl Into<String>) {
+        let Some(tok) = self.code.get(k).copied() else {
+            return;
+        };
+        self.error_tok(tok, message);
+    }
+
+    fn error_tok(&mut self, tok: Token, message: impl Into<String>) {
         let loc = user_location(self.expanded, tok.line, tok.column);
         self.out.push(
             Diagnostic::error(Origin::Lint, message)
@@ -49,36 +380,1344 @@ impl Linter<'_> {
         );
     }
 
-    fn version(&mut self) {
-        match self.bridged.version {
+    fn matching(&self, k: usize) -> Option<usize> {
+        let (open, close) = match self.t(k) {
+            "(" => ("(", ")"),
+            "[" => ("[", "]"),
+            "{" => ("{", "}"),
+            _ => return None,
+        };
+        let mut depth = 0;
+        for j in k..self.code.len() {
+            if self.t(j) == open {
+                depth += 1;
+            } else if self.t(j) == close {
+                depth -= 1;
+                if depth == 0 {
+                    return Some(j);
+                }
+            }
+        }
+        None
+    }
+
+    fn is_type(&self, t: &str) -> bool {
+        is_type_word(t) || self.structs.contains(t)
+    }
+
+    fn ver(&self) -> String {
+        format!("GLSL {}.{:02}", self.version / 100, self.version % 100)
+    }
+
+    fn var(&self, name: &str) -> Option<&Var> {
+        match self.locals.get(name) {
+            Some(Some(v)) => Some(v),
+            Some(None) => None,
+            None => self.globals.get(name),
+        }
+    }
+
+    // ---- rules ----
+
+    fn version_line(&mut self, bridged: &Bridged) {
+        match bridged.version {
             None => {
-                let first = self.code.first().copied();
                 let d = Diagnostic::error(
                     Origin::Lint,
                     "missing #version: without one a shader is GLSL 1.10; write `#version 330 core`",
                 );
-                let d = match first {
-                    Some(t) => d.at(user_location(self.expanded, t.line, t.column)),
-                    None => d.at(user_location(self.expanded, 1, 1)),
-                };
-                self.out.push(d);
+                let (line, column) = self.code.first().map_or((1, 1), |t| (t.line, t.column));
+                self.out
+                    .push(d.at(user_location(self.expanded, line, column)));
             }
-            Some(v)
-                if !matches!(
+            Some(v) => {
+                let known = matches!(
                     v.number,
                     110 | 120 | 130 | 140 | 150 | 330 | 400 | 410 | 420 | 430 | 440 | 450 | 460
-                ) =>
-            {
-                self.out.push(
-                    Diagnostic::error(
-                        Origin::Lint,
-                        format!("#version {}: no such GLSL version", v.number),
-                    )
-                    .at(user_location(self.expanded, v.line, 1)),
                 );
+                let loc = user_location(self.expanded, v.line, 1);
+                if !known {
+                    self.out.push(
+                        Diagnostic::error(
+                            Origin::Lint,
+                            format!("#version {}: no such GLSL version", v.number),
+                        )
+                        .at(loc),
+                    );
+                    return;
+                }
+                // The word after the number, if any.
+                let words: Vec<&str> = self
+                    .expanded
+                    .text
+                    .lines()
+                    .nth(v.line as usize - 1)
+                    .unwrap_or("")
+                    .split("//")
+                    .next()
+                    .unwrap_or("")
+                    .split_whitespace()
+                    .collect();
+                let profile = words
+                    .iter()
+                    .position(|w| w.ends_with("version"))
+                    .and_then(|i| words.get(i + 2));
+                if let Some(p) = profile {
+                    if v.number < 150 {
+                        self.out.push(
+                            Diagnostic::error(
+                                Origin::Lint,
+                                format!(
+                                    "#version {}: profiles (`{p}`) exist from GLSL 1.50",
+                                    v.number
+                                ),
+                            )
+                            .at(loc.clone()),
+                        );
+                    } else if *p != "core" && *p != "compatibility" {
+                        self.out.push(
+                            Diagnostic::error(
+                                Origin::Lint,
+                                format!("\"{p}\" is not a shading language profile; it must be `core` or `compatibility`"),
+                            )
+                            .at(loc.clone()),
+                        );
+                    }
+                }
+                if v.number < 130 {
+                    self.out.push(
+                        Diagnostic::warning(
+                            Origin::Lint,
+                            format!(
+                                "#version {}: shadelab targets GLSL 1.30–3.30; older shaders are checked as 1.30",
+                                v.number
+                            ),
+                        )
+                        .at(loc),
+                    );
+                }
+            }
+        }
+    }
+
+    /// Structs, globals (with qualifiers) and locals, on tokens.
+    fn collect_declarations(&mut self) {
+        for k in 1..self.code.len() {
+            if self.t(k - 1) == "struct" && self.code[k].kind == Kind::Ident {
+                self.structs.insert(self.t(k).to_string());
+            }
+        }
+        let mut depth = 0i32;
+        let mut parens = 0i32;
+        let mut k = 0;
+        while k < self.code.len() {
+            match self.t(k) {
+                "{" => depth += 1,
+                "}" => depth -= 1,
+                "(" => parens += 1,
+                ")" => parens -= 1,
+                _ => {}
+            }
+            if self.is_type(self.t(k)) && self.t(k.wrapping_sub(1)) != "." {
+                // Parameters are locals of their function.
+                self.declaration_at(k, depth == 0 && parens == 0);
+            }
+            k += 1;
+        }
+    }
+
+    /// Records `TYPE name[N] (= …)?, name2 …` starting at the type token `ty`.
+    fn declaration_at(&mut self, ty: usize, global: bool) {
+        let mut quals = Vec::new();
+        let mut q = ty;
+        while q > 0 && QUALIFIER_WORDS.contains(&self.t(q - 1)) {
+            q -= 1;
+            quals.push(self.t(q).to_string());
+        }
+        if q > 0 && self.t(q - 1) == ")" {
+            // layout(...) before the qualifiers.
+            let mut depth = 0;
+            let mut j = q - 1;
+            loop {
+                match self.t(j) {
+                    ")" => depth += 1,
+                    "(" => {
+                        depth -= 1;
+                        if depth == 0 {
+                            break;
+                        }
+                    }
+                    _ => {}
+                }
+                if j == 0 {
+                    break;
+                }
+                j -= 1;
+            }
+            if j > 0 && self.t(j - 1) == "layout" {
+                let mut jj = j - 1;
+                while jj > 0 && QUALIFIER_WORDS.contains(&self.t(jj - 1)) {
+                    jj -= 1;
+                    quals.push(self.t(jj).to_string());
+                }
+            }
+        }
+        let type_name = self.t(ty).to_string();
+        let mut k = ty + 1;
+        let mut type_array = None;
+        if self.t(k) == "[" {
+            let close = self.matching(k).unwrap_or(k);
+            type_array = Some(self.const_int(k + 1, close));
+            k = close + 1;
+        }
+        loop {
+            if self.code.get(k).is_none_or(|t| t.kind != Kind::Ident) {
+                return;
+            }
+            let name = self.t(k).to_string();
+            if is_type_word(&name) || OTHER_KEYWORDS.contains(&name.as_str()) {
+                return;
+            }
+            k += 1;
+            let mut array = type_array;
+            if self.t(k) == "[" {
+                let close = self.matching(k).unwrap_or(k);
+                array = Some(self.const_int(k + 1, close));
+                k = close + 1;
+            }
+            if self.t(k) == "(" {
+                return; // a function
+            }
+            let var = Var {
+                ty: type_name.clone(),
+                quals: quals.clone(),
+                array,
+            };
+            if global {
+                self.globals.insert(name, var);
+            } else {
+                let entry = self.locals.entry(name).or_insert_with(|| Some(var.clone()));
+                if entry.as_ref().is_some_and(|v| v.ty != var.ty) {
+                    *entry = None;
+                }
+            }
+            // Skip an initialiser to the next top-level ',' or the end.
+            let mut depth = 0;
+            while k < self.code.len() {
+                match self.t(k) {
+                    "(" | "[" | "{" => depth += 1,
+                    ")" | "]" | "}" if depth > 0 => depth -= 1,
+                    ")" | "]" | "}" | ";" => return,
+                    "," if depth == 0 => break,
+                    _ => {}
+                }
+                k += 1;
+            }
+            if self.t(k) != "," {
+                return;
+            }
+            k += 1;
+        }
+    }
+
+    /// The value of a constant integer expression made of one literal (or a
+    /// `const int` with a literal initialiser); `None` otherwise.
+    fn const_int(&self, from: usize, to: usize) -> Option<u64> {
+        if to != from + 1 {
+            return None;
+        }
+        parse_int_literal(self.t(from))
+    }
+
+    fn reserved_words(&mut self) {
+        for k in 0..self.code.len() {
+            let tok = self.code[k];
+            if tok.kind != Kind::Ident {
+                continue;
+            }
+            let text = tok.text(self.src);
+            if let Some(&(_, until)) = RESERVED.iter().find(|r| r.0 == text) {
+                let in_layout = self.inside_layout(k);
+                if self.version < until && !in_layout {
+                    self.error_at(k, format!("`{text}` is a reserved word in {}", self.ver()));
+                    continue;
+                }
+            }
+            if text.contains("__") {
+                self.error_at(
+                    k,
+                    format!("`{text}`: names containing two consecutive underscores are reserved"),
+                );
+                continue;
+            }
+            // A keyword used as a name: `float sampler1D;`, `int mediump;`.
+            let is_keyword = is_type_word(text)
+                || QUALIFIER_WORDS.contains(&text)
+                || OTHER_KEYWORDS.contains(&text)
+                || (text == "layout" && self.version >= 140);
+            if is_keyword
+                && k > 0
+                && (self.is_type(self.t(k - 1)) || self.t(k - 1) == ",")
+                && matches!(self.t(k + 1), ";" | "=" | "," | "[")
+                && self.t(k - 1) != "("
+            {
+                let prev_is_type = self.is_type(self.t(k - 1));
+                if prev_is_type {
+                    self.error_at(
+                        k,
+                        format!("`{text}` is a keyword and cannot be used as a name"),
+                    );
+                }
+            }
+        }
+    }
+
+    fn inside_layout(&self, k: usize) -> bool {
+        let mut depth = 0;
+        let mut j = k;
+        while j > 0 {
+            j -= 1;
+            match self.t(j) {
+                ")" => depth += 1,
+                "(" => {
+                    if depth == 0 {
+                        return j > 0 && self.t(j - 1) == "layout";
+                    }
+                    depth -= 1;
+                }
+                ";" | "{" | "}" => return false,
+                _ => {}
+            }
+        }
+        false
+    }
+
+    fn builtins(&mut self) {
+        for k in 0..self.code.len() {
+            let tok = self.code[k];
+            if tok.kind != Kind::Ident || self.t(k.wrapping_sub(1)) == "." {
+                continue;
+            }
+            let text = tok.text(self.src);
+            if !text.starts_with("gl_") {
+                continue;
+            }
+            let core = CORE_BUILTINS
+                .iter()
+                .find(|b| b.0 == text)
+                .map(|b| (b.1, b.2))
+                .or_else(|| {
+                    CORE_CONSTANTS
+                        .iter()
+                        .find(|c| c.0 == text)
+                        .map(|c| (ALL_STAGES, c.1))
+                });
+            if let Some((stages, since)) = core {
+                if !stages.contains(&self.stage) {
+                    self.error_at(
+                        k,
+                        format!(
+                            "`{text}` is not available in a {} shader",
+                            stage_word(self.stage)
+                        ),
+                    );
+                } else if self.version < since {
+                    self.error_at(k, format!("`{text}` does not exist in {}", self.ver()));
+                }
+                continue;
+            }
+            if let Some(&(_, stages)) = COMPAT_BUILTINS.iter().find(|b| b.0 == text) {
+                if !self.compatibility {
+                    self.error_at(
+                        k,
+                        format!(
+                            "`{text}` is undeclared: the fixed-function built-ins were removed in GLSL 1.40 (use `#version {} compatibility` or your own uniform/input)",
+                            self.version.max(150)
+                        ),
+                    );
+                } else if !stages.contains(&self.stage) {
+                    self.error_at(
+                        k,
+                        format!(
+                            "`{text}` is not available in a {} shader",
+                            stage_word(self.stage)
+                        ),
+                    );
+                }
+                continue;
+            }
+            self.error_at(
+                k,
+                format!(
+                    "`{text}` is undeclared; names beginning with `gl_` are reserved for built-ins"
+                ),
+            );
+        }
+    }
+
+    /// Qualifier order (strict before 4.20), interpolation placement, and
+    /// precision qualifiers only before float, int and sampler types.
+    fn qualifiers(&mut self) {
+        let rank = |q: &str| match q {
+            "invariant" => Some(0),
+            "smooth" | "flat" | "noperspective" => Some(1),
+            "centroid" => Some(2),
+            "const" | "in" | "out" | "inout" | "attribute" | "varying" | "uniform" => Some(3),
+            "highp" | "mediump" | "lowp" => Some(4),
+            _ => None,
+        };
+        let mut k = 0;
+        while k < self.code.len() {
+            if rank(self.t(k)).is_none() || (k > 0 && rank(self.t(k - 1)).is_some()) {
+                k += 1;
+                continue;
+            }
+            // A run of qualifiers starting at k.
+            let start = k;
+            let mut end = k;
+            while end < self.code.len() && rank(self.t(end)).is_some() {
+                end += 1;
+            }
+            let words: Vec<&str> = (start..end).map(|j| self.t(j)).collect();
+            let next = self.t(end).to_string();
+            let mut errors: Vec<(usize, String)> = Vec::new();
+            for w in 1..words.len() {
+                let (a, b) = (rank(words[w - 1]).unwrap(), rank(words[w]).unwrap());
+                // `centroid` right before in/out/varying is one storage qualifier.
+                if b < a && self.version < 420 {
+                    let what = match rank(words[w]) {
+                        Some(4) => {
+                            "precision qualifiers must come last, just before the type".to_string()
+                        }
+                        _ => format!(
+                            "`{}` must come before `{}`: qualifiers go invariant, interpolation, storage, precision",
+                            words[w],
+                            words[w - 1]
+                        ),
+                    };
+                    errors.push((start + w, what));
+                }
+            }
+            let has = |q: &str| words.contains(&q);
+            let interp = words
+                .iter()
+                .find(|w| matches!(**w, "smooth" | "flat" | "noperspective"))
+                .copied();
+            if let Some(i) = interp {
+                if has("varying") {
+                    errors.push((start, format!("`{i}` cannot be used with the deprecated `varying`; use `{i} in`/`{i} out`")));
+                }
+                if self.stage == Stage::Vertex && (has("in") || has("attribute")) {
+                    errors.push((
+                        start,
+                        format!("`{i}` cannot be applied to vertex shader inputs"),
+                    ));
+                }
+                if self.stage == Stage::Fragment && has("out") {
+                    errors.push((
+                        start,
+                        format!("`{i}` cannot be applied to fragment shader outputs"),
+                    ));
+                }
+            }
+            if has("centroid") {
+                if self.stage == Stage::Vertex && (has("in") || has("attribute")) {
+                    errors.push((
+                        start,
+                        "`centroid` cannot be applied to vertex shader inputs".into(),
+                    ));
+                }
+                if self.stage == Stage::Fragment && has("out") {
+                    errors.push((
+                        start,
+                        "`centroid` cannot be applied to fragment shader outputs".into(),
+                    ));
+                }
+            }
+            if let Some(p) = words.iter().position(|w| rank(w) == Some(4)) {
+                let target = next.as_str();
+                let ok = matches!(target, "float" | "int" | "uint")
+                    || target.starts_with("vec")
+                    || target.starts_with("ivec")
+                    || target.starts_with("uvec")
+                    || target.starts_with("mat")
+                    || bridge::is_sampler_type(target);
+                if !ok {
+                    let why = if self.structs.contains(target) {
+                        "precision qualifiers cannot be applied to structures".to_string()
+                    } else if target.starts_with("bool") || target.starts_with("bvec") {
+                        "precision qualifiers apply only to float, int and sampler types, not bool"
+                            .to_string()
+                    } else {
+                        format!(
+                            "a precision qualifier must be followed by a type, found `{target}`"
+                        )
+                    };
+                    errors.push((start + p, why));
+                }
+            }
+            for (at, message) in errors {
+                self.error_at(at, message);
+            }
+            k = end;
+        }
+        // `precision` statements: only float, int and sampler types.
+        for k in 0..self.code.len() {
+            if self.t(k) == "precision" {
+                let ty = self.t(k + 2).to_string();
+                if !(ty == "float" || ty == "int" || bridge::is_sampler_type(&ty)) {
+                    self.error_at(
+                        k + 2,
+                        format!("default precision can be set only for float, int and sampler types, not `{ty}`"),
+                    );
+                }
+            }
+        }
+    }
+
+    /// Stage inputs and outputs: their types and explicit locations.
+    fn stage_interface(&mut self) {
+        let has_ext = self
+            .all
+            .iter()
+            .any(|t| t.directive && t.text(self.src) == "GL_ARB_explicit_attrib_location");
+        let globals: Vec<(String, Var)> = self
+            .globals
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect();
+        for k in 0..self.code.len() {
+            // `layout(location = …)` on an in/out.
+            if self.t(k) == "layout" && self.t(k + 1) == "(" {
+                let close = self.matching(k + 1).unwrap_or(k + 1);
+                let has_location = (k + 2..close).any(|j| self.t(j) == "location");
+                let after = self.t(close + 1);
+                if has_location && matches!(after, "in" | "out") && self.version < 330 && !has_ext {
+                    self.error_at(
+                        k,
+                        format!(
+                            "`layout(location = …)` on a shader {} needs GLSL 3.30 or `#extension GL_ARB_explicit_attrib_location : enable`",
+                            if after == "in" { "input" } else { "output" }
+                        ),
+                    );
+                }
+                if self.version < 140 && !has_ext {
+                    self.error_at(k, format!("`layout` is not a keyword in {}", self.ver()));
+                }
+            }
+        }
+        for (name, var) in globals {
+            let dir_in = var.quals.iter().any(|q| q == "in" || q == "attribute")
+                || (self.stage == Stage::Fragment && var.quals.iter().any(|q| q == "varying"));
+            let dir_out = var.quals.iter().any(|q| q == "out")
+                || (self.stage == Stage::Vertex && var.quals.iter().any(|q| q == "varying"));
+            if !(dir_in || dir_out) || name.starts_with("gl_") {
+                continue;
+            }
+            let Some(k) = self.declaration_token(&name) else {
+                continue;
+            };
+            let ty = var.ty.as_str();
+            let what = if dir_in { "input" } else { "output" };
+            if ty.starts_with("bool") || ty.starts_with("bvec") {
+                self.error_at(k, format!("shader {what}s cannot be of type `{ty}`"));
+            } else if self.structs.contains(ty) && self.version < 150 {
+                self.error_at(
+                    k,
+                    format!("shader {what}s cannot be structs in {}", self.ver()),
+                );
+            } else if self.stage == Stage::Vertex
+                && dir_in
+                && var.array.is_some()
+                && self.version < 150
+            {
+                self.error_at(
+                    k,
+                    format!("vertex shader inputs cannot be arrays in {}", self.ver()),
+                );
+            } else if self.stage == Stage::Fragment && dir_out && ty.starts_with("mat") {
+                self.error_at(k, "fragment shader outputs cannot be matrices");
+            } else if self.stage == Stage::Fragment
+                && dir_in
+                && (is_signed_int(ty) || is_unsigned_int(ty))
+                && !var.quals.iter().any(|q| q == "flat")
+            {
+                self.error_at(
+                    k,
+                    format!(
+                        "integer fragment inputs must be qualified `flat` (`flat in {ty} {name}`)"
+                    ),
+                );
+            } else if bridge::is_sampler_type(ty) {
+                self.error_at(k, format!("shader {what}s cannot be samplers"));
+            }
+            if var.quals.iter().any(|q| q == "attribute") && self.stage != Stage::Vertex {
+                self.error_at(k, "`attribute` is only for vertex shader inputs");
+            }
+            if var.quals.iter().any(|q| q == "attribute" || q == "varying") && !self.compatibility {
+                self.warn_at(
+                    k,
+                    format!(
+                        "`{}` is deprecated; use `in`/`out`",
+                        if var.quals.iter().any(|q| q == "attribute") {
+                            "attribute"
+                        } else {
+                            "varying"
+                        }
+                    ),
+                );
+            }
+        }
+    }
+
+    fn warn_at(&mut self, k: usize, message: impl Into<String>) {
+        let Some(tok) = self.code.get(k).copied() else {
+            return;
+        };
+        let loc = user_location(self.expanded, tok.line, tok.column);
+        self.out.push(
+            Diagnostic::warning(Origin::Lint, message)
+                .at(loc)
+                .with_length((tok.end - tok.start) as u32),
+        );
+    }
+
+    /// The code position of the name in a global declaration.
+    fn declaration_token(&self, name: &str) -> Option<usize> {
+        (1..self.code.len())
+            .find(|&k| self.t(k) == name && (self.is_type(self.t(k - 1)) || self.t(k - 1) == "]"))
+    }
+
+    /// Interface blocks (1.40 uniform blocks, 1.50 in/out blocks).
+    fn interface_blocks(&mut self) {
+        let mut depth = 0i32;
+        let mut seen: HashMap<(String, String), usize> = HashMap::new();
+        let mut k = 0;
+        while k < self.code.len() {
+            match self.t(k) {
+                "{" => depth += 1,
+                "}" => depth -= 1,
+                _ => {}
+            }
+            let storage = self.t(k);
+            let is_block = depth == 0
+                && matches!(storage, "uniform" | "in" | "out")
+                && self.code.get(k + 1).is_some_and(|t| t.kind == Kind::Ident)
+                && self.t(k + 2) == "{";
+            if !is_block {
+                k += 1;
+                continue;
+            }
+            let storage = storage.to_string();
+            let name = self.t(k + 1).to_string();
+            let open = k + 2;
+            let Some(close) = self.matching(open) else {
+                return;
+            };
+            if storage != "uniform" && self.version < 150 {
+                self.error_at(k, format!("`{storage}` interface blocks need GLSL 1.50"));
+            }
+            if storage == "uniform" && self.version < 140 {
+                self.error_at(k, format!("uniform blocks need GLSL 1.40"));
+            }
+            if (storage == "in" && self.stage == Stage::Vertex)
+                || (storage == "out" && self.stage == Stage::Fragment)
+            {
+                self.error_at(
+                    k,
+                    format!(
+                        "`{storage}` interface blocks are not allowed in a {} shader",
+                        stage_word(self.stage)
+                    ),
+                );
+            }
+            if name.starts_with("gl_") && name != "gl_PerVertex" {
+                // Reported by the built-ins rule.
+            }
+            if let Some(_prev) = seen.insert((storage.clone(), name.clone()), k) {
+                self.error_at(k + 1, format!("interface block `{name}` is declared twice"));
+            }
+            // Block name reused as a global name or function.
+            if self.globals.contains_key(&name)
+                || (0..self.code.len()).any(|j| {
+                    j != k + 1
+                        && self.t(j) == name
+                        && (self.t(j + 1) == "(" || self.t(j.wrapping_sub(1)) == "struct")
+                        && self.t(j.wrapping_sub(1)) != "."
+                })
+            {
+                self.error_at(
+                    k + 1,
+                    format!("the block name `{name}` is already used by another global"),
+                );
+            }
+            // Members.
+            let mut j = open + 1;
+            while j < close {
+                let t = self.t(j).to_string();
+                if t == "struct" {
+                    self.error_at(j, "structs cannot be defined inside an interface block");
+                }
+                if matches!(t.as_str(), "attribute" | "varying") {
+                    self.error_at(
+                        j,
+                        format!("`{t}` cannot be used on an interface block member"),
+                    );
+                }
+                if matches!(t.as_str(), "in" | "out" | "uniform") && t != storage {
+                    self.error_at(
+                        j,
+                        format!("member qualifier `{t}` does not match the `{storage}` block"),
+                    );
+                }
+                if storage == "uniform" && bridge::is_sampler_type(&t) {
+                    self.error_at(j, format!("uniform blocks cannot hold samplers (`{t}`)"));
+                }
+                if (t.starts_with("bool") || t.starts_with("bvec")) && storage != "uniform" {
+                    self.error_at(
+                        j,
+                        format!("shader inputs and outputs cannot be of type `{t}`"),
+                    );
+                }
+                j += 1;
+            }
+            // Instance name and array.
+            let mut after = close + 1;
+            let instance = self
+                .code
+                .get(after)
+                .filter(|t| t.kind == Kind::Ident)
+                .map(|t| t.text(self.src).to_string());
+            if instance.is_some() {
+                after += 1;
+            }
+            let arrayed = self.t(after) == "[";
+            match instance {
+                Some(inst) => self.block_instance_uses(&inst, arrayed, &storage, close),
+                None => self.unnamed_block_members(open, close, k),
+            }
+            k = close + 1;
+        }
+    }
+
+    fn block_instance_uses(&mut self, inst: &str, arrayed: bool, storage: &str, after: usize) {
+        for j in after + 2..self.code.len() {
+            if self.t(j) != inst || self.t(j.wrapping_sub(1)) == "." {
+                continue;
+            }
+            if arrayed && self.t(j + 1) == "." {
+                self.error_at(
+                    j,
+                    format!("`{inst}` is an array of blocks: index it before taking a member"),
+                );
+            }
+            if arrayed && self.t(j + 1) == "[" && storage == "uniform" {
+                let close = self.matching(j + 1).unwrap_or(j + 1);
+                if !self.is_constant(j + 2, close) {
+                    self.error_at(
+                        j + 2,
+                        "uniform block arrays must be indexed with a constant expression",
+                    );
+                }
+            }
+            if storage == "in" && self.is_assigned(j) {
+                self.error_at(j, format!("`{inst}` is a shader input and is read-only"));
+            }
+        }
+    }
+
+    fn unnamed_block_members(&mut self, open: usize, close: usize, block_at: usize) {
+        let mut names = Vec::new();
+        for j in open + 1..close {
+            if self.code[j].kind == Kind::Ident
+                && matches!(self.t(j + 1), ";" | "[" | ",")
+                && !is_type_word(self.t(j))
+            {
+                names.push((j, self.t(j).to_string()));
+            }
+        }
+        for (j, name) in names {
+            // Unnamed block members live in the global scope.
+            let clash = (0..self.code.len()).any(|q| {
+                (q < block_at || q > close)
+                    && self.t(q) == name
+                    && (self.is_type(self.t(q.wrapping_sub(1))) || self.t(q.wrapping_sub(1)) == "]")
+                    && matches!(self.t(q + 1), ";" | "[" | "," | "=")
+                    && self.depth_at(q) == 0
+            });
+            if clash {
+                self.error_at(
+                    j,
+                    format!("`{name}` is already declared in the global scope"),
+                );
+            }
+        }
+    }
+
+    fn depth_at(&self, k: usize) -> i32 {
+        let mut depth = 0;
+        for j in 0..k {
+            match self.t(j) {
+                "{" => depth += 1,
+                "}" => depth -= 1,
+                _ => {}
+            }
+        }
+        depth
+    }
+
+    /// Whether the name at `k` is the target of an assignment or ++/--.
+    fn is_assigned(&self, k: usize) -> bool {
+        if matches!(self.t(k.wrapping_sub(1)), "++" | "--") && k > 0 {
+            return true;
+        }
+        let mut j = k + 1;
+        loop {
+            match self.t(j) {
+                "[" => j = self.matching(j).map_or(j + 1, |c| c + 1),
+                "." => j += 2,
+                _ => break,
+            }
+        }
+        ASSIGN_OPS.contains(&self.t(j)) || matches!(self.t(j), "++" | "--")
+    }
+
+    /// Writes to inputs, uniforms and constants.
+    fn assignments(&mut self) {
+        let mut depth = 0i32;
+        for k in 0..self.code.len() {
+            match self.t(k) {
+                "{" => depth += 1,
+                "}" => depth -= 1,
+                _ => {}
+            }
+            if depth == 0 || self.code[k].kind != Kind::Ident || self.t(k.wrapping_sub(1)) == "." {
+                continue;
+            }
+            // A declaration's own initialiser is not an assignment.
+            if k > 0 && (self.is_type(self.t(k - 1)) || self.t(k - 1) == "]") {
+                continue;
+            }
+            let name = self.t(k).to_string();
+            if self.locals.contains_key(&name) {
+                continue;
+            }
+            let Some(var) = self.globals.get(&name).cloned() else {
+                continue;
+            };
+            if !self.is_assigned(k) {
+                continue;
+            }
+            let read_only = var.quals.iter().find(|q| {
+                matches!(q.as_str(), "in" | "uniform" | "const" | "attribute")
+                    || (q.as_str() == "varying" && self.stage == Stage::Fragment)
+            });
+            if let Some(q) = read_only {
+                self.error_at(k, format!("`{name}` is a `{q}` variable and is read-only"));
+            }
+        }
+    }
+
+    /// The type of a simple expression: a literal, a constructor, a variable.
+    fn simple_type(&self, from: usize, to: usize) -> Option<String> {
+        let (from, to) = strip_parens(self, from, to);
+        if to == from + 1 {
+            let t = self.t(from);
+            if self.code[from].kind == Kind::Number {
+                let lower = t.to_ascii_lowercase();
+                let is_float = lower.contains('.')
+                    || lower.ends_with('f')
+                    || (lower.contains('e') && !lower.starts_with("0x"));
+                return Some(if is_float {
+                    "float".into()
+                } else if lower.ends_with('u') {
+                    "uint".into()
+                } else {
+                    "int".into()
+                });
+            }
+            if t == "true" || t == "false" {
+                return Some("bool".into());
+            }
+            return self
+                .var(t)
+                .filter(|v| v.array.is_none())
+                .map(|v| v.ty.clone());
+        }
+        // `-x`
+        if self.t(from) == "-" {
+            return self.simple_type(from + 1, to);
+        }
+        // `T(...)` spanning the whole expression.
+        if is_type_word(self.t(from))
+            && self.t(from + 1) == "("
+            && self.matching(from + 1) == Some(to - 1)
+        {
+            return Some(self.t(from).to_string());
+        }
+        None
+    }
+
+    /// int ↔ uint without a constructor: GLSL before 4.00 has no such implicit conversion.
+    fn conversions(&mut self) {
+        for k in 1..self.code.len() {
+            let is_assign =
+                self.t(k) == "=" || matches!(self.t(k), "&=" | "|=" | "^=" | "<<=" | ">>=" | "%=");
+            if !is_assign {
+                continue;
+            }
+            let target_ty =
+                if self.is_type(self.t(k.wrapping_sub(2))) || self.t(k.wrapping_sub(2)) == "]" {
+                    // `T name = …` (a declaration)
+                    let decl_ty = (0..k)
+                        .rev()
+                        .find(|&j| self.is_type(self.t(j)))
+                        .map(|j| self.t(j).to_string());
+                    if self.t(k - 1) == "]" { None } else { decl_ty }
+                } else if self.code[k - 1].kind == Kind::Ident && self.t(k.wrapping_sub(2)) != "." {
+                    self.var(self.t(k - 1))
+                        .filter(|v| v.array.is_none())
+                        .map(|v| v.ty.clone())
+                } else {
+                    None
+                };
+            let Some(target) = target_ty else {
+                continue;
+            };
+            let end = (k + 1..self.code.len())
+                .scan(0i32, |depth, j| {
+                    let t = self.t(j);
+                    match t {
+                        "(" | "[" => *depth += 1,
+                        ")" | "]" => *depth -= 1,
+                        _ => {}
+                    }
+                    Some((j, *depth, t))
+                })
+                .find(|&(_, d, t)| d <= 0 && (t == ";" || t == ",") || d < 0)
+                .map_or(self.code.len(), |(j, _, _)| j);
+            let op = self.t(k).to_string();
+            if op != "=" {
+                // Bitwise compound assignment on a float or bool.
+                if !(is_signed_int(&target) || is_unsigned_int(&target)) && is_type_word(&target) {
+                    self.error_at(
+                        k,
+                        format!("`{op}` needs an integer left-hand side, not `{target}`"),
+                    );
+                }
+                continue;
+            }
+            let Some(source) = self.simple_type(k + 1, end) else {
+                continue;
+            };
+            let mismatch = (is_unsigned_int(&target) && is_signed_int(&source)
+                || is_signed_int(&target) && is_unsigned_int(&source))
+                && vector_size(&target) == vector_size(&source);
+            if mismatch {
+                self.error_at(
+                    k + 1,
+                    format!(
+                        "cannot convert `{source}` to `{target}` implicitly in {}; write `{target}(…)`",
+                        self.ver()
+                    ),
+                );
+            }
+        }
+        // switch: the selector must be a scalar integer, and labels must match it.
+        for k in 0..self.code.len() {
+            if self.t(k) != "switch" || self.t(k + 1) != "(" {
+                continue;
+            }
+            let close = self.matching(k + 1).unwrap_or(k + 1);
+            let Some(sel) = self.simple_type(k + 2, close) else {
+                continue;
+            };
+            if sel != "int" && sel != "uint" {
+                self.error_at(
+                    k + 2,
+                    format!("a switch selector must be a scalar int or uint, not `{sel}`"),
+                );
+                continue;
+            }
+            let body_open = close + 1;
+            let body_close = self.matching(body_open).unwrap_or(body_open);
+            for j in body_open..body_close {
+                if self.t(j) == "case" {
+                    let colon = (j..body_close).find(|&q| self.t(q) == ":").unwrap_or(j);
+                    if let Some(label) = self.simple_type(j + 1, colon) {
+                        if label != sel {
+                            self.error_at(j + 1, format!("case label of type `{label}` does not match the `{sel}` selector"));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Integer literals that do not fit in 32 bits.
+    fn literals(&mut self) {
+        for k in 0..self.code.len() {
+            let tok = self.code[k];
+            if tok.kind != Kind::Number {
+                continue;
+            }
+            let text = tok.text(self.src);
+            let lower = text.to_ascii_lowercase();
+            let is_float = !lower.starts_with("0x")
+                && (lower.contains('.') || lower.contains('e') || lower.ends_with('f'));
+            if is_float {
+                continue;
+            }
+            match parse_int_literal(text) {
+                Some(v) if v > u32::MAX as u64 => {
+                    self.error_at(
+                        k,
+                        format!("integer literal `{text}` does not fit in 32 bits"),
+                    );
+                }
+                None if !lower.ends_with("lf") => {
+                    self.error_at(k, format!("`{text}` is not a valid number"));
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Constant indices past a declared size; non-constant indices into
+    /// sampler arrays; `.length()` on an unsized array.
+    fn indexing(&mut self) {
+        let clip_size = self.globals.get("gl_ClipDistance").map(|v| v.array);
+        if let Some(Some(Some(n))) = clip_size {
+            if n > 8 {
+                if let Some(k) = self.declaration_token("gl_ClipDistance") {
+                    self.error_at(k, format!("`gl_ClipDistance` cannot be larger than gl_MaxClipDistances (8), found {n}"));
+                }
+            }
+        }
+        if let Some(var) = self.globals.get("gl_ClipDistance").cloned() {
+            let expected = if self.stage == Stage::Fragment {
+                "in"
+            } else {
+                "out"
+            };
+            let k = self.declaration_token("gl_ClipDistance").unwrap_or(0);
+            if !var.quals.iter().any(|q| q == expected) {
+                self.error_at(
+                    k,
+                    format!(
+                        "`gl_ClipDistance` must be redeclared as `{expected}` in a {} shader",
+                        stage_word(self.stage)
+                    ),
+                );
+            } else if var.ty != "float" {
+                self.error_at(
+                    k,
+                    format!("`gl_ClipDistance` is a float array, not `{}`", var.ty),
+                );
+            }
+        }
+        for k in 0..self.code.len() {
+            let tok = self.code[k];
+            if tok.kind != Kind::Ident || self.t(k.wrapping_sub(1)) == "." || self.t(k + 1) != "[" {
+                continue;
+            }
+            let name = self.t(k).to_string();
+            // Skip the declaration itself.
+            if k > 0 && self.is_type(self.t(k - 1)) {
+                continue;
+            }
+            let (size, sampler) = if name == "gl_ClipDistance" {
+                (
+                    Some(clip_size.and_then(|s| s.flatten()).unwrap_or(8)),
+                    false,
+                )
+            } else {
+                match self.var(&name) {
+                    Some(v) => (v.array.flatten(), bridge::is_sampler_type(&v.ty)),
+                    None => continue,
+                }
+            };
+            let close = self.matching(k + 1).unwrap_or(k + 1);
+            if let (Some(n), Some(i)) = (size, self.const_int(k + 2, close)) {
+                if i >= n {
+                    self.error_at(
+                        k + 2,
+                        format!("index {i} is out of bounds for `{name}`, whose size is {n}"),
+                    );
+                }
+            }
+            if sampler && !self.is_constant(k + 2, close) && self.version >= 130 {
+                self.error_at(
+                    k + 2,
+                    format!(
+                        "arrays of samplers may be indexed only with constant expressions in {}",
+                        self.ver()
+                    ),
+                );
+            }
+        }
+        for k in 0..self.code.len() {
+            if self.t(k) == "gl_ClipDistance"
+                && self.t(k + 1) == "."
+                && self.t(k + 2) == "length"
+                && !matches!(clip_size, Some(Some(Some(_))))
+            {
+                self.error_at(k + 2, "`gl_ClipDistance` has no size until you redeclare it; `.length()` needs a sized array");
+            }
+        }
+    }
+
+    /// Whether `from..to` is a constant expression: literals, constructors,
+    /// `const` variables and operators.
+    fn is_constant(&self, from: usize, to: usize) -> bool {
+        (from..to).all(|j| {
+            let t = self.code[j];
+            match t.kind {
+                Kind::Number | Kind::Punct => true,
+                Kind::Ident => {
+                    let text = t.text(self.src);
+                    is_type_word(text)
+                        || text.starts_with("gl_Max")
+                        || self
+                            .var(text)
+                            .is_some_and(|v| v.quals.iter().any(|q| q == "const"))
+                }
+                _ => false,
+            }
+        })
+    }
+
+    /// The `offset` of the *Offset texture functions must be a constant expression.
+    fn texel_offsets(&mut self) {
+        for k in 0..self.code.len() {
+            let f = self.t(k);
+            let offset_arg = match f {
+                "textureOffset" | "textureProjOffset" => 2,
+                "texelFetchOffset" | "textureLodOffset" | "textureProjLodOffset" => 3,
+                "textureGradOffset" | "textureProjGradOffset" => 4,
+                _ => continue,
+            };
+            if self.t(k + 1) != "(" {
+                continue;
+            }
+            let close = self.matching(k + 1).unwrap_or(k + 1);
+            let args = split_args(self, k + 2, close);
+            if let Some(&(from, to)) = args.get(offset_arg) {
+                if !self.is_constant(from, to) {
+                    self.error_at(
+                        from,
+                        format!("the offset of `{f}` must be a constant expression"),
+                    );
+                }
+            }
+        }
+    }
+
+    /// A fragment shader writes either gl_FragColor, gl_FragData, or its own outputs.
+    fn fragment_outputs(&mut self) {
+        if self.stage != Stage::Fragment {
+            return;
+        }
+        let mut frag_color = None;
+        let mut frag_data = None;
+        let mut user = None;
+        for k in 0..self.code.len() {
+            if self.code[k].kind != Kind::Ident || !self.is_assigned(k) {
+                continue;
+            }
+            let name = self.t(k);
+            match name {
+                "gl_FragColor" => frag_color = frag_color.or(Some(k)),
+                "gl_FragData" => frag_data = frag_data.or(Some(k)),
+                _ => {
+                    if !self.locals.contains_key(name)
+                        && self
+                            .globals
+                            .get(name)
+                            .is_some_and(|v| v.quals.iter().any(|q| q == "out"))
+                    {
+                        user = user.or(Some(k));
+                    }
+                }
+            }
+        }
+        if let (Some(a), Some(b)) = (frag_color, frag_data) {
+            self.error_at(
+                a.max(b),
+                "a fragment shader cannot write both `gl_FragColor` and `gl_FragData`",
+            );
+        }
+        if let (Some(builtin), Some(u)) = (frag_color.or(frag_data), user) {
+            let which = self.t(builtin).to_string();
+            let out = self.t(u).to_string();
+            self.error_at(
+                builtin.max(u),
+                format!("a fragment shader cannot write both `{which}` and its own output `{out}`"),
+            );
+        }
+    }
+
+    /// Every redeclaration of gl_FragCoord must carry the same layout.
+    fn frag_coord_layouts(&mut self) {
+        let mut first: Option<String> = None;
+        for k in 0..self.code.len() {
+            if self.t(k) != "gl_FragCoord" || !(k > 0 && self.t(k - 1) == "vec4") {
+                continue;
+            }
+            // Find `layout(...)` before `in vec4 gl_FragCoord`.
+            let mut quals = String::new();
+            let mut j = k - 1;
+            while j > 0 && self.t(j - 1) != ";" && self.t(j - 1) != "}" {
+                j -= 1;
+            }
+            if self.t(j) == "layout" {
+                let close = self.matching(j + 1).unwrap_or(j + 1);
+                let mut words: Vec<&str> = (j + 2..close)
+                    .map(|q| self.t(q))
+                    .filter(|w| *w != ",")
+                    .collect();
+                words.sort();
+                quals = words.join(",");
+            }
+            match &first {
+                None => first = Some(quals),
+                Some(f) if *f != quals => {
+                    self.error_at(k, format!("gl_FragCoord is redeclared with different layout qualifiers ({quals}) from the first ({f})"));
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
+/// The code tokens the preprocessor keeps, as far as a simple evaluator can
+/// tell: `#ifdef`/`#ifndef`/`#if defined`/`#if 0|1` on macros the shader or
+/// its version defines. Other conditions count as true, so a doubtful branch is linted.
+fn active_code(src: &str, tokens: &[Token], bridged: &Bridged) -> Vec<Token> {
+    let mut defined: HashSet<String> = bridged.defines.iter().map(|(k, _)| k.clone()).collect();
+    // (this branch active, some branch of this #if taken, parent active)
+    let mut stack: Vec<(bool, bool, bool)> = Vec::new();
+    let active = |stack: &Vec<(bool, bool, bool)>| stack.last().is_none_or(|s| s.0 && s.2);
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < tokens.len() {
+        let t = tokens[i];
+        if t.directive && t.text(src) == "#" {
+            let mut words = Vec::new();
+            let mut j = i + 1;
+            while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
+                if !tokens[j].is_trivia() {
+                    words.push(tokens[j].text(src));
+                }
+                j += 1;
+            }
+            let parent = active(&stack);
+            let cond = |words: &[&str], defined: &HashSet<String>| -> bool {
+                match words {
+                    ["ifdef", m, ..] => defined.contains(*m),
+                    ["ifndef", m, ..] => !defined.contains(*m),
+                    ["if", "defined", m] | ["if", "defined", "(", m, ")"] => defined.contains(*m),
+                    ["if", "!", "defined", m] | ["if", "!", "defined", "(", m, ")"] => {
+                        !defined.contains(*m)
+                    }
+                    ["if", "0"] => false,
+                    _ => true,
+                }
+            };
+            match words.first().copied() {
+                Some("ifdef" | "ifndef" | "if") => {
+                    let c = cond(&words, &defined);
+                    stack.push((c, c, parent));
+                }
+                Some("elif") => {
+                    if let Some(top) = stack.last_mut() {
+                        let mut w = words.clone();
+                        w[0] = "if";
+                        let c = !top.1 && cond(&w, &defined);
+                        top.0 = c;
+                        top.1 |= c;
+                    }
+                }
+                Some("else") => {
+                    if let Some(top) = stack.last_mut() {
+                        top.0 = !top.1;
+                        top.1 = true;
+                    }
+                }
+                Some("endif") => {
+                    stack.pop();
+                }
+                Some("define") if parent => {
+                    if let Some(m) = words.get(1) {
+                        defined.insert(m.to_string());
+                    }
+                }
+                Some("undef") if parent => {
+                    if let Some(m) = words.get(1) {
+                        defined.remove(*m);
+                    }
+                }
+                _ => {}
+            }
+            i = j;
+            continue;
+        }
+        if !t.is_trivia() && !t.directive && active(&stack) {
+            out.push(t);
+        }
+        i += 1;
+    }
+    out
+}
+
+fn stage_word(stage: Stage) -> &'static str {
+    match stage {
+        Stage::Vertex => "vertex",
+        Stage::Fragment => "fragment",
+        Stage::Geometry => "geometry",
+    }
+}
+
+fn strip_parens(l: &Linter<'_>, mut from: usize, mut to: usize) -> (usize, usize) {
+    while to > from + 1 && l.t(from) == "(" && l.matching(from) == Some(to - 1) {
+        from += 1;
+        to -= 1;
+    }
+    (from, to)
+}
+
+fn split_args(l: &Linter<'_>, from: usize, to: usize) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut depth = 0;
+    let mut start = from;
+    for j in from..to {
+        match l.t(j) {
+            "(" | "[" => depth += 1,
+            ")" | "]" => depth -= 1,
+            "," if depth == 0 => {
+                out.push((start, j));
+                start = j + 1;
             }
             _ => {}
         }
-        let _ = (self.src, Kind::Ident);
     }
+    if to > start {
+        out.push((start, to));
+    }
+    out
+}
+
+/// An integer literal's value (decimal, octal or hex, with an optional `u`).
+fn parse_int_literal(text: &str) -> Option<u64> {
+    let t = text.trim_end_matches(['u', 'U']);
+    if let Some(hex) = t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
+        return u64::from_str_radix(hex, 16).ok().or(Some(u64::MAX));
+    }
+    if t.len() > 1 && t.starts_with('0') && t.bytes().all(|b| b.is_ascii_digit()) {
+        return u64::from_str_radix(&t[1..], 8).ok().or(Some(u64::MAX));
+    }
+    if t.bytes().all(|b| b.is_ascii_digit()) && !t.is_empty() {
+        return t.parse::<u64>().ok().or(Some(u64::MAX));
+    }
+    None
 }
