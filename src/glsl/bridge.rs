@@ -371,7 +371,6 @@ struct Bridge<'a> {
     main_epilogue: Vec<String>,
     /// Private declarations to put at global scope (gl_FragColor and friends).
     globals_needed: Vec<String>,
-    declared_clip_distance: bool,
 }
 
 impl<'a> Bridge<'a> {
@@ -399,7 +398,6 @@ impl<'a> Bridge<'a> {
             main_prologue: Vec::new(),
             main_epilogue: Vec::new(),
             globals_needed: Vec::new(),
-            declared_clip_distance: false,
         }
     }
 
@@ -412,8 +410,18 @@ impl<'a> Bridge<'a> {
         }
     }
 
+    /// The code token at `k`, clamped to the last one: malformed input can
+    /// send a scan one past the end, and that must never panic.
     fn tok(&self, k: usize) -> Token {
-        self.toks[self.code[k]]
+        let i = self.code.get(k).or(self.code.last()).copied();
+        i.and_then(|i| self.toks.get(i)).copied().unwrap_or(Token {
+            kind: Kind::Space,
+            start: 0,
+            end: 0,
+            line: 1,
+            column: 1,
+            directive: false,
+        })
     }
 
     fn kind(&self, k: usize) -> Option<Kind> {
@@ -473,13 +481,22 @@ impl<'a> Bridge<'a> {
     /// Replaces code tokens `from..=to` with `text` on the first line, and
     /// blanks the rest of the range line by line (keeping the newlines).
     fn replace_range_keep_lines(&mut self, from: usize, to: usize, text: String) {
-        let start = self.start(from);
-        let end = self.end(to);
+        self.replace_keep_lines(self.start(from), self.end(to), text);
+    }
+
+    /// Byte-range form of [`Self::replace_range_keep_lines`].
+    fn replace_keep_lines(&mut self, start: usize, end: usize, text: String) {
         let region = &self.src[start..end];
         match region.find('\n') {
             None => self.replace(start, end, text),
             Some(first_nl) => {
-                self.replace(start, start + first_nl, text);
+                // A backslash continuation before the newline goes too.
+                let head_end = if region[..first_nl].ends_with('\\') {
+                    first_nl - 1
+                } else {
+                    first_nl
+                };
+                self.replace(start, start + head_end, text);
                 let mut offset = start + first_nl + 1;
                 for piece in region[first_nl + 1..].split('\n') {
                     if !piece.is_empty() {
@@ -621,15 +638,15 @@ impl<'a> Bridge<'a> {
                     line: t.line,
                 });
                 let last = *words.last().unwrap_or(&i);
-                self.replace(t.start, self.toks[last].end, "#version 450 core");
+                self.replace_keep_lines(t.start, self.toks[last].end, "#version 450 core".into());
             } else if name == Some("extension") {
                 // naga knows few extensions; the driver judges them.
                 let last = *words.last().unwrap_or(&i);
-                self.replace(t.start, self.toks[last].end, "");
+                self.replace_keep_lines(t.start, self.toks[last].end, String::new());
             } else if name == Some("line") {
                 // A #line would renumber naga's lines away from the user's.
                 let last = *words.last().unwrap_or(&i);
-                self.replace(t.start, self.toks[last].end, "");
+                self.replace_keep_lines(t.start, self.toks[last].end, String::new());
             }
             for (n, &w) in words.iter().enumerate() {
                 let after_defined = n > 0
@@ -951,9 +968,6 @@ impl<'a> Bridge<'a> {
         let first_name = self.t(d.declarators[0].name);
         if first_name.starts_with("gl_") {
             // A redeclared built-in (gl_FragCoord's layout, gl_ClipDistance's size).
-            if first_name == "gl_ClipDistance" {
-                self.declared_clip_distance = true;
-            }
             if first_name == "gl_FragCoord" || first_name == "gl_FragDepth" {
                 self.replace_range_keep_lines(from, to, String::new());
             }
@@ -1389,7 +1403,10 @@ impl<'a> Bridge<'a> {
         close_paren: usize,
         body: (usize, usize),
     ) {
-        let name = self.t(open_paren - 1).to_string();
+        let name = open_paren
+            .checked_sub(1)
+            .map_or("", |k| self.t(k))
+            .to_string();
         let scope = self.parameters(open_paren, close_paren, true);
         self.function_body(body, &scope, name == "main");
         let _ = from;
@@ -1526,14 +1543,12 @@ impl<'a> Bridge<'a> {
                         .insert(format!("{PREFIX}FragData"), "gl_FragData".into());
                     self.need_global(format!("vec4 {PREFIX}FragData[8];"));
                 }
-                "gl_ClipDistance" if !self.declared_clip_distance => {
-                    // naga needs the array sized; GL 3.3 guarantees 8.
-                    let dir = if self.stage == Stage::Vertex {
-                        "out"
-                    } else {
-                        "in"
-                    };
-                    self.need_global(format!("{dir} float gl_ClipDistance[8];"));
+                "gl_ClipDistance" if !t.directive => {
+                    // naga's GLSL front end declares it unsized (invalid as an
+                    // output) and takes a redeclaration for a user output.
+                    if let Some(&k) = code_pos.get(&i) {
+                        self.unsupported(k, "`gl_ClipDistance` (naga cannot size it)");
+                    }
                 }
                 _ => {}
             }

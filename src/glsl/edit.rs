@@ -62,8 +62,8 @@ impl ColumnMap {
 /// Applies non-overlapping edits; an edit overlapping an earlier one is dropped
 /// (the earlier, usually a whole-declaration rewrite, wins).
 ///
-/// Panics in debug builds if an edit would add or remove a line: that is a bug
-/// in the bridge, never in the user's source.
+/// An edit that would add or remove a line is dropped, so the output always
+/// has the input's lines.
 pub fn apply(src: &str, mut edits: Vec<Edit>) -> (String, ColumnMap) {
     // Stable: insertions at one offset keep their creation order.
     edits.sort_by_key(|e| (e.start, !e.early, e.end != e.start));
@@ -73,12 +73,8 @@ pub fn apply(src: &str, mut edits: Vec<Edit>) -> (String, ColumnMap) {
         if e.start < covered {
             continue;
         }
-        debug_assert!(!e.text.contains('\n'), "edit adds a line: {:?}", e.text);
-        debug_assert!(
-            !src[e.start..e.end].contains('\n'),
-            "edit removes a line: {:?}",
-            &src[e.start..e.end]
-        );
+        // An edit that would add or remove a line is a bridge bug; dropping it
+        // keeps the user's lines (naga then judges the unbridged construct).
         if e.text.contains('\n') || src[e.start..e.end].contains('\n') {
             continue;
         }

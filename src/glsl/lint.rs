@@ -30,6 +30,7 @@ pub fn lint(expanded: &Expanded, bridged: &Bridged, stage: Stage) -> Vec<Diagnos
         out: Vec::new(),
         structs: HashSet::new(),
         globals: HashMap::new(),
+        const_values: HashMap::new(),
         locals: HashMap::new(),
     };
     l.version_line(bridged);
@@ -73,6 +74,8 @@ struct Linter<'a> {
     out: Vec<Diagnostic>,
     structs: HashSet<String>,
     globals: HashMap<String, Var>,
+    /// Values of `const int/uint` names with constant initialisers.
+    const_values: HashMap<String, u64>,
     /// Locals and parameters; a name declared with two types is dropped.
     locals: HashMap<String, Option<Var>>,
 }
@@ -588,6 +591,14 @@ impl Linter<'_> {
             if self.t(k) == "(" {
                 return; // a function
             }
+            if self.t(k) == "=" && quals.iter().any(|q| q == "const") && array.is_none() {
+                let end = (k + 1..self.code.len())
+                    .find(|&j| matches!(self.t(j), ";" | ","))
+                    .unwrap_or(k + 1);
+                if let Some(v) = self.const_int(k + 1, end) {
+                    self.const_values.insert(name.clone(), v);
+                }
+            }
             let var = Var {
                 ty: type_name.clone(),
                 quals: quals.clone(),
@@ -620,13 +631,66 @@ impl Linter<'_> {
         }
     }
 
-    /// The value of a constant integer expression made of one literal (or a
-    /// `const int` with a literal initialiser); `None` otherwise.
+    /// The value of a constant integer expression: literals, `gl_Max*`
+    /// constants, `const int` names with constant initialisers, `+ - * /` and
+    /// parentheses. `None` for anything else.
     fn const_int(&self, from: usize, to: usize) -> Option<u64> {
-        if to != from + 1 {
+        let mut pos = from;
+        let v = self.const_sum(&mut pos, to)?;
+        (pos == to).then_some(v)
+    }
+
+    fn const_sum(&self, pos: &mut usize, to: usize) -> Option<u64> {
+        let mut v = self.const_product(pos, to)?;
+        while *pos < to && matches!(self.t(*pos), "+" | "-") {
+            let op = self.t(*pos);
+            *pos += 1;
+            let r = self.const_product(pos, to)?;
+            v = if op == "+" {
+                v.checked_add(r)?
+            } else {
+                v.checked_sub(r)?
+            };
+        }
+        Some(v)
+    }
+
+    fn const_product(&self, pos: &mut usize, to: usize) -> Option<u64> {
+        let mut v = self.const_atom(pos, to)?;
+        while *pos < to && matches!(self.t(*pos), "*" | "/") {
+            let op = self.t(*pos);
+            *pos += 1;
+            let r = self.const_atom(pos, to)?;
+            v = if op == "*" {
+                v.checked_mul(r)?
+            } else {
+                v.checked_div(r)?
+            };
+        }
+        Some(v)
+    }
+
+    fn const_atom(&self, pos: &mut usize, to: usize) -> Option<u64> {
+        if *pos >= to {
             return None;
         }
-        parse_int_literal(self.t(from))
+        let t = self.t(*pos);
+        *pos += 1;
+        if t == "(" {
+            let v = self.const_sum(pos, to)?;
+            if self.t(*pos) != ")" {
+                return None;
+            }
+            *pos += 1;
+            return Some(v);
+        }
+        if let Some(v) = parse_int_literal(t) {
+            return Some(v);
+        }
+        if let Some(&(_, v)) = bridge::GL_MAX_CONSTANTS.iter().find(|c| c.0 == t) {
+            return Some(v as u64);
+        }
+        self.const_values.get(t).copied()
     }
 
     fn reserved_words(&mut self) {
@@ -643,8 +707,9 @@ impl Linter<'_> {
                     continue;
                 }
             }
-            if text.contains("__") {
-                self.error_at(
+            if text.contains("__") && !matches!(text, "__LINE__" | "__FILE__" | "__VERSION__") {
+                // Reserved by the spec, but drivers only warn.
+                self.warn_at(
                     k,
                     format!("`{text}`: names containing two consecutive underscores are reserved"),
                 );
@@ -1184,6 +1249,33 @@ impl Linter<'_> {
 
     /// Writes to inputs, uniforms and constants.
     fn assignments(&mut self) {
+        let read_only_builtins: &[&str] = match self.stage {
+            Stage::Fragment => &[
+                "gl_ClipDistance",
+                "gl_FragCoord",
+                "gl_FrontFacing",
+                "gl_PointCoord",
+                "gl_PrimitiveID",
+            ],
+            Stage::Vertex => &["gl_VertexID", "gl_InstanceID"],
+            Stage::Geometry => &["gl_in", "gl_PrimitiveIDIn"],
+        };
+        for k in 0..self.code.len() {
+            let t = self.t(k);
+            if read_only_builtins.contains(&t)
+                && self.is_assigned(k)
+                && self.t(k.wrapping_sub(1)) != "."
+            {
+                let name = t.to_string();
+                self.error_at(
+                    k,
+                    format!(
+                        "`{name}` is a read-only built-in input in a {} shader",
+                        stage_word(self.stage)
+                    ),
+                );
+            }
+        }
         let mut depth = 0i32;
         for k in 0..self.code.len() {
             match self.t(k) {

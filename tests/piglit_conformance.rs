@@ -1,0 +1,99 @@
+//! Conformance against Mesa's piglit glslparsertest cases.
+//!
+//! The corpus lives outside the repo; `.ci/run` points `SHADELAB_PIGLIT` at
+//! `../shared/corpus/piglit`. Without it the test says it was skipped.
+//!
+//! The bars apply to the naga path alone (bridge + lint + naga, no driver):
+//! that is the judge shadelab runs on every save before the driver compile,
+//! so it is the one whose verdicts must agree with a conforming compiler.
+
+use std::path::PathBuf;
+
+use shadelab::check::Checker;
+use shadelab::corpus;
+
+const MIN_AGREEMENT: f64 = 0.92;
+const MAX_FALSE_REJECTS: f64 = 0.03;
+
+#[test]
+fn piglit_agreement_on_the_naga_path() {
+    let Some(dir) = std::env::var_os("SHADELAB_PIGLIT") else {
+        eprintln!(
+            "SKIPPED: piglit conformance: SHADELAB_PIGLIT is not set (.ci/run sets it to ../shared/corpus/piglit)"
+        );
+        return;
+    };
+    let dir = PathBuf::from(dir);
+    let manifest = dir.join("manifest.tsv");
+    let cases = corpus::read_manifest(&manifest).expect("the manifest reads");
+    let mut checker = Checker::new(false);
+    let r = corpus::run(&cases, &mut checker, &dir);
+    eprintln!(
+        "piglit (naga path): {} cases, agreement {:.1}%, pass accepted {}/{}, fail rejected {}/{}, unchecked {}, false rejects {:.1}%",
+        r.cases,
+        r.agreement * 100.0,
+        r.pass_accepted,
+        r.pass_total,
+        r.fail_rejected,
+        r.fail_total,
+        r.unchecked,
+        r.false_reject_rate() * 100.0
+    );
+    for p in &r.false_rejects {
+        eprintln!("  false reject: {p}");
+    }
+    for p in &r.false_accepts {
+        eprintln!("  false accept: {p}");
+    }
+    assert_eq!(r.cases, cases.len());
+    assert_eq!(r.pass_total + r.fail_total, r.cases);
+    assert!(
+        r.agreement >= MIN_AGREEMENT,
+        "agreement {:.1}% is below {:.0}%",
+        r.agreement * 100.0,
+        MIN_AGREEMENT * 100.0
+    );
+    assert!(
+        r.false_reject_rate() <= MAX_FALSE_REJECTS,
+        "false rejects {:.1}% exceed {:.0}%: {:?}",
+        r.false_reject_rate() * 100.0,
+        MAX_FALSE_REJECTS * 100.0,
+        r.false_rejects
+    );
+}
+
+#[test]
+fn piglit_with_the_driver_reports_line_agreement() {
+    let Some(dir) = std::env::var_os("SHADELAB_PIGLIT") else {
+        eprintln!("SKIPPED: piglit --gl figures: SHADELAB_PIGLIT is not set");
+        return;
+    };
+    // SAFETY: set before any GL context exists in this test process.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let dir = PathBuf::from(dir);
+    let cases = corpus::read_manifest(&dir.join("manifest.tsv")).expect("the manifest reads");
+    let mut checker = Checker::new(true);
+    let r = corpus::run(&cases, &mut checker, &dir);
+    eprintln!(
+        "piglit (--gl): agreement {:.1}%, false rejects {:.1}%, first error line same as Mesa's: {}/{}",
+        r.agreement * 100.0,
+        r.false_reject_rate() * 100.0,
+        r.line_match.same_line,
+        r.line_match.compared
+    );
+    // With the driver as a judge too, nothing naga accepted may be lost, and
+    // the driver's rejections only add: agreement cannot fall below the naga path's.
+    let mut naga_only = Checker::new(false);
+    let n = corpus::run(&cases, &mut naga_only, &dir);
+    assert!(r.fail_rejected >= n.fail_rejected);
+    assert!(
+        r.line_match.compared > 0,
+        "no case had both a naga and a driver error line"
+    );
+    let same = r.line_match.same_line as f64 / r.line_match.compared as f64;
+    assert!(
+        same >= 0.8,
+        "first error lines agree with Mesa in only {:.0}% of cases",
+        same * 100.0
+    );
+}
