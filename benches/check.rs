@@ -1,1 +1,84 @@
-fn main() {}
+//! The naga check of each shipped shader (include expansion + bridge + lint +
+//! naga parse + validate), side by side with a Mesa compile of the same
+//! expanded source in a headless context and, when installed, one
+//! `glslangValidator` process per check.
+//!
+//! Run: `cargo bench --bench check`. Figures go to docs/BENCHMARKS.md.
+
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+
+use shadelab::glsl::source::{self, FsLoader};
+use shadelab::glsl::validate;
+use shadelab::platform::headless::{self, HeadlessGl};
+use shadelab::stage::Stage;
+
+fn shipped_shaders() -> Vec<(PathBuf, Stage)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let mut files: Vec<(PathBuf, Stage)> = std::fs::read_dir(&dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter_map(|p| Stage::from_path(&p).map(|s| (p, s)))
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort_by(|a, b| a.0.cmp(&b.0));
+    files
+}
+
+fn has_glslang() -> bool {
+    Command::new("glslangValidator")
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+fn bench(c: &mut Criterion) {
+    // SAFETY: set before any GL context exists.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let gl = HeadlessGl::new(headless::Profile::Core).ok();
+    let glslang = has_glslang();
+    let tmp = std::env::temp_dir().join(format!("shadelab-bench-{}", std::process::id()));
+    let _ = std::fs::create_dir_all(&tmp);
+    for (path, stage) in shipped_shaders() {
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let expanded = match source::expand(&path, &mut FsLoader) {
+            Ok(e) => e,
+            Err(_) => continue,
+        };
+        let mut group = c.benchmark_group(name.clone());
+        group.bench_function("naga (bridge+lint+parse+validate)", |b| {
+            b.iter(|| black_box(validate::validate(black_box(&expanded), stage).verdict))
+        });
+        group.bench_function("naga incl. reading + includes", |b| {
+            b.iter(|| {
+                let e = source::expand(black_box(&path), &mut FsLoader).unwrap();
+                black_box(validate::validate(&e, stage).verdict)
+            })
+        });
+        if let Some(gl) = &gl {
+            group.bench_function("mesa compile", |b| {
+                b.iter(|| {
+                    black_box(shadelab::gl::compile_shader(gl.gl(), stage, &expanded.text).is_ok())
+                })
+            });
+        }
+        if glslang {
+            // glslang reads GL GLSL as is; give it the expanded text (no #include).
+            let file = tmp.join(&name);
+            std::fs::write(&file, &expanded.text).unwrap();
+            group.sample_size(20);
+            group.bench_function("glslangValidator process", |b| {
+                b.iter(|| black_box(Command::new("glslangValidator").arg(&file).output().is_ok()))
+            });
+        }
+        group.finish();
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -163,15 +163,15 @@ pub fn run(cases: &[Case], checker: &mut Checker, base: &Path) -> CorpusReport {
                 r.fail_rejected += 1;
             }
         }
-        if report.driver_ok.is_some() {
-            if let (Some(ours), Some(driver)) = (
+        if report.driver_ok.is_some()
+            && let (Some(ours), Some(driver)) = (
                 report.first_error_line(false),
                 report.first_error_line(true),
-            ) {
-                r.line_match.compared += 1;
-                if ours == driver {
-                    r.line_match.same_line += 1;
-                }
+            )
+        {
+            r.line_match.compared += 1;
+            if ours == driver {
+                r.line_match.same_line += 1;
             }
         }
     }

@@ -63,15 +63,13 @@ pub fn human(report: &FileReport) -> String {
             .with_message(format!("[{}] {}", d.origin.as_str(), d.message))
             .with_notes(d.notes.clone());
         let mut located = false;
-        if let Some(loc) = &d.location {
-            if let Some((_, id)) = ids.iter().find(|(p, _)| *p == loc.file) {
-                if let Ok(file) = files.get(*id) {
-                    if let Some(range) = byte_range(file.source(), loc.line, loc.column, d.length) {
-                        cs = cs.with_labels(vec![Label::primary(*id, range)]);
-                        located = true;
-                    }
-                }
-            }
+        if let Some(loc) = &d.location
+            && let Some((_, id)) = ids.iter().find(|(p, _)| *p == loc.file)
+            && let Ok(file) = files.get(*id)
+            && let Some(range) = byte_range(file.source(), loc.line, loc.column, d.length)
+        {
+            cs = cs.with_labels(vec![Label::primary(*id, range)]);
+            located = true;
         }
         if !located {
             // No excerpt to show: say where, as gcc would.

@@ -7,10 +7,19 @@
 //! that is the judge shadelab runs on every save before the driver compile,
 //! so it is the one whose verdicts must agree with a conforming compiler.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use shadelab::check::Checker;
 use shadelab::corpus;
+
+/// Prints past libtest's capture (it captures the print macros, not the
+/// stderr handle), so skips and figures show in every CI log.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
 
 const MIN_AGREEMENT: f64 = 0.92;
 const MAX_FALSE_REJECTS: f64 = 0.03;
@@ -18,7 +27,7 @@ const MAX_FALSE_REJECTS: f64 = 0.03;
 #[test]
 fn piglit_agreement_on_the_naga_path() {
     let Some(dir) = std::env::var_os("SHADELAB_PIGLIT") else {
-        eprintln!(
+        say!(
             "SKIPPED: piglit conformance: SHADELAB_PIGLIT is not set (.ci/run sets it to ../shared/corpus/piglit)"
         );
         return;
@@ -28,7 +37,7 @@ fn piglit_agreement_on_the_naga_path() {
     let cases = corpus::read_manifest(&manifest).expect("the manifest reads");
     let mut checker = Checker::new(false);
     let r = corpus::run(&cases, &mut checker, &dir);
-    eprintln!(
+    say!(
         "piglit (naga path): {} cases, agreement {:.1}%, pass accepted {}/{}, fail rejected {}/{}, unchecked {}, false rejects {:.1}%",
         r.cases,
         r.agreement * 100.0,
@@ -40,10 +49,10 @@ fn piglit_agreement_on_the_naga_path() {
         r.false_reject_rate() * 100.0
     );
     for p in &r.false_rejects {
-        eprintln!("  false reject: {p}");
+        say!("  false reject: {p}");
     }
     for p in &r.false_accepts {
-        eprintln!("  false accept: {p}");
+        say!("  false accept: {p}");
     }
     assert_eq!(r.cases, cases.len());
     assert_eq!(r.pass_total + r.fail_total, r.cases);
@@ -65,7 +74,7 @@ fn piglit_agreement_on_the_naga_path() {
 #[test]
 fn piglit_with_the_driver_reports_line_agreement() {
     let Some(dir) = std::env::var_os("SHADELAB_PIGLIT") else {
-        eprintln!("SKIPPED: piglit --gl figures: SHADELAB_PIGLIT is not set");
+        say!("SKIPPED: piglit --gl figures: SHADELAB_PIGLIT is not set");
         return;
     };
     // SAFETY: set before any GL context exists in this test process.
@@ -74,7 +83,7 @@ fn piglit_with_the_driver_reports_line_agreement() {
     let cases = corpus::read_manifest(&dir.join("manifest.tsv")).expect("the manifest reads");
     let mut checker = Checker::new(true);
     let r = corpus::run(&cases, &mut checker, &dir);
-    eprintln!(
+    say!(
         "piglit (--gl): agreement {:.1}%, false rejects {:.1}%, first error line same as Mesa's: {}/{}",
         r.agreement * 100.0,
         r.false_reject_rate() * 100.0,

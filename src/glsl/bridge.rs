@@ -740,15 +740,15 @@ impl<'a> Bridge<'a> {
         let mut used_out: HashSet<u32> = HashSet::new();
         let items = self.top_level_items();
         for item in &items {
-            if let Item::Declaration { from, to } = *item {
-                if let Some((dir, loc)) = self.explicit_location(from, to) {
-                    let set = if dir == "in" {
-                        &mut used_in
-                    } else {
-                        &mut used_out
-                    };
-                    set.insert(loc);
-                }
+            if let Item::Declaration { from, to } = *item
+                && let Some((dir, loc)) = self.explicit_location(from, to)
+            {
+                let set = if dir == "in" {
+                    &mut used_in
+                } else {
+                    &mut used_out
+                };
+                set.insert(loc);
             }
         }
         let mut next_in = 0u32;
@@ -991,7 +991,7 @@ impl<'a> Bridge<'a> {
             let t = self.tok(dec.name);
             let carrier = if is_sampler_type(&ty) {
                 UniformCarrier::Sampler
-            } else if needs_private_global(&ty) {
+            } else if needs_private_global(&ty) || self.struct_needs_private(&ty) {
                 UniformCarrier::Private
             } else {
                 UniformCarrier::Block
@@ -1454,34 +1454,32 @@ impl<'a> Bridge<'a> {
                 }
                 _ => {}
             }
-            if self.kind(k) == Some(Kind::Ident) && self.t(k.saturating_sub(1)) != "." {
-                if let Some(var) = lookup(self, t) {
-                    // Extent of the use: the name and an optional index.
-                    let mut last = k;
-                    if self.t(k + 1) == "[" {
-                        last = self.matching(k + 1).unwrap_or(k);
-                    }
-                    let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
-                        self.sampler_params
-                            .get(callee)
-                            .is_some_and(|ps| ps.contains(arg))
-                    });
-                    let outer_call = frames.last().map(|f| f.0.clone()).unwrap_or_default();
-                    if var.integer
-                        && outer_call.starts_with("texture")
-                        && outer_call != "textureSize"
-                    {
-                        self.unsupported(k, format!("`{outer_call}()` on an integer sampler"));
-                    }
-                    if pair_wanted {
-                        self.insert(self.end(last), format!(", {}", var.sampler_name));
-                    } else {
-                        self.insert(self.start(k), format!("{}(", var.combined));
-                        self.insert(self.end(last), format!(", {})", var.sampler_name));
-                    }
-                    k = last + 1;
-                    continue;
+            if self.kind(k) == Some(Kind::Ident)
+                && self.t(k.saturating_sub(1)) != "."
+                && let Some(var) = lookup(self, t)
+            {
+                // Extent of the use: the name and an optional index.
+                let mut last = k;
+                if self.t(k + 1) == "[" {
+                    last = self.matching(k + 1).unwrap_or(k);
                 }
+                let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
+                    self.sampler_params
+                        .get(callee)
+                        .is_some_and(|ps| ps.contains(arg))
+                });
+                let outer_call = frames.last().map(|f| f.0.clone()).unwrap_or_default();
+                if var.integer && outer_call.starts_with("texture") && outer_call != "textureSize" {
+                    self.unsupported(k, format!("`{outer_call}()` on an integer sampler"));
+                }
+                if pair_wanted {
+                    self.insert(self.end(last), format!(", {}", var.sampler_name));
+                } else {
+                    self.insert(self.start(k), format!("{}(", var.combined));
+                    self.insert(self.end(last), format!(", {})", var.sampler_name));
+                }
+                k = last + 1;
+                continue;
             }
             k += 1;
         }
@@ -1557,15 +1555,16 @@ impl<'a> Bridge<'a> {
                 continue;
             }
             if !t.directive {
-                if UNMODELLED_FUNCTIONS.contains(&text) && next == Some("(") {
-                    if let Some(&k) = code_pos.get(&i) {
-                        self.unsupported(k, format!("the built-in `{text}()`"));
-                    }
+                if UNMODELLED_FUNCTIONS.contains(&text)
+                    && next == Some("(")
+                    && let Some(&k) = code_pos.get(&i)
+                {
+                    self.unsupported(k, format!("the built-in `{text}()`"));
                 }
-                if UNMODELLED_BUILTINS.contains(&text) {
-                    if let Some(&k) = code_pos.get(&i) {
-                        self.unsupported(k, format!("the built-in `{text}`"));
-                    }
+                if UNMODELLED_BUILTINS.contains(&text)
+                    && let Some(&k) = code_pos.get(&i)
+                {
+                    self.unsupported(k, format!("the built-in `{text}`"));
                 }
                 if text.starts_with("gl_Max") {
                     continue;
@@ -1574,18 +1573,20 @@ impl<'a> Bridge<'a> {
                 let Some(&k) = code_pos.get(&i) else {
                     continue;
                 };
-                if self.t(k + 1) == "[" && self.t(k + 2) == "]" && self.t(k + 3) == "(" {
-                    if let Some(close) = self.matching(k + 3) {
-                        let count = self.split_params(k + 4, close).len();
-                        self.insert(self.end(k + 1), count.to_string());
-                        // A declarator `name[] = T[](…)` just before gets the same size.
-                        if k >= 4
-                            && self.t(k - 1) == "="
-                            && self.t(k - 2) == "]"
-                            && self.t(k - 3) == "["
-                        {
-                            self.insert(self.end(k - 3), count.to_string());
-                        }
+                if self.t(k + 1) == "["
+                    && self.t(k + 2) == "]"
+                    && self.t(k + 3) == "("
+                    && let Some(close) = self.matching(k + 3)
+                {
+                    let count = self.split_params(k + 4, close).len();
+                    self.insert(self.end(k + 1), count.to_string());
+                    // A declarator `name[] = T[](…)` just before gets the same size.
+                    if k >= 4
+                        && self.t(k - 1) == "="
+                        && self.t(k - 2) == "]"
+                        && self.t(k - 3) == "["
+                    {
+                        self.insert(self.end(k - 3), count.to_string());
                     }
                 }
             }

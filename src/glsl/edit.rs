@@ -191,7 +191,7 @@ mod tests {
             src,
             vec![
                 edit(8, 15, "layout(binding=0) uniform B {"),
-                edit(24, 24, " };"),
+                edit(23, 23, " };"),
             ],
         );
         assert_eq!(

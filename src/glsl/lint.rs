@@ -1083,7 +1083,7 @@ impl Linter<'_> {
                 self.error_at(k, format!("`{storage}` interface blocks need GLSL 1.50"));
             }
             if storage == "uniform" && self.version < 140 {
-                self.error_at(k, format!("uniform blocks need GLSL 1.40"));
+                self.error_at(k, "uniform blocks need GLSL 1.40".to_string());
             }
             if (storage == "in" && self.stage == Stage::Vertex)
                 || (storage == "out" && self.stage == Stage::Fragment)
@@ -1436,10 +1436,15 @@ impl Linter<'_> {
             for j in body_open..body_close {
                 if self.t(j) == "case" {
                     let colon = (j..body_close).find(|&q| self.t(q) == ":").unwrap_or(j);
-                    if let Some(label) = self.simple_type(j + 1, colon) {
-                        if label != sel {
-                            self.error_at(j + 1, format!("case label of type `{label}` does not match the `{sel}` selector"));
-                        }
+                    if let Some(label) = self.simple_type(j + 1, colon)
+                        && label != sel
+                    {
+                        self.error_at(
+                            j + 1,
+                            format!(
+                                "case label of type `{label}` does not match the `{sel}` selector"
+                            ),
+                        );
                     }
                 }
             }
@@ -1479,12 +1484,16 @@ impl Linter<'_> {
     /// sampler arrays; `.length()` on an unsized array.
     fn indexing(&mut self) {
         let clip_size = self.globals.get("gl_ClipDistance").map(|v| v.array);
-        if let Some(Some(Some(n))) = clip_size {
-            if n > 8 {
-                if let Some(k) = self.declaration_token("gl_ClipDistance") {
-                    self.error_at(k, format!("`gl_ClipDistance` cannot be larger than gl_MaxClipDistances (8), found {n}"));
-                }
-            }
+        if let Some(Some(Some(n))) = clip_size
+            && n > 8
+            && let Some(k) = self.declaration_token("gl_ClipDistance")
+        {
+            self.error_at(
+                k,
+                format!(
+                    "`gl_ClipDistance` cannot be larger than gl_MaxClipDistances (8), found {n}"
+                ),
+            );
         }
         if let Some(var) = self.globals.get("gl_ClipDistance").cloned() {
             let expected = if self.stage == Stage::Fragment {
@@ -1530,13 +1539,13 @@ impl Linter<'_> {
                 }
             };
             let close = self.matching(k + 1).unwrap_or(k + 1);
-            if let (Some(n), Some(i)) = (size, self.const_int(k + 2, close)) {
-                if i >= n {
-                    self.error_at(
-                        k + 2,
-                        format!("index {i} is out of bounds for `{name}`, whose size is {n}"),
-                    );
-                }
+            if let (Some(n), Some(i)) = (size, self.const_int(k + 2, close))
+                && i >= n
+            {
+                self.error_at(
+                    k + 2,
+                    format!("index {i} is out of bounds for `{name}`, whose size is {n}"),
+                );
             }
             if sampler && !self.is_constant(k + 2, close) && self.version >= 130 {
                 self.error_at(
@@ -1594,13 +1603,13 @@ impl Linter<'_> {
             }
             let close = self.matching(k + 1).unwrap_or(k + 1);
             let args = split_args(self, k + 2, close);
-            if let Some(&(from, to)) = args.get(offset_arg) {
-                if !self.is_constant(from, to) {
-                    self.error_at(
-                        from,
-                        format!("the offset of `{f}` must be a constant expression"),
-                    );
-                }
+            if let Some(&(from, to)) = args.get(offset_arg)
+                && !self.is_constant(from, to)
+            {
+                self.error_at(
+                    from,
+                    format!("the offset of `{f}` must be a constant expression"),
+                );
             }
         }
     }

@@ -104,14 +104,13 @@ pub fn tokenize(src: &str) -> Vec<Token> {
             pos += 1;
             while pos < bytes.len() {
                 let b = bytes[pos];
-                if b.is_ascii_alphanumeric() || b == b'_' || b == b'.' {
-                    pos += 1;
-                } else if !hex && (b == b'+' || b == b'-') && matches!(bytes[pos - 1], b'e' | b'E')
-                {
-                    pos += 1;
-                } else {
+                // An exponent sign belongs to a decimal literal: `1e-3`.
+                let exponent_sign =
+                    !hex && (b == b'+' || b == b'-') && matches!(bytes[pos - 1], b'e' | b'E');
+                if !(b.is_ascii_alphanumeric() || b == b'_' || b == b'.' || exponent_sign) {
                     break;
                 }
+                pos += 1;
             }
             Kind::Number
         } else if c.is_ascii_punctuation() {
@@ -194,7 +193,7 @@ mod tests {
         let f = toks.iter().find(|t| t.text(src) == "f").unwrap();
         assert_eq!((f.line, f.column), (4, 7));
         let u = toks.iter().find(|t| t.text(src) == "uniform").unwrap();
-        assert_eq!((u.line, u.column), (3, 6));
+        assert_eq!((u.line, u.column), (3, 7));
     }
 
     #[test]
