@@ -94,7 +94,9 @@ impl Checker {
                 Ok(messages) => {
                     let failed = messages.iter().any(|m| m.severity == Severity::Error);
                     driver_ok = Some(!failed);
-                    diagnostics.extend(messages.iter().map(|m| driver_diagnostic(m, &expanded)));
+                    diagnostics.extend(fold_candidates(
+                        messages.iter().map(|m| driver_diagnostic(m, &expanded)),
+                    ));
                     if failed {
                         verdict = Verdict::Error;
                     }
@@ -175,6 +177,26 @@ fn driver_diagnostic(m: &DriverMessage, expanded: &Expanded) -> Diagnostic {
         }
     }
     d
+}
+
+/// Mesa lists overload candidates as one error line each, at the same place
+/// as the error itself; they read better as notes of that one error.
+fn fold_candidates(messages: impl Iterator<Item = Diagnostic>) -> Vec<Diagnostic> {
+    let mut out: Vec<Diagnostic> = Vec::new();
+    let mut folding = false;
+    for d in messages {
+        if folding {
+            if let Some(last) = out.last_mut() {
+                if last.location == d.location && d.severity == last.severity {
+                    last.notes.push(format!("candidate: {}", d.message));
+                    continue;
+                }
+            }
+        }
+        folding = d.message.trim_end().ends_with("candidates are:");
+        out.push(d);
+    }
+    out
 }
 
 /// The files to check under `paths`: files as given, folders searched for

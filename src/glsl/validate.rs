@@ -83,7 +83,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
             Err(errors) => {
                 naga_failed = true;
                 for (span, message) in errors {
-                    let mut d = Diagnostic::error(Origin::Naga, bridged.user_message(&message));
+                    let mut d = Diagnostic::error(Origin::Naga, explain(&bridged.user_message(&message)));
                     if let Some((start, end)) = span {
                         let (line, column) = position(&bridged, start);
                         d = d
@@ -178,6 +178,36 @@ fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErrors>
             )])
         }
     }
+}
+
+/// GLSL built-in functions, for naga's "Unknown function" on an overload mismatch.
+const BUILTIN_FUNCTIONS: &[&str] = &[
+    "radians", "degrees", "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh",
+    "asinh", "acosh", "atanh", "pow", "exp", "log", "exp2", "log2", "sqrt", "inversesqrt", "abs",
+    "sign", "floor", "trunc", "round", "roundEven", "ceil", "fract", "mod", "min", "max", "clamp",
+    "mix", "step", "smoothstep", "isnan", "isinf", "floatBitsToInt", "floatBitsToUint",
+    "intBitsToFloat", "uintBitsToFloat", "length", "distance", "dot", "cross", "normalize",
+    "faceforward", "reflect", "refract", "matrixCompMult", "outerProduct", "transpose",
+    "determinant", "inverse", "lessThan", "lessThanEqual", "greaterThan", "greaterThanEqual",
+    "equal", "notEqual", "any", "all", "not", "textureSize", "texture", "textureProj",
+    "textureLod", "textureOffset", "texelFetch", "texelFetchOffset", "textureProjOffset",
+    "textureLodOffset", "textureProjLod", "textureProjLodOffset", "textureGrad",
+    "textureGradOffset", "textureProjGrad", "textureProjGradOffset", "dFdx", "dFdy", "fwidth",
+];
+
+/// naga reports a built-in called with the wrong arguments as an unknown
+/// function; say what it is.
+fn explain(message: &str) -> String {
+    if let Some(name) = message
+        .strip_prefix("Unknown function '")
+        .and_then(|r| r.strip_suffix('\''))
+    {
+        if BUILTIN_FUNCTIONS.contains(&name) {
+            return format!("no overload of the built-in `{name}` takes these arguments");
+        }
+        return format!("unknown function `{name}`");
+    }
+    message.to_string()
 }
 
 /// naga's validation errors nest ("Function 'main' is invalid" → "Expression
