@@ -53,6 +53,12 @@ fn bench(c: &mut Criterion) {
         group.bench_function("naga (bridge+lint+parse+validate)", |b| {
             b.iter(|| black_box(validate::validate(black_box(&expanded), stage).verdict))
         });
+        group.bench_function("bridge+parse+validate (no lint)", |b| {
+            b.iter(|| {
+                let bridged = shadelab::glsl::bridge::bridge(black_box(&expanded.text), stage);
+                black_box(validate::run_naga(&bridged, stage).is_ok())
+            })
+        });
         group.bench_function("naga incl. reading + includes", |b| {
             b.iter(|| {
                 let e = source::expand(black_box(&path), &mut FsLoader).unwrap();

@@ -6,6 +6,9 @@
 //! docs/VALIDATION.md; the column map lets columns map back too.
 
 use std::collections::{HashMap, HashSet};
+use std::sync::LazyLock;
+
+use naga::{FastHashMap, FastHashSet};
 
 use super::edit::{self, ColumnMap, Edit};
 use super::token::{self, Kind, Token};
@@ -267,8 +270,30 @@ const UNMODELLED_BUILTINS: &[&str] = &[
     "gl_LightModel",
 ];
 
+// Lookups by word run once per identifier of every save: hash them.
+static SAMPLER_TYPES: LazyLock<FastHashMap<&str, (&str, &str)>> =
+    LazyLock::new(|| SAMPLERS.iter().map(|&(a, b, c)| (a, (b, c))).collect());
+static UNMODELLED_SAMPLER_SET: LazyLock<FastHashSet<&str>> =
+    LazyLock::new(|| UNMODELLED_SAMPLERS.iter().copied().collect());
+static TEXTURE_RENAME_MAP: LazyLock<FastHashMap<&str, (&str, bool)>> = LazyLock::new(|| {
+    TEXTURE_RENAMES
+        .iter()
+        .map(|&(a, b, c)| (a, (b, c)))
+        .collect()
+});
+static RESERVED_MAP: LazyLock<FastHashMap<&str, u32>> =
+    LazyLock::new(|| RESERVED_IN_450.iter().copied().collect());
+
 pub fn is_sampler_type(name: &str) -> bool {
-    SAMPLERS.iter().any(|s| s.0 == name) || UNMODELLED_SAMPLERS.contains(&name)
+    // Every sampler type starts with s, i or u and is at least 9 bytes long.
+    name.len() >= 9
+        && matches!(name.as_bytes()[0], b's' | b'i' | b'u')
+        && (SAMPLER_TYPES.contains_key(name) || UNMODELLED_SAMPLER_SET.contains(name))
+}
+
+/// The texture and sampler types a combined sampler type splits into.
+fn sampler_split(name: &str) -> Option<(&'static str, &'static str)> {
+    SAMPLER_TYPES.get(name).copied()
 }
 
 fn is_integer_type(t: &str) -> bool {
@@ -327,8 +352,12 @@ const STORAGE_QUALIFIERS: &[&str] = &[
 
 /// Runs the bridge over expanded source.
 pub fn bridge(src: &str, stage: Stage) -> Bridged {
-    let tokens = token::tokenize(src);
-    let mut b = Bridge::new(src, &tokens, stage);
+    bridge_tokens(src, &token::tokenize(src), stage)
+}
+
+/// [`bridge`] for source already tokenized (validation shares the tokens with the lint).
+pub fn bridge_tokens(src: &str, tokens: &[Token], stage: Stage) -> Bridged {
+    let mut b = Bridge::new(src, tokens, stage);
     b.run();
     let (text, columns) = edit::apply(src, std::mem::take(&mut b.edits));
     Bridged {
@@ -364,6 +393,8 @@ struct Bridge<'a> {
     renames: HashMap<String, String>,
     next_binding: u32,
     global_samplers: HashMap<String, SamplerVar>,
+    /// Struct name → its body's code range.
+    structs: HashMap<String, (usize, usize)>,
     /// User function name → which parameter positions are samplers.
     sampler_params: HashMap<String, Vec<usize>>,
     /// Stores to make before main returns (matrix outputs), and loads at its start.
@@ -394,6 +425,7 @@ impl<'a> Bridge<'a> {
             renames: HashMap::new(),
             next_binding: 0,
             global_samplers: HashMap::new(),
+            structs: HashMap::new(),
             sampler_params: HashMap::new(),
             main_prologue: Vec::new(),
             main_epilogue: Vec::new(),
@@ -528,6 +560,7 @@ impl<'a> Bridge<'a> {
 
     fn run(&mut self) {
         self.directives();
+        self.find_structs();
         if self.stage == Stage::Geometry {
             self.unsupported.push(Unsupported {
                 construct: "a geometry shader (naga's GLSL front end has no geometry stage)".into(),
@@ -1008,11 +1041,11 @@ impl<'a> Bridge<'a> {
                 carrier,
             });
         }
-        if UNMODELLED_SAMPLERS.contains(&ty.as_str()) {
+        if UNMODELLED_SAMPLER_SET.contains(ty.as_str()) {
             self.unsupported(d.ty, format!("`{ty}` (naga has no such texture type)"));
             return;
         }
-        if SAMPLERS.iter().any(|s| s.0 == ty)
+        if SAMPLER_TYPES.contains_key(ty.as_str())
             && (d.type_array.is_some() || d.declarators.iter().any(|dec| dec.array.is_some()))
         {
             self.unsupported(
@@ -1020,7 +1053,7 @@ impl<'a> Bridge<'a> {
                 "an array of samplers (naga's GLSL front end has no binding arrays)",
             );
         }
-        if let Some(&(_, texture, sampler)) = SAMPLERS.iter().find(|s| s.0 == ty) {
+        if let Some((texture, sampler)) = sampler_split(&ty) {
             // Combined sampler → a texture and a sampler per name, all on this line.
             let mut text = String::new();
             for dec in &d.declarators {
@@ -1089,11 +1122,21 @@ impl<'a> Bridge<'a> {
 
     /// The code range inside `struct NAME { ... }`.
     fn struct_body(&self, name: &str) -> Option<(usize, usize)> {
-        let k = (1..self.code.len()).find(|&k| self.t(k - 1) == "struct" && self.t(k) == name)?;
-        if self.t(k + 1) != "{" {
-            return None;
+        self.structs.get(name).copied()
+    }
+
+    /// Every `struct NAME { … }` body, found once.
+    fn find_structs(&mut self) {
+        for k in 1..self.code.len() {
+            if self.t(k - 1) == "struct"
+                && self.t(k + 1) == "{"
+                && !self.structs.contains_key(self.t(k))
+            {
+                if let Some(close) = self.matching(k + 1) {
+                    self.structs.insert(self.t(k).to_string(), (k + 2, close));
+                }
+            }
         }
-        Some((k + 2, self.matching(k + 1)?))
     }
 
     fn varying(
@@ -1374,7 +1417,7 @@ impl<'a> Bridge<'a> {
                     invented
                 }
             };
-            if let Some(&(_, texture, sampler)) = SAMPLERS.iter().find(|s| s.0 == ty) {
+            if let Some((texture, sampler)) = sampler_split(&ty) {
                 let sampler_name = format!("{PREFIX}s_{name}");
                 self.replace(self.start(ty_k), self.end(ty_k), texture);
                 let after = name_k.unwrap_or(ty_k);
@@ -1388,7 +1431,7 @@ impl<'a> Bridge<'a> {
                         integer: ty.starts_with('i') || ty.starts_with('u'),
                     },
                 );
-            } else if UNMODELLED_SAMPLERS.contains(&ty.as_str()) {
+            } else if UNMODELLED_SAMPLER_SET.contains(ty.as_str()) {
                 self.unsupported(ty_k, format!("`{ty}` (naga has no such texture type)"));
             }
         }
@@ -1425,16 +1468,17 @@ impl<'a> Bridge<'a> {
                 .cloned()
         };
         // Call frames: (user function name or "", argument index, paren position).
-        let mut frames: Vec<(String, usize)> = Vec::new();
+        let mut frames: Vec<(&'a str, usize)> = Vec::new();
+        let any_samplers = !params.is_empty() || !self.global_samplers.is_empty();
         let mut k = open + 1;
         while k < close {
             let t = self.t(k);
             match t {
                 "(" => {
                     let callee = if k > 0 && self.kind(k - 1) == Some(Kind::Ident) {
-                        self.t(k - 1).to_string()
+                        self.t(k - 1)
                     } else {
-                        String::new()
+                        ""
                     };
                     frames.push((callee, 0));
                 }
@@ -1454,7 +1498,8 @@ impl<'a> Bridge<'a> {
                 }
                 _ => {}
             }
-            if self.kind(k) == Some(Kind::Ident)
+            if any_samplers
+                && self.kind(k) == Some(Kind::Ident)
                 && self.t(k.saturating_sub(1)) != "."
                 && let Some(var) = lookup(self, t)
             {
@@ -1465,10 +1510,10 @@ impl<'a> Bridge<'a> {
                 }
                 let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
                     self.sampler_params
-                        .get(callee)
+                        .get(*callee)
                         .is_some_and(|ps| ps.contains(arg))
                 });
-                let outer_call = frames.last().map(|f| f.0.clone()).unwrap_or_default();
+                let outer_call = frames.last().map_or("", |f| f.0);
                 if var.integer && outer_call.starts_with("texture") && outer_call != "textureSize" {
                     self.unsupported(k, format!("`{outer_call}()` on an integer sampler"));
                 }
@@ -1500,8 +1545,11 @@ impl<'a> Bridge<'a> {
         let all: Vec<usize> = (0..self.toks.len())
             .filter(|&i| !self.toks[i].is_trivia())
             .collect();
-        let code_pos: HashMap<usize, usize> =
-            self.code.iter().enumerate().map(|(k, &i)| (i, k)).collect();
+        // Token index → code position, for the code tokens.
+        let mut code_pos = CodePos(vec![usize::MAX; self.toks.len()]);
+        for (k, &i) in self.code.iter().enumerate() {
+            code_pos.0[i] = k;
+        }
         for (n, &i) in all.iter().enumerate() {
             let t = self.toks[i];
             if t.kind != Kind::Ident {
@@ -1509,7 +1557,7 @@ impl<'a> Bridge<'a> {
             }
             let text = t.text(self.src);
             let next = all.get(n + 1).map(|&j| self.toks[j].text(self.src));
-            if let Some(&(_, modern, shadow)) = TEXTURE_RENAMES.iter().find(|r| r.0 == text) {
+            if let Some(&(modern, shadow)) = TEXTURE_RENAME_MAP.get(text) {
                 if next == Some("(") {
                     if shadow && !t.directive {
                         // The old shadow lookups returned vec4; texture() returns float.
@@ -1550,7 +1598,10 @@ impl<'a> Bridge<'a> {
                 }
                 _ => {}
             }
-            if let Some(&(_, value)) = GL_MAX_CONSTANTS.iter().find(|c| c.0 == text) {
+            if let Some(&(_, value)) = GL_MAX_CONSTANTS
+                .iter()
+                .find(|c| text.starts_with("gl_Max") && c.0 == text)
+            {
                 self.replace(t.start, t.end, value.to_string());
                 continue;
             }
@@ -1561,7 +1612,8 @@ impl<'a> Bridge<'a> {
                 {
                     self.unsupported(k, format!("the built-in `{text}()`"));
                 }
-                if UNMODELLED_BUILTINS.contains(&text)
+                if text.starts_with("gl_")
+                    && UNMODELLED_BUILTINS.contains(&text)
                     && let Some(&k) = code_pos.get(&i)
                 {
                     self.unsupported(k, format!("the built-in `{text}`"));
@@ -1608,14 +1660,14 @@ impl<'a> Bridge<'a> {
                 continue;
             }
             let text = t.text(self.src);
-            let Some(&(_, since)) = RESERVED_IN_450.iter().find(|r| r.0 == text) else {
+            let Some(&since) = RESERVED_MAP.get(text) else {
                 continue;
             };
             if version >= since {
                 continue;
             }
             // Texture function names followed by '(' were rewritten already.
-            if TEXTURE_RENAMES.iter().any(|r| r.0 == text) {
+            if TEXTURE_RENAME_MAP.contains_key(text) {
                 let next = self.toks[i + 1..].iter().find(|t| !t.is_trivia());
                 if next.is_some_and(|n| n.text(self.src) == "(") {
                     continue;
@@ -1669,6 +1721,15 @@ impl<'a> Bridge<'a> {
                 }
             }
         }
+    }
+}
+
+/// Token index → code position (`usize::MAX` for trivia and directives).
+struct CodePos(Vec<usize>);
+
+impl CodePos {
+    fn get(&self, token: &usize) -> Option<&usize> {
+        self.0.get(*token).filter(|&&k| k != usize::MAX)
     }
 }
 

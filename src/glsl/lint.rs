@@ -7,6 +7,9 @@
 //! lands on the user's own line. Rules are listed in docs/VALIDATION.md.
 
 use std::collections::{HashMap, HashSet};
+use std::sync::LazyLock;
+
+use naga::{FastHashMap, FastHashSet};
 
 use super::bridge::{self, Bridged};
 use super::source::Expanded;
@@ -16,7 +19,16 @@ use crate::diag::{Diagnostic, Origin};
 use crate::stage::Stage;
 
 pub fn lint(expanded: &Expanded, bridged: &Bridged, stage: Stage) -> Vec<Diagnostic> {
-    let tokens = token::tokenize(&expanded.text);
+    lint_tokens(expanded, &token::tokenize(&expanded.text), bridged, stage)
+}
+
+/// [`lint`] for source already tokenized.
+pub fn lint_tokens(
+    expanded: &Expanded,
+    tokens: &[Token],
+    bridged: &Bridged,
+    stage: Stage,
+) -> Vec<Diagnostic> {
     let version = bridged.version.map_or(110, |v| v.number);
     let compatibility = version < 140 || bridged.version.is_some_and(|v| v.compatibility);
     let mut l = Linter {
@@ -25,13 +37,13 @@ pub fn lint(expanded: &Expanded, bridged: &Bridged, stage: Stage) -> Vec<Diagnos
         stage,
         version,
         compatibility,
-        all: tokens.clone(),
+        all: tokens.to_vec(),
         code: active_code(&expanded.text, &tokens, bridged),
         out: Vec::new(),
-        structs: HashSet::new(),
-        globals: HashMap::new(),
-        const_values: HashMap::new(),
-        locals: HashMap::new(),
+        structs: FastHashSet::default(),
+        globals: FastHashMap::default(),
+        const_values: FastHashMap::default(),
+        locals: FastHashMap::default(),
     };
     l.version_line(bridged);
     l.collect_declarations();
@@ -72,12 +84,12 @@ struct Linter<'a> {
     all: Vec<Token>,
     code: Vec<Token>,
     out: Vec<Diagnostic>,
-    structs: HashSet<String>,
-    globals: HashMap<String, Var>,
+    structs: FastHashSet<String>,
+    globals: FastHashMap<String, Var>,
     /// Values of `const int/uint` names with constant initialisers.
-    const_values: HashMap<String, u64>,
+    const_values: FastHashMap<String, u64>,
     /// Locals and parameters; a name declared with two types is dropped.
-    locals: HashMap<String, Option<Var>>,
+    locals: FastHashMap<String, Option<Var>>,
 }
 
 const BASIC_TYPES: &[&str] = &[
@@ -342,8 +354,28 @@ const COMPAT_BUILTINS: &[(&str, &[Stage])] = &[
     ("gl_MaxTextureCoords", ALL_STAGES),
 ];
 
+// Every identifier of every save goes through these: hash them.
+static BASIC_TYPE_SET: LazyLock<FastHashSet<&str>> =
+    LazyLock::new(|| BASIC_TYPES.iter().copied().collect());
+static QUALIFIER_SET: LazyLock<FastHashSet<&str>> =
+    LazyLock::new(|| QUALIFIER_WORDS.iter().copied().collect());
+static KEYWORD_SET: LazyLock<FastHashSet<&str>> =
+    LazyLock::new(|| OTHER_KEYWORDS.iter().copied().collect());
+static RESERVED_MAP: LazyLock<FastHashMap<&str, u32>> =
+    LazyLock::new(|| RESERVED.iter().copied().collect());
+
 fn is_type_word(t: &str) -> bool {
-    BASIC_TYPES.contains(&t) || bridge::is_sampler_type(t)
+    // Every type starts with a lowercase letter; most tokens do not.
+    t.as_bytes().first().is_some_and(u8::is_ascii_lowercase)
+        && (BASIC_TYPE_SET.contains(t) || bridge::is_sampler_type(t))
+}
+
+fn is_qualifier(t: &str) -> bool {
+    QUALIFIER_SET.contains(t)
+}
+
+fn is_other_keyword(t: &str) -> bool {
+    KEYWORD_SET.contains(t)
 }
 
 fn is_signed_int(t: &str) -> bool {
@@ -405,7 +437,10 @@ impl Linter<'_> {
     }
 
     fn is_type(&self, t: &str) -> bool {
-        is_type_word(t) || self.structs.contains(t)
+        t.as_bytes()
+            .first()
+            .is_some_and(|b| b.is_ascii_alphabetic() || *b == b'_')
+            && (is_type_word(t) || self.structs.contains(t))
     }
 
     fn ver(&self) -> String {
@@ -533,7 +568,7 @@ impl Linter<'_> {
     fn declaration_at(&mut self, ty: usize, global: bool) {
         let mut quals = Vec::new();
         let mut q = ty;
-        while q > 0 && QUALIFIER_WORDS.contains(&self.t(q - 1)) {
+        while q > 0 && is_qualifier(self.t(q - 1)) {
             q -= 1;
             quals.push(self.t(q).to_string());
         }
@@ -559,7 +594,7 @@ impl Linter<'_> {
             }
             if j > 0 && self.t(j - 1) == "layout" {
                 let mut jj = j - 1;
-                while jj > 0 && QUALIFIER_WORDS.contains(&self.t(jj - 1)) {
+                while jj > 0 && is_qualifier(self.t(jj - 1)) {
                     jj -= 1;
                     quals.push(self.t(jj).to_string());
                 }
@@ -578,7 +613,7 @@ impl Linter<'_> {
                 return;
             }
             let name = self.t(k).to_string();
-            if is_type_word(&name) || OTHER_KEYWORDS.contains(&name.as_str()) {
+            if is_type_word(&name) || is_other_keyword(&name) {
                 return;
             }
             k += 1;
@@ -700,14 +735,16 @@ impl Linter<'_> {
                 continue;
             }
             let text = tok.text(self.src);
-            if let Some(&(_, until)) = RESERVED.iter().find(|r| r.0 == text) {
+            if let Some(&until) = RESERVED_MAP.get(text) {
                 let in_layout = self.inside_layout(k);
                 if self.version < until && !in_layout {
                     self.error_at(k, format!("`{text}` is a reserved word in {}", self.ver()));
                     continue;
                 }
             }
-            if text.contains("__") && !matches!(text, "__LINE__" | "__FILE__" | "__VERSION__") {
+            if text.as_bytes().windows(2).any(|w| w == b"__")
+                && !matches!(text, "__LINE__" | "__FILE__" | "__VERSION__")
+            {
                 // Reserved by the spec, but drivers only warn.
                 self.warn_at(
                     k,
@@ -717,8 +754,8 @@ impl Linter<'_> {
             }
             // A keyword used as a name: `float sampler1D;`, `int mediump;`.
             let is_keyword = is_type_word(text)
-                || QUALIFIER_WORDS.contains(&text)
-                || OTHER_KEYWORDS.contains(&text)
+                || is_qualifier(text)
+                || is_other_keyword(text)
                 || (text == "layout" && self.version >= 140);
             if is_keyword
                 && k > 0
@@ -1290,6 +1327,9 @@ impl Linter<'_> {
             if k > 0 && (self.is_type(self.t(k - 1)) || self.t(k - 1) == "]") {
                 continue;
             }
+            if !self.is_assigned(k) {
+                continue;
+            }
             let name = self.t(k).to_string();
             if self.locals.contains_key(&name) {
                 continue;
@@ -1459,9 +1499,12 @@ impl Linter<'_> {
                 continue;
             }
             let text = tok.text(self.src);
-            let lower = text.to_ascii_lowercase();
-            let is_float = !lower.starts_with("0x")
-                && (lower.contains('.') || lower.contains('e') || lower.ends_with('f'));
+            let bytes = text.as_bytes();
+            let hex = bytes.len() > 1 && bytes[0] == b'0' && matches!(bytes[1], b'x' | b'X');
+            let is_float = !hex
+                && bytes
+                    .iter()
+                    .any(|b| matches!(b, b'.' | b'e' | b'E' | b'f' | b'F'));
             if is_float {
                 continue;
             }
@@ -1472,7 +1515,7 @@ impl Linter<'_> {
                         format!("integer literal `{text}` does not fit in 32 bits"),
                     );
                 }
-                None if !lower.ends_with("lf") => {
+                None if !text.to_ascii_lowercase().ends_with("lf") => {
                     self.error_at(k, format!("`{text}` is not a valid number"));
                 }
                 _ => {}

@@ -12,6 +12,7 @@ use naga::valid::{Capabilities, ValidationFlags, Validator};
 use super::bridge::{self, Bridged};
 use super::lint;
 use super::source::Expanded;
+use super::token;
 use crate::diag::{Diagnostic, Location, Origin, Severity};
 use crate::stage::Stage;
 
@@ -56,8 +57,9 @@ impl Validation {
 
 /// Bridges, lints and validates an expanded shader.
 pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
-    let bridged = bridge::bridge(&expanded.text, stage);
-    let mut diagnostics = lint::lint(expanded, &bridged, stage);
+    let tokens = token::tokenize(&expanded.text);
+    let bridged = bridge::bridge_tokens(&expanded.text, &tokens, stage);
+    let mut diagnostics = lint::lint_tokens(expanded, &tokens, &bridged, stage);
     let lint_failed = diagnostics.iter().any(Diagnostic::is_error);
 
     for u in &bridged.unsupported {
@@ -83,7 +85,8 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
             Err(errors) => {
                 naga_failed = true;
                 for (span, message) in errors {
-                    let mut d = Diagnostic::error(Origin::Naga, explain(&bridged.user_message(&message)));
+                    let mut d =
+                        Diagnostic::error(Origin::Naga, explain(&bridged.user_message(&message)));
                     if let Some((start, end)) = span {
                         let (line, column) = position(&bridged, start);
                         d = d
@@ -120,10 +123,16 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
     }
 }
 
-/// `(span, message)` for each naga error; a span is byte offsets into the bridged text.
-type NagaErrors = Vec<(Option<(usize, usize)>, String)>;
+thread_local! {
+    static FRONTEND: std::cell::RefCell<Frontend> = std::cell::RefCell::new(Frontend::default());
+}
 
-fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErrors> {
+/// `(span, message)` for each naga error; a span is byte offsets into the bridged text.
+pub type NagaErrors = Vec<(Option<(usize, usize)>, String)>;
+
+/// naga's parse and validation of bridged text, with no lint and no mapping
+/// back (the benchmark's apples-to-apples line against other judges).
+pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErrors> {
     let naga_stage = match stage {
         Stage::Vertex => naga::ShaderStage::Vertex,
         Stage::Fragment => naga::ShaderStage::Fragment,
@@ -135,8 +144,10 @@ fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErrors>
     }
     let text = bridged.text.as_str();
     let outcome = panic::catch_unwind(AssertUnwindSafe(|| {
-        let mut frontend = Frontend::default();
-        let module = match frontend.parse(&options, text) {
+        // One front end per thread: `parse` resets it, and reusing it keeps
+        // its allocations warm across saves.
+        let parsed = FRONTEND.with(|f| f.borrow_mut().parse(&options, text));
+        let module = match parsed {
             Ok(m) => m,
             Err(e) => {
                 return Err(e
@@ -167,6 +178,8 @@ fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErrors>
     match outcome {
         Ok(result) => result,
         Err(payload) => {
+            // A panic may have left the front end half-way; start afresh.
+            FRONTEND.with(|f| *f.borrow_mut() = Frontend::default());
             let what = payload
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
@@ -182,17 +195,88 @@ fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErrors>
 
 /// GLSL built-in functions, for naga's "Unknown function" on an overload mismatch.
 const BUILTIN_FUNCTIONS: &[&str] = &[
-    "radians", "degrees", "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh",
-    "asinh", "acosh", "atanh", "pow", "exp", "log", "exp2", "log2", "sqrt", "inversesqrt", "abs",
-    "sign", "floor", "trunc", "round", "roundEven", "ceil", "fract", "mod", "min", "max", "clamp",
-    "mix", "step", "smoothstep", "isnan", "isinf", "floatBitsToInt", "floatBitsToUint",
-    "intBitsToFloat", "uintBitsToFloat", "length", "distance", "dot", "cross", "normalize",
-    "faceforward", "reflect", "refract", "matrixCompMult", "outerProduct", "transpose",
-    "determinant", "inverse", "lessThan", "lessThanEqual", "greaterThan", "greaterThanEqual",
-    "equal", "notEqual", "any", "all", "not", "textureSize", "texture", "textureProj",
-    "textureLod", "textureOffset", "texelFetch", "texelFetchOffset", "textureProjOffset",
-    "textureLodOffset", "textureProjLod", "textureProjLodOffset", "textureGrad",
-    "textureGradOffset", "textureProjGrad", "textureProjGradOffset", "dFdx", "dFdy", "fwidth",
+    "radians",
+    "degrees",
+    "sin",
+    "cos",
+    "tan",
+    "asin",
+    "acos",
+    "atan",
+    "sinh",
+    "cosh",
+    "tanh",
+    "asinh",
+    "acosh",
+    "atanh",
+    "pow",
+    "exp",
+    "log",
+    "exp2",
+    "log2",
+    "sqrt",
+    "inversesqrt",
+    "abs",
+    "sign",
+    "floor",
+    "trunc",
+    "round",
+    "roundEven",
+    "ceil",
+    "fract",
+    "mod",
+    "min",
+    "max",
+    "clamp",
+    "mix",
+    "step",
+    "smoothstep",
+    "isnan",
+    "isinf",
+    "floatBitsToInt",
+    "floatBitsToUint",
+    "intBitsToFloat",
+    "uintBitsToFloat",
+    "length",
+    "distance",
+    "dot",
+    "cross",
+    "normalize",
+    "faceforward",
+    "reflect",
+    "refract",
+    "matrixCompMult",
+    "outerProduct",
+    "transpose",
+    "determinant",
+    "inverse",
+    "lessThan",
+    "lessThanEqual",
+    "greaterThan",
+    "greaterThanEqual",
+    "equal",
+    "notEqual",
+    "any",
+    "all",
+    "not",
+    "textureSize",
+    "texture",
+    "textureProj",
+    "textureLod",
+    "textureOffset",
+    "texelFetch",
+    "texelFetchOffset",
+    "textureProjOffset",
+    "textureLodOffset",
+    "textureProjLod",
+    "textureProjLodOffset",
+    "textureGrad",
+    "textureGradOffset",
+    "textureProjGrad",
+    "textureProjGradOffset",
+    "dFdx",
+    "dFdy",
+    "fwidth",
 ];
 
 /// naga reports a built-in called with the wrong arguments as an unknown
