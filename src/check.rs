@@ -185,13 +185,13 @@ fn fold_candidates(messages: impl Iterator<Item = Diagnostic>) -> Vec<Diagnostic
     let mut out: Vec<Diagnostic> = Vec::new();
     let mut folding = false;
     for d in messages {
-        if folding {
-            if let Some(last) = out.last_mut() {
-                if last.location == d.location && d.severity == last.severity {
-                    last.notes.push(format!("candidate: {}", d.message));
-                    continue;
-                }
-            }
+        if folding
+            && let Some(last) = out.last_mut()
+            && last.location == d.location
+            && d.severity == last.severity
+        {
+            last.notes.push(format!("candidate: {}", d.message));
+            continue;
         }
         folding = d.message.trim_end().ends_with("candidates are:");
         out.push(d);

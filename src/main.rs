@@ -46,7 +46,8 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,naga=off"))
+        .init();
     let cli = Cli::parse();
     match cli.command {
         Command::Check {

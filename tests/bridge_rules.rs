@@ -322,3 +322,31 @@ fn bridge_alone_never_changes_the_line_count_of_the_corpus_of_tests_above() {
     let out = bridge::bridge(src, Stage::Vertex);
     assert_eq!(out.text.lines().count(), src.lines().count());
 }
+
+#[test]
+fn valid_glsl_naga_cannot_type_is_unchecked_not_an_error() {
+    for src in [
+        "#version 330 core\nstruct L { vec3 c; float p; };\nuniform L a;\nuniform L b;\nout vec4 o;\nvoid main() { o = vec4(a == b ? 1.0 : 0.0); }\n",
+        "#version 330 core\nout vec4 o;\nvoid main() { float x[2] = float[2](1.0, 2.0); float y[2] = x; o = vec4(x != y ? 1.0 : 0.0); }\n",
+        "#version 330 core\nuniform mat3 a, b;\nout vec4 o;\nvoid main() { o = vec4(matrixCompMult(a, b)[0], 1.0); }\n",
+    ] {
+        let expanded = expand_text(
+            Path::new("t.glsl"),
+            src.to_string(),
+            &mut MemoryLoader::default(),
+        )
+        .unwrap();
+        let v = validate(&expanded, Stage::Fragment);
+        assert_eq!(v.verdict, Verdict::Unchecked, "{src}\n{:#?}", v.diagnostics);
+    }
+}
+
+#[test]
+fn a_missing_semicolon_is_reported_on_its_own_line() {
+    let d = first_error(
+        "#version 330 core\nout vec4 c;\nvoid main() {\n    c = vec4(1.0)\n}\n",
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(4), "{d}");
+    assert!(d.message.to_lowercase().contains("semicolon"));
+}

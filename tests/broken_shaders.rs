@@ -153,8 +153,7 @@ void main() {
 }
 "#)
             // Mesa, like naga, reports the `}` that follows.
-            .driver_line(5)
-            .known_gap("naga reports a missing `;` at the next token, a line late"),
+            .driver_line(5),
         case("missing_semicolon_global", F, 2, "semicolon", r#"#version 330 core
 uniform vec3 tint // <-
 out vec4 fragColor;
@@ -163,8 +162,7 @@ void main() {
 }
 "#)
             // Mesa reports the `out` that follows.
-            .driver_line(3)
-            .known_gap("naga's first error is the bridge's Vulkan-only `uniform/buffer blocks require layout(binding=X)`"),
+            .driver_line(3),
         case("stray_closing_brace", F, 6, "end of file", r#"#version 330 core
 out vec4 fragColor;
 void main() {
@@ -193,7 +191,7 @@ void main() {
     else fragColor = vec4(0.0); // <-
 }
 "#),
-        case("double_dot_literal", F, 4, "semicolon", r#"#version 330 core
+        case("double_dot_literal", F, 4, "float literal", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     float x = 1.0.5; // <-
@@ -208,8 +206,7 @@ void main() {
 }
 "#)
             // Mesa reports the end of the file.
-            .driver_line(6)
-            .known_gap("reported as `Unexpected end of file` at the enclosing `{`, not at the `/*`"),
+            .driver_line(6),
         case("for_with_commas", F, 4, "already declared", r#"#version 330 core
 out vec4 fragColor;
 void main() {
@@ -534,8 +531,7 @@ void main() {
     const float k; // <-
     fragColor = vec4(k);
 }
-"#)
-            .known_gap("naga accepts `const float k;`"),
+"#),
         // ---- types ----
         case("vec4_assigned_to_vec3", F, 4, "match", r#"#version 330 core
 out vec4 fragColor;
@@ -587,8 +583,7 @@ void main() {
     vec3 c = vec3(1.0, 0.5, 0.25, 1.0); // <-
     fragColor = vec4(c, 1.0);
 }
-"#)
-            .known_gap("naga accepts extra constructor arguments"),
+"#),
         case("int_initialised_with_float", F, 4, "match", r#"#version 330 core
 out vec4 fragColor;
 void main() {
@@ -619,8 +614,7 @@ void main() {
     uint s = a + b; // <-
     fragColor = vec4(float(s));
 }
-"#)
-            .known_gap("naga converts int to uint implicitly (GLSL 4.00 rule)"),
+"#),
         case("int_initialised_with_uint", F, 5, "convert", r#"#version 330 core
 uniform uint n;
 out vec4 fragColor;
@@ -688,8 +682,7 @@ void main() {
     float f = t % 1.0; // <-
     fragColor = vec4(f);
 }
-"#)
-            .known_gap("naga accepts `%` on floats"),
+"#),
         case("bitwise_and_on_float", F, 5, "operation and", r#"#version 330 core
 uniform float t;
 out vec4 fragColor;
@@ -896,8 +889,7 @@ void main() {
     if (position.x > 1.0) discard; // <-
     gl_Position = vec4(position, 1.0);
 }
-"#)
-            .known_gap("entry-point stage errors have no location"),
+"#),
         case("gl_Position_in_fragment_shader", F, 4, "gl_position", r#"#version 330 core
 out vec4 fragColor;
 void main() {
@@ -915,8 +907,7 @@ out vec4 fragColor;
 void main(float x) { // <-
     fragColor = vec4(x);
 }
-"#)
-            .known_gap("`Missing entry point` has no location"),
+"#),
         case("uniform_declared_in_function", F, 4, "storage qualifier", r#"#version 330 core
 out vec4 fragColor;
 void main() {
@@ -955,16 +946,14 @@ void main() {
     color = position;
     gl_Position = vec4(position, 1.0);
 }
-"#)
-            .known_gap("location on a vertex output (4.10/ARB_separate_shader_objects) is not checked"),
+"#),
         case("sampler_binding_needs_420", F, 2, "binding", r#"#version 330 core
 layout(binding = 0) uniform sampler2D albedoMap; // <-
 out vec4 fragColor;
 void main() {
     fragColor = texture(albedoMap, vec2(0.5));
 }
-"#)
-            .known_gap("the bridge drops `binding` (4.20) without checking the version"),
+"#),
         // ---- preprocessor and #version ----
         case("error_directive", F, 3, "error", r#"#version 330 core
 #ifndef QUALITY
@@ -1148,16 +1137,14 @@ struct Light { vec3 color; float range; }; // <-
 void main() {
     fragColor = vec4(1.0);
 }
-"#)
-            .known_gap("naga accepts a redefined struct"),
+"#),
         case("output_declared_twice", F, 3, "fragcolor", r#"#version 330 core
 out vec4 fragColor;
 out vec4 fragColor; // <-
 void main() {
     fragColor = vec4(1.0);
 }
-"#)
-            .known_gap("naga accepts a redeclared global"),
+"#),
         case("scalar_constructor_with_two_arguments", F, 4, "too many", r#"#version 330 core
 out vec4 fragColor;
 void main() {
@@ -1178,16 +1165,14 @@ out vec4 fragColor;
 void main() {
     fragColor = vec4(fade);
 }
-"#)
-            .known_gap("naga accepts an initialiser on an `in`"),
+"#),
         case("uniform_vec3_initialised_with_float", F, 2, "vec3", r#"#version 330 core
 uniform vec3 tint = 1.0; // <-
 out vec4 fragColor;
 void main() {
     fragColor = vec4(tint, 1.0);
 }
-"#)
-            .known_gap("the bridge drops uniform initialisers unchecked"),
+"#),
         case("array_length_without_parentheses", F, 5, "length", r#"#version 330 core
 uniform float weights[4];
 out vec4 fragColor;
@@ -1224,8 +1209,7 @@ void main() {
     float x = 1e; // <-
     fragColor = vec4(x);
 }
-"#)
-            .known_gap("`FloatParsingError` has no location"),
+"#),
         case("matrix_element_past_the_end", F, 5, "bounds", r#"#version 330 core
 uniform mat4 m;
 out vec4 fragColor;
@@ -1270,7 +1254,7 @@ void main() {
     fragColor = vec4(uv, 0.0, 1.0);
 }
 "#),
-        case("if_without_endif", F, 2, "unfinished", r#"#version 330 core
+        case("if_without_endif", F, 2, "without a matching #endif", r#"#version 330 core
 #ifdef FANCY // <-
 out vec4 fragColor;
 void main() {

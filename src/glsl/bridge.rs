@@ -236,7 +236,7 @@ const UNMODELLED_SAMPLERS: &[&str] = &[
 ];
 
 /// Built-in functions naga's GLSL front end lacks.
-const UNMODELLED_FUNCTIONS: &[&str] = &["modf", "frexp", "ldexp"];
+const UNMODELLED_FUNCTIONS: &[&str] = &["modf", "frexp", "ldexp", "matrixCompMult"];
 
 /// Built-in variables of the compatibility profile naga does not have.
 const UNMODELLED_BUILTINS: &[&str] = &[
@@ -1131,10 +1131,9 @@ impl<'a> Bridge<'a> {
             if self.t(k - 1) == "struct"
                 && self.t(k + 1) == "{"
                 && !self.structs.contains_key(self.t(k))
+                && let Some(close) = self.matching(k + 1)
             {
-                if let Some(close) = self.matching(k + 1) {
-                    self.structs.insert(self.t(k).to_string(), (k + 2, close));
-                }
+                self.structs.insert(self.t(k).to_string(), (k + 2, close));
             }
         }
     }

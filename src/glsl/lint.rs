@@ -38,7 +38,7 @@ pub fn lint_tokens(
         version,
         compatibility,
         all: tokens.to_vec(),
-        code: active_code(&expanded.text, &tokens, bridged),
+        code: active_code(&expanded.text, tokens, bridged),
         out: Vec::new(),
         structs: FastHashSet::default(),
         globals: FastHashMap::default(),
@@ -59,6 +59,11 @@ pub fn lint_tokens(
     l.texel_offsets();
     l.fragment_outputs();
     l.frag_coord_layouts();
+    l.comments();
+    l.declarations();
+    l.operators();
+    l.entry_point();
+    l.layouts();
     // One message per line and text is enough.
     let mut seen = HashSet::new();
     l.out.retain(|d| seen.insert((d.line(), d.message.clone())));
@@ -394,8 +399,8 @@ fn vector_size(t: &str) -> Option<char> {
     }
 }
 
-impl Linter<'_> {
-    fn t(&self, k: usize) -> &str {
+impl<'a> Linter<'a> {
+    fn t(&self, k: usize) -> &'a str {
         self.code.get(k).map_or("", |t| t.text(self.src))
     }
 
@@ -1491,7 +1496,7 @@ impl Linter<'_> {
         }
     }
 
-    /// Integer literals that do not fit in 32 bits.
+    /// Integer literals that do not fit in 32 bits, and malformed float literals.
     fn literals(&mut self) {
         for k in 0..self.code.len() {
             let tok = self.code[k];
@@ -1506,6 +1511,15 @@ impl Linter<'_> {
                     .iter()
                     .any(|b| matches!(b, b'.' | b'e' | b'E' | b'f' | b'F'));
             if is_float {
+                // Rust's float grammar matches GLSL's once the suffix is off.
+                let body = text
+                    .strip_suffix("lf")
+                    .or_else(|| text.strip_suffix("LF"))
+                    .or_else(|| text.strip_suffix(['f', 'F']))
+                    .unwrap_or(text);
+                if body.parse::<f64>().is_err() {
+                    self.error_at(k, format!("`{text}` is not a valid float literal"));
+                }
                 continue;
             }
             match parse_int_literal(text) {
@@ -1701,6 +1715,307 @@ impl Linter<'_> {
         }
     }
 
+    /// Unterminated block comments.
+    fn comments(&mut self) {
+        let unterminated: Vec<Token> = self
+            .all
+            .iter()
+            .filter(|t| {
+                // `/*/` ends with `*/` but is not closed: a closed one is 4 bytes or more.
+                t.kind == Kind::BlockComment
+                    && (!t.text(self.src).ends_with("*/") || t.end - t.start < 4)
+            })
+            .copied()
+            .collect();
+        for t in unterminated {
+            self.error_tok(
+                t,
+                "unterminated `/*` comment: it runs to the end of the file",
+            );
+        }
+    }
+
+    /// Global declarations: `const` without initialiser, initialised inputs
+    /// and outputs, uniform initialisers of the wrong type, names declared
+    /// twice, structs defined twice, and a missing `;` between declarations.
+    fn declarations(&mut self) {
+        let mut depth = 0i32;
+        let mut parens = 0i32;
+        let mut seen: FastHashMap<String, usize> = FastHashMap::default();
+        let mut structs_seen: FastHashSet<String> = FastHashSet::default();
+        for k in 0..self.code.len() {
+            match self.t(k) {
+                "{" => depth += 1,
+                "}" => depth -= 1,
+                "(" => parens += 1,
+                ")" => parens -= 1,
+                _ => {}
+            }
+            let tok = self.code[k];
+            if tok.kind != Kind::Ident {
+                continue;
+            }
+            let name = self.t(k);
+            if self.t(k.wrapping_sub(1)) == "struct" && self.t(k + 1) == "{" {
+                if !structs_seen.insert(name.to_string()) {
+                    self.error_at(k, format!("struct `{name}` is defined twice"));
+                }
+                continue;
+            }
+            // A missing `;`: a declared name followed by the next declaration's qualifier.
+            if depth == 0
+                && parens == 0
+                && k > 0
+                && self.code[k - 1].kind == Kind::Ident
+                && self.code[k - 1].line < tok.line
+                && matches!(
+                    name,
+                    "in" | "out"
+                        | "uniform"
+                        | "const"
+                        | "layout"
+                        | "attribute"
+                        | "varying"
+                        | "flat"
+                        | "smooth"
+                        | "struct"
+                )
+                && !is_type_word(self.t(k - 1))
+                && !is_qualifier(self.t(k - 1))
+                && !is_other_keyword(self.t(k - 1))
+            {
+                let prev = self.code[k - 1];
+                let at = Token {
+                    start: prev.end,
+                    end: prev.end,
+                    column: prev.column + (prev.end - prev.start) as u32,
+                    ..prev
+                };
+                let prev_text = prev.text(self.src).to_string();
+                self.error_tok(at, format!("missing semicolon after `{prev_text}`"));
+                continue;
+            }
+            // A declarator: `TYPE name` or `TYPE name[…]`.
+            let declarator = k > 0
+                && self.is_type(self.t(k - 1))
+                && matches!(self.t(k + 1), ";" | "=" | "," | "[");
+            if !declarator {
+                continue;
+            }
+            let ty_k = k - 1;
+            let quals: Vec<&str> = (0..ty_k)
+                .rev()
+                .map(|j| self.t(j))
+                .take_while(|q| is_qualifier(q))
+                .collect();
+            let has = |q: &str| quals.contains(&q);
+            let mut after = k + 1;
+            if self.t(after) == "[" {
+                after = self.matching(after).map_or(after, |c| c + 1);
+            }
+            let initialised = self.t(after) == "=";
+            if has("const") && !initialised && parens == 0 {
+                self.error_at(k, format!("`const` variable `{name}` needs an initialiser"));
+            }
+            if depth == 0
+                && parens == 0
+                && initialised
+                && (has("in") || has("out") || has("attribute") || has("varying"))
+            {
+                self.error_at(
+                    k,
+                    format!("shader inputs and outputs cannot have an initialiser (`{name}`)"),
+                );
+            }
+            if depth == 0 && parens == 0 && initialised && has("uniform") {
+                let end = (after + 1..self.code.len())
+                    .find(|&j| self.t(j) == ";")
+                    .unwrap_or(after + 1);
+                let ty = self.t(ty_k).to_string();
+                if let Some(init) = self.simple_type(after + 1, end) {
+                    let ok =
+                        init == ty || (ty == "float" && matches!(init.as_str(), "int" | "uint"));
+                    if !ok {
+                        self.error_at(
+                            after + 1,
+                            format!("cannot initialise `{ty}` uniform `{name}` with a `{init}`"),
+                        );
+                    }
+                }
+            }
+            if depth == 0
+                && parens == 0
+                && !name.starts_with("gl_")
+                && seen.insert(name.to_string(), k).is_some()
+            {
+                self.error_at(
+                    k,
+                    format!("`{name}` is already declared in the global scope"),
+                );
+            }
+        }
+    }
+
+    /// Binary operators on mismatched or wrong operand types (GLSL ≤ 3.30 has
+    /// no implicit int↔uint conversion, and `%` takes integers only).
+    fn operators(&mut self) {
+        for k in 1..self.code.len() {
+            let op = self.t(k);
+            if !matches!(
+                op,
+                "+" | "-"
+                    | "*"
+                    | "/"
+                    | "%"
+                    | "&"
+                    | "|"
+                    | "^"
+                    | "<"
+                    | ">"
+                    | "<="
+                    | ">="
+                    | "=="
+                    | "!="
+                    | "%="
+            ) {
+                continue;
+            }
+            let operand = |j: usize| -> Option<String> {
+                let t = self.code.get(j)?;
+                if !matches!(t.kind, Kind::Ident | Kind::Number) {
+                    return None;
+                }
+                self.simple_type(j, j + 1)
+            };
+            // Left operand: a lone name or literal (not a member or call result).
+            let left_ok = !matches!(self.t(k.wrapping_sub(2)), "." | "]" | ")");
+            let right_ok = !matches!(self.t(k + 2), "(" | "[" | ".");
+            let left = if left_ok && self.t(k - 1) != ")" && self.t(k - 1) != "]" {
+                operand(k - 1)
+            } else {
+                None
+            };
+            let right = if right_ok { operand(k + 1) } else { None };
+            if op == "%" || op == "%=" {
+                for t in [&left, &right].into_iter().flatten() {
+                    if t.starts_with("float") || t.starts_with("vec") || t.starts_with("mat") {
+                        self.error_at(
+                            k,
+                            format!("`%` needs integer operands, not `{t}`; use mod() for floats"),
+                        );
+                        break;
+                    }
+                }
+            }
+            if let (Some(a), Some(b)) = (&left, &right) {
+                let mixed = (is_signed_int(a) && is_unsigned_int(b))
+                    || (is_unsigned_int(a) && is_signed_int(b));
+                // A literal on one side is as typed as a variable in GLSL ≤ 3.30.
+                if mixed {
+                    self.error_at(k, format!("cannot convert between `{a}` and `{b}` implicitly in {}; write `{b}(…)` or `{a}(…)`", self.ver()));
+                }
+            }
+        }
+        // Constructors with too many arguments: `vec3(1.0, 0.5, 0.25, 1.0)`.
+        for k in 0..self.code.len() {
+            let ty = self.t(k);
+            let Some(size) = constructor_size(ty) else {
+                continue;
+            };
+            if self.t(k + 1) != "(" || self.t(k.wrapping_sub(1)) == "." {
+                continue;
+            }
+            let Some(close) = self.matching(k + 1) else {
+                continue;
+            };
+            let args = split_args(self, k + 2, close);
+            if args.len() < 2 {
+                continue;
+            }
+            // Count components where every argument's type is known.
+            let mut total = 0usize;
+            let mut known = true;
+            for &(from, to) in &args {
+                match self.simple_type(from, to).and_then(|t| components(&t)) {
+                    Some(n) => total += n,
+                    None => known = false,
+                }
+            }
+            if known && total > size && args.len() > 1 {
+                // The last argument may be consumed in part; more arguments than needed are an error.
+                let mut used = 0usize;
+                for (i, &(from, to)) in args.iter().enumerate() {
+                    used += self
+                        .simple_type(from, to)
+                        .and_then(|t| components(&t))
+                        .unwrap_or(0);
+                    if used >= size && i + 1 < args.len() {
+                        self.error_at(
+                            args[i + 1].0,
+                            format!("too many arguments to the `{ty}` constructor"),
+                        );
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    /// `main` takes no parameters and returns void; `discard` is fragment-only.
+    fn entry_point(&mut self) {
+        for k in 1..self.code.len() {
+            if self.t(k) == "main" && self.t(k + 1) == "(" && self.code[k - 1].kind == Kind::Ident {
+                let close = self.matching(k + 1).unwrap_or(k + 1);
+                let params: Vec<&str> = (k + 2..close).map(|j| self.t(j)).collect();
+                let returns = self.t(k - 1);
+                if !(params.is_empty() || params == ["void"]) || returns != "void" {
+                    self.error_at(k, "`main` takes no parameters and returns void");
+                }
+            }
+            if self.t(k) == "discard" && self.stage != Stage::Fragment {
+                self.error_at(k, "`discard` is only allowed in fragment shaders");
+            }
+        }
+    }
+
+    /// Layout qualifiers newer than the user's version.
+    fn layouts(&mut self) {
+        for k in 0..self.code.len() {
+            if self.t(k) != "layout" || self.t(k + 1) != "(" {
+                continue;
+            }
+            let close = self.matching(k + 1).unwrap_or(k + 1);
+            let storage = (close + 1..self.code.len())
+                .map(|j| self.t(j))
+                .find(|t| matches!(*t, "in" | "out" | "uniform"))
+                .unwrap_or("");
+            for j in k + 2..close {
+                match self.t(j) {
+                    "binding" if self.version < 420 => {
+                        self.error_at(j, format!("`layout(binding = …)` needs GLSL 4.20; in {} set the unit with glUniform1i", self.ver()));
+                    }
+                    "location" if self.version < 410 => {
+                        let bad = (storage == "out" && self.stage == Stage::Vertex)
+                            || (storage == "in" && self.stage == Stage::Fragment);
+                        if bad {
+                            self.error_at(j, format!("`layout(location = …)` on a {} shader {} needs GLSL 4.10 (only vertex inputs and fragment outputs take locations in {})", stage_word(self.stage), if storage == "in" { "input" } else { "output" }, self.ver()));
+                        }
+                        if storage == "uniform"
+                            && self.version < 430
+                            && !self.all.iter().any(|t| {
+                                t.directive
+                                    && t.text(self.src) == "GL_ARB_explicit_uniform_location"
+                            })
+                        {
+                            self.error_at(j, "`layout(location = …)` on a uniform needs GLSL 4.30 or GL_ARB_explicit_uniform_location");
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+    }
+
     /// Every redeclaration of gl_FragCoord must carry the same layout.
     fn frag_coord_layouts(&mut self) {
         let mut first: Option<String> = None;
@@ -1812,6 +2127,20 @@ fn active_code(src: &str, tokens: &[Token], bridged: &Bridged) -> Vec<Token> {
         i += 1;
     }
     out
+}
+
+/// The component count of a vector/scalar constructor type (matrices are left alone).
+fn constructor_size(t: &str) -> Option<usize> {
+    match t {
+        "float" | "int" | "uint" | "bool" => Some(1),
+        _ if t.contains("vec") => t.chars().last()?.to_digit(10).map(|d| d as usize),
+        _ => None,
+    }
+}
+
+/// Components of a scalar or vector type.
+fn components(t: &str) -> Option<usize> {
+    constructor_size(t)
 }
 
 fn stage_word(stage: Stage) -> &'static str {

@@ -74,7 +74,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
             .at(locate(expanded, u.line, u.column)),
         );
     }
-    let unchecked = !bridged.unsupported.is_empty();
+    let mut unchecked = !bridged.unsupported.is_empty();
 
     let mut module = None;
     let mut naga_failed = false;
@@ -85,13 +85,48 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
             Err(errors) => {
                 naga_failed = true;
                 for (span, message) in errors {
+                    if let Some(what) = naga_limitation(&message) {
+                        // Valid GLSL that naga cannot type: the driver decides.
+                        unchecked = true;
+                        let mut d = Diagnostic::warning(
+                            Origin::Naga,
+                            format!(
+                                "naga cannot check {what}; this shader is unchecked and the driver decides"
+                            ),
+                        );
+                        if let Some((start, _)) = span {
+                            let (line, column) = position(&bridged, start);
+                            d = d.at(locate(expanded, line, column));
+                        }
+                        diagnostics.push(d);
+                        continue;
+                    }
                     let mut d =
                         Diagnostic::error(Origin::Naga, explain(&bridged.user_message(&message)));
-                    if let Some((start, end)) = span {
-                        let (line, column) = position(&bridged, start);
-                        d = d
-                            .at(locate(expanded, line, column))
-                            .with_length(end.saturating_sub(start) as u32);
+                    match span {
+                        Some((start, end)) => {
+                            // A missing `;` belongs after the previous token,
+                            // not at the next one (often a line later).
+                            let (start, end) = if message.starts_with("Expected Semicolon") {
+                                let before = bridged.text[..start.min(bridged.text.len())]
+                                    .trim_end()
+                                    .len();
+                                (before, before)
+                            } else {
+                                (start, end)
+                            };
+                            let (line, column) = position(&bridged, start);
+                            d = d
+                                .at(locate(expanded, line, column))
+                                .with_length(end.saturating_sub(start) as u32);
+                        }
+                        None => {
+                            // Entry-point errors carry no span: point at `main`.
+                            if let Some(offset) = main_offset(&bridged.text) {
+                                let (line, column) = position(&bridged, offset);
+                                d = d.at(locate(expanded, line, column));
+                            }
+                        }
                     }
                     if message.contains("by zero") {
                         // GLSL leaves division by zero undefined, not ill-formed.
@@ -279,6 +314,29 @@ const BUILTIN_FUNCTIONS: &[&str] = &[
     "fwidth",
 ];
 
+/// naga errors that are gaps in naga, not mistakes in GLSL 1.30–3.30:
+/// `==`/`!=` on structs and arrays (GLSL compares them whole; naga cannot).
+fn naga_limitation(message: &str) -> Option<String> {
+    let comparison = message.contains("IncompatibleOperands(\"Equal(")
+        || message.contains("IncompatibleOperands(\"NotEqual(");
+    comparison.then(|| "`==`/`!=` on a struct or an array".to_string())
+}
+
+/// The byte offset of `main` in `void main(`, if there is one.
+fn main_offset(text: &str) -> Option<usize> {
+    let mut from = 0;
+    while let Some(i) = text[from..].find("main") {
+        let at = from + i;
+        let before = text[..at].trim_end();
+        let after = text[at + 4..].trim_start();
+        if after.starts_with('(') && before.ends_with(|c: char| c.is_ascii_alphanumeric()) {
+            return Some(at);
+        }
+        from = at + 4;
+    }
+    None
+}
+
 /// naga reports a built-in called with the wrong arguments as an unknown
 /// function; say what it is.
 fn explain(message: &str) -> String {
@@ -289,9 +347,17 @@ fn explain(message: &str) -> String {
         if BUILTIN_FUNCTIONS.contains(&name) {
             return format!("no overload of the built-in `{name}` takes these arguments");
         }
-        return format!("unknown function `{name}`");
+        return format!("unknown function `{name}`, or no overload of it takes these arguments");
     }
-    message.to_string()
+    match message {
+        "ErrorDirective" => "#error directive reached".into(),
+        "EndifOutsideOfBlock" => "#endif without a matching #if".into(),
+        "UnfinishedBlock" => "#if without a matching #endif".into(),
+        "TooManyDefineArguments" => "a macro is called with too many arguments".into(),
+        "UnexpectedHash" => "unexpected `#`".into(),
+        m if m.starts_with("Expected Semicolon") => format!("missing semicolon ({m})"),
+        m => m.to_string(),
+    }
 }
 
 /// naga's validation errors nest ("Function 'main' is invalid" → "Expression
