@@ -10,10 +10,12 @@
 // map holds linear data and must not use an sRGB format.
 
 #include "include/color.glsl"
+#include "include/shadow.glsl"
 
 in vec3 worldPos;
 in mat3 TBN;
 in vec2 texCoord;
+in vec4 lightSpacePos;
 
 uniform vec3 eyePos;          // @hidden
 uniform vec3 lightDir;        // @label("Direction to light") @default(0.3, 1.0, 0.5)
@@ -28,6 +30,10 @@ uniform sampler2D diffuseMap;  // @label("Diffuse map")
 uniform sampler2D specularMap; // @label("Specular map")
 uniform sampler2D normalMap;   // @label("Normal map")
 uniform sampler2D emissiveMap; // @label("Emissive map")
+
+uniform sampler2DShadow shadowMap; // @hidden
+uniform float shadowBiasMin;  // @range(0, 0.01) @step(0.0001) @default(0.0005)
+uniform float shadowBiasMax;  // @range(0, 0.05) @step(0.0001) @default(0.005)
 
 out vec4 fragColor;
 
@@ -51,7 +57,9 @@ void main()
     vec3 ambient = ambientColor * surface;
     vec3 diffuse = diffuseColor * surface * nDotL;
     vec3 specular = specularColor * specularMask * spec;
-    vec3 color = ambient + (diffuse + specular) * lightColor + emissive;
+    // Shadowed surfaces keep only the ambient and emissive terms.
+    float shadow = shadowFactor(shadowMap, lightSpacePos, shadowBias(nDotL, shadowBiasMin, shadowBiasMax));
+    vec3 color = ambient + (diffuse + specular) * lightColor * shadow + emissive;
 
     // Linear -> sRGB once, at the very end.
     fragColor = vec4(linearToSrgb(color), 1.0);

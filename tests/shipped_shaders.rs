@@ -303,9 +303,9 @@ fn assert_reported(dir: &Path, p: &Planted) {
 fn cli_reports_a_broken_shader_in_every_format() {
     let dir = copy_of_shaders();
     let shader = dir.path().join("pbr.frag");
-    let text = "    vec3 h = normalize(v + lightDirection);";
-    let line = break_line(&shader, "vec3 h = normalize(v + l);", text);
-    let column = text.find("lightDirection").unwrap() as u32 + 1;
+    let text = "    vec3 v = normalize(eyePosition - worldPos);";
+    let line = break_line(&shader, "vec3 v = normalize(eyePos - worldPos);", text);
+    let column = text.find("eyePosition").unwrap() as u32 + 1;
     let planted = Planted {
         file: shader.clone(),
         shader,
@@ -320,6 +320,8 @@ fn cli_reports_a_broken_shader_in_every_format() {
 fn cli_reports_a_mistake_in_an_include_at_the_include() {
     let dir = copy_of_shaders();
     let include = dir.path().join("include").join("brdf.glsl");
+    // Only pbr.frag may report the include's mistake: drop the other user.
+    std::fs::remove_file(dir.path().join("reflection.frag")).unwrap();
     let text = "    float nDotH = max(dot(n, halfway), 0.0);";
     let line = break_line(&include, "float nDotH = max(dot(n, h), 0.0);", text);
     let column = text.find("halfway").unwrap() as u32 + 1;

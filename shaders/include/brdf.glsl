@@ -6,7 +6,8 @@
 // roughness in [0, 1]; GGX uses alpha = roughness^2.
 #pragma once
 
-const float PI = 3.14159265358979;
+#include "constants.glsl"
+
 // Keeps denominators away from zero (grazing angles, roughness 0).
 const float BRDF_EPSILON = 1e-4;
 
@@ -41,4 +42,29 @@ float geometrySmith(vec3 n, vec3 v, vec3 l, float roughness)
 vec3 fresnelSchlick(float cosTheta, vec3 f0)
 {
     return f0 + (1.0 - f0) * pow(clamp(1.0 - cosTheta, 0.0, 1.0), 5.0);
+}
+
+// F with roughness, for light from the whole environment rather than one
+// direction: rough surfaces reflect less at grazing angles (Lagarde).
+vec3 fresnelSchlickRoughness(float cosTheta, vec3 f0, float roughness)
+{
+    vec3 grazing = max(vec3(1.0 - roughness), f0);
+    return f0 + (grazing - f0) * pow(clamp(1.0 - cosTheta, 0.0, 1.0), 5.0);
+}
+
+// The Cook-Torrance BRDF times n.l for one light:
+//   (kd * albedo / pi + D F G / (4 (n.v)(n.l))) (n.l),  kd = (1 - F)(1 - metallic),
+// with F0 = mix(0.04, albedo, metallic). Multiply by the light's radiance.
+vec3 cookTorrance(vec3 n, vec3 v, vec3 l, vec3 albedo, float metallic, float roughness)
+{
+    vec3 h = normalize(v + l);
+    float nDotV = max(dot(n, v), 0.0);
+    float nDotL = max(dot(n, l), 0.0);
+    vec3 f0 = mix(vec3(0.04), albedo, metallic);
+    float D = distributionGGX(n, h, roughness);
+    float G = geometrySmith(n, v, l, roughness);
+    vec3 F = fresnelSchlick(max(dot(h, v), 0.0), f0);
+    vec3 specular = (D * F * G) / max(4.0 * nDotV * nDotL, BRDF_EPSILON);
+    vec3 kd = (vec3(1.0) - F) * (1.0 - metallic);
+    return (kd * albedo / PI + specular) * nDotL;
 }
