@@ -94,9 +94,7 @@ impl Checker {
                 Ok(messages) => {
                     let failed = messages.iter().any(|m| m.severity == Severity::Error);
                     driver_ok = Some(!failed);
-                    diagnostics.extend(fold_candidates(
-                        messages.iter().map(|m| driver_diagnostic(m, &expanded)),
-                    ));
+                    diagnostics.extend(driver_diagnostics(&messages, &expanded));
                     if failed {
                         verdict = Verdict::Error;
                     }
@@ -166,6 +164,12 @@ impl Checker {
         }
         Ok(messages)
     }
+}
+
+/// Driver messages as diagnostics at the user's lines, Mesa's overload
+/// candidates folded into notes of their error.
+pub fn driver_diagnostics(messages: &[DriverMessage], expanded: &Expanded) -> Vec<Diagnostic> {
+    fold_candidates(messages.iter().map(|m| driver_diagnostic(m, expanded)))
 }
 
 fn driver_diagnostic(m: &DriverMessage, expanded: &Expanded) -> Diagnostic {

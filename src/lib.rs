@@ -9,5 +9,7 @@ pub mod diag;
 pub mod gl;
 pub mod glsl;
 pub mod platform;
+pub mod preset;
 pub mod report;
+pub mod scene;
 pub mod stage;
