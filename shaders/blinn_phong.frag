@@ -32,8 +32,8 @@ uniform sampler2D normalMap;   // @label("Normal map")
 uniform sampler2D emissiveMap; // @label("Emissive map")
 
 uniform sampler2DShadow shadowMap; // @hidden
-uniform float shadowBiasMin;  // @range(0, 0.01) @step(0.0001) @default(0.0005)
-uniform float shadowBiasMax;  // @range(0, 0.05) @step(0.0001) @default(0.005)
+uniform float shadowBiasMin;  // @range(0, 0.01) @step(0.0001) @default(0.001)
+uniform float shadowBiasMax;  // @range(0, 0.05) @step(0.0001) @default(0.01)
 
 out vec4 fragColor;
 

@@ -36,8 +36,8 @@ uniform sampler2D envMap;     // @label("Environment")
 uniform float envIntensity;   // @range(0, 4) @step(0.01) @default(1) @label("Environment intensity")
 
 uniform sampler2DShadow shadowMap; // @hidden
-uniform float shadowBiasMin;  // @range(0, 0.01) @step(0.0001) @default(0.0005)
-uniform float shadowBiasMax;  // @range(0, 0.05) @step(0.0001) @default(0.005)
+uniform float shadowBiasMin;  // @range(0, 0.01) @step(0.0001) @default(0.001)
+uniform float shadowBiasMax;  // @range(0, 0.05) @step(0.0001) @default(0.01)
 
 out vec4 fragColor;
 

@@ -10,6 +10,7 @@ pub mod gl;
 pub mod glsl;
 pub mod platform;
 pub mod preset;
+pub mod render;
 pub mod report;
 pub mod scene;
 pub mod stage;

@@ -43,6 +43,59 @@ enum Command {
         #[arg(required_unless_present = "manifest")]
         paths: Vec<PathBuf>,
     },
+    /// Render a preset headlessly to a PNG.
+    Render {
+        /// The preset (TOML).
+        preset: PathBuf,
+        /// Output file; default: the preset's name with .png, in the current folder.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Image size, WIDTHxHEIGHT.
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// Set a uniform: name=1.5, name=1,0.5,0.2 or name=true. Repeatable.
+        #[arg(long = "set", value_parser = parse_set)]
+        set: Vec<(String, Vec<f32>)>,
+    },
+}
+
+fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 1280x720"))?;
+    let w: u32 = w
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{w}` is not a width"))?;
+    let h: u32 = h
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{h}` is not a height"))?;
+    if w == 0 || h == 0 || w > 16384 || h > 16384 {
+        return Err(format!("{w}x{h}: each side must be 1 to 16384"));
+    }
+    Ok((w, h))
+}
+
+fn parse_set(s: &str) -> Result<(String, Vec<f32>), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("`{s}`: expected name=value"))?;
+    let name = name.trim();
+    if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        return Err(format!("`{name}` is not a uniform name"));
+    }
+    let numbers = value
+        .split(',')
+        .map(|v| match v.trim() {
+            "true" => Ok(1.0),
+            "false" => Ok(0.0),
+            n => n
+                .parse::<f32>()
+                .map_err(|_| format!("{name}: `{n}` is not a number")),
+        })
+        .collect::<Result<Vec<f32>, String>>()?;
+    Ok((name.to_string(), numbers))
 }
 
 fn main() -> ExitCode {
@@ -63,6 +116,57 @@ fn main() -> ExitCode {
                 Some(m) => run_manifest(&m, gl, format),
                 None => run_check(&paths, gl, format, stage),
             }
+        }
+        Command::Render {
+            preset,
+            output,
+            size,
+            set,
+        } => run_render(&preset, output, size, set),
+    }
+}
+
+fn run_render(
+    preset_path: &std::path::Path,
+    output: Option<PathBuf>,
+    (width, height): (u32, u32),
+    set: Vec<(String, Vec<f32>)>,
+) -> ExitCode {
+    let preset = match shadelab::preset::Preset::load(preset_path) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("shadelab: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let output = output.unwrap_or_else(|| {
+        let stem = preset_path.file_stem().unwrap_or_default();
+        PathBuf::from(stem).with_extension("png")
+    });
+    match shadelab::render::headless::render_to_png(
+        &preset,
+        width,
+        height,
+        set.into_iter().collect(),
+        &output,
+    ) {
+        Ok(warnings) => {
+            for w in warnings {
+                eprintln!("shadelab: warning: {w}");
+            }
+            println!("{}", output.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            let diagnostics = e.diagnostics();
+            if diagnostics.is_empty() {
+                eprintln!("shadelab: {e}");
+            } else {
+                for d in diagnostics {
+                    eprintln!("{d}");
+                }
+            }
+            ExitCode::from(1)
         }
     }
 }

@@ -361,8 +361,8 @@ impl Default for Shadow {
     fn default() -> Self {
         Shadow {
             map_size: 2048,
-            bias_max: 0.005,
-            bias_min: 0.0005,
+            bias_max: 0.01,
+            bias_min: 0.001,
             pcf: true,
         }
     }

@@ -1,0 +1,519 @@
+//! The engine: a list of passes (the origin's list of renderers) over one
+//! scene, one camera and one light.
+//!
+//! Per frame it sets each pass's program once, the pass-wide semantic
+//! uniforms once, then walks the draws sorted by material, re-sending a
+//! material's values only when the material changes. Every bind goes through
+//! the [`StateCache`], so repeated binds and program switches are skipped.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::rc::Rc;
+use std::time::Instant;
+
+use glam::{Mat3, Mat4, Vec3};
+use glow::HasContext;
+
+use crate::diag::Diagnostic;
+use crate::gl::{
+    Face, Framebuffer, GlError, StateCache, Texture, TextureData, TextureFormat, TextureOptions,
+    VertexArray, Wrap,
+};
+use crate::glsl::source::SourceLoader;
+use crate::preset::{EnvironmentSource, PassKind, Preset};
+use crate::scene::bounds::Aabb;
+use crate::scene::camera::OrbitCamera;
+use crate::scene::env::{self, EnvImage};
+use crate::scene::light::DirectionalLight;
+use crate::scene::loader::LoadError;
+use crate::scene::mesh;
+
+use super::assemble::{self, GpuScene, LoadedScene};
+use super::program::{self, PassProgram, ProgramError};
+use super::semantic::Semantic;
+use super::value::UniformValue;
+
+/// Why a renderer could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error("{0}")]
+    Load(#[from] LoadError),
+    #[error("{pass} pass: {error}")]
+    Program {
+        pass: &'static str,
+        error: ProgramError,
+    },
+    #[error("GL: {0}")]
+    Gl(#[from] GlError),
+    #[error("{0}")]
+    Environment(String),
+}
+
+impl RenderError {
+    /// Every diagnostic, for a program error.
+    pub fn diagnostics(&self) -> &[Diagnostic] {
+        match self {
+            RenderError::Program { error, .. } => &error.diagnostics,
+            _ => &[],
+        }
+    }
+}
+
+/// Where a user uniform's value comes from, decided once per program.
+#[derive(Debug, Clone)]
+enum Source {
+    /// A fixed value (an override, the preset's `[uniforms]`, the shader's default).
+    Constant(UniformValue),
+    /// The object's material.
+    Material(&'static str),
+    /// A texture slot of the object's material (or its default texel).
+    Texture(crate::scene::material::TextureSlot),
+    /// Nothing: GL's zero, or a sampler with nothing to read (white).
+    Unset,
+}
+
+struct Pass {
+    kind: PassKind,
+    program: PassProgram,
+    /// One entry per user uniform of `program.table.user`, same order.
+    sources: Vec<Source>,
+}
+
+/// Renders a preset into framebuffers.
+pub struct Renderer {
+    gl: Rc<glow::Context>,
+    pub state: StateCache,
+    passes: Vec<Pass>,
+    gpu: GpuScene,
+    loaded: LoadedScene,
+    /// A triangle covering the screen (the sky pass; its shader ignores the vertices).
+    fullscreen: VertexArray,
+    shadow_map: Option<Framebuffer>,
+    env: Rc<Texture>,
+    pub env_image: Option<EnvImage>,
+    pub camera: OrbitCamera,
+    pub light: DirectionalLight,
+    shadow_bias: (f32, f32),
+    frame: u64,
+    started: Instant,
+    /// Preset defaults and `--set` values, by uniform name.
+    overrides: BTreeMap<String, Vec<f32>>,
+    preset_uniforms: BTreeMap<String, Vec<f32>>,
+    pub warnings: Vec<String>,
+    /// Notes and warnings from building the programs.
+    pub diagnostics: Vec<Diagnostic>,
+    bounds: Aabb,
+}
+
+/// Environment texture size for procedural skies: 1024×512 texels of
+/// 32-bit float RGBA (8 MiB) keeps the sun's disk a few texels wide.
+const SKY_SIZE: (u32, u32) = (1024, 512);
+
+impl Renderer {
+    /// Builds programs, loads the scene (stage one, then stage two on this
+    /// thread) and the environment. `overrides` beat every other value.
+    pub fn new(
+        gl: &Rc<glow::Context>,
+        preset: &Preset,
+        overrides: BTreeMap<String, Vec<f32>>,
+        loader: &mut dyn SourceLoader,
+    ) -> Result<Renderer, RenderError> {
+        let loaded = assemble::load_scene(preset)?;
+        let gpu = GpuScene::assemble(gl, &loaded)?;
+        let fullscreen = assemble::upload_mesh(gl, &mesh::fullscreen_triangle())?;
+
+        let (env_texture, env_image) = match &preset.environment.source {
+            EnvironmentSource::Procedural { sun_direction } => {
+                let img = env::procedural_sky(SKY_SIZE.0, SKY_SIZE.1, *sun_direction);
+                (Rc::new(upload_env(gl, &img)?), Some(img))
+            }
+            EnvironmentSource::File { path } => {
+                let img = env::load_equirect(path)?;
+                (Rc::new(upload_env(gl, &img)?), Some(img))
+            }
+        };
+
+        let preset_uniforms = preset
+            .uniforms
+            .iter()
+            .map(|(k, v)| (k.clone(), v.to_floats()))
+            .collect();
+        let mut renderer = Renderer {
+            gl: gl.clone(),
+            state: StateCache::new(gl),
+            passes: Vec::new(),
+            bounds: loaded.scene.bounds(),
+            warnings: loaded.warnings.clone(),
+            loaded,
+            gpu,
+            fullscreen,
+            shadow_map: None,
+            env: env_texture,
+            env_image,
+            camera: OrbitCamera {
+                target: preset.camera.target,
+                distance: preset.camera.distance,
+                yaw_deg: preset.camera.yaw,
+                pitch_deg: preset.camera.pitch,
+                fov_y_deg: preset.camera.fov,
+                ..OrbitCamera::default()
+            },
+            light: DirectionalLight {
+                direction: preset.light.direction,
+                color: preset.light.color,
+                intensity: preset.light.intensity,
+            },
+            shadow_bias: (preset.shadow.bias_min, preset.shadow.bias_max),
+            frame: 0,
+            started: Instant::now(),
+            overrides,
+            preset_uniforms,
+            diagnostics: Vec::new(),
+        };
+        renderer.camera.far = (renderer.camera.distance + renderer.bounds.bounding_radius() * 4.0)
+            .max(renderer.camera.far);
+        if preset.environment.intensity != 1.0 {
+            renderer
+                .preset_uniforms
+                .entry("envIntensity".into())
+                .or_insert(vec![preset.environment.intensity]);
+        }
+        for pass in &preset.passes {
+            let built =
+                program::build(gl, &pass.vertex, &pass.fragment, loader).map_err(|error| {
+                    RenderError::Program {
+                        pass: pass.kind.as_str(),
+                        error,
+                    }
+                })?;
+            renderer
+                .diagnostics
+                .extend(built.diagnostics.iter().cloned());
+            let sources = renderer.sources_for(&built);
+            renderer.passes.push(Pass {
+                kind: pass.kind,
+                program: built,
+                sources,
+            });
+            if pass.kind == PassKind::Shadow && renderer.shadow_map.is_none() {
+                let size = preset.shadow.map_size;
+                renderer.shadow_map = Some(Framebuffer::depth_only(gl, size, size)?);
+            }
+        }
+        Ok(renderer)
+    }
+
+    /// Decides, once, where each user uniform of a program gets its value.
+    fn sources_for(&self, p: &PassProgram) -> Vec<Source> {
+        p.table
+            .user
+            .iter()
+            .map(|u| {
+                let fixed = |numbers: &[f32]| {
+                    UniformValue::for_type(u.type_name, u.size, numbers)
+                        .map(Source::Constant)
+                        .ok()
+                };
+                if let Some(v) = self.overrides.get(&u.name).and_then(|v| fixed(v)) {
+                    return v;
+                }
+                if u.unit.is_some() {
+                    return match assemble::slot_for_sampler(&u.name) {
+                        Some(slot) => Source::Texture(slot),
+                        None => Source::Unset,
+                    };
+                }
+                if let Some(name) = MATERIAL_UNIFORMS.iter().find(|n| **n == u.name) {
+                    return Source::Material(name);
+                }
+                self.preset_uniforms
+                    .get(&u.name)
+                    .and_then(|v| fixed(v))
+                    .or_else(|| p.shader_defaults.get(&u.name).and_then(|v| fixed(v)))
+                    .unwrap_or(Source::Unset)
+            })
+            .collect()
+    }
+
+    /// The scene's world-space bounds.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The light camera of the shadow pass, fitted to the scene.
+    pub fn light_camera(&self) -> Mat4 {
+        self.light.shadow_view_projection(&self.bounds)
+    }
+
+    /// Draws one frame into `target` (the default framebuffer when `None`).
+    pub fn render(&mut self, target: Option<&Framebuffer>, width: u32, height: u32) {
+        let aspect = width as f32 / height.max(1) as f32;
+        let view_proj = self.camera.view_projection(aspect);
+        let frame_values = FrameValues {
+            view_proj,
+            inv_view_proj: view_proj.inverse(),
+            eye: self.camera.eye(),
+            to_light: self.light.to_light(),
+            light_color: self.light.color,
+            light_intensity: self.light.intensity,
+            light_camera: self.light_camera(),
+            time: self.started.elapsed().as_secs_f32(),
+            resolution: [width as f32, height as f32],
+            frame: self.frame,
+        };
+
+        self.state.bind_framebuffer(target);
+        self.state.viewport(0, 0, width as i32, height as i32);
+        self.state.set_depth_write(true);
+        self.state.clear_color(0.05, 0.05, 0.06, 1.0);
+        self.state.clear(true, true);
+
+        for index in 0..self.passes.len() {
+            match self.passes[index].kind {
+                PassKind::Shadow => {
+                    let Some(map) = self.shadow_map.take() else {
+                        continue;
+                    };
+                    self.state.bind_framebuffer(Some(&map));
+                    self.state
+                        .viewport(0, 0, map.width() as i32, map.height() as i32);
+                    self.state.set_depth_test(true);
+                    self.state.set_depth_write(true);
+                    self.state.clear(false, true);
+                    // Back faces into the map: lit front faces then sit a
+                    // whole object's thickness in front of the stored depth,
+                    // and one-sided receivers (a ground plane) cannot shadow
+                    // themselves; the slope-scaled bias covers the rest.
+                    self.state.set_cull(Some(Face::Front));
+                    self.draw_objects(index, &frame_values);
+                    self.shadow_map = Some(map);
+                    self.state.bind_framebuffer(target);
+                    self.state.viewport(0, 0, width as i32, height as i32);
+                }
+                PassKind::Sky => {
+                    self.state.set_depth_test(false);
+                    self.state.set_depth_write(false);
+                    self.state.set_cull(None);
+                    self.begin_pass(index, &frame_values);
+                    self.fullscreen.draw(&mut self.state);
+                }
+                PassKind::Forward => {
+                    self.state.set_depth_test(true);
+                    self.state.set_depth_write(true);
+                    self.state.set_cull(Some(Face::Back));
+                    self.draw_objects(index, &frame_values);
+                }
+            }
+        }
+        self.frame += 1;
+    }
+
+    /// Uses the pass's program and sets its pass-wide uniforms.
+    fn begin_pass(&mut self, index: usize, f: &FrameValues) {
+        let gl = self.gl.clone();
+        let pass = &self.passes[index];
+        self.state.use_program(Some(&pass.program.program));
+        for (semantic, location, unit) in &pass.program.table.semantic {
+            let loc = Some(location);
+            // SAFETY: the program is current; values match the declared types.
+            unsafe {
+                match semantic {
+                    Semantic::ViewProjTransform => {
+                        gl.uniform_matrix_4_f32_slice(loc, false, &f.view_proj.to_cols_array())
+                    }
+                    Semantic::InvViewProjTransform => {
+                        gl.uniform_matrix_4_f32_slice(loc, false, &f.inv_view_proj.to_cols_array())
+                    }
+                    Semantic::LightCameraTransform => {
+                        gl.uniform_matrix_4_f32_slice(loc, false, &f.light_camera.to_cols_array())
+                    }
+                    Semantic::EyePos => gl.uniform_3_f32_slice(loc, &f.eye.to_array()),
+                    Semantic::LightDir => gl.uniform_3_f32_slice(loc, &f.to_light.to_array()),
+                    Semantic::LightColor => gl.uniform_3_f32_slice(loc, &f.light_color.to_array()),
+                    Semantic::LightIntensity => gl.uniform_1_f32(loc, f.light_intensity),
+                    Semantic::Time => gl.uniform_1_f32(loc, f.time),
+                    Semantic::Resolution => gl.uniform_2_f32_slice(loc, &f.resolution),
+                    Semantic::Frame => gl.uniform_1_i32(loc, f.frame as i32),
+                    Semantic::ShadowMap | Semantic::EnvMap => {}
+                    Semantic::WorldTransform | Semantic::NormalMatrix => {}
+                }
+            }
+            if let Some(unit) = unit {
+                let texture = match semantic {
+                    Semantic::ShadowMap => match &self.shadow_map {
+                        Some(map) => map.depth_texture(),
+                        None => &self.gpu.defaults.lit_shadow,
+                    },
+                    _ => &self.env,
+                };
+                self.state.bind_texture(*unit, texture);
+            }
+        }
+        for (u, source) in pass.program.table.user.iter().zip(&pass.sources) {
+            match source {
+                // SAFETY: the program is current.
+                Source::Constant(v) => unsafe { v.apply(&gl, u.type_name, &u.location) },
+                Source::Unset => {
+                    if let Some(unit) = u.unit {
+                        self.state.bind_texture(unit, &self.gpu.defaults.white);
+                    }
+                }
+                Source::Material(_) | Source::Texture(_) => {}
+            }
+        }
+        // The shadow biases from [shadow], unless the user set them.
+        for (name, value) in [
+            ("shadowBiasMin", self.shadow_bias.0),
+            ("shadowBiasMax", self.shadow_bias.1),
+        ] {
+            if let Some(u) = pass.program.table.user(name)
+                && !self.overrides.contains_key(name)
+                && !self.preset_uniforms.contains_key(name)
+            {
+                // SAFETY: the program is current.
+                unsafe { gl.uniform_1_f32(Some(&u.location), value) };
+            }
+        }
+    }
+
+    fn draw_objects(&mut self, index: usize, f: &FrameValues) {
+        self.begin_pass(index, f);
+        let gl = self.gl.clone();
+        let pass = &self.passes[index];
+        let world_loc = pass
+            .program
+            .table
+            .semantic
+            .iter()
+            .find(|s| s.0 == Semantic::WorldTransform)
+            .map(|s| s.1);
+        let normal_loc = pass
+            .program
+            .table
+            .semantic
+            .iter()
+            .find(|s| s.0 == Semantic::NormalMatrix)
+            .map(|s| s.1);
+        let mut last_material = usize::MAX;
+        for &(node, geometry, material) in &self.gpu.draws {
+            let world = self.loaded.scene.nodes[node].world;
+            // SAFETY: the program is current.
+            unsafe {
+                if let Some(loc) = &world_loc {
+                    gl.uniform_matrix_4_f32_slice(Some(loc), false, &world.to_cols_array());
+                }
+                if let Some(loc) = &normal_loc {
+                    let normal = Mat3::from_mat4(world).inverse().transpose();
+                    gl.uniform_matrix_3_f32_slice(Some(loc), false, &normal.to_cols_array());
+                }
+            }
+            if material != last_material {
+                let m = &self.gpu.materials[material];
+                for (u, source) in pass.program.table.user.iter().zip(&pass.sources) {
+                    match source {
+                        Source::Material(name) => {
+                            if let Some(values) = m.value(name)
+                                && let Ok(v) = UniformValue::for_type(u.type_name, u.size, values)
+                            {
+                                // SAFETY: the program is current.
+                                unsafe { v.apply(&gl, u.type_name, &u.location) };
+                            }
+                        }
+                        Source::Texture(slot) => {
+                            if let Some(unit) = u.unit {
+                                let t = m
+                                    .texture(*slot)
+                                    .unwrap_or_else(|| self.gpu.defaults.for_slot(*slot));
+                                self.state.bind_texture(unit, t);
+                            }
+                        }
+                        _ => {}
+                    }
+                }
+                last_material = material;
+            }
+            self.gpu.meshes[geometry].draw(&mut self.state);
+        }
+    }
+
+    /// Every user uniform of every pass with its current constant value, for
+    /// the CLI's `--set` help and the UI.
+    pub fn programs(&self) -> impl Iterator<Item = (PassKind, &PassProgram)> {
+        self.passes.iter().map(|p| (p.kind, &p.program))
+    }
+
+    /// Number of draws per forward pass (for benchmarks).
+    pub fn draw_count(&self) -> usize {
+        self.gpu.draws.len()
+    }
+
+    /// The files every program was built from.
+    pub fn shader_files(&self) -> Vec<&Path> {
+        self.passes
+            .iter()
+            .flat_map(|p| p.program.files.iter().map(|f| f.as_path()))
+            .collect()
+    }
+}
+
+/// Material uniform names a program may declare (docs/UNIFORMS.md).
+const MATERIAL_UNIFORMS: &[&str] = &[
+    "ambientColor",
+    "diffuseColor",
+    "specularColor",
+    "shininess",
+    "albedo",
+    "metallic",
+    "roughness",
+    "ao",
+    "emissive",
+];
+
+struct FrameValues {
+    view_proj: Mat4,
+    inv_view_proj: Mat4,
+    eye: Vec3,
+    to_light: Vec3,
+    light_color: Vec3,
+    light_intensity: f32,
+    light_camera: Mat4,
+    time: f32,
+    resolution: [f32; 2],
+    frame: u64,
+}
+
+/// Uploads an equirect map: RGBA32F (so the CPU reference samples the same
+/// numbers), mipmapped for rough reflections, repeating around and clamped
+/// at the poles.
+pub fn upload_env(gl: &Rc<glow::Context>, img: &EnvImage) -> Result<Texture, RenderError> {
+    let rgba: Vec<f32> = img
+        .rgb
+        .chunks_exact(3)
+        .flat_map(|c| [c[0], c[1], c[2], 1.0])
+        .collect();
+    let texture = Texture::new_2d(
+        gl,
+        img.width,
+        img.height,
+        TextureFormat::Rgba32F,
+        Some(TextureData::F32(&rgba)),
+        TextureOptions {
+            mipmaps: true,
+            wrap: Wrap::Repeat,
+            ..TextureOptions::default()
+        },
+    )?;
+    // SAFETY: a plain parameter change on a live texture; the binding is restored.
+    unsafe {
+        let previous = gl.get_parameter_i32(glow::TEXTURE_BINDING_2D);
+        gl.bind_texture(glow::TEXTURE_2D, Some(texture.raw()));
+        gl.tex_parameter_i32(
+            glow::TEXTURE_2D,
+            glow::TEXTURE_WRAP_T,
+            glow::CLAMP_TO_EDGE as i32,
+        );
+        let previous = std::num::NonZeroU32::new(previous as u32).map(glow::NativeTexture);
+        gl.bind_texture(glow::TEXTURE_2D, previous);
+    }
+    Ok(texture)
+}

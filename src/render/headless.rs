@@ -1,0 +1,99 @@
+//! Rendering a preset without a window: a headless context, an offscreen
+//! target, a read-back and a PNG.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::gl::{Framebuffer, TextureFormat};
+use crate::glsl::source::FsLoader;
+use crate::platform::headless::{HeadlessError, HeadlessGl, Profile};
+use crate::preset::Preset;
+
+use super::{RenderError, Renderer};
+
+/// Why a headless render failed.
+#[derive(Debug, thiserror::Error)]
+pub enum HeadlessRenderError {
+    #[error("{0}")]
+    Context(#[from] HeadlessError),
+    #[error("{0}")]
+    Render(#[from] RenderError),
+    #[error("{0}")]
+    Gl(#[from] crate::gl::GlError),
+    #[error("{}: {source}", path.display())]
+    Write {
+        path: std::path::PathBuf,
+        source: image::ImageError,
+    },
+}
+
+impl HeadlessRenderError {
+    pub fn diagnostics(&self) -> &[crate::diag::Diagnostic] {
+        match self {
+            HeadlessRenderError::Render(e) => e.diagnostics(),
+            _ => &[],
+        }
+    }
+}
+
+/// An offscreen RGBA8 image of a preset, rows top to bottom.
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<u8>,
+}
+
+/// Renders one frame of `preset` at `width`×`height`. Returns the image and
+/// the renderer's warnings.
+pub fn render_image(
+    gl: &HeadlessGl,
+    preset: &Preset,
+    width: u32,
+    height: u32,
+    overrides: BTreeMap<String, Vec<f32>>,
+) -> Result<(Image, Renderer), HeadlessRenderError> {
+    let mut renderer = Renderer::new(gl.gl(), preset, overrides, &mut FsLoader)?;
+    let target = Framebuffer::color_depth(gl.gl(), width, height, TextureFormat::Rgba8)?;
+    renderer.render(Some(&target), width, height);
+    let rgba = target.read_rgba8_top_down();
+    Ok((
+        Image {
+            width,
+            height,
+            rgba,
+        },
+        renderer,
+    ))
+}
+
+/// `shadelab render`: one frame to a PNG file.
+pub fn render_to_png(
+    preset: &Preset,
+    width: u32,
+    height: u32,
+    overrides: BTreeMap<String, Vec<f32>>,
+    output: &Path,
+) -> Result<Vec<String>, HeadlessRenderError> {
+    let gl = HeadlessGl::new(Profile::Core)?;
+    let (image, renderer) = render_image(&gl, preset, width, height, overrides)?;
+    image::save_buffer(
+        output,
+        &image.rgba,
+        width,
+        height,
+        image::ExtendedColorType::Rgba8,
+    )
+    .map_err(|source| HeadlessRenderError::Write {
+        path: output.to_path_buf(),
+        source,
+    })?;
+    let mut warnings = renderer.warnings.clone();
+    warnings.extend(
+        renderer
+            .diagnostics
+            .iter()
+            .filter(|d| d.severity == crate::diag::Severity::Warning)
+            .map(|d| d.to_string()),
+    );
+    Ok(warnings)
+}

@@ -1,0 +1,208 @@
+//! A pass's program, built from its files through every judge: include
+//! expansion, bridge + lint + naga, then the driver's compile and link.
+//!
+//! naga's `error` blocks (the user's line is known); `unchecked` goes on to
+//! the driver, which has the last word. The result carries the program, its
+//! uniform table (locations found once, here) and each user uniform's
+//! default from the shader (`@default`, else the GLSL initialiser).
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+use crate::check::driver_diagnostics;
+use crate::diag::{Diagnostic, Origin, Severity};
+use crate::gl::{self, Program};
+use crate::glsl::reflect::{self, ReflectedUniform};
+use crate::glsl::source::{self, Expanded, SourceLoader};
+use crate::glsl::validate::{self, Verdict};
+use crate::stage::Stage;
+
+use super::semantic::UniformTable;
+
+/// A linked program with what the renderer needs to feed it.
+pub struct PassProgram {
+    pub program: Program,
+    pub table: UniformTable,
+    /// Defaults from the shaders, by uniform name (annotation, else initialiser).
+    pub shader_defaults: HashMap<String, Vec<f32>>,
+    /// The uniforms as the shaders declare them (for the UI).
+    pub reflected: Vec<ReflectedUniform>,
+    /// Warnings and notes from every judge.
+    pub diagnostics: Vec<Diagnostic>,
+    /// Every file the program was built from (shaders and their includes).
+    pub files: Vec<PathBuf>,
+    /// naga's verdicts per stage, vertex then fragment.
+    pub verdicts: [Verdict; 2],
+}
+
+/// Why a program was not built: every diagnostic, errors first.
+#[derive(Debug, Clone)]
+pub struct ProgramError {
+    pub diagnostics: Vec<Diagnostic>,
+    pub files: Vec<PathBuf>,
+}
+
+impl std::fmt::Display for ProgramError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.diagnostics.iter().find(|d| d.is_error()) {
+            Some(d) => write!(f, "{d}"),
+            None => write!(f, "the program could not be built"),
+        }
+    }
+}
+
+impl std::error::Error for ProgramError {}
+
+struct StageSource {
+    expanded: Expanded,
+    verdict: Verdict,
+    validation: validate::Validation,
+}
+
+fn judge(
+    path: &Path,
+    stage: Stage,
+    loader: &mut dyn SourceLoader,
+) -> Result<StageSource, ProgramError> {
+    let expanded = source::expand(path, loader).map_err(|e| ProgramError {
+        diagnostics: vec![e.diagnostic],
+        files: vec![path.to_path_buf()],
+    })?;
+    let validation = validate::validate(&expanded, stage);
+    if validation.verdict == Verdict::Error {
+        return Err(ProgramError {
+            diagnostics: validation.diagnostics.clone(),
+            files: expanded.paths().map(Path::to_path_buf).collect(),
+        });
+    }
+    Ok(StageSource {
+        verdict: validation.verdict,
+        expanded,
+        validation,
+    })
+}
+
+/// Builds a program from a vertex and a fragment shader file.
+pub fn build(
+    gl: &Rc<glow::Context>,
+    vertex: &Path,
+    fragment: &Path,
+    loader: &mut dyn SourceLoader,
+) -> Result<PassProgram, ProgramError> {
+    let vs = judge(vertex, Stage::Vertex, loader)?;
+    let fs = judge(fragment, Stage::Fragment, loader)?;
+    let mut files: Vec<PathBuf> = vs.expanded.paths().map(Path::to_path_buf).collect();
+    for p in fs.expanded.paths() {
+        if !files.iter().any(|f| f == p) {
+            files.push(p.to_path_buf());
+        }
+    }
+    let mut diagnostics: Vec<Diagnostic> = vs
+        .validation
+        .diagnostics
+        .iter()
+        .chain(&fs.validation.diagnostics)
+        .cloned()
+        .collect();
+    let fail = |mut diagnostics: Vec<Diagnostic>, files: &[PathBuf]| {
+        diagnostics.sort_by_key(|d| d.severity);
+        ProgramError {
+            diagnostics,
+            files: files.to_vec(),
+        }
+    };
+
+    let compile = |src: &StageSource, stage: Stage| {
+        gl::compile_shader(gl, stage, &src.expanded.text)
+            .map_err(|m| driver_diagnostics(&m, &src.expanded))
+    };
+    let vertex_shader = match compile(&vs, Stage::Vertex) {
+        Ok(c) => {
+            diagnostics.extend(driver_diagnostics(&c.log, &vs.expanded));
+            c.shader
+        }
+        Err(d) => {
+            diagnostics.extend(d);
+            return Err(fail(diagnostics, &files));
+        }
+    };
+    let fragment_shader = match compile(&fs, Stage::Fragment) {
+        Ok(c) => {
+            diagnostics.extend(driver_diagnostics(&c.log, &fs.expanded));
+            c.shader
+        }
+        Err(d) => {
+            diagnostics.extend(d);
+            return Err(fail(diagnostics, &files));
+        }
+    };
+    let linked = match gl::link_program(gl, &[&vertex_shader, &fragment_shader]) {
+        Ok(l) => l,
+        Err(messages) => {
+            // Link messages name no file line reliably; report them against the fragment shader.
+            for m in messages {
+                let mut d =
+                    Diagnostic::new(m.severity, Origin::Driver, format!("link: {}", m.message));
+                if let Some(loc) = fs.expanded.locate(1, 1) {
+                    d = d.at(loc);
+                }
+                diagnostics.push(d);
+            }
+            return Err(fail(diagnostics, &files));
+        }
+    };
+    for m in &linked.log {
+        if m.severity != Severity::Note {
+            diagnostics.push(Diagnostic::new(
+                m.severity,
+                Origin::Driver,
+                format!("link: {}", m.message),
+            ));
+        }
+    }
+
+    let mut shader_defaults = HashMap::new();
+    let mut reflected = Vec::new();
+    for src in [&vs, &fs] {
+        let (uniforms, warnings) = reflect::reflect(&src.validation, &src.expanded);
+        diagnostics.extend(warnings);
+        for u in uniforms {
+            let default = u
+                .annotations
+                .default
+                .as_ref()
+                .map(|v| v.iter().map(|&x| x as f32).collect::<Vec<f32>>())
+                .or_else(|| {
+                    u.initializer
+                        .as_ref()
+                        .map(|v| v.iter().map(|&x| x as f32).collect())
+                });
+            if let Some(d) = default {
+                shader_defaults.entry(u.name.clone()).or_insert(d);
+            }
+            if !reflected
+                .iter()
+                .any(|r: &ReflectedUniform| r.name == u.name)
+            {
+                reflected.push(u);
+            }
+        }
+    }
+    let table = UniformTable::new(gl, &linked.program);
+    for (name, expected) in &table.mismatched {
+        diagnostics.push(Diagnostic::warning(
+            Origin::Lint,
+            format!("`{name}` is a semantic uniform of type `{expected}`; declared otherwise, the engine does not feed it"),
+        ));
+    }
+    Ok(PassProgram {
+        program: linked.program,
+        table,
+        shader_defaults,
+        reflected,
+        diagnostics,
+        files,
+        verdicts: [vs.verdict, fs.verdict],
+    })
+}
