@@ -34,6 +34,7 @@ uniform sampler2D emissiveMap; // @label("Emissive map")
 uniform sampler2DShadow shadowMap; // @hidden
 uniform float shadowBiasMin;  // @range(0, 0.01) @step(0.0001) @default(0.001)
 uniform float shadowBiasMax;  // @range(0, 0.05) @step(0.0001) @default(0.01)
+uniform bool shadowPcf;       // @label("Soft shadow edges (PCF)") @default(1)
 
 out vec4 fragColor;
 
@@ -58,7 +59,7 @@ void main()
     vec3 diffuse = diffuseColor * surface * nDotL;
     vec3 specular = specularColor * specularMask * spec;
     // Shadowed surfaces keep only the ambient and emissive terms.
-    float shadow = shadowFactor(shadowMap, lightSpacePos, shadowBias(nDotL, shadowBiasMin, shadowBiasMax));
+    float shadow = shadowFactor(shadowMap, lightSpacePos, shadowBias(nDotL, shadowBiasMin, shadowBiasMax), shadowPcf);
     vec3 color = ambient + (diffuse + specular) * lightColor * shadow + emissive;
 
     // Linear -> sRGB once, at the very end.

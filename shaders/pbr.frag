@@ -38,6 +38,7 @@ uniform float envIntensity;   // @range(0, 4) @step(0.01) @default(1) @label("En
 uniform sampler2DShadow shadowMap; // @hidden
 uniform float shadowBiasMin;  // @range(0, 0.01) @step(0.0001) @default(0.001)
 uniform float shadowBiasMax;  // @range(0, 0.05) @step(0.0001) @default(0.01)
+uniform bool shadowPcf;       // @label("Soft shadow edges (PCF)") @default(1)
 
 out vec4 fragColor;
 
@@ -49,7 +50,7 @@ void main()
     float nDotL = max(dot(n, l), 0.0);
     float nDotV = max(dot(n, v), 0.0);
 
-    float shadow = shadowFactor(shadowMap, lightSpacePos, shadowBias(nDotL, shadowBiasMin, shadowBiasMax));
+    float shadow = shadowFactor(shadowMap, lightSpacePos, shadowBias(nDotL, shadowBiasMin, shadowBiasMax), shadowPcf);
     vec3 radiance = lightColor * lightIntensity;
     vec3 direct = cookTorrance(n, v, l, albedo, metallic, roughness) * radiance * shadow;
 

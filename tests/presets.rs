@@ -123,7 +123,9 @@ fn blinn_phong_has_a_sphere_a_cube_and_shininess() {
 #[test]
 fn pbr_is_a_seven_by_seven_metallic_roughness_grid() {
     let p = load_shipped("pbr.toml");
-    assert_eq!(p.passes[0].fragment, shader("pbr.frag"));
+    // The sky behind, then the spheres.
+    assert_eq!(p.passes[0].kind, shadelab::preset::PassKind::Sky);
+    assert_eq!(p.passes[1].fragment, shader("pbr.frag"));
     assert_eq!(p.objects.len(), 49);
     let grid = p.grid.as_ref().unwrap();
     assert_eq!((grid.rows, grid.cols, grid.spacing), (7, 7, 2.5));
@@ -135,8 +137,14 @@ fn pbr_is_a_seven_by_seven_metallic_roughness_grid() {
             (m.metallic, m.roughness)
         })
         .collect();
+    // Row by row from the top: metallic rises along a row (left to right),
+    // roughness down the rows.
     assert_eq!(materials[0], (0.0, 0.05));
+    assert_eq!(materials[6], (1.0, 0.05));
+    assert_eq!(materials[42], (0.0, 1.0));
     assert_eq!(materials[48], (1.0, 1.0));
+    assert!(p.objects[0].position.y > p.objects[42].position.y);
+    assert!(p.objects[0].position.x < p.objects[6].position.x);
     // The base material's albedo carries over.
     assert_eq!(
         p.material_of(&p.objects[24]).albedo,

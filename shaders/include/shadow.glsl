@@ -20,11 +20,15 @@ float shadowBias(float nDotL, float biasMin, float biasMax)
 }
 
 // 1 = lit, 0 = in shadow. Points outside the light's frustum are lit.
-float shadowFactor(sampler2DShadow shadowMap, vec4 lightSpacePos, float bias)
+// Without `pcf`, one comparison (hard edges).
+float shadowFactor(sampler2DShadow shadowMap, vec4 lightSpacePos, float bias, bool pcf)
 {
     vec3 p = lightSpacePos.xyz / lightSpacePos.w * 0.5 + 0.5;
     if (p.z > 1.0 || any(lessThan(p.xy, vec2(0.0))) || any(greaterThan(p.xy, vec2(1.0)))) {
         return 1.0;
+    }
+    if (!pcf) {
+        return texture(shadowMap, vec3(p.xy, p.z - bias));
     }
     vec2 texel = 1.0 / vec2(textureSize(shadowMap, 0));
     float lit = 0.0;

@@ -729,6 +729,7 @@ impl Ctx<'_> {
             bias_max: num(s.bias_max, d.bias_max),
             bias_min: num(s.bias_min, d.bias_min),
             pcf: s.pcf.unwrap_or(d.pcf),
+            cull_front: s.cull_front.unwrap_or(d.cull_front),
         };
         if !SHADOW_MAP_SIZES.contains(&shadow.map_size) {
             return Err(self.bad(

@@ -330,4 +330,5 @@ pub(crate) struct RawShadow {
     pub bias_max: Option<Num>,
     pub bias_min: Option<Num>,
     pub pcf: Option<bool>,
+    pub cull_front: Option<bool>,
 }

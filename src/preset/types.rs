@@ -355,6 +355,9 @@ pub struct Shadow {
     pub bias_min: f32,
     /// Percentage-closer filtering.
     pub pcf: bool,
+    /// Draw back faces into the map (front faces culled): lit surfaces are
+    /// then never compared with their own depth.
+    pub cull_front: bool,
 }
 
 impl Default for Shadow {
@@ -364,6 +367,7 @@ impl Default for Shadow {
             bias_max: 0.01,
             bias_min: 0.001,
             pcf: true,
+            cull_front: true,
         }
     }
 }

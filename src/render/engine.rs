@@ -94,6 +94,8 @@ pub struct Renderer {
     pub camera: OrbitCamera,
     pub light: DirectionalLight,
     shadow_bias: (f32, f32),
+    shadow_pcf: bool,
+    shadow_cull_front: bool,
     frame: u64,
     started: Instant,
     /// Preset defaults and `--set` values, by uniform name.
@@ -164,6 +166,8 @@ impl Renderer {
                 intensity: preset.light.intensity,
             },
             shadow_bias: (preset.shadow.bias_min, preset.shadow.bias_max),
+            shadow_pcf: preset.shadow.pcf,
+            shadow_cull_front: preset.shadow.cull_front,
             frame: 0,
             started: Instant::now(),
             overrides,
@@ -284,7 +288,8 @@ impl Renderer {
                     // whole object's thickness in front of the stored depth,
                     // and one-sided receivers (a ground plane) cannot shadow
                     // themselves; the slope-scaled bias covers the rest.
-                    self.state.set_cull(Some(Face::Front));
+                    self.state
+                        .set_cull(self.shadow_cull_front.then_some(Face::Front));
                     self.draw_objects(index, &frame_values);
                     self.shadow_map = Some(map);
                     self.state.bind_framebuffer(target);
@@ -361,17 +366,19 @@ impl Renderer {
                 Source::Material(_) | Source::Texture(_) => {}
             }
         }
-        // The shadow biases from [shadow], unless the user set them.
+        // The [shadow] settings, unless the user set the uniforms.
+        let pcf = if self.shadow_pcf { 1.0 } else { 0.0 };
         for (name, value) in [
             ("shadowBiasMin", self.shadow_bias.0),
             ("shadowBiasMax", self.shadow_bias.1),
+            ("shadowPcf", pcf),
         ] {
             if let Some(u) = pass.program.table.user(name)
                 && !self.overrides.contains_key(name)
                 && !self.preset_uniforms.contains_key(name)
             {
                 // SAFETY: the program is current.
-                unsafe { gl.uniform_1_f32(Some(&u.location), value) };
+                unsafe { UniformValue::scalar(value).apply(&gl, u.type_name, &u.location) };
             }
         }
     }
