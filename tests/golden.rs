@@ -1,0 +1,142 @@
+//! Golden images of every shipped preset at 256×256.
+//!
+//! `SHADELAB_BLESS=1 cargo test --test golden` rewrites tests/golden/*.png.
+//! On a mismatch, an amplified difference image is written to
+//! target/golden-diff/NAME-diff.png beside the rendered NAME.png.
+//!
+//! Tolerance: a pixel matches when every channel is within 2/255; at most
+//! 0.2 % of pixels may miss, and none by more than 48/255. Rasterisation is
+//! deterministic on one driver; the slack absorbs driver updates that move
+//! an edge pixel or round a value differently.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use shadelab::platform::headless::{HeadlessGl, Profile};
+use shadelab::preset::Preset;
+use shadelab::render::headless::render_image;
+
+const SIZE: u32 = 256;
+const CHANNEL_TOLERANCE: i32 = 2;
+const MAX_MISSING_FRACTION: f64 = 0.002;
+const MAX_CHANNEL_ERROR: i32 = 48;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
+}
+
+fn check(gl: &HeadlessGl, name: &str) -> Result<(), String> {
+    let preset = Preset::load(root().join("presets").join(format!("{name}.toml")))
+        .map_err(|e| e.to_string())?;
+    let (image, _) =
+        render_image(gl, &preset, SIZE, SIZE, BTreeMap::new()).map_err(|e| e.to_string())?;
+    let golden = root().join("tests/golden").join(format!("{name}.png"));
+    if std::env::var_os("SHADELAB_BLESS").is_some() {
+        image::save_buffer(
+            &golden,
+            &image.rgba,
+            SIZE,
+            SIZE,
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| e.to_string())?;
+        eprintln!("blessed {}", golden.display());
+        return Ok(());
+    }
+    let expected = image::open(&golden)
+        .map_err(|e| {
+            format!(
+                "{}: {e} (run with SHADELAB_BLESS=1 to create it)",
+                golden.display()
+            )
+        })?
+        .to_rgba8();
+    if expected.dimensions() != (SIZE, SIZE) {
+        return Err(format!(
+            "{}: golden is {:?}, not {SIZE}x{SIZE}",
+            golden.display(),
+            expected.dimensions()
+        ));
+    }
+    let mut missing = 0usize;
+    let mut worst = 0i32;
+    let mut diff = vec![0u8; image.rgba.len()];
+    for (i, (a, b)) in image
+        .rgba
+        .chunks(4)
+        .zip(expected.as_raw().chunks(4))
+        .enumerate()
+    {
+        let d = (0..3)
+            .map(|c| (a[c] as i32 - b[c] as i32).abs())
+            .max()
+            .unwrap();
+        worst = worst.max(d);
+        if d > CHANNEL_TOLERANCE {
+            missing += 1;
+        }
+        let v = (d * 8).min(255) as u8;
+        diff[i * 4..i * 4 + 4].copy_from_slice(&[v, v, v, 255]);
+    }
+    let fraction = missing as f64 / (SIZE * SIZE) as f64;
+    if fraction > MAX_MISSING_FRACTION || worst > MAX_CHANNEL_ERROR {
+        let out = root().join("target/golden-diff");
+        let _ = std::fs::create_dir_all(&out);
+        let _ = image::save_buffer(
+            out.join(format!("{name}.png")),
+            &image.rgba,
+            SIZE,
+            SIZE,
+            image::ExtendedColorType::Rgba8,
+        );
+        let _ = image::save_buffer(
+            out.join(format!("{name}-diff.png")),
+            &diff,
+            SIZE,
+            SIZE,
+            image::ExtendedColorType::Rgba8,
+        );
+        return Err(format!(
+            "{name}: {missing} pixels ({:.3} %) differ by more than {CHANNEL_TOLERANCE}, worst {worst}; see {}",
+            fraction * 100.0,
+            out.display()
+        ));
+    }
+    eprintln!("{name}: {missing} pixels beyond {CHANNEL_TOLERANCE}/255, worst {worst}");
+    Ok(())
+}
+
+#[test]
+fn every_shipped_preset_matches_its_golden_image() {
+    // SAFETY: set before any context exists.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    let failures: Vec<String> = ["flat", "blinn_phong", "pbr", "shadow", "reflection"]
+        .iter()
+        .filter_map(|name| check(&gl, name).err())
+        .collect();
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_comparison_notices_a_changed_picture() {
+    // A blessed golden must not match a different preset's picture: the
+    // check is not satisfied by any image.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    if std::env::var_os("SHADELAB_BLESS").is_some() {
+        return;
+    }
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    let preset = Preset::load(root().join("presets/flat.toml")).unwrap();
+    let (image, _) = render_image(&gl, &preset, SIZE, SIZE, BTreeMap::new()).unwrap();
+    let other = image::open(root().join("tests/golden/blinn_phong.png"))
+        .unwrap()
+        .to_rgba8();
+    let differing = image
+        .rgba
+        .chunks(4)
+        .zip(other.as_raw().chunks(4))
+        .filter(|(a, b)| (0..3).any(|c| (a[c] as i32 - b[c] as i32).abs() > CHANNEL_TOLERANCE))
+        .count();
+    assert!(differing as f64 / (SIZE * SIZE) as f64 > MAX_MISSING_FRACTION);
+}
