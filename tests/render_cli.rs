@@ -1,0 +1,114 @@
+//! `shadelab render`: a PNG of the right size, `--set` taking effect, and
+//! one-line errors for a bad preset and a broken shader.
+
+use std::path::Path;
+use std::process::Command;
+
+fn shadelab(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(args)
+        .env("MESA_SHADER_CACHE_DISABLE", "true")
+        .output()
+        .expect("shadelab runs")
+}
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn renders_a_preset_to_png_and_applies_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = root().join("presets/flat.toml");
+    let plain = dir.path().join("plain.png");
+    let red = dir.path().join("red.png");
+    let out = shadelab(&[
+        "render",
+        preset.to_str().unwrap(),
+        "-o",
+        plain.to_str().unwrap(),
+        "--size",
+        "96x64",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = shadelab(&[
+        "render",
+        preset.to_str().unwrap(),
+        "-o",
+        red.to_str().unwrap(),
+        "--size",
+        "96x64",
+        "--set",
+        "albedo=1,0,0",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let plain = image::open(&plain).unwrap().to_rgb8();
+    let red = image::open(&red).unwrap().to_rgb8();
+    assert_eq!(plain.dimensions(), (96, 64));
+    // The centre of the sphere: the override made it pure red.
+    let c = red.get_pixel(48, 32);
+    assert!(c[0] > 100 && c[1] == 0 && c[2] == 0, "{c:?}");
+    assert_ne!(plain.get_pixel(48, 32), c);
+}
+
+#[test]
+fn a_bad_preset_is_one_line_with_file_key_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    let vert = root().join("shaders/common.vert");
+    std::fs::write(
+        &bad,
+        format!(
+            "name = \"x\"\n[[pass]]\nkind = \"forward\"\nvertex = {:?}\nfragment = \"nope.frag\"\n",
+            vert.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = shadelab(&[
+        "render",
+        bad.to_str().unwrap(),
+        "-o",
+        dir.path().join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("bad.toml:5:") && err.contains("pass[0].fragment"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_broken_shader_is_reported_at_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let shader = dir.path().join("broken.frag");
+    std::fs::write(&shader, "#version 330 core\nout vec4 fragColor;\nvoid main() {\n    fragColor = vec4(undefinedThing);\n}\n").unwrap();
+    let preset = dir.path().join("p.toml");
+    let vert = root().join("shaders/common.vert");
+    std::fs::write(
+        &preset,
+        format!(
+            "name = \"b\"\n[[pass]]\nkind = \"forward\"\nvertex = {:?}\nfragment = \"broken.frag\"\n[[object]]\nshape = \"cube\"\n",
+            vert.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = shadelab(&[
+        "render",
+        preset.to_str().unwrap(),
+        "-o",
+        dir.path().join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("broken.frag:4:"), "{err}");
+}
