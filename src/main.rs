@@ -16,11 +16,23 @@ use shadelab::stage::Stage;
 #[command(
     name = "shadelab",
     version,
-    about = "A live workbench for OpenGL 3.3 shaders"
+    about = "A live workbench for OpenGL 3.3 shaders",
+    args_conflicts_with_subcommands = true
 )]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
+    /// A preset (.toml) or a folder of .vert/.frag files; default: presets/pbr.toml.
+    path: Option<PathBuf>,
+    /// Exit after this many frames.
+    #[arg(long)]
+    exit_after_frames: Option<u64>,
+    /// With --exit-after-frames: write the last frame to this PNG.
+    #[arg(long, requires = "exit_after_frames")]
+    screenshot: Option<PathBuf>,
+    /// Present as fast as possible instead of at the display's rate.
+    #[arg(long)]
+    no_vsync: bool,
 }
 
 #[derive(Subcommand)]
@@ -102,7 +114,15 @@ fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,naga=off"))
         .init();
     let cli = Cli::parse();
-    match cli.command {
+    let Some(command) = cli.command else {
+        return run_window(
+            cli.path,
+            cli.exit_after_frames,
+            cli.screenshot,
+            !cli.no_vsync,
+        );
+    };
+    match command {
         Command::Check {
             gl,
             format,
@@ -123,6 +143,50 @@ fn main() -> ExitCode {
             size,
             set,
         } => run_render(&preset, output, size, set),
+    }
+}
+
+fn run_window(
+    path: Option<PathBuf>,
+    exit_after_frames: Option<u64>,
+    screenshot: Option<PathBuf>,
+    vsync: bool,
+) -> ExitCode {
+    let path = path.unwrap_or_else(default_preset);
+    let preset = if path.is_dir() {
+        shadelab::preset::folder_preset(&path)
+    } else {
+        shadelab::preset::Preset::load(&path)
+    };
+    let preset = match preset {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("shadelab: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let options = shadelab::platform::window::WindowOptions {
+        preset,
+        exit_after_frames,
+        screenshot,
+        vsync,
+    };
+    match shadelab::platform::window::run(options) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("shadelab: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// presets/pbr.toml in the current folder, else in the source tree.
+fn default_preset() -> PathBuf {
+    let here = PathBuf::from("presets/pbr.toml");
+    if here.is_file() {
+        here
+    } else {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("presets/pbr.toml")
     }
 }
 

@@ -2,3 +2,4 @@
 //! must work on machines with no display at all.
 
 pub mod headless;
+pub mod window;

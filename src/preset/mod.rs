@@ -9,8 +9,10 @@
 
 mod build;
 pub(crate) mod error;
+mod folder;
 mod raw;
 mod types;
+pub use folder::folder_preset;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

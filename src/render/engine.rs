@@ -74,6 +74,8 @@ enum Source {
 
 struct Pass {
     kind: PassKind,
+    vertex: std::path::PathBuf,
+    fragment: std::path::PathBuf,
     program: PassProgram,
     /// One entry per user uniform of `program.table.user`, same order.
     sources: Vec<Source>,
@@ -196,6 +198,8 @@ impl Renderer {
             let sources = renderer.sources_for(&built);
             renderer.passes.push(Pass {
                 kind: pass.kind,
+                vertex: pass.vertex.clone(),
+                fragment: pass.fragment.clone(),
                 program: built,
                 sources,
             });
@@ -237,6 +241,52 @@ impl Renderer {
                     .unwrap_or(Source::Unset)
             })
             .collect()
+    }
+
+    /// How many passes the preset runs.
+    pub fn pass_count(&self) -> usize {
+        self.passes.len()
+    }
+
+    /// A pass's kind and its shader files (as the preset names them).
+    pub fn pass_info(&self, index: usize) -> (PassKind, &Path, &Path) {
+        let p = &self.passes[index];
+        (p.kind, &p.vertex, &p.fragment)
+    }
+
+    /// A pass's current program.
+    pub fn program(&self, index: usize) -> &PassProgram {
+        &self.passes[index].program
+    }
+
+    /// Puts a newly linked program in a pass and returns the old one (the
+    /// caller drops it while the context is current). Where each uniform
+    /// gets its value is decided again for the new program.
+    pub fn swap_program(&mut self, index: usize, program: PassProgram) -> PassProgram {
+        let sources = self.sources_for(&program);
+        let pass = &mut self.passes[index];
+        pass.sources = sources;
+        // A relink may drop a texture unit the cache remembers.
+        self.state.invalidate();
+        std::mem::replace(&mut pass.program, program)
+    }
+
+    /// Sets (or, with `None`, clears) a user value that beats every other
+    /// source, for every pass that declares the uniform.
+    pub fn set_override(&mut self, name: &str, values: Option<Vec<f32>>) {
+        match values {
+            Some(v) => self.overrides.insert(name.to_string(), v),
+            None => self.overrides.remove(name),
+        };
+        for i in 0..self.passes.len() {
+            let sources = self.sources_for(&self.passes[i].program);
+            self.passes[i].sources = sources;
+        }
+    }
+
+    /// The current user overrides.
+    pub fn overrides(&self) -> &BTreeMap<String, Vec<f32>> {
+        &self.overrides
     }
 
     /// The scene's world-space bounds.

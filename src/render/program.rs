@@ -54,10 +54,54 @@ impl std::fmt::Display for ProgramError {
 
 impl std::error::Error for ProgramError {}
 
-struct StageSource {
-    expanded: Expanded,
-    verdict: Verdict,
-    validation: validate::Validation,
+/// One stage after the GL-free judges.
+pub struct StageSource {
+    pub expanded: Expanded,
+    pub verdict: Verdict,
+    pub validation: validate::Validation,
+}
+
+/// Both stages judged without GL (includes, bridge, lint, naga): the part
+/// of a build that runs on a worker thread. [`link`] finishes it on the GL thread.
+pub struct Prepared {
+    pub vertex: StageSource,
+    pub fragment: StageSource,
+}
+
+impl Prepared {
+    /// Every file the program is built from (shaders and includes).
+    pub fn files(&self) -> Vec<PathBuf> {
+        let mut files: Vec<PathBuf> = self
+            .vertex
+            .expanded
+            .paths()
+            .map(Path::to_path_buf)
+            .collect();
+        for p in self.fragment.expanded.paths() {
+            if !files.iter().any(|f| f == p) {
+                files.push(p.to_path_buf());
+            }
+        }
+        files
+    }
+}
+
+// A prepared program moves from the reload worker to the GL thread.
+const _: fn() = || {
+    fn assert_send<T: Send>() {}
+    assert_send::<Prepared>();
+};
+
+/// The GL-free half of [`build`]: expand, bridge, lint and validate both stages.
+pub fn prepare(
+    vertex: &Path,
+    fragment: &Path,
+    loader: &mut dyn SourceLoader,
+) -> Result<Prepared, ProgramError> {
+    Ok(Prepared {
+        vertex: judge(vertex, Stage::Vertex, loader)?,
+        fragment: judge(fragment, Stage::Fragment, loader)?,
+    })
 }
 
 fn judge(
@@ -90,14 +134,16 @@ pub fn build(
     fragment: &Path,
     loader: &mut dyn SourceLoader,
 ) -> Result<PassProgram, ProgramError> {
-    let vs = judge(vertex, Stage::Vertex, loader)?;
-    let fs = judge(fragment, Stage::Fragment, loader)?;
-    let mut files: Vec<PathBuf> = vs.expanded.paths().map(Path::to_path_buf).collect();
-    for p in fs.expanded.paths() {
-        if !files.iter().any(|f| f == p) {
-            files.push(p.to_path_buf());
-        }
-    }
+    link(gl, prepare(vertex, fragment, loader)?)
+}
+
+/// The GL half of [`build`]: the driver's compile and link, then the uniform table.
+pub fn link(gl: &Rc<glow::Context>, prepared: Prepared) -> Result<PassProgram, ProgramError> {
+    let files = prepared.files();
+    let Prepared {
+        vertex: vs,
+        fragment: fs,
+    } = prepared;
     let mut diagnostics: Vec<Diagnostic> = vs
         .validation
         .diagnostics
