@@ -28,9 +28,13 @@ use winit::keyboard::{Key, NamedKey};
 use winit::raw_window_handle::HasWindowHandle;
 use winit::window::{Window, WindowAttributes, WindowId};
 
+use crate::diag::Severity;
 use crate::glsl::source::FsLoader;
+use crate::lab::reload::{Applied, ReloadOptions, ReloadPipeline, ResourceKind};
+use crate::lab::uniforms::UniformStore;
 use crate::preset::Preset;
 use crate::render::Renderer;
+use crate::ui::{self, UiAction};
 
 /// What the window opens and how long it stays.
 #[derive(Debug, Clone)]
@@ -68,7 +72,6 @@ pub fn run(options: WindowOptions) -> anyhow::Result<()> {
 
 struct App {
     options: WindowOptions,
-    #[allow(dead_code)]
     proxy: EventLoopProxy<Wake>,
     running: Option<Running>,
     error: Option<anyhow::Error>,
@@ -77,6 +80,13 @@ struct App {
 /// Everything that exists while the window is open. Field order is drop
 /// order: GL objects go before the context and surface.
 struct Running {
+    /// Stopped before the renderer it watches.
+    reload: Option<ReloadPipeline>,
+    store: UniformStore,
+    preset: Preset,
+    specs: Vec<Vec<ui::ControlSpec>>,
+    status: ui::model::StatusModel,
+    split: ui::model::SplitView,
     renderer: Renderer,
     egui: egui_glow::EguiGlow,
     gl: Rc<glow::Context>,
@@ -84,6 +94,8 @@ struct Running {
     context: PossiblyCurrentContext,
     window: Window,
     frames: u64,
+    /// Where the scene is drawn: the window minus the panels, in pixels.
+    viewport: Option<[i32; 4]>,
     input: Input,
     last_frame: Instant,
     frame_ms: f32,
@@ -101,7 +113,7 @@ impl ApplicationHandler<Wake> for App {
         if self.running.is_some() {
             return;
         }
-        match Running::new(event_loop, &self.options) {
+        match Running::new(event_loop, &self.options, &self.proxy) {
             Ok(r) => {
                 r.window.request_redraw();
                 self.running = Some(r);
@@ -113,10 +125,18 @@ impl ApplicationHandler<Wake> for App {
         }
     }
 
-    fn user_event(&mut self, _event_loop: &ActiveEventLoop, _event: Wake) {
-        if let Some(r) = &self.running {
-            r.window.request_redraw();
+    fn user_event(&mut self, event_loop: &ActiveEventLoop, _event: Wake) {
+        let Some(r) = &mut self.running else {
+            return;
+        };
+        if let Err(e) = r.apply_reloads(&self.proxy) {
+            log::error!("{e}");
+            if self.options.exit_after_frames.is_some() {
+                self.error = Some(e);
+                event_loop.exit();
+            }
         }
+        r.window.request_redraw();
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
@@ -181,15 +201,11 @@ impl ApplicationHandler<Wake> for App {
                 };
                 r.renderer.camera.zoom(0.9f32.powf(lines));
             }
-            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
-                if event.logical_key == Key::Named(NamedKey::F12) {
-                    let name = screenshot_name(&self.options.preset.name);
-                    if let Err(e) = r.screenshot(&name) {
-                        log::error!("screenshot: {e}");
-                    } else {
-                        log::info!("screenshot written to {}", name.display());
-                    }
-                }
+            WindowEvent::KeyboardInput { event, .. }
+                if event.state == ElementState::Pressed
+                    && event.logical_key == Key::Named(NamedKey::F12) =>
+            {
+                r.take_screenshot(&self.options.preset.name);
             }
             _ => {}
         }
@@ -197,7 +213,11 @@ impl ApplicationHandler<Wake> for App {
 }
 
 impl Running {
-    fn new(event_loop: &ActiveEventLoop, options: &WindowOptions) -> anyhow::Result<Running> {
+    fn new(
+        event_loop: &ActiveEventLoop,
+        options: &WindowOptions,
+        proxy: &EventLoopProxy<Wake>,
+    ) -> anyhow::Result<Running> {
         let attributes = WindowAttributes::default()
             .with_title(format!("shadelab — {}", options.preset.name))
             .with_inner_size(winit::dpi::LogicalSize::new(1280.0, 800.0));
@@ -240,16 +260,18 @@ impl Running {
             Some(window.scale_factor() as f32),
             true,
         );
-        let renderer = Renderer::new(&gl, &options.preset, BTreeMap::new(), &mut FsLoader)
-            .map_err(|e| {
-                let lines: Vec<String> = e.diagnostics().iter().map(|d| d.to_string()).collect();
-                if lines.is_empty() {
-                    anyhow::anyhow!("{e}")
-                } else {
-                    anyhow::anyhow!("{}", lines.join("\n"))
-                }
-            })?;
+        let mut renderer = build_renderer(&gl, &options.preset)?;
+        renderer.set_profiling(true);
+        let reload = start_reload(&renderer, &options.preset, proxy);
+        let store = UniformStore::new(crate::lab::uniforms::preset_key(&options.preset));
+        let specs = specs_of(&renderer);
         Ok(Running {
+            reload,
+            store,
+            preset: options.preset.clone(),
+            specs,
+            status: ui::model::StatusModel::default(),
+            split: ui::model::SplitView::default(),
             renderer,
             egui,
             gl,
@@ -257,6 +279,7 @@ impl Running {
             context,
             window,
             frames: 0,
+            viewport: None,
             input: Input::default(),
             last_frame: Instant::now(),
             frame_ms: 0.0,
@@ -266,30 +289,323 @@ impl Running {
     fn frame(&mut self, options: &WindowOptions) -> anyhow::Result<()> {
         let size = self.window.inner_size();
         let (w, h) = (size.width.max(1), size.height.max(1));
-        self.renderer.render(None, w, h);
-        // egui drew with its own state: forget ours.
-        let frame_ms = self.frame_ms;
-        let preset_name = options.preset.name.clone();
-        self.egui.run(&self.window, |ui| {
-            egui::Area::new(egui::Id::unique("status"))
-                .anchor(egui::Align2::LEFT_BOTTOM, [8.0, -8.0])
-                .show(ui.ctx(), |ui| {
-                    ui.label(format!("{preset_name} · {frame_ms:.1} ms"));
+        // The scene fills the part of the window the panels leave free.
+        let rect = self.viewport.unwrap_or([0, 0, w as i32, h as i32]);
+        self.renderer.render_viewport(None, rect);
+        if let Some(reload) = &mut self.reload {
+            for (pass, timings) in reload.mark_first_frame(Instant::now()) {
+                self.status.reload = timings.total().map(|total| ui::model::ReloadTiming {
+                    total_ms: total.as_secs_f32() * 1000.0,
+                    stages: timings
+                        .stages()
+                        .into_iter()
+                        .map(|(name, d)| (name.to_string(), d.as_secs_f32() * 1000.0))
+                        .collect(),
                 });
+                log::info!("pass {pass} reloaded");
+            }
+        }
+        self.refresh_status();
+        let mut actions = Vec::new();
+        let mut central: Option<(egui::Rect, f32)> = None;
+        let (specs, values, errors, status, scene, toolbar) = self.models();
+        self.egui.run(&self.window, |ui| {
+            egui::Panel::bottom("status")
+                .show(ui, |ui| actions.extend(ui::panels::status_bar(ui, &status)));
+            egui::Panel::right("workbench")
+                .default_size(340.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        actions.extend(ui::panels::toolbar(ui, &toolbar));
+                        ui.separator();
+                        actions.extend(ui::panels::scene_controls(ui, &scene));
+                        ui.separator();
+                        if !errors.entries.is_empty() || errors.stale {
+                            actions.extend(ui::panels::error_panel(ui, &errors));
+                            ui.separator();
+                        }
+                        for (i, (specs, values)) in specs.iter().zip(&values).enumerate() {
+                            if specs.iter().any(|s| !s.hidden) {
+                                ui.push_id(i, |ui| {
+                                    actions.extend(ui::panels::uniform_panel(ui, specs, values))
+                                });
+                            }
+                        }
+                    });
+                });
+            central = Some((ui.available_rect_before_wrap(), ui.ctx().pixels_per_point()));
         });
+        if let Some((r, ppp)) = central {
+            let x = (r.min.x * ppp).round() as i32;
+            let width = (r.width() * ppp).round() as i32;
+            let height = (r.height() * ppp).round() as i32;
+            // egui's y runs down from the top; GL's up from the bottom.
+            let y = h as i32 - (r.max.y * ppp).round() as i32;
+            if width > 0 && height > 0 {
+                self.viewport = Some([x, y.max(0), width, height]);
+            }
+        }
+        for action in actions {
+            self.act(action, options);
+        }
         self.egui.paint(&self.window);
+        // egui drew with its own GL state: the cache must forget ours.
         self.renderer.state.invalidate();
         self.frames += 1;
-        if options.exit_after_frames.is_some_and(|n| self.frames >= n) {
-            if let Some(path) = &options.screenshot {
-                self.screenshot(path)?;
-            }
+        if options.exit_after_frames.is_some_and(|n| self.frames >= n)
+            && let Some(path) = &options.screenshot
+        {
+            self.screenshot(path)?;
         }
         self.surface.swap_buffers(&self.context)?;
         let now = Instant::now();
         self.frame_ms = (now - self.last_frame).as_secs_f32() * 1000.0;
         self.last_frame = now;
         Ok(())
+    }
+
+    /// Swaps in programs the reload pipeline finished; reloads the preset
+    /// when its file changed.
+    fn apply_reloads(&mut self, proxy: &EventLoopProxy<Wake>) -> anyhow::Result<()> {
+        let Some(reload) = &mut self.reload else {
+            return Ok(());
+        };
+        let applied = reload.apply(&mut self.renderer, &self.gl);
+        let mut preset_changed = false;
+        for a in &applied {
+            match a {
+                Applied::Swapped { pass, .. } => {
+                    self.specs[*pass] = ui::control_specs(self.renderer.program(*pass));
+                }
+                Applied::Kept { diagnostics, .. } => {
+                    for d in diagnostics.iter().filter(|d| d.severity == Severity::Error) {
+                        log::warn!("{d}");
+                    }
+                }
+                Applied::Resource {
+                    kind: ResourceKind::Preset,
+                    ..
+                } => preset_changed = true,
+                Applied::Resource { change, .. } => {
+                    log::info!(
+                        "{} changed; reopen the preset to reload it",
+                        change.path.display()
+                    );
+                }
+            }
+        }
+        if preset_changed && let Some(path) = self.preset.source.clone() {
+            match Preset::load(&path) {
+                Ok(p) => self.open_preset(p, proxy)?,
+                // A broken preset save keeps the running picture.
+                Err(e) => log::error!("{e}"),
+            }
+        }
+        Ok(())
+    }
+
+    /// Replaces the scene with another preset; tweaks made to it earlier in
+    /// the session come back.
+    fn open_preset(&mut self, preset: Preset, proxy: &EventLoopProxy<Wake>) -> anyhow::Result<()> {
+        let mut renderer = build_renderer(&self.gl, &preset)?;
+        renderer.set_profiling(true);
+        self.reload = None;
+        self.store.select(crate::lab::uniforms::preset_key(&preset));
+        for report in self.store.apply(&mut renderer) {
+            log::debug!("{report:?}");
+        }
+        self.renderer = renderer;
+        self.reload = start_reload(&self.renderer, &preset, proxy);
+        self.specs = specs_of(&self.renderer);
+        self.preset = preset;
+        self.window
+            .set_title(&format!("shadelab — {}", self.preset.name));
+        Ok(())
+    }
+
+    fn refresh_status(&mut self) {
+        let fps = if self.frame_ms > 0.0 {
+            1000.0 / self.frame_ms
+        } else {
+            0.0
+        };
+        self.status.fps = fps;
+        self.status.frame_ms = self.frame_ms;
+        self.status.passes = self
+            .renderer
+            .pass_gpu_ms()
+            .into_iter()
+            .map(|(kind, ms)| ui::model::PassTiming {
+                label: kind.as_str().to_string(),
+                gpu_ms: ms,
+            })
+            .collect();
+        self.status.verdicts = (0..self.renderer.pass_count())
+            .map(|i| {
+                let (kind, ..) = self.renderer.pass_info(i);
+                ui::model::PassVerdict::of(kind.as_str(), self.renderer.program(i))
+            })
+            .collect();
+    }
+
+    /// The panels' models, cloned out so egui's closure borrows nothing of `self`.
+    #[allow(clippy::type_complexity)]
+    fn models(
+        &self,
+    ) -> (
+        Vec<Vec<ui::ControlSpec>>,
+        Vec<ui::model::UniformValues>,
+        ui::model::ErrorPanelModel,
+        ui::model::StatusModel,
+        ui::model::SceneControlsModel,
+        ui::model::ToolbarModel,
+    ) {
+        let root = self
+            .preset
+            .source
+            .as_ref()
+            .and_then(|p| p.parent())
+            .map(Path::to_path_buf);
+        let values = self
+            .specs
+            .iter()
+            .map(|specs| {
+                let mut v = ui::model::UniformValues::resolve(
+                    specs,
+                    self.renderer.overrides(),
+                    self.renderer.preset_uniforms(),
+                );
+                v.root = root.clone();
+                v.can_save = self.preset.source.is_some();
+                // What the engine feeds, shown as it is fed.
+                for (name, value) in self.engine_values() {
+                    if !v.overridden.contains(name) {
+                        v.current.insert(name.to_string(), value);
+                    }
+                }
+                v
+            })
+            .collect();
+        let mut errors = ui::model::ErrorPanelModel {
+            root: root.clone(),
+            ..Default::default()
+        };
+        if let Some(reload) = &self.reload {
+            for status in reload.statuses() {
+                errors.stale |= !status.current;
+                for d in &status.diagnostics {
+                    if d.severity == Severity::Note {
+                        continue;
+                    }
+                    let text = d
+                        .location
+                        .as_ref()
+                        .and_then(|l| std::fs::read_to_string(&l.file).ok());
+                    errors
+                        .entries
+                        .push(ui::model::ErrorEntry::new(d.clone(), text.as_deref()));
+                }
+            }
+        }
+        let light = self.renderer.light;
+        let scene = ui::model::SceneControlsModel {
+            presets: vec![self.preset.name.clone()],
+            current_preset: Some(0),
+            light: ui::model::LightModel::from_direction(
+                light.direction,
+                light.color,
+                light.intensity,
+            ),
+            ..Default::default()
+        };
+        let toolbar = ui::model::ToolbarModel { split: self.split };
+        (
+            self.specs.clone(),
+            values,
+            errors,
+            self.status.clone(),
+            scene,
+            toolbar,
+        )
+    }
+
+    fn act(&mut self, action: UiAction, _options: &WindowOptions) {
+        match action {
+            UiAction::SetUniform { name, value } => {
+                if let Some(t) = self.glsl_type_of(&name) {
+                    self.store.set(&name, &t, value.clone());
+                }
+                self.renderer.set_override(&name, Some(value));
+            }
+            UiAction::ResetUniform { name } => {
+                if let Some(t) = self.glsl_type_of(&name) {
+                    self.store.reset(&name, &t);
+                }
+                self.renderer.set_override(&name, None);
+            }
+            UiAction::SaveToPreset => {
+                if let Some(path) = &self.preset.source {
+                    let values: Vec<(String, Vec<f32>)> = self
+                        .specs
+                        .iter()
+                        .flat_map(|specs| ui::values_to_save(specs, self.renderer.overrides()))
+                        .collect();
+                    if let Err(e) = crate::preset::save::save_uniforms(path, &values) {
+                        log::error!("{e}");
+                    }
+                }
+            }
+            UiAction::CopyLocation(text) => self.egui.egui_ctx.copy_text(text),
+            UiAction::SetLight(model) => {
+                self.renderer.light.direction = -model.direction();
+                self.renderer.light.color = model.color.into();
+                self.renderer.light.intensity = model.intensity;
+            }
+            UiAction::ResetCamera => {
+                let c = &self.preset.camera;
+                self.renderer.camera.target = c.target;
+                self.renderer.camera.distance = c.distance;
+                self.renderer.camera.yaw_deg = c.yaw;
+                self.renderer.camera.pitch_deg = c.pitch;
+            }
+            UiAction::SetSplitView(split) => self.split = split,
+            UiAction::Screenshot => self.take_screenshot(&self.preset.name.clone()),
+            other => log::info!("not available in this build yet: {other:?}"),
+        }
+    }
+
+    /// The values the engine sets itself: semantic uniforms and the [shadow] settings.
+    fn engine_values(&self) -> Vec<(&'static str, Vec<f32>)> {
+        let light = self.renderer.light;
+        let (time, frame) = self.renderer.clock();
+        let shadow = &self.preset.shadow;
+        vec![
+            ("lightDir", light.to_light().to_array().to_vec()),
+            ("lightColor", light.color.to_array().to_vec()),
+            ("lightIntensity", vec![light.intensity]),
+            ("eyePos", self.renderer.camera.eye().to_array().to_vec()),
+            ("time", vec![time]),
+            ("frame", vec![frame as f32]),
+            ("shadowBiasMin", vec![shadow.bias_min]),
+            ("shadowBiasMax", vec![shadow.bias_max]),
+            ("shadowPcf", vec![if shadow.pcf { 1.0 } else { 0.0 }]),
+        ]
+    }
+
+    fn glsl_type_of(&self, name: &str) -> Option<String> {
+        self.specs
+            .iter()
+            .flatten()
+            .find(|s| s.name == name)
+            .map(|s| s.glsl_type.clone())
+    }
+
+    fn take_screenshot(&self, preset_name: &str) {
+        let name = screenshot_name(preset_name);
+        match self.screenshot(&name) {
+            Ok(()) => log::info!("screenshot written to {}", name.display()),
+            Err(e) => log::error!("screenshot: {e}"),
+        }
     }
 
     /// Writes the back buffer (the frame just drawn) as PNG.
@@ -322,6 +638,42 @@ impl Drop for Running {
     fn drop(&mut self) {
         self.egui.destroy();
     }
+}
+
+fn build_renderer(gl: &Rc<glow::Context>, preset: &Preset) -> anyhow::Result<Renderer> {
+    Renderer::new(gl, preset, BTreeMap::new(), &mut FsLoader).map_err(|e| {
+        let lines: Vec<String> = e.diagnostics().iter().map(|d| d.to_string()).collect();
+        if lines.is_empty() {
+            anyhow::anyhow!("{e}")
+        } else {
+            anyhow::anyhow!("{}", lines.join("\n"))
+        }
+    })
+}
+
+/// Watches the preset's files; without a watcher the window still runs.
+fn start_reload(
+    renderer: &Renderer,
+    preset: &Preset,
+    proxy: &EventLoopProxy<Wake>,
+) -> Option<ReloadPipeline> {
+    let proxy = proxy.clone();
+    let wake = Box::new(move || {
+        let _ = proxy.send_event(Wake::Reload);
+    });
+    match ReloadPipeline::new(renderer, preset, ReloadOptions::default(), wake) {
+        Ok(r) => Some(r),
+        Err(e) => {
+            log::error!("hot reload is off: {e}");
+            None
+        }
+    }
+}
+
+fn specs_of(renderer: &Renderer) -> Vec<Vec<ui::ControlSpec>> {
+    (0..renderer.pass_count())
+        .map(|i| ui::control_specs(renderer.program(i)))
+        .collect()
 }
 
 /// The config with the most samples among those with depth, as usual.

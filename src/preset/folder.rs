@@ -35,5 +35,5 @@ pub fn folder_preset(dir: &Path) -> Result<Preset, PresetError> {
         vertex = vertex.display().to_string(),
         fragment = fragment.display().to_string(),
     );
-    Preset::parse(&text, &dir.join("(folder)"), dir)
+    Preset::parse(&text, dir.join("(folder)"), dir)
 }

@@ -11,6 +11,7 @@ mod build;
 pub(crate) mod error;
 mod folder;
 mod raw;
+pub mod save;
 mod types;
 pub use folder::folder_preset;
 

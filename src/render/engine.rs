@@ -74,6 +74,10 @@ enum Source {
 
 struct Pass {
     kind: PassKind,
+    /// GPU time of this pass, when profiling (a query per pass, read a frame later).
+    timer: Option<crate::gl::TimerQuery>,
+    timer_started: bool,
+    gpu_ms: Option<f32>,
     vertex: std::path::PathBuf,
     fragment: std::path::PathBuf,
     program: PassProgram,
@@ -198,6 +202,9 @@ impl Renderer {
             let sources = renderer.sources_for(&built);
             renderer.passes.push(Pass {
                 kind: pass.kind,
+                timer: None,
+                timer_started: false,
+                gpu_ms: None,
                 vertex: pass.vertex.clone(),
                 fragment: pass.fragment.clone(),
                 program: built,
@@ -241,6 +248,57 @@ impl Renderer {
                     .unwrap_or(Source::Unset)
             })
             .collect()
+    }
+
+    /// Times each pass on the GPU from now on (timer queries; results lag a frame).
+    pub fn set_profiling(&mut self, on: bool) {
+        for p in &mut self.passes {
+            p.timer = if on {
+                crate::gl::TimerQuery::new(&self.gl).ok()
+            } else {
+                None
+            };
+            p.gpu_ms = None;
+            p.timer_started = false;
+        }
+    }
+
+    /// Each pass's last measured GPU time in ms (`None` until a result arrives).
+    pub fn pass_gpu_ms(&self) -> Vec<(PassKind, Option<f32>)> {
+        self.passes.iter().map(|p| (p.kind, p.gpu_ms)).collect()
+    }
+
+    /// Reads the previous result if it is ready, then starts timing again;
+    /// while a result is still in flight the pass goes untimed this frame.
+    fn begin_timer(&mut self, index: usize) {
+        let pass = &mut self.passes[index];
+        let Some(timer) = &mut pass.timer else {
+            return;
+        };
+        if pass.timer_started {
+            match timer.result_ns() {
+                Some(ns) => pass.gpu_ms = Some(ns as f32 / 1e6),
+                None => return,
+            }
+        }
+        timer.begin();
+        pass.timer_started = true;
+    }
+
+    /// The preset's `[uniforms]` as the renderer applies them (with the
+    /// environment's intensity folded in).
+    pub fn preset_uniforms(&self) -> &BTreeMap<String, Vec<f32>> {
+        &self.preset_uniforms
+    }
+
+    /// The CPU scene (nodes, geometries, materials).
+    pub fn scene(&self) -> &crate::scene::storage::SceneStorage {
+        &self.loaded.scene
+    }
+
+    /// Seconds since start and frames drawn, as the semantic uniforms see them.
+    pub fn clock(&self) -> (f32, u64) {
+        (self.started.elapsed().as_secs_f32(), self.frame)
     }
 
     /// How many passes the preset runs.
@@ -301,7 +359,15 @@ impl Renderer {
 
     /// Draws one frame into `target` (the default framebuffer when `None`).
     pub fn render(&mut self, target: Option<&Framebuffer>, width: u32, height: u32) {
-        let aspect = width as f32 / height.max(1) as f32;
+        self.render_viewport(target, [0, 0, width as i32, height as i32]);
+    }
+
+    /// Draws one frame into a rectangle `[x, y, width, height]` of `target`
+    /// (GL's convention: y up from the bottom); the rest is left alone.
+    pub fn render_viewport(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) {
+        let [x, y, width, height] = rect;
+        let (width, height) = (width.max(1) as u32, height.max(1) as u32);
+        let aspect = width as f32 / height as f32;
         let view_proj = self.camera.view_projection(aspect);
         let frame_values = FrameValues {
             view_proj,
@@ -317,12 +383,17 @@ impl Renderer {
         };
 
         self.state.bind_framebuffer(target);
-        self.state.viewport(0, 0, width as i32, height as i32);
+        self.state.viewport(x, y, width as i32, height as i32);
         self.state.set_depth_write(true);
         self.state.clear_color(0.05, 0.05, 0.06, 1.0);
+        // Clear only our rectangle: a window shares its framebuffer with the UI.
+        self.state
+            .set_scissor(Some([x, y, width as i32, height as i32]));
         self.state.clear(true, true);
+        self.state.set_scissor(None);
 
         for index in 0..self.passes.len() {
+            self.begin_timer(index);
             match self.passes[index].kind {
                 PassKind::Shadow => {
                     let Some(map) = self.shadow_map.take() else {
@@ -343,7 +414,7 @@ impl Renderer {
                     self.draw_objects(index, &frame_values);
                     self.shadow_map = Some(map);
                     self.state.bind_framebuffer(target);
-                    self.state.viewport(0, 0, width as i32, height as i32);
+                    self.state.viewport(x, y, width as i32, height as i32);
                 }
                 PassKind::Sky => {
                     self.state.set_depth_test(false);
@@ -358,6 +429,9 @@ impl Renderer {
                     self.state.set_cull(Some(Face::Back));
                     self.draw_objects(index, &frame_values);
                 }
+            }
+            if let Some(t) = &mut self.passes[index].timer {
+                t.end();
             }
         }
         self.frame += 1;

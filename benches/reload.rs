@@ -1,0 +1,300 @@
+//! Save → picture latency of the reload pipeline, against its floor.
+//!
+//! 200 saves of the PBR fragment shader (the shipped `pbr` preset: sky +
+//! 7×7 sphere grid, drawn headless at 640×360), alternating two valid
+//! variants. Each save is made by a real writer process, alternating an
+//! atomic rename (`sh -c 'cp variant tmp && mv tmp pbr.frag'`) and an
+//! in-place write (`cp variant pbr.frag`). Measured per save: from just
+//! before the writer is spawned to the end of the first frame drawn with
+//! the new program (`glFinish`), and each step between.
+//!
+//! The floor, in the same run, after each save: the same content through
+//! `prepare` + `link` + one frame, with no watcher, no threads and no
+//! writer. Ratio goal: pipeline p50 ≤ floor p50 + 5 ms.
+//!
+//! Run: `cargo bench --bench reload` (`RELOAD_SAVES=n` for fewer saves).
+//! It prints Markdown tables; docs/BENCHMARKS.md quotes them.
+
+use std::collections::BTreeMap;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+use glow::HasContext;
+
+use shadelab::gl::{Framebuffer, TextureFormat};
+use shadelab::glsl::source::FsLoader;
+use shadelab::lab::{Applied, ReloadOptions, ReloadPipeline, Timings, content_hash};
+use shadelab::platform::headless::{HeadlessGl, Profile};
+use shadelab::preset::Preset;
+use shadelab::render::Renderer;
+use shadelab::render::program;
+
+const WIDTH: u32 = 640;
+const HEIGHT: u32 = 360;
+const WARM_UP: usize = 4;
+
+fn copy_dir(from: &Path, to: &Path) {
+    fs::create_dir_all(to).unwrap();
+    for e in fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+fn ms(d: Duration) -> f64 {
+    d.as_secs_f64() * 1000.0
+}
+
+/// Nearest-rank percentile of sorted samples.
+fn pct(sorted: &[f64], p: f64) -> f64 {
+    let rank = ((p / 100.0) * sorted.len() as f64).ceil() as usize;
+    sorted[rank.clamp(1, sorted.len()) - 1]
+}
+
+struct Row {
+    name: &'static str,
+    samples: Vec<f64>,
+}
+
+fn row(name: &'static str, mut samples: Vec<f64>) -> Row {
+    samples.sort_by(f64::total_cmp);
+    Row { name, samples }
+}
+
+fn print_table(rows: &[Row]) {
+    println!("| step | p50 ms | p95 ms | p99 ms | mean ms |");
+    println!("| --- | --- | --- | --- | --- |");
+    for r in rows {
+        let s = &r.samples;
+        let mean = s.iter().sum::<f64>() / s.len() as f64;
+        println!(
+            "| {} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            r.name,
+            pct(s, 50.0),
+            pct(s, 95.0),
+            pct(s, 99.0),
+            mean
+        );
+    }
+}
+
+/// The writer process for save `i`: odd saves rename into place, even
+/// ones write in place.
+fn spawn_writer(i: usize, variant: &Path, tmp: &Path, target: &Path) -> Child {
+    if i % 2 == 1 {
+        Command::new("sh")
+            .arg("-c")
+            .arg("cp \"$1\" \"$2\" && mv -f \"$2\" \"$3\"")
+            .arg("sh")
+            .args([variant, tmp, target])
+            .spawn()
+            .expect("sh")
+    } else {
+        Command::new("cp")
+            .args([variant, target])
+            .spawn()
+            .expect("cp")
+    }
+}
+
+struct Sample {
+    start: Instant,
+    timings: Timings,
+    rename: bool,
+}
+
+fn main() {
+    // SAFETY: set before any context exists, on the only thread.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let saves: usize = std::env::var("RELOAD_SAVES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200);
+
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
+    copy_dir(&root.join("presets"), &dir.path().join("presets"));
+    let frag = dir.path().join("shaders/pbr.frag");
+    let tmp = dir.path().join("shaders/.pbr.frag.tmp");
+    let original = fs::read_to_string(&frag).unwrap();
+    let line = "    vec3 ambient = vec3(ambientLevel) * albedo * occlusion;\n";
+    assert!(original.contains(line));
+    let variants: Vec<(PathBuf, u64)> = [("a", "1.0"), ("b", "0.98")]
+        .iter()
+        .map(|(name, k)| {
+            let text = original.replace(
+                line,
+                &format!(
+                    "    // variant {name}\n    vec3 ambient = vec3(ambientLevel) * albedo * occlusion * {k};\n"
+                ),
+            );
+            let path = dir.path().join(format!("variant_{name}.frag"));
+            fs::write(&path, &text).unwrap();
+            (path, content_hash(text.as_bytes()))
+        })
+        .collect();
+
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    let glc = gl.gl().clone();
+    let preset = Preset::load(dir.path().join("presets/pbr.toml")).unwrap();
+    let mut renderer = Renderer::new(&glc, &preset, BTreeMap::new(), &mut FsLoader).unwrap();
+    let target = Framebuffer::color_depth(&glc, WIDTH, HEIGHT, TextureFormat::Rgba8).unwrap();
+    let pass = (0..renderer.pass_count())
+        .find(|&i| renderer.pass_info(i).2 == frag)
+        .expect("the PBR pass");
+    let (_, vertex, _) = renderer.pass_info(pass);
+    let vertex = vertex.to_path_buf();
+    let frame = |renderer: &mut Renderer| {
+        renderer.render(Some(&target), WIDTH, HEIGHT);
+        unsafe { glc.finish() };
+    };
+    frame(&mut renderer);
+
+    let mut pipeline = ReloadPipeline::new(
+        &renderer,
+        &preset,
+        ReloadOptions::default(),
+        Box::new(|| {}),
+    )
+    .unwrap();
+
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut floor: Vec<f64> = Vec::new();
+    let mut floor_steps: Vec<[f64; 3]> = Vec::new();
+    let mut missed = 0;
+    for i in 0..saves + WARM_UP {
+        let (variant, hash) = &variants[i % 2];
+        let start = Instant::now();
+        let mut child = spawn_writer(i, variant, &tmp, &frag);
+        let deadline = start + Duration::from_secs(10);
+        let mut done = None;
+        while done.is_none() && Instant::now() < deadline {
+            if !pipeline.wait(deadline.saturating_duration_since(Instant::now())) {
+                continue;
+            }
+            let applied = pipeline.apply(&mut renderer, &glc);
+            if applied.iter().any(Applied::is_swap) {
+                frame(&mut renderer);
+                let finished = pipeline.mark_first_frame(Instant::now());
+                done = finished.into_iter().find(|(p, _)| *p == pass);
+            }
+            for a in &applied {
+                if let Applied::Kept { diagnostics, .. } = a {
+                    panic!("save {i} refused: {diagnostics:?}");
+                }
+                if let Applied::Swapped { hash: h, .. } = a {
+                    assert_eq!(h, hash, "save {i}: an unexpected content");
+                }
+            }
+        }
+        child.wait().unwrap();
+        let Some((_, timings)) = done else {
+            missed += 1;
+            continue;
+        };
+
+        // The floor: the same content, straight through, on this thread.
+        let t0 = Instant::now();
+        let prepared = program::prepare(&vertex, &frag, &mut FsLoader).unwrap();
+        let t1 = Instant::now();
+        let linked = program::link(&glc, prepared).unwrap();
+        let t2 = Instant::now();
+        drop(renderer.swap_program(pass, linked));
+        frame(&mut renderer);
+        let t3 = Instant::now();
+        if i >= WARM_UP {
+            samples.push(Sample {
+                start,
+                timings,
+                rename: i % 2 == 1,
+            });
+            floor.push(ms(t3 - t0));
+            floor_steps.push([ms(t1 - t0), ms(t2 - t1), ms(t3 - t2)]);
+        }
+    }
+
+    let info = format!("{} / {}", gl.renderer(), gl.version());
+    println!(
+        "\n## Reload latency: {} saves of pbr.frag, {WIDTH}×{HEIGHT}, {info}\n",
+        samples.len()
+    );
+    println!("missed saves: {missed}\n");
+    let t = |f: &dyn Fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
+    let total = row(
+        "**save → first frame**",
+        t(&|s| ms(s.timings.first_frame.unwrap() - s.start)),
+    );
+    let rows = vec![
+        row(
+            "event (writer spawn → first event)",
+            t(&|s| ms(s.timings.first_event - s.start)),
+        ),
+        row("read (first event → bytes)", t(&|s| ms(s.timings.read()))),
+        row("queue (→ worker)", t(&|s| ms(s.timings.to_worker()))),
+        row("validate (prepare)", t(&|s| ms(s.timings.prepare()))),
+        row("wait (→ GL thread)", t(&|s| ms(s.timings.to_gl().unwrap()))),
+        row("compile + link", t(&|s| ms(s.timings.link().unwrap()))),
+        row(
+            "first frame (render + glFinish)",
+            t(&|s| ms(s.timings.frame().unwrap())),
+        ),
+    ];
+    let floor_row = row("**floor: prepare + link + frame**", floor.clone());
+    let floor_rows = vec![
+        row("floor: prepare", floor_steps.iter().map(|s| s[0]).collect()),
+        row(
+            "floor: compile + link",
+            floor_steps.iter().map(|s| s[1]).collect(),
+        ),
+        row("floor: frame", floor_steps.iter().map(|s| s[2]).collect()),
+    ];
+    let by_style = |rename: bool| {
+        samples
+            .iter()
+            .filter(|s| s.rename == rename)
+            .map(|s| ms(s.timings.first_frame.unwrap() - s.start))
+            .collect::<Vec<f64>>()
+    };
+    let paired = row(
+        "pipeline − floor, same save (paired)",
+        samples
+            .iter()
+            .zip(&floor)
+            .map(|(s, f)| ms(s.timings.first_frame.unwrap() - s.start) - f)
+            .collect(),
+    );
+    let from_event = row(
+        "first event → first frame",
+        t(&|s| ms(s.timings.total().unwrap())),
+    );
+    let renames = row("save → first frame, rename saves", by_style(true));
+    let in_place = row("save → first frame, in-place saves", by_style(false));
+    let (p50, f50) = (pct(&total.samples, 50.0), pct(&floor_row.samples, 50.0));
+    let mut all = vec![total];
+    all.extend(rows);
+    all.push(floor_row);
+    all.extend(floor_rows);
+    all.push(paired);
+    all.push(from_event);
+    all.push(renames);
+    all.push(in_place);
+    print_table(&all);
+    println!(
+        "\np50: {p50:.2} ms against a floor of {f50:.2} ms: +{:.2} ms, ratio {:.3} (goal: ≤ floor + 5 ms)",
+        p50 - f50,
+        p50 / f50
+    );
+    let s = pipeline.stats();
+    println!(
+        "pipeline stats: {} changes, {} prepares, {} links, {} swaps, {} superseded",
+        s.changes, s.prepares, s.links, s.swaps, s.superseded
+    );
+}

@@ -1,0 +1,79 @@
+//! The workbench's panels, apart from the window that hosts them.
+//!
+//! Everything here works on plain data: a panel function takes an
+//! `&mut egui::Ui` and a model the window fills (values, lists, timings),
+//! draws, and returns what the user asked for as [`UiAction`]s. It owns no
+//! GL objects, threads or files and never changes the renderer itself; the
+//! integration (the winit/egui_glow window) applies the actions. The one
+//! exception is [`crate::preset::save`], which writes a preset file when the
+//! window handles [`UiAction::SaveToPreset`].
+//!
+//! - [`controls`]: which control each uniform gets ([`control_specs`]), pure.
+//! - [`model`]: the models the window fills.
+//! - [`panels`]: the egui drawing functions.
+
+pub mod controls;
+pub mod model;
+pub mod panels;
+
+use std::path::PathBuf;
+
+use crate::scene::TextureSlot;
+
+pub use controls::{ColorSpace, ControlKind, ControlSpec, Element, control_specs, values_to_save};
+pub use model::{
+    ErrorEntry, ErrorPanelModel, GeometryInfo, LightModel, MaterialModel, MaterialParam, NodeModel,
+    PassTiming, PassVerdict, ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView,
+    StatusModel, ToolbarModel, UniformValues,
+};
+pub use panels::{error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel};
+
+/// What the user asked for. The window applies it; nothing in `ui` does.
+#[derive(Debug, Clone, PartialEq)]
+pub enum UiAction {
+    /// A new value for a user uniform (all components; colours linear).
+    SetUniform { name: String, value: Vec<f32> },
+    /// Drop the user's value: the uniform goes back to the preset's
+    /// `[uniforms]` value, else the shader's default (`set_override(name, None)`).
+    ResetUniform { name: String },
+    /// Bind another image file to a sampler (`None`: back to the default).
+    SetTexture { name: String, file: Option<PathBuf> },
+    /// Write the current user values to the preset's `[uniforms]`
+    /// (see [`values_to_save`] and [`crate::preset::save::save_uniforms`]).
+    SaveToPreset,
+    /// Put `file:line` on the clipboard.
+    CopyLocation(String),
+    /// Switch to the preset at this index of the list the window gave.
+    SelectPreset(usize),
+    /// Switch the model at this index of the list the window gave.
+    SelectModel(usize),
+    /// New light settings (angles in degrees, colour linear).
+    SetLight(LightModel),
+    /// Put the camera back where the preset has it.
+    ResetCamera,
+    /// New rotation (Euler XYZ, degrees) and scale for a scene node.
+    SetNodeTransform {
+        node: usize,
+        rotation_deg: [f32; 3],
+        scale: [f32; 3],
+    },
+    /// A new value for a material parameter (`diffuse`, `roughness`, …;
+    /// colours linear).
+    SetMaterialParam {
+        material: usize,
+        name: &'static str,
+        value: Vec<f32>,
+    },
+    /// Another image file for a material's texture slot (`None`: empty).
+    SetMaterialTexture {
+        material: usize,
+        slot: TextureSlot,
+        file: Option<PathBuf>,
+    },
+    /// Load this model file (from the model browser).
+    OpenModel(PathBuf),
+    /// Show one, two or three programs side by side.
+    SetSplitView(SplitView),
+    /// Save a screenshot.
+    Screenshot,
+}

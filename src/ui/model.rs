@@ -1,0 +1,599 @@
+//! The plain models the panels draw: structs the window fills each frame
+//! from the renderer, the reload pipeline and the scene. Nothing here holds
+//! GL objects or touches files; the helpers only convert data.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+
+use crate::diag::{Diagnostic, Origin, Severity};
+use crate::glsl::validate::Verdict;
+use crate::preset::direction_from_angles;
+use crate::render::program::PassProgram;
+use crate::scene::{SceneStorage, TextureSlot};
+
+/// What the uniform panel shows besides the specs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct UniformValues {
+    /// The value each uniform has now (what the engine sends: the user's
+    /// value, else the preset's, else the shader's default; semantic values
+    /// as the engine last fed them). Colours linear. A uniform missing here
+    /// shows its spec's default, else zeros.
+    pub current: BTreeMap<String, Vec<f32>>,
+    /// Uniforms the user changed (their reset button is enabled).
+    pub overridden: BTreeSet<String>,
+    /// The image bound to each sampler, by uniform name, when it is a file.
+    pub textures: BTreeMap<String, PathBuf>,
+    /// Image files the texture pickers offer (the preset folder's images).
+    pub image_files: Vec<PathBuf>,
+    /// Shown paths are relative to this folder (the preset's).
+    pub root: Option<PathBuf>,
+    /// Whether "Save to preset" can work (the preset came from a file).
+    pub can_save: bool,
+}
+
+impl UniformValues {
+    /// `current` and `overridden` for `specs` as the engine resolves user
+    /// uniforms: the user's `overrides` (`Renderer::overrides`) first, then
+    /// the preset's `[uniforms]`, then the shader's default. Semantic
+    /// uniforms are left out: the window adds what the engine fed them.
+    /// The file lists, `root` and `can_save` stay empty.
+    pub fn resolve(
+        specs: &[super::ControlSpec],
+        overrides: &BTreeMap<String, Vec<f32>>,
+        preset: &BTreeMap<String, Vec<f32>>,
+    ) -> UniformValues {
+        let mut values = UniformValues::default();
+        for s in specs.iter().filter(|s| !s.semantic && s.components() > 0) {
+            let value = if let Some(v) = overrides.get(&s.name) {
+                values.overridden.insert(s.name.clone());
+                Some(v)
+            } else {
+                preset.get(&s.name).or(s.default.as_ref())
+            };
+            if let Some(v) = value {
+                values.current.insert(s.name.clone(), v.clone());
+            }
+        }
+        values
+    }
+}
+
+/// One diagnostic for the error panel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ErrorEntry {
+    pub diagnostic: Diagnostic,
+    /// The text of the diagnostic's line in its file, if known.
+    pub excerpt: Option<String>,
+}
+
+impl ErrorEntry {
+    /// An entry whose excerpt is taken from `source`, the text of the
+    /// diagnostic's file (the window reads it; `None` leaves no excerpt).
+    pub fn new(diagnostic: Diagnostic, source: Option<&str>) -> ErrorEntry {
+        let excerpt = match (&diagnostic.location, source) {
+            (Some(loc), Some(text)) => excerpt_line(text, loc.line),
+            _ => None,
+        };
+        ErrorEntry {
+            diagnostic,
+            excerpt,
+        }
+    }
+
+    /// `file:line` (the full path), what the copy button puts on the clipboard.
+    pub fn file_line(&self) -> Option<String> {
+        self.diagnostic
+            .location
+            .as_ref()
+            .map(|l| format!("{}:{}", l.file.display(), l.line))
+    }
+}
+
+/// Line `line` (1-based) of `text`, without its line ending.
+pub fn excerpt_line(text: &str, line: u32) -> Option<String> {
+    let index = (line as usize).checked_sub(1)?;
+    text.lines()
+        .nth(index)
+        .map(|l| l.trim_end_matches('\r').to_string())
+}
+
+/// The error panel's model.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ErrorPanelModel {
+    /// Errors first, as the build reported them.
+    pub entries: Vec<ErrorEntry>,
+    /// The latest build failed and the last good program is still drawing.
+    pub stale: bool,
+    /// Shown paths are relative to this folder.
+    pub root: Option<PathBuf>,
+}
+
+/// One pass's GPU time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassTiming {
+    pub label: String,
+    /// `None` while the timer query has no result yet.
+    pub gpu_ms: Option<f32>,
+}
+
+/// How long the last reload took, and where the time went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReloadTiming {
+    /// From the file change being seen to the new program drawing.
+    pub total_ms: f32,
+    /// Steps in order (`read`, `naga`, `compile`, `link`, …) and their times.
+    pub stages: Vec<(String, f32)>,
+}
+
+/// naga's verdicts for one pass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PassVerdict {
+    pub label: String,
+    pub vertex: Verdict,
+    pub fragment: Verdict,
+    /// Why a stage is unchecked: what naga cannot model.
+    pub reasons: Vec<String>,
+}
+
+impl PassVerdict {
+    /// The verdicts of a built program; reasons come from naga's
+    /// "cannot check" warnings.
+    pub fn of(label: impl Into<String>, program: &PassProgram) -> PassVerdict {
+        PassVerdict {
+            label: label.into(),
+            vertex: program.verdicts[0],
+            fragment: program.verdicts[1],
+            reasons: unchecked_reasons(&program.diagnostics),
+        }
+    }
+
+    /// The worse of the two stages.
+    pub fn verdict(&self) -> Verdict {
+        let rank = |v: Verdict| match v {
+            Verdict::Ok => 0,
+            Verdict::Unchecked => 1,
+            Verdict::Error => 2,
+        };
+        if rank(self.vertex) >= rank(self.fragment) {
+            self.vertex
+        } else {
+            self.fragment
+        }
+    }
+}
+
+/// What naga could not model, from its "cannot check" warnings, with the
+/// place when known (`textureGather at pbr.frag:12`).
+pub fn unchecked_reasons(diagnostics: &[Diagnostic]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for d in diagnostics {
+        if d.origin != Origin::Naga || d.severity != Severity::Warning {
+            continue;
+        }
+        let Some(rest) = d.message.strip_prefix("naga cannot check ") else {
+            continue;
+        };
+        let what = rest.split(';').next().unwrap_or(rest).trim();
+        let reason = match &d.location {
+            Some(l) => format!(
+                "{what} at {}:{}",
+                l.file.file_name().map_or_else(
+                    || l.file.display().to_string(),
+                    |n| n.to_string_lossy().into_owned()
+                ),
+                l.line
+            ),
+            None => what.to_string(),
+        };
+        if !out.contains(&reason) {
+            out.push(reason);
+        }
+    }
+    out
+}
+
+/// The status bar's model.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct StatusModel {
+    pub fps: f32,
+    /// CPU time of the last frame.
+    pub frame_ms: f32,
+    pub passes: Vec<PassTiming>,
+    /// `None` before the first reload.
+    pub reload: Option<ReloadTiming>,
+    pub verdicts: Vec<PassVerdict>,
+}
+
+/// How many programs are drawn side by side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SplitView {
+    /// The preset's own program.
+    #[default]
+    Single,
+    /// flat | Blinn-Phong.
+    Two,
+    /// flat | Blinn-Phong | PBR.
+    Three,
+}
+
+impl SplitView {
+    pub const ALL: [SplitView; 3] = [SplitView::Single, SplitView::Two, SplitView::Three];
+
+    /// How many programs are shown.
+    pub fn count(self) -> usize {
+        match self {
+            SplitView::Single => 1,
+            SplitView::Two => 2,
+            SplitView::Three => 3,
+        }
+    }
+
+    /// The programs shown, left to right.
+    pub fn label(self) -> &'static str {
+        match self {
+            SplitView::Single => "single",
+            SplitView::Two => "flat | Blinn-Phong",
+            SplitView::Three => "flat | Blinn-Phong | PBR",
+        }
+    }
+}
+
+/// The toolbar's model.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ToolbarModel {
+    pub split: SplitView,
+}
+
+/// The light as the panel edits it: the direction *toward* the light as
+/// two angles (as in presets' `[light]`), a linear colour and an intensity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LightModel {
+    /// Degrees about +Y from +Z toward +X.
+    pub azimuth_deg: f32,
+    /// Degrees above the horizon (-90..=90).
+    pub elevation_deg: f32,
+    /// Linear RGB.
+    pub color: [f32; 3],
+    pub intensity: f32,
+}
+
+impl Default for LightModel {
+    fn default() -> Self {
+        LightModel {
+            azimuth_deg: 45.0,
+            elevation_deg: 45.0,
+            color: [1.0; 3],
+            intensity: 1.0,
+        }
+    }
+}
+
+impl LightModel {
+    /// From a light's travel `direction` (from the light into the scene, as
+    /// `preset::Light::direction` and `scene::DirectionalLight`).
+    pub fn from_direction(direction: Vec3, color: Vec3, intensity: f32) -> LightModel {
+        let to_light = (-direction).normalize_or(Vec3::Y);
+        LightModel {
+            azimuth_deg: to_light.x.atan2(to_light.z).to_degrees(),
+            elevation_deg: to_light.y.clamp(-1.0, 1.0).asin().to_degrees(),
+            color: color.to_array(),
+            intensity,
+        }
+    }
+
+    /// The travel direction (unit), the opposite of the angles' vector.
+    pub fn direction(&self) -> Vec3 {
+        -direction_from_angles(self.azimuth_deg, self.elevation_deg)
+    }
+}
+
+/// The scene controls' model.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SceneControlsModel {
+    /// Preset names, as the picker lists them.
+    pub presets: Vec<String>,
+    pub current_preset: Option<usize>,
+    /// Model names (files or shapes).
+    pub models: Vec<String>,
+    pub current_model: Option<usize>,
+    pub light: LightModel,
+}
+
+/// A mesh's numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeometryInfo {
+    pub name: String,
+    pub vertices: usize,
+    pub triangles: usize,
+    pub attributes: Vec<&'static str>,
+}
+
+/// One node of the scene tree.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NodeModel {
+    pub name: String,
+    pub parent: Option<usize>,
+    pub children: Vec<usize>,
+    pub rotation_deg: [f32; 3],
+    pub scale: [f32; 3],
+    pub geometry: Option<GeometryInfo>,
+    /// Index into [`ScenePanelModel::materials`]; `None`: the default material.
+    pub material: Option<usize>,
+}
+
+/// A material parameter as the material tab edits it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaterialParam {
+    pub name: &'static str,
+    /// Linear for colours.
+    pub value: Vec<f32>,
+    pub color: bool,
+    /// Slider range for scalars.
+    pub range: (f32, f32),
+}
+
+/// A material and its texture slots.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaterialModel {
+    pub name: String,
+    pub params: Vec<MaterialParam>,
+    /// Every slot, in [`TextureSlot::ALL`] order, with its file if set.
+    pub textures: Vec<(TextureSlot, Option<PathBuf>)>,
+}
+
+impl MaterialModel {
+    pub fn from_material(m: &crate::scene::Material) -> MaterialModel {
+        let color = |name, v: Vec3| MaterialParam {
+            name,
+            value: v.to_array().to_vec(),
+            color: true,
+            range: (0.0, 1.0),
+        };
+        let scalar = |name, v: f32, range| MaterialParam {
+            name,
+            value: vec![v],
+            color: false,
+            range,
+        };
+        MaterialModel {
+            name: m.name.clone(),
+            params: vec![
+                color("ambient", m.ambient),
+                color("diffuse", m.diffuse),
+                color("specular", m.specular),
+                scalar("shininess", m.shininess, (1.0, 1024.0)),
+                color("albedo", m.albedo),
+                scalar("metallic", m.metallic, (0.0, 1.0)),
+                scalar("roughness", m.roughness, (0.0, 1.0)),
+                scalar("ao", m.ao, (0.0, 1.0)),
+                color("emissive", m.emissive),
+            ],
+            textures: TextureSlot::ALL
+                .into_iter()
+                .map(|s| (s, m.textures.get(s).map(|t| t.path.clone())))
+                .collect(),
+        }
+    }
+}
+
+/// The scene panel's model.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ScenePanelModel {
+    pub nodes: Vec<NodeModel>,
+    pub materials: Vec<MaterialModel>,
+    /// Image files a texture slot can switch to.
+    pub image_files: Vec<PathBuf>,
+    /// Model files the browser lists.
+    pub model_files: Vec<PathBuf>,
+    /// Shown paths are relative to this folder.
+    pub root: Option<PathBuf>,
+}
+
+impl ScenePanelModel {
+    /// Nodes, geometry and materials of a scene (file lists left empty).
+    pub fn from_scene(scene: &SceneStorage) -> ScenePanelModel {
+        let nodes = scene
+            .nodes
+            .iter()
+            .map(|n| NodeModel {
+                name: n.name.clone(),
+                parent: n.parent,
+                children: n.children.clone(),
+                rotation_deg: n.local.rotation_euler_deg.to_array(),
+                scale: n.local.scale.to_array(),
+                geometry: n
+                    .geometry
+                    .and_then(|g| scene.geometries.get(g))
+                    .map(|m| GeometryInfo {
+                        name: m.name.clone(),
+                        vertices: m.vertex_count(),
+                        triangles: m.triangle_count(),
+                        attributes: m.present_attributes(),
+                    }),
+                material: n.material,
+            })
+            .collect();
+        ScenePanelModel {
+            nodes,
+            materials: scene
+                .materials
+                .iter()
+                .map(MaterialModel::from_material)
+                .collect(),
+            ..ScenePanelModel::default()
+        }
+    }
+}
+
+/// `path` relative to `root` when inside it, else as given.
+pub fn display_path(path: &Path, root: Option<&Path>) -> String {
+    root.and_then(|r| path.strip_prefix(r).ok())
+        .unwrap_or(path)
+        .display()
+        .to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::diag::Location;
+    use crate::scene::{Material, Transform, mesh};
+
+    #[test]
+    fn excerpts_and_copied_locations() {
+        let text = "a\r\nsecond line\nthird";
+        assert_eq!(excerpt_line(text, 2).as_deref(), Some("second line"));
+        assert_eq!(excerpt_line(text, 1).as_deref(), Some("a"));
+        assert_eq!(excerpt_line(text, 0), None);
+        assert_eq!(excerpt_line(text, 9), None);
+        let d = Diagnostic::error(Origin::Naga, "bad").at(Location {
+            file: "/p/shaders/x.frag".into(),
+            line: 3,
+            column: 2,
+        });
+        let e = ErrorEntry::new(d, Some(text));
+        assert_eq!(e.excerpt.as_deref(), Some("third"));
+        assert_eq!(e.file_line().as_deref(), Some("/p/shaders/x.frag:3"));
+        let e = ErrorEntry::new(Diagnostic::error(Origin::Driver, "x"), Some(text));
+        assert_eq!((e.excerpt.clone(), e.file_line()), (None, None));
+        assert_eq!(
+            display_path(Path::new("/p/shaders/x.frag"), Some(Path::new("/p"))),
+            "shaders/x.frag"
+        );
+        assert_eq!(
+            display_path(Path::new("/q/x"), Some(Path::new("/p"))),
+            "/q/x"
+        );
+    }
+
+    #[test]
+    fn values_resolve_like_the_engine() {
+        use crate::ui::controls::{ActiveInfo, specs_from};
+        let active = |name: &str, t: &str, semantic| ActiveInfo {
+            name: name.into(),
+            type_name: t.into(),
+            size: 1,
+            unit: None,
+            semantic,
+        };
+        let defaults = [("a", vec![1.0]), ("b", vec![2.0]), ("c", vec![3.0])]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        let specs = specs_from(
+            &[],
+            &[
+                active("a", "float", false),
+                active("b", "float", false),
+                active("c", "float", false),
+                active("time", "float", true),
+                active("m", "sampler2D", false),
+            ],
+            &defaults,
+        );
+        let overrides = BTreeMap::from([("a".to_string(), vec![10.0])]);
+        let preset = BTreeMap::from([("a".to_string(), vec![20.0]), ("b".to_string(), vec![30.0])]);
+        let v = UniformValues::resolve(&specs, &overrides, &preset);
+        assert_eq!(
+            v.current,
+            BTreeMap::from([
+                ("a".to_string(), vec![10.0]),
+                ("b".to_string(), vec![30.0]),
+                ("c".to_string(), vec![3.0]),
+            ])
+        );
+        assert_eq!(v.overridden, BTreeSet::from(["a".to_string()]));
+    }
+
+    #[test]
+    fn reasons_for_unchecked() {
+        let diags = vec![
+            Diagnostic::warning(
+                Origin::Naga,
+                "naga cannot check `textureGather`; this shader is unchecked and the driver decides",
+            )
+            .at(Location {
+                file: "/s/pbr.frag".into(),
+                line: 12,
+                column: 5,
+            }),
+            Diagnostic::warning(Origin::Lint, "naga cannot check this either"),
+            Diagnostic::warning(
+                Origin::Naga,
+                "naga cannot check geometry shaders; this shader is unchecked",
+            ),
+        ];
+        assert_eq!(
+            unchecked_reasons(&diags),
+            ["`textureGather` at pbr.frag:12", "geometry shaders"]
+        );
+        let v = PassVerdict {
+            label: "forward".into(),
+            vertex: Verdict::Ok,
+            fragment: Verdict::Unchecked,
+            reasons: vec![],
+        };
+        assert_eq!(v.verdict(), Verdict::Unchecked);
+    }
+
+    #[test]
+    fn light_angles_round_trip() {
+        let l = LightModel {
+            azimuth_deg: 30.0,
+            elevation_deg: 40.0,
+            color: [1.0, 0.9, 0.8],
+            intensity: 3.0,
+        };
+        let dir = l.direction();
+        // The light travels downward for a positive elevation.
+        assert!(dir.y < 0.0);
+        let back = LightModel::from_direction(dir, Vec3::new(1.0, 0.9, 0.8), 3.0);
+        assert!((back.azimuth_deg - 30.0).abs() < 1e-3, "{back:?}");
+        assert!((back.elevation_deg - 40.0).abs() < 1e-3, "{back:?}");
+        assert_eq!(back.color, l.color);
+        // Same convention as presets.
+        let preset = crate::preset::Light::default();
+        let m = LightModel::from_direction(preset.direction, preset.color, preset.intensity);
+        assert!((m.azimuth_deg - 45.0).abs() < 1e-3 && (m.elevation_deg - 45.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn scene_model_lists_nodes_geometry_and_materials() {
+        let mut scene = SceneStorage::new();
+        let g = scene.add_geometry(mesh::cube(1.0));
+        let mut m = Material::named("steel");
+        m.textures.set(
+            TextureSlot::Normal,
+            Some(crate::scene::TextureRef::for_slot(
+                "/t/n.png",
+                TextureSlot::Normal,
+            )),
+        );
+        let mi = scene.add_material(m);
+        let t = Transform {
+            rotation_euler_deg: Vec3::new(0.0, 30.0, 0.0),
+            scale: Vec3::splat(2.0),
+            ..Transform::IDENTITY
+        };
+        let root = scene.add_node("root", None, Transform::IDENTITY, None, None);
+        let cube = scene.add_node("cube", Some(root), t, Some(g), Some(mi));
+        let model = ScenePanelModel::from_scene(&scene);
+        assert_eq!(model.nodes.len(), 2);
+        assert_eq!(model.nodes[root].children, vec![cube]);
+        let n = &model.nodes[cube];
+        assert_eq!((n.rotation_deg, n.scale), ([0.0, 30.0, 0.0], [2.0; 3]));
+        let geo = n.geometry.as_ref().unwrap();
+        assert_eq!((geo.vertices, geo.triangles), (24, 12));
+        assert!(geo.attributes.contains(&"normal"));
+        let mat = &model.materials[n.material.unwrap()];
+        assert_eq!(mat.name, "steel");
+        assert_eq!(mat.textures.len(), 7);
+        assert_eq!(
+            mat.textures[2],
+            (TextureSlot::Normal, Some(PathBuf::from("/t/n.png")))
+        );
+        assert!(mat.params.iter().any(|p| p.name == "roughness" && !p.color));
+    }
+}

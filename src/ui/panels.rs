@@ -1,0 +1,1359 @@
+//! The panels: each draws a model into an [`egui::Ui`] and returns the
+//! user's requests as [`UiAction`]s. No panel changes its model; the window
+//! applies the actions and passes the new state next frame.
+//!
+//! Where a panel needs to remember something between frames that only the
+//! UI cares about (the scene panel's tab, the selected node), it keeps it in
+//! egui's memory under the panel's id.
+
+use std::path::{Path, PathBuf};
+
+use egui::{
+    Button, CollapsingHeader, Color32, ComboBox, DragValue, Frame, Grid, RichText, Sense, Slider,
+    Stroke, Ui,
+};
+
+use crate::diag::Severity;
+use crate::glsl::validate::Verdict;
+use crate::scene::TextureSlot;
+
+use super::UiAction;
+use super::controls::{ControlKind, ControlSpec, Element, linear_to_srgb, srgb_hex};
+use super::model::{
+    ErrorEntry, ErrorPanelModel, LightModel, MaterialModel, NodeModel, SceneControlsModel,
+    ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues, display_path,
+};
+
+const ERROR_COLOR: Color32 = Color32::from_rgb(0xf0, 0x50, 0x50);
+const WARNING_COLOR: Color32 = Color32::from_rgb(0xe8, 0xb0, 0x30);
+const NOTE_COLOR: Color32 = Color32::from_rgb(0x80, 0xa8, 0xd8);
+const OK_COLOR: Color32 = Color32::from_rgb(0x60, 0xc0, 0x60);
+
+// ---- uniforms ----
+
+/// One control per visible spec with its current value, a reset button for
+/// each editable one, engine-fed values read-only, `@hidden` ones in a
+/// collapsed section; a "Save to preset" button on top.
+pub fn uniform_panel(ui: &mut Ui, specs: &[ControlSpec], values: &UniformValues) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    ui.horizontal(|ui| {
+        ui.strong("Uniforms");
+        let save = ui
+            .add_enabled(values.can_save, Button::new("Save to preset"))
+            .on_hover_text("Write the edited values to the preset's [uniforms]")
+            .on_disabled_hover_text("The preset has no file to save to");
+        if save.clicked() {
+            actions.push(UiAction::SaveToPreset);
+        }
+    });
+    let (hidden, shown): (Vec<&ControlSpec>, Vec<&ControlSpec>) =
+        specs.iter().partition(|s| s.hidden);
+    if shown.is_empty() {
+        ui.weak("No uniforms to edit.");
+    } else {
+        uniform_grid(ui, "uniforms", &shown, values, &mut actions);
+    }
+    if !hidden.is_empty() {
+        CollapsingHeader::new(format!("Hidden ({})", hidden.len()))
+            .id_salt("hidden_uniforms")
+            .default_open(false)
+            .show(ui, |ui| {
+                uniform_grid(ui, "hidden_uniforms_grid", &hidden, values, &mut actions);
+            });
+    }
+    actions
+}
+
+fn uniform_grid(
+    ui: &mut Ui,
+    id: &str,
+    specs: &[&ControlSpec],
+    values: &UniformValues,
+    actions: &mut Vec<UiAction>,
+) {
+    Grid::new(id)
+        .num_columns(3)
+        .striped(true)
+        .spacing([8.0, 4.0])
+        .show(ui, |ui| {
+            for spec in specs {
+                uniform_rows(ui, spec, values, actions);
+            }
+        });
+}
+
+/// The value a spec shows: the current one, else the default, sized to the spec.
+fn value_of(spec: &ControlSpec, values: &UniformValues) -> Vec<f32> {
+    let n = spec.components();
+    let mut v = values
+        .current
+        .get(&spec.name)
+        .or(spec.default.as_ref())
+        .cloned()
+        .unwrap_or_default();
+    if v.len() == 1 && n > 1 {
+        v = vec![v[0]; n];
+    }
+    v.resize(n, 0.0);
+    v
+}
+
+fn uniform_rows(
+    ui: &mut Ui,
+    spec: &ControlSpec,
+    values: &UniformValues,
+    actions: &mut Vec<UiAction>,
+) {
+    let value = value_of(spec, values);
+    let per = spec.kind.components();
+    // Samplers take one row whatever their array length.
+    let rows = if per == 0 { 1 } else { spec.elements() };
+    for element in 0..rows {
+        let label = if spec.array_len.is_some() && per > 0 {
+            format!("{}[{element}]", spec.label)
+        } else {
+            spec.label.clone()
+        };
+        label_cell(ui, spec, &label);
+        let slice = &value[element * per..(element + 1) * per];
+        ui.push_id((&spec.name, element), |ui| {
+            if let Some(new) = control_cell(ui, spec, slice, values, actions) {
+                let mut whole = value.clone();
+                whole[element * per..(element + 1) * per].copy_from_slice(&new);
+                actions.push(UiAction::SetUniform {
+                    name: spec.name.clone(),
+                    value: whole,
+                });
+            }
+        });
+        let resettable = !spec.read_only() && !matches!(spec.kind, ControlKind::Texture { .. });
+        if element == 0 && spec.semantic {
+            ui.weak("engine")
+                .on_hover_text("Fed by the engine every frame; not editable here");
+        } else if element == 0 && resettable && spec.active {
+            let changed = values.overridden.contains(&spec.name);
+            let reset = ui
+                .add_enabled(changed, Button::new("reset").small())
+                .on_hover_text("Back to the preset's value, else the shader's default");
+            if reset.clicked() {
+                actions.push(UiAction::ResetUniform {
+                    name: spec.name.clone(),
+                });
+            }
+        } else {
+            ui.label("");
+        }
+        ui.end_row();
+    }
+}
+
+fn label_cell(ui: &mut Ui, spec: &ControlSpec, label: &str) {
+    let text = if spec.active {
+        RichText::new(label)
+    } else {
+        RichText::new(label).weak()
+    };
+    let response = ui.label(text);
+    let mut tip = format!("{}: {}", spec.name, spec.glsl_type);
+    if let Some(n) = spec.array_len {
+        tip.push_str(&format!("[{n}]"));
+    }
+    if spec.semantic {
+        tip.push_str("\nfed by the engine (read-only)");
+    }
+    if !spec.active {
+        tip.push_str("\nunused: the driver removed it from the linked program");
+    }
+    if let ControlKind::Color { .. } = spec.kind {
+        tip.push_str("\nstored as linear RGB; the picker and hex show sRGB");
+    }
+    if let Some((file, line)) = &spec.declared_at {
+        let name = file.file_name().map_or_else(
+            || file.display().to_string(),
+            |n| n.to_string_lossy().into(),
+        );
+        tip.push_str(&format!("\ndeclared at {name}:{line}"));
+    }
+    response.on_hover_text(tip);
+}
+
+/// Draws one element's control; returns its new value when the user changed it.
+fn control_cell(
+    ui: &mut Ui,
+    spec: &ControlSpec,
+    value: &[f32],
+    values: &UniformValues,
+    actions: &mut Vec<UiAction>,
+) -> Option<Vec<f32>> {
+    if !spec.active {
+        ui.weak("unused");
+        return None;
+    }
+    if let ControlKind::Texture { slot } = spec.kind {
+        texture_cell(ui, spec, slot, values, actions);
+        return None;
+    }
+    if spec.read_only() {
+        read_only_cell(ui, spec, value);
+        return None;
+    }
+    match spec.kind {
+        ControlKind::Slider {
+            min,
+            max,
+            step,
+            log,
+        } => {
+            let mut v = value[0];
+            let mut slider = Slider::new(&mut v, min..=max)
+                .logarithmic(log)
+                .clamping(egui::SliderClamping::Edits);
+            if let Some(s) = step {
+                slider = slider.step_by(s as f64);
+            }
+            ui.add(slider).changed().then(|| vec![v])
+        }
+        ControlKind::IntSlider { min, max } => {
+            let mut v = value[0].round() as i32;
+            ui.add(Slider::new(&mut v, min..=max).clamping(egui::SliderClamping::Edits))
+                .changed()
+                .then(|| vec![v as f32])
+        }
+        ControlKind::IntDrag { unsigned } => {
+            let mut v = value[0].round() as i64;
+            let mut drag = DragValue::new(&mut v).speed(0.1);
+            if unsigned {
+                drag = drag.range(0..=i64::from(u32::MAX));
+            }
+            ui.add(drag).changed().then(|| vec![v as f32])
+        }
+        ControlKind::Checkbox => {
+            let mut b = value[0] != 0.0;
+            ui.checkbox(&mut b, "")
+                .changed()
+                .then(|| vec![f32::from(u8::from(b))])
+        }
+        ControlKind::Vector { element, range, .. } => vector_cell(ui, value, element, range),
+        ControlKind::Color { alpha, .. } => {
+            let new = color_cell(ui, value, alpha);
+            ui_hex(ui, new.as_deref().unwrap_or(value));
+            new
+        }
+        ControlKind::Matrix { .. } | ControlKind::Texture { .. } | ControlKind::Unsupported => None,
+    }
+}
+
+fn vector_cell(
+    ui: &mut Ui,
+    value: &[f32],
+    element: Element,
+    range: Option<(f32, f32)>,
+) -> Option<Vec<f32>> {
+    let mut out = value.to_vec();
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        for v in out.iter_mut() {
+            match element {
+                Element::Bool => {
+                    let mut b = *v != 0.0;
+                    if ui.checkbox(&mut b, "").changed() {
+                        *v = f32::from(u8::from(b));
+                        changed = true;
+                    }
+                }
+                Element::Int | Element::Uint => {
+                    let mut i = v.round() as i64;
+                    let mut drag = DragValue::new(&mut i).speed(0.1);
+                    if element == Element::Uint {
+                        drag = drag.range(0..=i64::from(u32::MAX));
+                    }
+                    if ui.add(drag).changed() {
+                        *v = i as f32;
+                        changed = true;
+                    }
+                }
+                Element::Float => {
+                    let speed = range.map_or(0.01, |(lo, hi)| ((hi - lo) / 200.0) as f64);
+                    let mut drag = DragValue::new(v).speed(speed).max_decimals(3);
+                    if let Some((lo, hi)) = range {
+                        drag = drag.range(lo..=hi);
+                    }
+                    changed |= ui.add(drag).changed();
+                }
+            }
+        }
+    });
+    changed.then_some(out)
+}
+
+/// egui's picker takes linear values (and shows them as sRGB).
+fn color_cell(ui: &mut Ui, value: &[f32], alpha: bool) -> Option<Vec<f32>> {
+    if alpha {
+        let mut c = [value[0], value[1], value[2], value[3]];
+        ui.color_edit_button_rgba_unmultiplied(&mut c)
+            .changed()
+            .then(|| c.to_vec())
+    } else {
+        let mut c = [value[0], value[1], value[2]];
+        ui.color_edit_button_rgb(&mut c)
+            .changed()
+            .then(|| c.to_vec())
+    }
+}
+
+fn ui_hex(ui: &mut Ui, linear: &[f32]) {
+    ui.monospace(srgb_hex(linear))
+        .on_hover_text("sRGB of the stored linear value");
+}
+
+/// A colour swatch for a linear colour.
+fn swatch(ui: &mut Ui, linear: &[f32]) {
+    let (rect, _) = ui.allocate_exact_size(egui::vec2(24.0, 14.0), Sense::hover());
+    let byte =
+        |i: usize| (linear_to_srgb(linear.get(i).copied().unwrap_or(0.0)) * 255.0).round() as u8;
+    ui.painter()
+        .rect_filled(rect, 2.0, Color32::from_rgb(byte(0), byte(1), byte(2)));
+}
+
+fn numbers(v: &[f32]) -> String {
+    v.iter()
+        .map(|x| format!("{x:.3}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn read_only_cell(ui: &mut Ui, spec: &ControlSpec, value: &[f32]) {
+    match spec.kind {
+        ControlKind::Color { .. } => {
+            ui.horizontal(|ui| {
+                swatch(ui, value);
+                ui.monospace(numbers(value));
+            });
+        }
+        ControlKind::Matrix { columns, rows } => {
+            ui.vertical(|ui| {
+                for r in 0..rows {
+                    let row: Vec<f32> = (0..columns)
+                        .map(|c| value.get(c * rows + r).copied().unwrap_or(0.0))
+                        .collect();
+                    ui.monospace(numbers(&row));
+                }
+            });
+        }
+        ControlKind::Checkbox => {
+            ui.monospace(if value[0] != 0.0 { "true" } else { "false" });
+        }
+        ControlKind::IntSlider { .. } | ControlKind::IntDrag { .. } => {
+            ui.monospace(format!("{}", value[0].round() as i64));
+        }
+        ControlKind::Unsupported => {
+            ui.weak(format!("({} not editable)", spec.glsl_type));
+        }
+        _ => {
+            ui.monospace(numbers(value));
+        }
+    }
+}
+
+fn texture_cell(
+    ui: &mut Ui,
+    spec: &ControlSpec,
+    slot: Option<u32>,
+    values: &UniformValues,
+    actions: &mut Vec<UiAction>,
+) {
+    let unit = slot.map_or_else(String::new, |u| format!("unit {u}"));
+    if spec.semantic {
+        ui.weak(if unit.is_empty() {
+            "engine's texture".to_string()
+        } else {
+            unit
+        });
+        return;
+    }
+    let root = values.root.as_deref();
+    let current = values.textures.get(&spec.name);
+    let shown = current.map_or_else(|| "default".to_string(), |p| display_path(p, root));
+    ui.horizontal(|ui| {
+        ComboBox::from_id_salt(("texture", &spec.name))
+            .selected_text(shown)
+            .show_ui(ui, |ui| {
+                if ui.selectable_label(current.is_none(), "default").clicked() && current.is_some()
+                {
+                    actions.push(UiAction::SetTexture {
+                        name: spec.name.clone(),
+                        file: None,
+                    });
+                }
+                for file in &values.image_files {
+                    let selected = current == Some(file);
+                    if ui
+                        .selectable_label(selected, display_path(file, root))
+                        .clicked()
+                        && !selected
+                    {
+                        actions.push(UiAction::SetTexture {
+                            name: spec.name.clone(),
+                            file: Some(file.clone()),
+                        });
+                    }
+                }
+            });
+        ui.weak(unit);
+    });
+}
+
+// ---- errors ----
+
+fn severity_color(s: Severity) -> Color32 {
+    match s {
+        Severity::Error => ERROR_COLOR,
+        Severity::Warning => WARNING_COLOR,
+        Severity::Note => NOTE_COLOR,
+    }
+}
+
+/// The caret line under an excerpt: spaces up to `column` (1-based, bytes;
+/// tabs kept so they line up), then `^` and `~` over `length` bytes.
+pub fn caret_line(excerpt: &str, column: u32, length: u32) -> String {
+    let start = (column.max(1) as usize - 1).min(excerpt.len());
+    let mut out: String = excerpt
+        .char_indices()
+        .take_while(|(i, _)| *i < start)
+        .map(|(_, c)| if c == '\t' { '\t' } else { ' ' })
+        .collect();
+    out.push('^');
+    let rest = excerpt[start..].chars().count();
+    let tildes = (length as usize)
+        .saturating_sub(1)
+        .min(rest.saturating_sub(1));
+    out.extend(std::iter::repeat_n('~', tildes));
+    out
+}
+
+/// The excerpt block: `line | source` over `     | ^~~`, with the line's
+/// leading whitespace dropped (the caret moves with it).
+pub fn excerpt_text(excerpt: &str, line: u32, column: u32, length: u32) -> String {
+    let trimmed = excerpt.trim_start();
+    let dropped = (excerpt.len() - trimmed.len()) as u32;
+    let column = if column > dropped {
+        column - dropped
+    } else {
+        1
+    };
+    let number = line.to_string();
+    let gutter = " ".repeat(number.len());
+    format!(
+        "{number} | {trimmed}\n{gutter} | {}",
+        caret_line(trimmed, column, length)
+    )
+}
+
+/// Every diagnostic with `file:line:col`, its message, the source line
+/// with a caret and a button copying `file:line`; a banner when the last
+/// good program is still running.
+pub fn error_panel(ui: &mut Ui, model: &ErrorPanelModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    if model.stale {
+        Frame::new()
+            .fill(Color32::from_rgb(0x50, 0x18, 0x18))
+            .stroke(Stroke::new(1.0, ERROR_COLOR))
+            .inner_margin(6.0)
+            .corner_radius(3.0)
+            .show(ui, |ui| {
+                ui.label(
+                    RichText::new("Build failed: the last good program is still running")
+                        .color(Color32::WHITE)
+                        .strong(),
+                );
+            });
+    }
+    if model.entries.is_empty() {
+        if !model.stale {
+            ui.label(RichText::new("No problems").color(OK_COLOR));
+        }
+        return actions;
+    }
+    let root = model.root.as_deref();
+    for (i, entry) in model.entries.iter().enumerate() {
+        if i > 0 {
+            ui.separator();
+        }
+        ui.push_id(i, |ui| diagnostic_entry(ui, entry, root, &mut actions));
+    }
+    actions
+}
+
+fn diagnostic_entry(
+    ui: &mut Ui,
+    entry: &ErrorEntry,
+    root: Option<&Path>,
+    actions: &mut Vec<UiAction>,
+) {
+    let d = &entry.diagnostic;
+    ui.horizontal_wrapped(|ui| {
+        ui.label(
+            RichText::new(d.severity.as_str())
+                .color(severity_color(d.severity))
+                .strong(),
+        );
+        ui.weak(format!("[{}]", d.origin.as_str()));
+        if let Some(loc) = &d.location {
+            ui.monospace(format!(
+                "{}:{}:{}",
+                display_path(&loc.file, root),
+                loc.line,
+                loc.column
+            ));
+            if ui
+                .small_button("copy")
+                .on_hover_text("Copy file:line")
+                .clicked()
+                && let Some(text) = entry.file_line()
+            {
+                actions.push(UiAction::CopyLocation(text));
+            }
+        }
+    });
+    ui.label(&d.message);
+    for note in &d.notes {
+        ui.weak(format!("note: {note}"));
+    }
+    if let (Some(excerpt), Some(loc)) = (&entry.excerpt, &d.location) {
+        ui.add(
+            egui::Label::new(
+                RichText::new(excerpt_text(excerpt, loc.line, loc.column, d.length)).monospace(),
+            )
+            .wrap_mode(egui::TextWrapMode::Extend),
+        );
+    }
+}
+
+// ---- status bar ----
+
+/// fps, frame time, GPU time per pass, the last reload's latency with its
+/// breakdown, naga's verdict per pass (with why a stage is unchecked).
+pub fn status_bar(ui: &mut Ui, model: &StatusModel) -> Vec<UiAction> {
+    ui.horizontal_wrapped(|ui| {
+        ui.monospace(format!("{:.0} fps", model.fps));
+        ui.monospace(format!("{:.2} ms", model.frame_ms));
+        if !model.passes.is_empty() {
+            ui.separator();
+            let gpu = model
+                .passes
+                .iter()
+                .map(|p| match p.gpu_ms {
+                    Some(ms) => format!("{} {ms:.2}", p.label),
+                    None => format!("{} -", p.label),
+                })
+                .collect::<Vec<_>>()
+                .join(" · ");
+            ui.monospace(format!("GPU ms: {gpu}"));
+        }
+        if let Some(r) = &model.reload {
+            ui.separator();
+            let steps = r
+                .stages
+                .iter()
+                .map(|(name, ms)| format!("{name} {ms:.1}"))
+                .collect::<Vec<_>>()
+                .join(" · ");
+            let text = if steps.is_empty() {
+                format!("reload {:.1} ms", r.total_ms)
+            } else {
+                format!("reload {:.1} ms ({steps})", r.total_ms)
+            };
+            ui.monospace(text);
+        }
+        for v in &model.verdicts {
+            ui.separator();
+            let verdict = v.verdict();
+            let color = match verdict {
+                Verdict::Ok => OK_COLOR,
+                Verdict::Unchecked => WARNING_COLOR,
+                Verdict::Error => ERROR_COLOR,
+            };
+            let mut text = format!("naga {}: {}", v.label, verdict.as_str());
+            if verdict == Verdict::Unchecked && !v.reasons.is_empty() {
+                text.push_str(&format!(" ({})", v.reasons.join("; ")));
+            }
+            ui.label(RichText::new(text).color(color).monospace())
+                .on_hover_text(format!(
+                    "vertex: {}, fragment: {}",
+                    v.vertex.as_str(),
+                    v.fragment.as_str()
+                ));
+        }
+    });
+    Vec::new()
+}
+
+// ---- toolbar ----
+
+/// The split-view choice (one to three programs side by side) and the
+/// screenshot button (F12 is the window's own shortcut).
+pub fn toolbar(ui: &mut Ui, model: &ToolbarModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    ui.horizontal(|ui| {
+        ui.label("View:");
+        for split in SplitView::ALL {
+            let text = format!("{}: {}", split.count(), split.label());
+            if ui.selectable_label(model.split == split, text).clicked() && model.split != split {
+                actions.push(UiAction::SetSplitView(split));
+            }
+        }
+        ui.separator();
+        if ui
+            .button("Screenshot")
+            .on_hover_text("Save a PNG of the view (F12)")
+            .clicked()
+        {
+            actions.push(UiAction::Screenshot);
+        }
+    });
+    actions
+}
+
+// ---- scene controls ----
+
+fn picker(
+    ui: &mut Ui,
+    id: &str,
+    items: &[String],
+    current: Option<usize>,
+    pick: impl Fn(usize) -> UiAction,
+    actions: &mut Vec<UiAction>,
+) {
+    let shown = current
+        .and_then(|i| items.get(i))
+        .cloned()
+        .unwrap_or_else(|| "(none)".into());
+    ComboBox::from_id_salt(id)
+        .selected_text(shown)
+        .show_ui(ui, |ui| {
+            for (i, item) in items.iter().enumerate() {
+                if ui
+                    .selectable_label(current == Some(i), item.as_str())
+                    .clicked()
+                    && current != Some(i)
+                {
+                    actions.push(pick(i));
+                }
+            }
+        });
+}
+
+/// Preset and model pickers, the light (direction as azimuth and
+/// elevation, colour, intensity) and a camera reset.
+pub fn scene_controls(ui: &mut Ui, model: &SceneControlsModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    let mut light: LightModel = model.light;
+    let mut light_changed = false;
+    Grid::new("scene_controls")
+        .num_columns(2)
+        .spacing([8.0, 4.0])
+        .show(ui, |ui| {
+            ui.label("Preset");
+            picker(
+                ui,
+                "preset_picker",
+                &model.presets,
+                model.current_preset,
+                UiAction::SelectPreset,
+                &mut actions,
+            );
+            ui.end_row();
+            ui.label("Model");
+            picker(
+                ui,
+                "model_picker",
+                &model.models,
+                model.current_model,
+                UiAction::SelectModel,
+                &mut actions,
+            );
+            ui.end_row();
+            ui.label("Light azimuth");
+            light_changed |= ui
+                .add(Slider::new(&mut light.azimuth_deg, -180.0..=180.0).suffix("°"))
+                .changed();
+            ui.end_row();
+            ui.label("Light elevation");
+            light_changed |= ui
+                .add(Slider::new(&mut light.elevation_deg, -90.0..=90.0).suffix("°"))
+                .changed();
+            ui.end_row();
+            ui.label("Light colour");
+            ui.horizontal(|ui| {
+                light_changed |= ui.color_edit_button_rgb(&mut light.color).changed();
+                ui_hex(ui, &light.color);
+            });
+            ui.end_row();
+            ui.label("Light intensity");
+            light_changed |= ui
+                .add(Slider::new(&mut light.intensity, 0.0..=100.0).logarithmic(true))
+                .changed();
+            ui.end_row();
+        });
+    if light_changed {
+        actions.push(UiAction::SetLight(light));
+    }
+    if ui.button("Reset camera").clicked() {
+        actions.push(UiAction::ResetCamera);
+    }
+    actions
+}
+
+// ---- scene panel ----
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+enum SceneTab {
+    #[default]
+    Nodes,
+    Material,
+    Models,
+}
+
+/// The node tree with each node's rotation and scale, its geometry's
+/// numbers, a material tab (parameters and texture slots, each switchable
+/// to another image) and a model browser.
+pub fn scene_panel(ui: &mut Ui, model: &ScenePanelModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    let tab_id = ui.scope_id().with("scene_tab");
+    let node_id = ui.scope_id().with("scene_node");
+    let mut tab: SceneTab = ui.ctx().data(|d| d.get_temp(tab_id)).unwrap_or_default();
+    let mut selected: Option<usize> = ui.ctx().data(|d| d.get_temp(node_id)).flatten();
+    if selected.is_some_and(|s| s >= model.nodes.len()) {
+        selected = None;
+    }
+    ui.horizontal(|ui| {
+        ui.selectable_value(&mut tab, SceneTab::Nodes, "Nodes");
+        ui.selectable_value(&mut tab, SceneTab::Material, "Material");
+        ui.selectable_value(&mut tab, SceneTab::Models, "Models");
+    });
+    ui.separator();
+    match tab {
+        SceneTab::Nodes => {
+            if model.nodes.is_empty() {
+                ui.weak("The scene is empty.");
+            }
+            for (i, n) in model.nodes.iter().enumerate() {
+                if n.parent.is_none() {
+                    node_tree(ui, model, i, &mut selected);
+                }
+            }
+            if let Some(i) = selected {
+                ui.separator();
+                node_details(ui, model, i, &mut actions);
+            }
+        }
+        SceneTab::Material => {
+            let material = selected
+                .and_then(|i| model.nodes[i].material)
+                .or((!model.materials.is_empty()).then_some(0));
+            let mat_id = ui.scope_id().with("scene_material");
+            let mut shown: Option<usize> = ui
+                .ctx()
+                .data(|d| d.get_temp(mat_id))
+                .flatten()
+                .or(material)
+                .filter(|&m| m < model.materials.len());
+            if model.materials.is_empty() {
+                ui.weak("No materials.");
+            } else {
+                let names: Vec<String> = model.materials.iter().map(|m| m.name.clone()).collect();
+                ComboBox::from_id_salt("material_picker")
+                    .selected_text(shown.map_or("(none)", |m| names[m].as_str()))
+                    .show_ui(ui, |ui| {
+                        for (i, name) in names.iter().enumerate() {
+                            ui.selectable_value(&mut shown, Some(i), name.as_str());
+                        }
+                    });
+                if let Some(m) = shown {
+                    material_tab(ui, model, m, &model.materials[m], &mut actions);
+                }
+            }
+            ui.ctx().data_mut(|d| d.insert_temp(mat_id, shown));
+        }
+        SceneTab::Models => {
+            if model.model_files.is_empty() {
+                ui.weak("No model files in the preset's folder.");
+            }
+            for file in &model.model_files {
+                if ui
+                    .selectable_label(false, display_path(file, model.root.as_deref()))
+                    .on_hover_text("Load this model")
+                    .clicked()
+                {
+                    actions.push(UiAction::OpenModel(file.clone()));
+                }
+            }
+        }
+    }
+    ui.ctx().data_mut(|d| {
+        d.insert_temp(tab_id, tab);
+        d.insert_temp(node_id, selected);
+    });
+    actions
+}
+
+fn node_tree(ui: &mut Ui, model: &ScenePanelModel, index: usize, selected: &mut Option<usize>) {
+    let node: &NodeModel = &model.nodes[index];
+    let name = if node.name.is_empty() {
+        format!("node {index}")
+    } else {
+        node.name.clone()
+    };
+    if node.children.is_empty() {
+        if ui
+            .selectable_label(*selected == Some(index), name)
+            .clicked()
+        {
+            *selected = Some(index);
+        }
+        return;
+    }
+    let header = CollapsingHeader::new(name)
+        .id_salt(("node", index))
+        .default_open(true)
+        .show(ui, |ui| {
+            for &child in &node.children {
+                if child < model.nodes.len() && child != index {
+                    node_tree(ui, model, child, selected);
+                }
+            }
+        });
+    if header.header_response.clicked() {
+        *selected = Some(index);
+    }
+}
+
+fn xyz(ui: &mut Ui, v: &mut [f32; 3], speed: f64, suffix: &str) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        for c in v.iter_mut() {
+            changed |= ui
+                .add(
+                    DragValue::new(c)
+                        .speed(speed)
+                        .max_decimals(3)
+                        .suffix(suffix),
+                )
+                .changed();
+        }
+    });
+    changed
+}
+
+fn node_details(ui: &mut Ui, model: &ScenePanelModel, index: usize, actions: &mut Vec<UiAction>) {
+    let node = &model.nodes[index];
+    let mut rotation = node.rotation_deg;
+    let mut scale = node.scale;
+    let mut changed = false;
+    Grid::new("node_details")
+        .num_columns(2)
+        .spacing([8.0, 4.0])
+        .show(ui, |ui| {
+            ui.label("Rotation");
+            changed |= xyz(ui, &mut rotation, 1.0, "°");
+            ui.end_row();
+            ui.label("Scale");
+            changed |= xyz(ui, &mut scale, 0.01, "");
+            ui.end_row();
+            if let Some(g) = &node.geometry {
+                ui.label("Geometry");
+                ui.label(&g.name);
+                ui.end_row();
+                ui.label("Vertices");
+                ui.monospace(g.vertices.to_string());
+                ui.end_row();
+                ui.label("Triangles");
+                ui.monospace(g.triangles.to_string());
+                ui.end_row();
+                ui.label("Attributes");
+                ui.label(g.attributes.join(", "));
+                ui.end_row();
+            }
+            ui.label("Material");
+            ui.label(
+                node.material
+                    .and_then(|m| model.materials.get(m))
+                    .map_or("default", |m| m.name.as_str()),
+            );
+            ui.end_row();
+        });
+    if changed {
+        actions.push(UiAction::SetNodeTransform {
+            node: index,
+            rotation_deg: rotation,
+            scale,
+        });
+    }
+}
+
+fn material_tab(
+    ui: &mut Ui,
+    model: &ScenePanelModel,
+    index: usize,
+    material: &MaterialModel,
+    actions: &mut Vec<UiAction>,
+) {
+    Grid::new(("material_params", index))
+        .num_columns(2)
+        .striped(true)
+        .spacing([8.0, 4.0])
+        .show(ui, |ui| {
+            for p in &material.params {
+                ui.label(p.name);
+                let new = if p.color && p.value.len() >= 3 {
+                    ui.horizontal(|ui| {
+                        let new = color_cell(ui, &p.value, false);
+                        ui_hex(ui, new.as_deref().unwrap_or(&p.value));
+                        new
+                    })
+                    .inner
+                } else if let Some(&v) = p.value.first() {
+                    let mut v = v;
+                    let (lo, hi) = p.range;
+                    ui.add(Slider::new(&mut v, lo..=hi).logarithmic(lo > 0.0 && hi / lo > 100.0))
+                        .changed()
+                        .then(|| vec![v])
+                } else {
+                    ui.label("");
+                    None
+                };
+                if let Some(value) = new {
+                    actions.push(UiAction::SetMaterialParam {
+                        material: index,
+                        name: p.name,
+                        value,
+                    });
+                }
+                ui.end_row();
+            }
+        });
+    ui.separator();
+    ui.strong("Texture slots");
+    Grid::new(("material_textures", index))
+        .num_columns(2)
+        .spacing([8.0, 4.0])
+        .show(ui, |ui| {
+            for (slot, file) in &material.textures {
+                ui.label(slot.name());
+                slot_picker(ui, model, index, *slot, file.as_ref(), actions);
+                ui.end_row();
+            }
+        });
+}
+
+fn slot_picker(
+    ui: &mut Ui,
+    model: &ScenePanelModel,
+    material: usize,
+    slot: TextureSlot,
+    current: Option<&PathBuf>,
+    actions: &mut Vec<UiAction>,
+) {
+    let root = model.root.as_deref();
+    let shown = current.map_or_else(|| "(none)".to_string(), |p| display_path(p, root));
+    ComboBox::from_id_salt(("slot", material, slot.name()))
+        .selected_text(shown)
+        .show_ui(ui, |ui| {
+            if ui.selectable_label(current.is_none(), "(none)").clicked() && current.is_some() {
+                actions.push(UiAction::SetMaterialTexture {
+                    material,
+                    slot,
+                    file: None,
+                });
+            }
+            for file in &model.image_files {
+                let selected = current == Some(file);
+                if ui
+                    .selectable_label(selected, display_path(file, root))
+                    .clicked()
+                    && !selected
+                {
+                    actions.push(UiAction::SetMaterialTexture {
+                        material,
+                        slot,
+                        file: Some(file.clone()),
+                    });
+                }
+            }
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use super::*;
+    use crate::diag::{Diagnostic, Location, Origin};
+    use crate::ui::controls::ColorSpace;
+    use crate::ui::model::{PassTiming, PassVerdict, ReloadTiming};
+
+    #[test]
+    fn carets_line_up() {
+        assert_eq!(caret_line("float x = y;", 11, 1), "          ^");
+        assert_eq!(caret_line("float x = yy;", 11, 2), "          ^~");
+        assert_eq!(caret_line("\tx = y;", 6, 1), "\t    ^");
+        // Past the end or too long: clamped.
+        assert_eq!(caret_line("ab", 9, 5), "  ^");
+        assert_eq!(caret_line("abc", 2, 99), " ^~");
+        assert_eq!(caret_line("", 0, 0), "^");
+        assert_eq!(
+            excerpt_text("    x = yy;", 12, 9, 2),
+            "12 | x = yy;\n   |     ^~"
+        );
+        // A column inside the dropped indentation points at the first character.
+        assert_eq!(excerpt_text("  x", 3, 1, 0), "3 | x\n  | ^");
+    }
+
+    fn spec(name: &str, kind: ControlKind) -> ControlSpec {
+        ControlSpec {
+            name: name.into(),
+            label: name.into(),
+            glsl_type: "float".into(),
+            array_len: None,
+            kind,
+            default: None,
+            semantic: false,
+            hidden: false,
+            active: true,
+            declared_at: None,
+        }
+    }
+
+    /// Drives a panel frame by frame, as a window would, and clicks on text.
+    struct Harness<F: FnMut(&mut Ui) -> Vec<UiAction>> {
+        ctx: egui::Context,
+        panel: F,
+        frame: u32,
+        shapes: Vec<egui::epaint::ClippedShape>,
+    }
+
+    impl<F: FnMut(&mut Ui) -> Vec<UiAction>> Harness<F> {
+        fn new(panel: F) -> Self {
+            let mut h = Harness {
+                ctx: egui::Context::default(),
+                panel,
+                frame: 0,
+                shapes: Vec::new(),
+            };
+            // Let sizes settle (egui lays out some widgets from the previous frame).
+            assert_eq!(h.step(vec![]), vec![]);
+            assert_eq!(h.step(vec![]), vec![]);
+            h
+        }
+
+        fn step(&mut self, events: Vec<egui::Event>) -> Vec<UiAction> {
+            let input = egui::RawInput {
+                screen_rect: Some(egui::Rect::from_min_size(
+                    egui::Pos2::ZERO,
+                    egui::vec2(600.0, 800.0),
+                )),
+                time: Some(f64::from(self.frame) / 60.0),
+                events,
+                ..Default::default()
+            };
+            self.frame += 1;
+            let mut actions = Vec::new();
+            let panel = &mut self.panel;
+            let mut out = self.ctx.run_ui(input, |ui| actions.extend(panel(ui)));
+            out.textures_delta.clear();
+            self.shapes = out.shapes;
+            actions
+        }
+
+        /// Where a text (a label, a button's caption) was drawn last frame.
+        fn find(&self, text: &str) -> Option<egui::Rect> {
+            fn walk(shape: &egui::Shape, text: &str) -> Option<egui::Rect> {
+                match shape {
+                    egui::Shape::Text(t) if t.galley.text() == text => {
+                        Some(t.galley.rect.translate(t.pos.to_vec2()))
+                    }
+                    egui::Shape::Vec(v) => v.iter().find_map(|s| walk(s, text)),
+                    _ => None,
+                }
+            }
+            self.shapes.iter().find_map(|c| walk(&c.shape, text))
+        }
+
+        /// Clicks the centre of `text`; returns the actions of the frames.
+        fn click(&mut self, text: &str) -> Vec<UiAction> {
+            let pos = self
+                .find(text)
+                .unwrap_or_else(|| panic!("`{text}` is not on screen"))
+                .center();
+            let button = |pressed| egui::Event::PointerButton {
+                pos,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers: egui::Modifiers::NONE,
+            };
+            let mut actions = self.step(vec![egui::Event::PointerMoved(pos), button(true)]);
+            actions.extend(self.step(vec![button(false)]));
+            actions.extend(self.step(vec![]));
+            actions
+        }
+    }
+
+    fn sample_specs() -> Vec<ControlSpec> {
+        vec![
+            ControlSpec {
+                label: "Roughness".into(),
+                ..spec(
+                    "roughness",
+                    ControlKind::Slider {
+                        min: 0.0,
+                        max: 1.0,
+                        step: None,
+                        log: false,
+                    },
+                )
+            },
+            spec(
+                "tint",
+                ControlKind::Color {
+                    alpha: false,
+                    space: ColorSpace::Linear,
+                },
+            ),
+            spec("albedoMap", ControlKind::Texture { slot: Some(0) }),
+            ControlSpec {
+                semantic: true,
+                ..spec(
+                    "viewProjTransform",
+                    ControlKind::Matrix {
+                        columns: 4,
+                        rows: 4,
+                    },
+                )
+            },
+            ControlSpec {
+                hidden: true,
+                ..spec("h", ControlKind::Checkbox)
+            },
+        ]
+    }
+
+    #[test]
+    fn panels_draw_without_actions_when_untouched() {
+        let specs = sample_specs();
+        let values = UniformValues {
+            current: BTreeMap::from([("roughness".to_string(), vec![0.5])]),
+            ..Default::default()
+        };
+        let errors = ErrorPanelModel {
+            entries: vec![ErrorEntry::new(
+                Diagnostic::error(Origin::Naga, "bad").at(Location {
+                    file: "/p/a.frag".into(),
+                    line: 1,
+                    column: 3,
+                }),
+                Some("a = b;"),
+            )],
+            stale: true,
+            root: Some("/p".into()),
+        };
+        let status = StatusModel {
+            fps: 60.0,
+            frame_ms: 16.6,
+            passes: vec![
+                PassTiming {
+                    label: "sky".into(),
+                    gpu_ms: Some(0.12),
+                },
+                PassTiming {
+                    label: "forward".into(),
+                    gpu_ms: None,
+                },
+            ],
+            reload: Some(ReloadTiming {
+                total_ms: 19.34,
+                stages: vec![("read".into(), 0.2), ("naga".into(), 3.1)],
+            }),
+            verdicts: vec![
+                PassVerdict {
+                    label: "sky".into(),
+                    vertex: Verdict::Ok,
+                    fragment: Verdict::Ok,
+                    reasons: vec![],
+                },
+                PassVerdict {
+                    label: "forward".into(),
+                    vertex: Verdict::Ok,
+                    fragment: Verdict::Unchecked,
+                    reasons: vec!["`textureGather` at pbr.frag:12".into()],
+                },
+            ],
+        };
+        let scene = ScenePanelModel::default();
+        let mut h = Harness::new(|ui| {
+            let mut a = uniform_panel(ui, &specs, &values);
+            a.extend(error_panel(ui, &errors));
+            a.extend(status_bar(ui, &status));
+            a.extend(toolbar(ui, &ToolbarModel::default()));
+            a.extend(scene_controls(ui, &SceneControlsModel::default()));
+            a.extend(scene_panel(ui, &scene));
+            a
+        });
+        assert_eq!(h.step(vec![]), vec![]);
+        // What the models say is on screen.
+        for text in [
+            "Roughness",
+            "a.frag:1:3",
+            "Build failed: the last good program is still running",
+            "60 fps",
+            "16.60 ms",
+            "GPU ms: sky 0.12 · forward -",
+            "reload 19.3 ms (read 0.2 · naga 3.1)",
+            "naga sky: ok",
+            "naga forward: unchecked (`textureGather` at pbr.frag:12)",
+            "Hidden (1)",
+            "1 | a = b;\n  |   ^",
+        ] {
+            assert!(h.find(text).is_some(), "`{text}` not drawn");
+        }
+        // Hidden specs stay folded.
+        assert!(h.find("h").is_none());
+    }
+
+    #[test]
+    fn clicks_become_actions() {
+        let specs = sample_specs();
+        let values = UniformValues {
+            can_save: true,
+            overridden: ["roughness".to_string()].into(),
+            image_files: vec!["/p/tex/a.png".into(), "/p/tex/b.png".into()],
+            root: Some("/p".into()),
+            ..Default::default()
+        };
+        let errors = ErrorPanelModel {
+            entries: vec![ErrorEntry::new(
+                Diagnostic::error(Origin::Naga, "bad").at(Location {
+                    file: "/p/a.frag".into(),
+                    line: 7,
+                    column: 3,
+                }),
+                None,
+            )],
+            stale: false,
+            root: None,
+        };
+        let mut h = Harness::new(|ui| {
+            let mut a = uniform_panel(ui, &specs, &values);
+            a.extend(error_panel(ui, &errors));
+            a.extend(toolbar(ui, &ToolbarModel::default()));
+            a
+        });
+        assert_eq!(h.click("Save to preset"), vec![UiAction::SaveToPreset]);
+        assert_eq!(
+            h.click("reset"),
+            vec![UiAction::ResetUniform {
+                name: "roughness".into()
+            }]
+        );
+        assert_eq!(
+            h.click("copy"),
+            vec![UiAction::CopyLocation("/p/a.frag:7".into())]
+        );
+        assert_eq!(h.click("Screenshot"), vec![UiAction::Screenshot]);
+        assert_eq!(
+            h.click("3: flat | Blinn-Phong | PBR"),
+            vec![UiAction::SetSplitView(SplitView::Three)]
+        );
+        // The texture picker: open it, pick a file.
+        assert_eq!(h.click("default"), vec![]);
+        assert_eq!(
+            h.click("tex/b.png"),
+            vec![UiAction::SetTexture {
+                name: "albedoMap".into(),
+                file: Some("/p/tex/b.png".into())
+            }]
+        );
+    }
+
+    #[test]
+    fn scene_panel_tabs_and_browser() {
+        let mut scene = crate::scene::SceneStorage::new();
+        let g = scene.add_geometry(crate::scene::mesh::cube(1.0));
+        let m = scene.add_material(crate::scene::Material::named("steel"));
+        let root = scene.add_node("root", None, crate::scene::Transform::IDENTITY, None, None);
+        scene.add_node(
+            "cube",
+            Some(root),
+            crate::scene::Transform::IDENTITY,
+            Some(g),
+            Some(m),
+        );
+        let mut model = ScenePanelModel::from_scene(&scene);
+        model.model_files = vec!["/p/models/bunny.obj".into()];
+        model.image_files = vec!["/p/tex/n.png".into()];
+        model.root = Some("/p".into());
+        let controls = SceneControlsModel {
+            presets: vec!["flat".into(), "pbr".into()],
+            current_preset: Some(0),
+            models: vec!["sphere".into()],
+            current_model: Some(0),
+            ..Default::default()
+        };
+        let mut h = Harness::new(|ui| {
+            let mut a = scene_controls(ui, &controls);
+            a.extend(scene_panel(ui, &model));
+            a
+        });
+        assert_eq!(h.click("Reset camera"), vec![UiAction::ResetCamera]);
+        assert_eq!(h.click("flat"), vec![]);
+        assert_eq!(h.click("pbr"), vec![UiAction::SelectPreset(1)]);
+        // Selecting a node shows its geometry.
+        assert_eq!(h.click("cube"), vec![]);
+        assert!(h.find("24").is_some() && h.find("12").is_some());
+        assert!(h.find("position, normal, tangent, bitangent, uv").is_some());
+        // The material tab lists the slots; switch one to an image.
+        assert_eq!(h.click("Material"), vec![]);
+        assert!(h.find("steel").is_some());
+        let slots: Vec<_> = TextureSlot::ALL.iter().map(|s| s.name()).collect();
+        assert!(slots.iter().all(|s| h.find(s).is_some()));
+        // Open the picker of the third slot (normal): the third "(none)".
+        let nones: Vec<egui::Rect> = {
+            fn walk(shape: &egui::Shape, out: &mut Vec<egui::Rect>) {
+                match shape {
+                    egui::Shape::Text(t) if t.galley.text() == "(none)" => {
+                        out.push(t.galley.rect.translate(t.pos.to_vec2()))
+                    }
+                    egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, out)),
+                    _ => {}
+                }
+            }
+            let mut out = Vec::new();
+            h.shapes.iter().for_each(|c| walk(&c.shape, &mut out));
+            out.sort_by(|a, b| a.top().total_cmp(&b.top()));
+            out
+        };
+        assert_eq!(nones.len(), 7);
+        let pos = nones[2].center();
+        let button = |pressed| egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        };
+        h.step(vec![egui::Event::PointerMoved(pos), button(true)]);
+        h.step(vec![button(false)]);
+        h.step(vec![]);
+        assert_eq!(
+            h.click("tex/n.png"),
+            vec![UiAction::SetMaterialTexture {
+                material: 0,
+                slot: TextureSlot::Normal,
+                file: Some("/p/tex/n.png".into())
+            }]
+        );
+        assert_eq!(h.click("Models"), vec![]);
+        assert_eq!(
+            h.click("models/bunny.obj"),
+            vec![UiAction::OpenModel("/p/models/bunny.obj".into())]
+        );
+    }
+}
