@@ -33,6 +33,9 @@ struct Cli {
     /// Present as fast as possible instead of at the display's rate.
     #[arg(long)]
     no_vsync: bool,
+    /// Lighting models side by side: 1, 2 (flat | Blinn-Phong) or 3 (flat | Blinn-Phong | the preset's).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=3))]
+    split: u32,
 }
 
 #[derive(Subcommand)]
@@ -120,6 +123,7 @@ fn main() -> ExitCode {
             cli.exit_after_frames,
             cli.screenshot,
             !cli.no_vsync,
+            cli.split,
         );
     };
     match command {
@@ -151,6 +155,7 @@ fn run_window(
     exit_after_frames: Option<u64>,
     screenshot: Option<PathBuf>,
     vsync: bool,
+    split: u32,
 ) -> ExitCode {
     let path = path.unwrap_or_else(default_preset);
     let preset = if path.is_dir() {
@@ -170,6 +175,7 @@ fn run_window(
         exit_after_frames,
         screenshot,
         vsync,
+        split,
     };
     match shadelab::platform::window::run(options) {
         Ok(()) => ExitCode::SUCCESS,

@@ -45,6 +45,8 @@ pub struct WindowOptions {
     /// Write the last frame there as PNG before exiting (with `exit_after_frames`).
     pub screenshot: Option<PathBuf>,
     pub vsync: bool,
+    /// Programs side by side at start: 1, 2 (flat | Blinn-Phong) or 3 (… | the preset's).
+    pub split: u32,
 }
 
 /// Wakes the event loop from other threads (the file watcher, the reload worker).
@@ -87,6 +89,11 @@ struct Running {
     specs: Vec<Vec<ui::ControlSpec>>,
     status: ui::model::StatusModel,
     split: ui::model::SplitView,
+    proxy: EventLoopProxy<Wake>,
+    /// The other lighting models of a split view (flat, Blinn-Phong), same scene.
+    side: Vec<Renderer>,
+    /// Presets beside the open one, for the picker.
+    preset_files: Vec<PathBuf>,
     renderer: Renderer,
     egui: egui_glow::EguiGlow,
     gl: Rc<glow::Context>,
@@ -265,13 +272,21 @@ impl Running {
         let reload = start_reload(&renderer, &options.preset, proxy);
         let store = UniformStore::new(crate::lab::uniforms::preset_key(&options.preset));
         let specs = specs_of(&renderer);
-        Ok(Running {
+        let split = match options.split {
+            2 => ui::model::SplitView::Two,
+            3 => ui::model::SplitView::Three,
+            _ => ui::model::SplitView::default(),
+        };
+        let mut running = Running {
             reload,
             store,
             preset: options.preset.clone(),
             specs,
             status: ui::model::StatusModel::default(),
             split: ui::model::SplitView::default(),
+            proxy: proxy.clone(),
+            side: Vec::new(),
+            preset_files: presets_beside(&options.preset),
             renderer,
             egui,
             gl,
@@ -283,7 +298,9 @@ impl Running {
             input: Input::default(),
             last_frame: Instant::now(),
             frame_ms: 0.0,
-        })
+        };
+        running.set_split(split);
+        Ok(running)
     }
 
     fn frame(&mut self, options: &WindowOptions) -> anyhow::Result<()> {
@@ -291,7 +308,26 @@ impl Running {
         let (w, h) = (size.width.max(1), size.height.max(1));
         // The scene fills the part of the window the panels leave free.
         let rect = self.viewport.unwrap_or([0, 0, w as i32, h as i32]);
-        self.renderer.render_viewport(None, rect);
+        if self.side.is_empty() {
+            self.renderer.render_viewport(None, rect);
+        } else {
+            // Side by side, one camera and one light: the origin's comparison.
+            let views = self.side.len() + usize::from(self.split.count() > self.side.len());
+            let width = rect[2] / views as i32;
+            for (i, side) in self.side.iter_mut().enumerate() {
+                side.camera = self.renderer.camera;
+                side.light = self.renderer.light;
+                // Each renderer caches GL state; another one just changed it.
+                side.state.invalidate();
+                side.render_viewport(None, [rect[0] + width * i as i32, rect[1], width, rect[3]]);
+            }
+            if views > self.side.len() {
+                self.renderer.state.invalidate();
+                let x = rect[0] + width * self.side.len() as i32;
+                self.renderer
+                    .render_viewport(None, [x, rect[1], width, rect[3]]);
+            }
+        }
         if let Some(reload) = &mut self.reload {
             for (pass, timings) in reload.mark_first_frame(Instant::now()) {
                 self.status.reload = timings.total().map(|total| ui::model::ReloadTiming {
@@ -308,7 +344,7 @@ impl Running {
         self.refresh_status();
         let mut actions = Vec::new();
         let mut central: Option<(egui::Rect, f32)> = None;
-        let (specs, values, errors, status, scene, toolbar) = self.models();
+        let (specs, values, errors, status, scene, toolbar, scene_panel) = self.models();
         self.egui.run(&self.window, |ui| {
             egui::Panel::bottom("status")
                 .show(ui, |ui| actions.extend(ui::panels::status_bar(ui, &status)));
@@ -331,6 +367,10 @@ impl Running {
                                 });
                             }
                         }
+                        ui.separator();
+                        egui::CollapsingHeader::new("Scene").show(ui, |ui| {
+                            actions.extend(ui::panels::scene_panel(ui, &scene_panel))
+                        });
                     });
                 });
             central = Some((ui.available_rect_before_wrap(), ui.ctx().pixels_per_point()));
@@ -459,6 +499,7 @@ impl Running {
         ui::model::StatusModel,
         ui::model::SceneControlsModel,
         ui::model::ToolbarModel,
+        ui::model::ScenePanelModel,
     ) {
         let root = self
             .preset
@@ -508,9 +549,22 @@ impl Running {
             }
         }
         let light = self.renderer.light;
+        let current = self
+            .preset_files
+            .iter()
+            .position(|p| Some(p) == self.preset.source.as_ref());
         let scene = ui::model::SceneControlsModel {
-            presets: vec![self.preset.name.clone()],
-            current_preset: Some(0),
+            presets: self
+                .preset_files
+                .iter()
+                .map(|p| {
+                    p.file_stem()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .into_owned()
+                })
+                .collect(),
+            current_preset: current,
             light: ui::model::LightModel::from_direction(
                 light.direction,
                 light.color,
@@ -519,6 +573,8 @@ impl Running {
             ..Default::default()
         };
         let toolbar = ui::model::ToolbarModel { split: self.split };
+        let mut panel = ui::model::ScenePanelModel::from_scene(self.renderer.scene());
+        panel.root = root;
         (
             self.specs.clone(),
             values,
@@ -526,6 +582,7 @@ impl Running {
             self.status.clone(),
             scene,
             toolbar,
+            panel,
         )
     }
 
@@ -568,7 +625,40 @@ impl Running {
                 self.renderer.camera.yaw_deg = c.yaw;
                 self.renderer.camera.pitch_deg = c.pitch;
             }
-            UiAction::SetSplitView(split) => self.split = split,
+            UiAction::SetSplitView(split) => self.set_split(split),
+            UiAction::SelectPreset(i) => {
+                if let Some(path) = self.preset_files.get(i).cloned() {
+                    match Preset::load(&path) {
+                        Ok(p) => {
+                            if let Err(e) = self.open_preset(p, &self.proxy.clone()) {
+                                log::error!("{e}");
+                            }
+                        }
+                        Err(e) => log::error!("{e}"),
+                    }
+                }
+            }
+            UiAction::SetNodeTransform {
+                node,
+                rotation_deg,
+                scale,
+            } => {
+                self.renderer
+                    .set_node_transform(node, rotation_deg.into(), scale.into());
+                for side in &mut self.side {
+                    side.set_node_transform(node, rotation_deg.into(), scale.into());
+                }
+            }
+            UiAction::SetMaterialParam {
+                material,
+                name,
+                value,
+            } => {
+                self.renderer.set_material_param(material, name, &value);
+                for side in &mut self.side {
+                    side.set_material_param(material, name, &value);
+                }
+            }
             UiAction::Screenshot => self.take_screenshot(&self.preset.name.clone()),
             other => log::info!("not available in this build yet: {other:?}"),
         }
@@ -590,6 +680,31 @@ impl Running {
             ("shadowBiasMax", vec![shadow.bias_max]),
             ("shadowPcf", vec![if shadow.pcf { 1.0 } else { 0.0 }]),
         ]
+    }
+
+    /// Builds (or drops) the flat and Blinn-Phong renderers of a split view.
+    fn set_split(&mut self, split: ui::model::SplitView) {
+        self.split = split;
+        self.side.clear();
+        let models: &[&str] = match split.count() {
+            2 | 3 => &["flat.frag", "blinn_phong.frag"],
+            _ => &[],
+        };
+        for fragment in models {
+            let mut preset = self.preset.clone();
+            let shader = preset.shader_dir.join(fragment);
+            for pass in preset
+                .passes
+                .iter_mut()
+                .filter(|p| p.kind == crate::preset::PassKind::Forward)
+            {
+                pass.fragment = shader.clone();
+            }
+            match build_renderer(&self.gl, &preset) {
+                Ok(r) => self.side.push(r),
+                Err(e) => log::error!("split view: {e}"),
+            }
+        }
     }
 
     fn glsl_type_of(&self, name: &str) -> Option<String> {
@@ -668,6 +783,22 @@ fn start_reload(
             None
         }
     }
+}
+
+/// The `.toml` files in the preset's folder, sorted (read once, at start).
+fn presets_beside(preset: &Preset) -> Vec<PathBuf> {
+    let Some(dir) = preset.source.as_ref().and_then(|p| p.parent()) else {
+        return Vec::new();
+    };
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort();
+    files
 }
 
 fn specs_of(renderer: &Renderer) -> Vec<Vec<ui::ControlSpec>> {

@@ -291,6 +291,79 @@ impl Renderer {
         &self.preset_uniforms
     }
 
+    /// Sets a node's rotation (Euler XYZ, degrees) and scale; world
+    /// transforms follow in the one parent-first pass.
+    pub fn set_node_transform(&mut self, node: usize, rotation_deg: Vec3, scale: Vec3) {
+        let Some(n) = self.loaded.scene.nodes.get_mut(node) else {
+            return;
+        };
+        n.local.rotation_euler_deg = rotation_deg;
+        n.local.scale = scale;
+        self.loaded.scene.update_world_transforms();
+    }
+
+    /// Sets one material parameter by its scene name (`diffuse`,
+    /// `roughness`, …), on the CPU scene and in the values the passes send.
+    pub fn set_material_param(&mut self, material: usize, name: &str, value: &[f32]) {
+        let Some(m) = self.loaded.scene.materials.get_mut(material) else {
+            return;
+        };
+        if value.is_empty() {
+            return;
+        }
+        let v3 = |v: &[f32]| {
+            Vec3::new(
+                v[0],
+                v.get(1).copied().unwrap_or(v[0]),
+                v.get(2).copied().unwrap_or(v[0]),
+            )
+        };
+        let uniform = match name {
+            "ambient" => {
+                m.ambient = v3(value);
+                "ambientColor"
+            }
+            "diffuse" => {
+                m.diffuse = v3(value);
+                "diffuseColor"
+            }
+            "specular" => {
+                m.specular = v3(value);
+                "specularColor"
+            }
+            "shininess" => {
+                m.shininess = value[0];
+                "shininess"
+            }
+            "albedo" => {
+                m.albedo = v3(value);
+                "albedo"
+            }
+            "metallic" => {
+                m.metallic = value[0];
+                "metallic"
+            }
+            "roughness" => {
+                m.roughness = value[0];
+                "roughness"
+            }
+            "ao" => {
+                m.ao = value[0];
+                "ao"
+            }
+            "emissive" => {
+                m.emissive = v3(value);
+                "emissive"
+            }
+            _ => return,
+        };
+        if let Some(gm) = self.gpu.materials.get_mut(material)
+            && let Some(slot) = gm.values.iter_mut().find(|(n, _)| *n == uniform)
+        {
+            slot.1 = value.to_vec();
+        }
+    }
+
     /// The CPU scene (nodes, geometries, materials).
     pub fn scene(&self) -> &crate::scene::storage::SceneStorage {
         &self.loaded.scene
