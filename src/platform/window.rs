@@ -49,10 +49,28 @@ pub struct WindowOptions {
     pub split: u32,
 }
 
-/// Wakes the event loop from other threads (the file watcher, the reload worker).
+/// Wakes the event loop from other threads (the file watcher, the reload
+/// worker, the loaders).
 #[derive(Debug, Clone, Copy)]
 pub enum Wake {
     Reload,
+    Job,
+}
+
+/// Work done off the frame thread, finished on it.
+enum Job {
+    /// A decoded image for a material slot.
+    Texture {
+        material: usize,
+        slot: crate::scene::material::TextureSlot,
+        path: PathBuf,
+        image: Result<crate::scene::loader::DecodedImage, crate::scene::loader::LoadError>,
+    },
+    /// A preset whose CPU scene (a model, say) is loaded.
+    Scene {
+        preset: Box<Preset>,
+        loaded: Result<crate::render::assemble::LoadedScene, crate::scene::loader::LoadError>,
+    },
 }
 
 /// Runs the window until it is closed (or `exit_after_frames` is reached).
@@ -94,6 +112,11 @@ struct Running {
     side: Vec<Renderer>,
     /// Presets beside the open one, for the picker.
     preset_files: Vec<PathBuf>,
+    /// Models (.obj) in the preset's folder and assets/, for the model picker.
+    model_files: Vec<PathBuf>,
+    /// Image files in the preset's folder, for texture slots.
+    image_files: Vec<PathBuf>,
+    jobs: (std::sync::mpsc::Sender<Job>, std::sync::mpsc::Receiver<Job>),
     renderer: Renderer,
     egui: egui_glow::EguiGlow,
     gl: Rc<glow::Context>,
@@ -136,6 +159,7 @@ impl ApplicationHandler<Wake> for App {
         let Some(r) = &mut self.running else {
             return;
         };
+        r.finish_jobs();
         if let Err(e) = r.apply_reloads(&self.proxy) {
             log::error!("{e}");
             if self.options.exit_after_frames.is_some() {
@@ -287,6 +311,9 @@ impl Running {
             proxy: proxy.clone(),
             side: Vec::new(),
             preset_files: presets_beside(&options.preset),
+            model_files: files_beside(&options.preset, &["obj"]),
+            image_files: files_beside(&options.preset, &["png", "jpg", "jpeg", "hdr"]),
+            jobs: std::sync::mpsc::channel(),
             renderer,
             egui,
             gl,
@@ -412,6 +439,7 @@ impl Running {
         };
         let applied = reload.apply(&mut self.renderer, &self.gl);
         let mut preset_changed = false;
+        let mut asset_changes: Vec<PathBuf> = Vec::new();
         for a in &applied {
             match a {
                 Applied::Swapped { pass, .. } => {
@@ -426,12 +454,30 @@ impl Running {
                     kind: ResourceKind::Preset,
                     ..
                 } => preset_changed = true,
-                Applied::Resource { change, .. } => {
-                    log::info!(
-                        "{} changed; reopen the preset to reload it",
-                        change.path.display()
-                    );
-                }
+                Applied::Resource { change, .. } => asset_changes.push(change.path.clone()),
+            }
+        }
+        // A changed texture reloads in every slot that uses it.
+        for path in asset_changes {
+            let uses: Vec<(usize, crate::scene::material::TextureSlot)> = self
+                .renderer
+                .scene()
+                .materials
+                .iter()
+                .enumerate()
+                .flat_map(|(i, m)| {
+                    crate::scene::material::TextureSlot::ALL
+                        .into_iter()
+                        .filter(|s| {
+                            m.textures
+                                .get(*s)
+                                .is_some_and(|t| same_file(&t.path, &path))
+                        })
+                        .map(move |s| (i, s))
+                })
+                .collect();
+            for (material, slot) in uses {
+                self.load_texture(material, slot, Some(path.clone()));
             }
         }
         if preset_changed && let Some(path) = self.preset.source.clone() {
@@ -517,6 +563,7 @@ impl Running {
                     self.renderer.preset_uniforms(),
                 );
                 v.root = root.clone();
+                v.image_files = self.image_files.clone();
                 v.can_save = self.preset.source.is_some();
                 // What the engine feeds, shown as it is fed.
                 for (name, value) in self.engine_values() {
@@ -565,6 +612,16 @@ impl Running {
                 })
                 .collect(),
             current_preset: current,
+            models: self
+                .model_files
+                .iter()
+                .map(|p| {
+                    p.file_name()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .into_owned()
+                })
+                .collect(),
             light: ui::model::LightModel::from_direction(
                 light.direction,
                 light.color,
@@ -575,6 +632,8 @@ impl Running {
         let toolbar = ui::model::ToolbarModel { split: self.split };
         let mut panel = ui::model::ScenePanelModel::from_scene(self.renderer.scene());
         panel.root = root;
+        panel.image_files = self.image_files.clone();
+        panel.model_files = self.model_files.clone();
         (
             self.specs.clone(),
             values,
@@ -638,6 +697,25 @@ impl Running {
                     }
                 }
             }
+            UiAction::SetMaterialTexture {
+                material,
+                slot,
+                file,
+            } => self.load_texture(material, slot, file),
+            UiAction::SetTexture { name, file } => {
+                // A sampler of the program: switch that slot of every material.
+                if let Some(slot) = crate::render::assemble::slot_for_sampler(&name) {
+                    for material in 0..self.renderer.scene().materials.len() {
+                        self.load_texture(material, slot, file.clone());
+                    }
+                }
+            }
+            UiAction::SelectModel(i) => {
+                if let Some(path) = self.model_files.get(i).cloned() {
+                    self.open_model(path);
+                }
+            }
+            UiAction::OpenModel(path) => self.open_model(path),
             UiAction::SetNodeTransform {
                 node,
                 rotation_deg,
@@ -660,7 +738,6 @@ impl Running {
                 }
             }
             UiAction::Screenshot => self.take_screenshot(&self.preset.name.clone()),
-            other => log::info!("not available in this build yet: {other:?}"),
         }
     }
 
@@ -680,6 +757,106 @@ impl Running {
             ("shadowBiasMax", vec![shadow.bias_max]),
             ("shadowPcf", vec![if shadow.pcf { 1.0 } else { 0.0 }]),
         ]
+    }
+
+    /// Decodes an image on a thread; `finish_jobs` uploads it.
+    fn load_texture(
+        &mut self,
+        material: usize,
+        slot: crate::scene::material::TextureSlot,
+        file: Option<PathBuf>,
+    ) {
+        let Some(path) = file else {
+            self.renderer.clear_material_texture(material, slot);
+            return;
+        };
+        let sender = self.jobs.0.clone();
+        let proxy = self.proxy.clone();
+        std::thread::spawn(move || {
+            let image = crate::scene::loader::decode_image(&path, slot.is_srgb());
+            let _ = sender.send(Job::Texture {
+                material,
+                slot,
+                path,
+                image,
+            });
+            let _ = proxy.send_event(Wake::Job);
+        });
+    }
+
+    /// Loads a model into the scene (in place of the preset's objects) on a
+    /// thread; `finish_jobs` assembles it.
+    fn open_model(&mut self, path: PathBuf) {
+        let mut preset = self.preset.clone();
+        preset.objects = vec![crate::preset::Object {
+            name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
+            shape: crate::preset::Shape::Model { path },
+            material: None,
+            position: glam::Vec3::ZERO,
+            rotation: glam::Vec3::ZERO,
+            scale: glam::Vec3::ONE,
+        }];
+        preset.grid = None;
+        let sender = self.jobs.0.clone();
+        let proxy = self.proxy.clone();
+        std::thread::spawn(move || {
+            let loaded = crate::render::assemble::load_scene(&preset);
+            let _ = sender.send(Job::Scene {
+                preset: Box::new(preset),
+                loaded,
+            });
+            let _ = proxy.send_event(Wake::Job);
+        });
+    }
+
+    /// Finishes, on the GL thread, what the loader threads prepared.
+    fn finish_jobs(&mut self) {
+        while let Ok(job) = self.jobs.1.try_recv() {
+            match job {
+                Job::Texture {
+                    material,
+                    slot,
+                    path,
+                    image,
+                } => match image {
+                    Ok(img) => {
+                        if let Err(e) = self
+                            .renderer
+                            .set_material_texture(material, slot, &path, &img)
+                        {
+                            log::error!("{}: {e}", path.display());
+                        }
+                        for side in &mut self.side {
+                            let _ = side.set_material_texture(material, slot, &path, &img);
+                        }
+                    }
+                    // A bad image keeps the current one.
+                    Err(e) => log::error!("{e}"),
+                },
+                Job::Scene { preset, loaded } => match loaded {
+                    Ok(loaded) => match Renderer::with_scene(
+                        &self.gl,
+                        &preset,
+                        loaded,
+                        self.renderer.overrides().clone(),
+                        &mut FsLoader,
+                    ) {
+                        Ok(mut r) => {
+                            r.set_profiling(true);
+                            r.camera = self.renderer.camera;
+                            r.light = self.renderer.light;
+                            self.renderer = r;
+                            self.specs = specs_of(&self.renderer);
+                            self.reload = start_reload(&self.renderer, &preset, &self.proxy);
+                            self.preset = *preset;
+                            self.set_split(self.split);
+                        }
+                        Err(e) => log::error!("{e}"),
+                    },
+                    Err(e) => log::error!("{e}"),
+                },
+            }
+        }
     }
 
     /// Builds (or drops) the flat and Blinn-Phong renderers of a split view.
@@ -785,6 +962,10 @@ fn start_reload(
     }
 }
 
+fn same_file(a: &Path, b: &Path) -> bool {
+    a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+}
+
 /// The `.toml` files in the preset's folder, sorted (read once, at start).
 fn presets_beside(preset: &Preset) -> Vec<PathBuf> {
     let Some(dir) = preset.source.as_ref().and_then(|p| p.parent()) else {
@@ -797,6 +978,25 @@ fn presets_beside(preset: &Preset) -> Vec<PathBuf> {
                 .collect()
         })
         .unwrap_or_default();
+    files.sort();
+    files
+}
+
+/// Files with these extensions in the preset's folder and in `assets/` beside it (read at start).
+fn files_beside(preset: &Preset, extensions: &[&str]) -> Vec<PathBuf> {
+    let Some(dir) = preset.source.as_ref().and_then(|p| p.parent()) else {
+        return Vec::new();
+    };
+    let mut files = Vec::new();
+    for d in [dir.to_path_buf(), dir.join("assets"), dir.join("../assets")] {
+        if let Ok(rd) = std::fs::read_dir(&d) {
+            files.extend(rd.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| {
+                p.extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| extensions.contains(&e.to_ascii_lowercase().as_str()))
+            }));
+        }
+    }
     files.sort();
     files
 }

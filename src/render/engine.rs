@@ -127,6 +127,18 @@ impl Renderer {
         loader: &mut dyn SourceLoader,
     ) -> Result<Renderer, RenderError> {
         let loaded = assemble::load_scene(preset)?;
+        Self::with_scene(gl, preset, loaded, overrides, loader)
+    }
+
+    /// Stage two only: a scene that stage one (`assemble::load_scene`)
+    /// already built, for example on a loader thread.
+    pub fn with_scene(
+        gl: &Rc<glow::Context>,
+        preset: &Preset,
+        loaded: LoadedScene,
+        overrides: BTreeMap<String, Vec<f32>>,
+        loader: &mut dyn SourceLoader,
+    ) -> Result<Renderer, RenderError> {
         let gpu = GpuScene::assemble(gl, &loaded)?;
         let fullscreen = assemble::upload_mesh(gl, &mesh::fullscreen_triangle())?;
 
@@ -361,6 +373,44 @@ impl Renderer {
             && let Some(slot) = gm.values.iter_mut().find(|(n, _)| *n == uniform)
         {
             slot.1 = value.to_vec();
+        }
+    }
+
+    /// Puts a decoded image in a material's texture slot (uploaded here, on
+    /// the GL thread; decode it elsewhere).
+    pub fn set_material_texture(
+        &mut self,
+        material: usize,
+        slot: crate::scene::material::TextureSlot,
+        path: &Path,
+        image: &crate::scene::loader::DecodedImage,
+    ) -> Result<(), GlError> {
+        let texture = Rc::new(assemble::upload_image(&self.gl, image)?);
+        if let Some(m) = self.loaded.scene.materials.get_mut(material) {
+            *m.textures.get_mut(slot) = Some(crate::scene::material::TextureRef {
+                path: path.to_path_buf(),
+                srgb: image.srgb,
+            });
+        }
+        if let Some(gm) = self.gpu.materials.get_mut(material) {
+            gm.textures.retain(|(s, _)| *s != slot);
+            gm.textures.push((slot, texture));
+        }
+        self.state.invalidate();
+        Ok(())
+    }
+
+    /// Empties a material's texture slot (its default texel stands in).
+    pub fn clear_material_texture(
+        &mut self,
+        material: usize,
+        slot: crate::scene::material::TextureSlot,
+    ) {
+        if let Some(m) = self.loaded.scene.materials.get_mut(material) {
+            *m.textures.get_mut(slot) = None;
+        }
+        if let Some(gm) = self.gpu.materials.get_mut(material) {
+            gm.textures.retain(|(s, _)| *s != slot);
         }
     }
 
