@@ -124,6 +124,7 @@ struct Running {
     context: PossiblyCurrentContext,
     window: Window,
     frames: u64,
+    vsync: bool,
     /// Where the scene is drawn: the window minus the panels, in pixels.
     viewport: Option<[i32; 4]>,
     input: Input,
@@ -238,6 +239,21 @@ impl ApplicationHandler<Wake> for App {
             {
                 r.take_screenshot(&self.options.preset.name);
             }
+            // V toggles vsync.
+            WindowEvent::KeyboardInput { event, .. }
+                if event.state == ElementState::Pressed
+                    && event.logical_key == Key::Character("v".into()) =>
+            {
+                r.vsync = !r.vsync;
+                let interval = if r.vsync {
+                    SwapInterval::Wait(NonZeroU32::MIN)
+                } else {
+                    SwapInterval::DontWait
+                };
+                if let Err(e) = r.surface.set_swap_interval(&r.context, interval) {
+                    log::warn!("vsync setting refused: {e}");
+                }
+            }
             _ => {}
         }
     }
@@ -321,6 +337,7 @@ impl Running {
             context,
             window,
             frames: 0,
+            vsync: options.vsync,
             viewport: None,
             input: Input::default(),
             last_frame: Instant::now(),
