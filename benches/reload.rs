@@ -8,9 +8,9 @@
 //! before the writer is spawned to the end of the first frame drawn with
 //! the new program (`glFinish`), and each step between.
 //!
-//! The floor, in the same run, after each save: the same content through
-//! `prepare` + `link` + one frame, with no watcher, no threads and no
-//! writer. Ratio goal: pipeline p50 ≤ floor p50 + 5 ms.
+//! The floor, in the same run, next to each save (before it for half the
+//! saves, after it for the other half): the same content through `prepare`
+//! + `link` + one frame, with no watcher, no threads and no writer. Ratio goal: pipeline p50 ≤ floor p50 + 5 ms.
 //!
 //! Run: `cargo bench --bench reload` (`RELOAD_SAVES=n` for fewer saves).
 //! It prints Markdown tables; docs/BENCHMARKS.md quotes them.
@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 use glow::HasContext;
 
 use shadelab::gl::{Framebuffer, TextureFormat};
-use shadelab::glsl::source::FsLoader;
+use shadelab::glsl::source::{FsLoader, SourceLoader};
 use shadelab::lab::{Applied, ReloadOptions, ReloadPipeline, Timings, content_hash};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
@@ -104,8 +104,25 @@ fn spawn_writer(i: usize, variant: &Path, tmp: &Path, target: &Path) -> Child {
     }
 }
 
+/// One file from memory, the rest from disk.
+struct Overlay<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl SourceLoader for Overlay<'_> {
+    fn load(&mut self, path: &Path) -> std::io::Result<String> {
+        if path == self.path {
+            Ok(self.text.to_string())
+        } else {
+            fs::read_to_string(path)
+        }
+    }
+}
+
 struct Sample {
     start: Instant,
+    exited: Instant,
     timings: Timings,
     rename: bool,
 }
@@ -127,7 +144,7 @@ fn main() {
     let original = fs::read_to_string(&frag).unwrap();
     let line = "    vec3 ambient = vec3(ambientLevel) * albedo * occlusion;\n";
     assert!(original.contains(line));
-    let variants: Vec<(PathBuf, u64)> = [("a", "1.0"), ("b", "0.98")]
+    let variants: Vec<(PathBuf, u64, String)> = [("a", "1.0"), ("b", "0.98")]
         .iter()
         .map(|(name, k)| {
             let text = original.replace(
@@ -138,7 +155,7 @@ fn main() {
             );
             let path = dir.path().join(format!("variant_{name}.frag"));
             fs::write(&path, &text).unwrap();
-            (path, content_hash(text.as_bytes()))
+            (path, content_hash(text.as_bytes()), text)
         })
         .collect();
 
@@ -171,9 +188,36 @@ fn main() {
     let mut floor_steps: Vec<[f64; 3]> = Vec::new();
     let mut missed = 0;
     for i in 0..saves + WARM_UP {
-        let (variant, hash) = &variants[i % 2];
+        let (variant, hash, text) = &variants[i % 2];
+        // The floor: the same content, straight through, on this thread.
+        // Half the saves measure it first, so neither side gains from order.
+        let mut run_floor = |renderer: &mut Renderer| {
+            let mut loader = Overlay { path: &frag, text };
+            let t0 = Instant::now();
+            let prepared = program::prepare(&vertex, &frag, &mut loader).unwrap();
+            let t1 = Instant::now();
+            let linked = program::link(&glc, prepared).unwrap();
+            let t2 = Instant::now();
+            drop(renderer.swap_program(pass, linked));
+            frame(renderer);
+            let t3 = Instant::now();
+            if i >= WARM_UP {
+                floor.push(ms(t3 - t0));
+                floor_steps.push([ms(t1 - t0), ms(t2 - t1), ms(t3 - t2)]);
+            }
+        };
+        let floor_first = i % 4 >= 2;
+        if floor_first {
+            run_floor(&mut renderer);
+        }
+
         let start = Instant::now();
         let mut child = spawn_writer(i, variant, &tmp, &frag);
+        // Its exit time, without blocking this thread.
+        let exit = std::thread::spawn(move || {
+            child.wait().unwrap();
+            Instant::now()
+        });
         let deadline = start + Duration::from_secs(10);
         let mut done = None;
         while done.is_none() && Instant::now() < deadline {
@@ -195,29 +239,25 @@ fn main() {
                 }
             }
         }
-        child.wait().unwrap();
-        let Some((_, timings)) = done else {
-            missed += 1;
-            continue;
-        };
-
-        // The floor: the same content, straight through, on this thread.
-        let t0 = Instant::now();
-        let prepared = program::prepare(&vertex, &frag, &mut FsLoader).unwrap();
-        let t1 = Instant::now();
-        let linked = program::link(&glc, prepared).unwrap();
-        let t2 = Instant::now();
-        drop(renderer.swap_program(pass, linked));
-        frame(&mut renderer);
-        let t3 = Instant::now();
-        if i >= WARM_UP {
-            samples.push(Sample {
+        let exited = exit.join().unwrap();
+        if !floor_first {
+            run_floor(&mut renderer);
+        }
+        match done {
+            Some((_, timings)) if i >= WARM_UP => samples.push(Sample {
                 start,
+                exited,
                 timings,
                 rename: i % 2 == 1,
-            });
-            floor.push(ms(t3 - t0));
-            floor_steps.push([ms(t1 - t0), ms(t2 - t1), ms(t3 - t2)]);
+            }),
+            Some(_) => {}
+            None => {
+                missed += 1;
+                if i >= WARM_UP {
+                    floor.pop();
+                    floor_steps.pop();
+                }
+            }
         }
     }
 
@@ -236,6 +276,10 @@ fn main() {
         row(
             "event (writer spawn → first event)",
             t(&|s| ms(s.timings.first_event - s.start)),
+        ),
+        row(
+            "writer process (spawn → exit)",
+            t(&|s| ms(s.exited - s.start)),
         ),
         row("read (first event → bytes)", t(&|s| ms(s.timings.read()))),
         row("queue (→ worker)", t(&|s| ms(s.timings.to_worker()))),
@@ -275,6 +319,13 @@ fn main() {
         "first event → first frame",
         t(&|s| ms(s.timings.total().unwrap())),
     );
+    let event_by_style = |rename: bool| {
+        samples
+            .iter()
+            .filter(|s| s.rename == rename)
+            .map(|s| ms(s.timings.first_event - s.start))
+            .collect::<Vec<f64>>()
+    };
     let renames = row("save → first frame, rename saves", by_style(true));
     let in_place = row("save → first frame, in-place saves", by_style(false));
     let (p50, f50) = (pct(&total.samples, 50.0), pct(&floor_row.samples, 50.0));
@@ -286,6 +337,11 @@ fn main() {
     all.push(from_event);
     all.push(renames);
     all.push(in_place);
+    all.push(row(
+        "event, rename saves (sh + cp + mv)",
+        event_by_style(true),
+    ));
+    all.push(row("event, in-place saves (cp)", event_by_style(false)));
     print_table(&all);
     println!(
         "\np50: {p50:.2} ms against a floor of {f50:.2} ms: +{:.2} ms, ratio {:.3} (goal: ≤ floor + 5 ms)",

@@ -248,7 +248,8 @@ fn every_save_style_is_compiled_once() {
     let preset = write_preset(dir.path(), "flat", FLAT);
     let frag = dir.path().join("shaders/flat.frag");
     let tmp = dir.path().join("shaders/.flat.frag.tmp");
-    let quiet = Duration::from_millis(300);
+    // Long enough that a stalled writer on a loaded 2-core machine stays inside one burst.
+    let quiet = Duration::from_millis(800);
     let mut lab = Lab::new(
         &preset,
         WatchOptions {

@@ -457,10 +457,12 @@ impl Running {
         let applied = reload.apply(&mut self.renderer, &self.gl);
         let mut preset_changed = false;
         let mut asset_changes: Vec<PathBuf> = Vec::new();
+        let mut swapped = false;
         for a in &applied {
             match a {
                 Applied::Swapped { pass, .. } => {
                     self.specs[*pass] = ui::control_specs(self.renderer.program(*pass));
+                    swapped = true;
                 }
                 Applied::Kept { diagnostics, .. } => {
                     for d in diagnostics.iter().filter(|d| d.severity == Severity::Error) {
@@ -473,6 +475,10 @@ impl Running {
                 } => preset_changed = true,
                 Applied::Resource { change, .. } => asset_changes.push(change.path.clone()),
             }
+        }
+        if swapped {
+            // The tweaks go to the new program only where their types still match.
+            self.apply_store();
         }
         // A changed texture reloads in every slot that uses it.
         for path in asset_changes {
@@ -664,18 +670,20 @@ impl Running {
 
     fn act(&mut self, action: UiAction, _options: &WindowOptions) {
         match action {
-            UiAction::SetUniform { name, value } => {
-                if let Some(t) = self.glsl_type_of(&name) {
-                    self.store.set(&name, &t, value.clone());
+            UiAction::SetUniform { name, value } => match self.glsl_type_of(&name) {
+                Some(t) => {
+                    self.store.set(&name, &t, value);
+                    self.apply_store();
                 }
-                self.renderer.set_override(&name, Some(value));
-            }
-            UiAction::ResetUniform { name } => {
-                if let Some(t) = self.glsl_type_of(&name) {
+                None => self.renderer.set_override(&name, Some(value)),
+            },
+            UiAction::ResetUniform { name } => match self.glsl_type_of(&name) {
+                Some(t) => {
                     self.store.reset(&name, &t);
+                    self.apply_store();
                 }
-                self.renderer.set_override(&name, None);
-            }
+                None => self.renderer.set_override(&name, None),
+            },
             UiAction::SaveToPreset => {
                 if let Some(path) = &self.preset.source {
                     let values: Vec<(String, Vec<f32>)> = self
@@ -774,6 +782,18 @@ impl Running {
             ("shadowBiasMax", vec![shadow.bias_max]),
             ("shadowPcf", vec![if shadow.pcf { 1.0 } else { 0.0 }]),
         ]
+    }
+
+    /// Pushes the user's tweaks (by name and type) to every renderer.
+    fn apply_store(&mut self) {
+        for report in self.store.apply(&mut self.renderer) {
+            if report.state != crate::lab::uniforms::UniformState::Applied {
+                log::warn!("{report:?}");
+            }
+        }
+        for side in &mut self.side {
+            self.store.apply(side);
+        }
     }
 
     /// Decodes an image on a thread; `finish_jobs` uploads it.
@@ -895,7 +915,10 @@ impl Running {
                 pass.fragment = shader.clone();
             }
             match build_renderer(&self.gl, &preset) {
-                Ok(r) => self.side.push(r),
+                Ok(mut r) => {
+                    self.store.apply(&mut r);
+                    self.side.push(r);
+                }
                 Err(e) => log::error!("split view: {e}"),
             }
         }
