@@ -107,10 +107,42 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                         Some((start, end)) => {
                             // A missing `;` belongs after the previous token,
                             // not at the next one (often a line later).
-                            let (start, end) = if message.starts_with("Expected Semicolon") {
+                            // "Expected Semicolon, found …" or "Expected Comma or Semicolon, found …".
+                            let expected = message
+                                .strip_prefix("Expected ")
+                                .and_then(|m| m.split(", found").next())
+                                .unwrap_or("");
+                            // Only when the next token is on a later line: a `;`
+                            // missing at a line's end. On the same line the
+                            // found token is the mistake itself (`float a = 1.0;`
+                            // in a struct), and naga's place is right.
+                            let gap_has_newline = bridged.text[..start.min(bridged.text.len())]
+                                .trim_end_matches([' ', '\t'])
+                                .ends_with('\n')
+                                || {
+                                    let head = &bridged.text[..start.min(bridged.text.len())];
+                                    let trimmed = head.trim_end();
+                                    head[trimmed.len()..].contains('\n')
+                                };
+                            let missing_semicolon =
+                                expected.contains("Semicolon") && gap_has_newline;
+                            let (start, end) = if missing_semicolon {
+                                let next = bridged
+                                    .text
+                                    .get(start..end.min(bridged.text.len()))
+                                    .unwrap_or("")
+                                    .to_string();
                                 let before = bridged.text[..start.min(bridged.text.len())]
                                     .trim_end()
                                     .len();
+                                d.message = if next.trim().is_empty() {
+                                    "missing semicolon (`;`)".to_string()
+                                } else {
+                                    bridged.user_message(&format!(
+                                        "missing semicolon (`;`) before `{}`",
+                                        next.trim()
+                                    ))
+                                };
                                 (before, before)
                             } else {
                                 (start, end)

@@ -66,6 +66,8 @@ enum Job {
         path: PathBuf,
         image: Result<crate::scene::loader::DecodedImage, crate::scene::loader::LoadError>,
     },
+    /// The texts of files that diagnostics point into, for excerpts.
+    Sources(Vec<(PathBuf, String)>),
     /// A preset whose CPU scene (a model, say) is loaded.
     Scene {
         preset: Box<Preset>,
@@ -117,6 +119,8 @@ struct Running {
     /// Image files in the preset's folder, for texture slots.
     image_files: Vec<PathBuf>,
     jobs: (std::sync::mpsc::Sender<Job>, std::sync::mpsc::Receiver<Job>),
+    /// File texts for the error panel's excerpts, read off the frame thread.
+    sources: std::collections::HashMap<PathBuf, String>,
     renderer: Renderer,
     egui: egui_glow::EguiGlow,
     gl: Rc<glow::Context>,
@@ -330,6 +334,7 @@ impl Running {
             model_files: files_beside(&options.preset, &["obj"]),
             image_files: files_beside(&options.preset, &["png", "jpg", "jpeg", "hdr"]),
             jobs: std::sync::mpsc::channel(),
+            sources: std::collections::HashMap::new(),
             renderer,
             egui,
             gl,
@@ -344,6 +349,7 @@ impl Running {
             frame_ms: 0.0,
         };
         running.set_split(split);
+        running.request_sources();
         Ok(running)
     }
 
@@ -480,7 +486,25 @@ impl Running {
             // The tweaks go to the new program only where their types still match.
             self.apply_store();
         }
-        // A changed texture reloads in every slot that uses it.
+        if !applied.is_empty() {
+            self.request_sources();
+        }
+        // A changed model reloads the scene; a changed texture, every slot using it.
+        let models: Vec<PathBuf> = self
+            .preset
+            .objects
+            .iter()
+            .filter_map(|o| match &o.shape {
+                crate::preset::Shape::Model { path } => Some(path.clone()),
+                _ => None,
+            })
+            .collect();
+        if asset_changes
+            .iter()
+            .any(|c| models.iter().any(|m| same_file(m, c)))
+        {
+            self.reload_scene();
+        }
         for path in asset_changes {
             let uses: Vec<(usize, crate::scene::material::TextureSlot)> = self
                 .renderer
@@ -608,13 +632,12 @@ impl Running {
                     if d.severity == Severity::Note {
                         continue;
                     }
-                    let text = d
-                        .location
-                        .as_ref()
-                        .and_then(|l| std::fs::read_to_string(&l.file).ok());
-                    errors
-                        .entries
-                        .push(ui::model::ErrorEntry::new(d.clone(), text.as_deref()));
+                    // Excerpts come from texts a loader thread read (see `request_sources`).
+                    let text = d.location.as_ref().and_then(|l| self.sources.get(&l.file));
+                    errors.entries.push(ui::model::ErrorEntry::new(
+                        d.clone(),
+                        text.map(String::as_str),
+                    ));
                 }
             }
         }
@@ -784,6 +807,48 @@ impl Running {
         ]
     }
 
+    /// Reads, on a thread, the files the current diagnostics point into.
+    fn request_sources(&mut self) {
+        let Some(reload) = &self.reload else {
+            return;
+        };
+        let files: Vec<PathBuf> = reload
+            .statuses()
+            .iter()
+            .flat_map(|s| s.diagnostics.iter())
+            .filter_map(|d| d.location.as_ref().map(|l| l.file.clone()))
+            .collect();
+        if files.is_empty() {
+            return;
+        }
+        let sender = self.jobs.0.clone();
+        let proxy = self.proxy.clone();
+        std::thread::spawn(move || {
+            let texts = files
+                .into_iter()
+                .filter_map(|f| std::fs::read_to_string(&f).ok().map(|t| (f, t)))
+                .collect();
+            let _ = sender.send(Job::Sources(texts));
+            let _ = proxy.send_event(Wake::Job);
+        });
+    }
+
+    /// Reloads the scene (a model file changed) on a loader thread; the
+    /// running picture stays until it is ready.
+    fn reload_scene(&mut self) {
+        let preset = self.preset.clone();
+        let sender = self.jobs.0.clone();
+        let proxy = self.proxy.clone();
+        std::thread::spawn(move || {
+            let loaded = crate::render::assemble::load_scene(&preset);
+            let _ = sender.send(Job::Scene {
+                preset: Box::new(preset),
+                loaded,
+            });
+            let _ = proxy.send_event(Wake::Job);
+        });
+    }
+
     /// Pushes the user's tweaks (by name and type) to every renderer.
     fn apply_store(&mut self) {
         for report in self.store.apply(&mut self.renderer) {
@@ -870,6 +935,7 @@ impl Running {
                     // A bad image keeps the current one.
                     Err(e) => log::error!("{e}"),
                 },
+                Job::Sources(texts) => self.sources.extend(texts),
                 Job::Scene { preset, loaded } => match loaded {
                     Ok(loaded) => match Renderer::with_scene(
                         &self.gl,
