@@ -116,14 +116,8 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                             // missing at a line's end. On the same line the
                             // found token is the mistake itself (`float a = 1.0;`
                             // in a struct), and naga's place is right.
-                            let gap_has_newline = bridged.text[..start.min(bridged.text.len())]
-                                .trim_end_matches([' ', '\t'])
-                                .ends_with('\n')
-                                || {
-                                    let head = &bridged.text[..start.min(bridged.text.len())];
-                                    let trimmed = head.trim_end();
-                                    head[trimmed.len()..].contains('\n')
-                                };
+                            let head = &bridged.text[..start.min(bridged.text.len())];
+                            let gap_has_newline = head[head.trim_end().len()..].contains('\n');
                             let missing_semicolon =
                                 expected.contains("Semicolon") && gap_has_newline;
                             let (start, end) = if missing_semicolon {
