@@ -165,7 +165,7 @@ impl ApplicationHandler<Wake> for App {
             return;
         };
         r.finish_jobs();
-        if let Err(e) = r.apply_reloads(&self.proxy) {
+        if let Err(e) = r.apply_reloads() {
             log::error!("{e}");
             if self.options.exit_after_frames.is_some() {
                 self.error = Some(e);
@@ -456,7 +456,7 @@ impl Running {
 
     /// Swaps in programs the reload pipeline finished; reloads the preset
     /// when its file changed.
-    fn apply_reloads(&mut self, proxy: &EventLoopProxy<Wake>) -> anyhow::Result<()> {
+    fn apply_reloads(&mut self) -> anyhow::Result<()> {
         let Some(reload) = &mut self.reload else {
             return Ok(());
         };
@@ -528,31 +528,9 @@ impl Running {
             }
         }
         if preset_changed && let Some(path) = self.preset.source.clone() {
-            match Preset::load(&path) {
-                Ok(p) => self.open_preset(p, proxy)?,
-                // A broken preset save keeps the running picture.
-                Err(e) => log::error!("{e}"),
-            }
+            // Read on a loader thread; a broken preset save keeps the running picture.
+            self.open_preset_file(path);
         }
-        Ok(())
-    }
-
-    /// Replaces the scene with another preset; tweaks made to it earlier in
-    /// the session come back.
-    fn open_preset(&mut self, preset: Preset, proxy: &EventLoopProxy<Wake>) -> anyhow::Result<()> {
-        let mut renderer = build_renderer(&self.gl, &preset)?;
-        renderer.set_profiling(true);
-        self.reload = None;
-        self.store.select(crate::lab::uniforms::preset_key(&preset));
-        for report in self.store.apply(&mut renderer) {
-            log::debug!("{report:?}");
-        }
-        self.renderer = renderer;
-        self.reload = start_reload(&self.renderer, &preset, proxy);
-        self.specs = specs_of(&self.renderer);
-        self.preset = preset;
-        self.window
-            .set_title(&format!("shadelab — {}", self.preset.name));
         Ok(())
     }
 
@@ -735,14 +713,7 @@ impl Running {
             UiAction::SetSplitView(split) => self.set_split(split),
             UiAction::SelectPreset(i) => {
                 if let Some(path) = self.preset_files.get(i).cloned() {
-                    match Preset::load(&path) {
-                        Ok(p) => {
-                            if let Err(e) = self.open_preset(p, &self.proxy.clone()) {
-                                log::error!("{e}");
-                            }
-                        }
-                        Err(e) => log::error!("{e}"),
-                    }
+                    self.open_preset_file(path);
                 }
             }
             UiAction::SetMaterialTexture {
@@ -829,6 +800,26 @@ impl Running {
                 .filter_map(|f| std::fs::read_to_string(&f).ok().map(|t| (f, t)))
                 .collect();
             let _ = sender.send(Job::Sources(texts));
+            let _ = proxy.send_event(Wake::Job);
+        });
+    }
+
+    /// Opens another preset: read and load on a loader thread, assembled in
+    /// `finish_jobs`; the running picture stays until then.
+    fn open_preset_file(&mut self, path: PathBuf) {
+        let sender = self.jobs.0.clone();
+        let proxy = self.proxy.clone();
+        std::thread::spawn(move || {
+            match Preset::load(&path) {
+                Ok(preset) => {
+                    let loaded = crate::render::assemble::load_scene(&preset);
+                    let _ = sender.send(Job::Scene {
+                        preset: Box::new(preset),
+                        loaded,
+                    });
+                }
+                Err(e) => log::error!("{e}"),
+            }
             let _ = proxy.send_event(Wake::Job);
         });
     }
@@ -946,13 +937,21 @@ impl Running {
                     ) {
                         Ok(mut r) => {
                             r.set_profiling(true);
-                            r.camera = self.renderer.camera;
-                            r.light = self.renderer.light;
+                            // The same preset reloaded (a model changed) keeps the view.
+                            if preset.source == self.preset.source {
+                                r.camera = self.renderer.camera;
+                                r.light = self.renderer.light;
+                            }
+                            self.reload = None;
                             self.renderer = r;
                             self.specs = specs_of(&self.renderer);
                             self.reload = start_reload(&self.renderer, &preset, &self.proxy);
+                            self.store.select(crate::lab::uniforms::preset_key(&preset));
                             self.preset = *preset;
+                            self.apply_store();
                             self.set_split(self.split);
+                            self.window
+                                .set_title(&format!("shadelab — {}", self.preset.name));
                         }
                         Err(e) => log::error!("{e}"),
                     },
