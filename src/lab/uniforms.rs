@@ -30,6 +30,7 @@ use crate::glsl::annotate::Annotations;
 use crate::glsl::reflect::ReflectedUniform;
 use crate::preset::Preset;
 use crate::render::Renderer;
+use crate::render::engine::MATERIAL_UNIFORMS;
 use crate::render::semantic::Semantic;
 use crate::render::value::{UniformValue, component_count};
 
@@ -106,20 +107,6 @@ pub struct UniformControl {
     /// The passes whose programs declare it.
     pub passes: Vec<usize>,
 }
-
-/// Names an object's material feeds (docs/UNIFORMS.md, mirrored from the
-/// engine's list, which is private).
-const MATERIAL_UNIFORMS: &[&str] = &[
-    "ambientColor",
-    "diffuseColor",
-    "specularColor",
-    "shininess",
-    "albedo",
-    "metallic",
-    "roughness",
-    "ao",
-    "emissive",
-];
 
 /// The user's values for every preset of a session.
 #[derive(Debug, Clone, Default)]

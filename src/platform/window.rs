@@ -827,7 +827,11 @@ impl Running {
     /// Reloads the scene (a model file changed) on a loader thread; the
     /// running picture stays until it is ready.
     fn reload_scene(&mut self) {
-        let preset = self.preset.clone();
+        self.load_scene_async(self.preset.clone());
+    }
+
+    /// Stage one of a scene load on a thread; `finish_jobs` does stage two.
+    fn load_scene_async(&self, preset: Preset) {
         let sender = self.jobs.0.clone();
         let proxy = self.proxy.clone();
         std::thread::spawn(move || {
@@ -890,16 +894,7 @@ impl Running {
             scale: glam::Vec3::ONE,
         }];
         preset.grid = None;
-        let sender = self.jobs.0.clone();
-        let proxy = self.proxy.clone();
-        std::thread::spawn(move || {
-            let loaded = crate::render::assemble::load_scene(&preset);
-            let _ = sender.send(Job::Scene {
-                preset: Box::new(preset),
-                loaded,
-            });
-            let _ = proxy.send_event(Wake::Job);
-        });
+        self.load_scene_async(preset);
     }
 
     /// Finishes, on the GL thread, what the loader threads prepared.

@@ -711,7 +711,7 @@ impl Renderer {
 }
 
 /// Material uniform names a program may declare (docs/UNIFORMS.md).
-const MATERIAL_UNIFORMS: &[&str] = &[
+pub const MATERIAL_UNIFORMS: &[&str] = &[
     "ambientColor",
     "diffuseColor",
     "specularColor",
