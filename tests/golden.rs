@@ -12,6 +12,9 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+#[path = "support/golden.rs"]
+mod golden_diff;
+
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::render::headless::render_image;
@@ -58,26 +61,11 @@ fn check(gl: &HeadlessGl, name: &str) -> Result<(), String> {
             expected.dimensions()
         ));
     }
-    let mut missing = 0usize;
-    let mut worst = 0i32;
-    let mut diff = vec![0u8; image.rgba.len()];
-    for (i, (a, b)) in image
-        .rgba
-        .chunks(4)
-        .zip(expected.as_raw().chunks(4))
-        .enumerate()
-    {
-        let d = (0..3)
-            .map(|c| (a[c] as i32 - b[c] as i32).abs())
-            .max()
-            .unwrap();
-        worst = worst.max(d);
-        if d > CHANNEL_TOLERANCE {
-            missing += 1;
-        }
-        let v = (d * 8).min(255) as u8;
-        diff[i * 4..i * 4 + 4].copy_from_slice(&[v, v, v, 255]);
-    }
+    let golden_diff::Comparison {
+        missing,
+        worst,
+        diff,
+    } = golden_diff::compare(&image.rgba, expected.as_raw(), 3, CHANNEL_TOLERANCE);
     let fraction = missing as f64 / (SIZE * SIZE) as f64;
     if fraction > MAX_MISSING_FRACTION || worst > MAX_CHANNEL_ERROR {
         let out = root().join("target/golden-diff");

@@ -17,6 +17,9 @@
 //! out here (no absolute paths, no timings), the clock advances a second a
 //! frame so that every animation has finished by the frame that is kept.
 
+#[path = "support/golden.rs"]
+mod golden_diff;
+
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -322,26 +325,11 @@ fn uniform_and_error_panels_match_the_golden_image() {
         })
         .to_rgba8();
     assert_eq!(expected.dimensions(), (WIDTH, HEIGHT), "golden size");
-    let mut missing = 0usize;
-    let mut worst = 0i32;
-    let mut diff = vec![0u8; out.rgba.len()];
-    for (i, (a, b)) in out
-        .rgba
-        .chunks(4)
-        .zip(expected.as_raw().chunks(4))
-        .enumerate()
-    {
-        let d = (0..4)
-            .map(|c| (a[c] as i32 - b[c] as i32).abs())
-            .max()
-            .unwrap();
-        worst = worst.max(d);
-        if d > CHANNEL_TOLERANCE {
-            missing += 1;
-        }
-        let v = (d * 8).min(255) as u8;
-        diff[i * 4..i * 4 + 4].copy_from_slice(&[v, v, v, 255]);
-    }
+    let golden_diff::Comparison {
+        missing,
+        worst,
+        diff,
+    } = golden_diff::compare(&out.rgba, expected.as_raw(), 4, CHANNEL_TOLERANCE);
     let fraction = missing as f64 / (WIDTH * HEIGHT) as f64;
     if fraction > MAX_MISSING_FRACTION || worst > MAX_CHANNEL_ERROR {
         let dir = write_failure(&out.rgba, Some(&diff));
