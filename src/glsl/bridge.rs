@@ -681,12 +681,7 @@ impl<'a> Bridge<'a> {
                 let last = *words.last().unwrap_or(&i);
                 self.replace_keep_lines(t.start, self.toks[last].end, String::new());
             }
-            for (n, &w) in words.iter().enumerate() {
-                let after_defined = n > 0
-                    && (self.toks[words[n - 1]].text(self.src) == "defined"
-                        || (n > 1
-                            && self.toks[words[n - 1]].text(self.src) == "("
-                            && self.toks[words[n - 2]].text(self.src) == "defined"));
+            for &w in &words {
                 if self.toks[w].text(self.src) == "##" {
                     self.unsupported.push(Unsupported {
                         construct: "token pasting (`##`) in a macro (naga's preprocessor lacks it)"
@@ -695,7 +690,6 @@ impl<'a> Bridge<'a> {
                         column: self.toks[w].column,
                     });
                 }
-                let _ = after_defined;
             }
             i = j;
         }
@@ -791,18 +785,12 @@ impl<'a> Bridge<'a> {
                 Item::Declaration { from, to } => {
                     self.declaration(from, to, &mut next_in, &mut next_out, &used_in, &used_out)
                 }
-                Item::Block {
-                    from,
-                    open,
-                    close,
-                    end,
-                } => self.block(from, open, close, end),
+                Item::Block { from, open, close } => self.block(from, open, close),
                 Item::Function {
-                    from,
                     open_paren,
                     close_paren,
                     body,
-                } => self.function(from, open_paren, close_paren, body),
+                } => self.function(open_paren, close_paren, body),
             }
         }
     }
@@ -828,7 +816,6 @@ impl<'a> Bridge<'a> {
                         if j > from && self.t(j - 1) == ")" {
                             let open_paren = (from..j).find(|&q| self.t(q) == "(").unwrap_or(from);
                             item = Some(Item::Function {
-                                from,
                                 open_paren,
                                 close_paren: j - 1,
                                 body: (j, close),
@@ -844,7 +831,6 @@ impl<'a> Bridge<'a> {
                                 from,
                                 open: j,
                                 close,
-                                end: end.min(self.code.len() - 1),
                             });
                             j = end;
                         }
@@ -1285,7 +1271,7 @@ impl<'a> Bridge<'a> {
     }
 
     /// Interface blocks: uniform blocks get a binding; in/out blocks naga cannot model.
-    fn block(&mut self, from: usize, open: usize, close: usize, end: usize) {
+    fn block(&mut self, from: usize, open: usize, close: usize) {
         let kind = (from..open).map(|k| self.t(k)).find(|t| {
             matches!(
                 *t,
@@ -1353,7 +1339,6 @@ impl<'a> Bridge<'a> {
                 }
             }
         }
-        let _ = end;
     }
 
     /// Names unnamed parameters in a prototype and splits sampler parameters.
@@ -1367,13 +1352,13 @@ impl<'a> Bridge<'a> {
         let Some(close) = self.matching(open) else {
             return;
         };
-        self.parameters(open, close, false);
+        self.parameters(open, close);
     }
 
     /// Rewrites a parameter list: unnamed parameters get names, sampler
     /// parameters become a texture plus a sampler. Returns the sampler
     /// parameters declared (for the body's scope).
-    fn parameters(&mut self, open: usize, close: usize, body: bool) -> HashMap<String, SamplerVar> {
+    fn parameters(&mut self, open: usize, close: usize) -> HashMap<String, SamplerVar> {
         let mut scope = HashMap::new();
         let params = self.split_params(open + 1, close);
         for (index, p) in params.iter().enumerate() {
@@ -1434,24 +1419,16 @@ impl<'a> Bridge<'a> {
                 self.unsupported(ty_k, format!("`{ty}` (naga has no such texture type)"));
             }
         }
-        let _ = body;
         scope
     }
 
-    fn function(
-        &mut self,
-        from: usize,
-        open_paren: usize,
-        close_paren: usize,
-        body: (usize, usize),
-    ) {
+    fn function(&mut self, open_paren: usize, close_paren: usize, body: (usize, usize)) {
         let name = open_paren
             .checked_sub(1)
             .map_or("", |k| self.t(k))
             .to_string();
-        let scope = self.parameters(open_paren, close_paren, true);
+        let scope = self.parameters(open_paren, close_paren);
         self.function_body(body, &scope, name == "main");
-        let _ = from;
     }
 
     fn function_body(
@@ -1738,14 +1715,13 @@ enum Item {
         from: usize,
         to: usize,
     },
+    /// A struct or interface block, `from` its first token, `{` at `open`.
     Block {
         from: usize,
         open: usize,
         close: usize,
-        end: usize,
     },
     Function {
-        from: usize,
         open_paren: usize,
         close_paren: usize,
         body: (usize, usize),
