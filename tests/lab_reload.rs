@@ -456,7 +456,7 @@ fn tweaked_values_survive_reloads_failures_and_preset_switches() {
     let mut store = UniformStore::new(&key);
     assert_eq!(lab.centre(), [51, 102, 153, 255], "the @default");
 
-    let controls = store.controls(&lab.renderer, &lab.preset);
+    let controls = store.controls(&lab.renderer);
     let tint = controls.iter().find(|c| c.key.name == "tint").unwrap();
     assert_eq!(tint.key.glsl_type, "vec3");
     assert_eq!(tint.default.as_deref(), Some(&[0.2f32, 0.4, 0.6][..]));

@@ -237,7 +237,7 @@ impl UniformStore {
     /// Every user uniform the renderer's programs declare (numeric ones: a
     /// sampler is not a value), once per (name, type), with its default
     /// and current value.
-    pub fn controls(&self, renderer: &Renderer, preset: &Preset) -> Vec<UniformControl> {
+    pub fn controls(&self, renderer: &Renderer) -> Vec<UniformControl> {
         let mut out: Vec<UniformControl> = Vec::new();
         for (pass, (_, p)) in renderer.programs().enumerate() {
             for r in &p.reflected {
@@ -253,7 +253,8 @@ impl UniformStore {
                     }
                     continue;
                 }
-                let (default, default_source) = default_of(r, preset, &self.base);
+                let (default, default_source) =
+                    default_of(r, renderer.preset_uniforms(), &self.base);
                 let tweak = self.get(&key.name, &key.glsl_type).map(<[f32]>::to_vec);
                 out.push(UniformControl {
                     label: r
@@ -291,7 +292,7 @@ pub fn declared_type(renderer: &Renderer, name: &str) -> Option<&'static str> {
 /// The untweaked value of a uniform and its source (see the module docs).
 pub fn default_of(
     r: &ReflectedUniform,
-    preset: &Preset,
+    preset_uniforms: &BTreeMap<String, Vec<f32>>,
     base: &BTreeMap<String, Vec<f32>>,
 ) -> (Option<Vec<f32>>, DefaultSource) {
     let to_f32 = |v: &Vec<f64>| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
@@ -301,15 +302,10 @@ pub fn default_of(
     if MATERIAL_UNIFORMS.contains(&r.name.as_str()) {
         return (None, DefaultSource::Material);
     }
-    if let Some(v) = preset.uniforms.get(&r.name) {
-        return (Some(v.to_floats()), DefaultSource::Preset);
-    }
-    // The renderer folds `[environment] intensity` in as a preset value.
-    if r.name == "envIntensity" && preset.environment.intensity != 1.0 {
-        return (
-            Some(vec![preset.environment.intensity]),
-            DefaultSource::Preset,
-        );
+    // As the renderer applies them: `[uniforms]` plus the sections it folds
+    // in (`[environment] intensity`, `[shadow]`); see `Renderer::preset_uniforms`.
+    if let Some(v) = preset_uniforms.get(&r.name) {
+        return (Some(v.clone()), DefaultSource::Preset);
     }
     if let Some(v) = &r.annotations.default {
         return (Some(to_f32(v)), DefaultSource::Annotation);
@@ -372,9 +368,14 @@ mod tests {
         )
         .unwrap();
         let base: BTreeMap<String, Vec<f32>> = [("e".to_string(), vec![8.0])].into();
+        let preset_uniforms: BTreeMap<String, Vec<f32>> = preset
+            .uniforms
+            .iter()
+            .map(|(k, v)| (k.clone(), v.to_floats()))
+            .collect();
         let of = |name: &str| {
             let r = uniforms.iter().find(|u| u.name == name).unwrap();
-            default_of(r, &preset, &base)
+            default_of(r, &preset_uniforms, &base)
         };
         assert_eq!(of("a"), (Some(vec![2.0]), DefaultSource::Annotation));
         assert_eq!(of("b"), (Some(vec![3.0]), DefaultSource::Initializer));

@@ -760,11 +760,10 @@ impl Running {
         }
     }
 
-    /// The values the engine sets itself: semantic uniforms and the [shadow] settings.
+    /// The values the engine feeds itself (semantic uniforms).
     fn engine_values(&self) -> Vec<(&'static str, Vec<f32>)> {
         let light = self.renderer.light;
         let (time, frame) = self.renderer.clock();
-        let shadow = &self.preset.shadow;
         vec![
             ("lightDir", light.to_light().to_array().to_vec()),
             ("lightColor", light.color.to_array().to_vec()),
@@ -772,9 +771,6 @@ impl Running {
             ("eyePos", self.renderer.camera.eye().to_array().to_vec()),
             ("time", vec![time]),
             ("frame", vec![frame as f32]),
-            ("shadowBiasMin", vec![shadow.bias_min]),
-            ("shadowBiasMax", vec![shadow.bias_max]),
-            ("shadowPcf", vec![if shadow.pcf { 1.0 } else { 0.0 }]),
         ]
     }
 

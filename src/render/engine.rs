@@ -99,8 +99,6 @@ pub struct Renderer {
     pub env_image: Option<EnvImage>,
     pub camera: OrbitCamera,
     pub light: DirectionalLight,
-    shadow_bias: (f32, f32),
-    shadow_pcf: bool,
     shadow_cull_front: bool,
     frame: u64,
     started: Instant,
@@ -183,8 +181,6 @@ impl Renderer {
                 color: preset.light.color,
                 intensity: preset.light.intensity,
             },
-            shadow_bias: (preset.shadow.bias_min, preset.shadow.bias_max),
-            shadow_pcf: preset.shadow.pcf,
             shadow_cull_front: preset.shadow.cull_front,
             frame: 0,
             started: Instant::now(),
@@ -194,11 +190,21 @@ impl Renderer {
         };
         renderer.camera.far = (renderer.camera.distance + renderer.bounds.bounding_radius() * 4.0)
             .max(renderer.camera.far);
+        // Preset sections that are uniforms by another name; `[uniforms]` wins.
+        let pcf = if preset.shadow.pcf { 1.0 } else { 0.0 };
+        let mut sections = vec![
+            ("shadowBiasMin", preset.shadow.bias_min),
+            ("shadowBiasMax", preset.shadow.bias_max),
+            ("shadowPcf", pcf),
+        ];
         if preset.environment.intensity != 1.0 {
+            sections.push(("envIntensity", preset.environment.intensity));
+        }
+        for (name, value) in sections {
             renderer
                 .preset_uniforms
-                .entry("envIntensity".into())
-                .or_insert(vec![preset.environment.intensity]);
+                .entry(name.into())
+                .or_insert(vec![value]);
         }
         for pass in &preset.passes {
             let built =
@@ -611,21 +617,6 @@ impl Renderer {
                     }
                 }
                 Source::Material(_) | Source::Texture(_) => {}
-            }
-        }
-        // The [shadow] settings, unless the user set the uniforms.
-        let pcf = if self.shadow_pcf { 1.0 } else { 0.0 };
-        for (name, value) in [
-            ("shadowBiasMin", self.shadow_bias.0),
-            ("shadowBiasMax", self.shadow_bias.1),
-            ("shadowPcf", pcf),
-        ] {
-            if let Some(u) = pass.program.table.user(name)
-                && !self.overrides.contains_key(name)
-                && !self.preset_uniforms.contains_key(name)
-            {
-                // SAFETY: the program is current.
-                unsafe { UniformValue::scalar(value).apply(&gl, u.type_name, &u.location) };
             }
         }
     }
