@@ -37,7 +37,7 @@ pub fn lint_tokens(
         stage,
         version,
         compatibility,
-        all: tokens.to_vec(),
+        all: tokens,
         code: active_code(&expanded.text, tokens, bridged),
         out: Vec::new(),
         structs: FastHashSet::default(),
@@ -86,7 +86,7 @@ struct Linter<'a> {
     version: u32,
     /// The fixed-function built-ins exist (GLSL 1.30, or a compatibility profile).
     compatibility: bool,
-    all: Vec<Token>,
+    all: &'a [Token],
     code: Vec<Token>,
     out: Vec<Diagnostic>,
     structs: FastHashSet<String>,
