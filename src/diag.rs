@@ -28,6 +28,8 @@ impl Severity {
 pub enum Origin {
     Naga,
     Lint,
+    /// The typed checker (`glsl::check`).
+    Check,
     Driver,
     Include,
 }
@@ -37,6 +39,7 @@ impl Origin {
         match self {
             Origin::Naga => "naga",
             Origin::Lint => "lint",
+            Origin::Check => "check",
             Origin::Driver => "driver",
             Origin::Include => "include",
         }

@@ -10,6 +10,7 @@ use naga::front::glsl::{Frontend, Options};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 
 use super::bridge::{self, Bridged};
+use super::check;
 use super::lint;
 use super::source::Expanded;
 use super::token;
@@ -60,6 +61,15 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
     let tokens = token::tokenize(&expanded.text);
     let bridged = bridge::bridge_tokens(&expanded.text, &tokens, stage);
     let mut diagnostics = lint::lint_tokens(expanded, &tokens, &bridged, stage);
+    let typed = check::diagnostics(expanded, &tokens, &bridged, stage);
+    // The checker knows where a type goes wrong; naga's validator reports
+    // the same mistake later (at a use, or at the function). Its parse
+    // errors stay: they are positioned at the token.
+    let checker_failed = !typed.errors.is_empty();
+    diagnostics.extend(typed.errors);
+    // naga's validation errors come after every positioned error: their
+    // spans are often a function or an unrelated declaration.
+    let mut late = Vec::new();
     let lint_failed = diagnostics.iter().any(Diagnostic::is_error);
 
     for u in &bridged.unsupported {
@@ -82,8 +92,25 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
     if can_parse {
         match run_naga(&bridged, stage) {
             Ok(m) => module = Some(m),
-            Err(errors) => {
+            Err(failure) => {
                 naga_failed = true;
+                let in_validation = failure.in_validation;
+                let errors = if checker_failed && in_validation {
+                    Vec::new()
+                } else {
+                    failure.errors
+                };
+                // Two parsers that both stop, ours wanting a `;` at a line's
+                // end: the semicolon is missing there, even in a shader
+                // whose other complaints are demoted (unchecked).
+                let mut ours = None;
+                if let Some(semicolon) = &typed.missing_semicolon
+                    && !in_validation
+                    && !errors.is_empty()
+                {
+                    ours = semicolon.location.clone();
+                    diagnostics.push(semicolon.clone());
+                }
                 for (span, message) in errors {
                     if let Some(what) = naga_limitation(&message) {
                         // Valid GLSL that naga cannot type: the driver decides.
@@ -103,6 +130,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                     }
                     let mut d =
                         Diagnostic::error(Origin::Naga, explain(&bridged.user_message(&message)));
+                    let mut is_semicolon = false;
                     match span {
                         Some((start, end)) => {
                             // A missing `;` belongs after the previous token,
@@ -120,15 +148,14 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                             let gap_has_newline = head[head.trim_end().len()..].contains('\n');
                             let missing_semicolon =
                                 expected.contains("Semicolon") && gap_has_newline;
+                            is_semicolon = missing_semicolon;
                             let (start, end) = if missing_semicolon {
                                 let next = bridged
                                     .text
                                     .get(start..end.min(bridged.text.len()))
                                     .unwrap_or("")
                                     .to_string();
-                                let before = bridged.text[..start.min(bridged.text.len())]
-                                    .trim_end()
-                                    .len();
+                                let before = end_of_previous_code(&bridged.text, start);
                                 d.message = if next.trim().is_empty() {
                                     "missing semicolon (`;`)".to_string()
                                 } else {
@@ -162,13 +189,24 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                         d.severity = Severity::Note;
                         d.message = format!("(not blocking: shader is unchecked) {}", d.message);
                     }
-                    diagnostics.push(d);
+                    let same_line = |a: &Option<Location>, b: &Option<Location>| matches!((a, b), (Some(a), Some(b)) if a.file == b.file && a.line == b.line);
+                    if is_semicolon && same_line(&ours, &d.location) {
+                        // The checker said it already, at the same place.
+                        continue;
+                    }
+                    if in_validation && d.is_error() {
+                        late.push(d);
+                    } else {
+                        diagnostics.push(d);
+                    }
                 }
             }
         }
     }
 
     let _ = naga_failed;
+    sort_errors(expanded, &mut diagnostics);
+    diagnostics.extend(late);
     let verdict = if lint_failed || diagnostics.iter().any(Diagnostic::is_error) {
         Verdict::Error
     } else if unchecked {
@@ -191,9 +229,57 @@ thread_local! {
 /// `(span, message)` for each naga error; a span is byte offsets into the bridged text.
 pub type NagaErrors = Vec<(Option<(usize, usize)>, String)>;
 
+/// Why naga did not give a module.
+#[derive(Debug)]
+pub struct NagaFailure {
+    pub errors: NagaErrors,
+    /// The parse succeeded and the validator refused the module.
+    pub in_validation: bool,
+}
+
+impl From<NagaErrors> for NagaFailure {
+    fn from(errors: NagaErrors) -> Self {
+        NagaFailure {
+            errors,
+            in_validation: false,
+        }
+    }
+}
+
+/// Puts the errors in source order (the first error is the one a user
+/// reads first), leaving warnings and notes where the judges put them.
+fn sort_errors(expanded: &Expanded, diagnostics: &mut [Diagnostic]) {
+    let mut order: Vec<Vec<u32>> = vec![Vec::new(); expanded.files.len()];
+    for line in 1..=expanded.map.line_count() as u32 {
+        if let Some(o) = expanded.map.origin(line) {
+            let lines = &mut order[o.file];
+            if lines.len() < o.line as usize {
+                lines.resize(o.line as usize, line);
+            }
+        }
+    }
+    let key = |d: &Diagnostic| {
+        d.location.as_ref().map_or((u32::MAX, 0), |l| {
+            let file = expanded.files.iter().position(|f| f.path == l.file);
+            let line = file
+                .and_then(|f| order[f].get(l.line as usize - 1).copied())
+                .unwrap_or(u32::MAX - 1);
+            (line, l.column)
+        })
+    };
+    let slots: Vec<usize> = (0..diagnostics.len())
+        .filter(|&i| diagnostics[i].is_error())
+        .collect();
+    let mut errors: Vec<Diagnostic> = slots.iter().map(|&i| diagnostics[i].clone()).collect();
+    errors.sort_by_key(key);
+    for (slot, d) in slots.into_iter().zip(errors) {
+        diagnostics[slot] = d;
+    }
+}
+
 /// naga's parse and validation of bridged text, with no lint and no mapping
 /// back (the benchmark's apples-to-apples line against other judges).
-pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErrors> {
+pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFailure> {
     let naga_stage = match stage {
         Stage::Vertex => naga::ShaderStage::Vertex,
         Stage::Fragment => naga::ShaderStage::Fragment,
@@ -211,14 +297,15 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErr
         let module = match parsed {
             Ok(m) => m,
             Err(e) => {
-                return Err(e
-                    .errors
-                    .iter()
-                    .map(|err| {
-                        let span = err.meta.to_range().map(|r| (r.start, r.end));
-                        (span, err.kind.to_string())
-                    })
-                    .collect());
+                return Err(NagaFailure::from(
+                    e.errors
+                        .iter()
+                        .map(|err| {
+                            let span = err.meta.to_range().map(|r| (r.start, r.end));
+                            (span, err.kind.to_string())
+                        })
+                        .collect::<NagaErrors>(),
+                ));
             }
         };
         let mut validator = Validator::new(ValidationFlags::all(), Capabilities::all());
@@ -232,7 +319,10 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErr
                     .filter_map(|(s, _)| s.to_range())
                     .min_by_key(|r| r.end - r.start)
                     .map(|r| (r.start, r.end));
-                Err(vec![(span, error_chain(e.as_inner()))])
+                Err(NagaFailure {
+                    errors: vec![(span, error_chain(e.as_inner()))],
+                    in_validation: true,
+                })
             }
         }
     }));
@@ -246,10 +336,10 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaErr
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(vec![(
+            Err(NagaFailure::from(vec![(
                 None,
                 format!("internal error: naga panicked ({what}); the driver decides"),
-            )])
+            )]))
         }
     }
 }
@@ -346,6 +436,17 @@ fn naga_limitation(message: &str) -> Option<String> {
     let comparison = message.contains("IncompatibleOperands(\"Equal(")
         || message.contains("IncompatibleOperands(\"NotEqual(");
     comparison.then(|| "`==`/`!=` on a struct or an array".to_string())
+}
+
+/// The end of the last code token before `offset`: after white space and
+/// comments, where a missing `;` belongs.
+fn end_of_previous_code(text: &str, offset: usize) -> usize {
+    let offset = offset.min(text.len());
+    token::tokenize(&text[..offset])
+        .iter()
+        .rev()
+        .find(|t| !t.is_trivia())
+        .map_or(0, |t| t.end)
 }
 
 /// The byte offset of `main` in `void main(`, if there is one.

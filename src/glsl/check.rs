@@ -1,0 +1,1318 @@
+//! The typed checker: GLSL 1.30–3.30 types on the syntax tree, and the first
+//! real mistake reported at the expression that is wrong, in GLSL words.
+//!
+//! naga types the bridged GLSL 450 too, but it reports a wrong initializer at
+//! the later use, an overload mismatch as an unknown function, and its types
+//! as Rust debug text. The checker runs first, on the user's own tokens, and
+//! says `cannot initialize 'vec2 n' with a value of type 'vec3'` on the line
+//! of the mistake, with the nearest names for a typo.
+//!
+//! It is deliberately partial: every type it cannot work out is
+//! [`Ty::Unknown`], which satisfies every rule, so the checker is silent
+//! rather than wrong. naga and the driver stay the judges of the rest.
+
+use std::collections::HashMap;
+use std::fmt;
+
+use super::bridge::Bridged;
+use super::builtins::{self, Builtin};
+use super::preprocess::{self, PpToken};
+use super::source::Expanded;
+use super::syntax;
+use super::syntax::{
+    ArraySize, BinOp, Callee, Declaration, Expr, ExprKind, External, Function, Span, Stmt,
+    TypeKind, TypeSpec, UnOp, Unit,
+};
+use super::token::Token;
+use super::validate::user_location;
+use crate::diag::{Diagnostic, Origin};
+use crate::stage::Stage;
+
+/// A scalar kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scalar {
+    Float,
+    Int,
+    Uint,
+    Bool,
+}
+
+impl Scalar {
+    fn prefix(self) -> &'static str {
+        match self {
+            Scalar::Float => "",
+            Scalar::Int => "i",
+            Scalar::Uint => "u",
+            Scalar::Bool => "b",
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Scalar::Float => "float",
+            Scalar::Int => "int",
+            Scalar::Uint => "uint",
+            Scalar::Bool => "bool",
+        }
+    }
+}
+
+/// A GLSL type, as far as the checker models it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Ty<'t> {
+    Void,
+    Scalar(Scalar),
+    Vector(Scalar, u8),
+    /// Columns, rows.
+    Matrix(u8, u8),
+    Sampler(&'t str),
+    /// Index into the checker's struct table, with its name.
+    Struct(u32, &'t str),
+    /// Element type and size (`None` when unsized or not a known constant).
+    Array(Box<Ty<'t>>, Option<u64>),
+    /// Anything the checker does not model: it satisfies every rule.
+    Unknown,
+}
+
+impl fmt::Display for Ty<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Ty::Void => write!(f, "void"),
+            Ty::Scalar(s) => write!(f, "{}", s.name()),
+            Ty::Vector(s, n) => write!(f, "{}vec{n}", s.prefix()),
+            Ty::Matrix(c, r) if c == r => write!(f, "mat{c}"),
+            Ty::Matrix(c, r) => write!(f, "mat{c}x{r}"),
+            Ty::Sampler(name) | Ty::Struct(_, name) => write!(f, "{name}"),
+            Ty::Array(e, Some(n)) => write!(f, "{e}[{n}]"),
+            Ty::Array(e, None) => write!(f, "{e}[]"),
+            Ty::Unknown => write!(f, "?"),
+        }
+    }
+}
+
+impl<'t> Ty<'t> {
+    /// The type a built-in type name stands for.
+    pub fn builtin(name: &'t str) -> Option<Ty<'t>> {
+        let scalar = |c: &str| match c {
+            "" => Some(Scalar::Float),
+            "i" => Some(Scalar::Int),
+            "u" => Some(Scalar::Uint),
+            "b" => Some(Scalar::Bool),
+            _ => None,
+        };
+        Some(match name {
+            "void" => Ty::Void,
+            "float" => Ty::Scalar(Scalar::Float),
+            "int" => Ty::Scalar(Scalar::Int),
+            "uint" => Ty::Scalar(Scalar::Uint),
+            "bool" => Ty::Scalar(Scalar::Bool),
+            _ if name.contains("sampler") => Ty::Sampler(name),
+            _ => {
+                if let Some(at) = name.find("vec") {
+                    let s = scalar(&name[..at])?;
+                    let n: u8 = name[at + 3..].parse().ok()?;
+                    return (2..=4).contains(&n).then_some(Ty::Vector(s, n));
+                }
+                let dims = name.strip_prefix("mat")?;
+                let (c, r) = match dims.split_once('x') {
+                    Some((c, r)) => (c.parse().ok()?, r.parse().ok()?),
+                    None => {
+                        let n: u8 = dims.parse().ok()?;
+                        (n, n)
+                    }
+                };
+                if !(2..=4).contains(&c) || !(2..=4).contains(&r) {
+                    return None;
+                }
+                Ty::Matrix(c, r)
+            }
+        })
+    }
+
+    fn is_unknown(&self) -> bool {
+        match self {
+            Ty::Unknown => true,
+            Ty::Array(e, _) => e.is_unknown(),
+            _ => false,
+        }
+    }
+
+    /// Scalar kind of a scalar or vector (matrices are float).
+    pub fn scalar(&self) -> Option<Scalar> {
+        match self {
+            Ty::Scalar(s) | Ty::Vector(s, _) => Some(*s),
+            Ty::Matrix(..) => Some(Scalar::Float),
+            _ => None,
+        }
+    }
+
+    /// How many scalars a constructor argument contributes.
+    fn components(&self) -> Option<u32> {
+        match self {
+            Ty::Scalar(_) => Some(1),
+            Ty::Vector(_, n) => Some(u32::from(*n)),
+            Ty::Matrix(c, r) => Some(u32::from(*c) * u32::from(*r)),
+            _ => None,
+        }
+    }
+
+    fn with_scalar(&self, s: Scalar) -> Ty<'t> {
+        match self {
+            Ty::Scalar(_) => Ty::Scalar(s),
+            Ty::Vector(_, n) => Ty::Vector(s, *n),
+            other => other.clone(),
+        }
+    }
+}
+
+/// Whether a value of `from` may initialize or be passed as `to`, with
+/// GLSL 1.30–3.30's implicit conversions (int and uint to float).
+pub fn converts(from: &Ty, to: &Ty) -> bool {
+    if from.is_unknown() || to.is_unknown() || from == to {
+        return true;
+    }
+    match (from, to) {
+        (Ty::Scalar(a), Ty::Scalar(Scalar::Float))
+        | (Ty::Vector(a, _), Ty::Vector(Scalar::Float, _))
+            if matches!(a, Scalar::Int | Scalar::Uint) =>
+        {
+            from.with_scalar(Scalar::Float) == *to
+        }
+        // int ↔ uint is the lint's rule ("implicit int↔uint"), with its own message.
+        (Ty::Scalar(Scalar::Int | Scalar::Uint), Ty::Scalar(Scalar::Int | Scalar::Uint)) => true,
+        (Ty::Vector(Scalar::Int | Scalar::Uint, n), Ty::Vector(Scalar::Int | Scalar::Uint, m)) => {
+            n == m
+        }
+        (Ty::Array(a, n), Ty::Array(b, m)) => {
+            converts(a, b)
+                && a.is_unknown() == b.is_unknown()
+                && (n.is_none() || m.is_none() || n == m)
+        }
+        _ => false,
+    }
+}
+
+/// One finding of the checker, on token indices of the preprocessed stream.
+#[derive(Debug, Clone)]
+pub struct Finding {
+    pub span: Span,
+    pub message: String,
+    pub notes: Vec<String>,
+}
+
+#[derive(Debug, Clone)]
+struct Var<'t> {
+    ty: Ty<'t>,
+}
+
+#[derive(Debug, Clone)]
+struct StructInfo<'t> {
+    members: Vec<(&'t str, Ty<'t>)>,
+}
+
+#[derive(Debug, Clone)]
+struct Signature<'t> {
+    params: Vec<Ty<'t>>,
+    ret: Ty<'t>,
+}
+
+/// What the checker found in an expanded shader, at the user's lines.
+#[derive(Debug, Default)]
+pub struct Checked {
+    /// Type errors. Empty when the shader cannot be read this far (no
+    /// `#version`, a construct the parser does not model, a geometry
+    /// shader): naga and the driver judge it.
+    pub errors: Vec<Diagnostic>,
+    /// A `;` the parser needed at a line's end: a missing semicolon, unless
+    /// the parser met something it does not model. The caller reports it
+    /// only when naga's parser also fails.
+    pub missing_semicolon: Option<Diagnostic>,
+}
+
+pub fn diagnostics(
+    expanded: &Expanded,
+    tokens: &[Token],
+    bridged: &Bridged,
+    stage: Stage,
+) -> Checked {
+    let mut out = Checked::default();
+    if bridged.version.is_none() || stage == Stage::Geometry {
+        return out;
+    }
+    let Ok(pp) = preprocess::preprocess(&expanded.text, tokens, &bridged.defines) else {
+        return out;
+    };
+    let unit = match syntax::parse(&pp) {
+        Ok(unit) => unit,
+        Err(stop) => {
+            out.missing_semicolon = missing_semicolon(expanded, &pp, stop);
+            return out;
+        }
+    };
+    out.errors = check(&unit, stage)
+        .into_iter()
+        .map(|f| {
+            let first = &pp[f.span.lo as usize];
+            let last = &pp[(f.span.hi as usize)
+                .saturating_sub(1)
+                .max(f.span.lo as usize)];
+            let length = if last.line == first.line && !first.from_macro && !last.from_macro {
+                last.offset + last.text.len() - first.offset
+            } else {
+                first.text.len()
+            };
+            let mut d = Diagnostic::error(Origin::Check, f.message)
+                .at(user_location(expanded, first.line, first.column))
+                .with_length(length as u32);
+            d.notes = f.notes;
+            d
+        })
+        .collect();
+    out
+}
+
+/// A parse that stopped wanting `;` before a token on a later line: the
+/// semicolon belongs at the end of the previous token, on the user's line.
+fn missing_semicolon(
+    expanded: &Expanded,
+    pp: &[PpToken],
+    stop: syntax::Stop,
+) -> Option<Diagnostic> {
+    if stop.expected != Some(";") {
+        return None;
+    }
+    let at = stop.at as usize;
+    let prev = pp.get(at.checked_sub(1)?)?;
+    let next = pp.get(at);
+    if prev.from_macro || next.is_some_and(|n| n.from_macro || n.line == prev.line) {
+        return None;
+    }
+    let column = prev.column + prev.text.len() as u32;
+    let message = match next {
+        Some(n) => format!("missing semicolon (`;`) before `{}`", n.text),
+        None => "missing semicolon (`;`) at the end".to_string(),
+    };
+    Some(Diagnostic::error(Origin::Check, message).at(user_location(expanded, prev.line, column)))
+}
+
+/// Checks a parsed shader.
+pub fn check<'t>(unit: &Unit<'t>, stage: Stage) -> Vec<Finding> {
+    let mut c = Checker {
+        stage,
+        structs: Vec::new(),
+        struct_names: Vec::new(),
+        scopes: vec![Vec::new()],
+        functions: HashMap::new(),
+        findings: Vec::new(),
+        ret: None,
+    };
+    c.builtin_variables();
+    c.collect_functions(unit);
+    for item in &unit.items {
+        match item {
+            External::Declaration(d) => c.declaration(d, true),
+            External::Function(f) => c.function(f),
+            External::Block(b) => {
+                let members = c.members(&b.members);
+                match &b.instance {
+                    Some(inst) => {
+                        let id = c.structs.len() as u32;
+                        c.structs.push(StructInfo { members });
+                        let ty = c.arrayed(Ty::Struct(id, b.name.0), &inst.array);
+                        c.declare(inst.name, ty);
+                    }
+                    None => {
+                        for (name, ty) in members {
+                            c.declare(name, ty);
+                        }
+                    }
+                }
+            }
+            External::Other(_) => {}
+        }
+    }
+    c.findings
+}
+
+struct Checker<'t> {
+    stage: Stage,
+    structs: Vec<StructInfo<'t>>,
+    /// Struct names in scope, innermost last.
+    struct_names: Vec<(&'t str, u32)>,
+    scopes: Vec<Vec<(&'t str, Var<'t>)>>,
+    functions: HashMap<&'t str, Vec<Signature<'t>>>,
+    findings: Vec<Finding>,
+    /// The return type and name of the function being checked.
+    ret: Option<(Ty<'t>, &'t str)>,
+}
+
+impl<'t> Checker<'t> {
+    fn error(&mut self, span: Span, message: impl Into<String>) {
+        self.findings.push(Finding {
+            span,
+            message: message.into(),
+            notes: Vec::new(),
+        });
+    }
+
+    fn declare(&mut self, name: &'t str, ty: Ty<'t>) {
+        if let Some(scope) = self.scopes.last_mut() {
+            scope.push((name, Var { ty }));
+        }
+    }
+
+    fn lookup(&self, name: &str) -> Option<&Var<'t>> {
+        self.scopes
+            .iter()
+            .rev()
+            .find_map(|s| s.iter().rev().find(|(n, _)| *n == name).map(|(_, v)| v))
+    }
+
+    fn builtin_variables(&mut self) {
+        let vec4 = Ty::Vector(Scalar::Float, 4);
+        let float = Ty::Scalar(Scalar::Float);
+        let int = Ty::Scalar(Scalar::Int);
+        let mut vars: Vec<(&'static str, Ty<'t>)> =
+            vec![("gl_ClipDistance", Ty::Array(Box::new(float.clone()), None))];
+        match self.stage {
+            Stage::Vertex => vars.extend([
+                ("gl_Position", vec4.clone()),
+                ("gl_PointSize", float.clone()),
+                ("gl_VertexID", int.clone()),
+                ("gl_InstanceID", int.clone()),
+            ]),
+            Stage::Fragment => vars.extend([
+                ("gl_FragCoord", vec4.clone()),
+                ("gl_FrontFacing", Ty::Scalar(Scalar::Bool)),
+                ("gl_PointCoord", Ty::Vector(Scalar::Float, 2)),
+                ("gl_FragDepth", float.clone()),
+                ("gl_FragColor", vec4.clone()),
+                ("gl_FragData", Ty::Array(Box::new(vec4), None)),
+                ("gl_PrimitiveID", int),
+            ]),
+            Stage::Geometry => {}
+        }
+        for (name, ty) in vars {
+            self.declare(name, ty);
+        }
+    }
+
+    fn struct_id(&self, name: &str) -> Option<u32> {
+        self.struct_names
+            .iter()
+            .rev()
+            .find(|(n, _)| *n == name)
+            .map(|(_, id)| *id)
+    }
+
+    fn const_size(&self, size: &ArraySize<'t>) -> Option<u64> {
+        size.size.as_ref().and_then(|e| self.const_int(e))
+    }
+
+    /// An integer constant expression's value, for array sizes.
+    fn const_int(&self, e: &Expr<'t>) -> Option<u64> {
+        match &e.kind {
+            ExprKind::Int(v) | ExprKind::Uint(v) => Some(*v),
+            ExprKind::Binary(op, a, b) => {
+                let (a, b) = (self.const_int(a)?, self.const_int(b)?);
+                match op {
+                    BinOp::Add => a.checked_add(b),
+                    BinOp::Sub => a.checked_sub(b),
+                    BinOp::Mul => a.checked_mul(b),
+                    BinOp::Div => a.checked_div(b),
+                    _ => None,
+                }
+            }
+            _ => None,
+        }
+    }
+
+    fn arrayed(&self, mut ty: Ty<'t>, sizes: &[ArraySize<'t>]) -> Ty<'t> {
+        for size in sizes.iter().rev() {
+            ty = Ty::Array(Box::new(ty), self.const_size(size));
+        }
+        ty
+    }
+
+    /// The type a type specifier names; a struct definition is declared.
+    fn type_of(&mut self, spec: &TypeSpec<'t>) -> Ty<'t> {
+        let base = match &spec.kind {
+            TypeKind::Named(name) => match Ty::builtin(name) {
+                Some(t) => t,
+                None => match self.struct_id(name) {
+                    Some(id) => Ty::Struct(id, name),
+                    None => Ty::Unknown,
+                },
+            },
+            TypeKind::Struct(def) => {
+                let members = self.members(&def.members);
+                let id = self.structs.len() as u32;
+                let name = def.name.map_or("struct", |(n, _)| n);
+                self.structs.push(StructInfo { members });
+                if let Some((n, _)) = def.name {
+                    self.struct_names.push((n, id));
+                }
+                Ty::Struct(id, name)
+            }
+        };
+        self.arrayed(base, &spec.array)
+    }
+
+    fn members(&mut self, decls: &[Declaration<'t>]) -> Vec<(&'t str, Ty<'t>)> {
+        let mut out = Vec::new();
+        for d in decls {
+            let base = self.type_of(&d.ty);
+            for decl in &d.declarators {
+                out.push((decl.name, self.arrayed(base.clone(), &decl.array)));
+            }
+        }
+        out
+    }
+
+    /// Every function's signatures before any body, so that a call before a
+    /// prototype is not mistaken for an unknown function (the driver judges order).
+    fn collect_functions(&mut self, unit: &Unit<'t>) {
+        for item in &unit.items {
+            match item {
+                External::Function(f) => {
+                    let params = f
+                        .params
+                        .iter()
+                        .map(|p| {
+                            let base = self.type_of(&p.ty);
+                            self.arrayed(base, &p.array)
+                        })
+                        .collect();
+                    let ret = self.type_of(&f.ret);
+                    let sigs = self.functions.entry(f.name).or_default();
+                    if !sigs.iter().any(|s: &Signature| s.params == params) {
+                        sigs.push(Signature { params, ret });
+                    }
+                }
+                External::Declaration(d) => {
+                    // Struct types used in signatures must exist first.
+                    if let TypeKind::Struct(_) = d.ty.kind {
+                        self.type_of(&d.ty);
+                    }
+                }
+                _ => {}
+            }
+        }
+        // The struct table is rebuilt in order by the main pass.
+        self.structs.clear();
+        self.struct_names.clear();
+    }
+
+    fn declaration(&mut self, d: &Declaration<'t>, global: bool) {
+        let base = self.type_of(&d.ty);
+        for decl in &d.declarators {
+            let mut ty = self.arrayed(base.clone(), &decl.array);
+            if let Some(init) = &decl.init {
+                let value = self.expr(init);
+                // An unsized array takes its size from the initializer.
+                if let (Ty::Array(e, None), Ty::Array(_, Some(n))) = (&ty, &value) {
+                    ty = Ty::Array(e.clone(), Some(*n));
+                }
+                let uniform = d.qualifiers.has("uniform");
+                if !uniform && !converts(&value, &ty) {
+                    let span = init.span;
+                    self.error(
+                        span,
+                        format!(
+                            "cannot initialize '{} {}' with a value of type '{}'",
+                            ty, decl.name, value
+                        ),
+                    );
+                }
+            }
+            let _ = global;
+            self.declare(decl.name, ty);
+        }
+    }
+
+    fn function(&mut self, f: &Function<'t>) {
+        let ret = self.type_of(&f.ret);
+        let Some(body) = &f.body else {
+            return;
+        };
+        self.scopes.push(Vec::new());
+        for p in &f.params {
+            let base = self.type_of(&p.ty);
+            let ty = self.arrayed(base, &p.array);
+            if let Some((name, _)) = p.name {
+                self.declare(name, ty);
+            }
+        }
+        self.ret = Some((ret, f.name));
+        let structs = self.struct_names.len();
+        for s in body {
+            self.statement(s);
+        }
+        self.struct_names.truncate(structs);
+        self.ret = None;
+        self.scopes.pop();
+    }
+
+    fn block(&mut self, body: &[Stmt<'t>]) {
+        self.scopes.push(Vec::new());
+        let structs = self.struct_names.len();
+        for s in body {
+            self.statement(s);
+        }
+        self.struct_names.truncate(structs);
+        self.scopes.pop();
+    }
+
+    fn condition(&mut self, e: &Expr<'t>, what: &str) {
+        let ty = self.expr(e);
+        if !ty.is_unknown() && ty != Ty::Scalar(Scalar::Bool) {
+            self.error(
+                e.span,
+                format!("the condition of {what} must be a 'bool', not '{ty}'"),
+            );
+        }
+    }
+
+    fn statement(&mut self, s: &Stmt<'t>) {
+        match s {
+            Stmt::Declaration(d) => self.declaration(d, false),
+            Stmt::Expr(e) => {
+                self.expr(e);
+            }
+            Stmt::Block(body) => self.block(body),
+            Stmt::If {
+                cond,
+                then,
+                otherwise,
+            } => {
+                self.condition(cond, "'if'");
+                self.block(std::slice::from_ref(then));
+                if let Some(o) = otherwise {
+                    self.block(std::slice::from_ref(o));
+                }
+            }
+            Stmt::For {
+                init,
+                cond,
+                step,
+                body,
+            } => {
+                self.scopes.push(Vec::new());
+                if let Some(i) = init {
+                    self.statement(i);
+                }
+                if let Some(c) = cond {
+                    self.condition(c, "'for'");
+                }
+                if let Some(st) = step {
+                    self.expr(st);
+                }
+                self.block(std::slice::from_ref(body));
+                self.scopes.pop();
+            }
+            Stmt::While { cond, body } => {
+                self.condition(cond, "'while'");
+                self.block(std::slice::from_ref(body));
+            }
+            Stmt::DoWhile { body, cond } => {
+                self.block(std::slice::from_ref(body));
+                self.condition(cond, "'do-while'");
+            }
+            Stmt::Switch { selector, body } => {
+                self.expr(selector);
+                self.block(body);
+            }
+            Stmt::Case(Some(e), _) => {
+                self.expr(e);
+            }
+            Stmt::Return(value, span) => {
+                let Some((ret, name)) = self.ret.clone() else {
+                    return;
+                };
+                match value {
+                    Some(e) => {
+                        let ty = self.expr(e);
+                        if ret == Ty::Void {
+                            self.error(
+                                e.span,
+                                format!("'{name}' returns void, so 'return' cannot give a value"),
+                            );
+                        } else if !converts(&ty, &ret) {
+                            self.error(
+                                e.span,
+                                format!(
+                                    "cannot return a value of type '{ty}' from '{name}', which returns '{ret}'"
+                                ),
+                            );
+                        }
+                    }
+                    None if ret != Ty::Void && !ret.is_unknown() => {
+                        self.error(
+                            *span,
+                            format!("'{name}' must return a value of type '{ret}'"),
+                        );
+                    }
+                    None => {}
+                }
+            }
+            Stmt::Case(None, _)
+            | Stmt::Break(_)
+            | Stmt::Continue(_)
+            | Stmt::Discard(_)
+            | Stmt::Empty => {}
+        }
+    }
+
+    /// The type of an expression; errors are reported and give `Unknown`,
+    /// so one mistake is reported once.
+    fn expr(&mut self, e: &Expr<'t>) -> Ty<'t> {
+        match &e.kind {
+            ExprKind::Int(_) => Ty::Scalar(Scalar::Int),
+            ExprKind::Uint(_) => Ty::Scalar(Scalar::Uint),
+            ExprKind::Float => Ty::Scalar(Scalar::Float),
+            ExprKind::Bool => Ty::Scalar(Scalar::Bool),
+            ExprKind::Ident(name) => self.identifier(name, e.span),
+            ExprKind::Unary(op, operand) => {
+                let ty = self.expr(operand);
+                self.unary(*op, ty, e.span)
+            }
+            ExprKind::Binary(op, a, b) => {
+                let ta = self.expr(a);
+                let tb = self.expr(b);
+                self.binary(*op, ta, tb, e.span)
+            }
+            ExprKind::Assign(op, target, value) => {
+                let tt = self.expr(target);
+                let tv = self.expr(value);
+                let result = match op {
+                    Some(op) => self.binary(*op, tt.clone(), tv, e.span),
+                    None => tv,
+                };
+                if !converts(&result, &tt) {
+                    let what = match &target.kind {
+                        ExprKind::Ident(n) => format!("'{n}'"),
+                        _ => "the target".to_string(),
+                    };
+                    self.error(
+                        value.span,
+                        format!(
+                            "cannot assign a value of type '{result}' to {what} of type '{tt}'"
+                        ),
+                    );
+                }
+                tt
+            }
+            ExprKind::Ternary(cond, a, b) => {
+                self.condition(cond, "'?:'");
+                let ta = self.expr(a);
+                let tb = self.expr(b);
+                if converts(&tb, &ta) {
+                    if ta.is_unknown() { tb } else { ta }
+                } else if converts(&ta, &tb) {
+                    tb
+                } else {
+                    self.error(
+                        e.span,
+                        format!("the two sides of '?:' have different types, '{ta}' and '{tb}'"),
+                    );
+                    Ty::Unknown
+                }
+            }
+            ExprKind::Comma(a, b) => {
+                self.expr(a);
+                self.expr(b)
+            }
+            ExprKind::Index(base, index) => {
+                let tb = self.expr(base);
+                let ti = self.expr(index);
+                if !ti.is_unknown() && !matches!(ti, Ty::Scalar(Scalar::Int | Scalar::Uint)) {
+                    self.error(
+                        index.span,
+                        format!("an index must be an 'int' or 'uint', not '{ti}'"),
+                    );
+                }
+                match tb {
+                    Ty::Array(elem, _) => *elem,
+                    Ty::Vector(s, _) => Ty::Scalar(s),
+                    Ty::Matrix(_, r) => Ty::Vector(Scalar::Float, r),
+                    Ty::Scalar(_) => {
+                        self.error(base.span, format!("cannot index a value of type '{tb}'"));
+                        Ty::Unknown
+                    }
+                    _ => Ty::Unknown,
+                }
+            }
+            ExprKind::Length(base) => {
+                self.expr(base);
+                Ty::Scalar(Scalar::Int)
+            }
+            ExprKind::Field(base, name, at) => {
+                let tb = self.expr(base);
+                let span = Span {
+                    lo: *at,
+                    hi: *at + 1,
+                };
+                self.field(tb, name, span)
+            }
+            ExprKind::Call { callee, args } => self.call(callee, args, e.span),
+        }
+    }
+
+    fn identifier(&mut self, name: &'t str, span: Span) -> Ty<'t> {
+        if let Some(v) = self.lookup(name) {
+            return v.ty.clone();
+        }
+        if name.starts_with("gl_") {
+            // Built-in variables and constants the checker does not list:
+            // the lint and naga judge them.
+            return if name.starts_with("gl_Max") {
+                Ty::Scalar(Scalar::Int)
+            } else {
+                Ty::Unknown
+            };
+        }
+        let candidates: Vec<&str> = self
+            .scopes
+            .iter()
+            .flat_map(|s| s.iter().map(|(n, _)| *n))
+            .collect();
+        let mut message = format!("unknown identifier '{name}'");
+        if let Some(best) = nearest(name, candidates.iter().copied()) {
+            message += &format!("; did you mean '{best}'?");
+        }
+        self.error(span, message);
+        Ty::Unknown
+    }
+
+    fn field(&mut self, base: Ty<'t>, name: &'t str, span: Span) -> Ty<'t> {
+        match base {
+            Ty::Vector(s, n) => match swizzle(name, n) {
+                Ok(1) => Ty::Scalar(s),
+                Ok(len) => Ty::Vector(s, len),
+                Err(SwizzleError::PastSize(c)) => {
+                    self.error(
+                        span,
+                        format!(
+                            "'{c}' in '.{name}' is past the end of a '{base}', which has {n} components"
+                        ),
+                    );
+                    Ty::Unknown
+                }
+                Err(SwizzleError::NotASwizzle) => {
+                    self.error(span, format!("'{base}' has no field '{name}'"));
+                    Ty::Unknown
+                }
+            },
+            Ty::Struct(id, sname) => {
+                let info = &self.structs[id as usize];
+                if let Some((_, ty)) = info.members.iter().find(|(m, _)| *m == name) {
+                    return ty.clone();
+                }
+                let names: Vec<&str> = info.members.iter().map(|(m, _)| *m).collect();
+                let mut message = format!("'{sname}' has no member '{name}'");
+                if let Some(best) = nearest(name, names.into_iter()) {
+                    message += &format!("; did you mean '{best}'?");
+                }
+                self.error(span, message);
+                Ty::Unknown
+            }
+            _ => Ty::Unknown,
+        }
+    }
+
+    fn unary(&mut self, op: UnOp, ty: Ty<'t>, span: Span) -> Ty<'t> {
+        if ty.is_unknown() {
+            return Ty::Unknown;
+        }
+        let ok = match op {
+            UnOp::Not => ty == Ty::Scalar(Scalar::Bool),
+            UnOp::BitNot => {
+                matches!(ty.scalar(), Some(Scalar::Int | Scalar::Uint))
+                    && !matches!(ty, Ty::Matrix(..))
+            }
+            _ => matches!(
+                ty.scalar(),
+                Some(Scalar::Float | Scalar::Int | Scalar::Uint)
+            ),
+        };
+        if ok {
+            ty
+        } else {
+            let symbol = match op {
+                UnOp::Neg => "-",
+                UnOp::Plus => "+",
+                UnOp::Not => "!",
+                UnOp::BitNot => "~",
+                UnOp::PreInc | UnOp::PostInc => "++",
+                UnOp::PreDec | UnOp::PostDec => "--",
+            };
+            self.error(span, format!("'{symbol}' cannot take '{ty}'"));
+            Ty::Unknown
+        }
+    }
+
+    fn binary(&mut self, op: BinOp, a: Ty<'t>, b: Ty<'t>, span: Span) -> Ty<'t> {
+        if a.is_unknown() || b.is_unknown() {
+            return match op {
+                BinOp::Less
+                | BinOp::Greater
+                | BinOp::LessEq
+                | BinOp::GreaterEq
+                | BinOp::Eq
+                | BinOp::NotEq
+                | BinOp::And
+                | BinOp::Or
+                | BinOp::Xor => Ty::Scalar(Scalar::Bool),
+                _ => Ty::Unknown,
+            };
+        }
+        match binary_type(op, &a, &b) {
+            BinaryType::Ok(t) => t,
+            // Mixing int and uint is the lint's rule, with its own message.
+            BinaryType::Signedness => Ty::Unknown,
+            BinaryType::Bad => {
+                self.error(
+                    span,
+                    format!("'{}' cannot take '{a}' and '{b}'", op.symbol()),
+                );
+                Ty::Unknown
+            }
+        }
+    }
+
+    fn call(&mut self, callee: &Callee<'t>, args: &[Expr<'t>], span: Span) -> Ty<'t> {
+        let types: Vec<Ty<'t>> = args.iter().map(|a| self.expr(a)).collect();
+        match callee {
+            Callee::Array(spec) => {
+                let ty = self.type_of(spec);
+                let Ty::Array(elem, size) = ty else {
+                    return Ty::Unknown;
+                };
+                if let Some(n) = size
+                    && n != types.len() as u64
+                {
+                    self.error(
+                        span,
+                        format!("'{elem}[{n}](...)' needs {n} elements, got {}", types.len()),
+                    );
+                    return Ty::Unknown;
+                }
+                for (arg, t) in args.iter().zip(&types) {
+                    if !converts(t, &elem) {
+                        self.error(
+                            arg.span,
+                            format!("an element of '{elem}[]' cannot be a '{t}'"),
+                        );
+                        return Ty::Unknown;
+                    }
+                }
+                Ty::Array(elem, Some(types.len() as u64))
+            }
+            Callee::Name(name, at) => {
+                let name_span = Span {
+                    lo: *at,
+                    hi: *at + 1,
+                };
+                if let Some(ty) = Ty::builtin(name) {
+                    return self.constructor(ty, args, &types, span);
+                }
+                if let Some(id) = self.struct_id(name) {
+                    return self.struct_constructor(id, name, args, &types, span);
+                }
+                if let Some(sigs) = self.functions.get(name).cloned() {
+                    return self.user_call(name, &sigs, &types, span);
+                }
+                if let Some(b) = builtins::lookup(name) {
+                    return self.builtin_call(name, b, &types, span);
+                }
+                if builtins::is_known_name(name) || name.starts_with("gl_") {
+                    return Ty::Unknown;
+                }
+                let mut candidates: Vec<&str> = builtins::names().collect();
+                candidates.extend(self.functions.keys().copied());
+                let mut message = format!("unknown function '{name}'");
+                if let Some(best) = nearest(name, candidates.into_iter()) {
+                    message += &format!("; did you mean '{best}'?");
+                }
+                self.error(name_span, message);
+                Ty::Unknown
+            }
+        }
+    }
+
+    fn constructor(
+        &mut self,
+        ty: Ty<'t>,
+        args: &[Expr<'t>],
+        types: &[Ty<'t>],
+        span: Span,
+    ) -> Ty<'t> {
+        if types.iter().any(Ty::is_unknown) {
+            return ty;
+        }
+        let Some(needed) = ty.components() else {
+            return if matches!(ty, Ty::Sampler(_) | Ty::Void) {
+                Ty::Unknown
+            } else {
+                ty
+            };
+        };
+        for (arg, t) in args.iter().zip(types) {
+            if t.components().is_none() {
+                self.error(arg.span, format!("'{ty}(...)' cannot take a '{t}'"));
+                return Ty::Unknown;
+            }
+        }
+        if types.is_empty() {
+            self.error(span, format!("'{ty}(...)' needs arguments"));
+            return Ty::Unknown;
+        }
+        // One scalar fills a vector or a matrix's diagonal; one matrix
+        // converts to another; a scalar takes a vector's first component.
+        if types.len() == 1 {
+            return ty;
+        }
+        if matches!(ty, Ty::Scalar(_)) {
+            return ty;
+        }
+        let got: u32 = types.iter().filter_map(Ty::components).sum();
+        if got < needed {
+            self.error(
+                span,
+                format!("'{ty}(...)' needs {needed} components, got {got}"),
+            );
+            return Ty::Unknown;
+        }
+        ty
+    }
+
+    fn struct_constructor(
+        &mut self,
+        id: u32,
+        name: &'t str,
+        args: &[Expr<'t>],
+        types: &[Ty<'t>],
+        span: Span,
+    ) -> Ty<'t> {
+        let members = self.structs[id as usize].members.clone();
+        if members.len() != types.len() {
+            self.error(
+                span,
+                format!(
+                    "'{name}(...)' needs {} arguments, one per member, got {}",
+                    members.len(),
+                    types.len()
+                ),
+            );
+            return Ty::Unknown;
+        }
+        for ((arg, t), (m, mt)) in args.iter().zip(types).zip(&members) {
+            if !converts(t, mt) {
+                self.error(
+                    arg.span,
+                    format!("member '{m}' of '{name}' is a '{mt}', not a '{t}'"),
+                );
+                return Ty::Unknown;
+            }
+        }
+        Ty::Struct(id, name)
+    }
+
+    fn user_call(
+        &mut self,
+        name: &str,
+        sigs: &[Signature<'t>],
+        types: &[Ty<'t>],
+        span: Span,
+    ) -> Ty<'t> {
+        let fits = |s: &Signature<'t>| {
+            s.params.len() == types.len() && s.params.iter().zip(types).all(|(p, t)| converts(t, p))
+        };
+        if let Some(s) = sigs.iter().find(|s| {
+            s.params.iter().zip(types).all(|(p, t)| p == t) && s.params.len() == types.len()
+        }) {
+            return s.ret.clone();
+        }
+        let matching: Vec<&Signature> = sigs.iter().filter(|s| fits(s)).collect();
+        match matching.as_slice() {
+            [one] => one.ret.clone(),
+            [] => {
+                let candidates = sigs
+                    .iter()
+                    .map(|s| format!("{name}({})", list(&s.params)))
+                    .collect::<Vec<_>>();
+                self.findings.push(Finding {
+                    span,
+                    message: format!("no overload of '{name}' takes ({})", list(types)),
+                    notes: vec![format!("candidates: {}", candidates.join(", "))],
+                });
+                Ty::Unknown
+            }
+            // Ambiguous through conversions: the driver decides.
+            _ => Ty::Unknown,
+        }
+    }
+
+    fn builtin_call(&mut self, name: &str, b: &Builtin, types: &[Ty<'t>], span: Span) -> Ty<'t> {
+        if types.iter().any(Ty::is_unknown) {
+            // Still check the count when every overload disagrees with it.
+            if b.overloads.iter().all(|o| o.params.len() != types.len()) {
+                self.no_overload(name, b, types, span);
+            }
+            return Ty::Unknown;
+        }
+        if let Some(ret) = builtins::resolve(b, types) {
+            return ret;
+        }
+        self.no_overload(name, b, types, span);
+        Ty::Unknown
+    }
+
+    fn no_overload(&mut self, name: &str, b: &Builtin, types: &[Ty<'t>], span: Span) {
+        let args = types
+            .iter()
+            .map(|t| {
+                if t.is_unknown() {
+                    "...".into()
+                } else {
+                    t.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join(", ");
+        let candidates = b
+            .overloads
+            .iter()
+            .map(|o| format!("{name}({})", o.params.join(", ")))
+            .collect::<Vec<_>>();
+        self.findings.push(Finding {
+            span,
+            message: format!("no overload of '{name}' takes ({args})"),
+            notes: vec![format!("candidates: {}", candidates.join(", "))],
+        });
+    }
+}
+
+fn list(types: &[Ty]) -> String {
+    types
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+enum BinaryType<'t> {
+    Ok(Ty<'t>),
+    Bad,
+    Signedness,
+}
+
+/// The result of `a op b` under GLSL 1.30–3.30's rules.
+fn binary_type<'t>(op: BinOp, a: &Ty<'t>, b: &Ty<'t>) -> BinaryType<'t> {
+    use BinaryType::{Bad, Ok as Fine, Signedness};
+    let bool_ = Ty::Scalar(Scalar::Bool);
+    match op {
+        BinOp::And | BinOp::Or | BinOp::Xor => {
+            if *a == bool_ && *b == bool_ {
+                Fine(bool_)
+            } else {
+                Bad
+            }
+        }
+        BinOp::Eq | BinOp::NotEq => {
+            if converts(a, b) || converts(b, a) {
+                Fine(bool_)
+            } else {
+                Bad
+            }
+        }
+        BinOp::Less | BinOp::Greater | BinOp::LessEq | BinOp::GreaterEq => match (a, b) {
+            (Ty::Scalar(x), Ty::Scalar(y)) if *x != Scalar::Bool && *y != Scalar::Bool => {
+                match unify(*x, *y) {
+                    Some(_) => Fine(bool_),
+                    None => Signedness,
+                }
+            }
+            _ => Bad,
+        },
+        _ => {
+            let integer_only = matches!(
+                op,
+                BinOp::Rem | BinOp::Shl | BinOp::Shr | BinOp::BitAnd | BinOp::BitOr | BinOp::BitXor
+            );
+            let (Some(sa), Some(sb)) = (a.scalar(), b.scalar()) else {
+                return Bad;
+            };
+            if sa == Scalar::Bool || sb == Scalar::Bool {
+                return Bad;
+            }
+            if integer_only {
+                if sa == Scalar::Float || sb == Scalar::Float {
+                    // `%` on floats is the lint's rule, with its own message.
+                    return if op == BinOp::Rem { Signedness } else { Bad };
+                }
+                if matches!(op, BinOp::Shl | BinOp::Shr) {
+                    // Shifts keep the left type; signedness may differ.
+                    return match (a, b) {
+                        (Ty::Vector(_, n), Ty::Vector(_, m)) if n != m => Bad,
+                        (Ty::Scalar(_), Ty::Vector(..)) => Bad,
+                        _ => Fine(a.clone()),
+                    };
+                }
+            }
+            let Some(s) = unify(sa, sb) else {
+                return Signedness;
+            };
+            match (a, b) {
+                (Ty::Scalar(_), Ty::Scalar(_)) => Fine(Ty::Scalar(s)),
+                (Ty::Scalar(_), Ty::Vector(_, n)) | (Ty::Vector(_, n), Ty::Scalar(_)) => {
+                    Fine(Ty::Vector(s, *n))
+                }
+                (Ty::Vector(_, n), Ty::Vector(_, m)) if n == m => Fine(Ty::Vector(s, *n)),
+                (Ty::Matrix(c, r), Ty::Scalar(_)) | (Ty::Scalar(_), Ty::Matrix(c, r))
+                    if !integer_only =>
+                {
+                    Fine(Ty::Matrix(*c, *r))
+                }
+                (Ty::Matrix(c1, r1), Ty::Matrix(c2, r2)) if op == BinOp::Mul => {
+                    if c1 == r2 {
+                        Fine(Ty::Matrix(*c2, *r1))
+                    } else {
+                        Bad
+                    }
+                }
+                (Ty::Matrix(c1, r1), Ty::Matrix(c2, r2))
+                    if matches!(op, BinOp::Add | BinOp::Sub | BinOp::Div) =>
+                {
+                    if c1 == c2 && r1 == r2 {
+                        Fine(Ty::Matrix(*c1, *r1))
+                    } else {
+                        Bad
+                    }
+                }
+                (Ty::Matrix(c, r), Ty::Vector(Scalar::Float | Scalar::Int | Scalar::Uint, n))
+                    if op == BinOp::Mul =>
+                {
+                    if c == n {
+                        Fine(Ty::Vector(Scalar::Float, *r))
+                    } else {
+                        Bad
+                    }
+                }
+                (Ty::Vector(_, n), Ty::Matrix(c, r)) if op == BinOp::Mul => {
+                    if r == n {
+                        Fine(Ty::Vector(Scalar::Float, *c))
+                    } else {
+                        Bad
+                    }
+                }
+                _ => Bad,
+            }
+        }
+    }
+}
+
+/// The common scalar kind of two operands: int and uint go to float beside
+/// a float; int beside uint is `None`.
+fn unify(a: Scalar, b: Scalar) -> Option<Scalar> {
+    match (a, b) {
+        _ if a == b => Some(a),
+        (Scalar::Float, Scalar::Int | Scalar::Uint)
+        | (Scalar::Int | Scalar::Uint, Scalar::Float) => Some(Scalar::Float),
+        _ => None,
+    }
+}
+
+enum SwizzleError {
+    PastSize(char),
+    NotASwizzle,
+}
+
+/// The length of a swizzle on a vector of `n` components.
+fn swizzle(name: &str, n: u8) -> Result<u8, SwizzleError> {
+    const SETS: [&str; 3] = ["xyzw", "rgba", "stpq"];
+    let first = name.chars().next().ok_or(SwizzleError::NotASwizzle)?;
+    let set = SETS
+        .iter()
+        .find(|s| s.contains(first))
+        .ok_or(SwizzleError::NotASwizzle)?;
+    if name.len() > 4 {
+        return Err(SwizzleError::NotASwizzle);
+    }
+    for c in name.chars() {
+        let index = set.find(c).ok_or(SwizzleError::NotASwizzle)?;
+        if index >= usize::from(n) {
+            return Err(SwizzleError::PastSize(c));
+        }
+    }
+    Ok(name.len() as u8)
+}
+
+/// The closest name to `name` by edit distance, if any is close enough to
+/// be the intended one.
+pub fn nearest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    let limit = (name.len() / 3).clamp(1, 3);
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        if c == name || c.starts_with("gl_") && !name.starts_with("gl_") {
+            continue;
+        }
+        let d = edit_distance(name, c);
+        if d <= limit && best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+/// Levenshtein distance with a transposition counting as one edit.
+fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    if a.len().abs_diff(b.len()) > 3 {
+        return usize::MAX;
+    }
+    let mut prev2 = vec![0usize; b.len() + 1];
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0usize; b.len() + 1];
+    for i in 1..=a.len() {
+        cur[0] = i;
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            cur[j] = (prev[j] + 1).min(cur[j - 1] + 1).min(prev[j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                cur[j] = cur[j].min(prev2[j - 2] + 1);
+            }
+        }
+        std::mem::swap(&mut prev2, &mut prev);
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn edit_distance_finds_typos() {
+        assert_eq!(edit_distance("lightPoss", "lightPos"), 1);
+        assert_eq!(edit_distance("nromal", "normal"), 1);
+        assert_eq!(
+            nearest("lightPoss", ["lightPos", "viewPos", "light"].into_iter()),
+            Some("lightPos")
+        );
+        assert_eq!(nearest("x", ["abc"].into_iter()), None);
+    }
+
+    #[test]
+    fn types_print_as_glsl() {
+        assert_eq!(Ty::builtin("mat2x3").unwrap().to_string(), "mat2x3");
+        assert_eq!(Ty::builtin("mat3").unwrap().to_string(), "mat3");
+        assert_eq!(Ty::builtin("ivec2").unwrap().to_string(), "ivec2");
+        assert_eq!(
+            Ty::Array(Box::new(Ty::Scalar(Scalar::Float)), Some(3)).to_string(),
+            "float[3]"
+        );
+    }
+}

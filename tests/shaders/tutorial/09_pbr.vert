@@ -1,0 +1,27 @@
+#version 330 core
+layout (location = 0) in vec3 aPos;
+layout (location = 1) in vec2 aTexCoords;
+layout (location = 2) in vec3 aNormal;
+layout (location = 3) in vec3 aTangent;
+
+out vec2 TexCoords;
+out vec3 WorldPos;
+out vec3 Normal;
+out mat3 TBN; // tangent -> world, for the normal map
+
+uniform mat4 projection;
+uniform mat4 view;
+uniform mat4 model;
+uniform mat3 normalMatrix;
+
+void main()
+{
+    TexCoords = aTexCoords;
+    WorldPos = vec3(model * vec4(aPos, 1.0));
+    Normal = normalMatrix * aNormal;
+    vec3 T = normalize(normalMatrix * aTangent);
+    vec3 N = normalize(Normal);
+    T = normalize(T - dot(T, N) * N);
+    TBN = mat3(T, cross(N, T), N);
+    gl_Position = projection * view * vec4(WorldPos, 1.0);
+}
