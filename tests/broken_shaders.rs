@@ -533,14 +533,14 @@ void main() {
 }
 "#),
         // ---- types ----
-        case("vec4_assigned_to_vec3", F, 4, "match", r#"#version 330 core
+        case("vec4_assigned_to_vec3", F, 4, "cannot initialize", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     vec3 c = vec4(1.0); // <-
     fragColor = vec4(c, 1.0);
 }
 "#),
-        case("vec2_assigned_to_vec3", F, 5, "match", r#"#version 330 core
+        case("vec2_assigned_to_vec3", F, 5, "cannot initialize", r#"#version 330 core
 in vec2 uv;
 out vec4 fragColor;
 void main() {
@@ -548,14 +548,14 @@ void main() {
     fragColor = vec4(c, 1.0);
 }
 "#),
-        case("vec3_written_to_vec4_output", F, 5, "match", r#"#version 330 core
+        case("vec3_written_to_vec4_output", F, 5, "cannot assign", r#"#version 330 core
 uniform vec3 color;
 out vec4 fragColor;
 void main() {
     fragColor = color; // <-
 }
 "#),
-        case("gl_Position_given_a_vec3", V, 4, "match", r#"#version 330 core
+        case("gl_Position_given_a_vec3", V, 4, "cannot assign", r#"#version 330 core
 layout(location = 0) in vec3 position;
 void main() {
     gl_Position = position; // <-
@@ -584,7 +584,7 @@ void main() {
     fragColor = vec4(c, 1.0);
 }
 "#),
-        case("int_initialised_with_float", F, 4, "match", r#"#version 330 core
+        case("int_initialised_with_float", F, 4, "cannot initialize", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     int steps = 2.5; // <-
@@ -623,7 +623,7 @@ void main() {
     fragColor = vec4(float(count));
 }
 "#),
-        case("ivec2_times_float", F, 5, "match", r#"#version 330 core
+        case("ivec2_times_float", F, 5, "cannot initialize", r#"#version 330 core
 uniform ivec2 size;
 out vec4 fragColor;
 void main() {
@@ -631,14 +631,14 @@ void main() {
     fragColor = vec4(vec2(half_size), 0.0, 1.0);
 }
 "#),
-        case("bool_initialised_with_int", F, 4, "match", r#"#version 330 core
+        case("bool_initialised_with_int", F, 4, "cannot initialize", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     bool on = 1; // <-
     fragColor = vec4(on ? 1.0 : 0.0);
 }
 "#),
-        case("float_as_if_condition", F, 5, "boolean", r#"#version 330 core
+        case("float_as_if_condition", F, 5, "must be a 'bool'", r#"#version 330 core
 uniform float k;
 out vec4 fragColor;
 void main() {
@@ -647,7 +647,7 @@ void main() {
     }
 }
 "#),
-        case("assignment_as_if_condition", F, 6, "boolean", r#"#version 330 core
+        case("assignment_as_if_condition", F, 6, "must be a 'bool'", r#"#version 330 core
 uniform float threshold;
 out vec4 fragColor;
 void main() {
@@ -657,7 +657,7 @@ void main() {
     }
 }
 "#),
-        case("ternary_branches_differ", F, 5, "match", r#"#version 330 core
+        case("ternary_branches_differ", F, 5, "different types", r#"#version 330 core
 uniform bool on;
 out vec4 fragColor;
 void main() {
@@ -665,7 +665,7 @@ void main() {
     fragColor = vec4(c, 1.0);
 }
 "#),
-        case("less_than_on_vectors", F, 6, "boolean", r#"#version 330 core
+        case("less_than_on_vectors", F, 6, "'<' cannot take", r#"#version 330 core
 uniform vec3 a;
 uniform vec3 b;
 out vec4 fragColor;
@@ -683,7 +683,7 @@ void main() {
     fragColor = vec4(f);
 }
 "#),
-        case("bitwise_and_on_float", F, 5, "operation and", r#"#version 330 core
+        case("bitwise_and_on_float", F, 5, "'&' cannot take 'float'", r#"#version 330 core
 uniform float t;
 out vec4 fragColor;
 void main() {
@@ -691,7 +691,7 @@ void main() {
     fragColor = vec4(f);
 }
 "#),
-        case("not_on_float", F, 5, "logicalnot", r#"#version 330 core
+        case("not_on_float", F, 5, "'!' cannot take 'float'", r#"#version 330 core
 uniform float t;
 out vec4 fragColor;
 void main() {
@@ -745,7 +745,7 @@ void main() {
     fragColor = vec4(color.rgq, 1.0); // <-
 }
 "#),
-        case("swizzle_result_too_long", F, 5, "match", r#"#version 330 core
+        case("swizzle_result_too_long", F, 5, "cannot initialize", r#"#version 330 core
 uniform vec4 color;
 out vec4 fragColor;
 void main() {
@@ -798,7 +798,7 @@ void main() {
     fragColor = vec4(1.0);
 }
 "#),
-        case("array_initialiser_wrong_size", F, 4, "match", r#"#version 330 core
+        case("array_initialiser_wrong_size", F, 4, "cannot initialize 'float[2] a'", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     float a[2] = float[3](1.0, 2.0, 3.0); // <-
@@ -846,7 +846,7 @@ void main() {
     fragColor = vec4(l.color, 1.0);
 }
 "#),
-        case("struct_field_given_wrong_type", F, 9, "match", r#"#version 330 core
+        case("struct_field_given_wrong_type", F, 9, "cannot assign", r#"#version 330 core
 struct Light {
     vec3 color;
     float intensity;
@@ -1080,7 +1080,7 @@ float util(float x) {
 }
 "#),
         // ---- more realistic slips ----
-        case("texture_rgb_into_vec4", F, 6, "match", r#"#version 330 core
+        case("texture_rgb_into_vec4", F, 6, "cannot assign", r#"#version 330 core
 uniform sampler2D albedoMap;
 in vec2 uv;
 out vec4 fragColor;

@@ -689,9 +689,9 @@ impl<'t> Checker<'t> {
                     None => tv,
                 };
                 if !converts(&result, &tt) {
-                    let what = match &target.kind {
-                        ExprKind::Ident(n) => format!("'{n}'"),
-                        _ => "the target".to_string(),
+                    let what = match lvalue_text(target) {
+                        Some(text) => format!("'{text}'"),
+                        None => "the target".to_string(),
                     };
                     self.error(
                         value.span,
@@ -793,8 +793,22 @@ impl<'t> Checker<'t> {
                     self.error(
                         span,
                         format!(
-                            "'{c}' in '.{name}' is past the end of a '{base}', which has {n} components"
+                            "swizzle '.{name}' reaches past the end of a '{base}': '{c}' needs more than {n} components"
                         ),
+                    );
+                    Ty::Unknown
+                }
+                Err(SwizzleError::TooLong) => {
+                    self.error(
+                        span,
+                        format!("swizzle '.{name}' is longer than four components"),
+                    );
+                    Ty::Unknown
+                }
+                Err(SwizzleError::MixedSets) => {
+                    self.error(
+                        span,
+                        format!("swizzle '.{name}' mixes letters of the sets xyzw, rgba and stpq"),
                     );
                     Ty::Unknown
                 }
@@ -1093,6 +1107,23 @@ impl<'t> Checker<'t> {
     }
 }
 
+/// How the user wrote an assignment's target (`light.color`, `w[i]`).
+fn lvalue_text(e: &Expr) -> Option<String> {
+    match &e.kind {
+        ExprKind::Ident(n) => Some((*n).to_string()),
+        ExprKind::Field(base, name, _) => Some(format!("{}.{name}", lvalue_text(base)?)),
+        ExprKind::Index(base, index) => {
+            let i = match &index.kind {
+                ExprKind::Int(v) | ExprKind::Uint(v) => v.to_string(),
+                ExprKind::Ident(n) => (*n).to_string(),
+                _ => "…".to_string(),
+            };
+            Some(format!("{}[{i}]", lvalue_text(base)?))
+        }
+        _ => None,
+    }
+}
+
 fn list(types: &[Ty]) -> String {
     types
         .iter()
@@ -1225,22 +1256,27 @@ fn unify(a: Scalar, b: Scalar) -> Option<Scalar> {
 
 enum SwizzleError {
     PastSize(char),
+    TooLong,
+    MixedSets,
     NotASwizzle,
 }
 
 /// The length of a swizzle on a vector of `n` components.
 fn swizzle(name: &str, n: u8) -> Result<u8, SwizzleError> {
     const SETS: [&str; 3] = ["xyzw", "rgba", "stpq"];
+    if !name.chars().all(|c| SETS.iter().any(|s| s.contains(c))) {
+        return Err(SwizzleError::NotASwizzle);
+    }
     let first = name.chars().next().ok_or(SwizzleError::NotASwizzle)?;
     let set = SETS
         .iter()
         .find(|s| s.contains(first))
         .ok_or(SwizzleError::NotASwizzle)?;
     if name.len() > 4 {
-        return Err(SwizzleError::NotASwizzle);
+        return Err(SwizzleError::TooLong);
     }
     for c in name.chars() {
-        let index = set.find(c).ok_or(SwizzleError::NotASwizzle)?;
+        let index = set.find(c).ok_or(SwizzleError::MixedSets)?;
         if index >= usize::from(n) {
             return Err(SwizzleError::PastSize(c));
         }

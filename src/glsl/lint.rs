@@ -1980,6 +1980,11 @@ impl<'a> Linter<'a> {
 
     /// Layout qualifiers newer than the user's version.
     fn layouts(&mut self) {
+        // GL_ARB_separate_shader_objects gives varyings locations before 4.10.
+        let separate = self
+            .all
+            .iter()
+            .any(|t| t.directive && t.text(self.src) == "GL_ARB_separate_shader_objects");
         for k in 0..self.code.len() {
             if self.t(k) != "layout" || self.t(k + 1) != "(" {
                 continue;
@@ -1995,8 +2000,9 @@ impl<'a> Linter<'a> {
                         self.error_at(j, format!("`layout(binding = …)` needs GLSL 4.20; in {} set the unit with glUniform1i", self.ver()));
                     }
                     "location" if self.version < 410 => {
-                        let bad = (storage == "out" && self.stage == Stage::Vertex)
-                            || (storage == "in" && self.stage == Stage::Fragment);
+                        let bad = !separate
+                            && ((storage == "out" && self.stage == Stage::Vertex)
+                                || (storage == "in" && self.stage == Stage::Fragment));
                         if bad {
                             self.error_at(j, format!("`layout(location = …)` on a {} shader {} needs GLSL 4.10 (only vertex inputs and fragment outputs take locations in {})", stage_word(self.stage), if storage == "in" { "input" } else { "output" }, self.ver()));
                         }

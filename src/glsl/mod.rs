@@ -8,6 +8,7 @@ pub mod builtins;
 pub mod check;
 pub mod edit;
 pub mod lint;
+pub mod naga_message;
 pub mod preprocess;
 pub mod reflect;
 pub mod source;

@@ -39,6 +39,8 @@ pub enum GiveUp {
     Budget,
     /// An `#if` the evaluator cannot read, or a division by zero in one.
     Condition,
+    /// A macro called with the wrong number of arguments (naga says so).
+    Arguments,
 }
 
 /// Output tokens and nesting allowed before giving up.
@@ -237,7 +239,7 @@ impl<'a> Preprocessor<'a> {
         let mut i = 0;
         while i < input.len() {
             let t = &input[i];
-            let macro_ = (t.kind == Kind::Ident && !disabled.iter().any(|d| *d == t.text))
+            let macro_ = (t.kind == Kind::Ident && !disabled.contains(&t.text))
                 .then(|| self.macros.get(&t.text))
                 .flatten();
             let Some(m) = macro_ else {
@@ -268,6 +270,11 @@ impl<'a> Preprocessor<'a> {
                         i += 1;
                         continue;
                     };
+                    if args.len() != params.len()
+                        && !(params.is_empty() && args.len() == 1 && args[0].is_empty())
+                    {
+                        return Err(GiveUp::Arguments);
+                    }
                     let mut expanded_args = Vec::with_capacity(args.len());
                     for arg in args {
                         let mut e = Vec::new();
@@ -431,10 +438,7 @@ const BINARY: &[(&str, u8)] = &[
 impl Eval<'_> {
     fn expr(&mut self, min: u8) -> Result<i64, GiveUp> {
         let mut lhs = self.unary(0)?;
-        loop {
-            let Some(op) = self.toks.get(self.pos) else {
-                break;
-            };
+        while let Some(op) = self.toks.get(self.pos) {
             let Some(&(_, prec)) = BINARY.iter().find(|(o, _)| o == op) else {
                 break;
             };

@@ -12,6 +12,7 @@ use naga::valid::{Capabilities, ValidationFlags, Validator};
 use super::bridge::{self, Bridged};
 use super::check;
 use super::lint;
+use super::naga_message;
 use super::source::Expanded;
 use super::token;
 use crate::diag::{Diagnostic, Location, Origin, Severity};
@@ -67,8 +68,10 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
     // errors stay: they are positioned at the token.
     let checker_failed = !typed.errors.is_empty();
     diagnostics.extend(typed.errors);
-    // naga's validation errors come after every positioned error: their
-    // spans are often a function or an unrelated declaration.
+    // naga's errors come after ours, in naga's order: its parse errors
+    // often land a token late, and its validation spans are often a
+    // function or an unrelated declaration.
+    let mut naga_parse = Vec::new();
     let mut late = Vec::new();
     let lint_failed = diagnostics.iter().any(Diagnostic::is_error);
 
@@ -111,6 +114,9 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                     ours = semicolon.location.clone();
                     diagnostics.push(semicolon.clone());
                 }
+                // After the checker's missing `;`, naga's other parse errors
+                // are its reading of the same mistake.
+                let after_semicolon = ours.is_some();
                 for (span, message) in errors {
                     if let Some(what) = naga_limitation(&message) {
                         // Valid GLSL that naga cannot type: the driver decides.
@@ -196,6 +202,10 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                     }
                     if in_validation && d.is_error() {
                         late.push(d);
+                    } else if d.is_error() {
+                        if !after_semicolon {
+                            naga_parse.push(d);
+                        }
                     } else {
                         diagnostics.push(d);
                     }
@@ -206,6 +216,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
 
     let _ = naga_failed;
     sort_errors(expanded, &mut diagnostics);
+    diagnostics.extend(naga_parse);
     diagnostics.extend(late);
     let verdict = if lint_failed || diagnostics.iter().any(Diagnostic::is_error) {
         Verdict::Error
@@ -246,8 +257,9 @@ impl From<NagaErrors> for NagaFailure {
     }
 }
 
-/// Puts the errors in source order (the first error is the one a user
-/// reads first), leaving warnings and notes where the judges put them.
+/// Puts the lint's and the checker's errors in source order (the first
+/// error is the one a user reads first), leaving warnings and notes where
+/// the judges put them.
 fn sort_errors(expanded: &Expanded, diagnostics: &mut [Diagnostic]) {
     let mut order: Vec<Vec<u32>> = vec![Vec::new(); expanded.files.len()];
     for line in 1..=expanded.map.line_count() as u32 {
@@ -320,7 +332,7 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
                     .min_by_key(|r| r.end - r.start)
                     .map(|r| (r.start, r.end));
                 Err(NagaFailure {
-                    errors: vec![(span, error_chain(e.as_inner()))],
+                    errors: vec![(span, naga_message::describe(e.as_inner(), &module))],
                     in_validation: true,
                 })
             }
@@ -484,24 +496,6 @@ fn explain(message: &str) -> String {
         "UnexpectedHash" => "unexpected `#`".into(),
         m if m.starts_with("Expected Semicolon") => format!("missing semicolon ({m})"),
         m => m.to_string(),
-    }
-}
-
-/// naga's validation errors nest ("Function 'main' is invalid" → "Expression
-/// [3] is invalid" → the real reason); the reason is what the user needs.
-fn error_chain(e: &dyn std::error::Error) -> String {
-    let mut parts = vec![e.to_string()];
-    let mut source = e.source();
-    while let Some(s) = source {
-        parts.push(s.to_string());
-        source = s.source();
-    }
-    // Most specific first, then the context.
-    let reason = parts.pop().unwrap_or_default();
-    if parts.is_empty() {
-        reason
-    } else {
-        format!("{reason} (in {})", parts.join(" > "))
     }
 }
 
