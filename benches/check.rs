@@ -1,5 +1,6 @@
-//! The naga check of each shipped shader (include expansion + bridge + lint +
-//! naga parse + validate), side by side with a Mesa compile of the same
+//! The full check of each shipped shader (include expansion + preprocessor,
+//! syntax tree and typed checker + bridge + lint + naga parse + validate),
+//! side by side with a Mesa compile of the same
 //! expanded source in a headless context and, when installed, one
 //! `glslangValidator` process per check.
 //!
@@ -50,8 +51,24 @@ fn bench(c: &mut Criterion) {
             Err(_) => continue,
         };
         let mut group = c.benchmark_group(name.clone());
-        group.bench_function("naga (bridge+lint+parse+validate)", |b| {
+        group.bench_function("full check (tree+checker+bridge+lint+naga)", |b| {
             b.iter(|| black_box(validate::validate(black_box(&expanded), stage).verdict))
+        });
+        let tokens = shadelab::glsl::token::tokenize(&expanded.text);
+        let bridged = shadelab::glsl::bridge::bridge(&expanded.text, stage);
+        group.bench_function("tree+checker alone", |b| {
+            b.iter(|| {
+                black_box(
+                    shadelab::glsl::check::diagnostics(
+                        black_box(&expanded),
+                        &tokens,
+                        &bridged,
+                        stage,
+                    )
+                    .errors
+                    .len(),
+                )
+            })
         });
         group.bench_function("bridge+parse+validate (no lint)", |b| {
             b.iter(|| {

@@ -284,10 +284,27 @@ fn extensions_and_uniform_block_layouts() {
 }
 
 #[test]
-fn clip_distance_is_left_to_the_driver() {
-    // naga's GLSL front end cannot size gl_ClipDistance: unchecked, never an error.
-    let src =
-        "#version 130\nin vec4 p;\nvoid main() { gl_Position = p; gl_ClipDistance[0] = p.x; }\n";
+fn clip_distance_is_sized_by_its_redeclaration_or_its_constant_indices() {
+    // Sized by the largest constant index (GLSL's implicit size), or redeclared.
+    let out = accepts(
+        "#version 130\nin vec4 p;\nvoid main() { gl_Position = p; gl_ClipDistance[0] = p.x; gl_ClipDistance[2] = p.y; }\n",
+        Stage::Vertex,
+    );
+    assert!(out.contains("float _sl_ClipDistance[3];"), "{out}");
+    accepts(
+        "#version 130\nout float gl_ClipDistance[4];\nin vec4 p;\nuniform int n;\n\
+         void main() { gl_Position = p; for (int i = 0; i < gl_ClipDistance.length(); i++) gl_ClipDistance[i] = p.x; }\n",
+        Stage::Vertex,
+    );
+    // A broken use is still reported, at its line and with the user's name.
+    let d = first_error(
+        "#version 130\nin vec4 p;\nvoid main() { gl_Position = p;\n  gl_ClipDistance[1] = p.xy; }\n",
+        Stage::Vertex,
+    );
+    assert_eq!(d.line(), Some(4), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+    // A non-constant index without a redeclaration has no size: the driver decides.
+    let src = "#version 130\nin vec4 p;\nuniform int n;\nvoid main() { gl_Position = p; gl_ClipDistance[n] = p.x; }\n";
     let expanded = expand_text(
         Path::new("t.glsl"),
         src.to_string(),
@@ -349,4 +366,377 @@ fn a_missing_semicolon_is_reported_on_its_own_line() {
     );
     assert_eq!(d.line(), Some(4), "{d}");
     assert!(d.message.to_lowercase().contains("semicolon"));
+}
+
+/// The `layout(location=N)` of the declaration of `name` in bridged text.
+fn location_of(bridged: &str, name: &str) -> u32 {
+    let at = bridged
+        .find(&format!(" {name};"))
+        .or_else(|| bridged.find(&format!(" {name}[")))
+        .unwrap_or_else(|| panic!("{name} not declared:\n{bridged}"));
+    let head = &bridged[..at];
+    let l = head.rfind("layout(location=").expect("located") + "layout(location=".len();
+    head[l..].split(')').next().unwrap().parse().unwrap()
+}
+
+const VS_BLOCK: &str = "#version 330 core
+layout (location = 0) in vec3 aPos;
+layout (location = 1) in vec3 aNormal;
+in vec2 aTexCoords;
+out vec3 loose;
+out VS_OUT {
+    vec3 FragPos;
+    smooth vec3 Normal;
+    vec2 TexCoords;
+    int id;
+    mat3 TBN;
+} vs_out;
+out Extra { vec4 tint; };
+out Arr { vec2 uv; } arr[2];
+uniform mat4 model;
+void main() {
+    vs_out.FragPos = vec3(model * vec4(aPos, 1.0));
+    vs_out.Normal = aNormal;
+    vs_out.TexCoords = aTexCoords;
+    vs_out.id = 3;
+    vs_out.TBN = mat3(1.0);
+    tint = vec4(1.0);
+    arr[0].uv = aTexCoords; arr[1].uv = vec2(0.0);
+    loose = aPos;
+    gl_Position = vec4(aPos, 1.0);
+}
+";
+
+const FS_BLOCK: &str = "#version 330 core
+in VS_OUT {
+    vec3 FragPos;
+    smooth vec3 Normal;
+    vec2 TexCoords;
+    flat int id;
+    mat3 TBN;
+} fs_in;
+in Arr { vec2 uv; } arr[2];
+out vec4 FragColor;
+void main() {
+    vec3 n = fs_in.TBN * normalize(fs_in.Normal);
+    FragColor = vec4(fs_in.FragPos + n, float(fs_in.id)) + vec4(fs_in.TexCoords, arr[1].uv);
+}
+";
+
+#[test]
+fn stage_interface_blocks_become_located_globals_matching_across_stages() {
+    let vs = accepts(VS_BLOCK, Stage::Vertex);
+    let fs = accepts(FS_BLOCK, Stage::Fragment);
+    // Declared on the members' own lines; integers get `flat`.
+    assert!(
+        vs.lines()
+            .nth(6)
+            .unwrap()
+            .contains("out vec3 _sl_VS_OUT_FragPos;"),
+        "{vs}"
+    );
+    assert!(
+        vs.lines()
+            .nth(9)
+            .unwrap()
+            .contains("flat out int _sl_VS_OUT_id;")
+    );
+    assert!(
+        vs.lines()
+            .nth(16)
+            .unwrap()
+            .contains("_sl_VS_OUT_FragPos = vec3(")
+    );
+    // The same locations in both stages, from the block's name.
+    for name in [
+        "_sl_VS_OUT_FragPos",
+        "_sl_VS_OUT_Normal",
+        "_sl_VS_OUT_TexCoords",
+        "_sl_VS_OUT_id",
+        "_sl_VS_OUT_TBN_c0",
+        "_sl_VS_OUT_TBN_c2",
+        "_sl_Arr_uv",
+    ] {
+        assert_eq!(location_of(&vs, name), location_of(&fs, name), "{name}");
+    }
+    // A matrix member takes three locations; loose outputs keep theirs.
+    assert_eq!(
+        location_of(&vs, "_sl_VS_OUT_TBN_c2"),
+        location_of(&vs, "_sl_VS_OUT_TBN_c0") + 2
+    );
+    assert_eq!(location_of(&vs, "loose"), 0);
+    assert!(fs.contains("_sl_Arr_uv[1]"));
+
+    // A broken use is reported at the user's line, in the user's names.
+    let broken = FS_BLOCK.replace("fs_in.FragPos + n", "fs_in.TexCoords.xyz + n");
+    let d = first_error(&broken, Stage::Fragment);
+    assert_eq!(d.line(), Some(13), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+    let d = first_error(
+        &VS_BLOCK.replace("vs_out.Normal = aNormal;", "vs_out.Normal.w = 1.0;"),
+        Stage::Vertex,
+    );
+    assert_eq!(d.line(), Some(18), "{d}");
+}
+
+#[test]
+fn struct_uniforms_are_private_globals_that_no_layout_can_reject() {
+    let src = "#version 330 core
+struct PointLight {
+    vec3 position;
+    float constant;
+    float linear;
+    float quadratic;
+    vec3 ambient;
+    vec3 diffuse;
+};
+#define NR_POINT_LIGHTS 4
+uniform PointLight pointLights[NR_POINT_LIGHTS];
+uniform PointLight sun;
+out vec4 FragColor;
+void main() {
+    vec3 sum = sun.ambient;
+    for (int i = 0; i < NR_POINT_LIGHTS; i++)
+        sum += pointLights[i].diffuse * pointLights[i].constant;
+    FragColor = vec4(sum, 1.0);
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(
+        out.lines()
+            .nth(10)
+            .unwrap()
+            .trim_start()
+            .starts_with("PointLight pointLights[")
+    );
+    let d = first_error(
+        &src.replace(
+            "sum += pointLights[i].diffuse",
+            "sum += pointLights[i].position.w",
+        ),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(17), "{d}");
+    // Writing to one is still an error (the lint knows it is a uniform).
+    let d = first_error(
+        &src.replace(
+            "vec3 sum = sun.ambient;",
+            "sun.ambient = vec3(0.0); vec3 sum = sun.ambient;",
+        ),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(15), "{d}");
+}
+
+#[test]
+fn samplers_in_structs_are_split_out_and_uses_rewritten_in_place() {
+    let src = "#version 330 core
+struct Material {
+    sampler2D diffuse;
+    sampler2D specular;
+    float shininess;
+};
+struct Light { vec3 color; sampler2DShadow shadowMap; };
+struct Maps { sampler2D a; };
+uniform Material material;
+uniform Light lights[2];
+uniform Maps maps;
+in vec2 uv;
+out vec4 FragColor;
+vec4 sample2(sampler2D s, vec2 p) { return texture(s, p); }
+void main() {
+    vec4 d = texture(material.diffuse, uv) * material.shininess;
+    float lit = texture(lights[1].shadowMap, vec3(uv, 0.5)) + texture(lights[0].shadowMap, vec3(uv, 0.5));
+    FragColor = d + sample2(material.specular, uv) * lit * vec4(lights[0].color, 1.0) + texture(maps.a, uv);
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(out.contains("texture(sampler2D(_sl_material_diffuse, _sl_s_material_diffuse), uv)"));
+    assert!(out.contains("sample2(_sl_material_specular, _sl_s_material_specular, uv)"));
+    assert!(out.contains("_sl_lights_1_shadowMap"));
+    assert!(!out.lines().nth(2).unwrap().contains("sampler2D"));
+
+    // Reflection names them as the driver does.
+    let expanded = expand_text(
+        Path::new("t.glsl"),
+        src.to_string(),
+        &mut MemoryLoader::default(),
+    )
+    .unwrap();
+    let v = validate(&expanded, Stage::Fragment);
+    let (uniforms, _) = shadelab::glsl::reflect::reflect(&v, &expanded);
+    let names: Vec<(&str, &str)> = uniforms
+        .iter()
+        .map(|u| (u.name.as_str(), u.glsl_type.as_str()))
+        .collect();
+    for want in [
+        ("material", "Material"),
+        ("material.diffuse", "sampler2D"),
+        ("material.specular", "sampler2D"),
+        ("lights[0].shadowMap", "sampler2DShadow"),
+        ("lights[1].shadowMap", "sampler2DShadow"),
+        ("maps.a", "sampler2D"),
+    ] {
+        assert!(names.contains(&want), "{want:?} not in {names:?}");
+    }
+
+    // A broken use: a 2D sampler looked up with a vec3, at the user's line and name.
+    let d = first_error(
+        &src.replace(
+            "texture(material.diffuse, uv)",
+            "texture(material.diffuse, 1)",
+        ),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(16), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+}
+
+#[test]
+fn locals_and_parameters_may_shadow_a_struct_name() {
+    let src = "#version 330 core
+struct Attenuation { float k; };
+uniform Attenuation att;
+out vec4 c;
+float f(float Attenuation) { return Attenuation * 2.0; }
+void main() {
+    float Attenuation = att.k;
+    Attenuation += f(Attenuation);
+    c = vec4(Attenuation);
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(out.contains("float _sl_v_Attenuation = att.k;"), "{out}");
+    let d = first_error(
+        &src.replace("c = vec4(Attenuation);", "c = Attenuation.xyzw;"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(9), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+}
+
+#[test]
+fn explicit_locations_are_kept_and_never_reused() {
+    let out = accepts(
+        "#version 330 core
+in vec3 aPos;
+layout(location = 1) in vec3 aNormal;
+layout(location = 2) in mat4 instance;
+in vec2 uv;
+out vec3 n;
+out vec2 t;
+void main() { n = aNormal + aPos; t = uv; gl_Position = instance * vec4(aPos, 1.0); }
+",
+        Stage::Vertex,
+    );
+    assert_eq!(location_of(&out, "aPos"), 0);
+    assert_eq!(location_of(&out, "_sl_instance_c3"), 5);
+    assert_eq!(location_of(&out, "uv"), 6);
+    assert_eq!(location_of(&out, "t"), 1);
+}
+
+#[test]
+fn declarator_lists_give_each_name_its_own_array_size() {
+    accepts(
+        "#version 330 core
+struct s1 { float x; };
+uniform vec2 c, d[2];
+out vec4 o;
+void main() {
+    s1 a[3], b[3];
+    a[2].x = d[1].x; b[2] = a[2];
+    o = vec4(c, d[1].y, b[2].x);
+}
+",
+        Stage::Fragment,
+    );
+    let d = first_error(
+        "#version 330 core\nuniform vec2 c, d[2];\nout vec4 o;\nvoid main() { o = vec4(c, d[2]); }\n",
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(4), "{d}");
+}
+
+#[test]
+fn sampler_arrays_indexed_by_constants_split_per_element() {
+    let src = "#version 330 core
+const int LAYERS = 3;
+uniform sampler2D textures[LAYERS];
+in vec2 uv;
+out vec4 c;
+vec4 get(sampler2D s) { return texture(s, uv); }
+void main() {
+    c = texture(textures[0], uv) + get(textures[2]) + texture(textures[1], uv * 2.0);
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(out.contains("texture(sampler2D(_sl_textures_0, _sl_s_textures_0), uv)"));
+    assert!(out.contains("get(_sl_textures_2, _sl_s_textures_2)"));
+    let expanded = expand_text(
+        Path::new("t.glsl"),
+        src.to_string(),
+        &mut MemoryLoader::default(),
+    )
+    .unwrap();
+    let v = validate(&expanded, Stage::Fragment);
+    let (uniforms, _) = shadelab::glsl::reflect::reflect(&v, &expanded);
+    assert_eq!(uniforms.len(), 1, "{uniforms:?}");
+    assert_eq!(
+        (
+            uniforms[0].name.as_str(),
+            uniforms[0].glsl_type.as_str(),
+            uniforms[0].array_len
+        ),
+        ("textures", "sampler2D", Some(3))
+    );
+    // A broken use keeps the user's line and names.
+    let d = first_error(
+        &src.replace(
+            "texture(textures[1], uv * 2.0)",
+            "texture(textures[1], 2.0)",
+        ),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(8), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+}
+
+#[test]
+fn primitive_id_in_a_fragment_shader() {
+    accepts(
+        "#version 150\nout vec4 c;\nvoid main() { c = vec4(float(gl_PrimitiveID % 3)); }\n",
+        Stage::Fragment,
+    );
+}
+
+#[test]
+fn samplers_named_in_macro_bodies_are_split_too() {
+    let out = accepts(
+        "#version 330 core
+struct L { vec3 c; sampler2D map; };
+uniform L lights[2];
+uniform sampler2D tex;
+uniform sampler2D layers[2];
+in vec2 uv;
+out vec4 c;
+float f(sampler2D s) { return texture(s, uv).r; }
+#define TEX(p) texture(tex, p)
+#define LIGHT(i) (f(lights[i].map) * lights[i].c + texture(layers[i], uv).rgb)
+void main() { c = TEX(uv) + vec4(LIGHT(0) + LIGHT(1), 1.0); }
+",
+        Stage::Fragment,
+    );
+    assert!(
+        out.contains("texture(sampler2D(tex, _sl_s_tex), p)"),
+        "{out}"
+    );
+    assert!(
+        out.contains("f(_sl_lights_0_map, _sl_s_lights_0_map)"),
+        "{out}"
+    );
+    let d = first_error(
+        "#version 330 core\nuniform sampler2D tex;\nout vec4 c;\n#define TEX(p) texture(tex, p)\nvoid main() {\n  c = TEX(1.0); }\n",
+        Stage::Fragment,
+    );
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
 }

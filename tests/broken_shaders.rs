@@ -163,14 +163,14 @@ void main() {
 "#)
             // Mesa reports the `out` that follows.
             .driver_line(3),
-        case("stray_closing_brace", F, 6, "end of file", r#"#version 330 core
+        case("stray_closing_brace", F, 6, "end of the file", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     fragColor = vec4(1.0);
 }
 } // <-
 "#),
-        case("unbalanced_parenthesis", F, 4, "rightparen", r#"#version 330 core
+        case("unbalanced_parenthesis", F, 4, "`)`", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     fragColor = vec4((0.5, 0.5, 0.5, 1.0); // <-
@@ -215,7 +215,7 @@ void main() {
     }
 }
 "#),
-        case("for_missing_semicolon", F, 4, "semicolon", r#"#version 330 core
+        case("for_missing_semicolon", F, 4, "`;`", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     for (int i = 0 i < 4; i++) { // <-
@@ -836,7 +836,7 @@ void main() {
 }
 "#)
             .known_gap("validation error without an expression span lands on the function header"),
-        case("struct_member_initialiser", F, 3, "assign", r#"#version 330 core
+        case("struct_member_initialiser", F, 3, "found `=`", r#"#version 330 core
 struct Light {
     vec3 color = vec3(1.0); // <-
 };
@@ -1031,7 +1031,7 @@ vec3 encode(vec3 c) {
     return pow(c, vec3(1.0 / gama)); // <-
 }
 "#).error_in("include/color.glsl"),
-        case("extra_parenthesis_in_include", F, 3, "semicolon", r#"#version 330 core
+        case("extra_parenthesis_in_include", F, 3, "`;`", r#"#version 330 core
 #include "include/brdf.glsl"
 out vec4 fragColor;
 void main() {

@@ -35,9 +35,9 @@ macro_rules! say {
 }
 
 /// The share of kept mutants whose first naga-path error is on the broken
-/// line. Measured: 66.8% with the piglit corpus, 62.6% without it; set a few
-/// points under both. To be raised to 0.98 as the checker improves.
-const MIN_ON_LINE: f64 = 0.60;
+/// line: the bar of the front-end issue. Measured 99.5% with the piglit
+/// corpus and 100% without it (before the typed checker: 66.8% and 62.6%).
+const MIN_ON_LINE: f64 = 0.98;
 
 /// Per-kind floors apply only to kinds with at least this many kept mutants.
 const MIN_KEPT_FOR_A_FLOOR: usize = 20;
@@ -70,20 +70,15 @@ impl Mutation {
 
     /// A few points under the measured share (with and without piglit).
     fn floor(self) -> f64 {
+        // Measured with piglit / without: semicolon 99.0% / 100%, the
+        // other kinds 98.9–100% / 100%. A kind may miss a few mutants of
+        // shaders naga cannot check at all (token pasting), not more.
         match self {
-            // Measured 75.2% with piglit, 71.0% without.
-            Mutation::Semicolon => 0.65,
-            // 64.6%, 62.3%.
-            Mutation::Misspelt => 0.57,
-            // 15.4%, 4.7%: naga reports a mis-sized initializer at the use or
-            // at `main`, rarely at the declaration.
-            Mutation::VectorSize => 0.0,
-            // 56.2%, 56.0%.
-            Mutation::MissingArg => 0.50,
-            // 98.8%, 98.7%.
-            Mutation::WriteUniform => 0.93,
-            // 68.6%, 63.3% (35 and 30 mutants).
-            Mutation::Swizzle => 0.55,
+            Mutation::Semicolon | Mutation::MissingArg => 0.95,
+            Mutation::Misspelt
+            | Mutation::VectorSize
+            | Mutation::WriteUniform
+            | Mutation::Swizzle => 0.97,
         }
     }
 

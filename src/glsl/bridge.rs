@@ -367,8 +367,24 @@ pub fn bridge_tokens(src: &str, tokens: &[Token], stage: Stage) -> Bridged {
         unsupported: b.unsupported,
         uniforms: b.uniforms,
         defines: b.defines,
-        renames: b.renames.into_iter().collect(),
+        renames: {
+            // Longest first: `_sl_s_x_y` must not be rewritten through `_sl_s_x`.
+            let mut r: Vec<(String, String)> = b.renames.into_iter().collect();
+            r.sort_by(|a, b| b.0.len().cmp(&a.0.len()).then_with(|| a.0.cmp(&b.0)));
+            r
+        },
     }
+}
+
+/// A stage input/output block, flattened into located globals.
+#[derive(Debug, Clone)]
+struct IoBlock {
+    instance: String,
+    arrayed: bool,
+    /// Member name → flat global name.
+    members: HashMap<String, String>,
+    /// Byte offset after the block's `;`: uses come later.
+    after: usize,
 }
 
 /// A sampler-typed name in scope: a uniform or a function parameter.
@@ -395,6 +411,17 @@ struct Bridge<'a> {
     global_samplers: HashMap<String, SamplerVar>,
     /// Struct name → its body's code range.
     structs: HashMap<String, (usize, usize)>,
+    /// Struct name → its sampler members (member name, combined type), split out.
+    struct_samplers: HashMap<String, Vec<(String, String)>>,
+    /// `gl_ClipDistance` became a sized private array (see [`Self::clip_distance`]).
+    clip_distance_sized: bool,
+    /// Sampler array uniform → (combined type, length), split per element.
+    sampler_arrays: HashMap<String, (String, u32)>,
+    /// Uniform of a struct with samplers → (struct name, array length if an array).
+    sampler_struct_uniforms: HashMap<String, (String, Option<u32>)>,
+    /// Instance name of a stage in/out block → member name → flat global, and
+    /// whether the instance is an array.
+    io_blocks: Vec<IoBlock>,
     /// User function name → which parameter positions are samplers.
     sampler_params: HashMap<String, Vec<usize>>,
     /// Stores to make before main returns (matrix outputs), and loads at its start.
@@ -426,6 +453,11 @@ impl<'a> Bridge<'a> {
             next_binding: 0,
             global_samplers: HashMap::new(),
             structs: HashMap::new(),
+            struct_samplers: HashMap::new(),
+            sampler_struct_uniforms: HashMap::new(),
+            sampler_arrays: HashMap::new(),
+            clip_distance_sized: false,
+            io_blocks: Vec::new(),
             sampler_params: HashMap::new(),
             main_prologue: Vec::new(),
             main_epilogue: Vec::new(),
@@ -571,6 +603,11 @@ impl<'a> Bridge<'a> {
         self.collect_functions();
         self.qualifiers();
         self.globals();
+        self.io_block_uses();
+        self.clip_distance();
+        self.declarator_lists();
+        self.macro_sampler_uses();
+        self.shadowed_struct_names();
         self.expressions();
         self.reserved_words();
         self.place_globals();
@@ -626,6 +663,10 @@ impl<'a> Bridge<'a> {
                     continue;
                 }
                 "highp" | "mediump" | "lowp" => {
+                    self.replace(self.start(k), self.end(k), "");
+                }
+                // naga takes `invariant` only for `invariant gl_Position;`.
+                "invariant" if STORAGE_QUALIFIERS.contains(&self.t(k + 1)) => {
                     self.replace(self.start(k), self.end(k), "");
                 }
                 "const" if self.t(k + 1) == "in" => {
@@ -775,7 +816,25 @@ impl<'a> Bridge<'a> {
                 } else {
                     &mut used_out
                 };
-                set.insert(loc);
+                // Arrays and matrices take one location per element and column.
+                let count = self
+                    .parse_declaration(from, to)
+                    .map_or(1, |d| self.location_count(&d));
+                set.extend(loc..loc + count);
+            }
+        }
+        // Stage in/out blocks next: their locations come from the block's
+        // name, so they agree between the stages whatever else is declared.
+        for item in &items {
+            if let Item::Block { from, open, close } = *item
+                && let Some(dir) = self.io_block_direction(from, open)
+            {
+                let used = if dir == "in" {
+                    &mut used_in
+                } else {
+                    &mut used_out
+                };
+                self.io_block(from, open, close, dir, used);
             }
         }
         let mut next_in = 0u32;
@@ -953,9 +1012,19 @@ impl<'a> Bridge<'a> {
     /// How many locations an array declarator takes (1 when not an array or not a literal).
     fn array_len(&self, range: Option<(usize, usize)>) -> u32 {
         match range {
-            Some((o, c)) if c == o + 2 => parse_int(self.t(o + 1)).unwrap_or(1),
+            Some((o, c)) => self.constant_value(o + 1, c).unwrap_or(1),
             _ => 1,
         }
+    }
+
+    /// Locations a whole in/out declaration takes.
+    fn location_count(&self, d: &Decl) -> u32 {
+        let columns = matrix_columns(self.t(d.ty)).map_or(1, |m| m.1);
+        d.declarators
+            .iter()
+            .map(|x| self.array_len(x.array.or(d.type_array)) * columns)
+            .sum::<u32>()
+            .max(1)
     }
 
     fn has_qual(&self, d: &Decl, q: &str) -> bool {
@@ -1010,7 +1079,7 @@ impl<'a> Bridge<'a> {
             let t = self.tok(dec.name);
             let carrier = if is_sampler_type(&ty) {
                 UniformCarrier::Sampler
-            } else if needs_private_global(&ty) || self.struct_needs_private(&ty) {
+            } else if needs_private_global(&ty) || self.struct_body(&ty).is_some() {
                 UniformCarrier::Private
             } else {
                 UniformCarrier::Block
@@ -1031,26 +1100,41 @@ impl<'a> Bridge<'a> {
             self.unsupported(d.ty, format!("`{ty}` (naga has no such texture type)"));
             return;
         }
-        if SAMPLER_TYPES.contains_key(ty.as_str())
-            && (d.type_array.is_some() || d.declarators.iter().any(|dec| dec.array.is_some()))
-        {
-            self.unsupported(
-                d.ty,
-                "an array of samplers (naga's GLSL front end has no binding arrays)",
-            );
-        }
         if let Some((texture, sampler)) = sampler_split(&ty) {
             // Combined sampler → a texture and a sampler per name, all on this line.
             let mut text = String::new();
             for dec in &d.declarators {
                 let name = self.t(dec.name).to_string();
+                // An array of a known size: a pair per element (`_sl_t_1`), as
+                // naga's GLSL front end has no binding arrays; uses must index
+                // it with constants (the GLSL 3.30 rule).
+                if let Some((o, c)) = dec.array.or(d.type_array) {
+                    let Some(len) = self.constant_value(o + 1, c) else {
+                        self.unsupported(d.ty, "an array of samplers whose size is not a literal");
+                        continue;
+                    };
+                    for e in 0..len {
+                        let (element, sampler_name) = sampler_element_names(&name, e);
+                        text.push_str(&format!(
+                            "layout(binding={}) uniform {texture} {element}; layout(binding={}) uniform {sampler} {sampler_name}; ",
+                            self.next_binding,
+                            self.next_binding + 1
+                        ));
+                        self.next_binding += 2;
+                        self.renames.insert(element, format!("{name}[{e}]"));
+                        self.renames.insert(sampler_name, format!("{name}[{e}]"));
+                    }
+                    self.sampler_arrays.insert(name, (ty.clone(), len));
+                    continue;
+                }
                 let array = match dec.array.or(d.type_array) {
                     Some((o, c)) => (o..=c).map(|k| self.t(k)).collect::<String>(),
                     None => String::new(),
                 };
                 let sampler_name = format!("{PREFIX}s_{name}");
+                let spelled = self.spelling(&name);
                 text.push_str(&format!(
-                    "layout(binding={}) uniform {texture} {name}{array}; layout(binding={}) uniform {sampler} {sampler_name};",
+                    "layout(binding={}) uniform {texture} {spelled}{array}; layout(binding={}) uniform {sampler} {sampler_name};",
                     self.next_binding,
                     self.next_binding + 1
                 ));
@@ -1066,15 +1150,20 @@ impl<'a> Bridge<'a> {
                 );
             }
             let (from, to) = (d.layout.map_or(d.from, |l| l.0.min(d.from)), d.to);
-            self.replace_range_keep_lines(from, to, text);
+            self.replace_range_keep_lines(from, to, text.trim_end().to_string());
             return;
         }
         if let Some(layout) = d.layout {
             // `layout(location=…)` on a loose uniform is 4.30; naga needs none.
             self.replace_range_keep_lines(layout.0, layout.1, String::new());
         }
-        if needs_private_global(&ty) || self.struct_needs_private(&ty) {
+        // A loose struct uniform has no layout in GL; any std140 layout naga
+        // gave it could reject a valid shader, so it is a private global.
+        if needs_private_global(&ty) || self.struct_body(&ty).is_some() {
             self.replace(self.start(uniform_tok), self.end(uniform_tok), "");
+            if let Some(members) = self.struct_samplers.get(&ty).cloned() {
+                self.struct_sampler_globals(d, &ty, &members);
+            }
             return;
         }
         // One block per declaration, in place: `layout(binding=N) uniform _sl_u_x { vec3 x; };`.
@@ -1098,12 +1187,106 @@ impl<'a> Bridge<'a> {
         self.insert(self.end(d.to), " };");
     }
 
-    fn struct_needs_private(&self, ty: &str) -> bool {
-        // A uniform of a struct type holding bools or samplers.
-        let Some(body) = self.struct_body(ty) else {
-            return false;
-        };
-        (body.0..body.1).any(|k| needs_private_global(self.t(k)))
+    /// The texture and sampler globals for the sampler members of a struct
+    /// uniform (`material.diffuse` → `_sl_material_diffuse` + `_sl_s_material_diffuse`),
+    /// one pair per array element, after the declaration on its line.
+    fn struct_sampler_globals(&mut self, d: &Decl, ty: &str, members: &[(String, String)]) {
+        let mut text = String::new();
+        for dec in &d.declarators {
+            let name = self.t(dec.name).to_string();
+            let len = match dec.array.or(d.type_array) {
+                None => None,
+                Some((o, c)) => match self.constant_value(o + 1, c) {
+                    Some(n) => Some(n),
+                    None => {
+                        self.unsupported(
+                            dec.name,
+                            "an array of structs holding samplers whose size is not a literal",
+                        );
+                        continue;
+                    }
+                },
+            };
+            self.sampler_struct_uniforms
+                .insert(name.clone(), (ty.to_string(), len));
+            let at = self.tok(dec.name);
+            for element in 0..len.unwrap_or(1) {
+                let element = len.map(|_| element);
+                for (member, combined) in members {
+                    let (texture_ty, sampler_ty) = sampler_split(combined).unwrap_or_default();
+                    let (texture, sampler) = struct_sampler_names(&name, element, member);
+                    let user = match element {
+                        Some(e) => format!("{name}[{e}].{member}"),
+                        None => format!("{name}.{member}"),
+                    };
+                    text.push_str(&format!(
+                        " layout(binding={}) uniform {texture_ty} {texture}; layout(binding={}) uniform {sampler_ty} {sampler};",
+                        self.next_binding,
+                        self.next_binding + 1
+                    ));
+                    self.next_binding += 2;
+                    self.renames.insert(texture, user.clone());
+                    self.renames.insert(sampler, user.clone());
+                    self.uniforms.push(UniformDecl {
+                        name: user,
+                        glsl_type: combined.clone(),
+                        array: None,
+                        initializer: None,
+                        line: at.line,
+                        column: at.column,
+                        carrier: UniformCarrier::Sampler,
+                    });
+                }
+            }
+        }
+        self.insert(self.end(d.to), text);
+    }
+
+    /// The value of a constant integer between code positions `from..to`:
+    /// a literal, or a name given by `const int N = literal;` or `#define N literal`.
+    fn constant_value(&self, from: usize, to: usize) -> Option<u32> {
+        if to != from + 1 {
+            return None;
+        }
+        self.constant_word(self.t(from))
+    }
+
+    /// [`Self::constant_value`] of one word.
+    fn constant_word(&self, word: &str) -> Option<u32> {
+        if let Some(n) = parse_int(word) {
+            return Some(n);
+        }
+        if !word.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_') {
+            return None;
+        }
+        let code = (0..self.code.len().saturating_sub(4)).find_map(|k| {
+            (self.t(k) == "const"
+                && matches!(self.t(k + 1), "int" | "uint")
+                && self.t(k + 2) == word
+                && self.t(k + 3) == "=")
+                .then(|| parse_int(self.t(k + 4)))
+                .flatten()
+                .filter(|_| self.t(k + 5) == ";")
+        });
+        code.or_else(|| {
+            let words: Vec<&Token> = self
+                .toks
+                .iter()
+                .filter(|t| t.directive && !t.is_trivia())
+                .collect();
+            // `# define NAME VALUE` and nothing more on the line.
+            (0..words.len().saturating_sub(3)).find_map(|i| {
+                let text = |j: usize| words[i + j].text(self.src);
+                let line = words[i].line;
+                (text(0) == "#"
+                    && text(1) == "define"
+                    && text(2) == word
+                    && words[i + 3].line == line
+                    && words.get(i + 4).is_none_or(|n| n.line != line))
+                .then(|| parse_int(text(3)))
+                .flatten()
+            })
+        })
     }
 
     /// The code range inside `struct NAME { ... }`.
@@ -1122,6 +1305,43 @@ impl<'a> Bridge<'a> {
                 self.structs.insert(self.t(k).to_string(), (k + 2, close));
             }
         }
+        // Sampler members, which the bridge splits out of the struct.
+        let mut names: Vec<(String, (usize, usize))> =
+            self.structs.iter().map(|(n, &b)| (n.clone(), b)).collect();
+        names.sort_by_key(|(_, b)| b.0);
+        for (name, (open, close)) in names {
+            let mut members = Vec::new();
+            for (from, to) in self.statements(open, close) {
+                let Some(d) = self.parse_declaration(from, to) else {
+                    continue;
+                };
+                let ty = self.t(d.ty);
+                if !SAMPLER_TYPES.contains_key(ty) {
+                    continue;
+                }
+                if d.type_array.is_some() || d.declarators.iter().any(|x| x.array.is_some()) {
+                    self.unsupported(d.ty, "an array of samplers inside a struct");
+                }
+                for dec in &d.declarators {
+                    members.push((self.t(dec.name).to_string(), ty.to_string()));
+                }
+            }
+            if !members.is_empty() {
+                self.struct_samplers.insert(name, members);
+            }
+        }
+    }
+
+    /// The `;`-terminated statements in `open..close` (exclusive), as `(from, semi)`.
+    fn statements(&self, open: usize, close: usize) -> Vec<(usize, usize)> {
+        let mut out = Vec::new();
+        let mut k = open;
+        while k < close {
+            let semi = (k..close).find(|&q| self.t(q) == ";").unwrap_or(close);
+            out.push((k, semi));
+            k = semi + 1;
+        }
+        out
     }
 
     fn varying(
@@ -1181,7 +1401,7 @@ impl<'a> Bridge<'a> {
             .quals
             .iter()
             .map(|&k| self.t(k))
-            .filter(|q| !matches!(*q, "in" | "out" | "attribute" | "varying"))
+            .filter(|q| !matches!(*q, "in" | "out" | "attribute" | "varying" | "invariant"))
             .collect();
         let quals_text = keep_quals.join(" ");
         let is_matrix = matrix_columns(&ty);
@@ -1192,7 +1412,16 @@ impl<'a> Bridge<'a> {
                 self.unsupported(d.ty, "an array of matrices as a stage input or output");
                 return;
             }
-            if explicit {
+            // An explicit location is the first column's; later names follow.
+            let mut explicit_next = if explicit {
+                d.layout.and_then(|(o, c)| {
+                    let loc = (o..c).find(|&k| self.t(k) == "location")?;
+                    (self.t(loc + 1) == "=").then(|| parse_int(self.t(loc + 2)))?
+                })
+            } else {
+                None
+            };
+            if explicit && explicit_next.is_none() {
                 self.unsupported(
                     d.ty,
                     "a matrix stage input or output with an explicit location",
@@ -1202,7 +1431,13 @@ impl<'a> Bridge<'a> {
             let mut text = String::new();
             for dec in &d.declarators {
                 let name = self.t(dec.name).to_string();
-                let base = alloc(columns);
+                let base = match explicit_next.as_mut() {
+                    Some(next) => {
+                        *next += columns;
+                        *next - columns
+                    }
+                    None => alloc(columns),
+                };
                 let mut cols = Vec::new();
                 for c in 0..columns {
                     let col = format!("{PREFIX}{name}_c{c}");
@@ -1213,6 +1448,7 @@ impl<'a> Bridge<'a> {
                     ));
                     cols.push(col);
                 }
+                let name = self.spelling(&name);
                 text.push_str(&format!("{ty} {name};"));
                 if dir == "in" {
                     self.main_prologue
@@ -1255,7 +1491,7 @@ impl<'a> Bridge<'a> {
         };
         let mut text = String::new();
         for dec in &d.declarators {
-            let name = self.t(dec.name);
+            let name = self.spelling(self.t(dec.name));
             let array = match dec.array {
                 Some((o, c)) => (o..=c).map(|k| self.t(k)).collect::<String>(),
                 None => String::new(),
@@ -1326,18 +1562,299 @@ impl<'a> Bridge<'a> {
                     k = stmt_end + 1;
                 }
             }
+            Some("in" | "out") => {} // flattened in `globals`
             Some(_) => self.unsupported(open, "an interface block for stage inputs or outputs"),
             None => {
-                // A struct: samplers inside it are the classic naga gap.
-                let is_struct = (from..open).any(|k| self.t(k) == "struct");
-                if is_struct {
-                    for k in open + 1..close {
-                        if is_sampler_type(self.t(k)) {
-                            self.unsupported(k, "a sampler inside a struct");
-                        }
-                    }
+                if (from..open).any(|k| self.t(k) == "struct") {
+                    self.struct_definition(open, close);
                 }
             }
+        }
+    }
+
+    /// `in` or `out` for a stage input/output block (not a struct, not a uniform block).
+    fn io_block_direction(&self, from: usize, open: usize) -> Option<&'static str> {
+        (from..open).find_map(|k| match self.t(k) {
+            "in" => Some("in"),
+            "out" => Some("out"),
+            _ => None,
+        })
+    }
+
+    /// A stage input/output block becomes one located global per member,
+    /// declared on the member's line: `out VS_OUT { vec3 p; } v;` gives
+    /// `layout(location=N) out vec3 _sl_VS_OUT_p;` and `v.p` becomes that name.
+    /// Locations start at a base hashed from the block name, so the vertex
+    /// outputs and fragment inputs of one block agree.
+    fn io_block(
+        &mut self,
+        from: usize,
+        open: usize,
+        close: usize,
+        dir: &str,
+        used: &mut HashSet<u32>,
+    ) {
+        let block_name = self.t(open.saturating_sub(1)).to_string();
+        let supported = matches!(
+            (self.stage, dir),
+            (Stage::Vertex, "out") | (Stage::Fragment, "in")
+        );
+        if !supported || block_name.starts_with("gl_") || open == from + 1 {
+            self.unsupported(open, "an interface block for stage inputs or outputs");
+            return;
+        }
+        // The instance: `} name;` or `} name[N];`.
+        let semi = (close + 1..self.code.len())
+            .find(|&q| self.t(q) == ";")
+            .unwrap_or(close);
+        let instance = (semi > close + 1 && self.kind(close + 1) == Some(Kind::Ident))
+            .then(|| self.t(close + 1).to_string());
+        let mut instances = None;
+        if instance.is_some() && self.t(close + 2) == "[" {
+            let end = self.matching(close + 2).unwrap_or(close + 2);
+            match self.constant_value(close + 3, end) {
+                Some(n) if n > 0 => instances = Some(n),
+                _ => {
+                    self.unsupported(
+                        close + 2,
+                        "an array of interface blocks without a literal size",
+                    );
+                    return;
+                }
+            }
+        }
+        // Interpolation qualifiers on the block apply to every member.
+        let block_quals: Vec<&str> = (from..open - 1)
+            .map(|k| self.t(k))
+            .filter(|q| matches!(*q, "flat" | "smooth" | "noperspective" | "centroid"))
+            .collect();
+        let mut members = Vec::new();
+        for (mfrom, mto) in self.statements(open + 1, close) {
+            let Some(d) = self.parse_declaration(mfrom, mto) else {
+                self.unsupported(mfrom, "an interface block member naga cannot flatten");
+                return;
+            };
+            let ty = self.t(d.ty);
+            if self.struct_body(ty).is_some() {
+                self.unsupported(d.ty, "a struct used as a stage input or output");
+                return;
+            }
+            let matrix = matrix_columns(ty);
+            let arrayed_member =
+                d.type_array.is_some() || d.declarators.iter().any(|x| x.array.is_some());
+            if instances.is_some() && (arrayed_member || matrix.is_some()) {
+                self.unsupported(
+                    d.ty,
+                    "an array of interface blocks with array or matrix members",
+                );
+                return;
+            }
+            if matrix.is_some() && arrayed_member {
+                self.unsupported(d.ty, "an array of matrices as a stage input or output");
+                return;
+            }
+            // Locations need the size: `[]` or an expression is left to the driver.
+            let unsized_member = d
+                .declarators
+                .iter()
+                .filter_map(|x| x.array)
+                .chain(d.type_array)
+                .any(|(o, c)| self.constant_value(o + 1, c).is_none());
+            if unsized_member {
+                self.unsupported(
+                    d.ty,
+                    "an interface block member array without a literal size",
+                );
+                return;
+            }
+            members.push(d);
+        }
+        // Locations: one run from the hashed base.
+        let total: u32 = members
+            .iter()
+            .map(|d| self.location_count(d) * instances.unwrap_or(1))
+            .sum();
+        let mut location = 32 + (fnv1a(&block_name) % 32) * 16;
+        while (location..location + total).any(|l| used.contains(&l)) {
+            location += 1;
+        }
+        used.extend(location..location + total);
+
+        let mut flat_names = HashMap::new();
+        let array_suffix = instances.map_or(String::new(), |n| format!("[{n}]"));
+        for d in &members {
+            let ty = self.t(d.ty).to_string();
+            let mut quals: Vec<&str> = block_quals.clone();
+            quals.extend(d.quals.iter().map(|&k| self.t(k)).filter(|q| {
+                !matches!(
+                    *q,
+                    "in" | "out"
+                        | "varying"
+                        | "attribute"
+                        | "highp"
+                        | "mediump"
+                        | "lowp"
+                        | "invariant"
+                )
+            }));
+            if is_integer_type(&ty) && !quals.contains(&"flat") {
+                quals.push("flat");
+            }
+            let quals = quals.join(" ");
+            let mut text = String::new();
+            for x in &d.declarators {
+                let member = self.t(x.name).to_string();
+                let (flat, user) = match &instance {
+                    Some(inst) => (
+                        format!("{PREFIX}{block_name}_{member}"),
+                        format!("{inst}.{member}"),
+                    ),
+                    None => (self.spelling(&member), member.clone()),
+                };
+                if flat != user {
+                    self.renames.insert(flat.clone(), user.clone());
+                }
+                let array = match x.array.or(d.type_array) {
+                    Some((o, c)) => (o..=c).map(|k| self.t(k)).collect::<String>(),
+                    None => array_suffix.clone(),
+                };
+                if let Some((column_ty, columns)) = matrix_columns(&ty) {
+                    let mut cols = Vec::new();
+                    for c in 0..columns {
+                        let col = format!("{PREFIX}{}_c{c}", flat.trim_start_matches(PREFIX));
+                        self.renames.insert(col.clone(), format!("{user}[{c}]"));
+                        text.push_str(&format!(
+                            "layout(location={}) {quals} {dir} {column_ty} {col}; ",
+                            location + c
+                        ));
+                        cols.push(col);
+                    }
+                    location += columns;
+                    text.push_str(&format!("{ty} {flat}; "));
+                    if dir == "in" {
+                        self.main_prologue
+                            .push(format!("{flat} = {ty}({});", cols.join(", ")));
+                    } else {
+                        for (c, col) in cols.iter().enumerate() {
+                            self.main_epilogue.push(format!("{col} = {flat}[{c}];"));
+                        }
+                    }
+                } else {
+                    text.push_str(&format!(
+                        "layout(location={location}) {quals} {dir} {ty} {flat}{array}; "
+                    ));
+                    location += self.array_len(x.array.or(d.type_array)) * instances.unwrap_or(1);
+                }
+                flat_names.insert(member, flat);
+            }
+            // A leading precision qualifier is removed by `qualifiers`; start after it.
+            let start = (d.from..d.to)
+                .find(|&k| !matches!(self.t(k), "highp" | "mediump" | "lowp"))
+                .unwrap_or(d.from);
+            self.replace_range_keep_lines(start, d.to, text.trim_end().to_string());
+        }
+        self.replace_range_keep_lines(from, open, String::new());
+        self.replace_range_keep_lines(close, semi, String::new());
+        if let Some(instance) = instance {
+            self.io_blocks.push(IoBlock {
+                instance,
+                arrayed: instances.is_some(),
+                members: flat_names,
+                after: self.end(semi),
+            });
+        }
+    }
+
+    /// Member uses of flattened blocks: `v.p` → `_sl_B_p`, `v[i].p` → `_sl_B_p[i]`,
+    /// in code and in macro bodies.
+    fn io_block_uses(&mut self) {
+        if self.io_blocks.is_empty() {
+            return;
+        }
+        let all: Vec<usize> = (0..self.toks.len())
+            .filter(|&i| !self.toks[i].is_trivia())
+            .collect();
+        let text = |n: usize| all.get(n).map_or("", |&i| self.toks[i].text(self.src));
+        let mut edits: Vec<(usize, usize, String)> = Vec::new();
+        for n in 0..all.len() {
+            let t = self.toks[all[n]];
+            if t.kind != Kind::Ident || (n > 0 && text(n - 1) == ".") {
+                continue;
+            }
+            let name = t.text(self.src);
+            let Some(block) = self
+                .io_blocks
+                .iter()
+                .find(|b| b.instance == name && t.start >= b.after)
+            else {
+                continue;
+            };
+            let mut j = n + 1;
+            if block.arrayed {
+                if text(j) != "[" {
+                    continue;
+                }
+                let mut depth = 0;
+                while j < all.len() {
+                    match text(j) {
+                        "[" => depth += 1,
+                        "]" => {
+                            depth -= 1;
+                            if depth == 0 {
+                                break;
+                            }
+                        }
+                        _ => {}
+                    }
+                    j += 1;
+                }
+                j += 1;
+            }
+            if text(j) != "." {
+                continue;
+            }
+            let Some(flat) = block.members.get(text(j + 1)) else {
+                continue;
+            };
+            let member_end = all.get(j + 1).map_or(t.end, |&i| self.toks[i].end);
+            if block.arrayed {
+                edits.push((t.start, t.end, flat.clone()));
+                edits.push((self.toks[all[j]].start, member_end, String::new()));
+            } else {
+                edits.push((t.start, member_end, flat.clone()));
+            }
+        }
+        for (start, end, text) in edits {
+            self.replace_keep_lines(start, end, text);
+        }
+    }
+
+    /// Sampler members leave the struct (naga cannot hold them there); its
+    /// uniforms get them as separate globals (see [`Self::uniform`]).
+    fn struct_definition(&mut self, open: usize, close: usize) {
+        let statements = self.statements(open + 1, close);
+        let mut samplers = Vec::new();
+        for &(from, to) in &statements {
+            let Some(d) = self.parse_declaration(from, to) else {
+                continue;
+            };
+            let ty = self.t(d.ty);
+            if UNMODELLED_SAMPLER_SET.contains(ty) {
+                self.unsupported(d.ty, format!("`{ty}` (naga has no such texture type)"));
+            } else if SAMPLER_TYPES.contains_key(ty) {
+                samplers.push((from, to));
+            } else if self.struct_samplers.contains_key(ty) {
+                self.unsupported(d.ty, "a struct holding samplers inside another struct");
+            }
+        }
+        for (i, &(from, to)) in samplers.iter().enumerate() {
+            // GLSL has no empty structs: the last member standing is a placeholder.
+            let text = if i == 0 && samplers.len() == statements.len() {
+                format!("int {PREFIX}unused;")
+            } else {
+                String::new()
+            };
+            self.replace_range_keep_lines(from, to, text);
         }
     }
 
@@ -1401,7 +1918,9 @@ impl<'a> Bridge<'a> {
                     invented
                 }
             };
-            if let Some((texture, sampler)) = sampler_split(&ty) {
+            if sampler_split(&ty).is_some() && words.iter().any(|&k| self.t(k) == "[") {
+                self.unsupported(ty_k, "an array of samplers as a parameter");
+            } else if let Some((texture, sampler)) = sampler_split(&ty) {
                 let sampler_name = format!("{PREFIX}s_{name}");
                 self.replace(self.start(ty_k), self.end(ty_k), texture);
                 let after = name_k.unwrap_or(ty_k);
@@ -1417,6 +1936,8 @@ impl<'a> Bridge<'a> {
                 );
             } else if UNMODELLED_SAMPLER_SET.contains(ty.as_str()) {
                 self.unsupported(ty_k, format!("`{ty}` (naga has no such texture type)"));
+            } else if self.struct_samplers.contains_key(&ty) {
+                self.unsupported(ty_k, "a struct holding samplers as a parameter");
             }
         }
         scope
@@ -1445,7 +1966,10 @@ impl<'a> Bridge<'a> {
         };
         // Call frames: (user function name or "", argument index, paren position).
         let mut frames: Vec<(&'a str, usize)> = Vec::new();
-        let any_samplers = !params.is_empty() || !self.global_samplers.is_empty();
+        let any_samplers = !params.is_empty()
+            || !self.global_samplers.is_empty()
+            || !self.sampler_struct_uniforms.is_empty()
+            || !self.sampler_arrays.is_empty();
         let mut k = open + 1;
         while k < close {
             let t = self.t(k);
@@ -1474,16 +1998,24 @@ impl<'a> Bridge<'a> {
                 }
                 _ => {}
             }
-            if any_samplers
+            let use_of = if any_samplers
                 && self.kind(k) == Some(Kind::Ident)
                 && self.t(k.saturating_sub(1)) != "."
-                && let Some(var) = lookup(self, t)
             {
-                // Extent of the use: the name and an optional index.
-                let mut last = k;
-                if self.t(k + 1) == "[" {
-                    last = self.matching(k + 1).unwrap_or(k);
-                }
+                lookup(self, t)
+                    .map(|var| {
+                        // Extent of the use: the name and an optional index.
+                        let mut last = k;
+                        if self.t(k + 1) == "[" {
+                            last = self.matching(k + 1).unwrap_or(k);
+                        }
+                        (var, last, None)
+                    })
+                    .or_else(|| self.struct_sampler_use(k))
+            } else {
+                None
+            };
+            if let Some((var, last, texture)) = use_of {
                 let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
                     self.sampler_params
                         .get(*callee)
@@ -1493,11 +2025,23 @@ impl<'a> Bridge<'a> {
                 if var.integer && outer_call.starts_with("texture") && outer_call != "textureSize" {
                     self.unsupported(k, format!("`{outer_call}()` on an integer sampler"));
                 }
-                if pair_wanted {
-                    self.insert(self.end(last), format!(", {}", var.sampler_name));
-                } else {
-                    self.insert(self.start(k), format!("{}(", var.combined));
-                    self.insert(self.end(last), format!(", {})", var.sampler_name));
+                match texture {
+                    // A struct member: the whole `s.member` becomes the split pair.
+                    Some(texture) => {
+                        let text = if pair_wanted {
+                            format!("{texture}, {}", var.sampler_name)
+                        } else {
+                            format!("{}({texture}, {})", var.combined, var.sampler_name)
+                        };
+                        self.replace(self.start(k), self.end(last), text);
+                    }
+                    None if pair_wanted => {
+                        self.insert(self.end(last), format!(", {}", var.sampler_name));
+                    }
+                    None => {
+                        self.insert(self.start(k), format!("{}(", var.combined));
+                        self.insert(self.end(last), format!(", {})", var.sampler_name));
+                    }
                 }
                 k = last + 1;
                 continue;
@@ -1512,6 +2056,444 @@ impl<'a> Bridge<'a> {
             if !self.main_epilogue.is_empty() {
                 let stores = self.main_epilogue.join(" ");
                 self.insert(self.start(close), format!("{stores} "));
+            }
+        }
+    }
+
+    /// `material.diffuse` or `lights[0].shadowMap` at `k`, where the member is
+    /// a sampler split out of its struct: the sampler, the last code position
+    /// of the use, and the texture global.
+    fn struct_sampler_use(&mut self, k: usize) -> Option<(SamplerVar, usize, Option<String>)> {
+        let name = self.t(k);
+        if let Some((combined, len)) = self.sampler_arrays.get(name).cloned() {
+            // `t[1]` → the pair of element 1.
+            let close = (self.t(k + 1) == "[")
+                .then(|| self.matching(k + 1))
+                .flatten();
+            let element = close.and_then(|c| self.constant_value(k + 2, c));
+            let (Some(close), Some(element)) = (close, element.filter(|&e| e < len)) else {
+                self.unsupported(
+                    k,
+                    "an array of samplers used whole or with a non-constant index",
+                );
+                return None;
+            };
+            let (texture, sampler_name) = sampler_element_names(name, element);
+            let integer = combined.starts_with('i') || combined.starts_with('u');
+            return Some((
+                SamplerVar {
+                    combined,
+                    sampler_name,
+                    integer,
+                },
+                close,
+                Some(texture),
+            ));
+        }
+        let (ty, len) = self.sampler_struct_uniforms.get(name).cloned()?;
+        let mut j = k + 1;
+        let mut element = None;
+        if self.t(j) == "[" {
+            let close = self.matching(j)?;
+            element = self.constant_value(j + 1, close);
+            j = close + 1;
+        }
+        if self.t(j) != "." {
+            return None;
+        }
+        let member = self.t(j + 1);
+        let combined = self
+            .struct_samplers
+            .get(&ty)?
+            .iter()
+            .find(|(m, _)| m == member)?
+            .1
+            .clone();
+        if len.is_some() && element.is_none() {
+            self.unsupported(
+                k,
+                "a sampler in an array of structs indexed by a non-constant",
+            );
+            return None;
+        }
+        let (texture, sampler_name) = struct_sampler_names(name, element, member);
+        let integer = combined.starts_with('i') || combined.starts_with('u');
+        Some((
+            SamplerVar {
+                combined,
+                sampler_name,
+                integer,
+            },
+            j + 1,
+            Some(texture),
+        ))
+    }
+
+    /// naga's front end declares `gl_ClipDistance` unsized, which it rejects
+    /// as an output; GLSL sizes it by its redeclaration or else by the largest
+    /// constant index used. naga gets a private `float _sl_ClipDistance[N]`
+    /// of that size, so indexing and types are checked. Without either size
+    /// (a non-constant index, no redeclaration) the driver decides.
+    fn clip_distance(&mut self) {
+        const NAME: &str = "gl_ClipDistance";
+        let uses: Vec<usize> = (0..self.code.len())
+            .filter(|&k| self.t(k) == NAME)
+            .collect();
+        let in_macro = self
+            .toks
+            .iter()
+            .any(|t| t.directive && t.text(self.src) == NAME);
+        if uses.is_empty() || in_macro {
+            return;
+        }
+        let mut declared = None;
+        let mut largest = None;
+        let mut unknown = false;
+        for &k in &uses {
+            if k > 0 && self.t(k - 1) == "float" {
+                // The redeclaration: `out float gl_ClipDistance[4];`.
+                let start = (0..k)
+                    .rev()
+                    .find(|&q| matches!(self.t(q), ";" | "}" | "{"))
+                    .map_or(0, |q| q + 1);
+                let Some(semi) = (k..self.code.len()).find(|&q| self.t(q) == ";") else {
+                    return;
+                };
+                let close = (self.t(k + 1) == "[")
+                    .then(|| self.matching(k + 1))
+                    .flatten();
+                let size = close.and_then(|c| self.constant_value(k + 2, c));
+                declared = Some((start, semi, size));
+                continue;
+            }
+            let close = (self.t(k + 1) == "[")
+                .then(|| self.matching(k + 1))
+                .flatten();
+            match close.and_then(|c| self.constant_value(k + 2, c)) {
+                Some(i) => largest = largest.max(Some(i)),
+                None => unknown = true,
+            }
+        }
+        let size = match declared {
+            Some((_, _, Some(n))) => n,
+            None if !unknown && largest.is_some() => largest.unwrap_or(0) + 1,
+            _ => return,
+        };
+        if size == 0 || size > 8 {
+            return; // the lint reports it
+        }
+        let private = format!("{PREFIX}ClipDistance");
+        self.renames.insert(private.clone(), NAME.into());
+        match declared {
+            Some((start, semi, _)) => {
+                self.replace_range_keep_lines(start, semi, format!("float {private}[{size}];"))
+            }
+            None => self.need_global(format!("float {private}[{size}];")),
+        }
+        for &k in &uses {
+            if declared.is_none() || self.t(k - 1) != "float" {
+                self.replace(self.start(k), self.end(k), private.clone());
+            }
+        }
+        self.clip_distance_sized = true;
+    }
+
+    /// naga's parser carries one declarator's array size over to the next
+    /// (`float a[3], b[3];` makes `b` a `float[3][3]`): a list with an array
+    /// becomes one declaration per name, each `,` replaced by `; TYPE`.
+    fn declarator_lists(&mut self) {
+        let mut parens = 0i32;
+        let mut k = 0;
+        while k < self.code.len() {
+            match self.t(k) {
+                "(" => parens += 1,
+                ")" => parens -= 1,
+                _ => {}
+            }
+            let starts = k == 0 || matches!(self.t(k - 1), "{" | "}" | ";");
+            if !starts || parens != 0 || self.kind(k) != Some(Kind::Ident) {
+                k += 1;
+                continue;
+            }
+            let Some(semi) = (k..self.code.len()).find(|&q| matches!(self.t(q), ";" | "{" | "}"))
+            else {
+                break;
+            };
+            if self.t(semi) != ";" {
+                k += 1;
+                continue;
+            }
+            if let Some(d) = self.parse_declaration(k, semi)
+                && d.declarators.len() > 1
+                && (d.type_array.is_some() || d.declarators.iter().any(|x| x.array.is_some()))
+                && !d
+                    .quals
+                    .iter()
+                    .any(|&q| matches!(self.t(q), "in" | "out" | "inout" | "attribute" | "varying"))
+                && !is_sampler_type(self.t(d.ty))
+            {
+                let mut ty: Vec<&str> = d
+                    .quals
+                    .iter()
+                    .map(|&q| self.t(q))
+                    .filter(|q| !matches!(*q, "uniform" | "highp" | "mediump" | "lowp"))
+                    .collect();
+                ty.push(self.t(d.ty));
+                let mut ty = ty.join(" ");
+                if let Some((o, c)) = d.type_array {
+                    ty.push_str(&(o..=c).map(|q| self.t(q)).collect::<String>());
+                }
+                for x in &d.declarators[1..] {
+                    let comma = x.name - 1;
+                    self.replace(self.start(comma), self.end(comma), format!("; {ty}"));
+                }
+            }
+            k = semi + 1;
+        }
+    }
+
+    /// Sampler uses in macro bodies (`#define TEX(p) texture(tex, p)`) get
+    /// the rewrites code gets. An index naga cannot know before expansion
+    /// (`lights[i].shadowMap` with `i` a macro parameter) takes element 0's
+    /// globals: every element has the same type, which is what naga checks.
+    fn macro_sampler_uses(&mut self) {
+        if self.global_samplers.is_empty()
+            && self.sampler_arrays.is_empty()
+            && self.sampler_struct_uniforms.is_empty()
+        {
+            return;
+        }
+        let words: Vec<Token> = self
+            .toks
+            .iter()
+            .filter(|t| t.directive && !t.is_trivia())
+            .copied()
+            .collect();
+        let text = |i: usize| words.get(i).map_or("", |t| t.text(self.src));
+        // A directive starts at a `#` first on its line, not after a `\` continuation.
+        let starts_directive = |i: usize| {
+            let head = &self.src[..words[i].start];
+            let line_start = head.rfind('\n').map_or(0, |n| n + 1);
+            head[line_start..].trim().is_empty()
+                && !head[..line_start.saturating_sub(1)]
+                    .trim_end_matches('\r')
+                    .ends_with('\\')
+        };
+        let mut edits: Vec<(usize, usize, String)> = Vec::new();
+        let mut i = 0;
+        while i < words.len() {
+            if !(text(i) == "#" && text(i + 1) == "define" && starts_directive(i)) {
+                i += 1;
+                continue;
+            }
+            let end = (i + 1..words.len())
+                .find(|&j| text(j) == "#" && starts_directive(j))
+                .unwrap_or(words.len());
+            let mut body = i + 3;
+            let mut params: Vec<&str> = Vec::new();
+            if text(i + 3) == "("
+                && words.get(i + 3).map(|t| t.start) == words.get(i + 2).map(|t| t.end)
+            {
+                while body < end && text(body) != ")" {
+                    params.push(text(body));
+                    body += 1;
+                }
+                body += 1;
+            }
+            let mut frames: Vec<(&str, usize)> = Vec::new();
+            let mut k = body;
+            while k < end {
+                let t = text(k);
+                match t {
+                    "(" => {
+                        let callee = if k > body && words[k - 1].kind == Kind::Ident {
+                            text(k - 1)
+                        } else {
+                            ""
+                        };
+                        frames.push((callee, 0));
+                    }
+                    ")" => {
+                        frames.pop();
+                    }
+                    "," => {
+                        if let Some(f) = frames.last_mut() {
+                            f.1 += 1;
+                        }
+                    }
+                    _ => {}
+                }
+                if words[k].kind != Kind::Ident || text(k - 1) == "." || params.contains(&t) {
+                    k += 1;
+                    continue;
+                }
+                // `[…]` after the name, and its single constant word if any.
+                let (index_end, index) = if text(k + 1) == "[" {
+                    let mut depth = 0;
+                    let mut j = k + 1;
+                    while j < end {
+                        match text(j) {
+                            "[" => depth += 1,
+                            "]" => {
+                                depth -= 1;
+                                if depth == 0 {
+                                    break;
+                                }
+                            }
+                            _ => {}
+                        }
+                        j += 1;
+                    }
+                    let word = (j == k + 3).then(|| text(k + 2));
+                    (Some(j), word.and_then(|w| self.constant_word(w)))
+                } else {
+                    (None, None)
+                };
+                let found = if let Some(var) = self.global_samplers.get(t) {
+                    Some((var.clone(), index_end.unwrap_or(k), None))
+                } else if let (Some((combined, len)), Some(close)) =
+                    (self.sampler_arrays.get(t), index_end)
+                {
+                    let element = index.filter(|e| e < len).unwrap_or(0);
+                    let (texture, sampler_name) = sampler_element_names(t, element);
+                    let integer = combined.starts_with('i') || combined.starts_with('u');
+                    Some((
+                        SamplerVar {
+                            combined: combined.clone(),
+                            sampler_name,
+                            integer,
+                        },
+                        close,
+                        Some(texture),
+                    ))
+                } else if let Some((ty, len)) = self.sampler_struct_uniforms.get(t) {
+                    let dot = index_end.map_or(k + 1, |c| c + 1);
+                    let member = text(dot + 1);
+                    let combined = self.struct_samplers[ty]
+                        .iter()
+                        .find(|(m, _)| m == member)
+                        .map(|(_, c)| c.clone());
+                    match combined {
+                        Some(combined) if text(dot) == "." => {
+                            let element = len.map(|n| index.filter(|&e| e < n).unwrap_or(0));
+                            let (texture, sampler_name) = struct_sampler_names(t, element, member);
+                            let integer = combined.starts_with('i') || combined.starts_with('u');
+                            Some((
+                                SamplerVar {
+                                    combined,
+                                    sampler_name,
+                                    integer,
+                                },
+                                dot + 1,
+                                Some(texture),
+                            ))
+                        }
+                        _ => None,
+                    }
+                } else {
+                    None
+                };
+                let Some((var, last, texture)) = found else {
+                    k += 1;
+                    continue;
+                };
+                let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
+                    self.sampler_params
+                        .get(*callee)
+                        .is_some_and(|ps| ps.contains(arg))
+                });
+                let (start, stop) = (words[k].start, words[last].end);
+                match texture {
+                    Some(texture) => {
+                        let text = if pair_wanted {
+                            format!("{texture}, {}", var.sampler_name)
+                        } else {
+                            format!("{}({texture}, {})", var.combined, var.sampler_name)
+                        };
+                        edits.push((start, stop, text));
+                    }
+                    None if pair_wanted => {
+                        edits.push((stop, stop, format!(", {}", var.sampler_name)));
+                    }
+                    None => {
+                        edits.push((start, start, format!("{}(", var.combined)));
+                        edits.push((stop, stop, format!(", {})", var.sampler_name)));
+                    }
+                }
+                k = last + 1;
+            }
+            i = end;
+        }
+        for (start, end, text) in edits {
+            if start == end {
+                self.insert(start, text);
+            } else {
+                self.replace_keep_lines(start, end, text);
+            }
+        }
+    }
+
+    /// A local or parameter may take a struct's name (`float Attenuation;`
+    /// after `struct Attenuation`); naga's parser reads it as the type. Such
+    /// a variable and its uses in its scope become `_sl_v_NAME`.
+    fn shadowed_struct_names(&mut self) {
+        if self.structs.is_empty() {
+            return;
+        }
+        let mut braces: Vec<usize> = Vec::new();
+        let mut parens = 0i32;
+        let mut renamed: Vec<(usize, usize)> = Vec::new();
+        for k in 1..self.code.len() {
+            match self.t(k) {
+                "{" => braces.push(k),
+                "}" => {
+                    braces.pop();
+                }
+                "(" => parens += 1,
+                ")" => parens -= 1,
+                _ => {}
+            }
+            let name = self.t(k);
+            let declares = self.structs.contains_key(name)
+                && self.kind(k - 1) == Some(Kind::Ident)
+                && !matches!(self.t(k - 1), "return" | "struct" | "case" | "else" | "do")
+                && matches!(self.t(k + 1), ";" | "=" | "," | "[" | ")");
+            if !declares || (braces.is_empty() && parens == 0) {
+                continue;
+            }
+            // The scope: the enclosing block, or for a parameter the function body.
+            let end = match braces.last() {
+                Some(&open) => self.matching(open),
+                None => {
+                    // A prototype's parameter: to its `)`.
+                    let close = (k..self.code.len()).find(|&q| self.t(q) == ")");
+                    close.and_then(|c| {
+                        if self.t(c + 1) == "{" {
+                            self.matching(c + 1)
+                        } else {
+                            Some(c)
+                        }
+                    })
+                }
+            };
+            let Some(end) = end else {
+                continue;
+            };
+            renamed.push((k, end));
+        }
+        for (k, end) in renamed {
+            let name = self.t(k);
+            let new = format!("{PREFIX}v_{name}");
+            self.renames.insert(new.clone(), name.to_string());
+            for q in k..end {
+                // Not members (`.name`), and not type uses (`name(` / `name x`), invalid here anyway.
+                if self.t(q) == name
+                    && self.t(q - 1) != "."
+                    && self.t(q + 1) != "("
+                    && self.kind(q + 1) != Some(Kind::Ident)
+                {
+                    self.replace(self.start(q), self.end(q), new.clone());
+                }
             }
         }
     }
@@ -1553,6 +2535,11 @@ impl<'a> Bridge<'a> {
             match text {
                 "gl_VertexID" => self.replace(t.start, t.end, "int(gl_VertexIndex)"),
                 "gl_InstanceID" => self.replace(t.start, t.end, "int(gl_InstanceIndex)"),
+                // naga's is a uint.
+                "gl_PrimitiveID" if self.stage == Stage::Fragment => {
+                    self.replace(t.start, t.end, "int(gl_PrimitiveID)");
+                    continue;
+                }
                 "gl_FragColor" => {
                     self.replace(t.start, t.end, format!("{PREFIX}FragColor"));
                     self.renames
@@ -1565,7 +2552,7 @@ impl<'a> Bridge<'a> {
                         .insert(format!("{PREFIX}FragData"), "gl_FragData".into());
                     self.need_global(format!("vec4 {PREFIX}FragData[8];"));
                 }
-                "gl_ClipDistance" if !t.directive => {
+                "gl_ClipDistance" if !t.directive && !self.clip_distance_sized => {
                     // naga's GLSL front end declares it unsized (invalid as an
                     // output) and takes a redeclaration for a user output.
                     if let Some(&k) = code_pos.get(&i) {
@@ -1618,6 +2605,15 @@ impl<'a> Bridge<'a> {
                     }
                 }
             }
+        }
+    }
+
+    /// How a user name reads in naga's input: renamed if 450 reserves it
+    /// (see [`Self::reserved_words`]), for text that replaces its declaration.
+    fn spelling(&self, name: &str) -> String {
+        match RESERVED_MAP.get(name) {
+            Some(&since) if self.user_version() < since => format!("{PREFIX}kw_{name}"),
+            _ => name.to_string(),
         }
     }
 
@@ -1744,6 +2740,30 @@ struct Declarator {
     name: usize,
     array: Option<(usize, usize)>,
     init: Option<(usize, usize)>,
+}
+
+/// FNV-1a: a hash that is the same in every build, for block locations.
+fn fnv1a(s: &str) -> u32 {
+    s.bytes().fold(0x811c_9dc5u32, |h, b| {
+        (h ^ u32::from(b)).wrapping_mul(0x0100_0193)
+    })
+}
+
+/// The texture and sampler globals of element `e` of a sampler array.
+fn sampler_element_names(array: &str, e: u32) -> (String, String) {
+    (
+        format!("{PREFIX}{array}_{e}"),
+        format!("{PREFIX}s_{array}_{e}"),
+    )
+}
+
+/// The texture and sampler globals of a struct uniform's sampler member.
+fn struct_sampler_names(uniform: &str, element: Option<u32>, member: &str) -> (String, String) {
+    let flat = match element {
+        Some(e) => format!("{uniform}_{e}_{member}"),
+        None => format!("{uniform}_{member}"),
+    };
+    (format!("{PREFIX}{flat}"), format!("{PREFIX}s_{flat}"))
 }
 
 fn parse_int(s: &str) -> Option<u32> {

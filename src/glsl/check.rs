@@ -20,8 +20,8 @@ use super::preprocess::{self, PpToken};
 use super::source::Expanded;
 use super::syntax;
 use super::syntax::{
-    ArraySize, BinOp, Callee, Declaration, Expr, ExprKind, External, Function, Span, Stmt,
-    TypeKind, TypeSpec, UnOp, Unit,
+    ArraySize, BinOp, Callee, Declaration, Expr, ExprKind, External, Function, Qualifiers, Span,
+    Stmt, TypeKind, TypeSpec, UnOp, Unit,
 };
 use super::token::Token;
 use super::validate::user_location;
@@ -203,6 +203,8 @@ pub struct Finding {
 #[derive(Debug, Clone)]
 struct Var<'t> {
     ty: Ty<'t>,
+    /// The qualifier that makes it read-only (`uniform`, `in`, `const`, …).
+    read_only: Option<&'static str>,
 }
 
 #[derive(Debug, Clone)]
@@ -319,11 +321,13 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage) -> Vec<Finding> {
                         let id = c.structs.len() as u32;
                         c.structs.push(StructInfo { members });
                         let ty = c.arrayed(Ty::Struct(id, b.name.0), &inst.array);
-                        c.declare(inst.name, ty);
+                        let read_only = c.read_only(&b.qualifiers, true);
+                        c.declare_var(inst.name, ty, read_only);
                     }
                     None => {
+                        let read_only = c.read_only(&b.qualifiers, true);
                         for (name, ty) in members {
-                            c.declare(name, ty);
+                            c.declare_var(name, ty, read_only);
                         }
                     }
                 }
@@ -356,8 +360,42 @@ impl<'t> Checker<'t> {
     }
 
     fn declare(&mut self, name: &'t str, ty: Ty<'t>) {
+        self.declare_var(name, ty, None);
+    }
+
+    fn declare_var(&mut self, name: &'t str, ty: Ty<'t>, read_only: Option<&'static str>) {
         if let Some(scope) = self.scopes.last_mut() {
-            scope.push((name, Var { ty }));
+            scope.push((name, Var { ty, read_only }));
+        }
+    }
+
+    /// The qualifier that makes a declared variable read-only, if any.
+    fn read_only(&self, q: &Qualifiers<'_>, global: bool) -> Option<&'static str> {
+        if q.has("const") {
+            return Some("const");
+        }
+        if !global {
+            return None;
+        }
+        ["uniform", "in", "attribute"]
+            .into_iter()
+            .find(|w| q.has(w))
+            .or_else(|| (self.stage == Stage::Fragment && q.has("varying")).then_some("varying"))
+    }
+
+    /// A write to `target`: its variable must be writable.
+    fn written(&mut self, target: &Expr<'t>) {
+        let mut root = target;
+        while let ExprKind::Field(base, ..) | ExprKind::Index(base, _) = &root.kind {
+            root = base;
+        }
+        if let ExprKind::Ident(name) = root.kind
+            && let Some(q) = self.lookup(name).and_then(|v| v.read_only)
+        {
+            self.error(
+                root.span,
+                format!("`{name}` is a `{q}` variable and is read-only"),
+            );
         }
     }
 
@@ -525,8 +563,8 @@ impl<'t> Checker<'t> {
                     );
                 }
             }
-            let _ = global;
-            self.declare(decl.name, ty);
+            let read_only = self.read_only(&d.qualifiers, global);
+            self.declare_var(decl.name, ty, read_only);
         }
     }
 
@@ -540,7 +578,8 @@ impl<'t> Checker<'t> {
             let base = self.type_of(&p.ty);
             let ty = self.arrayed(base, &p.array);
             if let Some((name, _)) = p.name {
-                self.declare(name, ty);
+                let read_only = self.read_only(&p.qualifiers, false);
+                self.declare_var(name, ty, read_only);
             }
         }
         self.ret = Some((ret, f.name));
@@ -674,6 +713,12 @@ impl<'t> Checker<'t> {
             ExprKind::Ident(name) => self.identifier(name, e.span),
             ExprKind::Unary(op, operand) => {
                 let ty = self.expr(operand);
+                if matches!(
+                    op,
+                    UnOp::PreInc | UnOp::PreDec | UnOp::PostInc | UnOp::PostDec
+                ) {
+                    self.written(operand);
+                }
                 self.unary(*op, ty, e.span)
             }
             ExprKind::Binary(op, a, b) => {
@@ -683,6 +728,7 @@ impl<'t> Checker<'t> {
             }
             ExprKind::Assign(op, target, value) => {
                 let tt = self.expr(target);
+                self.written(target);
                 let tv = self.expr(value);
                 let result = match op {
                     Some(op) => self.binary(*op, tt.clone(), tv, e.span),

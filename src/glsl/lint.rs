@@ -44,6 +44,7 @@ pub fn lint_tokens(
         globals: FastHashMap::default(),
         const_values: FastHashMap::default(),
         locals: FastHashMap::default(),
+        declared_at: FastHashSet::default(),
     };
     l.version_line(bridged);
     l.collect_declarations();
@@ -95,6 +96,8 @@ struct Linter<'a> {
     const_values: FastHashMap<String, u64>,
     /// Locals and parameters; a name declared with two types is dropped.
     locals: FastHashMap<String, Option<Var>>,
+    /// Code positions of declared names (`d` in `vec2 c, d[2];`): not indexing.
+    declared_at: FastHashSet<usize>,
 }
 
 const BASIC_TYPES: &[&str] = &[
@@ -621,6 +624,7 @@ impl<'a> Linter<'a> {
             if is_type_word(&name) || is_other_keyword(&name) {
                 return;
             }
+            let name_at = k;
             k += 1;
             let mut array = type_array;
             if self.t(k) == "[" {
@@ -631,6 +635,7 @@ impl<'a> Linter<'a> {
             if self.t(k) == "(" {
                 return; // a function
             }
+            self.declared_at.insert(name_at);
             if self.t(k) == "=" && quals.iter().any(|q| q == "const") && array.is_none() {
                 let end = (k + 1..self.code.len())
                     .find(|&j| matches!(self.t(j), ";" | ","))
@@ -1318,41 +1323,8 @@ impl<'a> Linter<'a> {
                 );
             }
         }
-        let mut depth = 0i32;
-        for k in 0..self.code.len() {
-            match self.t(k) {
-                "{" => depth += 1,
-                "}" => depth -= 1,
-                _ => {}
-            }
-            if depth == 0 || self.code[k].kind != Kind::Ident || self.t(k.wrapping_sub(1)) == "." {
-                continue;
-            }
-            // A declaration's own initialiser is not an assignment.
-            if k > 0 && (self.is_type(self.t(k - 1)) || self.t(k - 1) == "]") {
-                continue;
-            }
-            if !self.is_assigned(k) {
-                continue;
-            }
-            let name = self.t(k).to_string();
-            if self.locals.contains_key(&name) {
-                continue;
-            }
-            let Some(var) = self.globals.get(&name).cloned() else {
-                continue;
-            };
-            if !self.is_assigned(k) {
-                continue;
-            }
-            let read_only = var.quals.iter().find(|q| {
-                matches!(q.as_str(), "in" | "uniform" | "const" | "attribute")
-                    || (q.as_str() == "varying" && self.stage == Stage::Fragment)
-            });
-            if let Some(q) = read_only {
-                self.error_at(k, format!("`{name}` is a `{q}` variable and is read-only"));
-            }
-        }
+        // Writes to `uniform`, `in` and `const` variables are the typed
+        // checker's rule: it knows which declaration a name means in scope.
     }
 
     /// The type of a simple expression: a literal, a constructor, a variable.
@@ -1581,7 +1553,7 @@ impl<'a> Linter<'a> {
             }
             let name = self.t(k).to_string();
             // Skip the declaration itself.
-            if k > 0 && self.is_type(self.t(k - 1)) {
+            if (k > 0 && self.is_type(self.t(k - 1))) || self.declared_at.contains(&k) {
                 continue;
             }
             let (size, sampler) = if name == "gl_ClipDistance" {

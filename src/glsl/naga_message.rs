@@ -6,11 +6,162 @@
 //! their fields; any other keeps naga's innermost reason with the handles
 //! taken out.
 
+use naga::front::glsl::{ErrorKind, ExpectedToken, TokenValue};
+use naga::proc::ConstantEvaluatorError;
 use naga::valid::{
     CallError, ComposeError, EntryPointError, ExpressionError, FunctionError, LocalVariableError,
     ValidationError,
 };
 use naga::{Module, TypeInner};
+
+/// What a naga error means for the verdict, read from its typed value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Class {
+    /// naga's parser wanted a `;`.
+    MissingSemicolon,
+    /// Constant division or remainder by zero: undefined in GLSL, not ill-formed.
+    DivisionByZero,
+    /// `==`/`!=` on a struct or an array: valid GLSL that naga cannot type.
+    AggregateComparison,
+    Other,
+}
+
+/// A parse error of naga's GLSL front end in GLSL words, and its class.
+/// `found` is the text at the error's span.
+pub fn parse_error(kind: &ErrorKind, found: &str) -> (Class, String) {
+    let found = found.trim();
+    let text = match kind {
+        ErrorKind::InvalidToken(_, expected) => {
+            let wanted: Vec<String> = expected.iter().map(expected_token).collect();
+            let class = if expected
+                .iter()
+                .any(|e| matches!(e, ExpectedToken::Token(TokenValue::Semicolon)))
+            {
+                Class::MissingSemicolon
+            } else {
+                Class::Other
+            };
+            let found = if found.is_empty() {
+                "the end of the line".to_string()
+            } else {
+                format!("`{found}`")
+            };
+            return (
+                class,
+                format!("expected {}, found {found}", wanted.join(" or ")),
+            );
+        }
+        ErrorKind::EndOfFile => "unexpected end of file".into(),
+        ErrorKind::UnknownVariable(name) => format!("unknown identifier '{name}'"),
+        ErrorKind::UnknownType(name) => format!("unknown type '{name}'"),
+        ErrorKind::UnknownField(name) => format!("unknown field '{name}'"),
+        ErrorKind::UnknownLayoutQualifier(name) => format!("unknown layout qualifier '{name}'"),
+        ErrorKind::VariableAlreadyDeclared(name) => {
+            format!("'{name}' is already declared in this scope")
+        }
+        ErrorKind::NotImplemented(what) => format!("naga does not implement {what}"),
+        ErrorKind::SemanticError(message) => return semantic(message),
+        ErrorKind::PreprocessorError(e) => preprocessor(&format!("{e:?}")),
+        other => innermost(other),
+    };
+    (Class::Other, text)
+}
+
+/// naga 31's front end reports its semantic errors as text only
+/// (`ErrorKind::SemanticError(String)`); these are compared with the
+/// renderings of naga's own typed values where it has them.
+fn semantic(message: &str) -> (Class, String) {
+    let by_zero = [
+        ConstantEvaluatorError::DivisionByZero.to_string(),
+        ConstantEvaluatorError::RemainderByZero.to_string(),
+    ];
+    if by_zero.iter().any(|m| m == message) {
+        return (Class::DivisionByZero, message.to_string());
+    }
+    // The typifier's `IncompatibleOperands` reaches the front end as Debug text.
+    if message.contains("IncompatibleOperands(\"Equal(")
+        || message.contains("IncompatibleOperands(\"NotEqual(")
+    {
+        return (Class::AggregateComparison, message.to_string());
+    }
+    if let Some(name) = message
+        .strip_prefix("Unknown function '")
+        .and_then(|r| r.strip_suffix('\''))
+    {
+        let text = if super::builtins::is_known_name(name) {
+            format!("no overload of the built-in `{name}` takes these arguments")
+        } else {
+            format!("unknown function `{name}`, or no overload of it takes these arguments")
+        };
+        return (Class::Other, text);
+    }
+    (Class::Other, message.to_string())
+}
+
+/// pp-rs's error names (naga does not re-export the type) as sentences.
+fn preprocessor(name: &str) -> String {
+    match name {
+        "ErrorDirective" => "#error directive reached".into(),
+        "EndifOutsideOfBlock" => "#endif without a matching #if".into(),
+        "UnfinishedBlock" => "#if without a matching #endif".into(),
+        "TooManyDefineArguments" => "a macro is called with too many arguments".into(),
+        "TooFewDefineArguments" => "a macro is called with too few arguments".into(),
+        "UnexpectedHash" => "unexpected `#`".into(),
+        other => format!("preprocessor: {other}"),
+    }
+}
+
+fn expected_token(e: &ExpectedToken) -> String {
+    match e {
+        ExpectedToken::Token(t) => match token_text(t) {
+            Some(text) => format!("`{text}`"),
+            None => "a keyword".into(),
+        },
+        ExpectedToken::TypeName => "a type".into(),
+        ExpectedToken::Identifier => "a name".into(),
+        ExpectedToken::IntLiteral => "an integer".into(),
+        ExpectedToken::FloatLiteral => "a float".into(),
+        ExpectedToken::BoolLiteral => "`true` or `false`".into(),
+        ExpectedToken::Eof => "the end of the file".into(),
+    }
+}
+
+fn token_text(t: &TokenValue) -> Option<&'static str> {
+    use TokenValue as T;
+    Some(match t {
+        T::Semicolon => ";",
+        T::Comma => ",",
+        T::Colon => ":",
+        T::Dot => ".",
+        T::LeftBrace => "{",
+        T::RightBrace => "}",
+        T::LeftParen => "(",
+        T::RightParen => ")",
+        T::LeftBracket => "[",
+        T::RightBracket => "]",
+        T::LeftAngle => "<",
+        T::RightAngle => ">",
+        T::Assign => "=",
+        T::Plus => "+",
+        T::Dash => "-",
+        T::Star => "*",
+        T::Slash => "/",
+        T::Percent => "%",
+        T::Bang => "!",
+        T::Tilde => "~",
+        T::Question => "?",
+        T::Layout => "layout",
+        T::In => "in",
+        T::Out => "out",
+        T::Uniform => "uniform",
+        T::Const => "const",
+        T::Struct => "struct",
+        T::Void => "void",
+        T::Return => "return",
+        T::While => "while",
+        _ => return None,
+    })
+}
 
 /// The reason for a validation error, in GLSL words.
 pub fn describe(error: &ValidationError, module: &Module) -> String {

@@ -71,7 +71,7 @@ pub fn reflect(
     let mut index = validation
         .module
         .as_ref()
-        .map(|m| ModuleIndex::new(m, &validation.bridged.text));
+        .map(|m| ModuleIndex::new(m, &validation.bridged));
     let constants = Constants::scan(src, &tokens);
 
     let mut uniforms = Vec::new();
@@ -89,6 +89,10 @@ pub fn reflect(
             ),
         };
         let mut array_len = array_len;
+        if d.carrier == UniformCarrier::Sampler && array_len.is_none() {
+            // A sampler array split per element: the size is the declaration's.
+            array_len = d.array.as_deref().map(|a| constants.array_size(a));
+        }
         let initializer = d.initializer.as_deref().and_then(|text| {
             let value = literal::evaluate(text)?;
             let (components, count) = literal::fit(&value, &glsl_type, array_len)?;
@@ -282,7 +286,8 @@ struct ModuleIndex<'m> {
 }
 
 impl<'m> ModuleIndex<'m> {
-    fn new(module: &'m naga::Module, bridged_text: &str) -> Self {
+    fn new(module: &'m naga::Module, bridged: &bridge::Bridged) -> Self {
+        let bridged_text = bridged.text.as_str();
         let line_of = |h: Handle<naga::GlobalVariable>| {
             module
                 .global_variables
@@ -293,7 +298,8 @@ impl<'m> ModuleIndex<'m> {
                 })
         };
         let comparison_of = |texture: &str| {
-            let sampler = format!("{PREFIX}s_{texture}");
+            // `t` pairs with `_sl_s_t`; a split struct member `_sl_m_x` with `_sl_s_m_x`.
+            let sampler = format!("{PREFIX}s_{}", texture.trim_start_matches(PREFIX));
             module.global_variables.iter().any(|(_, g)| {
                 g.name.as_deref() == Some(sampler.as_str())
                     && matches!(
@@ -347,15 +353,29 @@ impl<'m> ModuleIndex<'m> {
                     }
                 }
                 AddressSpace::Handle => {
-                    let Some(name) = g.name.as_deref().filter(|n| !n.starts_with(PREFIX)) else {
+                    let Some(global) = g.name.as_deref() else {
                         continue;
+                    };
+                    // A sampler split out of a struct uniform goes by the
+                    // driver's name for it, `material.diffuse`.
+                    // An array of samplers split per element goes by element 0.
+                    let name = if global.starts_with(PREFIX) {
+                        match bridged.renames.iter().find(|(b, _)| b == global) {
+                            Some((_, user)) if user.contains('.') => user.as_str(),
+                            Some((_, user)) if user.ends_with("[0]") => {
+                                user.trim_end_matches("[0]")
+                            }
+                            _ => continue,
+                        }
+                    } else {
+                        global
                     };
                     let mut inner = &module.types[g.ty].inner;
                     if let TypeInner::BindingArray { base, .. } = inner {
                         inner = &module.types[*base].inner;
                     }
                     if matches!(inner, TypeInner::Image { .. }) {
-                        slot(name, g.ty, SlotKind::Texture, comparison_of(name));
+                        slot(name, g.ty, SlotKind::Texture, comparison_of(global));
                     }
                 }
                 _ => {}

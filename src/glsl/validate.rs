@@ -12,7 +12,7 @@ use naga::valid::{Capabilities, ValidationFlags, Validator};
 use super::bridge::{self, Bridged};
 use super::check;
 use super::lint;
-use super::naga_message;
+use super::naga_message::{self, Class};
 use super::source::Expanded;
 use super::token;
 use crate::diag::{Diagnostic, Location, Origin, Severity};
@@ -117,9 +117,15 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                 // After the checker's missing `;`, naga's other parse errors
                 // are its reading of the same mistake.
                 let after_semicolon = ours.is_some();
-                for (span, message) in errors {
-                    if let Some(what) = naga_limitation(&message) {
+                for NagaError {
+                    span,
+                    message,
+                    class,
+                } in errors
+                {
+                    if class == Class::AggregateComparison {
                         // Valid GLSL that naga cannot type: the driver decides.
+                        let what = "`==`/`!=` on a struct or an array";
                         unchecked = true;
                         let mut d = Diagnostic::warning(
                             Origin::Naga,
@@ -134,18 +140,12 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                         diagnostics.push(d);
                         continue;
                     }
-                    let mut d =
-                        Diagnostic::error(Origin::Naga, explain(&bridged.user_message(&message)));
+                    let mut d = Diagnostic::error(Origin::Naga, bridged.user_message(&message));
                     let mut is_semicolon = false;
                     match span {
                         Some((start, end)) => {
                             // A missing `;` belongs after the previous token,
                             // not at the next one (often a line later).
-                            // "Expected Semicolon, found …" or "Expected Comma or Semicolon, found …".
-                            let expected = message
-                                .strip_prefix("Expected ")
-                                .and_then(|m| m.split(", found").next())
-                                .unwrap_or("");
                             // Only when the next token is on a later line: a `;`
                             // missing at a line's end. On the same line the
                             // found token is the mistake itself (`float a = 1.0;`
@@ -153,7 +153,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                             let head = &bridged.text[..start.min(bridged.text.len())];
                             let gap_has_newline = head[head.trim_end().len()..].contains('\n');
                             let missing_semicolon =
-                                expected.contains("Semicolon") && gap_has_newline;
+                                class == Class::MissingSemicolon && gap_has_newline;
                             is_semicolon = missing_semicolon;
                             let (start, end) = if missing_semicolon {
                                 let next = bridged
@@ -187,7 +187,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                             }
                         }
                     }
-                    if message.contains("by zero") {
+                    if class == Class::DivisionByZero {
                         // GLSL leaves division by zero undefined, not ill-formed.
                         d.severity = Severity::Warning;
                     } else if unchecked {
@@ -237,8 +237,16 @@ thread_local! {
     static FRONTEND: std::cell::RefCell<Frontend> = std::cell::RefCell::new(Frontend::default());
 }
 
-/// `(span, message)` for each naga error; a span is byte offsets into the bridged text.
-pub type NagaErrors = Vec<(Option<(usize, usize)>, String)>;
+/// One naga error: its span (byte offsets into the bridged text), its
+/// message in GLSL words and its class, both read from naga's typed value.
+#[derive(Debug, Clone)]
+pub struct NagaError {
+    pub span: Option<(usize, usize)>,
+    pub message: String,
+    pub class: Class,
+}
+
+pub type NagaErrors = Vec<NagaError>;
 
 /// Why naga did not give a module.
 #[derive(Debug)]
@@ -314,7 +322,13 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
                         .iter()
                         .map(|err| {
                             let span = err.meta.to_range().map(|r| (r.start, r.end));
-                            (span, err.kind.to_string())
+                            let found = span.and_then(|(a, b)| text.get(a..b)).unwrap_or("");
+                            let (class, message) = naga_message::parse_error(&err.kind, found);
+                            NagaError {
+                                span,
+                                message,
+                                class,
+                            }
                         })
                         .collect::<NagaErrors>(),
                 ));
@@ -332,7 +346,11 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
                     .min_by_key(|r| r.end - r.start)
                     .map(|r| (r.start, r.end));
                 Err(NagaFailure {
-                    errors: vec![(span, naga_message::describe(e.as_inner(), &module))],
+                    errors: vec![NagaError {
+                        span,
+                        message: naga_message::describe(e.as_inner(), &module),
+                        class: Class::Other,
+                    }],
                     in_validation: true,
                 })
             }
@@ -348,106 +366,13 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".into());
-            Err(NagaFailure::from(vec![(
-                None,
-                format!("internal error: naga panicked ({what}); the driver decides"),
-            )]))
+            Err(NagaFailure::from(vec![NagaError {
+                span: None,
+                message: format!("internal error: naga panicked ({what}); the driver decides"),
+                class: Class::Other,
+            }]))
         }
     }
-}
-
-/// GLSL built-in functions, for naga's "Unknown function" on an overload mismatch.
-const BUILTIN_FUNCTIONS: &[&str] = &[
-    "radians",
-    "degrees",
-    "sin",
-    "cos",
-    "tan",
-    "asin",
-    "acos",
-    "atan",
-    "sinh",
-    "cosh",
-    "tanh",
-    "asinh",
-    "acosh",
-    "atanh",
-    "pow",
-    "exp",
-    "log",
-    "exp2",
-    "log2",
-    "sqrt",
-    "inversesqrt",
-    "abs",
-    "sign",
-    "floor",
-    "trunc",
-    "round",
-    "roundEven",
-    "ceil",
-    "fract",
-    "mod",
-    "min",
-    "max",
-    "clamp",
-    "mix",
-    "step",
-    "smoothstep",
-    "isnan",
-    "isinf",
-    "floatBitsToInt",
-    "floatBitsToUint",
-    "intBitsToFloat",
-    "uintBitsToFloat",
-    "length",
-    "distance",
-    "dot",
-    "cross",
-    "normalize",
-    "faceforward",
-    "reflect",
-    "refract",
-    "matrixCompMult",
-    "outerProduct",
-    "transpose",
-    "determinant",
-    "inverse",
-    "lessThan",
-    "lessThanEqual",
-    "greaterThan",
-    "greaterThanEqual",
-    "equal",
-    "notEqual",
-    "any",
-    "all",
-    "not",
-    "textureSize",
-    "texture",
-    "textureProj",
-    "textureLod",
-    "textureOffset",
-    "texelFetch",
-    "texelFetchOffset",
-    "textureProjOffset",
-    "textureLodOffset",
-    "textureProjLod",
-    "textureProjLodOffset",
-    "textureGrad",
-    "textureGradOffset",
-    "textureProjGrad",
-    "textureProjGradOffset",
-    "dFdx",
-    "dFdy",
-    "fwidth",
-];
-
-/// naga errors that are gaps in naga, not mistakes in GLSL 1.30–3.30:
-/// `==`/`!=` on structs and arrays (GLSL compares them whole; naga cannot).
-fn naga_limitation(message: &str) -> Option<String> {
-    let comparison = message.contains("IncompatibleOperands(\"Equal(")
-        || message.contains("IncompatibleOperands(\"NotEqual(");
-    comparison.then(|| "`==`/`!=` on a struct or an array".to_string())
 }
 
 /// The end of the last code token before `offset`: after white space and
@@ -474,29 +399,6 @@ fn main_offset(text: &str) -> Option<usize> {
         from = at + 4;
     }
     None
-}
-
-/// naga reports a built-in called with the wrong arguments as an unknown
-/// function; say what it is.
-fn explain(message: &str) -> String {
-    if let Some(name) = message
-        .strip_prefix("Unknown function '")
-        .and_then(|r| r.strip_suffix('\''))
-    {
-        if BUILTIN_FUNCTIONS.contains(&name) {
-            return format!("no overload of the built-in `{name}` takes these arguments");
-        }
-        return format!("unknown function `{name}`, or no overload of it takes these arguments");
-    }
-    match message {
-        "ErrorDirective" => "#error directive reached".into(),
-        "EndifOutsideOfBlock" => "#endif without a matching #if".into(),
-        "UnfinishedBlock" => "#if without a matching #endif".into(),
-        "TooManyDefineArguments" => "a macro is called with too many arguments".into(),
-        "UnexpectedHash" => "unexpected `#`".into(),
-        m if m.starts_with("Expected Semicolon") => format!("missing semicolon ({m})"),
-        m => m.to_string(),
-    }
 }
 
 /// 1-based (line, column) in the bridged text for a byte offset, with the
