@@ -2766,11 +2766,7 @@ fn struct_sampler_names(uniform: &str, element: Option<u32>, member: &str) -> (S
     (format!("{PREFIX}{flat}"), format!("{PREFIX}s_{flat}"))
 }
 
+/// An integer literal that fits a `u32` (sizes, locations, bindings).
 fn parse_int(s: &str) -> Option<u32> {
-    let s = s.trim_end_matches(['u', 'U']);
-    if let Some(hex) = s.strip_prefix("0x").or_else(|| s.strip_prefix("0X")) {
-        u32::from_str_radix(hex, 16).ok()
-    } else {
-        s.parse().ok()
-    }
+    super::syntax::parse_int(s).and_then(|v| u32::try_from(v).ok())
 }

@@ -21,7 +21,7 @@ use super::source::Expanded;
 use super::syntax;
 use super::syntax::{
     ArraySize, BinOp, Callee, Declaration, Expr, ExprKind, External, Function, Qualifiers, Span,
-    Stmt, TypeKind, TypeSpec, UnOp, Unit,
+    Stmt, Tok, TypeKind, TypeSpec, UnOp, Unit,
 };
 use super::token::Token;
 use super::validate::user_location;
@@ -302,6 +302,7 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage) -> Vec<Finding> {
     let mut c = Checker {
         stage,
         structs: Vec::new(),
+        struct_ids: HashMap::new(),
         struct_names: Vec::new(),
         scopes: vec![Vec::new()],
         functions: HashMap::new(),
@@ -318,8 +319,7 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage) -> Vec<Finding> {
                 let members = c.members(&b.members);
                 match &b.instance {
                     Some(inst) => {
-                        let id = c.structs.len() as u32;
-                        c.structs.push(StructInfo { members });
+                        let id = c.struct_at(b.span.lo, members);
                         let ty = c.arrayed(Ty::Struct(id, b.name.0), &inst.array);
                         let read_only = c.read_only(&b.qualifiers, true);
                         c.declare_var(inst.name, ty, read_only);
@@ -341,6 +341,8 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage) -> Vec<Finding> {
 struct Checker<'t> {
     stage: Stage,
     structs: Vec<StructInfo<'t>>,
+    /// Struct ids by the token their definition starts at.
+    struct_ids: HashMap<Tok, u32>,
     /// Struct names in scope, innermost last.
     struct_names: Vec<(&'t str, u32)>,
     scopes: Vec<Vec<(&'t str, Var<'t>)>>,
@@ -484,9 +486,8 @@ impl<'t> Checker<'t> {
             },
             TypeKind::Struct(def) => {
                 let members = self.members(&def.members);
-                let id = self.structs.len() as u32;
+                let id = self.struct_at(def.span.lo, members);
                 let name = def.name.map_or("struct", |(n, _)| n);
-                self.structs.push(StructInfo { members });
                 if let Some((n, _)) = def.name {
                     self.struct_names.push((n, id));
                 }
@@ -536,9 +537,21 @@ impl<'t> Checker<'t> {
                 _ => {}
             }
         }
-        // The struct table is rebuilt in order by the main pass.
-        self.structs.clear();
+        // Struct names come into scope again, in order, in the main pass;
+        // their ids stay (`struct_at`), so the signatures' types still match.
         self.struct_names.clear();
+    }
+
+    /// The id of the struct (or block) defined at token `at`: one id per
+    /// definition, however many passes read it.
+    fn struct_at(&mut self, at: Tok, members: Vec<(&'t str, Ty<'t>)>) -> u32 {
+        if let Some(&id) = self.struct_ids.get(&at) {
+            return id;
+        }
+        let id = self.structs.len() as u32;
+        self.structs.push(StructInfo { members });
+        self.struct_ids.insert(at, id);
+        id
     }
 
     fn declaration(&mut self, d: &Declaration<'t>, global: bool) {
@@ -1375,6 +1388,129 @@ fn edit_distance(a: &str, b: &str) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::glsl::token::tokenize;
+
+    /// (line, message) of every finding in a fragment shader.
+    fn findings(src: &str) -> Vec<(u32, String)> {
+        findings_in(src, Stage::Fragment)
+    }
+
+    fn findings_in(src: &str, stage: Stage) -> Vec<(u32, String)> {
+        let defines = vec![("__VERSION__".to_string(), "330".to_string())];
+        let pp = preprocess::preprocess(src, &tokenize(src), &defines).expect("preprocesses");
+        let unit = syntax::parse(&pp).expect("parses");
+        check(&unit, stage)
+            .into_iter()
+            .map(|f| (pp[f.span.lo as usize].line, f.message))
+            .collect()
+    }
+
+    #[test]
+    fn valid_idioms_pass() {
+        let src = r#"#version 330 core
+in VS_OUT { vec3 FragPos; vec2 uv; flat int id; } fs_in;
+struct Light { vec3 position; float constant; float linear; vec3 color; };
+struct Material { sampler2D diffuse; float shininess; };
+struct Attenuation { float k; };
+#define NR_LIGHTS 4
+uniform Light lights[NR_LIGHTS];
+uniform Material material;
+uniform vec2 offset, scale[2];
+uniform mat3 normalMatrix;
+uniform sampler2DShadow shadowMap;
+uniform isampler2D ids;
+layout(location = 0) out vec4 color;
+float atten(Attenuation a, float d) { float Attenuation = a.k * d; return Attenuation; }
+vec3 shade(Light l, vec3 n) { return l.color * max(dot(n, normalize(l.position - fs_in.FragPos)), 0.0); }
+void main() {
+    vec3 n = normalize(normalMatrix * vec3(fs_in.uv, 1.0));
+    vec3 c = vec3(0.0);
+    for (int i = 0; i < NR_LIGHTS; i++) { c += shade(lights[i], n) / (lights[i].constant + 1); }
+    float s = texture(shadowMap, vec3(fs_in.uv, 0.5));
+    ivec4 id = texelFetch(ids, ivec2(gl_FragCoord.xy), 0);
+    vec2 size = vec2(textureSize(material.diffuse, 0)) * scale[1] + offset;
+    c = mix(c, texture(material.diffuse, fs_in.uv).rgb, 0.5) * pow(s, 2) + float(id.x) + size.x;
+    c *= clamp(atten(Attenuation(1.0), 2.0), 0, 1);
+    float w[3] = float[](1.0, 2.0, 3.0);
+    mat4 m = mat4(1.0); vec4 p = m * vec4(c, 1.0); p.xy *= 0.5;
+    bool b = any(lessThan(p.xyz, vec3(0.0))) && gl_FrontFacing;
+    color = b ? vec4(c, w[2]) : vec4(p.rgb, 1);
+}
+"#;
+        assert_eq!(findings(src), Vec::<(u32, String)>::new());
+    }
+
+    #[test]
+    fn mistakes_are_found_at_their_line_in_glsl_words() {
+        let cases: &[(&str, &str)] = &[
+            (
+                "vec2 n = normalize(vec3(1.0));",
+                "cannot initialize 'vec2 n' with a value of type 'vec3'",
+            ),
+            (
+                "vec3 a = vec3(1.0) * vec2(1.0);",
+                "'*' cannot take 'vec3' and 'vec2'",
+            ),
+            (
+                "vec4 a = vec4(vec2(1.0), 1.0);",
+                "'vec4(...)' needs 4 components, got 3",
+            ),
+            ("float a = pow(2.0);", "no overload of 'pow' takes (float)"),
+            (
+                "vec3 lightPos = vec3(1.0); vec3 d = lightPoss;",
+                "unknown identifier 'lightPoss'; did you mean 'lightPos'?",
+            ),
+            (
+                "vec3 d = normalise(vec3(1.0));",
+                "unknown function 'normalise'; did you mean 'normalize'?",
+            ),
+            (
+                "vec2 v = vec2(1.0); float z = v.z;",
+                "swizzle '.z' reaches past the end of a 'vec2'",
+            ),
+            (
+                "tint = vec3(0.0);",
+                "`tint` is a `uniform` variable and is read-only",
+            ),
+            (
+                "if (1.0) {}",
+                "the condition of 'if' must be a 'bool', not 'float'",
+            ),
+        ];
+        for (body, want) in cases {
+            let src = format!(
+                "#version 330 core\nuniform vec3 tint;\nout vec4 c;\nvoid main() {{\n    {body}\n}}\n"
+            );
+            let got = findings(&src);
+            assert!(
+                got.first()
+                    .is_some_and(|(line, m)| *line == 5 && m.starts_with(want)),
+                "{body}: {got:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_parameter_shadowing_a_uniform_is_writable() {
+        let src = "#version 330 core\nuniform vec3 albedo;\nvec3 f(vec3 albedo) { albedo *= 2.0; return albedo; }\nout vec4 c;\nvoid main() { c = vec4(f(albedo), 1.0); }\n";
+        assert_eq!(findings(src), Vec::<(u32, String)>::new());
+        let src = "#version 330 core\nuniform vec3 albedo;\nvec3 f(vec3 x) { return x; }\nout vec4 c;\nvoid main() { albedo = vec3(1.0); c = vec4(f(albedo), 1.0); }\n";
+        assert_eq!(findings(src).len(), 1);
+    }
+
+    #[test]
+    fn blocks_before_structs_keep_signatures_matching() {
+        let src = "#version 330 core\nin VS_OUT { vec3 p; } fs_in;\nstruct L { vec3 c; };\nuniform L light;\nvec3 f(L l) { return l.c; }\nout vec4 c;\nvoid main() { struct M { float x; } m = M(1.0); c = vec4(f(light) * m.x + fs_in.p, 1.0); }\n";
+        assert_eq!(findings(src), Vec::<(u32, String)>::new());
+    }
+
+    #[test]
+    fn vertex_built_ins_are_typed() {
+        let src = "#version 330 core\nin vec3 p;\nvoid main() { gl_Position = vec4(p, float(gl_VertexID)); gl_PointSize = 1.0; }\n";
+        assert_eq!(findings_in(src, Stage::Vertex), Vec::<(u32, String)>::new());
+        let src = "#version 330 core\nin vec3 p;\nvoid main() { gl_Position = p; }\n";
+        assert_eq!(findings_in(src, Stage::Vertex).len(), 1);
+    }
 
     #[test]
     fn edit_distance_finds_typos() {

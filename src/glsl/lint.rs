@@ -729,7 +729,7 @@ impl<'a> Linter<'a> {
             *pos += 1;
             return Some(v);
         }
-        if let Some(v) = parse_int_literal(t) {
+        if let Some(v) = super::syntax::parse_int(t) {
             return Some(v);
         }
         if let Some(&(_, v)) = bridge::GL_MAX_CONSTANTS.iter().find(|c| c.0 == t) {
@@ -1494,7 +1494,7 @@ impl<'a> Linter<'a> {
                 }
                 continue;
             }
-            match parse_int_literal(text) {
+            match super::syntax::parse_int(text) {
                 Some(v) if v > u32::MAX as u64 => {
                     self.error_at(
                         k,
@@ -1502,7 +1502,7 @@ impl<'a> Linter<'a> {
                     );
                 }
                 None if !text.to_ascii_lowercase().ends_with("lf") => {
-                    self.error_at(k, format!("`{text}` is not a valid number"));
+                    self.error_at(k, format!("`{text}` is not a valid integer literal"));
                 }
                 _ => {}
             }
@@ -2156,19 +2156,4 @@ fn split_args(l: &Linter<'_>, from: usize, to: usize) -> Vec<(usize, usize)> {
         out.push((start, to));
     }
     out
-}
-
-/// An integer literal's value (decimal, octal or hex, with an optional `u`).
-fn parse_int_literal(text: &str) -> Option<u64> {
-    let t = text.trim_end_matches(['u', 'U']);
-    if let Some(hex) = t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
-        return u64::from_str_radix(hex, 16).ok().or(Some(u64::MAX));
-    }
-    if t.len() > 1 && t.starts_with('0') && t.bytes().all(|b| b.is_ascii_digit()) {
-        return u64::from_str_radix(&t[1..], 8).ok().or(Some(u64::MAX));
-    }
-    if t.bytes().all(|b| b.is_ascii_digit()) && !t.is_empty() {
-        return t.parse::<u64>().ok().or(Some(u64::MAX));
-    }
-    None
 }

@@ -1333,16 +1333,23 @@ fn number(t: &str) -> Option<ExprKind<'static>> {
 }
 
 /// An integer literal's value: decimal, octal (`017`) or hex, with an
-/// optional `u`. The one integer-literal reader of the front end.
+/// optional `u`; `None` when it is malformed (`09`, `0x`). A literal too
+/// large for 64 bits saturates, so that the lint's 32-bit rule reports it.
+/// The one integer-literal reader of the front end (the preprocessor, the
+/// tree, the lint and the bridge all read literals here).
 pub fn parse_int(text: &str) -> Option<u64> {
     let t = text.trim_end_matches(['u', 'U']);
-    if let Some(hex) = t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
-        return u64::from_str_radix(hex, 16).ok();
+    let (digits, radix) = if let Some(hex) = t.strip_prefix("0x").or_else(|| t.strip_prefix("0X")) {
+        (hex, 16)
+    } else if t.len() > 1 && t.starts_with('0') {
+        (&t[1..], 8)
+    } else {
+        (t, 10)
+    };
+    if digits.is_empty() || !digits.chars().all(|c| c.is_digit(radix)) {
+        return None;
     }
-    if t.len() > 1 && t.starts_with('0') {
-        return u64::from_str_radix(&t[1..], 8).ok();
-    }
-    t.parse::<u64>().ok()
+    Some(u64::from_str_radix(digits, radix).unwrap_or(u64::MAX))
 }
 
 #[cfg(test)]
@@ -1399,5 +1406,7 @@ void main() {
         assert_eq!(parse_int("0"), Some(0));
         assert_eq!(parse_int("42u"), Some(42));
         assert_eq!(parse_int("09"), None);
+        assert_eq!(parse_int("0x"), None);
+        assert_eq!(parse_int("99999999999999999999999"), Some(u64::MAX));
     }
 }

@@ -1,0 +1,90 @@
+//! Shaders in the style of real tutorials and engines (tests/shaders/tutorial,
+//! written for this project): interface blocks, material structs with
+//! samplers, light arrays, `#define` loops, multi-declarators, explicit
+//! locations. Every one is valid GL 3.3 (the driver compiles and links
+//! each pair), so the naga path must never reject one, and must check
+//! every one fully: `ok`, not `unchecked`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use shadelab::check::Checker;
+use shadelab::glsl::validate::Verdict;
+use shadelab::stage::Stage;
+
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+fn shaders() -> Vec<(PathBuf, Stage)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/shaders/tutorial");
+    let mut out: Vec<(PathBuf, Stage)> = std::fs::read_dir(&dir)
+        .expect("tests/shaders/tutorial exists")
+        .filter_map(|e| {
+            let path = e.ok()?.path();
+            let stage = match path.extension()?.to_str()? {
+                "vert" => Stage::Vertex,
+                "frag" => Stage::Fragment,
+                _ => return None,
+            };
+            Some((path, stage))
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+#[test]
+fn every_tutorial_shader_is_fully_checked_by_naga() {
+    let files = shaders();
+    assert!(files.len() >= 40, "only {} tutorial shaders", files.len());
+    let mut checker = Checker::new(false);
+    let mut failures = Vec::new();
+    for (path, stage) in &files {
+        let report = checker.check_file(path, *stage, false);
+        if report.verdict != Verdict::Ok {
+            let first = report
+                .diagnostics
+                .iter()
+                .find(|d| d.severity != shadelab::diag::Severity::Note)
+                .map(ToString::to_string)
+                .unwrap_or_default();
+            failures.push(format!(
+                "{}: {} — {first}",
+                path.file_name().unwrap().to_string_lossy(),
+                report.verdict.as_str()
+            ));
+        }
+    }
+    say!(
+        "tutorial shaders: {} of {} ok on the naga path",
+        files.len() - failures.len(),
+        files.len()
+    );
+    for f in &failures {
+        say!("  {f}");
+    }
+    assert!(failures.is_empty(), "not ok: {failures:#?}");
+}
+
+#[test]
+fn the_driver_compiles_every_tutorial_shader() {
+    // SAFETY: set before any GL context exists in this test process.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let mut checker = Checker::new(true);
+    let mut rejected = Vec::new();
+    for (path, stage) in shaders() {
+        let report = checker.check_file(&path, stage, true);
+        match report.driver_ok {
+            None => {
+                say!("SKIPPED: tutorial shaders with the driver: no headless GL");
+                return;
+            }
+            Some(false) => rejected.push(path.display().to_string()),
+            Some(true) => {}
+        }
+    }
+    assert!(rejected.is_empty(), "the driver rejects {rejected:#?}");
+}
