@@ -740,3 +740,146 @@ void main() { c = TEX(uv) + vec4(LIGHT(0) + LIGHT(1), 1.0); }
     );
     assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
+
+#[test]
+fn default_block_layout_statements_are_blanked() {
+    let src = "#version 330 core
+layout(std140) uniform;
+layout(std140, column_major) uniform;
+layout(row_major) uniform;
+layout(std140) uniform Light { mat4 view; vec4 tint; };
+out vec4 c;
+void main() {
+    c = view * tint;
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    for line in out.lines().skip(1).take(3) {
+        assert!(line.trim().is_empty(), "{out}");
+    }
+    let d = first_error(
+        &src.replace("c = view * tint;", "c = view * tint.xyz;"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(8), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+}
+
+#[test]
+fn blend_index_zero_alone_is_a_plain_output() {
+    let src = "#version 330 core
+layout(location = 0, index = 0) out vec4 color;
+layout(index = 0, location = 1) out vec4 glow;
+void main() {
+    color = vec4(1.0);
+    glow = vec4(0.5);
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(!out.contains("index"), "{out}");
+    let d = first_error(
+        &src.replace("glow = vec4(0.5);", "glow = vec3(0.5);"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(6), "{d}");
+    assert!(d.message.contains("glow"), "{}", d.message);
+    // A real dual-source pair keeps its indices.
+    let pair = bridge::bridge(
+        "#version 330 core\nlayout(location = 0, index = 0) out vec4 a;\n\
+         layout(location = 0, index = 1) out vec4 b;\nvoid main() { a = vec4(1.0); b = a; }\n",
+        Stage::Fragment,
+    );
+    assert!(pair.text.contains("index = 0") && pair.text.contains("index = 1"));
+}
+
+#[test]
+fn implicit_lod_lookups_in_vertex_shaders_sample_level_zero() {
+    let src = "#version 330 core
+uniform sampler2D height;
+uniform sampler2DShadow depth;
+uniform samplerCube sky;
+struct M { sampler3D volume; float k; };
+uniform M m;
+in vec2 uv;
+void main() {
+    float h = texture(height, uv).r + texture2D(height, uv).g + textureProj(height, vec3(uv, 1.0)).b;
+    h += textureOffset(height, uv, ivec2(1, 0)).a + shadow2D(depth, vec3(uv, 0.5)).r;
+    h += textureCube(sky, vec3(uv, 1.0)).r + texture(m.volume, vec3(uv, m.k)).r;
+    gl_Position = vec4(uv, h, 1.0);
+}
+";
+    let out = accepts(src, Stage::Vertex);
+    assert!(
+        out.contains("textureLod(sampler2D(height, _sl_s_height), uv, 0.0).r"),
+        "{out}"
+    );
+    assert!(
+        out.contains("textureLodOffset(sampler2D(height, _sl_s_height), uv, 0.0, ivec2(1, 0))"),
+        "{out}"
+    );
+    assert!(out.contains("vec4(textureLod("), "{out}");
+    // No explicit-LOD form: left as it is.
+    let cube = bridge::bridge(
+        "#version 330 core\nuniform samplerCubeShadow s;\nvoid main() { gl_Position = vec4(texture(s, vec4(1.0))); }\n",
+        Stage::Vertex,
+    );
+    assert!(!cube.text.contains("textureLod"), "{}", cube.text);
+    let d = first_error(
+        &src.replace("texture(height, uv).r +", "texture(height, uv.x).r +"),
+        Stage::Vertex,
+    );
+    assert_eq!(d.line(), Some(9), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+}
+
+#[test]
+fn locals_and_parameters_hide_a_sampler_of_their_name() {
+    let src = "#version 330 core
+uniform sampler2D albedo;
+uniform sampler2D masks[2];
+in vec2 uv;
+out vec4 c;
+vec4 tint(vec4 albedo) { return albedo * 0.5; }
+void main() {
+    vec4 base = texture(albedo, uv);
+    {
+        vec4 glow = texture(masks[1], uv), albedo = base * glow;
+        base += albedo;
+    }
+    for (int albedo = 0; albedo < 2; ++albedo) base += vec4(float(albedo));
+    c = tint(base) + texture(albedo, uv);
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(out.contains("base += albedo;"), "{out}");
+    assert!(
+        out.contains("texture(sampler2D(albedo, _sl_s_albedo), uv);\n}"),
+        "{out}"
+    );
+    let d = first_error(
+        &src.replace("base += albedo;", "base += albedo.xyz;"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(11), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+}
+
+#[test]
+fn unsized_declarators_take_a_sized_constructors_size() {
+    let src = "#version 330 core
+const vec4 palette[] = vec4[3](vec4(1.0), vec4(0.5), vec4(0.0));
+out vec4 c;
+void main() {
+    float w[] = float[2](0.25, 0.75);
+    c = palette[2] * w[1];
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(out.contains("palette[3] = vec4[3]("), "{out}");
+    assert!(out.contains("w[2] = float[2]("), "{out}");
+    let d = first_error(
+        &src.replace("float[2](0.25, 0.75)", "float[2](0.25, 0.75, 1.0)"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(5), "{d}");
+}

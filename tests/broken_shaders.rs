@@ -95,6 +95,9 @@ impl Case {
         self
     }
 
+    /// Marks a case the naga path misses today (reported, not asserted).
+    /// None is marked now: the typed checker closed the last two.
+    #[allow(dead_code)]
     fn known_gap(mut self, why: &'static str) -> Self {
         self.known_gap = Some(why);
         self
@@ -561,7 +564,7 @@ void main() {
     gl_Position = position; // <-
 }
 "#),
-        case("add_vec2_and_vec3", F, 6, "operation add", r#"#version 330 core
+        case("add_vec2_and_vec3", F, 6, "'+' cannot take 'vec2' and 'vec3'", r#"#version 330 core
 in vec2 uv;
 uniform vec3 offset;
 out vec4 fragColor;
@@ -569,8 +572,7 @@ void main() {
     vec3 c = uv + offset; // <-
     fragColor = vec4(c, 1.0);
 }
-"#)
-            .known_gap("validation error without an expression span lands on the function header"),
+"#),
         case("constructor_with_too_few_components", F, 4, "components", r#"#version 330 core
 out vec4 fragColor;
 void main() {
@@ -824,7 +826,7 @@ void main() {
     fragColor = vec4(light.colour, 1.0); // <-
 }
 "#),
-        case("struct_constructor_missing_field", F, 8, "components", r#"#version 330 core
+        case("struct_constructor_missing_field", F, 8, "needs 2 arguments", r#"#version 330 core
 struct Light {
     vec3 color;
     float intensity;
@@ -834,9 +836,8 @@ void main() {
     Light l = Light(vec3(1.0)); // <-
     fragColor = vec4(l.color * l.intensity, 1.0);
 }
-"#)
-            .known_gap("validation error without an expression span lands on the function header"),
-        case("struct_member_initialiser", F, 3, "found `=`", r#"#version 330 core
+"#),
+        case("struct_member_initialiser", F, 3, "cannot have an initializer", r#"#version 330 core
 struct Light {
     vec3 color = vec3(1.0); // <-
 };

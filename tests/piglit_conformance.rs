@@ -21,8 +21,8 @@ macro_rules! say {
     }};
 }
 
-const MIN_AGREEMENT: f64 = 0.92;
-const MAX_FALSE_REJECTS: f64 = 0.03;
+const MIN_AGREEMENT: f64 = 0.97;
+const MAX_FALSE_REJECTS: f64 = 0.0;
 
 #[test]
 fn piglit_agreement_on_the_naga_path() {

@@ -116,6 +116,51 @@ const TEXTURE_RENAMES: &[(&str, &str, bool)] = &[
     ("shadow2DProjLod", "textureProjLod", true),
 ];
 
+/// Implicit-LOD lookups, their explicit-LOD form and argument count
+/// (without bias: GLSL allows a bias only in fragment shaders).
+const IMPLICIT_LOD: &[(&str, &str, usize)] = &[
+    ("texture", "textureLod", 2),
+    ("textureProj", "textureProjLod", 2),
+    ("textureOffset", "textureLodOffset", 3),
+    ("textureProjOffset", "textureProjLodOffset", 3),
+    ("texture1D", "textureLod", 2),
+    ("texture2D", "textureLod", 2),
+    ("texture3D", "textureLod", 2),
+    ("textureCube", "textureLod", 2),
+    ("texture1DProj", "textureProjLod", 2),
+    ("texture2DProj", "textureProjLod", 2),
+    ("texture3DProj", "textureProjLod", 2),
+    ("shadow1D", "textureLod", 2),
+    ("shadow2D", "textureLod", 2),
+    ("shadow1DProj", "textureProjLod", 2),
+    ("shadow2DProj", "textureProjLod", 2),
+];
+
+/// Whether GLSL 1.30–3.30 has the explicit-LOD lookup `function` for a
+/// float or shadow sampler type (integer lookups naga cannot check anyway).
+fn has_lod_form(sampler: &str, function: &str) -> bool {
+    let lod = matches!(
+        sampler,
+        "sampler1D"
+            | "sampler2D"
+            | "sampler3D"
+            | "samplerCube"
+            | "sampler1DArray"
+            | "sampler2DArray"
+            | "sampler1DShadow"
+            | "sampler2DShadow"
+            | "sampler1DArrayShadow"
+    );
+    match function {
+        "textureLod" => lod,
+        "textureLodOffset" => lod && sampler != "samplerCube",
+        _ => matches!(
+            sampler,
+            "sampler1D" | "sampler2D" | "sampler3D" | "sampler1DShadow" | "sampler2DShadow"
+        ),
+    }
+}
+
 /// `gl_Max*` built-in constants, at the minimums GL 3.3 guarantees.
 pub const GL_MAX_CONSTANTS: &[(&str, u32)] = &[
     ("gl_MaxVertexAttribs", 16),
@@ -429,6 +474,8 @@ struct Bridge<'a> {
     main_epilogue: Vec<String>,
     /// Private declarations to put at global scope (gl_FragColor and friends).
     globals_needed: Vec<String>,
+    /// Vertex-shader lookups made explicit-LOD: callee position → new name.
+    lod_calls: HashMap<usize, &'static str>,
 }
 
 impl<'a> Bridge<'a> {
@@ -462,6 +509,7 @@ impl<'a> Bridge<'a> {
             main_prologue: Vec::new(),
             main_epilogue: Vec::new(),
             globals_needed: Vec::new(),
+            lod_calls: HashMap::new(),
         }
     }
 
@@ -837,6 +885,9 @@ impl<'a> Bridge<'a> {
                 self.io_block(from, open, close, dir, used);
             }
         }
+        if self.stage == Stage::Fragment {
+            self.blend_indices(&items);
+        }
         let mut next_in = 0u32;
         let mut next_out = 0u32;
         for item in items {
@@ -906,6 +957,60 @@ impl<'a> Bridge<'a> {
             k = j + 1;
         }
         items
+    }
+
+    /// `layout(location = 0, index = 0) out vec4 c;` alone is plain output 0
+    /// in GL; naga reads `index` as a dual-source blend and then wants both
+    /// halves. The qualifier goes unless its location has index 0 and index 1.
+    fn blend_indices(&mut self, items: &[Item]) {
+        // (location, index, `layout`'s `(` and `)`, the `index` token).
+        let mut outs = Vec::new();
+        for item in items {
+            let Item::Declaration { from, to } = *item else {
+                continue;
+            };
+            let Some((open, close)) = self
+                .parse_declaration(from, to)
+                .and_then(|d| d.layout)
+                .map(|(l, c)| (l + 1, c))
+            else {
+                continue;
+            };
+            let location = match self.explicit_location(from, to) {
+                Some(("out", n)) => Some(n),
+                Some(_) => continue,
+                None if (from..to).any(|k| self.t(k) == "out") => None,
+                None => continue,
+            };
+            let index = (open + 1..close).find(|&k| self.t(k) == "index" && self.t(k + 1) == "=");
+            let value = index.map(|k| parse_int(self.t(k + 2)));
+            outs.push((location, value, open, close, index));
+        }
+        let dual: HashSet<u32> = outs
+            .iter()
+            .filter(|o| o.1 == Some(Some(1)))
+            .filter_map(|o| o.0)
+            .filter(|&l| {
+                outs.iter()
+                    .any(|o| o.0 == Some(l) && matches!(o.1, None | Some(Some(0))))
+            })
+            .collect();
+        for (location, value, open, close, index) in outs {
+            let (Some(k), Some(Some(_))) = (index, value) else {
+                continue;
+            };
+            if location.is_some_and(|l| dual.contains(&l)) {
+                continue;
+            }
+            if self.split_params(open + 1, close).len() == 1 {
+                // `layout(index = 0)`: nothing else, so no layout at all.
+                self.replace_range_keep_lines(open - 1, close, String::new());
+            } else if self.t(k - 1) == "," {
+                self.replace_range_keep_lines(k - 1, k + 2, String::new());
+            } else {
+                self.replace_range_keep_lines(k, k + 3, String::new());
+            }
+        }
     }
 
     /// The `layout(location = N)` of an in/out declaration, if any.
@@ -1044,6 +1149,16 @@ impl<'a> Bridge<'a> {
         used_in: &HashSet<u32>,
         used_out: &HashSet<u32>,
     ) {
+        // `layout(std140) uniform;` sets a default for later blocks. naga
+        // gives every block std140 and ignores matrix order, so it gets none.
+        if self.t(from) == "layout"
+            && self.t(from + 1) == "("
+            && self.matching(from + 1).is_some_and(|c| c + 2 == to)
+            && self.t(to - 1) == "uniform"
+        {
+            self.replace_range_keep_lines(from, to, String::new());
+            return;
+        }
         let Some(d) = self.parse_declaration(from, to) else {
             // Prototypes (`float f(float, int);`), precision statements and
             // `invariant gl_Position;` land here.
@@ -1949,13 +2064,121 @@ impl<'a> Bridge<'a> {
             .map_or("", |k| self.t(k))
             .to_string();
         let scope = self.parameters(open_paren, close_paren);
-        self.function_body(body, &scope, name == "main");
+        // Other parameters hide a sampler uniform of their name in the body.
+        let hidden: Vec<&'a str> = self
+            .split_params(open_paren + 1, close_paren)
+            .iter()
+            .filter_map(|p| {
+                let mut last = *p.last()?;
+                if self.t(last) == "]" {
+                    last = p
+                        .iter()
+                        .rev()
+                        .find(|&&q| self.t(q) == "[")?
+                        .checked_sub(1)?;
+                }
+                let name = self.t(last);
+                (p.first() != Some(&last)
+                    && self.kind(last) == Some(Kind::Ident)
+                    && !scope.contains_key(name))
+                .then_some(name)
+            })
+            .collect();
+        self.function_body(body, &scope, &hidden, name == "main");
+    }
+
+    /// Whether the name at `k` is declared there (`vec4 Diffuse = …;`, or a
+    /// later name of a list, `vec4 a, Diffuse;`); `statement` is where the
+    /// statement starts and `nested` whether `k` is inside parentheses.
+    fn declares_local(&self, k: usize, statement: usize, nested: bool) -> bool {
+        if !matches!(self.t(k + 1), ";" | "=" | "," | "[") {
+            return false;
+        }
+        let not_a_type = |w: &str| {
+            matches!(
+                w,
+                "return" | "else" | "case" | "do" | "struct" | "discard" | "break" | "continue"
+            )
+        };
+        let prev = self.t(k.saturating_sub(1));
+        if self.kind(k.saturating_sub(1)) == Some(Kind::Ident) && !not_a_type(prev) {
+            return true;
+        }
+        prev == ","
+            && !nested
+            && self.kind(statement) == Some(Kind::Ident)
+            && self.kind(statement + 1) == Some(Kind::Ident)
+            && !not_a_type(self.t(statement))
+    }
+
+    /// The combined sampler type of the sampler expression at `j` (a
+    /// uniform, parameter, array element or struct member) and its last
+    /// code position.
+    fn sampler_expression(
+        &self,
+        j: usize,
+        params: &HashMap<String, SamplerVar>,
+    ) -> Option<(String, usize)> {
+        let name = self.t(j);
+        let index_end = |at: usize| {
+            if self.t(at) == "[" {
+                self.matching(at)
+            } else {
+                Some(at - 1)
+            }
+        };
+        if let Some(var) = params.get(name).or_else(|| self.global_samplers.get(name)) {
+            return Some((var.combined.clone(), index_end(j + 1)?));
+        }
+        if let Some((combined, _)) = self.sampler_arrays.get(name) {
+            return Some((combined.clone(), index_end(j + 1)?));
+        }
+        let (ty, _) = self.sampler_struct_uniforms.get(name)?;
+        let dot = index_end(j + 1)? + 1;
+        if self.t(dot) != "." {
+            return None;
+        }
+        let member = self.t(dot + 1);
+        let (_, combined) = self
+            .struct_samplers
+            .get(ty)?
+            .iter()
+            .find(|(m, _)| m == member)?;
+        Some((combined.clone(), dot + 1))
+    }
+
+    /// In a vertex shader, `texture(s, p)` samples the base level (GLSL);
+    /// naga forbids implicit LOD outside fragment shaders, so the call at `k`
+    /// becomes `textureLod(s, p, 0.0)` where `s`'s type has that form.
+    fn vertex_lod(&mut self, k: usize, params: &HashMap<String, SamplerVar>) {
+        let Some(&(_, explicit, args)) = IMPLICIT_LOD.iter().find(|f| f.0 == self.t(k)) else {
+            return;
+        };
+        let Some(close) = self.matching(k + 1) else {
+            return;
+        };
+        let split = self.split_params(k + 2, close);
+        let Some((combined, last)) = self.sampler_expression(k + 2, params) else {
+            return;
+        };
+        if split.len() != args
+            || split[0].last() != Some(&last)
+            || !has_lod_form(&combined, explicit)
+        {
+            return;
+        }
+        let Some(&coordinate_end) = split[1].last() else {
+            return;
+        };
+        self.insert(self.end(coordinate_end), ", 0.0");
+        self.lod_calls.insert(k, explicit);
     }
 
     fn function_body(
         &mut self,
         (open, close): (usize, usize),
         params: &HashMap<String, SamplerVar>,
+        hidden: &[&'a str],
         is_main: bool,
     ) {
         let lookup = |b: &Self, name: &str| -> Option<SamplerVar> {
@@ -1964,8 +2187,19 @@ impl<'a> Bridge<'a> {
                 .or_else(|| b.global_samplers.get(name))
                 .cloned()
         };
-        // Call frames: (user function name or "", argument index, paren position).
+        let is_sampler_name = |b: &Self, name: &str| {
+            params.contains_key(name)
+                || b.global_samplers.contains_key(name)
+                || b.sampler_arrays.contains_key(name)
+                || b.sampler_struct_uniforms.contains_key(name)
+        };
+        // Call frames: (user function name or "", argument index).
         let mut frames: Vec<(&'a str, usize)> = Vec::new();
+        let mut parens: Vec<usize> = Vec::new();
+        let mut braces: Vec<usize> = Vec::new();
+        let mut statement = open + 1;
+        // Locals and parameters that hide a sampler's name: (name, scope end).
+        let mut shadows: Vec<(&'a str, usize)> = hidden.iter().map(|&n| (n, close)).collect();
         let any_samplers = !params.is_empty()
             || !self.global_samplers.is_empty()
             || !self.sampler_struct_uniforms.is_empty()
@@ -1981,9 +2215,23 @@ impl<'a> Bridge<'a> {
                         ""
                     };
                     frames.push((callee, 0));
+                    parens.push(k);
+                    if self.stage == Stage::Vertex && any_samplers && !callee.is_empty() {
+                        let hidden = shadows
+                            .iter()
+                            .any(|&(n, end)| n == self.t(k + 1) && k <= end);
+                        if !hidden {
+                            self.vertex_lod(k - 1, params);
+                        }
+                    }
                 }
                 ")" => {
                     frames.pop();
+                    parens.pop();
+                }
+                "{" => braces.push(k),
+                "}" => {
+                    braces.pop();
                 }
                 "," => {
                     if let Some(f) = frames.last_mut() {
@@ -1997,6 +2245,30 @@ impl<'a> Bridge<'a> {
                     self.insert(self.end(semi), " }");
                 }
                 _ => {}
+            }
+            if matches!(t, ";" | "{" | "}") {
+                statement = k + 1;
+            }
+            if any_samplers
+                && self.kind(k) == Some(Kind::Ident)
+                && is_sampler_name(self, t)
+                && self.t(k.saturating_sub(1)) != "."
+            {
+                if self.declares_local(k, statement, !frames.is_empty()) {
+                    let end = match (frames.last(), parens.last(), braces.last()) {
+                        // `for (int t = 0; …)`: to the end of the loop.
+                        (Some(&("for", _)), Some(&p), _) => self.statement_end(p),
+                        (_, _, Some(&b)) => self.matching(b),
+                        _ => Some(close),
+                    };
+                    shadows.push((t, end.unwrap_or(close)));
+                    k += 1;
+                    continue;
+                }
+                if shadows.iter().any(|&(n, end)| n == t && k <= end) {
+                    k += 1;
+                    continue;
+                }
             }
             let use_of = if any_samplers
                 && self.kind(k) == Some(Kind::Ident)
@@ -2058,6 +2330,24 @@ impl<'a> Bridge<'a> {
                 self.insert(self.start(close), format!("{stores} "));
             }
         }
+    }
+
+    /// The last position of the statement whose header's `(` is at `open`
+    /// (`for (…) body`): the body's `}` or its `;`.
+    fn statement_end(&self, open: usize) -> Option<usize> {
+        let close = self.matching(open)?;
+        if self.t(close + 1) == "{" {
+            return self.matching(close + 1);
+        }
+        let mut depth = 0i32;
+        (close + 1..self.code.len()).find(|&q| {
+            match self.t(q) {
+                "(" | "{" => depth += 1,
+                ")" | "}" => depth -= 1,
+                _ => {}
+            }
+            depth <= 0 && self.t(q) == ";"
+        })
     }
 
     /// `material.diffuse` or `lights[0].shadowMap` at `k`, where the member is
@@ -2515,7 +2805,12 @@ impl<'a> Bridge<'a> {
             }
             let text = t.text(self.src);
             let next = all.get(n + 1).map(|&j| self.toks[j].text(self.src));
+            let lod = code_pos
+                .get(&i)
+                .and_then(|k| self.lod_calls.get(k))
+                .copied();
             if let Some(&(modern, shadow)) = TEXTURE_RENAME_MAP.get(text) {
+                let modern = lod.unwrap_or(modern);
                 if next == Some("(") {
                     if shadow && !t.directive {
                         // The old shadow lookups returned vec4; texture() returns float.
@@ -2530,6 +2825,10 @@ impl<'a> Bridge<'a> {
                     }
                     self.replace(t.start, t.end, modern);
                 }
+                continue;
+            }
+            if let Some(lod) = lod {
+                self.replace(t.start, t.end, lod);
                 continue;
             }
             match text {
@@ -2575,8 +2874,11 @@ impl<'a> Bridge<'a> {
                 {
                     self.unsupported(k, format!("the built-in `{text}()`"));
                 }
+                // naga has gl_PointCoord for fragment shaders, the only stage with it.
+                let point_coord = text == "gl_PointCoord" && self.stage == Stage::Fragment;
                 if text.starts_with("gl_")
                     && UNMODELLED_BUILTINS.contains(&text)
+                    && !point_coord
                     && let Some(&k) = code_pos.get(&i)
                 {
                     self.unsupported(k, format!("the built-in `{text}`"));
@@ -2603,6 +2905,18 @@ impl<'a> Bridge<'a> {
                     {
                         self.insert(self.end(k - 3), count.to_string());
                     }
+                } else if k >= 4
+                    && self.t(k + 1) == "["
+                    && self.t(k + 2) != "]"
+                    && self.t(k - 1) == "="
+                    && self.t(k - 2) == "]"
+                    && self.t(k - 3) == "["
+                    && let Some(close) = self.matching(k + 1)
+                    && self.t(close + 1) == "("
+                {
+                    // `name[] = T[3](…)`: naga sizes no declarator from its initialiser.
+                    let size: Vec<&str> = (k + 2..close).map(|q| self.t(q)).collect();
+                    self.insert(self.end(k - 3), size.join(" "));
                 }
             }
         }

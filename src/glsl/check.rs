@@ -215,7 +215,29 @@ struct StructInfo<'t> {
 #[derive(Debug, Clone)]
 struct Signature<'t> {
     params: Vec<Ty<'t>>,
+    /// Per parameter: whether a value flows in, out, or both (`inout`).
+    dirs: Vec<Dir>,
     ret: Ty<'t>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Dir {
+    In,
+    Out,
+    InOut,
+}
+
+impl Dir {
+    /// Whether an argument of type `arg` may be passed for `param`: an
+    /// input converts the argument to the parameter, an output the
+    /// parameter back to the argument.
+    fn passes(self, arg: &Ty, param: &Ty) -> bool {
+        match self {
+            Dir::In => converts(arg, param),
+            Dir::Out => converts(param, arg),
+            Dir::InOut => converts(arg, param) && converts(param, arg),
+        }
+    }
 }
 
 /// What the checker found in an expanded shader, at the user's lines.
@@ -238,7 +260,10 @@ pub fn diagnostics(
     stage: Stage,
 ) -> Checked {
     let mut out = Checked::default();
-    if bridged.version.is_none() || stage == Stage::Geometry {
+    let Some(version) = bridged.version.map(|v| v.number) else {
+        return out;
+    };
+    if stage == Stage::Geometry {
         return out;
     }
     let Ok(pp) = preprocess::preprocess(&expanded.text, tokens, &bridged.defines) else {
@@ -251,7 +276,7 @@ pub fn diagnostics(
             return out;
         }
     };
-    out.errors = check(&unit, stage)
+    out.errors = check(&unit, stage, version)
         .into_iter()
         .map(|f| {
             let first = &pp[f.span.lo as usize];
@@ -298,9 +323,12 @@ fn missing_semicolon(
 }
 
 /// Checks a parsed shader.
-pub fn check<'t>(unit: &Unit<'t>, stage: Stage) -> Vec<Finding> {
+pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
     let mut c = Checker {
         stage,
+        builtin_count: 0,
+        used_builtins: Vec::new(),
+        version,
         structs: Vec::new(),
         struct_ids: HashMap::new(),
         struct_names: Vec::new(),
@@ -310,18 +338,26 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage) -> Vec<Finding> {
         ret: None,
     };
     c.builtin_variables();
+    c.builtin_count = c.scopes[0].len();
     c.collect_functions(unit);
     for item in &unit.items {
         match item {
             External::Declaration(d) => c.declaration(d, true),
             External::Function(f) => c.function(f),
             External::Block(b) => {
+                c.layout_values(&b.qualifiers);
+                if b.name.0 == "gl_PerVertex" {
+                    // Any member of the built-in block, redeclared or not.
+                    let members = ["gl_Position", "gl_PointSize", "gl_ClipDistance"];
+                    c.redeclared_after_use(&members, b.name.0, b.name.1);
+                }
                 let members = c.members(&b.members);
                 match &b.instance {
                     Some(inst) => {
                         let id = c.struct_at(b.span.lo, members);
                         let ty = c.arrayed(Ty::Struct(id, b.name.0), &inst.array);
                         let read_only = c.read_only(&b.qualifiers, true);
+                        c.redeclaration(inst.name, inst.at, &ty);
                         c.declare_var(inst.name, ty, read_only);
                     }
                     None => {
@@ -340,6 +376,12 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage) -> Vec<Finding> {
 
 struct Checker<'t> {
     stage: Stage,
+    /// How many entries of the global scope are the built-in variables.
+    builtin_count: usize,
+    /// The built-in variables used so far, for "redeclared after use".
+    used_builtins: Vec<&'t str>,
+    /// The user's `#version`.
+    version: u32,
     structs: Vec<StructInfo<'t>>,
     /// Struct ids by the token their definition starts at.
     struct_ids: HashMap<Tok, u32>,
@@ -502,6 +544,15 @@ impl<'t> Checker<'t> {
         for d in decls {
             let base = self.type_of(&d.ty);
             for decl in &d.declarators {
+                if let Some(init) = &decl.init {
+                    self.error(
+                        init.span,
+                        format!(
+                            "member '{}' cannot have an initializer: struct and block members take none",
+                            decl.name
+                        ),
+                    );
+                }
                 out.push((decl.name, self.arrayed(base.clone(), &decl.array)));
             }
         }
@@ -522,10 +573,21 @@ impl<'t> Checker<'t> {
                             self.arrayed(base, &p.array)
                         })
                         .collect();
+                    let dirs = f
+                        .params
+                        .iter()
+                        .map(
+                            |p| match (p.qualifiers.has("out"), p.qualifiers.has("inout")) {
+                                (_, true) => Dir::InOut,
+                                (true, _) => Dir::Out,
+                                _ => Dir::In,
+                            },
+                        )
+                        .collect();
                     let ret = self.type_of(&f.ret);
                     let sigs = self.functions.entry(f.name).or_default();
                     if !sigs.iter().any(|s: &Signature| s.params == params) {
-                        sigs.push(Signature { params, ret });
+                        sigs.push(Signature { params, dirs, ret });
                     }
                 }
                 External::Declaration(d) => {
@@ -554,7 +616,28 @@ impl<'t> Checker<'t> {
         id
     }
 
+    /// Before GLSL 4.40 a layout value is an integer literal, not an expression.
+    fn layout_values(&mut self, q: &Qualifiers<'t>) {
+        if self.version >= 440 {
+            return;
+        }
+        for item in &q.layout {
+            if let Some(v) = &item.value
+                && !matches!(v.kind, ExprKind::Int(_) | ExprKind::Uint(_))
+            {
+                self.error(
+                    v.span,
+                    format!(
+                        "the value of '{}' must be an integer literal before GLSL 4.40",
+                        item.name
+                    ),
+                );
+            }
+        }
+    }
+
     fn declaration(&mut self, d: &Declaration<'t>, global: bool) {
+        self.layout_values(&d.qualifiers);
         let base = self.type_of(&d.ty);
         for decl in &d.declarators {
             let mut ty = self.arrayed(base.clone(), &decl.array);
@@ -577,7 +660,55 @@ impl<'t> Checker<'t> {
                 }
             }
             let read_only = self.read_only(&d.qualifiers, global);
+            // Only the first redeclaration must precede every use; a later
+            // identical one may follow uses (the lint checks they agree).
+            if decl.name == "gl_FragCoord" && self.lookup_global_declared(decl.name).is_none() {
+                self.redeclared_after_use(&["gl_FragCoord"], decl.name, decl.at);
+            }
+            self.redeclaration(decl.name, decl.at, &ty);
             self.declare_var(decl.name, ty, read_only);
+        }
+    }
+
+    /// A redeclaration of `name` made by the shader (not the built-in one).
+    fn lookup_global_declared(&self, name: &str) -> Option<&Var<'t>> {
+        self.scopes
+            .first()?
+            .iter()
+            .skip(self.builtin_count)
+            .find(|(n, _)| *n == name)
+            .map(|(_, v)| v)
+    }
+
+    /// `gl_FragCoord` and the `gl_PerVertex` block may be redeclared only
+    /// before their first use.
+    fn redeclared_after_use(&mut self, names: &[&str], what: &str, at: Tok) {
+        if let Some(used) = names.iter().find(|n| self.used_builtins.contains(n)) {
+            self.error(
+                Span { lo: at, hi: at + 1 },
+                format!("'{what}' is redeclared after '{used}' is used; redeclare it first"),
+            );
+        }
+    }
+
+    /// A name declared twice in one scope. Built-ins may be redeclared, and
+    /// an unsized array may be redeclared with a size.
+    fn redeclaration(&mut self, name: &'t str, at: Tok, ty: &Ty<'t>) {
+        if name.starts_with("gl_") {
+            return;
+        }
+        let Some(scope) = self.scopes.last() else {
+            return;
+        };
+        let sizes_an_array = |old: &Ty| matches!((old, ty), (Ty::Array(_, None), Ty::Array(..)));
+        if scope
+            .iter()
+            .any(|(n, v)| *n == name && !sizes_an_array(&v.ty))
+        {
+            self.error(
+                Span { lo: at, hi: at + 1 },
+                format!("'{name}' is already declared in this scope"),
+            );
         }
     }
 
@@ -590,8 +721,9 @@ impl<'t> Checker<'t> {
         for p in &f.params {
             let base = self.type_of(&p.ty);
             let ty = self.arrayed(base, &p.array);
-            if let Some((name, _)) = p.name {
+            if let Some((name, at)) = p.name {
                 let read_only = self.read_only(&p.qualifiers, false);
+                self.redeclaration(name, at, &ty);
                 self.declare_var(name, ty, read_only);
             }
         }
@@ -818,6 +950,9 @@ impl<'t> Checker<'t> {
     }
 
     fn identifier(&mut self, name: &'t str, span: Span) -> Ty<'t> {
+        if name.starts_with("gl_") && !self.used_builtins.contains(&name) {
+            self.used_builtins.push(name);
+        }
         if let Some(v) = self.lookup(name) {
             return v.ty.clone();
         }
@@ -1099,7 +1234,12 @@ impl<'t> Checker<'t> {
         span: Span,
     ) -> Ty<'t> {
         let fits = |s: &Signature<'t>| {
-            s.params.len() == types.len() && s.params.iter().zip(types).all(|(p, t)| converts(t, p))
+            s.params.len() == types.len()
+                && s.params
+                    .iter()
+                    .zip(&s.dirs)
+                    .zip(types)
+                    .all(|((p, d), t)| d.passes(t, p))
         };
         if let Some(s) = sigs.iter().find(|s| {
             s.params.iter().zip(types).all(|(p, t)| p == t) && s.params.len() == types.len()
@@ -1121,7 +1261,23 @@ impl<'t> Checker<'t> {
                 });
                 Ty::Unknown
             }
-            // Ambiguous through conversions: the driver decides.
+            // GLSL 1.30–3.30: a call that conversions fit to more than one
+            // overload is an error (4.00 added ranking rules).
+            several if self.version < 400 && !types.iter().any(Ty::is_unknown) => {
+                let candidates = several
+                    .iter()
+                    .map(|s| format!("{name}({})", list(&s.params)))
+                    .collect::<Vec<_>>();
+                self.findings.push(Finding {
+                    span,
+                    message: format!(
+                        "the call '{name}({})' is ambiguous: conversions fit more than one overload",
+                        list(types)
+                    ),
+                    notes: vec![format!("candidates: {}", candidates.join(", "))],
+                });
+                Ty::Unknown
+            }
             _ => Ty::Unknown,
         }
     }
@@ -1399,7 +1555,7 @@ mod tests {
         let defines = vec![("__VERSION__".to_string(), "330".to_string())];
         let pp = preprocess::preprocess(src, &tokenize(src), &defines).expect("preprocesses");
         let unit = syntax::parse(&pp).expect("parses");
-        check(&unit, stage)
+        check(&unit, stage, 330)
             .into_iter()
             .map(|f| (pp[f.span.lo as usize].line, f.message))
             .collect()
@@ -1502,6 +1658,36 @@ void main() {
     fn blocks_before_structs_keep_signatures_matching() {
         let src = "#version 330 core\nin VS_OUT { vec3 p; } fs_in;\nstruct L { vec3 c; };\nuniform L light;\nvec3 f(L l) { return l.c; }\nout vec4 c;\nvoid main() { struct M { float x; } m = M(1.0); c = vec4(f(light) * m.x + fs_in.p, 1.0); }\n";
         assert_eq!(findings(src), Vec::<(u32, String)>::new());
+    }
+
+    #[test]
+    fn overloads_follow_glsl_330_rules() {
+        // An `out` argument converts from the parameter back to the argument.
+        let src = "#version 330 core\nvoid f(in vec4 a, out ivec4 b) { b = ivec4(a); }\nout vec4 c;\nvoid main() { vec4 v; f(ivec4(1), v); c = v; }\n";
+        assert_eq!(findings(src), Vec::<(u32, String)>::new());
+        // Conversions that fit two overloads: an error before GLSL 4.00.
+        let src = "#version 330 core\nfloat f(float a, int b) { return a; }\nfloat f(int a, float b) { return b; }\nout vec4 c;\nvoid main() { c = vec4(f(1, 2)); }\n";
+        let got = findings(src);
+        assert!(got.len() == 1 && got[0].1.contains("ambiguous"), "{got:?}");
+    }
+
+    #[test]
+    fn redeclarations_and_layout_values() {
+        let src = "#version 330 core\nuniform float inst;\nuniform B { float x; } inst;\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n";
+        let got = findings(src);
+        assert!(
+            got.len() == 1 && got[0].0 == 3 && got[0].1.contains("already declared"),
+            "{got:?}"
+        );
+        // An unsized array may be redeclared with a size; built-ins may be redeclared.
+        let src = "#version 330 core\nuniform float w[];\nuniform float w[3];\nlayout(origin_upper_left) in vec4 gl_FragCoord;\nout vec4 c;\nvoid main() { c = vec4(w[0]); }\n";
+        assert_eq!(findings(src), Vec::<(u32, String)>::new());
+        let src = "#version 330 core\nlayout(location = 1 + 1) in vec3 p;\nvoid main() { gl_Position = vec4(p, 1.0); }\n";
+        let got = findings_in(src, Stage::Vertex);
+        assert!(
+            got.len() == 1 && got[0].1.contains("integer literal"),
+            "{got:?}"
+        );
     }
 
     #[test]

@@ -989,10 +989,14 @@ impl<'a> Linter<'a> {
 
     /// Stage inputs and outputs: their types and explicit locations.
     fn stage_interface(&mut self) {
-        let has_ext = self
-            .all
-            .iter()
-            .any(|t| t.directive && t.text(self.src) == "GL_ARB_explicit_attrib_location");
+        let extension = |name: &str| {
+            self.all
+                .iter()
+                .any(|t| t.directive && t.text(self.src) == name)
+        };
+        let has_ext = extension("GL_ARB_explicit_attrib_location");
+        // Separate shader objects give every input and output a location.
+        let separate = extension("GL_ARB_separate_shader_objects");
         let globals: Vec<(String, Var)> = self
             .globals
             .iter()
@@ -1004,7 +1008,12 @@ impl<'a> Linter<'a> {
                 let close = self.matching(k + 1).unwrap_or(k + 1);
                 let has_location = (k + 2..close).any(|j| self.t(j) == "location");
                 let after = self.t(close + 1);
-                if has_location && matches!(after, "in" | "out") && self.version < 330 && !has_ext {
+                if has_location
+                    && matches!(after, "in" | "out")
+                    && self.version < 330
+                    && !has_ext
+                    && !separate
+                {
                     self.error_at(
                         k,
                         format!(
@@ -1334,9 +1343,9 @@ impl<'a> Linter<'a> {
             let t = self.t(from);
             if self.code[from].kind == Kind::Number {
                 let lower = t.to_ascii_lowercase();
-                let is_float = lower.contains('.')
-                    || lower.ends_with('f')
-                    || (lower.contains('e') && !lower.starts_with("0x"));
+                // `0xff` is a hex integer, not a float with an `f` suffix.
+                let is_float = !lower.starts_with("0x")
+                    && (lower.contains('.') || lower.ends_with('f') || lower.contains('e'));
                 return Some(if is_float {
                     "float".into()
                 } else if lower.ends_with('u') {
@@ -1952,11 +1961,15 @@ impl<'a> Linter<'a> {
 
     /// Layout qualifiers newer than the user's version.
     fn layouts(&mut self) {
-        // GL_ARB_separate_shader_objects gives varyings locations before 4.10.
-        let separate = self
-            .all
-            .iter()
-            .any(|t| t.directive && t.text(self.src) == "GL_ARB_separate_shader_objects");
+        let extension = |name: &str| {
+            self.all
+                .iter()
+                .any(|t| t.directive && t.text(self.src) == name)
+        };
+        // GL_ARB_separate_shader_objects gives varyings locations before 4.10,
+        // GL_ARB_shading_language_420pack gives `binding` before 4.20.
+        let separate = extension("GL_ARB_separate_shader_objects");
+        let pack420 = extension("GL_ARB_shading_language_420pack");
         for k in 0..self.code.len() {
             if self.t(k) != "layout" || self.t(k + 1) != "(" {
                 continue;
@@ -1968,7 +1981,7 @@ impl<'a> Linter<'a> {
                 .unwrap_or("");
             for j in k + 2..close {
                 match self.t(j) {
-                    "binding" if self.version < 420 => {
+                    "binding" if self.version < 420 && !pack420 => {
                         self.error_at(j, format!("`layout(binding = …)` needs GLSL 4.20; in {} set the unit with glUniform1i", self.ver()));
                     }
                     "location" if self.version < 410 => {

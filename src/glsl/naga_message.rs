@@ -19,8 +19,10 @@ use naga::{Module, TypeInner};
 pub enum Class {
     /// naga's parser wanted a `;`.
     MissingSemicolon,
-    /// Constant division or remainder by zero: undefined in GLSL, not ill-formed.
-    DivisionByZero,
+    /// A constant expression whose value GLSL leaves undefined (division by
+    /// zero, inf or NaN, a math function outside its domain, overflow):
+    /// valid GLSL, not ill-formed.
+    UndefinedConstant,
     /// `==`/`!=` on a struct or an array: valid GLSL that naga cannot type.
     AggregateComparison,
     Other,
@@ -71,12 +73,8 @@ pub fn parse_error(kind: &ErrorKind, found: &str) -> (Class, String) {
 /// (`ErrorKind::SemanticError(String)`); these are compared with the
 /// renderings of naga's own typed values where it has them.
 fn semantic(message: &str) -> (Class, String) {
-    let by_zero = [
-        ConstantEvaluatorError::DivisionByZero.to_string(),
-        ConstantEvaluatorError::RemainderByZero.to_string(),
-    ];
-    if by_zero.iter().any(|m| m == message) {
-        return (Class::DivisionByZero, message.to_string());
+    if is_undefined_constant(message) {
+        return (Class::UndefinedConstant, message.to_string());
     }
     // The typifier's `IncompatibleOperands` reaches the front end as Debug text.
     if message.contains("IncompatibleOperands(\"Equal(")
@@ -96,6 +94,35 @@ fn semantic(message: &str) -> (Class, String) {
         return (Class::Other, text);
     }
     (Class::Other, message.to_string())
+}
+
+/// Whether `message` renders one of naga's constant-evaluation errors for a
+/// value GLSL leaves undefined.
+fn is_undefined_constant(message: &str) -> bool {
+    use naga::valid::LiteralError;
+    let exact = [
+        ConstantEvaluatorError::DivisionByZero,
+        ConstantEvaluatorError::RemainderByZero,
+        ConstantEvaluatorError::ShiftedMoreThan32Bits,
+        ConstantEvaluatorError::InvalidClamp,
+        ConstantEvaluatorError::Literal(LiteralError::NaN),
+        ConstantEvaluatorError::Literal(LiteralError::Infinity),
+    ];
+    if exact.iter().any(|e| e.to_string() == message) {
+        return true;
+    }
+    // Variants that name the function or operation: compare around it.
+    let with_name = [
+        ConstantEvaluatorError::InvalidMathArgValue("\u{0}".into()),
+        ConstantEvaluatorError::Overflow("\u{0}".into()),
+    ];
+    with_name.iter().any(|e| {
+        let rendered = e.to_string();
+        let (before, after) = rendered.split_once('\u{0}').unwrap_or((&rendered, ""));
+        message.len() > before.len() + after.len()
+            && message.starts_with(before)
+            && message.ends_with(after)
+    })
 }
 
 /// pp-rs's error names (naga does not re-export the type) as sentences.

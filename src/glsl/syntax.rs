@@ -645,7 +645,8 @@ impl<'t> Parser<'t> {
         loop {
             let (name, at) = self.ident()?;
             let array = self.array_sizes()?;
-            let init = if variables && self.eat("=") {
+            // Members take no initializer; the checker says so, at the `=`'s value.
+            let init = if self.eat("=") {
                 if self.peek() == "{" {
                     // Initializer lists are GLSL 4.20.
                     return None;

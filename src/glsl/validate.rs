@@ -187,9 +187,16 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                             }
                         }
                     }
-                    if class == Class::DivisionByZero {
-                        // GLSL leaves division by zero undefined, not ill-formed.
+                    if class == Class::UndefinedConstant {
+                        // GLSL leaves the value undefined; the shader is not
+                        // ill-formed. naga gave no module, so the rest of the
+                        // shader is unchecked.
                         d.severity = Severity::Warning;
+                        d.message = format!(
+                            "{}: the value is undefined in GLSL; naga stops here, so the shader is unchecked",
+                            d.message
+                        );
+                        unchecked = true;
                     } else if unchecked {
                         // naga's complaint may be about the very construct it cannot model.
                         d.severity = Severity::Note;
@@ -338,12 +345,14 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
         match validator.validate(&module) {
             Ok(_) => Ok(module),
             Err(e) => {
-                // The innermost span is the failing expression; the first is
-                // usually the whole function, which would point at its header.
+                // naga attaches the enclosing item's span first and the
+                // failing expression's last (`WithSpan::and_then` puts the
+                // outer error's spans before the inner's): the last one is
+                // the expression, whatever its length.
                 let span = e
                     .spans()
                     .filter_map(|(s, _)| s.to_range())
-                    .min_by_key(|r| r.end - r.start)
+                    .last()
                     .map(|r| (r.start, r.end));
                 Err(NagaFailure {
                     errors: vec![NagaError {
