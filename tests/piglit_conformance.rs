@@ -106,3 +106,66 @@ fn piglit_with_the_driver_reports_line_agreement() {
         same * 100.0
     );
 }
+
+/// Words of naga's internals that no message may show: arena indices, Rust
+/// debug types, the `(in Function …)` trail.
+fn leaks_internals(message: &str) -> bool {
+    const DEBUG: &[&str] = &[
+        "(in Function",
+        "(in Entry point",
+        "Vector {",
+        "Scalar {",
+        "Matrix {",
+        " { kind:",
+        "TypeName(",
+        "Identifier(\"",
+        "Handle(",
+    ];
+    let arena_index = message.match_indices('[').any(|(i, _)| {
+        let rest = &message[i + 1..];
+        let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+        digits > 0 && rest.as_bytes().get(digits) == Some(&b']') && message[..i].ends_with(' ')
+    });
+    arena_index || DEBUG.iter().any(|d| message.contains(d))
+}
+
+#[test]
+fn no_message_shows_naga_internals_and_the_bridge_keeps_every_line() {
+    let Some(dir) = std::env::var_os("SHADELAB_PIGLIT") else {
+        say!("SKIPPED: piglit messages: SHADELAB_PIGLIT is not set");
+        return;
+    };
+    // The detector itself sees what naga 31 would print unrewritten.
+    assert!(leaks_internals(
+        "Operation Multiply can't work with [6] (of type Vector { size: Tri })"
+    ));
+    assert!(!leaks_internals("'*' cannot take 'vec3' and 'vec2'"));
+    let dir = PathBuf::from(dir);
+    let cases = corpus::read_manifest(&dir.join("manifest.tsv")).expect("the manifest reads");
+    let mut checker = Checker::new(false);
+    let mut leaks = Vec::new();
+    let mut moved = Vec::new();
+    for case in &cases {
+        let report = checker.check_file(&case.path, case.stage, false);
+        for d in &report.diagnostics {
+            if leaks_internals(&d.message) || d.notes.iter().any(|n| leaks_internals(n)) {
+                leaks.push(format!("{}: {}", case.path.display(), d.message));
+            }
+        }
+        // Every bridge rule is line-preserving: naga's line N is the user's line N.
+        if let Some(expanded) = &report.expanded {
+            let bridged = shadelab::glsl::bridge::bridge(&expanded.text, case.stage);
+            if bridged.text.lines().count() != expanded.text.lines().count() {
+                moved.push(case.path.display().to_string());
+            }
+        }
+    }
+    say!(
+        "piglit messages: {} cases, {} messages leak naga internals, {} bridged texts change the line count",
+        cases.len(),
+        leaks.len(),
+        moved.len()
+    );
+    assert!(leaks.is_empty(), "messages with naga internals: {leaks:#?}");
+    assert!(moved.is_empty(), "the bridge moved lines in: {moved:#?}");
+}

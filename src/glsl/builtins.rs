@@ -6,7 +6,7 @@
 //! names ([`is_known_name`]: later versions, extensions) is accepted untyped,
 //! so a valid shader is never rejected for a built-in we did not model.
 
-use std::collections::HashMap;
+use naga::FastHashMap as HashMap;
 use std::sync::LazyLock;
 
 use super::check::{Scalar, Ty};
@@ -168,7 +168,7 @@ const KNOWN: &[&str] = &[
 ];
 
 static BUILTINS: LazyLock<HashMap<&'static str, Builtin>> = LazyLock::new(|| {
-    let mut map = HashMap::new();
+    let mut map = HashMap::default();
     for line in TABLE.lines().filter(|l| !l.trim().is_empty()) {
         let Some((names, sigs)) = line.split_once(':') else {
             continue;

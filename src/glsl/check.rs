@@ -11,7 +11,7 @@
 //! [`Ty::Unknown`], which satisfies every rule, so the checker is silent
 //! rather than wrong. naga and the driver stay the judges of the rest.
 
-use std::collections::HashMap;
+use naga::FastHashMap as HashMap;
 use std::fmt;
 
 use super::bridge::Bridged;
@@ -330,10 +330,10 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
         used_builtins: Vec::new(),
         version,
         structs: Vec::new(),
-        struct_ids: HashMap::new(),
+        struct_ids: HashMap::default(),
         struct_names: Vec::new(),
         scopes: vec![Vec::new()],
-        functions: HashMap::new(),
+        functions: HashMap::default(),
         findings: Vec::new(),
         ret: None,
     };
@@ -362,7 +362,10 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
                     }
                     None => {
                         let read_only = c.read_only(&b.qualifiers, true);
-                        for (name, ty) in members {
+                        let names = b.members.iter().flat_map(|m| m.declarators.iter());
+                        for ((name, ty), decl) in members.into_iter().zip(names) {
+                            // An unnamed block's members are globals: no clash allowed.
+                            c.redeclaration(name, decl.at, &ty);
                             c.declare_var(name, ty, read_only);
                         }
                     }
@@ -921,6 +924,22 @@ impl<'t> Checker<'t> {
                         index.span,
                         format!("an index must be an 'int' or 'uint', not '{ti}'"),
                     );
+                }
+                // A constant index past a vector's or matrix's size (arrays
+                // are the lint's rule, with the declared name).
+                let count = match tb {
+                    Ty::Vector(_, n) => Some((u64::from(n), "components")),
+                    Ty::Matrix(c, _) => Some((u64::from(c), "columns")),
+                    _ => None,
+                };
+                if let (Some((n, what)), Some(i)) = (count, self.const_int(index))
+                    && i >= n
+                {
+                    self.error(
+                        index.span,
+                        format!("index {i} is out of bounds for a '{tb}', which has {n} {what}"),
+                    );
+                    return Ty::Unknown;
                 }
                 match tb {
                     Ty::Array(elem, _) => *elem,

@@ -93,7 +93,49 @@ fn semantic(message: &str) -> (Class, String) {
         };
         return (Class::Other, text);
     }
-    (Class::Other, message.to_string())
+    (Class::Other, without_debug_values(message))
+}
+
+/// naga's text with any Rust debug value (`HirExpr { kind: …, meta: … }`)
+/// replaced by "this expression": some of its semantic errors embed one.
+fn without_debug_values(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(open) = rest.find(" {") {
+        // The debug value starts at the type name before ` {`.
+        let name_start = rest[..open]
+            .rfind(|c: char| !c.is_ascii_alphanumeric() && c != '_')
+            .map_or(0, |i| i + 1);
+        let is_type_name = rest[name_start..open].starts_with(|c: char| c.is_ascii_uppercase());
+        let mut depth = 0usize;
+        let mut end = None;
+        for (i, c) in rest[open + 1..].char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = Some(open + 1 + i + 1);
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        match (is_type_name, end) {
+            (true, Some(end)) => {
+                out.push_str(&rest[..name_start]);
+                out.push_str("this expression");
+                rest = &rest[end..];
+            }
+            _ => {
+                out.push_str(&rest[..open + 2]);
+                rest = &rest[open + 2..];
+            }
+        }
+    }
+    out.push_str(rest);
+    out
 }
 
 /// Whether `message` renders one of naga's constant-evaluation errors for a
@@ -405,6 +447,16 @@ pub fn glsl_type(inner: &TypeInner, module: &Module) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn debug_values_are_taken_out_of_semantic_errors() {
+        let m = "HirExpr { kind: Call(FunctionCall { kind: TypeConstructor([0]), args: [[0]] }), meta: Span { start: 480, end: 499 } } cannot be in the left hand side";
+        assert_eq!(
+            semantic(m).1,
+            "this expression cannot be in the left hand side"
+        );
+        assert_eq!(semantic("Unknown variable: x").1, "Unknown variable: x");
+    }
 
     #[test]
     fn handles_are_taken_out_of_the_fallback() {

@@ -11,8 +11,8 @@
 //! stringizing, a runaway expansion) makes it give up: the checker then stays
 //! silent and naga judges alone. It never guesses.
 
+use naga::FastHashMap as HashMap;
 use std::borrow::Cow;
-use std::collections::HashMap;
 
 use super::token::{Kind, Token};
 
@@ -61,7 +61,7 @@ pub fn preprocess<'a>(
     predefined: &'a [(String, String)],
 ) -> Result<Vec<PpToken<'a>>, GiveUp> {
     let mut p = Preprocessor {
-        macros: HashMap::new(),
+        macros: HashMap::default(),
         out: Vec::with_capacity(tokens.len() / 2),
         produced: 0,
     };
