@@ -445,6 +445,8 @@ struct Bridge<'a> {
     toks: &'a [Token],
     /// Indices into `toks` of code tokens (not trivia, not preprocessor lines).
     code: Vec<usize>,
+    /// Matching brackets of `code`.
+    brackets: token::Brackets,
     stage: Stage,
     edits: Vec<Edit>,
     version: Option<Version>,
@@ -480,16 +482,18 @@ struct Bridge<'a> {
 
 impl<'a> Bridge<'a> {
     fn new(src: &'a str, toks: &'a [Token], stage: Stage) -> Self {
-        let code = toks
+        let code: Vec<usize> = toks
             .iter()
             .enumerate()
             .filter(|(_, t)| !t.is_trivia() && !t.directive)
             .map(|(i, _)| i)
             .collect();
+        let brackets = token::Brackets::new(code.iter().map(|&i| toks[i].text(src)));
         Bridge {
             src,
             toks,
             code,
+            brackets,
             stage,
             edits: Vec::new(),
             version: None,
@@ -550,26 +554,7 @@ impl<'a> Bridge<'a> {
 
     /// The code position of the bracket matching the opener at `k`.
     fn matching(&self, k: usize) -> Option<usize> {
-        let open = self.t(k);
-        let close = match open {
-            "(" => ")",
-            "[" => "]",
-            "{" => "}",
-            _ => return None,
-        };
-        let mut depth = 0i32;
-        for j in k..self.code.len() {
-            let t = self.t(j);
-            if t == open {
-                depth += 1;
-            } else if t == close {
-                depth -= 1;
-                if depth == 0 {
-                    return Some(j);
-                }
-            }
-        }
-        None
+        self.brackets.closing(k)
     }
 
     fn insert(&mut self, offset: usize, text: impl Into<String>) {

@@ -31,6 +31,8 @@ pub fn lint_tokens(
 ) -> Vec<Diagnostic> {
     let version = bridged.version.map_or(110, |v| v.number);
     let compatibility = version < 140 || bridged.version.is_some_and(|v| v.compatibility);
+    let code = active_code(&expanded.text, tokens, bridged);
+    let brackets = token::Brackets::new(code.iter().map(|t| t.text(&expanded.text)));
     let mut l = Linter {
         src: &expanded.text,
         expanded,
@@ -38,7 +40,8 @@ pub fn lint_tokens(
         version,
         compatibility,
         all: tokens,
-        code: active_code(&expanded.text, tokens, bridged),
+        code,
+        brackets,
         out: Vec::new(),
         structs: FastHashSet::default(),
         globals: FastHashMap::default(),
@@ -89,6 +92,8 @@ struct Linter<'a> {
     compatibility: bool,
     all: &'a [Token],
     code: Vec<Token>,
+    /// Matching brackets of `code`.
+    brackets: token::Brackets,
     out: Vec<Diagnostic>,
     structs: FastHashSet<String>,
     globals: FastHashMap<String, Var>,
@@ -424,24 +429,7 @@ impl<'a> Linter<'a> {
     }
 
     fn matching(&self, k: usize) -> Option<usize> {
-        let (open, close) = match self.t(k) {
-            "(" => ("(", ")"),
-            "[" => ("[", "]"),
-            "{" => ("{", "}"),
-            _ => return None,
-        };
-        let mut depth = 0;
-        for j in k..self.code.len() {
-            if self.t(j) == open {
-                depth += 1;
-            } else if self.t(j) == close {
-                depth -= 1;
-                if depth == 0 {
-                    return Some(j);
-                }
-            }
-        }
-        None
+        self.brackets.closing(k)
     }
 
     fn is_type(&self, t: &str) -> bool {

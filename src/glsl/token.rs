@@ -163,6 +163,50 @@ pub fn tokenize(src: &str) -> Vec<Token> {
     tokens
 }
 
+/// The matching bracket of every `(`, `[` and `{` of a token sequence,
+/// built once in one pass, so that finding a body's end is a lookup rather
+/// than a scan (a scan per lookup is quadratic on deep nesting). Each kind
+/// of bracket is matched with its own kind only, whatever lies between.
+#[derive(Debug, Clone, Default)]
+pub struct Brackets {
+    partner: Vec<u32>,
+}
+
+impl Brackets {
+    const NONE: u32 = u32::MAX;
+
+    pub fn new<'a>(texts: impl Iterator<Item = &'a str>) -> Self {
+        let mut partner = Vec::new();
+        let mut open: [Vec<u32>; 3] = Default::default();
+        for (k, t) in texts.enumerate() {
+            partner.push(Self::NONE);
+            let (kind, opening) = match t {
+                "(" => (0, true),
+                "[" => (1, true),
+                "{" => (2, true),
+                ")" => (0, false),
+                "]" => (1, false),
+                "}" => (2, false),
+                _ => continue,
+            };
+            if opening {
+                open[kind].push(k as u32);
+            } else if let Some(o) = open[kind].pop() {
+                partner[o as usize] = k as u32;
+            }
+        }
+        Brackets { partner }
+    }
+
+    /// The index of the bracket that closes the one opening at `k`.
+    pub fn closing(&self, k: usize) -> Option<usize> {
+        self.partner
+            .get(k)
+            .filter(|&&p| p != Self::NONE)
+            .map(|&p| p as usize)
+    }
+}
+
 /// The length of a backslash-newline (or backslash-CRLF) at the start of `rest`.
 fn continuation(rest: &[u8]) -> Option<usize> {
     match rest {
@@ -203,6 +247,18 @@ mod tests {
         assert!(k.contains(&(Kind::Ident, "uv", true)));
         assert!(k.contains(&(Kind::Punct, "<<=", false)));
         assert!(k.contains(&(Kind::Number, "0x1Fu", false)));
+    }
+
+    #[test]
+    fn brackets_match_by_kind_in_one_pass() {
+        let t = ["f", "(", "a", "[", "(", ")", "]", ")", "{", "(", "}"];
+        let b = Brackets::new(t.iter().copied());
+        assert_eq!(b.closing(1), Some(7));
+        assert_eq!(b.closing(3), Some(6));
+        assert_eq!(b.closing(4), Some(5));
+        assert_eq!(b.closing(8), Some(10));
+        assert_eq!(b.closing(9), None);
+        assert_eq!(b.closing(0), None);
     }
 
     #[test]
