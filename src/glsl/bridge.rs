@@ -814,24 +814,10 @@ impl<'a> Bridge<'a> {
 
     /// Splits `from..to` (exclusive) at top-level commas.
     fn split_params(&self, from: usize, to: usize) -> Vec<Vec<usize>> {
-        let mut out = vec![Vec::new()];
-        let mut depth = 0;
-        for k in from..to {
-            match self.t(k) {
-                "(" | "[" | "{" => depth += 1,
-                ")" | "]" | "}" => depth -= 1,
-                "," if depth == 0 => {
-                    out.push(Vec::new());
-                    continue;
-                }
-                _ => {}
-            }
-            out.last_mut().unwrap().push(k);
-        }
-        if out.len() == 1 && out[0].is_empty() {
-            out.clear();
-        }
-        out
+        token::split_commas(|k| self.t(k), from, to)
+            .into_iter()
+            .map(|(a, b)| (a..b).collect())
+            .collect()
     }
 
     /// Walks the top-level items: declarations, blocks and functions.

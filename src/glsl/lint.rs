@@ -2139,22 +2139,5 @@ fn strip_parens(l: &Linter<'_>, mut from: usize, mut to: usize) -> (usize, usize
 }
 
 fn split_args(l: &Linter<'_>, from: usize, to: usize) -> Vec<(usize, usize)> {
-    let mut out = Vec::new();
-    let mut depth = 0;
-    let mut start = from;
-    for j in from..to {
-        match l.t(j) {
-            "(" | "[" => depth += 1,
-            ")" | "]" => depth -= 1,
-            "," if depth == 0 => {
-                out.push((start, j));
-                start = j + 1;
-            }
-            _ => {}
-        }
-    }
-    if to > start {
-        out.push((start, to));
-    }
-    out
+    token::split_commas(|k| l.t(k), from, to)
 }

@@ -207,6 +207,35 @@ impl Brackets {
     }
 }
 
+/// The comma-separated parts of tokens `from..to` (parameters, arguments,
+/// declarators) as index ranges, splitting only at commas outside brackets.
+/// `text(k)` is token `k`'s text. Nothing between the brackets is one part
+/// per comma plus one; an empty range has no parts.
+pub fn split_commas<'a>(
+    text: impl Fn(usize) -> &'a str,
+    from: usize,
+    to: usize,
+) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut depth = 0i32;
+    let mut start = from;
+    for k in from..to {
+        match text(k) {
+            "(" | "[" | "{" => depth += 1,
+            ")" | "]" | "}" => depth -= 1,
+            "," if depth == 0 => {
+                out.push((start, k));
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    if to > from {
+        out.push((start, to));
+    }
+    out
+}
+
 /// The length of a backslash-newline (or backslash-CRLF) at the start of `rest`.
 fn continuation(rest: &[u8]) -> Option<usize> {
     match rest {
@@ -259,6 +288,18 @@ mod tests {
         assert_eq!(b.closing(8), Some(10));
         assert_eq!(b.closing(9), None);
         assert_eq!(b.closing(0), None);
+    }
+
+    #[test]
+    fn commas_split_only_outside_brackets() {
+        let t = [
+            "a", ",", "f", "(", "b", ",", "c", ")", ",", "d", "[", "1", ",", "2", "]",
+        ];
+        assert_eq!(
+            split_commas(|k| t[k], 0, t.len()),
+            vec![(0, 1), (2, 8), (9, 15)]
+        );
+        assert!(split_commas(|k| t[k], 3, 3).is_empty());
     }
 
     #[test]
