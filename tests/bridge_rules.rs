@@ -742,26 +742,28 @@ void main() { c = TEX(uv) + vec4(LIGHT(0) + LIGHT(1), 1.0); }
 }
 
 #[test]
-fn default_block_layout_statements_are_blanked() {
+fn default_block_layouts_and_matrix_order_are_left_to_the_driver() {
     let src = "#version 330 core
 layout(std140) uniform;
 layout(std140, column_major) uniform;
 layout(row_major) uniform;
-layout(std140) uniform Light { mat4 view; vec4 tint; };
+layout(std140, row_major) uniform Light { mat4 view; vec4 tint; };
+layout(column_major) uniform Extra { layout(row_major) mat3 turn; layout(column_major) mat2x3 q; };
 out vec4 c;
 void main() {
-    c = view * tint;
+    c = view * tint + vec4(turn * q * vec2(1.0), 0.0);
 }
 ";
     let out = accepts(src, Stage::Fragment);
     for line in out.lines().skip(1).take(3) {
         assert!(line.trim().is_empty(), "{out}");
     }
+    assert!(!out.contains("_major"), "{out}");
     let d = first_error(
-        &src.replace("c = view * tint;", "c = view * tint.xyz;"),
+        &src.replace("c = view * tint +", "c = view * tint.xyz +"),
         Stage::Fragment,
     );
-    assert_eq!(d.line(), Some(8), "{d}");
+    assert_eq!(d.line(), Some(9), "{d}");
     assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
 

@@ -954,7 +954,11 @@ impl<'a> Bridge<'a> {
                 None => continue,
             };
             let index = (open + 1..close).find(|&k| self.t(k) == "index" && self.t(k + 1) == "=");
-            let value = index.map(|k| parse_int(self.t(k + 2)));
+            let value = index.map(|k| {
+                matches!(self.t(k + 3), "," | ")")
+                    .then(|| self.constant_word(self.t(k + 2)))
+                    .flatten()
+            });
             outs.push((location, value, open, close, index));
         }
         let dual: HashSet<u32> = outs
@@ -997,10 +1001,11 @@ impl<'a> Bridge<'a> {
             _ => None,
         })?;
         let loc = (from..to).find(|&k| self.t(k) == "location")?;
-        if self.t(loc + 1) != "=" {
+        if self.t(loc + 1) != "=" || !matches!(self.t(loc + 3), "," | ")") {
             return None;
         }
-        let n = parse_int(self.t(loc + 2))?;
+        // A literal, or a constant (`#define FRAG_COLOR 0`).
+        let n = self.constant_word(self.t(loc + 2))?;
         Some((dir, n))
     }
 
@@ -1615,17 +1620,47 @@ impl<'a> Bridge<'a> {
                     Some(l) if self.t(l + 1) == "(" => {
                         // naga knows std140 and std430; shared/packed are std140-compatible.
                         let lclose = self.matching(l + 1).unwrap_or(l + 1);
-                        for k in l + 2..lclose {
-                            if matches!(self.t(k), "shared" | "packed") {
-                                self.replace(self.start(k), self.end(k), "std140");
+                        if let Some(kept) = self.without_matrix_order(l + 1, lclose) {
+                            let text = std::iter::once(format!("binding={binding}"))
+                                .chain(kept.into_iter().map(|q| match q.as_str() {
+                                    "shared" | "packed" => "std140".to_string(),
+                                    _ => q,
+                                }))
+                                .collect::<Vec<_>>()
+                                .join(", ");
+                            self.replace_keep_lines(self.end(l + 1), self.start(lclose), text);
+                        } else {
+                            for k in l + 2..lclose {
+                                if matches!(self.t(k), "shared" | "packed") {
+                                    self.replace(self.start(k), self.end(k), "std140");
+                                }
                             }
+                            self.insert(self.end(l + 1), format!("binding={binding}, "));
                         }
-                        self.insert(self.end(l + 1), format!("binding={binding}, "));
                     }
                     _ => self.insert(
                         self.start(uniform_tok),
                         format!("layout(binding={binding}) "),
                     ),
+                }
+                for (mfrom, _) in self.statements(open + 1, close) {
+                    if self.t(mfrom) != "layout" {
+                        continue;
+                    }
+                    let Some(mclose) = self.matching(mfrom + 1) else {
+                        continue;
+                    };
+                    match self.without_matrix_order(mfrom + 1, mclose) {
+                        Some(kept) if kept.is_empty() => {
+                            self.replace_range_keep_lines(mfrom, mclose, String::new())
+                        }
+                        Some(kept) => self.replace_keep_lines(
+                            self.end(mfrom + 1),
+                            self.start(mclose),
+                            kept.join(", "),
+                        ),
+                        None => {}
+                    }
                 }
                 // Record members for reflection.
                 let mut k = open + 1;
@@ -1656,6 +1691,25 @@ impl<'a> Bridge<'a> {
                 }
             }
         }
+    }
+
+    /// naga's parser rejects `row_major`/`column_major`; matrix order changes
+    /// no type and naga lays blocks out itself, so they go. The layout
+    /// `(…)` at `open..close` without them, or `None` if it has neither.
+    fn without_matrix_order(&self, open: usize, close: usize) -> Option<Vec<String>> {
+        let qualifiers = self.split_params(open + 1, close);
+        let order =
+            |q: &Vec<usize>| q.len() == 1 && matches!(self.t(q[0]), "row_major" | "column_major");
+        if !qualifiers.iter().any(order) {
+            return None;
+        }
+        Some(
+            qualifiers
+                .iter()
+                .filter(|q| !order(q))
+                .map(|q| q.iter().map(|&k| self.t(k)).collect::<Vec<_>>().join(" "))
+                .collect(),
+        )
     }
 
     /// `in` or `out` for a stage input/output block (not a struct, not a uniform block).

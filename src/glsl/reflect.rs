@@ -53,7 +53,8 @@ pub fn reflect(
     expanded: &Expanded,
 ) -> (Vec<ReflectedUniform>, Vec<Diagnostic>) {
     let src = expanded.text.as_str();
-    let tokens = token::tokenize(src);
+    // The tokens validation made of this very text.
+    let tokens = &validation.tokens;
     let names: HashMap<(u32, u32), usize> = tokens
         .iter()
         .enumerate()
@@ -72,7 +73,7 @@ pub fn reflect(
         .module
         .as_ref()
         .map(|m| ModuleIndex::new(m, &validation.bridged));
-    let constants = Constants::scan(src, &tokens);
+    let constants = Constants::scan(src, tokens);
 
     let mut uniforms = Vec::new();
     let mut problems = Problems::default();
@@ -103,7 +104,7 @@ pub fn reflect(
             Some(components)
         });
         let annotations = match names.get(&(d.line, d.column)) {
-            Some(&at) => annotations_after(src, &tokens, at, &d.name, &mut problems),
+            Some(&at) => annotations_after(src, tokens, at, &d.name, &mut problems),
             None => Annotations::default(),
         };
         let location = user_location(expanded, d.line, d.column);

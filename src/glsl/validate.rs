@@ -42,6 +42,8 @@ pub struct Validation {
     pub verdict: Verdict,
     pub diagnostics: Vec<Diagnostic>,
     pub bridged: Bridged,
+    /// The expanded text's tokens, shared by every later pass (reflection).
+    pub tokens: Vec<token::Token>,
     /// The validated module, when naga accepted it.
     pub module: Option<naga::Module>,
 }
@@ -236,6 +238,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
         verdict,
         diagnostics,
         bridged,
+        tokens,
         module,
     }
 }
