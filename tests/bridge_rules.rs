@@ -885,3 +885,36 @@ void main() {
     );
     assert_eq!(d.line(), Some(5), "{d}");
 }
+
+#[test]
+fn plain_per_vertex_redeclarations_and_point_coord_are_checked() {
+    let src = "#version 150
+in vec4 p;
+out gl_PerVertex {
+    vec4 gl_Position;
+    float gl_PointSize;
+};
+void main() {
+    gl_Position = p;
+    gl_PointSize = 2.0;
+}
+";
+    accepts(src, Stage::Vertex);
+    // A redeclaration is no write: naga still gets its gl_Position.
+    accepts(
+        "#version 150\nout gl_PerVertex { vec4 gl_Position; };\nvoid main() {}\n",
+        Stage::Vertex,
+    );
+    let d = first_error(
+        &src.replace("gl_PointSize = 2.0;", "gl_PointSize = vec2(2.0);"),
+        Stage::Vertex,
+    );
+    assert_eq!(d.line(), Some(9), "{d}");
+    let frag = "#version 330 core\nout vec4 c;\nvoid main() {\n    vec2 q = gl_PointCoord;\n    c = vec4(q, 0.0, 1.0);\n}\n";
+    accepts(frag, Stage::Fragment);
+    let d = first_error(
+        &frag.replace("vec2 q = gl_PointCoord;", "vec3 q = gl_PointCoord;"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(4), "{d}");
+}

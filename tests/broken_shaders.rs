@@ -593,14 +593,14 @@ void main() {
     fragColor = vec4(float(steps));
 }
 "#),
-        case("uint_initialised_with_int_literal", F, 4, "convert", r#"#version 330 core
+        case("uint_initialised_with_int_literal", F, 4, "implicit conversion between int and uint", r#"#version 330 core
 out vec4 fragColor;
 void main() {
     uint count = 1; // <-
     fragColor = vec4(float(count));
 }
 "#),
-        case("uint_initialised_with_int_variable", F, 5, "convert", r#"#version 330 core
+        case("uint_initialised_with_int_variable", F, 5, "implicit conversion between int and uint", r#"#version 330 core
 uniform int n;
 out vec4 fragColor;
 void main() {
@@ -617,7 +617,7 @@ void main() {
     fragColor = vec4(float(s));
 }
 "#),
-        case("int_initialised_with_uint", F, 5, "convert", r#"#version 330 core
+        case("int_initialised_with_uint", F, 5, "implicit conversion between int and uint", r#"#version 330 core
 uniform uint n;
 out vec4 fragColor;
 void main() {

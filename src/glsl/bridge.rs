@@ -478,6 +478,8 @@ struct Bridge<'a> {
     globals_needed: Vec<String>,
     /// Vertex-shader lookups made explicit-LOD: callee position → new name.
     lod_calls: HashMap<usize, &'static str>,
+    /// The code range of a blanked `out gl_PerVertex { … };`.
+    per_vertex: Option<(usize, usize)>,
 }
 
 impl<'a> Bridge<'a> {
@@ -514,6 +516,7 @@ impl<'a> Bridge<'a> {
             main_epilogue: Vec::new(),
             globals_needed: Vec::new(),
             lod_calls: HashMap::new(),
+            per_vertex: None,
         }
     }
 
@@ -654,10 +657,10 @@ impl<'a> Bridge<'a> {
             self.t(k) == "main" && self.t(k + 1) == "(" && self.kind(k - 1) == Some(Kind::Ident)
         });
         // naga also insists that a vertex shader writes gl_Position; GLSL does not.
-        let writes_position = self
-            .code
-            .iter()
-            .any(|&i| self.toks[i].text(self.src) == "gl_Position");
+        // Not counting a blanked `gl_PerVertex` redeclaration's member.
+        let declared = self.per_vertex.unwrap_or((1, 0));
+        let writes_position = (0..self.code.len())
+            .any(|k| self.t(k) == "gl_Position" && !(declared.0..=declared.1).contains(&k));
         let position = if self.stage == Stage::Vertex && !writes_position {
             " gl_Position = vec4(0.0);"
         } else {
@@ -1739,6 +1742,13 @@ impl<'a> Bridge<'a> {
             (self.stage, dir),
             (Stage::Vertex, "out") | (Stage::Fragment, "in")
         );
+        if block_name == "gl_PerVertex" && self.plain_per_vertex(from, open, close, dir) {
+            // `out gl_PerVertex { vec4 gl_Position; };` names naga's own built-ins.
+            let semi = close + 1;
+            self.replace_range_keep_lines(from, semi, String::new());
+            self.per_vertex = Some((from, semi));
+            return;
+        }
         if !supported || block_name.starts_with("gl_") || open == from + 1 {
             self.unsupported(open, "an interface block for stage inputs or outputs");
             return;
@@ -1903,6 +1913,23 @@ impl<'a> Bridge<'a> {
                 after: self.end(semi),
             });
         }
+    }
+
+    /// A vertex shader's `out gl_PerVertex { … };` with no instance name and
+    /// only `vec4 gl_Position;` and `float gl_PointSize;`, unqualified.
+    fn plain_per_vertex(&self, from: usize, open: usize, close: usize, dir: &str) -> bool {
+        let members = self.statements(open + 1, close);
+        self.stage == Stage::Vertex
+            && dir == "out"
+            && open == from + 2
+            && self.t(close + 1) == ";"
+            && !members.is_empty()
+            && members.iter().all(|&(mfrom, mto)| {
+                matches!(
+                    (mto - mfrom, self.t(mfrom), self.t(mfrom + 1)),
+                    (2, "vec4", "gl_Position") | (2, "float", "gl_PointSize")
+                )
+            })
     }
 
     /// Member uses of flattened blocks: `v.p` → `_sl_B_p`, `v[i].p` → `_sl_B_p[i]`,

@@ -178,17 +178,23 @@ pub fn converts(from: &Ty, to: &Ty) -> bool {
         {
             from.with_scalar(Scalar::Float) == *to
         }
-        // int ↔ uint is the lint's rule ("implicit int↔uint"), with its own message.
-        (Ty::Scalar(Scalar::Int | Scalar::Uint), Ty::Scalar(Scalar::Int | Scalar::Uint)) => true,
-        (Ty::Vector(Scalar::Int | Scalar::Uint, n), Ty::Vector(Scalar::Int | Scalar::Uint, m)) => {
-            n == m
-        }
         (Ty::Array(a, n), Ty::Array(b, m)) => {
             converts(a, b)
                 && a.is_unknown() == b.is_unknown()
                 && (n.is_none() || m.is_none() || n == m)
         }
         _ => false,
+    }
+}
+
+/// What to add to a mismatch message when the two types differ only in
+/// signedness: GLSL before 4.00 has no implicit int↔uint conversion.
+fn signedness_hint(from: &Ty, to: &Ty) -> String {
+    let signed = |t: &Ty| matches!(t.scalar(), Some(Scalar::Int | Scalar::Uint));
+    if signed(from) && signed(to) && from.with_scalar(Scalar::Int) == to.with_scalar(Scalar::Int) {
+        format!("; GLSL 1.30–3.30 has no implicit conversion between int and uint: write `{to}(…)`")
+    } else {
+        String::new()
     }
 }
 
@@ -326,6 +332,7 @@ fn missing_semicolon(
 pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
     let mut c = Checker {
         stage,
+        switches: Vec::new(),
         builtin_count: 0,
         used_builtins: Vec::new(),
         version,
@@ -379,6 +386,8 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
 
 struct Checker<'t> {
     stage: Stage,
+    /// The selector types of the `switch`es being checked, innermost last.
+    switches: Vec<Ty<'t>>,
     /// How many entries of the global scope are the built-in variables.
     builtin_count: usize,
     /// The built-in variables used so far, for "redeclared after use".
@@ -650,14 +659,16 @@ impl<'t> Checker<'t> {
                 if let (Ty::Array(e, None), Ty::Array(_, Some(n))) = (&ty, &value) {
                     ty = Ty::Array(e.clone(), Some(*n));
                 }
-                let uniform = d.qualifiers.has("uniform");
-                if !uniform && !converts(&value, &ty) {
+                if !converts(&value, &ty) {
                     let span = init.span;
                     self.error(
                         span,
                         format!(
-                            "cannot initialize '{} {}' with a value of type '{}'",
-                            ty, decl.name, value
+                            "cannot initialize '{} {}' with a value of type '{}'{}",
+                            ty,
+                            decl.name,
+                            value,
+                            signedness_hint(&value, &ty)
                         ),
                     );
                 }
@@ -806,11 +817,29 @@ impl<'t> Checker<'t> {
                 self.condition(cond, "'do-while'");
             }
             Stmt::Switch { selector, body } => {
-                self.expr(selector);
+                let ty = self.expr(selector);
+                let integer = matches!(ty, Ty::Scalar(Scalar::Int | Scalar::Uint));
+                if !ty.is_unknown() && !integer {
+                    self.error(
+                        selector.span,
+                        format!("a switch selector must be a scalar int or uint, not '{ty}'"),
+                    );
+                }
+                self.switches.push(if integer { ty } else { Ty::Unknown });
                 self.block(body);
+                self.switches.pop();
             }
             Stmt::Case(Some(e), _) => {
-                self.expr(e);
+                let label = self.expr(e);
+                let selector = self.switches.last().cloned().unwrap_or(Ty::Unknown);
+                if !label.is_unknown() && !selector.is_unknown() && label != selector {
+                    self.error(
+                        e.span,
+                        format!(
+                            "a case label of type '{label}' does not match the '{selector}' selector"
+                        ),
+                    );
+                }
             }
             Stmt::Return(value, span) => {
                 let Some((ret, name)) = self.ret.clone() else {
@@ -890,7 +919,8 @@ impl<'t> Checker<'t> {
                     self.error(
                         value.span,
                         format!(
-                            "cannot assign a value of type '{result}' to {what} of type '{tt}'"
+                            "cannot assign a value of type '{result}' to {what} of type '{tt}'{}",
+                            signedness_hint(&result, &tt)
                         ),
                     );
                 }

@@ -57,7 +57,6 @@ pub fn lint_tokens(
     l.stage_interface();
     l.interface_blocks();
     l.assignments();
-    l.conversions();
     l.literals();
     l.indexing();
     l.texel_offsets();
@@ -397,14 +396,6 @@ fn is_signed_int(t: &str) -> bool {
 
 fn is_unsigned_int(t: &str) -> bool {
     matches!(t, "uint" | "uvec2" | "uvec3" | "uvec4")
-}
-
-fn vector_size(t: &str) -> Option<char> {
-    match t {
-        "int" | "uint" | "float" | "bool" => Some('1'),
-        _ if t.ends_with(['2', '3', '4']) && t.contains("vec") => t.chars().last(),
-        _ => None,
-    }
 }
 
 impl<'a> Linter<'a> {
@@ -1365,106 +1356,6 @@ impl<'a> Linter<'a> {
     }
 
     /// int ↔ uint without a constructor: GLSL before 4.00 has no such implicit conversion.
-    fn conversions(&mut self) {
-        for k in 1..self.code.len() {
-            let is_assign =
-                self.t(k) == "=" || matches!(self.t(k), "&=" | "|=" | "^=" | "<<=" | ">>=" | "%=");
-            if !is_assign {
-                continue;
-            }
-            let target_ty =
-                if self.is_type(self.t(k.wrapping_sub(2))) || self.t(k.wrapping_sub(2)) == "]" {
-                    // `T name = …` (a declaration)
-                    let decl_ty = (0..k)
-                        .rev()
-                        .find(|&j| self.is_type(self.t(j)))
-                        .map(|j| self.t(j).to_string());
-                    if self.t(k - 1) == "]" { None } else { decl_ty }
-                } else if self.code[k - 1].kind == Kind::Ident && self.t(k.wrapping_sub(2)) != "." {
-                    self.var(self.t(k - 1))
-                        .filter(|v| v.array.is_none())
-                        .map(|v| v.ty.clone())
-                } else {
-                    None
-                };
-            let Some(target) = target_ty else {
-                continue;
-            };
-            let end = (k + 1..self.code.len())
-                .scan(0i32, |depth, j| {
-                    let t = self.t(j);
-                    match t {
-                        "(" | "[" => *depth += 1,
-                        ")" | "]" => *depth -= 1,
-                        _ => {}
-                    }
-                    Some((j, *depth, t))
-                })
-                .find(|&(_, d, t)| d <= 0 && (t == ";" || t == ",") || d < 0)
-                .map_or(self.code.len(), |(j, _, _)| j);
-            let op = self.t(k).to_string();
-            if op != "=" {
-                // Bitwise compound assignment on a float or bool.
-                if !(is_signed_int(&target) || is_unsigned_int(&target)) && is_type_word(&target) {
-                    self.error_at(
-                        k,
-                        format!("`{op}` needs an integer left-hand side, not `{target}`"),
-                    );
-                }
-                continue;
-            }
-            let Some(source) = self.simple_type(k + 1, end) else {
-                continue;
-            };
-            let mismatch = (is_unsigned_int(&target) && is_signed_int(&source)
-                || is_signed_int(&target) && is_unsigned_int(&source))
-                && vector_size(&target) == vector_size(&source);
-            if mismatch {
-                self.error_at(
-                    k + 1,
-                    format!(
-                        "cannot convert `{source}` to `{target}` implicitly in {}; write `{target}(…)`",
-                        self.ver()
-                    ),
-                );
-            }
-        }
-        // switch: the selector must be a scalar integer, and labels must match it.
-        for k in 0..self.code.len() {
-            if self.t(k) != "switch" || self.t(k + 1) != "(" {
-                continue;
-            }
-            let close = self.matching(k + 1).unwrap_or(k + 1);
-            let Some(sel) = self.simple_type(k + 2, close) else {
-                continue;
-            };
-            if sel != "int" && sel != "uint" {
-                self.error_at(
-                    k + 2,
-                    format!("a switch selector must be a scalar int or uint, not `{sel}`"),
-                );
-                continue;
-            }
-            let body_open = close + 1;
-            let body_close = self.matching(body_open).unwrap_or(body_open);
-            for j in body_open..body_close {
-                if self.t(j) == "case" {
-                    let colon = (j..body_close).find(|&q| self.t(q) == ":").unwrap_or(j);
-                    if let Some(label) = self.simple_type(j + 1, colon)
-                        && label != sel
-                    {
-                        self.error_at(
-                            j + 1,
-                            format!(
-                                "case label of type `{label}` does not match the `{sel}` selector"
-                            ),
-                        );
-                    }
-                }
-            }
-        }
-    }
-
     /// Integer literals that do not fit in 32 bits, and malformed float literals.
     fn literals(&mut self) {
         for k in 0..self.code.len() {

@@ -25,6 +25,10 @@ pub enum Class {
     UndefinedConstant,
     /// `==`/`!=` on a struct or an array: valid GLSL that naga cannot type.
     AggregateComparison,
+    /// A uniform block's layout naga models differently from GL's std140
+    /// (a `mat2` member, a struct's padding): GL 3.3 has no explicit offsets,
+    /// so this is never the user's mistake.
+    BlockLayout,
     Other,
 }
 
@@ -62,6 +66,12 @@ pub fn parse_error(kind: &ErrorKind, found: &str) -> (Class, String) {
             format!("'{name}' is already declared in this scope")
         }
         ErrorKind::NotImplemented(what) => format!("naga does not implement {what}"),
+        ErrorKind::UnsupportedMatrixWithTwoRowsInStd140 { columns } => {
+            return (
+                Class::BlockLayout,
+                format!("naga cannot lay out a mat{columns}x2 in a std140 uniform block"),
+            );
+        }
         ErrorKind::SemanticError(message) => return semantic(message),
         ErrorKind::PreprocessorError(e) => preprocessor(&format!("{e:?}")),
         other => innermost(other),
@@ -230,6 +240,17 @@ fn token_text(t: &TokenValue) -> Option<&'static str> {
         T::While => "while",
         _ => return None,
     })
+}
+
+/// What a validation error means for the verdict.
+pub fn validation_class(error: &ValidationError) -> Class {
+    match error {
+        ValidationError::GlobalVariable {
+            source: naga::valid::GlobalVariableError::Alignment(..),
+            ..
+        } => Class::BlockLayout,
+        _ => Class::Other,
+    }
 }
 
 /// The reason for a validation error, in GLSL words.

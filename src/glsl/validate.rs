@@ -125,9 +125,13 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                     class,
                 } in errors
                 {
-                    if class == Class::AggregateComparison {
+                    if matches!(class, Class::AggregateComparison | Class::BlockLayout) {
                         // Valid GLSL that naga cannot type: the driver decides.
-                        let what = "`==`/`!=` on a struct or an array";
+                        let what = if class == Class::BlockLayout {
+                            "this uniform block's layout (naga's std140 rules differ from GL's)"
+                        } else {
+                            "`==`/`!=` on a struct or an array"
+                        };
                         unchecked = true;
                         let mut d = Diagnostic::warning(
                             Origin::Naga,
@@ -361,7 +365,7 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
                     errors: vec![NagaError {
                         span,
                         message: naga_message::describe(e.as_inner(), &module),
-                        class: Class::Other,
+                        class: naga_message::validation_class(e.as_inner()),
                     }],
                     in_validation: true,
                 })
