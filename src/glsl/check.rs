@@ -1125,8 +1125,28 @@ impl<'t> Checker<'t> {
         }
         match binary_type(op, &a, &b) {
             BinaryType::Ok(t) => t,
-            // Mixing int and uint is the lint's rule, with its own message.
-            BinaryType::Signedness => Ty::Unknown,
+            BinaryType::Signedness => {
+                self.error(
+                    span,
+                    format!(
+                        "cannot convert between '{a}' and '{b}' implicitly in '{}' (GLSL 1.30–3.30); write '{b}(…)' or '{a}(…)'",
+                        op.symbol()
+                    ),
+                );
+                Ty::Unknown
+            }
+            BinaryType::FloatRemainder => {
+                let float = if a.scalar() == Some(Scalar::Float) {
+                    &a
+                } else {
+                    &b
+                };
+                self.error(
+                    span,
+                    format!("`%` needs integer operands, not '{float}'; use mod() for floats"),
+                );
+                Ty::Unknown
+            }
             BinaryType::Bad => {
                 self.error(
                     span,
@@ -1229,9 +1249,6 @@ impl<'t> Checker<'t> {
         if types.len() == 1 {
             return ty;
         }
-        if matches!(ty, Ty::Scalar(_)) {
-            return ty;
-        }
         let got: u32 = types.iter().filter_map(Ty::components).sum();
         if got < needed {
             self.error(
@@ -1239,6 +1256,21 @@ impl<'t> Checker<'t> {
                 format!("'{ty}(...)' needs {needed} components, got {got}"),
             );
             return Ty::Unknown;
+        }
+        // The last argument may be used in part; one past the components
+        // needed is an error (matrices are left to naga).
+        if !matches!(ty, Ty::Matrix(..)) {
+            let mut used = 0;
+            for (i, t) in types.iter().enumerate() {
+                used += t.components().unwrap_or(0);
+                if used >= needed && i + 1 < types.len() {
+                    self.error(
+                        args[i + 1].span,
+                        format!("too many arguments to the '{ty}' constructor"),
+                    );
+                    return Ty::Unknown;
+                }
+            }
         }
         ty
     }
@@ -1399,7 +1431,10 @@ fn list(types: &[Ty]) -> String {
 enum BinaryType<'t> {
     Ok(Ty<'t>),
     Bad,
+    /// int beside uint: no implicit conversion before GLSL 4.00.
     Signedness,
+    /// `%` with a float operand.
+    FloatRemainder,
 }
 
 /// The result of `a op b` under GLSL 1.30–3.30's rules.
@@ -1443,8 +1478,11 @@ fn binary_type<'t>(op: BinOp, a: &Ty<'t>, b: &Ty<'t>) -> BinaryType<'t> {
             }
             if integer_only {
                 if sa == Scalar::Float || sb == Scalar::Float {
-                    // `%` on floats is the lint's rule, with its own message.
-                    return if op == BinOp::Rem { Signedness } else { Bad };
+                    return if op == BinOp::Rem {
+                        BinaryType::FloatRemainder
+                    } else {
+                        Bad
+                    };
                 }
                 if matches!(op, BinOp::Shl | BinOp::Shr) {
                     // Shifts keep the left type; signedness may differ.

@@ -64,7 +64,6 @@ pub fn lint_tokens(
     l.frag_coord_layouts();
     l.comments();
     l.declarations();
-    l.operators();
     l.entry_point();
     l.layouts();
     // One message per line and text is enough.
@@ -1718,109 +1717,6 @@ impl<'a> Linter<'a> {
 
     /// Binary operators on mismatched or wrong operand types (GLSL ≤ 3.30 has
     /// no implicit int↔uint conversion, and `%` takes integers only).
-    fn operators(&mut self) {
-        for k in 1..self.code.len() {
-            let op = self.t(k);
-            if !matches!(
-                op,
-                "+" | "-"
-                    | "*"
-                    | "/"
-                    | "%"
-                    | "&"
-                    | "|"
-                    | "^"
-                    | "<"
-                    | ">"
-                    | "<="
-                    | ">="
-                    | "=="
-                    | "!="
-                    | "%="
-            ) {
-                continue;
-            }
-            let operand = |j: usize| -> Option<String> {
-                let t = self.code.get(j)?;
-                if !matches!(t.kind, Kind::Ident | Kind::Number) {
-                    return None;
-                }
-                self.simple_type(j, j + 1)
-            };
-            // Left operand: a lone name or literal (not a member or call result).
-            let left_ok = !matches!(self.t(k.wrapping_sub(2)), "." | "]" | ")");
-            let right_ok = !matches!(self.t(k + 2), "(" | "[" | ".");
-            let left = if left_ok && self.t(k - 1) != ")" && self.t(k - 1) != "]" {
-                operand(k - 1)
-            } else {
-                None
-            };
-            let right = if right_ok { operand(k + 1) } else { None };
-            if op == "%" || op == "%=" {
-                for t in [&left, &right].into_iter().flatten() {
-                    if t.starts_with("float") || t.starts_with("vec") || t.starts_with("mat") {
-                        self.error_at(
-                            k,
-                            format!("`%` needs integer operands, not `{t}`; use mod() for floats"),
-                        );
-                        break;
-                    }
-                }
-            }
-            if let (Some(a), Some(b)) = (&left, &right) {
-                let mixed = (is_signed_int(a) && is_unsigned_int(b))
-                    || (is_unsigned_int(a) && is_signed_int(b));
-                // A literal on one side is as typed as a variable in GLSL ≤ 3.30.
-                if mixed {
-                    self.error_at(k, format!("cannot convert between `{a}` and `{b}` implicitly in {}; write `{b}(…)` or `{a}(…)`", self.ver()));
-                }
-            }
-        }
-        // Constructors with too many arguments: `vec3(1.0, 0.5, 0.25, 1.0)`.
-        for k in 0..self.code.len() {
-            let ty = self.t(k);
-            let Some(size) = constructor_size(ty) else {
-                continue;
-            };
-            if self.t(k + 1) != "(" || self.t(k.wrapping_sub(1)) == "." {
-                continue;
-            }
-            let Some(close) = self.matching(k + 1) else {
-                continue;
-            };
-            let args = split_args(self, k + 2, close);
-            if args.len() < 2 {
-                continue;
-            }
-            // Count components where every argument's type is known.
-            let mut total = 0usize;
-            let mut known = true;
-            for &(from, to) in &args {
-                match self.simple_type(from, to).and_then(|t| components(&t)) {
-                    Some(n) => total += n,
-                    None => known = false,
-                }
-            }
-            if known && total > size && args.len() > 1 {
-                // The last argument may be consumed in part; more arguments than needed are an error.
-                let mut used = 0usize;
-                for (i, &(from, to)) in args.iter().enumerate() {
-                    used += self
-                        .simple_type(from, to)
-                        .and_then(|t| components(&t))
-                        .unwrap_or(0);
-                    if used >= size && i + 1 < args.len() {
-                        self.error_at(
-                            args[i + 1].0,
-                            format!("too many arguments to the `{ty}` constructor"),
-                        );
-                        break;
-                    }
-                }
-            }
-        }
-    }
-
     /// `main` takes no parameters and returns void; `discard` is fragment-only.
     fn entry_point(&mut self) {
         for k in 1..self.code.len() {
@@ -1997,20 +1893,6 @@ fn active_code(src: &str, tokens: &[Token], bridged: &Bridged) -> Vec<Token> {
         i += 1;
     }
     out
-}
-
-/// The component count of a vector/scalar constructor type (matrices are left alone).
-fn constructor_size(t: &str) -> Option<usize> {
-    match t {
-        "float" | "int" | "uint" | "bool" => Some(1),
-        _ if t.contains("vec") => t.chars().last()?.to_digit(10).map(|d| d as usize),
-        _ => None,
-    }
-}
-
-/// Components of a scalar or vector type.
-fn components(t: &str) -> Option<usize> {
-    constructor_size(t)
 }
 
 fn stage_word(stage: Stage) -> &'static str {

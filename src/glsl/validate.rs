@@ -59,12 +59,50 @@ impl Validation {
     }
 }
 
+/// The size of expanded source from which the lint and the checker run on a
+/// second thread beside naga (measured: the thread pays off on the 5 and
+/// 9 KiB shipped shaders, not on the 1–2 KiB ones).
+const PARALLEL_FROM_BYTES: usize = 4096;
+
 /// Bridges, lints and validates an expanded shader.
 pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
     let tokens = token::tokenize(&expanded.text);
     let bridged = bridge::bridge_tokens(&expanded.text, &tokens, stage);
-    let mut diagnostics = lint::lint_tokens(expanded, &tokens, &bridged, stage);
-    let typed = check::diagnostics(expanded, &tokens, &bridged, stage);
+    let can_parse = bridged.version.is_some() && stage != Stage::Geometry;
+    // naga's parse and validation (over half of a check) and our own judges
+    // need only the bridged text and the tokens: they run side by side, so
+    // a save is judged in the time of the longer one. naga stays on this
+    // thread, where its front end is kept warm.
+    let ours = || {
+        (
+            lint::lint_tokens(expanded, &tokens, &bridged, stage),
+            check::diagnostics(expanded, &tokens, &bridged, stage),
+        )
+    };
+    // Below a few KiB, starting a thread costs more than it saves.
+    let side_by_side = expanded.text.len() >= PARALLEL_FROM_BYTES;
+    let ((mut diagnostics, typed), naga_outcome) = std::thread::scope(|scope| {
+        let worker = if side_by_side {
+            std::thread::Builder::new()
+                .name("shadelab-check".into())
+                .spawn_scoped(scope, ours)
+        } else {
+            Err(std::io::Error::other("small shader: judged on one thread"))
+        };
+        let naga_outcome = can_parse.then(|| run_naga(&bridged, stage));
+        let mine = match worker {
+            Ok(handle) => handle.join().unwrap_or_else(|_| {
+                let d = Diagnostic::warning(
+                    Origin::Lint,
+                    "internal error: the lint or the checker panicked; naga and the driver decide",
+                );
+                (vec![d], check::Checked::default())
+            }),
+            // A small shader, or no thread to be had: one after the other.
+            Err(_) => ours(),
+        };
+        (mine, naga_outcome)
+    });
     // The checker knows where a type goes wrong; naga's validator reports
     // the same mistake later (at a use, or at the function). Its parse
     // errors stay: they are positioned at the token.
@@ -93,9 +131,8 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
 
     let mut module = None;
     let mut naga_failed = false;
-    let can_parse = bridged.version.is_some() && stage != Stage::Geometry;
-    if can_parse {
-        match run_naga(&bridged, stage) {
+    if let Some(outcome) = naga_outcome {
+        match outcome {
             Ok(m) => module = Some(m),
             Err(failure) => {
                 naga_failed = true;
