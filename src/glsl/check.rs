@@ -651,7 +651,31 @@ impl<'t> Checker<'t> {
     fn declaration(&mut self, d: &Declaration<'t>, global: bool) {
         self.layout_values(&d.qualifiers);
         let base = self.type_of(&d.ty);
+        let q = &d.qualifiers;
+        let interface = global
+            && ["in", "out", "attribute", "varying"]
+                .iter()
+                .any(|w| q.has(w));
         for decl in &d.declarators {
+            let at = Span {
+                lo: decl.at,
+                hi: decl.at + 1,
+            };
+            if q.has("const") && decl.init.is_none() {
+                self.error(
+                    at,
+                    format!("`const` variable `{}` needs an initialiser", decl.name),
+                );
+            }
+            if interface && decl.init.is_some() {
+                self.error(
+                    at,
+                    format!(
+                        "shader inputs and outputs cannot have an initialiser (`{}`)",
+                        decl.name
+                    ),
+                );
+            }
             let mut ty = self.arrayed(base.clone(), &decl.array);
             if let Some(init) = &decl.init {
                 let value = self.expr(init);

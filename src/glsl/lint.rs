@@ -1314,46 +1314,6 @@ impl<'a> Linter<'a> {
         // checker's rule: it knows which declaration a name means in scope.
     }
 
-    /// The type of a simple expression: a literal, a constructor, a variable.
-    fn simple_type(&self, from: usize, to: usize) -> Option<String> {
-        let (from, to) = strip_parens(self, from, to);
-        if to == from + 1 {
-            let t = self.t(from);
-            if self.code[from].kind == Kind::Number {
-                let lower = t.to_ascii_lowercase();
-                // `0xff` is a hex integer, not a float with an `f` suffix.
-                let is_float = !lower.starts_with("0x")
-                    && (lower.contains('.') || lower.ends_with('f') || lower.contains('e'));
-                return Some(if is_float {
-                    "float".into()
-                } else if lower.ends_with('u') {
-                    "uint".into()
-                } else {
-                    "int".into()
-                });
-            }
-            if t == "true" || t == "false" {
-                return Some("bool".into());
-            }
-            return self
-                .var(t)
-                .filter(|v| v.array.is_none())
-                .map(|v| v.ty.clone());
-        }
-        // `-x`
-        if self.t(from) == "-" {
-            return self.simple_type(from + 1, to);
-        }
-        // `T(...)` spanning the whole expression.
-        if is_type_word(self.t(from))
-            && self.t(from + 1) == "("
-            && self.matching(from + 1) == Some(to - 1)
-        {
-            return Some(self.t(from).to_string());
-        }
-        None
-    }
-
     /// int ↔ uint without a constructor: GLSL before 4.00 has no such implicit conversion.
     /// Integer literals that do not fit in 32 bits, and malformed float literals.
     fn literals(&mut self) {
@@ -1600,7 +1560,6 @@ impl<'a> Linter<'a> {
     fn declarations(&mut self) {
         let mut depth = 0i32;
         let mut parens = 0i32;
-        let mut seen: FastHashMap<String, usize> = FastHashMap::default();
         let mut structs_seen: FastHashSet<String> = FastHashSet::default();
         for k in 0..self.code.len() {
             match self.t(k) {
@@ -1654,69 +1613,12 @@ impl<'a> Linter<'a> {
                 self.error_tok(at, format!("missing semicolon after `{prev_text}`"));
                 continue;
             }
-            // A declarator: `TYPE name` or `TYPE name[…]`.
-            let declarator = k > 0
-                && self.is_type(self.t(k - 1))
-                && matches!(self.t(k + 1), ";" | "=" | "," | "[");
-            if !declarator {
-                continue;
-            }
-            let ty_k = k - 1;
-            let quals: Vec<&str> = (0..ty_k)
-                .rev()
-                .map(|j| self.t(j))
-                .take_while(|q| is_qualifier(q))
-                .collect();
-            let has = |q: &str| quals.contains(&q);
-            let mut after = k + 1;
-            if self.t(after) == "[" {
-                after = self.matching(after).map_or(after, |c| c + 1);
-            }
-            let initialised = self.t(after) == "=";
-            if has("const") && !initialised && parens == 0 {
-                self.error_at(k, format!("`const` variable `{name}` needs an initialiser"));
-            }
-            if depth == 0
-                && parens == 0
-                && initialised
-                && (has("in") || has("out") || has("attribute") || has("varying"))
-            {
-                self.error_at(
-                    k,
-                    format!("shader inputs and outputs cannot have an initialiser (`{name}`)"),
-                );
-            }
-            if depth == 0 && parens == 0 && initialised && has("uniform") {
-                let end = (after + 1..self.code.len())
-                    .find(|&j| self.t(j) == ";")
-                    .unwrap_or(after + 1);
-                let ty = self.t(ty_k).to_string();
-                if let Some(init) = self.simple_type(after + 1, end) {
-                    let ok =
-                        init == ty || (ty == "float" && matches!(init.as_str(), "int" | "uint"));
-                    if !ok {
-                        self.error_at(
-                            after + 1,
-                            format!("cannot initialise `{ty}` uniform `{name}` with a `{init}`"),
-                        );
-                    }
-                }
-            }
-            if depth == 0
-                && parens == 0
-                && !name.starts_with("gl_")
-                && seen.insert(name.to_string(), k).is_some()
-            {
-                self.error_at(
-                    k,
-                    format!("`{name}` is already declared in the global scope"),
-                );
-            }
+            // `const` without an initialiser, initialised inputs and outputs,
+            // uniform initialisers and names declared twice are the checker's
+            // rules, on the tree.
         }
     }
 
-    /// Binary operators on mismatched or wrong operand types (GLSL ≤ 3.30 has
-    /// no implicit int↔uint conversion, and `%` takes integers only).
     /// `main` takes no parameters and returns void; `discard` is fragment-only.
     fn entry_point(&mut self) {
         for k in 1..self.code.len() {
@@ -1901,14 +1803,6 @@ fn stage_word(stage: Stage) -> &'static str {
         Stage::Fragment => "fragment",
         Stage::Geometry => "geometry",
     }
-}
-
-fn strip_parens(l: &Linter<'_>, mut from: usize, mut to: usize) -> (usize, usize) {
-    while to > from + 1 && l.t(from) == "(" && l.matching(from) == Some(to - 1) {
-        from += 1;
-        to -= 1;
-    }
-    (from, to)
 }
 
 fn split_args(l: &Linter<'_>, from: usize, to: usize) -> Vec<(usize, usize)> {
