@@ -88,3 +88,19 @@ fn the_driver_compiles_every_tutorial_shader() {
     }
     assert!(rejected.is_empty(), "the driver rejects {rejected:#?}");
 }
+
+/// naga 31 panics on a global `const` array indexed inside another constant
+/// expression (valid GLSL, compiled by Mesa). A crash of naga's is caught and
+/// never blocks the shader: the driver decides.
+#[test]
+fn a_naga_panic_never_rejects_a_valid_shader() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let path = dir.path().join("const_index.vert");
+    std::fs::write(
+        &path,
+        "#version 330\nconst int start[3] = int[3](3, 2, 1);\nuniform vec4 u[start[2] + 1];\nvoid main() { gl_Position = u[0]; }\n",
+    )
+    .expect("the shader is written");
+    let report = Checker::new(false).check_file(&path, Stage::Vertex, false);
+    assert_ne!(report.verdict, Verdict::Error, "{:#?}", report.diagnostics);
+}

@@ -29,6 +29,8 @@ pub enum Class {
     /// (a `mat2` member, a struct's padding): GL 3.3 has no explicit offsets,
     /// so this is never the user's mistake.
     BlockLayout,
+    /// naga panicked (a bug of naga's, caught): it judged nothing.
+    Panic,
     Other,
 }
 

@@ -162,12 +162,18 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
                     class,
                 } in errors
                 {
-                    if matches!(class, Class::AggregateComparison | Class::BlockLayout) {
-                        // Valid GLSL that naga cannot type: the driver decides.
-                        let what = if class == Class::BlockLayout {
-                            "this uniform block's layout (naga's std140 rules differ from GL's)"
-                        } else {
-                            "`==`/`!=` on a struct or an array"
+                    if matches!(
+                        class,
+                        Class::AggregateComparison | Class::BlockLayout | Class::Panic
+                    ) {
+                        // Valid GLSL that naga cannot type, or a crash of
+                        // naga's own: the driver decides.
+                        let what = match class {
+                            Class::BlockLayout => {
+                                "this uniform block's layout (naga's std140 rules differ from GL's)"
+                            }
+                            Class::Panic => "this shader: naga panicked on it",
+                            _ => "`==`/`!=` on a struct or an array",
                         };
                         unchecked = true;
                         let mut d = Diagnostic::warning(
@@ -422,7 +428,7 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
             Err(NagaFailure::from(vec![NagaError {
                 span: None,
                 message: format!("internal error: naga panicked ({what}); the driver decides"),
-                class: Class::Other,
+                class: Class::Panic,
             }]))
         }
     }
