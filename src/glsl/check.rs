@@ -211,6 +211,8 @@ struct Var<'t> {
     ty: Ty<'t>,
     /// The qualifier that makes it read-only (`uniform`, `in`, `const`, …).
     read_only: Option<&'static str>,
+    /// The value of a `const` integer, for array sizes and indices.
+    value: Option<u64>,
 }
 
 #[derive(Debug, Clone)]
@@ -421,7 +423,14 @@ impl<'t> Checker<'t> {
 
     fn declare_var(&mut self, name: &'t str, ty: Ty<'t>, read_only: Option<&'static str>) {
         if let Some(scope) = self.scopes.last_mut() {
-            scope.push((name, Var { ty, read_only }));
+            scope.push((
+                name,
+                Var {
+                    ty,
+                    read_only,
+                    value: None,
+                },
+            ));
         }
     }
 
@@ -507,6 +516,13 @@ impl<'t> Checker<'t> {
     fn const_int(&self, e: &Expr<'t>) -> Option<u64> {
         match &e.kind {
             ExprKind::Int(v) | ExprKind::Uint(v) => Some(*v),
+            ExprKind::Ident(name) => match self.lookup(name) {
+                Some(v) => v.value,
+                None => super::bridge::GL_MAX_CONSTANTS
+                    .iter()
+                    .find(|(n, _)| n == name)
+                    .map(|(_, v)| u64::from(*v)),
+            },
             ExprKind::Binary(op, a, b) => {
                 let (a, b) = (self.const_int(a)?, self.const_int(b)?);
                 match op {
@@ -704,7 +720,18 @@ impl<'t> Checker<'t> {
                 self.redeclared_after_use(&["gl_FragCoord"], decl.name, decl.at);
             }
             self.redeclaration(decl.name, decl.at, &ty);
+            let value = match (&decl.init, &ty) {
+                (Some(init), Ty::Scalar(Scalar::Int | Scalar::Uint)) if q.has("const") => {
+                    self.const_int(init)
+                }
+                _ => None,
+            };
             self.declare_var(decl.name, ty, read_only);
+            if let Some(scope) = self.scopes.last_mut()
+                && let Some((_, var)) = scope.last_mut()
+            {
+                var.value = value;
+            }
         }
     }
 
@@ -979,8 +1006,8 @@ impl<'t> Checker<'t> {
                         format!("an index must be an 'int' or 'uint', not '{ti}'"),
                     );
                 }
-                // A constant index past a vector's or matrix's size (arrays
-                // are the lint's rule, with the declared name).
+                // A constant index past a vector's or matrix's size, or an
+                // array's declared one.
                 let count = match tb {
                     Ty::Vector(_, n) => Some((u64::from(n), "components")),
                     Ty::Matrix(c, _) => Some((u64::from(c), "columns")),
@@ -992,6 +1019,16 @@ impl<'t> Checker<'t> {
                     self.error(
                         index.span,
                         format!("index {i} is out of bounds for a '{tb}', which has {n} {what}"),
+                    );
+                    return Ty::Unknown;
+                }
+                if let (Ty::Array(_, Some(n)), Some(i)) = (&tb, self.const_int(index))
+                    && i >= *n
+                {
+                    let name = lvalue_text(base).unwrap_or_else(|| "the array".into());
+                    self.error(
+                        index.span,
+                        format!("index {i} is out of bounds for `{name}`, whose size is {n}"),
                     );
                     return Ty::Unknown;
                 }

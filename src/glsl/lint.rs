@@ -1415,8 +1415,12 @@ impl<'a> Linter<'a> {
                 }
             };
             let close = self.matching(k + 1).unwrap_or(k + 1);
-            if let (Some(n), Some(i)) = (size, self.const_int(k + 2, close))
-                && i >= n
+            // Other arrays' bounds are the checker's rule, on the tree.
+            if let (true, Some(n), Some(i)) = (
+                name == "gl_ClipDistance",
+                size,
+                self.const_int(k + 2, close),
+            ) && i >= n
             {
                 self.error_at(
                     k + 2,
