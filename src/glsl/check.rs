@@ -284,7 +284,27 @@ pub fn diagnostics(
             return out;
         }
     };
-    out.errors = check(&unit, stage, version)
+    let extension = |name: &str| {
+        tokens
+            .iter()
+            .any(|t| t.directive && t.text(&expanded.text) == name)
+    };
+    // These bring GLSL 4.00's conversions and overload rules (int→uint,
+    // doubles, ranking): the checker, written for 1.30–3.30, steps aside.
+    if ["GL_ARB_gpu_shader5", "GL_ARB_gpu_shader_fp64"]
+        .iter()
+        .any(|e| extension(e))
+    {
+        return out;
+    }
+    // GL_ARB_enhanced_layouts gives layout qualifiers constant expressions.
+    let enhanced_layouts = extension("GL_ARB_enhanced_layouts");
+    let layout_version = if enhanced_layouts {
+        version.max(440)
+    } else {
+        version
+    };
+    out.errors = check_with(&unit, stage, version, layout_version)
         .into_iter()
         .map(|f| {
             let first = &pp[f.span.lo as usize];
@@ -332,7 +352,19 @@ fn missing_semicolon(
 
 /// Checks a parsed shader.
 pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
+    check_with(unit, stage, version, version)
+}
+
+/// [`check`] with the version whose layout rules apply (an extension can
+/// bring later ones).
+fn check_with<'t>(
+    unit: &Unit<'t>,
+    stage: Stage,
+    version: u32,
+    layout_version: u32,
+) -> Vec<Finding> {
     let mut c = Checker {
+        layout_version,
         stage,
         switches: Vec::new(),
         builtin_count: 0,
@@ -388,6 +420,8 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
 
 struct Checker<'t> {
     stage: Stage,
+    /// The version whose layout-qualifier rules apply.
+    layout_version: u32,
     /// The selector types of the `switch`es being checked, innermost last.
     switches: Vec<Ty<'t>>,
     /// How many entries of the global scope are the built-in variables.
@@ -646,7 +680,7 @@ impl<'t> Checker<'t> {
 
     /// Before GLSL 4.40 a layout value is an integer literal, not an expression.
     fn layout_values(&mut self, q: &Qualifiers<'t>) {
-        if self.version >= 440 {
+        if self.layout_version >= 440 {
             return;
         }
         for item in &q.layout {
