@@ -104,3 +104,37 @@ fn a_naga_panic_never_rejects_a_valid_shader() {
     let report = Checker::new(false).check_file(&path, Stage::Vertex, false);
     assert_ne!(report.verdict, Verdict::Error, "{:#?}", report.diagnostics);
 }
+
+/// An extension none of our judges models changes the rules (here
+/// GL_ARB_gpu_shader5's implicit int→uint): the shader is left to the
+/// driver, never rejected; without the extension the same line is an error.
+#[test]
+fn an_unmodelled_extension_leaves_the_shader_to_the_driver() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let body = "out vec4 c;\nvoid main() { uint u = 1; c = vec4(float(u)); }\n";
+    let with = dir.path().join("with.frag");
+    let without = dir.path().join("without.frag");
+    std::fs::write(
+        &with,
+        format!("#version 330\n#extension GL_ARB_gpu_shader5 : enable\n{body}"),
+    )
+    .expect("written");
+    std::fs::write(&without, format!("#version 330\n\n{body}")).expect("written");
+    let mut checker = Checker::new(false);
+    let report = checker.check_file(&with, Stage::Fragment, false);
+    assert_eq!(
+        report.verdict,
+        Verdict::Unchecked,
+        "{:#?}",
+        report.diagnostics
+    );
+    assert!(
+        report
+            .diagnostics
+            .iter()
+            .any(|d| d.message.contains("GL_ARB_gpu_shader5") && d.line() == Some(2))
+    );
+    let report = checker.check_file(&without, Stage::Fragment, false);
+    assert_eq!(report.verdict, Verdict::Error);
+    assert_eq!(report.first_error_line(false), Some(4));
+}

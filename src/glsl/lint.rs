@@ -975,6 +975,7 @@ impl<'a> Linter<'a> {
         let has_ext = extension("GL_ARB_explicit_attrib_location");
         // Separate shader objects give every input and output a location.
         let separate = extension("GL_ARB_separate_shader_objects");
+        let blocks = extension("GL_ARB_uniform_buffer_object");
         let globals: Vec<(String, Var)> = self
             .globals
             .iter()
@@ -1000,7 +1001,8 @@ impl<'a> Linter<'a> {
                         ),
                     );
                 }
-                if self.version < 140 && !has_ext {
+                // Extensions that bring `layout` to 1.30.
+                if self.version < 140 && !has_ext && !separate && !blocks {
                     self.error_at(k, format!("`layout` is not a keyword in {}", self.ver()));
                 }
             }

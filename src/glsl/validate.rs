@@ -113,6 +113,27 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
     // function or an unrelated declaration.
     let mut naga_parse = Vec::new();
     let mut late = Vec::new();
+    // An extension none of our judges models brings built-ins, qualifiers
+    // and types they would reject: the driver decides, and our complaints
+    // become notes.
+    let extensions = unmodelled_extensions(&expanded.text, &tokens);
+    for (name, line, column) in &extensions {
+        diagnostics.push(
+            Diagnostic::warning(
+                Origin::Naga,
+                format!(
+                    "naga cannot check the extension `{name}`; this shader is unchecked and the driver decides"
+                ),
+            )
+            .at(locate(expanded, *line, *column)),
+        );
+    }
+    if !extensions.is_empty() {
+        for d in diagnostics.iter_mut().filter(|d| d.is_error()) {
+            d.severity = Severity::Note;
+            d.message = format!("(not blocking: shader is unchecked) {}", d.message);
+        }
+    }
     let lint_failed = diagnostics.iter().any(Diagnostic::is_error);
 
     for u in &bridged.unsupported {
@@ -127,7 +148,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
             .at(locate(expanded, u.line, u.column)),
         );
     }
-    let mut unchecked = !bridged.unsupported.is_empty();
+    let mut unchecked = !bridged.unsupported.is_empty() || !extensions.is_empty();
 
     let mut module = None;
     let mut naga_failed = false;
@@ -432,6 +453,44 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
             }]))
         }
     }
+}
+
+/// Extensions whose features the bridge, the lint and the checker model:
+/// locations, uniform blocks, `gl_FragCoord` layouts, instancing.
+const MODELLED_EXTENSIONS: &[&str] = &[
+    "GL_ARB_explicit_attrib_location",
+    "GL_ARB_separate_shader_objects",
+    "GL_ARB_explicit_uniform_location",
+    "GL_ARB_fragment_coord_conventions",
+    "GL_ARB_uniform_buffer_object",
+    "GL_ARB_draw_instanced",
+];
+
+/// The extensions a shader enables (`#extension NAME : enable|require|warn`)
+/// that [`MODELLED_EXTENSIONS`] does not list, with their expanded line and column.
+fn unmodelled_extensions(text: &str, tokens: &[token::Token]) -> Vec<(String, u32, u32)> {
+    let mut out = Vec::new();
+    let code: Vec<&token::Token> = tokens.iter().filter(|t| !t.is_trivia()).collect();
+    for (k, t) in code.iter().enumerate() {
+        if !(t.directive && t.text(text) == "extension") {
+            continue;
+        }
+        let (Some(name), Some(colon), Some(behavior)) =
+            (code.get(k + 1), code.get(k + 2), code.get(k + 3))
+        else {
+            continue;
+        };
+        let (name_text, behavior) = (name.text(text), behavior.text(text));
+        if colon.text(text) != ":"
+            || behavior == "disable"
+            || name_text == "all"
+            || MODELLED_EXTENSIONS.contains(&name_text)
+        {
+            continue;
+        }
+        out.push((name_text.to_string(), name.line, name.column));
+    }
+    out
 }
 
 /// The end of the last code token before `offset`: after white space and
