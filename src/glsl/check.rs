@@ -1292,6 +1292,25 @@ impl<'t> Checker<'t> {
                     return self.struct_constructor(id, name, args, &types, span);
                 }
                 if let Some(sigs) = self.functions.get(name).cloned() {
+                    // A user function named like a built-in (older GLSL let
+                    // shaders overload them): either may take the call.
+                    if builtins::is_known_name(name) {
+                        let fits_builtin = builtins::lookup(name)
+                            .is_none_or(|b| builtins::resolve(b, &types).is_some());
+                        let fits_user = sigs.iter().any(|s| {
+                            s.params.len() == types.len()
+                                && s.params
+                                    .iter()
+                                    .zip(&s.dirs)
+                                    .zip(&types)
+                                    .all(|((p, d), t)| d.passes(t, p))
+                        });
+                        if fits_builtin && !fits_user {
+                            return builtins::lookup(name)
+                                .and_then(|b| builtins::resolve(b, &types))
+                                .unwrap_or(Ty::Unknown);
+                        }
+                    }
                     return self.user_call(name, &sigs, &types, span);
                 }
                 if let Some(b) = builtins::lookup(name) {
@@ -1870,6 +1889,12 @@ void main() {
             got.len() == 1 && got[0].1.contains("integer literal"),
             "{got:?}"
         );
+    }
+
+    #[test]
+    fn a_user_overload_of_a_built_in_keeps_the_built_in() {
+        let src = "#version 330 core\nvec3 pow(vec3 b, float e) { return b * e; }\nout vec4 c;\nvoid main() { c = vec4(pow(vec3(1.0), 2.0), pow(2.0, 3.0)); }\n";
+        assert_eq!(findings(src), Vec::<(u32, String)>::new());
     }
 
     #[test]
