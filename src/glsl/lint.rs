@@ -848,6 +848,11 @@ impl<'a> Linter<'a> {
     /// Qualifier order (strict before 4.20), interpolation placement, and
     /// precision qualifiers only before float, int and sampler types.
     fn qualifiers(&mut self) {
+        // 420pack relaxes the qualifier order before GLSL 4.20.
+        let relaxed = self
+            .all
+            .iter()
+            .any(|t| t.directive && t.text(self.src) == "GL_ARB_shading_language_420pack");
         let rank = |q: &str| match q {
             "invariant" => Some(0),
             "smooth" | "flat" | "noperspective" => Some(1),
@@ -874,7 +879,7 @@ impl<'a> Linter<'a> {
             for w in 1..words.len() {
                 let (a, b) = (rank(words[w - 1]).unwrap(), rank(words[w]).unwrap());
                 // `centroid` right before in/out/varying is one storage qualifier.
-                if b < a && self.version < 420 {
+                if b < a && self.version < 420 && !relaxed {
                     let what = match rank(words[w]) {
                         Some(4) => {
                             "precision qualifiers must come last, just before the type".to_string()

@@ -456,7 +456,8 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
 }
 
 /// Extensions whose features the bridge, the lint and the checker model:
-/// locations, uniform blocks, `gl_FragCoord` layouts, instancing.
+/// locations, uniform blocks, `gl_FragCoord` layouts, instancing. (420pack
+/// is not: naga rejects several of its relaxed qualifier orders.)
 const MODELLED_EXTENSIONS: &[&str] = &[
     "GL_ARB_explicit_attrib_location",
     "GL_ARB_separate_shader_objects",
