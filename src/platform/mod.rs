@@ -1,5 +1,6 @@
-//! Where GL contexts come from. Only a headless one for now: checking shaders
-//! must work on machines with no display at all.
+//! Where GL contexts come from: a headless one (EGL device, surfaceless), so
+//! that checking and rendering work on machines with no display at all, and
+//! the workbench's window.
 
 pub mod headless;
 pub mod window;
