@@ -50,6 +50,14 @@ fn first_error(src: &str, stage: Stage) -> shadelab::diag::Diagnostic {
         .unwrap_or_else(|| panic!("expected an error for:\n{src}"))
 }
 
+/// A valid shader broken at one use (`from` → `to`): the first error is on
+/// the user's line `line`, in the user's names (no `_sl_` of the bridge's).
+fn broken_use_is_reported_at(src: &str, from: &str, to: &str, stage: Stage, line: u32) {
+    let d = first_error(&src.replace(from, to), stage);
+    assert_eq!(d.line(), Some(line), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+}
+
 #[test]
 fn version_line_and_version_macros() {
     let out = accepts(
@@ -581,15 +589,13 @@ void main() {
     }
 
     // A broken use: a 2D sampler looked up with a vec3, at the user's line and name.
-    let d = first_error(
-        &src.replace(
-            "texture(material.diffuse, uv)",
-            "texture(material.diffuse, 1)",
-        ),
+    broken_use_is_reported_at(
+        src,
+        "texture(material.diffuse, uv)",
+        "texture(material.diffuse, 1)",
         Stage::Fragment,
+        16,
     );
-    assert_eq!(d.line(), Some(16), "{d}");
-    assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
 
 #[test]
@@ -607,12 +613,13 @@ void main() {
 ";
     let out = accepts(src, Stage::Fragment);
     assert!(out.contains("float _sl_v_Attenuation = att.k;"), "{out}");
-    let d = first_error(
-        &src.replace("c = vec4(Attenuation);", "c = Attenuation.xyzw;"),
+    broken_use_is_reported_at(
+        src,
+        "c = vec4(Attenuation);",
+        "c = Attenuation.xyzw;",
         Stage::Fragment,
+        9,
     );
-    assert_eq!(d.line(), Some(9), "{d}");
-    assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
 
 #[test]
@@ -690,15 +697,13 @@ void main() {
         ("textures", "sampler2D", Some(3))
     );
     // A broken use keeps the user's line and names.
-    let d = first_error(
-        &src.replace(
-            "texture(textures[1], uv * 2.0)",
-            "texture(textures[1], 2.0)",
-        ),
+    broken_use_is_reported_at(
+        src,
+        "texture(textures[1], uv * 2.0)",
+        "texture(textures[1], 2.0)",
         Stage::Fragment,
+        8,
     );
-    assert_eq!(d.line(), Some(8), "{d}");
-    assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
 
 #[test]
@@ -759,12 +764,13 @@ void main() {
         assert!(line.trim().is_empty(), "{out}");
     }
     assert!(!out.contains("_major"), "{out}");
-    let d = first_error(
-        &src.replace("c = view * tint +", "c = view * tint.xyz +"),
+    broken_use_is_reported_at(
+        src,
+        "c = view * tint +",
+        "c = view * tint.xyz +",
         Stage::Fragment,
+        9,
     );
-    assert_eq!(d.line(), Some(9), "{d}");
-    assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
 
 #[test]
@@ -826,12 +832,13 @@ void main() {
         Stage::Vertex,
     );
     assert!(!cube.text.contains("textureLod"), "{}", cube.text);
-    let d = first_error(
-        &src.replace("texture(height, uv).r +", "texture(height, uv.x).r +"),
+    broken_use_is_reported_at(
+        src,
+        "texture(height, uv).r +",
+        "texture(height, uv.x).r +",
         Stage::Vertex,
+        9,
     );
-    assert_eq!(d.line(), Some(9), "{d}");
-    assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
 
 #[test]
@@ -858,12 +865,13 @@ void main() {
         out.contains("texture(sampler2D(albedo, _sl_s_albedo), uv);\n}"),
         "{out}"
     );
-    let d = first_error(
-        &src.replace("base += albedo;", "base += albedo.xyz;"),
+    broken_use_is_reported_at(
+        src,
+        "base += albedo;",
+        "base += albedo.xyz;",
         Stage::Fragment,
+        11,
     );
-    assert_eq!(d.line(), Some(11), "{d}");
-    assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
 
 #[test]

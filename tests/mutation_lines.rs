@@ -24,6 +24,7 @@ use shadelab::diag::{Diagnostic, Origin, Severity};
 use shadelab::glsl::source::{self, FsLoader, SourceLoader};
 use shadelab::glsl::token::{self, Kind, Token};
 use shadelab::glsl::validate::Verdict;
+use shadelab::glsl::{builtins, syntax};
 use shadelab::stage::Stage;
 
 /// Prints past libtest's capture (it captures the print macros, not the
@@ -208,115 +209,8 @@ const KEYWORDS: &[&str] = &[
     "sizeof",
 ];
 
-const BUILTIN_FUNCTIONS: &[&str] = &[
-    "radians",
-    "degrees",
-    "sin",
-    "cos",
-    "tan",
-    "asin",
-    "acos",
-    "atan",
-    "sinh",
-    "cosh",
-    "tanh",
-    "asinh",
-    "acosh",
-    "atanh",
-    "pow",
-    "exp",
-    "log",
-    "exp2",
-    "log2",
-    "sqrt",
-    "inversesqrt",
-    "abs",
-    "sign",
-    "floor",
-    "trunc",
-    "round",
-    "roundEven",
-    "ceil",
-    "fract",
-    "mod",
-    "modf",
-    "min",
-    "max",
-    "clamp",
-    "mix",
-    "step",
-    "smoothstep",
-    "isnan",
-    "isinf",
-    "floatBitsToInt",
-    "floatBitsToUint",
-    "intBitsToFloat",
-    "uintBitsToFloat",
-    "length",
-    "distance",
-    "dot",
-    "cross",
-    "normalize",
-    "faceforward",
-    "reflect",
-    "refract",
-    "matrixCompMult",
-    "outerProduct",
-    "transpose",
-    "determinant",
-    "inverse",
-    "lessThan",
-    "lessThanEqual",
-    "greaterThan",
-    "greaterThanEqual",
-    "equal",
-    "notEqual",
-    "any",
-    "all",
-    "not",
-    "textureSize",
-    "texture",
-    "textureProj",
-    "textureLod",
-    "textureOffset",
-    "texelFetch",
-    "texelFetchOffset",
-    "textureProjOffset",
-    "textureLodOffset",
-    "textureProjLod",
-    "textureProjLodOffset",
-    "textureGrad",
-    "textureGradOffset",
-    "textureProjGrad",
-    "textureProjGradOffset",
-    "texture1D",
-    "texture2D",
-    "texture3D",
-    "textureCube",
-    "shadow2D",
-    "texture2DLod",
-    "texture2DProj",
-    "dFdx",
-    "dFdy",
-    "fwidth",
-];
-
 fn is_type(name: &str, structs: &HashSet<String>) -> bool {
-    const SCALARS: &[&str] = &["void", "bool", "int", "uint", "float", "double"];
-    if SCALARS.contains(&name) || structs.contains(name) {
-        return true;
-    }
-    let vector = ["vec", "ivec", "uvec", "bvec", "dvec", "mat", "dmat"]
-        .iter()
-        .any(|p| {
-            name.strip_prefix(p).is_some_and(|rest| {
-                !rest.is_empty() && rest.bytes().all(|b| matches!(b, b'2'..=b'4' | b'x'))
-            })
-        });
-    vector
-        || ["sampler", "isampler", "usampler"]
-            .iter()
-            .any(|p| name.starts_with(p) && name.len() > p.len())
+    syntax::is_builtin_type(name) || structs.contains(name)
 }
 
 /// Which component count a `vecN`/`ivecN`/`uvecN`/`bvecN` type name has.
@@ -522,7 +416,7 @@ fn typo(name: &str, names: &Names, rng: &mut Rng) -> Option<String> {
             && candidate != name
             && !names.all.contains(&candidate)
             && !KEYWORDS.contains(&candidate.as_str())
-            && !BUILTIN_FUNCTIONS.contains(&candidate.as_str())
+            && !builtins::is_known_name(&candidate)
             && !is_type(&candidate, &names.structs)
         {
             return Some(candidate);
@@ -556,7 +450,7 @@ fn misspellings(text: &str, names: &Names, rng: &mut Rng) -> Vec<Edit> {
         let prev = if i > 0 { code[i - 1].text(text) } else { "" };
         let next = code.get(i + 1).map_or("", |n| n.text(text));
         let known = names.declared.contains(s)
-            || BUILTIN_FUNCTIONS.contains(&s)
+            || builtins::is_known_name(s)
             || (s.starts_with("gl_") && s.len() > 3);
         // Not a member, not a name being declared or assigned to.
         if assignment.is_some()

@@ -1961,21 +1961,7 @@ impl<'a> Bridge<'a> {
                 if text(j) != "[" {
                     continue;
                 }
-                let mut depth = 0;
-                while j < all.len() {
-                    match text(j) {
-                        "[" => depth += 1,
-                        "]" => {
-                            depth -= 1;
-                            if depth == 0 {
-                                break;
-                            }
-                        }
-                        _ => {}
-                    }
-                    j += 1;
-                }
-                j += 1;
+                j = token::closing_bracket(text, j, all.len()).unwrap_or(all.len()) + 1;
             }
             if text(j) != "." {
                 continue;
@@ -2671,21 +2657,7 @@ impl<'a> Bridge<'a> {
                 }
                 // `[…]` after the name, and its single constant word if any.
                 let (index_end, index) = if text(k + 1) == "[" {
-                    let mut depth = 0;
-                    let mut j = k + 1;
-                    while j < end {
-                        match text(j) {
-                            "[" => depth += 1,
-                            "]" => {
-                                depth -= 1;
-                                if depth == 0 {
-                                    break;
-                                }
-                            }
-                            _ => {}
-                        }
-                        j += 1;
-                    }
+                    let j = token::closing_bracket(text, k + 1, end).unwrap_or(end);
                     let word = (j == k + 3).then(|| text(k + 2));
                     (Some(j), word.and_then(|w| self.constant_word(w)))
                 } else {

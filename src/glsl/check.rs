@@ -228,6 +228,19 @@ struct Signature<'t> {
     ret: Ty<'t>,
 }
 
+impl<'t> Signature<'t> {
+    /// Whether arguments of `types` fit, with GLSL's conversions.
+    fn takes(&self, types: &[Ty<'t>]) -> bool {
+        self.params.len() == types.len()
+            && self
+                .params
+                .iter()
+                .zip(&self.dirs)
+                .zip(types)
+                .all(|((p, d), t)| d.passes(t, p))
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Dir {
     In,
@@ -284,27 +297,7 @@ pub fn diagnostics(
             return out;
         }
     };
-    let extension = |name: &str| {
-        tokens
-            .iter()
-            .any(|t| t.directive && t.text(&expanded.text) == name)
-    };
-    // These bring GLSL 4.00's conversions and overload rules (int→uint,
-    // doubles, ranking): the checker, written for 1.30–3.30, steps aside.
-    if ["GL_ARB_gpu_shader5", "GL_ARB_gpu_shader_fp64"]
-        .iter()
-        .any(|e| extension(e))
-    {
-        return out;
-    }
-    // GL_ARB_enhanced_layouts gives layout qualifiers constant expressions.
-    let enhanced_layouts = extension("GL_ARB_enhanced_layouts");
-    let layout_version = if enhanced_layouts {
-        version.max(440)
-    } else {
-        version
-    };
-    out.errors = check_with(&unit, stage, version, layout_version)
+    out.errors = check(&unit, stage, version)
         .into_iter()
         .map(|f| {
             let first = &pp[f.span.lo as usize];
@@ -352,19 +345,7 @@ fn missing_semicolon(
 
 /// Checks a parsed shader.
 pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
-    check_with(unit, stage, version, version)
-}
-
-/// [`check`] with the version whose layout rules apply (an extension can
-/// bring later ones).
-fn check_with<'t>(
-    unit: &Unit<'t>,
-    stage: Stage,
-    version: u32,
-    layout_version: u32,
-) -> Vec<Finding> {
     let mut c = Checker {
-        layout_version,
         stage,
         switches: Vec::new(),
         builtin_count: 0,
@@ -420,8 +401,6 @@ fn check_with<'t>(
 
 struct Checker<'t> {
     stage: Stage,
-    /// The version whose layout-qualifier rules apply.
-    layout_version: u32,
     /// The selector types of the `switch`es being checked, innermost last.
     switches: Vec<Ty<'t>>,
     /// How many entries of the global scope are the built-in variables.
@@ -680,7 +659,7 @@ impl<'t> Checker<'t> {
 
     /// Before GLSL 4.40 a layout value is an integer literal, not an expression.
     fn layout_values(&mut self, q: &Qualifiers<'t>) {
-        if self.layout_version >= 440 {
+        if self.version >= 440 {
             return;
         }
         for item in &q.layout {
@@ -1297,14 +1276,7 @@ impl<'t> Checker<'t> {
                     if builtins::is_known_name(name) {
                         let fits_builtin = builtins::lookup(name)
                             .is_none_or(|b| builtins::resolve(b, &types).is_some());
-                        let fits_user = sigs.iter().any(|s| {
-                            s.params.len() == types.len()
-                                && s.params
-                                    .iter()
-                                    .zip(&s.dirs)
-                                    .zip(&types)
-                                    .all(|((p, d), t)| d.passes(t, p))
-                        });
+                        let fits_user = sigs.iter().any(|s| s.takes(&types));
                         if fits_builtin && !fits_user {
                             return builtins::lookup(name)
                                 .and_then(|b| builtins::resolve(b, &types))
@@ -1428,20 +1400,12 @@ impl<'t> Checker<'t> {
         types: &[Ty<'t>],
         span: Span,
     ) -> Ty<'t> {
-        let fits = |s: &Signature<'t>| {
-            s.params.len() == types.len()
-                && s.params
-                    .iter()
-                    .zip(&s.dirs)
-                    .zip(types)
-                    .all(|((p, d), t)| d.passes(t, p))
-        };
         if let Some(s) = sigs.iter().find(|s| {
             s.params.iter().zip(types).all(|(p, t)| p == t) && s.params.len() == types.len()
         }) {
             return s.ret.clone();
         }
-        let matching: Vec<&Signature> = sigs.iter().filter(|s| fits(s)).collect();
+        let matching: Vec<&Signature> = sigs.iter().filter(|s| s.takes(types)).collect();
         match matching.as_slice() {
             [one] => one.ret.clone(),
             [] => {

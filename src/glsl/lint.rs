@@ -422,6 +422,11 @@ impl<'a> Linter<'a> {
         self.brackets.closing(k)
     }
 
+    /// Whether the shader names an extension on a preprocessor line.
+    fn extension(&self, name: &str) -> bool {
+        token::directive_names(self.src, self.all, name)
+    }
+
     fn is_type(&self, t: &str) -> bool {
         t.as_bytes()
             .first()
@@ -848,11 +853,6 @@ impl<'a> Linter<'a> {
     /// Qualifier order (strict before 4.20), interpolation placement, and
     /// precision qualifiers only before float, int and sampler types.
     fn qualifiers(&mut self) {
-        // 420pack relaxes the qualifier order before GLSL 4.20.
-        let relaxed = self
-            .all
-            .iter()
-            .any(|t| t.directive && t.text(self.src) == "GL_ARB_shading_language_420pack");
         let rank = |q: &str| match q {
             "invariant" => Some(0),
             "smooth" | "flat" | "noperspective" => Some(1),
@@ -879,7 +879,7 @@ impl<'a> Linter<'a> {
             for w in 1..words.len() {
                 let (a, b) = (rank(words[w - 1]).unwrap(), rank(words[w]).unwrap());
                 // `centroid` right before in/out/varying is one storage qualifier.
-                if b < a && self.version < 420 && !relaxed {
+                if b < a && self.version < 420 {
                     let what = match rank(words[w]) {
                         Some(4) => {
                             "precision qualifiers must come last, just before the type".to_string()
@@ -972,15 +972,10 @@ impl<'a> Linter<'a> {
 
     /// Stage inputs and outputs: their types and explicit locations.
     fn stage_interface(&mut self) {
-        let extension = |name: &str| {
-            self.all
-                .iter()
-                .any(|t| t.directive && t.text(self.src) == name)
-        };
-        let has_ext = extension("GL_ARB_explicit_attrib_location");
+        let has_ext = self.extension("GL_ARB_explicit_attrib_location");
         // Separate shader objects give every input and output a location.
-        let separate = extension("GL_ARB_separate_shader_objects");
-        let blocks = extension("GL_ARB_uniform_buffer_object");
+        let separate = self.extension("GL_ARB_separate_shader_objects");
+        let blocks = self.extension("GL_ARB_uniform_buffer_object");
         let globals: Vec<(String, Var)> = self
             .globals
             .iter()
@@ -1649,15 +1644,10 @@ impl<'a> Linter<'a> {
 
     /// Layout qualifiers newer than the user's version.
     fn layouts(&mut self) {
-        let extension = |name: &str| {
-            self.all
-                .iter()
-                .any(|t| t.directive && t.text(self.src) == name)
-        };
-        // GL_ARB_separate_shader_objects gives varyings locations before 4.10,
-        // GL_ARB_shading_language_420pack gives `binding` before 4.20.
-        let separate = extension("GL_ARB_separate_shader_objects");
-        let pack420 = extension("GL_ARB_shading_language_420pack");
+        // GL_ARB_separate_shader_objects gives varyings locations before 4.10.
+        // (An extension none of our judges models, 420pack among them,
+        // makes the whole shader unchecked: `validate`.)
+        let separate = self.extension("GL_ARB_separate_shader_objects");
         for k in 0..self.code.len() {
             if self.t(k) != "layout" || self.t(k + 1) != "(" {
                 continue;
@@ -1669,7 +1659,7 @@ impl<'a> Linter<'a> {
                 .unwrap_or("");
             for j in k + 2..close {
                 match self.t(j) {
-                    "binding" if self.version < 420 && !pack420 => {
+                    "binding" if self.version < 420 => {
                         self.error_at(j, format!("`layout(binding = …)` needs GLSL 4.20; in {} set the unit with glUniform1i", self.ver()));
                     }
                     "location" if self.version < 410 => {
@@ -1681,10 +1671,7 @@ impl<'a> Linter<'a> {
                         }
                         if storage == "uniform"
                             && self.version < 430
-                            && !self.all.iter().any(|t| {
-                                t.directive
-                                    && t.text(self.src) == "GL_ARB_explicit_uniform_location"
-                            })
+                            && !self.extension("GL_ARB_explicit_uniform_location")
                         {
                             self.error_at(j, "`layout(location = …)` on a uniform needs GLSL 4.30 or GL_ARB_explicit_uniform_location");
                         }

@@ -598,14 +598,8 @@ impl Constants {
 /// `vec4(vec3(0.5), 1.0)`, `mat3(2.0)`, `float[3](1.0, 2.0, 3.0)`.
 mod literal {
     use super::token::{self, Kind};
-
-    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-    pub enum Scalar {
-        Float,
-        Int,
-        Uint,
-        Bool,
-    }
+    // The front end's one scalar kind.
+    pub use crate::glsl::check::Scalar;
 
     #[derive(Debug, Clone, Copy, PartialEq, Eq)]
     pub enum Shape {

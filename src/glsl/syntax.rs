@@ -854,22 +854,9 @@ impl<'t> Parser<'t> {
         // `vec3 x`, `float[3] x`, but not `vec3(…)` or `float[3](…)`.
         match self.peek_at(1) {
             "[" => {
-                let mut k = 1;
-                let mut depth = 0;
-                while let Some(tok) = self.toks.get(self.pos + k) {
-                    match tok.text.as_ref() {
-                        "[" => depth += 1,
-                        "]" => {
-                            depth -= 1;
-                            if depth == 0 {
-                                return self.peek_at(k + 1) != "(";
-                            }
-                        }
-                        _ => {}
-                    }
-                    k += 1;
-                }
-                false
+                let rest = self.toks.len() - self.pos;
+                super::token::closing_bracket(|k| self.peek_at(k), 1, rest)
+                    .is_some_and(|close| self.peek_at(close + 1) != "(")
             }
             _ => self.kind_at(1) == Some(Kind::Ident),
         }

@@ -163,6 +163,41 @@ pub fn tokenize(src: &str) -> Vec<Token> {
     tokens
 }
 
+/// Whether a preprocessor line names `word` (an extension in
+/// `#extension NAME : …`), as the lint's and the checker's version rules ask.
+pub fn directive_names(src: &str, tokens: &[Token], word: &str) -> bool {
+    tokens.iter().any(|t| t.directive && t.text(src) == word)
+}
+
+/// The bracket that closes the one opening at `open`, searched before
+/// `end`, for a single lookup where a [`Brackets`] table is not at hand
+/// (a macro body's words). `text(k)` is token `k`'s text.
+pub fn closing_bracket<'a>(
+    text: impl Fn(usize) -> &'a str,
+    open: usize,
+    end: usize,
+) -> Option<usize> {
+    let (opening, closing) = match text(open) {
+        "(" => ("(", ")"),
+        "[" => ("[", "]"),
+        "{" => ("{", "}"),
+        _ => return None,
+    };
+    let mut depth = 0usize;
+    for k in open..end {
+        let t = text(k);
+        if t == opening {
+            depth += 1;
+        } else if t == closing {
+            depth -= 1;
+            if depth == 0 {
+                return Some(k);
+            }
+        }
+    }
+    None
+}
+
 /// The matching bracket of every `(`, `[` and `{` of a token sequence,
 /// built once in one pass, so that finding a body's end is a lookup rather
 /// than a scan (a scan per lookup is quadratic on deep nesting). Each kind
@@ -288,6 +323,15 @@ mod tests {
         assert_eq!(b.closing(8), Some(10));
         assert_eq!(b.closing(9), None);
         assert_eq!(b.closing(0), None);
+    }
+
+    #[test]
+    fn one_closing_bracket_is_found_by_kind() {
+        let t = ["[", "(", "[", "]", "]", ")", "x"];
+        assert_eq!(closing_bracket(|k| t[k], 0, t.len()), Some(4));
+        assert_eq!(closing_bracket(|k| t[k], 1, t.len()), Some(5));
+        assert_eq!(closing_bracket(|k| t[k], 0, 4), None);
+        assert_eq!(closing_bracket(|k| t[k], 6, t.len()), None);
     }
 
     #[test]

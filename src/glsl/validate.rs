@@ -151,12 +151,10 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
     let mut unchecked = !bridged.unsupported.is_empty() || !extensions.is_empty();
 
     let mut module = None;
-    let mut naga_failed = false;
     if let Some(outcome) = naga_outcome {
         match outcome {
             Ok(m) => module = Some(m),
             Err(failure) => {
-                naga_failed = true;
                 let in_validation = failure.in_validation;
                 let errors = if checker_failed && in_validation {
                     Vec::new()
@@ -291,7 +289,6 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
         }
     }
 
-    let _ = naga_failed;
     sort_errors(expanded, &mut diagnostics);
     diagnostics.extend(naga_parse);
     diagnostics.extend(late);
