@@ -56,17 +56,18 @@ fn bench(c: &mut Criterion) {
         });
         let tokens = shadelab::glsl::token::tokenize(&expanded.text);
         let bridged = shadelab::glsl::bridge::bridge(&expanded.text, stage);
-        group.bench_function("tree+checker alone", |b| {
+        group.bench_function("preprocess+tree+checker alone", |b| {
             b.iter(|| {
+                let pp = shadelab::glsl::preprocess::preprocess(
+                    black_box(&expanded.text),
+                    &tokens,
+                    &bridged.defines,
+                )
+                .ok();
                 black_box(
-                    shadelab::glsl::check::diagnostics(
-                        black_box(&expanded),
-                        &tokens,
-                        &bridged,
-                        stage,
-                    )
-                    .errors
-                    .len(),
+                    shadelab::glsl::check::diagnostics(&expanded, pp.as_deref(), &bridged, stage)
+                        .errors
+                        .len(),
                 )
             })
         });

@@ -16,14 +16,13 @@ use std::fmt;
 
 use super::bridge::Bridged;
 use super::builtins::{self, Builtin};
-use super::preprocess::{self, PpToken};
+use super::preprocess::PpToken;
 use super::source::Expanded;
 use super::syntax;
 use super::syntax::{
     ArraySize, BinOp, Callee, Declaration, Expr, ExprKind, External, Function, Qualifiers, Span,
     Stmt, Tok, TypeKind, TypeSpec, UnOp, Unit,
 };
-use super::token::Token;
 use super::validate::user_location;
 use crate::diag::{Diagnostic, Origin};
 use crate::stage::Stage;
@@ -274,9 +273,11 @@ pub struct Checked {
     pub missing_semicolon: Option<Diagnostic>,
 }
 
+/// Types the shader, given its preprocessed tokens (`None` when the
+/// preprocessor gave up: the checker then stays silent).
 pub fn diagnostics(
     expanded: &Expanded,
-    tokens: &[Token],
+    pp: Option<&[PpToken]>,
     bridged: &Bridged,
     stage: Stage,
 ) -> Checked {
@@ -287,13 +288,13 @@ pub fn diagnostics(
     if stage == Stage::Geometry {
         return out;
     }
-    let Ok(pp) = preprocess::preprocess(&expanded.text, tokens, &bridged.defines) else {
+    let Some(pp) = pp else {
         return out;
     };
-    let unit = match syntax::parse(&pp) {
+    let unit = match syntax::parse(pp) {
         Ok(unit) => unit,
         Err(stop) => {
-            out.missing_semicolon = missing_semicolon(expanded, &pp, stop);
+            out.missing_semicolon = missing_semicolon(expanded, pp, stop);
             return out;
         }
     };
@@ -1718,7 +1719,8 @@ mod tests {
 
     fn findings_in(src: &str, stage: Stage) -> Vec<(u32, String)> {
         let defines = vec![("__VERSION__".to_string(), "330".to_string())];
-        let pp = preprocess::preprocess(src, &tokenize(src), &defines).expect("preprocesses");
+        let pp = crate::glsl::preprocess::preprocess(src, &tokenize(src), &defines)
+            .expect("preprocesses");
         let unit = syntax::parse(&pp).expect("parses");
         check(&unit, stage, 330)
             .into_iter()

@@ -7,6 +7,7 @@ pub mod bridge;
 pub mod builtins;
 pub mod check;
 pub mod edit;
+pub mod limits;
 pub mod lint;
 pub mod naga_message;
 pub mod preprocess;

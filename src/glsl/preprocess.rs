@@ -14,6 +14,7 @@
 use naga::FastHashMap as HashMap;
 use std::borrow::Cow;
 
+use super::limits::MAX_EXPANDED_TOKENS;
 use super::token::{Kind, Token};
 
 /// A token after preprocessing, placed where the user wrote it (or, for a
@@ -35,16 +36,19 @@ pub struct PpToken<'a> {
 pub enum GiveUp {
     /// `##` or `#` in a macro body, which naga's preprocessor judges.
     Pasting,
-    /// An expansion past the budget (hostile `#define` doubling).
-    Budget,
+    /// An expansion past [`MAX_EXPANDED_TOKENS`] (hostile `#define`
+    /// doubling), at the 1-based line and column of the macro use.
+    Budget { line: u32, column: u32 },
+    /// Macros or `#if` parentheses nested past what the preprocessor follows.
+    Depth,
     /// An `#if` the evaluator cannot read, or a division by zero in one.
     Condition,
     /// A macro called with the wrong number of arguments (naga says so).
     Arguments,
 }
 
-/// Output tokens and nesting allowed before giving up.
-const TOKEN_BUDGET: usize = 1 << 20;
+/// Macro and `#if` nesting followed before giving up (no real shader nests
+/// macros this deep; the token budget is [`MAX_EXPANDED_TOKENS`]).
 const DEPTH_BUDGET: usize = 64;
 
 #[derive(Debug, Clone)]
@@ -64,6 +68,7 @@ pub fn preprocess<'a>(
         macros: HashMap::default(),
         out: Vec::with_capacity(tokens.len() / 2),
         produced: 0,
+        site: (0, 0),
     };
     for (name, value) in predefined {
         let body = super::token::tokenize(value)
@@ -157,6 +162,8 @@ struct Preprocessor<'a> {
     macros: HashMap<Cow<'a, str>, Macro<'a>>,
     out: Vec<PpToken<'a>>,
     produced: usize,
+    /// The user's place of the token being expanded (for the budget's error).
+    site: (u32, u32),
 }
 
 impl<'a> Preprocessor<'a> {
@@ -234,11 +241,12 @@ impl<'a> Preprocessor<'a> {
         out: &mut Vec<PpToken<'a>>,
     ) -> Result<(), GiveUp> {
         if depth > DEPTH_BUDGET {
-            return Err(GiveUp::Budget);
+            return Err(GiveUp::Depth);
         }
         let mut i = 0;
         while i < input.len() {
             let t = &input[i];
+            self.site = (t.line, t.column);
             let macro_ = (t.kind == Kind::Ident && !disabled.contains(&t.text))
                 .then(|| self.macros.get(&t.text))
                 .flatten();
@@ -311,8 +319,9 @@ impl<'a> Preprocessor<'a> {
 
     fn count(&mut self, n: usize) -> Result<(), GiveUp> {
         self.produced += n;
-        if self.produced > TOKEN_BUDGET {
-            Err(GiveUp::Budget)
+        if self.produced > MAX_EXPANDED_TOKENS {
+            let (line, column) = self.site;
+            Err(GiveUp::Budget { line, column })
         } else {
             Ok(())
         }
@@ -364,6 +373,7 @@ impl<'a> Preprocessor<'a> {
         let mut e = Eval {
             toks: &texts,
             pos: 0,
+            depth: 0,
         };
         let v = e.expr(0)?;
         if e.pos != texts.len() {
@@ -412,6 +422,8 @@ fn arguments<'a>(input: &[PpToken<'a>], open: usize) -> Option<(Vec<Vec<PpToken<
 struct Eval<'s> {
     toks: &'s [&'s str],
     pos: usize,
+    /// Parentheses open, bounded like macro nesting.
+    depth: usize,
 }
 
 const BINARY: &[(&str, u8)] = &[
@@ -473,8 +485,8 @@ impl Eval<'_> {
     }
 
     fn unary(&mut self, depth: usize) -> Result<i64, GiveUp> {
-        if depth > DEPTH_BUDGET {
-            return Err(GiveUp::Budget);
+        if depth + self.depth > DEPTH_BUDGET {
+            return Err(GiveUp::Depth);
         }
         let t = *self.toks.get(self.pos).ok_or(GiveUp::Condition)?;
         self.pos += 1;
@@ -484,7 +496,10 @@ impl Eval<'_> {
             "!" => Ok(i64::from(self.unary(depth + 1)? == 0)),
             "~" => Ok(!self.unary(depth + 1)?),
             "(" => {
-                let v = self.expr(0)?;
+                self.depth += 1;
+                let v = self.expr(0);
+                self.depth -= 1;
+                let v = v?;
                 if self.toks.get(self.pos) != Some(&")") {
                     return Err(GiveUp::Condition);
                 }
@@ -543,9 +558,18 @@ mod tests {
             src += &format!("#define M{k} M{} M{}\n", k - 1, k - 1);
         }
         src += "M30\n";
+        assert!(matches!(
+            preprocess(&src, &tokenize(&src), &[]).unwrap_err(),
+            GiveUp::Budget { line: 32, .. }
+        ));
+        let src = format!(
+            "#if {}1{}\n#endif\n",
+            "(".repeat(100_000),
+            ")".repeat(100_000)
+        );
         assert_eq!(
             preprocess(&src, &tokenize(&src), &[]).unwrap_err(),
-            GiveUp::Budget
+            GiveUp::Depth
         );
         let src = "#if 1 / 0\n#endif\n";
         assert!(preprocess(src, &tokenize(src), &[]).is_err());

@@ -11,8 +11,10 @@ use naga::valid::{Capabilities, ValidationFlags, Validator};
 
 use super::bridge::{self, Bridged};
 use super::check;
+use super::limits;
 use super::lint;
 use super::naga_message::{self, Class};
+use super::preprocess::{self, GiveUp};
 use super::source::Expanded;
 use super::token;
 use crate::diag::{Diagnostic, Location, Origin, Severity};
@@ -65,18 +67,89 @@ impl Validation {
 const PARALLEL_FROM_BYTES: usize = 4096;
 
 /// Bridges, lints and validates an expanded shader.
+///
+/// Every judge runs on a thread of its own with a stack sized for the
+/// deepest source the [`limits`] let through, whichever thread calls this
+/// (`check`'s main thread, `render`, the reload worker, a test); a panic in
+/// any judge becomes an internal error on this shader.
 pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
+    let outcome = std::thread::scope(|scope| {
+        std::thread::Builder::new()
+            .name("shadelab-judge".into())
+            .stack_size(limits::JUDGE_STACK_BYTES)
+            .spawn_scoped(scope, || judge(expanded, stage))
+            .map(|handle| handle.join())
+    });
+    match outcome {
+        Ok(Ok(validation)) => validation,
+        Ok(Err(_)) => internal_error(expanded, stage, "a judge panicked on this shader"),
+        Err(e) => internal_error(expanded, stage, &format!("no thread to judge on ({e})")),
+    }
+}
+
+/// A shader no judge could finish: an error, so that nothing runs unjudged.
+fn internal_error(expanded: &Expanded, stage: Stage, why: &str) -> Validation {
+    let tokens = token::tokenize(&expanded.text);
+    let bridged = bridge::bridge_tokens(&expanded.text, &[], stage);
+    let d = Diagnostic::error(
+        Origin::Naga,
+        format!("internal error: {why}; please report it"),
+    )
+    .at(locate(expanded, 1, 1));
+    Validation {
+        verdict: Verdict::Error,
+        diagnostics: vec![d],
+        bridged,
+        tokens,
+        module: None,
+    }
+}
+
+fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     let tokens = token::tokenize(&expanded.text);
     let bridged = bridge::bridge_tokens(&expanded.text, &tokens, stage);
-    let can_parse = bridged.version.is_some() && stage != Stage::Geometry;
+    // One preprocessing, read by the limits and the checker.
+    let pp = preprocess::preprocess(&expanded.text, &tokens, &bridged.defines);
+    let breach = match &pp {
+        Ok(pp) => limits::measure(pp.iter().map(|t| (t.text.as_ref(), t.line, t.column))),
+        Err(GiveUp::Budget { line, column }) => Some(limits::Breach {
+            what: limits::Exceeded::ExpandedTokens,
+            line: *line,
+            column: *column,
+        }),
+        // The preprocessor gave up on something it does not follow: the
+        // user's own tokens are measured instead.
+        Err(_) => limits::measure(
+            tokens
+                .iter()
+                .filter(|t| !t.is_trivia())
+                .map(|t| (t.text(&expanded.text), t.line, t.column)),
+        ),
+    };
+    if let Some(b) = breach.filter(limits::Breach::is_error) {
+        // Nothing else reads a source past the limits: naga would overflow
+        // its stack, and our passes need not be ready for it either.
+        let d =
+            Diagnostic::error(Origin::Check, b.message()).at(locate(expanded, b.line, b.column));
+        return Validation {
+            verdict: Verdict::Error,
+            diagnostics: vec![d],
+            bridged,
+            tokens,
+            module: None,
+        };
+    }
+    let too_long_for_naga = breach;
+    let pp = pp.ok();
+    let can_parse =
+        bridged.version.is_some() && stage != Stage::Geometry && too_long_for_naga.is_none();
     // naga's parse and validation (over half of a check) and our own judges
     // need only the bridged text and the tokens: they run side by side, so
-    // a save is judged in the time of the longer one. naga stays on this
-    // thread, where its front end is kept warm.
+    // a save is judged in the time of the longer one.
     let ours = || {
         (
             lint::lint_tokens(expanded, &tokens, &bridged, stage),
-            check::diagnostics(expanded, &tokens, &bridged, stage),
+            check::diagnostics(expanded, pp.as_deref(), &bridged, stage),
         )
     };
     // Below a few KiB, starting a thread costs more than it saves.
@@ -85,6 +158,7 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
         let worker = if side_by_side {
             std::thread::Builder::new()
                 .name("shadelab-check".into())
+                .stack_size(limits::JUDGE_STACK_BYTES)
                 .spawn_scoped(scope, ours)
         } else {
             Err(std::io::Error::other("small shader: judged on one thread"))
@@ -103,6 +177,11 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
         };
         (mine, naga_outcome)
     });
+    if let Some(b) = too_long_for_naga {
+        diagnostics.push(
+            Diagnostic::warning(Origin::Naga, b.message()).at(locate(expanded, b.line, b.column)),
+        );
+    }
     // The checker knows where a type goes wrong; naga's validator reports
     // the same mistake later (at a use, or at the function). Its parse
     // errors stay: they are positioned at the token.
@@ -148,7 +227,8 @@ pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
             .at(locate(expanded, u.line, u.column)),
         );
     }
-    let mut unchecked = !bridged.unsupported.is_empty() || !extensions.is_empty();
+    let mut unchecked =
+        !bridged.unsupported.is_empty() || !extensions.is_empty() || too_long_for_naga.is_some();
 
     let mut module = None;
     if let Some(outcome) = naga_outcome {

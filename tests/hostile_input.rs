@@ -1,0 +1,238 @@
+//! Hostile shader sources: each one used to abort, hang or exhaust memory
+//! (issue 8). Every one must now end quickly with one clear error at the
+//! user's line, on the CLI and through the library from any thread.
+//!
+//! The sources are generated here, never stored.
+
+use std::io::Read;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use shadelab::glsl::limits::{MAX_CHAIN, MAX_ELSE_CHAIN, MAX_NAGA_STATEMENTS, MAX_NESTING};
+use shadelab::glsl::source::{self, MemoryLoader};
+use shadelab::glsl::validate::{self, Verdict};
+use shadelab::stage::Stage;
+
+fn fragment(body: &str) -> String {
+    format!(
+        "#version 330\nout vec4 color;\nuniform float u;\nfloat f(float a) {{ return a; }}\nvoid main() {{\n{body}\ncolor = vec4(x);\n}}\n"
+    )
+}
+
+/// The hostile shapes, each past its limit by far (the sizes that used to
+/// overflow an 8 MiB stack or run for minutes).
+fn hostile() -> Vec<(&'static str, String, &'static str)> {
+    vec![
+        (
+            "parentheses",
+            fragment(&format!(
+                "float x = {}1.0{};",
+                "(".repeat(10_000),
+                ")".repeat(10_000)
+            )),
+            "nesting deeper than",
+        ),
+        (
+            "blocks",
+            fragment(&format!(
+                "float x = 0.0; {}x = 1.0;{}",
+                "{".repeat(5_000),
+                "}".repeat(5_000)
+            )),
+            "nesting deeper than",
+        ),
+        (
+            "ifs",
+            fragment(&format!(
+                "float x = 0.0; {}x = 1.0;",
+                "if (u > 0.0) ".repeat(5_000)
+            )),
+            "operators in one statement",
+        ),
+        (
+            "sum",
+            fragment(&format!("float x = {};", vec!["1.0"; 8_000].join("+"))),
+            "operators in one statement",
+        ),
+        (
+            "calls",
+            fragment(&format!(
+                "float x = {}1.0{};",
+                "f(".repeat(3_000),
+                ")".repeat(3_000)
+            )),
+            "nesting deeper than",
+        ),
+        (
+            "negations",
+            fragment(&format!("float x = {}u;", "- ".repeat(30_000))),
+            "operators in one statement",
+        ),
+        (
+            "else-if chain",
+            fragment(&format!(
+                "float x = 0.0; if (u > 0.0) {{ x = 1.0; }} {}",
+                "else if (u > 1.0) { x = 2.0; } ".repeat(5_000)
+            )),
+            "`else` branches",
+        ),
+        (
+            "#define doubling",
+            {
+                let mut s = String::from("#version 330\nout vec4 color;\n#define M0 u\n");
+                for k in 1..=30 {
+                    s += &format!("#define M{k} (M{} + M{})\n", k - 1, k - 1);
+                }
+                s + "uniform float u;\nvoid main() { color = vec4(M30); }\n"
+            },
+            "tokens after macro expansion",
+        ),
+        (
+            "#if parentheses",
+            format!(
+                "#version 330\n#if {}1{}\n#endif\nout vec4 color;\nvoid main() {{ color = vec4(1.0); }}\n",
+                "(".repeat(100_000),
+                ")".repeat(100_000)
+            ),
+            "nesting deeper than",
+        ),
+    ]
+}
+
+#[test]
+fn hostile_sources_are_one_error_at_the_users_line_from_any_thread() {
+    for (name, text, message) in hostile() {
+        let path = Path::new("hostile.frag");
+        let mut loader = MemoryLoader::default().with(path, text.clone());
+        let expanded = source::expand(path, &mut loader).expect("expands");
+        // A test thread has a 2 MiB stack: the judges must not depend on
+        // the caller's.
+        let validation = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || validate::validate(&expanded, Stage::Fragment))
+            .unwrap()
+            .join()
+            .unwrap_or_else(|_| panic!("{name}: validation panicked"));
+        assert_eq!(validation.verdict, Verdict::Error, "{name}");
+        let errors: Vec<_> = validation
+            .diagnostics
+            .iter()
+            .filter(|d| d.is_error())
+            .collect();
+        assert_eq!(errors.len(), 1, "{name}: {errors:?}");
+        assert!(
+            errors[0].message.contains(message),
+            "{name}: {}",
+            errors[0].message
+        );
+        let line = errors[0].line().expect("has a line") as usize;
+        assert!(
+            line > 1 && line <= text.lines().count(),
+            "{name}: line {line}"
+        );
+    }
+}
+
+#[test]
+fn sources_at_the_limits_are_still_judged() {
+    // Just inside every limit: the verdict is naga's, not the limit's.
+    let cases = [
+        fragment(&format!(
+            "float x = {}1.0{};",
+            "(".repeat(MAX_NESTING - 10),
+            ")".repeat(MAX_NESTING - 10)
+        )),
+        fragment(&format!(
+            "float x = {};",
+            vec!["u"; MAX_CHAIN / 2].join("+")
+        )),
+        fragment(&format!(
+            "float x = 0.0; if (u > 0.0) {{ x = 1.0; }} {}",
+            "else if (u > 1.0) { x = 2.0; } ".repeat(MAX_ELSE_CHAIN - 1)
+        )),
+    ];
+    for text in cases {
+        let path = Path::new("edge.frag");
+        let mut loader = MemoryLoader::default().with(path, text);
+        let expanded = source::expand(path, &mut loader).expect("expands");
+        let v = validate::validate(&expanded, Stage::Fragment);
+        assert_eq!(v.verdict, Verdict::Ok, "{:?}", v.diagnostics);
+    }
+}
+
+#[test]
+fn a_function_too_long_for_naga_is_left_to_the_driver() {
+    let body = format!(
+        "float x = 0.0;\n{}",
+        "x = x + u;\n".repeat(MAX_NAGA_STATEMENTS + 1)
+    );
+    let path = Path::new("long.frag");
+    let mut loader = MemoryLoader::default().with(path, fragment(&body));
+    let expanded = source::expand(path, &mut loader).expect("expands");
+    let v = validate::validate(&expanded, Stage::Fragment);
+    assert_eq!(v.verdict, Verdict::Unchecked, "{:?}", v.diagnostics);
+    let warning = v
+        .diagnostics
+        .iter()
+        .find(|d| d.message.contains("statements"))
+        .expect("says why");
+    assert_eq!(warning.line(), Some(MAX_NAGA_STATEMENTS as u32 + 6));
+}
+
+/// Runs the binary with a deadline, so that a regression fails instead of hanging CI.
+fn shadelab_within(args: &[&str], deadline: Duration) -> (Option<i32>, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(args)
+        .env("MESA_SHADER_CACHE_DISABLE", "true")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("shadelab runs");
+    // Read both pipes while it runs: a full pipe would stall it.
+    let drain = |mut pipe: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut text = String::new();
+            let _ = pipe.read_to_string(&mut text);
+            text
+        })
+    };
+    let stdout = drain(Box::new(child.stdout.take().unwrap()));
+    let stderr = drain(Box::new(child.stderr.take().unwrap()));
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let out = stdout.join().unwrap() + &stderr.join().unwrap();
+            return (status.code(), out);
+        }
+        if start.elapsed() > deadline {
+            let _ = child.kill();
+            panic!("shadelab {args:?} ran past {deadline:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn check_ends_every_hostile_file_with_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut paths = Vec::new();
+    for (k, (_, text, _)) in hostile().into_iter().enumerate() {
+        let p = dir.path().join(format!("h{k}.frag"));
+        std::fs::write(&p, text).unwrap();
+        paths.push(p);
+    }
+    let args: Vec<&str> = std::iter::once("check")
+        .chain(paths.iter().map(|p| p.to_str().unwrap()))
+        .collect();
+    let (code, out) = shadelab_within(&args, Duration::from_secs(60));
+    assert_eq!(code, Some(1), "{out}");
+    for p in &paths {
+        assert!(
+            out.contains(&format!("{}: error", p.display())),
+            "{}: {out}",
+            p.display()
+        );
+    }
+    assert!(!out.contains("overflowed"), "{out}");
+}
