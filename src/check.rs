@@ -7,9 +7,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::diag::{Diagnostic, Location, Origin, Severity};
-use crate::gl::{self, DriverMessage};
+use crate::gl::DriverMessage;
 use crate::glsl::source::{self, Expanded, FsLoader, SourceLoader};
 use crate::glsl::validate::{self, Verdict};
+use crate::platform::driver_sandbox::{self, DriverSandbox, Job, SandboxError};
 use crate::platform::headless::{self, HeadlessGl, Profile};
 use crate::stage::Stage;
 
@@ -37,18 +38,39 @@ impl FileReport {
     }
 }
 
-/// Runs the judges. Holds the headless GL contexts when `--gl` is on, made on first use.
+/// Runs the judges. Holds the headless GL contexts when `--gl` is on, made on
+/// first use, or the child process that holds them ([`DriverSandbox`]).
 pub struct Checker {
     use_gl: bool,
     contexts: Vec<HeadlessGl>,
+    sandbox: Option<DriverSandbox>,
+    /// Whether the driver also sees what naga rejected (to compare judges).
+    driver_after_naga_error: bool,
 }
 
 impl Checker {
+    /// A checker that compiles in this process (tests, the library).
     pub fn new(use_gl: bool) -> Self {
         Checker {
             use_gl,
             contexts: Vec::new(),
+            sandbox: None,
+            driver_after_naga_error: true,
         }
+    }
+
+    /// Compiles in a child process instead, so that a driver crash is a
+    /// diagnostic, not the end of the run.
+    pub fn sandboxed(mut self, sandbox: DriverSandbox) -> Self {
+        self.sandbox = Some(sandbox);
+        self
+    }
+
+    /// When the point is a verdict, the driver never sees a source naga
+    /// rejected: it adds nothing and may crash on it.
+    pub fn verdicts_only(mut self) -> Self {
+        self.driver_after_naga_error = false;
+        self
     }
 
     /// Checks a file from disk.
@@ -84,7 +106,7 @@ impl Checker {
         let naga_verdict = validation.verdict;
         let mut verdict = naga_verdict;
         let mut driver_ok = None;
-        if self.use_gl {
+        if self.use_gl && (self.driver_after_naga_error || naga_verdict != Verdict::Error) {
             let version = validation.bridged.version;
             let profile = headless::for_glsl_version(
                 version.map_or(110, |v| v.number),
@@ -99,7 +121,15 @@ impl Checker {
                         verdict = Verdict::Error;
                     }
                 }
-                Err(e) => diagnostics.push(Diagnostic::warning(
+                Err(e @ (SandboxError::Crashed(_) | SandboxError::TimedOut)) => {
+                    // The driver cannot run this shader: an error on it.
+                    driver_ok = Some(false);
+                    verdict = Verdict::Error;
+                    diagnostics.push(
+                        Diagnostic::error(Origin::Driver, e.to_string()).at(file_location(path)),
+                    );
+                }
+                Err(SandboxError::Unavailable(e)) => diagnostics.push(Diagnostic::warning(
                     Origin::Driver,
                     format!("no headless GL driver, so only naga judged this file: {e}"),
                 )),
@@ -138,31 +168,22 @@ impl Checker {
         expanded: &Expanded,
         stage: Stage,
         link: bool,
-    ) -> Result<Vec<DriverMessage>, headless::HeadlessError> {
-        let gl = self.context(profile)?.gl().clone();
-        let compiled = match gl::compile_shader(&gl, stage, &expanded.text) {
-            Ok(c) => c,
-            Err(messages) => return Ok(messages),
+    ) -> Result<Vec<DriverMessage>, SandboxError> {
+        let job = Job {
+            compatibility: profile == Profile::Compatibility,
+            stages: vec![(stage, expanded.text.clone())],
+            link,
         };
-        let mut messages = compiled.log;
-        if link || stage == Stage::Geometry {
-            let helper = if stage == Stage::Geometry {
-                match gl::compile_shader(&gl, Stage::Vertex, gl::pass_through_vertex_for_geometry())
-                {
-                    Ok(v) => Some(v.shader),
-                    Err(m) => return Ok(m),
-                }
-            } else {
-                None
-            };
-            let mut shaders = vec![&compiled.shader];
-            shaders.extend(helper.as_ref());
-            match gl::link_program(&gl, &shaders) {
-                Ok(linked) => messages.extend(linked.log),
-                Err(m) => messages.extend(m),
+        let verdict = match &mut self.sandbox {
+            Some(sandbox) => sandbox.judge(&job)?,
+            None => {
+                let ctx = self
+                    .context(profile)
+                    .map_err(|e| SandboxError::Unavailable(e.to_string()))?;
+                driver_sandbox::compile_job(ctx.gl(), &job)
             }
-        }
-        Ok(messages)
+        };
+        Ok(verdict.for_stage(0))
     }
 }
 

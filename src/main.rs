@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 use shadelab::check::{self, Checker};
 use shadelab::corpus;
 use shadelab::glsl::validate::Verdict;
+use shadelab::platform::driver_sandbox::{self, DriverSandbox};
 use shadelab::report::{self, Format};
 use shadelab::stage::Stage;
 
@@ -40,6 +41,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The child that compiles for the others (see platform::driver_sandbox).
+    #[command(name = "__driver-worker", hide = true)]
+    DriverWorker,
     /// Check shaders with naga (through the GL 3.3 bridge) and, with --gl, the driver.
     Check {
         /// Also compile with the headless GL driver.
@@ -118,6 +122,7 @@ fn main() -> ExitCode {
         .init();
     let cli = Cli::parse();
     let Some(command) = cli.command else {
+        install_driver_sandbox();
         return run_window(
             cli.path,
             cli.exit_after_frames,
@@ -127,6 +132,7 @@ fn main() -> ExitCode {
         );
     };
     match command {
+        Command::DriverWorker => driver_sandbox::worker_main(),
         Command::Check {
             gl,
             format,
@@ -196,12 +202,22 @@ fn default_preset() -> PathBuf {
     }
 }
 
+/// Every program `render` and the window build is compiled in a child
+/// process first, so that a driver crash never takes this one down.
+fn install_driver_sandbox() {
+    match DriverSandbox::current_exe() {
+        Ok(sandbox) => driver_sandbox::install(sandbox),
+        Err(e) => eprintln!("shadelab: warning: {e}; a driver crash would end shadelab"),
+    }
+}
+
 fn run_render(
     preset_path: &std::path::Path,
     output: Option<PathBuf>,
     (width, height): (u32, u32),
     set: Vec<(String, Vec<f32>)>,
 ) -> ExitCode {
+    install_driver_sandbox();
     let preset = match shadelab::preset::Preset::load(preset_path) {
         Ok(p) => p,
         Err(e) => {
@@ -241,6 +257,21 @@ fn run_render(
     }
 }
 
+/// A checker whose driver runs in a child process, when there is a driver to run.
+fn checker(gl: bool) -> Checker {
+    let checker = Checker::new(gl);
+    if !gl {
+        return checker;
+    }
+    match DriverSandbox::current_exe() {
+        Ok(sandbox) => checker.sandboxed(sandbox),
+        Err(e) => {
+            eprintln!("shadelab: warning: {e}; the driver runs in this process");
+            checker
+        }
+    }
+}
+
 fn run_check(paths: &[PathBuf], gl: bool, format: Format, stage: Option<Stage>) -> ExitCode {
     let files = match check::collect_files(paths, stage) {
         Ok(f) => f,
@@ -255,7 +286,7 @@ fn run_check(paths: &[PathBuf], gl: bool, format: Format, stage: Option<Stage>) 
         );
         return ExitCode::from(2);
     }
-    let mut checker = Checker::new(gl);
+    let mut checker = checker(gl).verdicts_only();
     let reports: Vec<_> = files
         .iter()
         .map(|(path, stage)| checker.check_file(path, *stage, false))
@@ -293,7 +324,7 @@ fn run_manifest(manifest: &std::path::Path, gl: bool, format: Format) -> ExitCod
         }
     };
     let base = manifest.parent().unwrap_or(std::path::Path::new("."));
-    let mut checker = Checker::new(gl);
+    let mut checker = checker(gl);
     let r = corpus::run(&cases, &mut checker, base);
     match format {
         Format::Json => println!("{}", serde_json::to_string(&r).unwrap_or_default()),

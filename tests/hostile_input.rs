@@ -236,3 +236,119 @@ fn check_ends_every_hostile_file_with_an_error() {
     }
     assert!(!out.contains("overflowed"), "{out}");
 }
+
+/// Mesa dies with SIGFPE folding this (naga accepts it: the value is
+/// undefined in GLSL, not an error).
+const DRIVER_KILLER: &str = "#version 330 core\nout vec4 color;\nvoid main() {\n    int m = -2147483647 - 1;\n    int d = -1;\n    color = vec4(float(m / d));\n}\n";
+
+#[test]
+fn a_crashing_driver_is_a_diagnostic_and_the_next_job_gets_a_fresh_child() {
+    use shadelab::platform::driver_sandbox::{DriverSandbox, Job, SandboxError};
+    // A stand-in for a driver that dies on its first job, whatever the job.
+    let dir = tempfile::tempdir().unwrap();
+    let fake = dir.path().join("dies-with-sigfpe");
+    std::fs::write(&fake, "#!/bin/sh\nread job\nkill -FPE $$\n").unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let mut sandbox = DriverSandbox::new(&fake);
+    let job = Job {
+        compatibility: false,
+        stages: vec![(
+            Stage::Fragment,
+            "#version 330 core\nvoid main() {}\n".into(),
+        )],
+        link: false,
+    };
+    for _ in 0..2 {
+        assert_eq!(
+            sandbox.judge(&job).unwrap_err(),
+            SandboxError::Crashed("SIGFPE".into())
+        );
+    }
+    // The real worker, on Mesa: a shader that compiles is judged normally.
+    let mut real = DriverSandbox::new(env!("CARGO_BIN_EXE_shadelab"));
+    match real.judge(&job) {
+        Ok(verdict) => assert!(!verdict.failed(), "{verdict:?}"),
+        Err(SandboxError::Unavailable(why)) => eprintln!("SKIPPED the real driver: {why}"),
+        Err(e) => panic!("{e}"),
+    }
+}
+
+#[test]
+fn check_gl_survives_the_driver_and_judges_the_other_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let killer = dir.path().join("killer.frag");
+    let fine = dir.path().join("fine.frag");
+    std::fs::write(&killer, DRIVER_KILLER).unwrap();
+    std::fs::write(
+        &fine,
+        "#version 330 core\nout vec4 color;\nvoid main() { color = vec4(1.0); }\n",
+    )
+    .unwrap();
+    let (code, out) = shadelab_within(
+        &[
+            "check",
+            "--gl",
+            killer.to_str().unwrap(),
+            fine.to_str().unwrap(),
+        ],
+        Duration::from_secs(60),
+    );
+    assert!(out.contains(&format!("{}: ok", fine.display())), "{out}");
+    if out.contains("no headless GL driver") {
+        eprintln!("SKIPPED: no headless GL driver here");
+        return;
+    }
+    // This Mesa crashes on it (llvmpipe does); another driver may not.
+    if out.contains("crashed") {
+        assert!(
+            out.contains("the GL driver crashed compiling this shader (SIGFPE)"),
+            "{out}"
+        );
+        assert!(
+            out.contains(&format!("{}: error", killer.display())),
+            "{out}"
+        );
+        assert_eq!(code, Some(1), "{out}");
+    } else {
+        eprintln!("note: this driver did not crash on the INT_MIN / -1 shader");
+    }
+}
+
+#[test]
+fn render_refuses_a_program_that_kills_the_driver_without_dying() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    std::fs::copy(
+        root.join("shaders/common.vert"),
+        dir.path().join("common.vert"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("killer.frag"), DRIVER_KILLER).unwrap();
+    let preset = dir.path().join("killer.toml");
+    std::fs::write(
+        &preset,
+        "name = \"killer\"\n[[pass]]\nkind = \"forward\"\nvertex = \"common.vert\"\nfragment = \"killer.frag\"\n[[object]]\nshape = \"sphere\"\nradius = 1\n",
+    )
+    .unwrap();
+    let png = dir.path().join("out.png");
+    let (code, out) = shadelab_within(
+        &[
+            "render",
+            preset.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+            "--size",
+            "32x32",
+        ],
+        Duration::from_secs(60),
+    );
+    // Either the driver crashed in the child (an error, exit 1) or this
+    // driver compiles it: never a signal in shadelab itself.
+    assert!(code.is_some(), "killed by a signal: {out}");
+    if out.contains("crashed") {
+        assert_eq!(code, Some(1), "{out}");
+        assert!(out.contains("killer.frag"), "{out}");
+        assert!(!png.exists());
+    }
+}

@@ -531,3 +531,59 @@ fn tweaked_values_survive_reloads_failures_and_preset_switches() {
     let rgba = lab.target.read_rgba8();
     assert_eq!(&rgba[i..i + 4], [51, 102, 153, 255]);
 }
+
+#[test]
+fn starting_on_a_broken_shader_shows_its_error_and_the_fix_reloads() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset_path = write_preset(dir.path(), "flat", FLAT);
+    let frag = dir.path().join("shaders/flat.frag");
+    let broken = constant([0.2, 0.4, 0.6], "blue").replace("1.0); // blue", "1.0) // blue");
+    fs::write(&frag, &broken).unwrap();
+
+    let gl = gl();
+    let preset = Preset::load(&preset_path).unwrap();
+    let (renderer, refused) =
+        Renderer::new_keeping_going(gl.gl(), &preset, BTreeMap::new(), &mut FsLoader)
+            .expect("a renderer despite the broken shader");
+    assert_eq!(refused.len(), 1);
+    assert_eq!(refused[0].0, 0);
+    let mut pipeline = ReloadPipeline::new(
+        &renderer,
+        &preset,
+        ReloadOptions {
+            watch: WatchOptions::default(),
+        },
+        Box::new(|| {}),
+    )
+    .unwrap();
+    pipeline.refused_at_start(0, refused.into_iter().next().unwrap().1);
+    let status = pipeline.status(0);
+    assert!(!status.current && status.placeholder);
+    let error = status.diagnostics.iter().find(|d| d.is_error()).unwrap();
+    assert!(
+        error
+            .location
+            .as_ref()
+            .unwrap()
+            .file
+            .ends_with("shaders/flat.frag")
+    );
+    let target = Framebuffer::color_depth(gl.gl(), SIZE, SIZE, TextureFormat::Rgba8).unwrap();
+    let mut lab = Lab {
+        pipeline,
+        renderer,
+        target,
+        preset,
+        gl,
+    };
+    // The placeholder's grey, not the user's colour and not the clear colour.
+    assert_eq!(lab.centre(), [64, 64, 64, 255]);
+
+    let fixed = constant([0.2, 0.4, 0.6], "blue");
+    fs::write(&frag, &fixed).unwrap();
+    lab.until(|a| swapped_with(a, content_hash(fixed.as_bytes())));
+    assert_eq!(lab.centre(), [51, 102, 153, 255]);
+    let status = lab.pipeline.status(0);
+    assert!(status.current && !status.placeholder);
+}

@@ -125,6 +125,7 @@ fn errors() -> ErrorPanelModel {
             ErrorEntry::new(driver, None),
         ],
         stale: true,
+        placeholder: false,
         root: None,
     }
 }

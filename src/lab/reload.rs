@@ -189,6 +189,8 @@ pub struct PassStatus {
     pub current: bool,
     /// Programs swapped in so far.
     pub reloads: u64,
+    /// The pass draws a placeholder: no build of it has succeeded yet.
+    pub placeholder: bool,
     /// The last reload that reached a frame.
     pub last: Option<Timings>,
 }
@@ -280,6 +282,7 @@ impl ReloadPipeline {
                 diagnostics: p.diagnostics.clone(),
                 current: true,
                 reloads: 0,
+                placeholder: false,
                 last: None,
             });
         }
@@ -435,6 +438,7 @@ impl ReloadPipeline {
         status.files = linked.files.clone();
         status.diagnostics = linked.diagnostics.clone();
         status.current = true;
+        status.placeholder = false;
         status.reloads += 1;
         // The old program is deleted here, with the context current.
         drop(renderer.swap_program(r.pass, linked));
@@ -446,6 +450,18 @@ impl ReloadPipeline {
             hash: r.hash,
             timings,
         })
+    }
+
+    /// Marks a pass whose program was refused before the pipeline started
+    /// (the renderer runs a placeholder): its errors show, as after a
+    /// refused save, until a good save replaces it.
+    pub fn refused_at_start(&mut self, pass: usize, error: ProgramError) {
+        if let Some(status) = self.status.get_mut(pass) {
+            status.current = false;
+            status.placeholder = true;
+            status.files = error.files;
+            status.diagnostics = error.diagnostics;
+        }
     }
 
     /// Call after the first frame drawn since [`ReloadPipeline::apply`]

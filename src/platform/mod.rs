@@ -2,5 +2,6 @@
 //! that checking and rendering work on machines with no display at all, and
 //! the workbench's window.
 
+pub mod driver_sandbox;
 pub mod headless;
 pub mod window;

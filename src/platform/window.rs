@@ -30,6 +30,7 @@ use winit::window::{Window, WindowAttributes, WindowId};
 
 use crate::diag::Severity;
 use crate::glsl::source::FsLoader;
+use crate::glsl::validate::Verdict;
 use crate::lab::reload::{Applied, ReloadOptions, ReloadPipeline, ResourceKind};
 use crate::lab::uniforms::UniformStore;
 use crate::preset::Preset;
@@ -303,6 +304,10 @@ impl Running {
         let loader = |s: &std::ffi::CStr| display.get_proc_address(s);
         // SAFETY: the context is current; both glow tables call into it.
         let gl = Rc::new(unsafe { glow::Context::from_loader_function_cstr(loader) });
+        // Broken shaders do not stop the window: their passes run a
+        // placeholder and their errors show until a good save.
+        let (mut renderer, refused) = build_renderer(&gl, &options.preset)?;
+        // egui's painter must be destroyed by hand: made after the last `?`.
         let egui_gl = Arc::new(unsafe { glow::Context::from_loader_function_cstr(loader) });
         let egui = egui_glow::EguiGlow::new(
             event_loop,
@@ -311,9 +316,16 @@ impl Running {
             Some(window.scale_factor() as f32),
             true,
         );
-        let mut renderer = build_renderer(&gl, &options.preset)?;
         renderer.set_profiling(true);
-        let reload = start_reload(&renderer, &options.preset, proxy);
+        let mut reload = start_reload(&renderer, &options.preset, proxy);
+        for (pass, error) in refused {
+            for d in error.diagnostics.iter().filter(|d| d.is_error()) {
+                log::error!("{d}");
+            }
+            if let Some(reload) = &mut reload {
+                reload.refused_at_start(pass, error);
+            }
+        }
         let store = UniformStore::new(crate::lab::uniforms::preset_key(&options.preset));
         let specs = specs_of(&renderer);
         let split = match options.split {
@@ -554,7 +566,27 @@ impl Running {
         self.status.verdicts = (0..self.renderer.pass_count())
             .map(|i| {
                 let (kind, ..) = self.renderer.pass_info(i);
-                ui::model::PassVerdict::of(kind.as_str(), self.renderer.program(i))
+                let mut verdict =
+                    ui::model::PassVerdict::of(kind.as_str(), self.renderer.program(i));
+                // The bar speaks of the latest build, as the banner does,
+                // not of the program still drawing.
+                if let Some(status) = self.reload.as_ref().and_then(|r| r.statuses().get(i))
+                    && !status.current
+                {
+                    let failed_in = |path: &Path| {
+                        status.diagnostics.iter().any(|d| {
+                            d.is_error() && d.location.as_ref().is_some_and(|l| l.file == path)
+                        })
+                    };
+                    let vertex = failed_in(&status.vertex);
+                    if vertex {
+                        verdict.vertex = Verdict::Error;
+                    }
+                    if !vertex || failed_in(&status.fragment) {
+                        verdict.fragment = Verdict::Error;
+                    }
+                }
+                verdict
             })
             .collect();
     }
@@ -606,6 +638,7 @@ impl Running {
         if let Some(reload) = &self.reload {
             for status in reload.statuses() {
                 errors.stale |= !status.current;
+                errors.placeholder |= status.placeholder;
                 for d in &status.diagnostics {
                     if d.severity == Severity::Note {
                         continue;
@@ -971,7 +1004,10 @@ impl Running {
                 pass.fragment = shader.clone();
             }
             match build_renderer(&self.gl, &preset) {
-                Ok(mut r) => {
+                Ok((mut r, refused)) => {
+                    for (_, e) in refused {
+                        log::error!("split view: {e}");
+                    }
                     self.store.apply(&mut r);
                     self.side.push(r);
                 }
@@ -1028,8 +1064,11 @@ impl Drop for Running {
     }
 }
 
-fn build_renderer(gl: &Rc<glow::Context>, preset: &Preset) -> anyhow::Result<Renderer> {
-    Renderer::new(gl, preset, BTreeMap::new(), &mut FsLoader).map_err(|e| {
+fn build_renderer(
+    gl: &Rc<glow::Context>,
+    preset: &Preset,
+) -> anyhow::Result<(Renderer, Vec<(usize, crate::render::program::ProgramError)>)> {
+    Renderer::new_keeping_going(gl, preset, BTreeMap::new(), &mut FsLoader).map_err(|e| {
         let lines: Vec<String> = e.diagnostics().iter().map(|d| d.to_string()).collect();
         if lines.is_empty() {
             anyhow::anyhow!("{e}")

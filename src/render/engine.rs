@@ -137,6 +137,32 @@ impl Renderer {
         overrides: BTreeMap<String, Vec<f32>>,
         loader: &mut dyn SourceLoader,
     ) -> Result<Renderer, RenderError> {
+        Self::assemble(gl, preset, loaded, overrides, loader, false).map(|(r, _)| r)
+    }
+
+    /// Like [`Renderer::new`], but a pass whose program cannot be built runs
+    /// a neutral placeholder instead, and its error is returned beside the
+    /// renderer: the workbench opens on broken work, shows the errors and
+    /// watches the files, and the first good save replaces the placeholder.
+    pub fn new_keeping_going(
+        gl: &Rc<glow::Context>,
+        preset: &Preset,
+        overrides: BTreeMap<String, Vec<f32>>,
+        loader: &mut dyn SourceLoader,
+    ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
+        let loaded = assemble::load_scene(preset)?;
+        Self::assemble(gl, preset, loaded, overrides, loader, true)
+    }
+
+    fn assemble(
+        gl: &Rc<glow::Context>,
+        preset: &Preset,
+        loaded: LoadedScene,
+        overrides: BTreeMap<String, Vec<f32>>,
+        loader: &mut dyn SourceLoader,
+        keep_going: bool,
+    ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
+        let mut refused = Vec::new();
         let gpu = GpuScene::assemble(gl, &loaded)?;
         let fullscreen = assemble::upload_mesh(gl, &mesh::fullscreen_triangle())?;
 
@@ -206,14 +232,27 @@ impl Renderer {
                 .entry(name.into())
                 .or_insert(vec![value]);
         }
-        for pass in &preset.passes {
-            let built =
-                program::build(gl, &pass.vertex, &pass.fragment, loader).map_err(|error| {
-                    RenderError::Program {
+        for (index, pass) in preset.passes.iter().enumerate() {
+            let built = match program::build(gl, &pass.vertex, &pass.fragment, loader) {
+                Ok(built) => built,
+                Err(error) if keep_going => {
+                    let mut placeholder =
+                        program::placeholder(gl).map_err(|error| RenderError::Program {
+                            pass: "placeholder",
+                            error,
+                        })?;
+                    // Watched as the pass's own files, so that a fix reloads it.
+                    placeholder.files = error.files.clone();
+                    refused.push((index, error));
+                    placeholder
+                }
+                Err(error) => {
+                    return Err(RenderError::Program {
                         pass: pass.kind.as_str(),
                         error,
-                    }
-                })?;
+                    });
+                }
+            };
             renderer
                 .diagnostics
                 .extend(built.diagnostics.iter().cloned());
@@ -233,7 +272,7 @@ impl Renderer {
                 renderer.shadow_map = Some(Framebuffer::depth_only(gl, size, size)?);
             }
         }
-        Ok(renderer)
+        Ok((renderer, refused))
     }
 
     /// Decides, once, where each user uniform of a program gets its value.

@@ -16,6 +16,7 @@ use crate::gl::{self, Program};
 use crate::glsl::reflect::{self, ReflectedUniform};
 use crate::glsl::source::{self, Expanded, SourceLoader};
 use crate::glsl::validate::{self, Verdict};
+use crate::platform::driver_sandbox::{self, Job, SandboxError};
 use crate::stage::Stage;
 
 use super::semantic::UniformTable;
@@ -98,9 +99,49 @@ pub fn prepare(
     fragment: &Path,
     loader: &mut dyn SourceLoader,
 ) -> Result<Prepared, ProgramError> {
-    Ok(Prepared {
+    let prepared = Prepared {
         vertex: judge(vertex, Stage::Vertex, loader)?,
         fragment: judge(fragment, Stage::Fragment, loader)?,
+    };
+    survive_driver(&prepared, vertex, fragment)?;
+    Ok(prepared)
+}
+
+/// Compiles and links the program in the driver sandbox first, when the
+/// process has one: a source that crashes or hangs the driver there never
+/// reaches the context that draws. The sandbox's compile errors are left
+/// to [`link`], which reports them on the user's lines.
+fn survive_driver(prepared: &Prepared, vertex: &Path, fragment: &Path) -> Result<(), ProgramError> {
+    let texts = [
+        (Stage::Vertex, &prepared.vertex.expanded.text, vertex),
+        (Stage::Fragment, &prepared.fragment.expanded.text, fragment),
+    ];
+    let job = |stages: &[usize], link: bool| Job {
+        compatibility: false,
+        stages: stages
+            .iter()
+            .map(|&i| (texts[i].0, texts[i].1.clone()))
+            .collect(),
+        link,
+    };
+    let failure = match driver_sandbox::prove(&job(&[0, 1], true)) {
+        Ok(_) | Err(SandboxError::Unavailable(_)) => return Ok(()),
+        Err(e) => e,
+    };
+    // Which stage was it? Each alone, without the link; else the link.
+    let culprit = (0..2).find_map(|i| match driver_sandbox::prove(&job(&[i], false)) {
+        Err(e @ (SandboxError::Crashed(_) | SandboxError::TimedOut)) => Some((i, e)),
+        _ => None,
+    });
+    let (path, error) = match culprit {
+        Some((i, e)) => (texts[i].2, e.to_string()),
+        None => (fragment, format!("{failure} (while linking)")),
+    };
+    Err(ProgramError {
+        diagnostics: vec![
+            Diagnostic::error(Origin::Driver, error).at(crate::check::file_location(path)),
+        ],
+        files: prepared.files(),
     })
 }
 
@@ -125,6 +166,30 @@ fn judge(
         expanded,
         validation,
     })
+}
+
+/// A neutral program for a pass whose own program could not be built at
+/// start: mid-grey surfaces, so that the scene is visible and nothing
+/// pretends to be the user's shading.
+pub fn placeholder(gl: &Rc<glow::Context>) -> Result<PassProgram, ProgramError> {
+    const VERTEX: &str = "#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 worldTransform;    // @hidden
+uniform mat4 viewProjTransform; // @hidden
+void main() { gl_Position = viewProjTransform * worldTransform * vec4(position, 1.0); }
+";
+    const FRAGMENT: &str = "#version 330 core
+out vec4 color;
+void main() { color = vec4(0.25, 0.25, 0.25, 1.0); }
+";
+    let (vertex, fragment) = (
+        Path::new("<shadelab placeholder>.vert"),
+        Path::new("<shadelab placeholder>.frag"),
+    );
+    let mut loader = source::MemoryLoader::default()
+        .with(vertex, VERTEX)
+        .with(fragment, FRAGMENT);
+    build(gl, vertex, fragment, &mut loader)
 }
 
 /// Builds a program from a vertex and a fragment shader file.

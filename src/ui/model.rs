@@ -106,6 +106,8 @@ pub struct ErrorPanelModel {
     pub entries: Vec<ErrorEntry>,
     /// The latest build failed and the last good program is still drawing.
     pub stale: bool,
+    /// No build of a pass has succeeded yet: a placeholder draws instead.
+    pub placeholder: bool,
     /// Shown paths are relative to this folder.
     pub root: Option<PathBuf>,
 }

@@ -461,11 +461,12 @@ pub fn error_panel(ui: &mut Ui, model: &ErrorPanelModel) -> Vec<UiAction> {
             .inner_margin(6.0)
             .corner_radius(3.0)
             .show(ui, |ui| {
-                ui.label(
-                    RichText::new("Build failed: the last good program is still running")
-                        .color(Color32::WHITE)
-                        .strong(),
-                );
+                let text = if model.placeholder {
+                    "Build failed: a grey placeholder draws until the shader builds"
+                } else {
+                    "Build failed: the last good program is still running"
+                };
+                ui.label(RichText::new(text).color(Color32::WHITE).strong());
             });
     }
     if model.entries.is_empty() {
@@ -1154,6 +1155,7 @@ mod tests {
                 Some("a = b;"),
             )],
             stale: true,
+            placeholder: false,
             root: Some("/p".into()),
         };
         let status = StatusModel {
@@ -1239,6 +1241,7 @@ mod tests {
                 None,
             )],
             stale: false,
+            placeholder: false,
             root: None,
         };
         let mut h = Harness::new(|ui| {
