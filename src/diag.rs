@@ -34,12 +34,15 @@ pub enum Origin {
     Check,
     Driver,
     Include,
+    /// shadelab itself failed (a panic caught): a bug to report.
+    Internal,
 }
 
 impl Origin {
     pub fn as_str(self) -> &'static str {
         match self {
             Origin::Naga => "naga",
+            Origin::Internal => "internal",
             Origin::Lint => "lint",
             Origin::Check => "check",
             Origin::Driver => "driver",

@@ -209,3 +209,33 @@ fn dropping_the_watcher_stops_its_thread() {
         Err(RecvTimeoutError::Disconnected)
     ));
 }
+
+#[test]
+fn a_folder_deleted_and_recreated_is_watched_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let shaders = dir.path().join("shaders");
+    fs::create_dir(&shaders).unwrap();
+    let file = shaders.join("a.frag");
+    fs::write(&file, "original\n").unwrap();
+    let file = canonical(&file);
+    let (tx, rx) = mpsc::channel();
+    let _watcher = Watcher::new(
+        vec![file.clone()],
+        WatchOptions {
+            quiet: QUIET,
+            settle_on_close: true,
+        },
+        tx,
+        Box::new(|| {}),
+    )
+    .unwrap();
+    // `rm -rf shaders && cp -r backup shaders`, as a checkout does.
+    fs::remove_dir_all(&shaders).unwrap();
+    std::thread::sleep(QUIET);
+    fs::create_dir(&shaders).unwrap();
+    fs::write(&file, "restored\n").unwrap();
+    assert_eq!(texts(&deliveries(&rx, false)), ["restored\n"]);
+    // And the new folder's watch works for the next save.
+    fs::write(&file, "edited\n").unwrap();
+    assert_eq!(texts(&deliveries(&rx, false)), ["edited\n"]);
+}

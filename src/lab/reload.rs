@@ -28,7 +28,7 @@ use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::diag::Diagnostic;
+use crate::diag::{Diagnostic, Origin};
 use crate::glsl::source::SourceLoader;
 use crate::preset::{PassKind, Preset};
 use crate::render::Renderer;
@@ -652,7 +652,23 @@ impl Worker {
                 canon: &mut self.canon,
                 requested: HashSet::new(),
             };
-            let outcome = program::prepare(&entry.vertex, &entry.fragment, &mut loader);
+            // A panic in any judge is this save's internal error, never
+            // the end of hot reload.
+            let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                program::prepare(&entry.vertex, &entry.fragment, &mut loader)
+            }))
+            .unwrap_or_else(|_| {
+                Err(ProgramError {
+                    diagnostics: vec![
+                        Diagnostic::error(
+                            Origin::Internal,
+                            "internal error: shadelab panicked judging this save; the last good program runs on (please report it)",
+                        )
+                        .at(crate::check::file_location(&change.path)),
+                    ],
+                    files: vec![change.path.clone()],
+                })
+            });
             let prepare_end = Instant::now();
             let requested = loader.requested;
             bump(&self.counters.prepares);

@@ -103,6 +103,9 @@ enum Msg {
     Stop,
 }
 
+/// How often a deleted folder is looked for again.
+const LOST_FOLDER_RETRY: Duration = Duration::from_millis(250);
+
 /// Changes the set of files a running [`Watcher`] reports; `Send` and cheap
 /// to clone, so a worker thread can keep the set in step with includes.
 #[derive(Clone)]
@@ -165,6 +168,7 @@ impl Watcher {
                     notify,
                     files: HashMap::new(),
                     dirs: HashSet::new(),
+                    lost: HashSet::new(),
                     canonical_dirs: HashMap::new(),
                     changes,
                     wake,
@@ -242,6 +246,9 @@ struct State {
     notify: RecommendedWatcher,
     files: HashMap<PathBuf, FileState>,
     dirs: HashSet<PathBuf>,
+    /// Watched folders that were deleted (or renamed away): retried until
+    /// they exist again, then their files are read.
+    lost: HashSet<PathBuf>,
     /// Reported folder spelling → canonical folder.
     canonical_dirs: HashMap<PathBuf, PathBuf>,
     changes: Sender<FileChange>,
@@ -283,10 +290,12 @@ fn signals(kind: &EventKind, paths: usize) -> Vec<Signal> {
 impl State {
     fn run(&mut self, rx: Receiver<Msg>) {
         loop {
+            let retry = (!self.lost.is_empty()).then(|| Instant::now() + LOST_FOLDER_RETRY);
             let next = self
                 .files
                 .values()
                 .filter_map(|f| f.pending.map(|p| p.1))
+                .chain(retry)
                 .min();
             let msg = match next {
                 None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
@@ -299,7 +308,40 @@ impl State {
                 Ok(Msg::Stop) | Err(RecvTimeoutError::Disconnected) => return,
                 Err(RecvTimeoutError::Timeout) => {}
             }
+            self.rewatch_lost();
             self.read_due();
+        }
+    }
+
+    /// A watched folder that went away takes its inotify watch with it.
+    fn lose(&mut self, dir: &Path) {
+        if self.dirs.remove(dir) {
+            let _ = notify::Watcher::unwatch(&mut self.notify, dir);
+            self.lost.insert(dir.to_path_buf());
+        }
+    }
+
+    /// Watches lost folders again once they exist, and reads their files:
+    /// a folder recreated with its files (`git checkout`, a copy) sends no
+    /// event we could have seen.
+    fn rewatch_lost(&mut self) {
+        if self.lost.is_empty() {
+            return;
+        }
+        let back: Vec<PathBuf> = self.lost.iter().filter(|d| d.is_dir()).cloned().collect();
+        for dir in back {
+            if notify::Watcher::watch(&mut self.notify, &dir, RecursiveMode::NonRecursive).is_err()
+            {
+                continue;
+            }
+            self.lost.remove(&dir);
+            self.dirs.insert(dir.clone());
+            let now = Instant::now();
+            for (path, f) in &mut self.files {
+                if path.parent() == Some(dir.as_path()) {
+                    f.pending = Some((f.pending.map_or(now, |p| p.0), now));
+                }
+            }
         }
     }
 
@@ -314,10 +356,16 @@ impl State {
         for gone in self.dirs.difference(&dirs) {
             let _ = notify::Watcher::unwatch(&mut self.notify, gone);
         }
+        self.lost.retain(|d| dirs.contains(d));
         let mut watched = HashSet::new();
         for dir in dirs {
             if self.dirs.contains(&dir) {
                 watched.insert(dir);
+                continue;
+            }
+            if !dir.is_dir() {
+                // Not there (yet): watched once it appears.
+                self.lost.insert(dir);
                 continue;
             }
             match notify::Watcher::watch(&mut self.notify, &dir, RecursiveMode::NonRecursive) {
@@ -377,6 +425,19 @@ impl State {
                 f.pending = Some((first, now + self.options.quiet));
             }
             return;
+        }
+        if matches!(event.kind, EventKind::Remove(_)) {
+            // The folder itself, or a file of a folder that is gone.
+            for path in &event.paths {
+                if self.dirs.contains(path) {
+                    self.lose(&path.clone());
+                } else if let Some(dir) = path.parent()
+                    && self.dirs.contains(dir)
+                    && !dir.is_dir()
+                {
+                    self.lose(&dir.to_path_buf());
+                }
+            }
         }
         let tracker = event.attrs.tracker();
         let signals = signals(&event.kind, event.paths.len());
