@@ -112,3 +112,34 @@ fn a_broken_shader_is_reported_at_its_line() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("broken.frag:4:"), "{err}");
 }
+
+#[test]
+fn a_link_error_is_placed_at_the_declaration_it_names() {
+    let dir = tempfile::tempdir().unwrap();
+    // common.vert writes `vec3 worldPos`; this stage reads a vec4.
+    std::fs::write(
+        dir.path().join("mismatch.frag"),
+        "#version 330 core\nout vec4 fragColor;\n\nin vec4 worldPos;\nvoid main() {\n    fragColor = worldPos;\n}\n",
+    )
+    .unwrap();
+    let preset = dir.path().join("p.toml");
+    let vert = root().join("shaders/common.vert");
+    std::fs::write(
+        &preset,
+        format!(
+            "name = \"b\"\n[[pass]]\nkind = \"forward\"\nvertex = {:?}\nfragment = \"mismatch.frag\"\n[[object]]\nshape = \"cube\"\n",
+            vert.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = shadelab(&[
+        "render",
+        preset.to_str().unwrap(),
+        "-o",
+        dir.path().join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("mismatch.frag:4:9: error: link:"), "{err}");
+    assert!(err.contains("worldPos"), "{err}");
+}

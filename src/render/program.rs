@@ -168,6 +168,42 @@ fn judge(
     })
 }
 
+/// The names a driver quotes in a message: Mesa writes `` `name' ``, others
+/// `"name"` or `'name'`.
+fn quoted_names(message: &str) -> impl Iterator<Item = &str> {
+    message
+        .split(['`', '"', '\''])
+        .skip(1)
+        .step_by(2)
+        .filter(|n| !n.is_empty() && n.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+}
+
+/// Where a stage declares `name` as a global `in`, `out`, `uniform`,
+/// `varying` or `attribute` (at the name, on the user's line).
+fn interface_declaration(src: &StageSource, name: &str) -> Option<crate::diag::Location> {
+    let text = &src.expanded.text;
+    let mut depth = 0i32;
+    let mut qualified = false;
+    for t in src
+        .validation
+        .tokens
+        .iter()
+        .filter(|t| !t.is_trivia() && !t.directive)
+    {
+        match t.text(text) {
+            "{" => depth += 1,
+            "}" => depth -= 1,
+            ";" if depth == 0 => qualified = false,
+            "in" | "out" | "uniform" | "varying" | "attribute" if depth == 0 => qualified = true,
+            word if depth == 0 && qualified && word == name => {
+                return src.expanded.locate(t.line, t.column);
+            }
+            _ => {}
+        }
+    }
+    None
+}
+
 /// A neutral program for a pass whose own program could not be built at
 /// start: mid-grey surfaces, so that the scene is visible and nothing
 /// pretends to be the user's shading.
@@ -251,11 +287,24 @@ pub fn link(gl: &Rc<glow::Context>, prepared: Prepared) -> Result<PassProgram, P
     let linked = match gl::link_program(gl, &[&vertex_shader, &fragment_shader]) {
         Ok(l) => l,
         Err(messages) => {
-            // Link messages name no file line reliably; report them against the fragment shader.
+            // Link messages carry no line: they go to the declaration of
+            // the interface name they quote, else to the fragment shader.
             for m in messages {
                 let mut d =
                     Diagnostic::new(m.severity, Origin::Driver, format!("link: {}", m.message));
-                if let Some(loc) = fs.expanded.locate(1, 1) {
+                let place = quoted_names(&m.message)
+                    .find_map(|name| {
+                        // "vertex shader output `x' … fragment shader input": the
+                        // stage that comes last in the message declared it last.
+                        let order = if m.message.contains("fragment shader input") {
+                            [&fs, &vs]
+                        } else {
+                            [&vs, &fs]
+                        };
+                        order.iter().find_map(|s| interface_declaration(s, name))
+                    })
+                    .or_else(|| fs.expanded.locate(1, 1));
+                if let Some(loc) = place {
                     d = d.at(loc);
                 }
                 diagnostics.push(d);
