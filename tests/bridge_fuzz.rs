@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use shadelab::diag::Origin;
 use shadelab::glsl::source::{MemoryLoader, expand_text};
 use shadelab::glsl::token::{Kind, tokenize};
 use shadelab::glsl::{bridge, validate};
@@ -126,6 +127,11 @@ fn mutations_never_panic_and_never_move_lines() {
             );
             if let Ok(expanded) = expanded {
                 let v = validate::validate(&expanded, *stage);
+                assert!(
+                    !v.diagnostics.iter().any(|d| d.origin == Origin::Internal),
+                    "round {round}: a judge panicked on\n{text}\n{:#?}",
+                    v.diagnostics
+                );
                 for d in &v.diagnostics {
                     if let Some(loc) = &d.location {
                         assert!(
@@ -158,6 +164,55 @@ fn seeds_are_valid() {
             "{:#?}\n{}",
             v.diagnostics,
             v.bridged.text
+        );
+    }
+}
+
+/// Runs of one pool piece, hundreds to thousands long, spliced into the
+/// seeds: the shapes of hostile input (deep nesting, long chains, runaway
+/// macros) at random sizes around the limits. Every stage must end with a
+/// verdict and no judge may panic.
+#[test]
+fn hostile_runs_end_in_a_verdict() {
+    let mut rng = Rng(0xDEE9_9E57_u64);
+    let runs: &[&str] = &[
+        "(",
+        ")",
+        "{",
+        "}",
+        "[",
+        "-",
+        "+1.0",
+        "f(",
+        ".x",
+        "if (u > 0.0) ",
+        "else ",
+        "#define A A A\n",
+        ",",
+    ];
+    for round in 0..120 {
+        let (seed, stage) = SEEDS[rng.below(SEEDS.len())];
+        let piece = runs[rng.below(runs.len())];
+        let count = 50 + rng.below(3000);
+        let lines: Vec<&str> = seed.lines().collect();
+        let at = 1 + rng.below(lines.len() - 1);
+        let text = format!(
+            "{}\n{}\n{}\n",
+            lines[..at].join("\n"),
+            piece.repeat(count),
+            lines[at..].join("\n")
+        );
+        let expanded = expand_text(
+            Path::new("h.glsl"),
+            text.clone(),
+            &mut MemoryLoader::default(),
+        )
+        .expect("no includes");
+        let v = validate::validate(&expanded, stage);
+        assert!(
+            !v.diagnostics.iter().any(|d| d.origin == Origin::Internal),
+            "round {round}: {piece:?} x {count}: {:#?}",
+            v.diagnostics
         );
     }
 }

@@ -167,7 +167,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
         let mine = match worker {
             Ok(handle) => handle.join().unwrap_or_else(|_| {
                 let d = Diagnostic::warning(
-                    Origin::Lint,
+                    Origin::Internal,
                     "internal error: the lint or the checker panicked; naga and the driver decide",
                 );
                 (vec![d], check::Checked::default())
