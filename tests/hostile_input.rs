@@ -352,3 +352,19 @@ fn render_refuses_a_program_that_kills_the_driver_without_dying() {
         assert!(!png.exists());
     }
 }
+
+#[test]
+fn a_geometry_shader_checked_as_a_vertex_shader_says_so_at_its_layout() {
+    let text = "#version 330 core\nlayout(triangles) in;\nlayout(triangle_strip, max_vertices = 3) out;\nin vec3 vPos[];\nout vec3 gPos;\nvoid main() {\n    for (int i = 0; i < 3; i++) {\n        gPos = vPos[i];\n        gl_Position = gl_in[i].gl_Position;\n        EmitVertex();\n    }\n    EndPrimitive();\n}\n";
+    let path = Path::new("g.vert");
+    let mut loader = MemoryLoader::default().with(path, text);
+    let expanded = source::expand(path, &mut loader).expect("expands");
+    let v = validate::validate(&expanded, Stage::Vertex);
+    assert_eq!(v.verdict, Verdict::Error);
+    let first = v.diagnostics.iter().find(|d| d.is_error()).unwrap();
+    assert_eq!(first.line(), Some(2), "{first}");
+    assert!(first.message.contains("geometry shader"), "{first}");
+    for d in &v.diagnostics {
+        assert!(!d.message.contains("_sl_"), "the bridge's names leak: {d}");
+    }
+}

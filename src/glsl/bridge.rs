@@ -82,6 +82,14 @@ impl Bridged {
                 out = out.replace(bridged.as_str(), user);
             }
         }
+        // A name the bridge made that has no user spelling (the name it
+        // gives a nameless declaration) must not reach the user either.
+        while let Some(at) = out.find(PREFIX) {
+            let end = out[at..]
+                .find(|c: char| !c.is_ascii_alphanumeric() && c != '_')
+                .map_or(out.len(), |e| at + e);
+            out.replace_range(at..end, "a name shadelab's bridge added");
+        }
         out
     }
 }

@@ -1676,6 +1676,19 @@ impl<'a> Linter<'a> {
                             self.error_at(j, "`layout(location = …)` on a uniform needs GLSL 4.30 or GL_ARB_explicit_uniform_location");
                         }
                     }
+                    word @ ("points"
+                    | "lines"
+                    | "lines_adjacency"
+                    | "triangles"
+                    | "triangles_adjacency"
+                    | "line_strip"
+                    | "triangle_strip"
+                    | "max_vertices"
+                    | "invocations")
+                        if self.stage != Stage::Geometry =>
+                    {
+                        self.error_at(j, format!("`layout({word})` belongs to a geometry shader, and this file is checked as a {} shader (name it .geom or pass --stage geom)", stage_word(self.stage)));
+                    }
                     _ => {}
                 }
             }
