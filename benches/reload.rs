@@ -26,10 +26,12 @@ use glow::HasContext;
 use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::glsl::source::{FsLoader, SourceLoader};
 use shadelab::lab::{Applied, ReloadOptions, ReloadPipeline, Timings, content_hash};
+use shadelab::platform::driver_sandbox::{DriverSandbox, Job};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::render::Renderer;
 use shadelab::render::program;
+use shadelab::stage::Stage;
 
 const WIDTH: u32 = 640;
 const HEIGHT: u32 = 360;
@@ -353,4 +355,43 @@ fn main() {
         "pipeline stats: {} changes, {} prepares, {} links, {} swaps, {} superseded",
         s.changes, s.prepares, s.links, s.swaps, s.superseded
     );
+
+    // What the driver sandbox adds to each save: the binary installs one,
+    // and `prepare` (on the reload worker, off the frame thread) has the
+    // child compile and link both stages before the GL thread sees them.
+    let mut sandbox = DriverSandbox::new(env!("CARGO_BIN_EXE_shadelab"));
+    let vertex_text = shadelab::glsl::source::expand(&vertex, &mut FsLoader)
+        .unwrap()
+        .text;
+    let mut child = Vec::new();
+    for i in 0..saves.min(100) + WARM_UP {
+        let (_, _, text) = &variants[i % 2];
+        let job = Job {
+            compatibility: false,
+            stages: vec![
+                (Stage::Vertex, vertex_text.clone()),
+                (Stage::Fragment, expand(&frag, text)),
+            ],
+            link: true,
+        };
+        let t0 = Instant::now();
+        let verdict = sandbox.judge(&job).expect("the sandbox compiles");
+        assert!(!verdict.failed(), "{verdict:?}");
+        if i >= WARM_UP {
+            child.push(ms(t0.elapsed()));
+        }
+    }
+    println!();
+    print_table(&[row(
+        "driver sandbox: compile + link in the child, per save (on the worker)",
+        child,
+    )]);
+}
+
+/// The fragment shader with its includes, as the sandbox is given it.
+fn expand(frag: &Path, text: &str) -> String {
+    let mut loader = Overlay { path: frag, text };
+    shadelab::glsl::source::expand(frag, &mut loader)
+        .unwrap()
+        .text
 }

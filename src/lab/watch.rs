@@ -430,12 +430,12 @@ impl State {
             // The folder itself, or a file of a folder that is gone.
             for path in &event.paths {
                 if self.dirs.contains(path) {
-                    self.lose(&path.clone());
+                    self.lose(path);
                 } else if let Some(dir) = path.parent()
                     && self.dirs.contains(dir)
                     && !dir.is_dir()
                 {
-                    self.lose(&dir.to_path_buf());
+                    self.lose(dir);
                 }
             }
         }
