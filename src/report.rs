@@ -66,10 +66,32 @@ pub fn human(report: &FileReport) -> String {
         if let Some(loc) = &d.location
             && let Some((_, id)) = ids.iter().find(|(p, _)| *p == loc.file)
             && let Ok(file) = files.get(*id)
-            && let Some(range) = byte_range(file.source(), loc.line, loc.column, d.length)
         {
-            cs = cs.with_labels(vec![Label::primary(*id, range)]);
-            located = true;
+            // A line too long to read (generated or hostile source) is
+            // shown as a window around the column, in codespan's shape.
+            if let Some((text, column)) = shorten_line(file.source(), loc.line, loc.column) {
+                let line = text.lines().nth(loc.line as usize - 1).unwrap_or("");
+                let gutter = " ".repeat(loc.line.to_string().len());
+                let caret = " ".repeat(line[..column as usize - 1].chars().count());
+                out.push_str(&format!(
+                    "{}: [{}] {}\n{gutter} ┌─ {}:{}:{}\n{gutter} │\n{} │ {line}\n{gutter} │ {caret}^\n\n",
+                    d.severity.as_str(),
+                    d.origin.as_str(),
+                    d.message,
+                    file.name(),
+                    loc.line,
+                    loc.column,
+                    loc.line,
+                ));
+                for note in &d.notes {
+                    out.insert_str(out.len() - 1, &format!("{gutter} = {note}\n"));
+                }
+                continue;
+            }
+            if let Some(range) = byte_range(file.source(), loc.line, loc.column, d.length) {
+                cs = cs.with_labels(vec![Label::primary(*id, range)]);
+                located = true;
+            }
         }
         if !located {
             // No excerpt to show: say where, as gcc would.
@@ -86,6 +108,43 @@ fn one_line(report: &FileReport, d: &Diagnostic) -> String {
         Some(_) => d.to_string(),
         None => format!("{}: {d}", report.path.display()),
     }
+}
+
+/// Excerpt lines longer than this are cut to a window around the column.
+const EXCERPT_WIDTH: usize = 160;
+
+/// `text` with line `line` cut to [`EXCERPT_WIDTH`] bytes around `column`,
+/// and the column in the cut line; `None` when the line is short enough.
+fn shorten_line(text: &str, line: u32, column: u32) -> Option<(String, u32)> {
+    let start = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1) as usize)
+        .map(str::len)
+        .sum::<usize>();
+    let rest = text.get(start..)?;
+    let long = &rest[..rest.find('\n').unwrap_or(rest.len())];
+    if long.len() <= EXCERPT_WIDTH {
+        return None;
+    }
+    let col = (column.max(1) as usize - 1).min(long.len());
+    let floor = |mut i: usize| {
+        while !long.is_char_boundary(i) {
+            i -= 1;
+        }
+        i
+    };
+    let from = floor(col.saturating_sub(EXCERPT_WIDTH / 3));
+    let to = floor((from + EXCERPT_WIDTH).min(long.len()));
+    let (before, after) = (
+        if from > 0 { "…" } else { "" },
+        if to < long.len() { "…" } else { "" },
+    );
+    let cut = format!("{before}{}{after}", &long[from..to]);
+    let mut out = String::with_capacity(text.len() - long.len() + cut.len());
+    out.push_str(&text[..start]);
+    out.push_str(&cut);
+    out.push_str(&rest[long.len()..]);
+    Some((out, (col - from + before.len() + 1) as u32))
 }
 
 /// The byte range of a label: from the column for `length` bytes, clipped to the line.
@@ -152,4 +211,21 @@ pub fn json(reports: &[FileReport]) -> String {
         })
         .collect();
     serde_json::to_string(&JsonOutput { files }).unwrap_or_else(|_| "{\"files\":[]}".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_long_line_is_cut_around_its_column() {
+        let long = format!("{}X{}", "(".repeat(10_000), ")".repeat(10_000));
+        let text = format!("first\n{long}\nlast\n");
+        let (cut, column) = shorten_line(&text, 2, 10_001).unwrap();
+        let line = cut.lines().nth(1).unwrap();
+        assert!(line.len() <= EXCERPT_WIDTH + 6, "{}", line.len());
+        assert_eq!(&line[column as usize - 1..column as usize], "X");
+        assert_eq!(cut.lines().count(), 3);
+        assert!(shorten_line(&text, 1, 1).is_none());
+    }
 }
