@@ -3,6 +3,9 @@
 //! saves: resident memory settles, and open files, threads and live GL
 //! programs stay constant.
 //!
+//! The driver sandbox is installed, as the binary installs it, so its
+//! child and pipes are part of what must stay constant.
+//!
 //! Each save alternates a valid variant of the flat preset's fragment
 //! shader with a broken one (a refused save must leak nothing either),
 //! written in place, and waits for the pipeline's answer and a frame.
@@ -20,6 +23,7 @@ use glow::HasContext;
 use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::glsl::source::FsLoader;
 use shadelab::lab::{Applied, ReloadOptions, ReloadPipeline};
+use shadelab::platform::driver_sandbox::{self, DriverSandbox};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::render::Renderer;
@@ -84,6 +88,8 @@ fn main() {
     let good = |i: usize| format!("{original}\n// save {i}\n");
     let broken = |i: usize| format!("{original}\nfloat broken{i} = ;\n");
 
+    // As the binary does: every save is compiled in the driver sandbox first.
+    driver_sandbox::install(DriverSandbox::new(env!("CARGO_BIN_EXE_shadelab")));
     let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
     let glc = gl.gl().clone();
     let preset = Preset::load(dir.path().join("presets/flat.toml")).unwrap();
