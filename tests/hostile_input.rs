@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use shadelab::glsl::limits::{MAX_CHAIN, MAX_ELSE_CHAIN, MAX_NAGA_STATEMENTS, MAX_NESTING};
+use shadelab::glsl::limits::{MAX_CHAIN, MAX_ELSE_CHAIN, MAX_NAGA_FUNCTION_TOKENS, MAX_NESTING};
 use shadelab::glsl::source::{self, MemoryLoader};
 use shadelab::glsl::validate::{self, Verdict};
 use shadelab::stage::Stage;
@@ -165,7 +165,7 @@ fn sources_at_the_limits_are_still_judged() {
 fn a_function_too_long_for_naga_is_left_to_the_driver() {
     let body = format!(
         "float x = 0.0;\n{}",
-        "x = x + u;\n".repeat(MAX_NAGA_STATEMENTS + 1)
+        "x = x + u;\n".repeat(MAX_NAGA_FUNCTION_TOKENS + 1)
     );
     let path = Path::new("long.frag");
     let mut loader = MemoryLoader::default().with(path, fragment(&body));
@@ -175,9 +175,11 @@ fn a_function_too_long_for_naga_is_left_to_the_driver() {
     let warning = v
         .diagnostics
         .iter()
-        .find(|d| d.message.contains("statements"))
+        .find(|d| d.message.contains("tokens in reasonable time"))
         .expect("says why");
-    assert_eq!(warning.line(), Some(MAX_NAGA_STATEMENTS as u32 + 6));
+    // The token past the limit: `{` of main, then `float x = 0.0 ;`, six per line.
+    let line = 6 + (MAX_NAGA_FUNCTION_TOKENS - 5).div_ceil(6) as u32;
+    assert_eq!(warning.line(), Some(line), "{warning}");
 }
 
 /// Runs the binary with a deadline, so that a regression fails instead of hanging CI.

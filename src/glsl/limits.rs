@@ -27,10 +27,11 @@ pub const MAX_ELSE_CHAIN: usize = 256;
 /// reaches billions).
 pub const MAX_EXPANDED_TOKENS: usize = 1 << 20;
 
-/// Statements in one function body that naga is given: its typifier is
-/// quadratic in a function's length (20 000 statements take 0.8 s, 40 000
-/// take 3.3 s). A longer function is left to the driver.
-pub const MAX_NAGA_STATEMENTS: usize = 16_384;
+/// Tokens in one function body that naga is given: its typifier is
+/// quadratic in a function's expressions (20 000 statements of
+/// `x = x + u;`, 120 000 tokens, take 0.8 s; 40 000 take 3.3 s; 15 000
+/// statements of 48 tokens take 9 s). A longer function is left to the driver.
+pub const MAX_NAGA_FUNCTION_TOKENS: usize = 1 << 16;
 
 /// The stack of the thread every judge runs on. The deepest source within
 /// the limits needs about 15 MiB in naga (4 552 levels at 3.3 KiB); the rest
@@ -46,7 +47,7 @@ pub enum Exceeded {
     ElseChain,
     ExpandedTokens,
     /// A function too long for naga: not an error, the driver decides.
-    NagaStatements,
+    NagaFunctionTokens,
 }
 
 /// A limit crossed at a 1-based line and column of the expanded source.
@@ -60,7 +61,7 @@ pub struct Breach {
 impl Breach {
     /// Whether the shader may not be judged at all (otherwise naga alone skips it).
     pub fn is_error(&self) -> bool {
-        self.what != Exceeded::NagaStatements
+        self.what != Exceeded::NagaFunctionTokens
     }
 
     pub fn message(&self) -> String {
@@ -77,8 +78,8 @@ impl Breach {
             Exceeded::ExpandedTokens => format!(
                 "more than {MAX_EXPANDED_TOKENS} tokens after macro expansion (shadelab's limit; see docs/RELIABILITY.md)"
             ),
-            Exceeded::NagaStatements => format!(
-                "naga cannot check a function of more than {MAX_NAGA_STATEMENTS} statements in reasonable time; this shader is unchecked and the driver decides"
+            Exceeded::NagaFunctionTokens => format!(
+                "naga cannot check a function of more than {MAX_NAGA_FUNCTION_TOKENS} tokens in reasonable time; this shader is unchecked and the driver decides"
             ),
         }
     }
@@ -97,11 +98,17 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
     let mut elses_here = 0usize;
     let mut elses_total = 0usize;
     let mut chain = 0usize;
-    let mut statements = 0usize;
+    let mut function_tokens = 0usize;
     let mut too_long: Option<Breach> = None;
     while let Some((text, line, column)) = tokens.next() {
         let at = |what| Breach { what, line, column };
         let next = tokens.peek().map_or("", |t| t.0);
+        if !open.is_empty() {
+            function_tokens += 1;
+            if function_tokens > MAX_NAGA_FUNCTION_TOKENS && too_long.is_none() {
+                too_long = Some(at(Exceeded::NagaFunctionTokens));
+            }
+        }
         match text {
             "(" | "[" | "{" => {
                 if open.len() >= MAX_NESTING {
@@ -112,7 +119,7 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
                 if text == "{" {
                     chain = 0;
                     if open.len() == 1 {
-                        statements = 0;
+                        function_tokens = 0;
                     }
                 }
             }
@@ -130,12 +137,6 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
             }
             ";" => {
                 chain = 0;
-                if !open.is_empty() {
-                    statements += 1;
-                    if statements > MAX_NAGA_STATEMENTS && too_long.is_none() {
-                        too_long = Some(at(Exceeded::NagaStatements));
-                    }
-                }
                 if next != "else" {
                     elses_total = elses_total.saturating_sub(elses_here);
                     elses_here = 0;
@@ -216,10 +217,10 @@ mod tests {
             breach(&format!("void main() {{ {ifs} x = 1.0; }}")),
             Some(Exceeded::Chain)
         );
-        let long = "x = 1.0;".repeat(MAX_NAGA_STATEMENTS + 1);
+        let long = "x = 1.0;".repeat(MAX_NAGA_FUNCTION_TOKENS / 4 + 1);
         assert_eq!(
             breach(&format!("void main() {{ {long} }} void f() {{ }}")),
-            Some(Exceeded::NagaStatements)
+            Some(Exceeded::NagaFunctionTokens)
         );
     }
 }
