@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::diag::{Diagnostic, Location, Origin, Severity};
 use crate::gl::{self, DriverMessage};
-use crate::glsl::source::{self, Expanded, FsLoader, SourceLoader};
+use crate::glsl::source::{self, Expanded, FsLoader, Rooted, SourceLoader};
 use crate::glsl::validate::{self, Verdict};
 use crate::platform::headless::{self, HeadlessGl, Profile};
 use crate::stage::Stage;
@@ -26,6 +26,8 @@ pub struct FileReport {
     pub diagnostics: Vec<Diagnostic>,
     /// The sources, for excerpts; `None` when the file could not be read.
     pub expanded: Option<Expanded>,
+    /// A file could not be read at all (exit status 2, not 1).
+    pub io_error: bool,
 }
 
 impl FileReport {
@@ -41,6 +43,7 @@ impl FileReport {
 pub struct Checker {
     use_gl: bool,
     contexts: Vec<HeadlessGl>,
+    include_roots: Vec<PathBuf>,
 }
 
 impl Checker {
@@ -48,13 +51,27 @@ impl Checker {
         Checker {
             use_gl,
             contexts: Vec::new(),
+            include_roots: Vec::new(),
         }
+    }
+
+    /// Lets [`Checker::check_file`]'s includes come from these folders too
+    /// (the folders given to `check`, `--include-root`).
+    pub fn with_include_roots(mut self, roots: Vec<PathBuf>) -> Self {
+        self.include_roots = roots;
+        self
     }
 
     /// Checks a file from disk.
     pub fn check_file(&mut self, path: &Path, stage: Stage, link: bool) -> FileReport {
-        let mut loader = FsLoader;
-        self.check_with(path, stage, link, &mut loader)
+        let roots = std::mem::take(&mut self.include_roots);
+        let mut loader = Rooted {
+            loader: &mut FsLoader,
+            roots: &roots,
+        };
+        let report = self.check_with(path, stage, link, &mut loader);
+        self.include_roots = roots;
+        report
     }
 
     /// Checks a file through any loader (memory in tests, the reload worker's cache).
@@ -76,6 +93,7 @@ impl Checker {
                     driver_ok: None,
                     diagnostics: vec![e.diagnostic],
                     expanded: None,
+                    io_error: e.io,
                 };
             }
         };
@@ -113,6 +131,7 @@ impl Checker {
             driver_ok,
             diagnostics,
             expanded: Some(expanded),
+            io_error: false,
         }
     }
 
@@ -220,7 +239,17 @@ pub fn collect_files(
                     out.push((f, stage));
                 }
             }
-        } else if path.is_file() {
+        } else if let Err(e) = source::source_metadata(path) {
+            // Not a folder, and not a file one can read: say why (a FIFO, a
+            // device, a symlink loop) rather than block on it or call it missing.
+            return Err(match e.kind() {
+                std::io::ErrorKind::NotFound => std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    format!("{}: no such file or folder", path.display()),
+                ),
+                _ => std::io::Error::other(format!("{}: {e}", path.display())),
+            });
+        } else {
             let stage = stage_override
                 .or_else(|| Stage::from_path(path))
                 .ok_or_else(|| {
@@ -230,11 +259,6 @@ pub fn collect_files(
                     ))
                 })?;
             out.push((path.clone(), stage));
-        } else {
-            return Err(std::io::Error::new(
-                std::io::ErrorKind::NotFound,
-                format!("{}: no such file or folder", path.display()),
-            ));
         }
     }
     Ok(out)

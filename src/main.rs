@@ -36,6 +36,9 @@ struct Cli {
     /// Lighting models side by side: 1, 2 (flat | Blinn-Phong) or 3 (flat | Blinn-Phong | the preset's).
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=3))]
     split: u32,
+    /// Let `#include` read from this folder too (repeatable).
+    #[arg(long = "include-root", value_name = "DIR")]
+    include_roots: Vec<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -57,6 +60,10 @@ enum Command {
         /// Files or folders to check.
         #[arg(required_unless_present = "manifest")]
         paths: Vec<PathBuf>,
+        /// Let `#include` read from this folder too, besides the folders given
+        /// and each file's own (repeatable).
+        #[arg(long = "include-root", value_name = "DIR")]
+        include_roots: Vec<PathBuf>,
     },
     /// Render a preset headlessly to a PNG.
     Render {
@@ -71,6 +78,10 @@ enum Command {
         /// Set a uniform: name=1.5, name=1,0.5,0.2 or name=true. Repeatable.
         #[arg(long = "set", value_parser = parse_set)]
         set: Vec<(String, Vec<f32>)>,
+        /// Let `#include` read from this folder too, besides the preset's
+        /// and its shaders' (repeatable).
+        #[arg(long = "include-root", value_name = "DIR")]
+        include_roots: Vec<PathBuf>,
     },
 }
 
@@ -124,6 +135,7 @@ fn main() -> ExitCode {
             cli.screenshot,
             !cli.no_vsync,
             cli.split,
+            cli.include_roots,
         );
     };
     match command {
@@ -133,12 +145,13 @@ fn main() -> ExitCode {
             stage,
             manifest,
             paths,
+            include_roots,
         } => {
             let format = Format::parse(&format).unwrap_or(Format::Human);
             let stage = stage.as_deref().and_then(Stage::from_short);
             match manifest {
                 Some(m) => run_manifest(&m, gl, format),
-                None => run_check(&paths, gl, format, stage),
+                None => run_check(&paths, gl, format, stage, include_roots),
             }
         }
         Command::Render {
@@ -146,7 +159,8 @@ fn main() -> ExitCode {
             output,
             size,
             set,
-        } => run_render(&preset, output, size, set),
+            include_roots,
+        } => run_render(&preset, output, size, set, include_roots),
     }
 }
 
@@ -156,6 +170,7 @@ fn run_window(
     screenshot: Option<PathBuf>,
     vsync: bool,
     split: u32,
+    include_roots: Vec<PathBuf>,
 ) -> ExitCode {
     let path = path.unwrap_or_else(default_preset);
     let preset = if path.is_dir() {
@@ -163,13 +178,14 @@ fn run_window(
     } else {
         shadelab::preset::Preset::load(&path)
     };
-    let preset = match preset {
+    let mut preset = match preset {
         Ok(p) => p,
         Err(e) => {
             eprintln!("shadelab: {e}");
             return ExitCode::from(2);
         }
     };
+    preset.extra_include_roots = include_roots;
     let options = shadelab::platform::window::WindowOptions {
         preset,
         exit_after_frames,
@@ -201,14 +217,16 @@ fn run_render(
     output: Option<PathBuf>,
     (width, height): (u32, u32),
     set: Vec<(String, Vec<f32>)>,
+    include_roots: Vec<PathBuf>,
 ) -> ExitCode {
-    let preset = match shadelab::preset::Preset::load(preset_path) {
+    let mut preset = match shadelab::preset::Preset::load(preset_path) {
         Ok(p) => p,
         Err(e) => {
             eprintln!("shadelab: {e}");
             return ExitCode::from(2);
         }
     };
+    preset.extra_include_roots = include_roots;
     let output = output.unwrap_or_else(|| {
         let stem = preset_path.file_stem().unwrap_or_default();
         PathBuf::from(stem).with_extension("png")
@@ -241,7 +259,13 @@ fn run_render(
     }
 }
 
-fn run_check(paths: &[PathBuf], gl: bool, format: Format, stage: Option<Stage>) -> ExitCode {
+fn run_check(
+    paths: &[PathBuf],
+    gl: bool,
+    format: Format,
+    stage: Option<Stage>,
+    mut include_roots: Vec<PathBuf>,
+) -> ExitCode {
     let files = match check::collect_files(paths, stage) {
         Ok(f) => f,
         Err(e) => {
@@ -255,7 +279,9 @@ fn run_check(paths: &[PathBuf], gl: bool, format: Format, stage: Option<Stage>) 
         );
         return ExitCode::from(2);
     }
-    let mut checker = Checker::new(gl);
+    // A folder given is a root for the includes of every file under it.
+    include_roots.extend(paths.iter().filter(|p| p.is_dir()).cloned());
+    let mut checker = Checker::new(gl).with_include_roots(include_roots);
     let reports: Vec<_> = files
         .iter()
         .map(|(path, stage)| checker.check_file(path, *stage, false))
@@ -277,7 +303,9 @@ fn run_check(paths: &[PathBuf], gl: bool, format: Format, stage: Option<Stage>) 
             }
         }
     }
-    if reports.iter().any(|r| r.verdict == Verdict::Error) {
+    if reports.iter().any(|r| r.io_error) {
+        ExitCode::from(2)
+    } else if reports.iter().any(|r| r.verdict == Verdict::Error) {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

@@ -465,16 +465,6 @@ impl<'a> Linter<'a> {
                     110 | 120 | 130 | 140 | 150 | 330 | 400 | 410 | 420 | 430 | 440 | 450 | 460
                 );
                 let loc = user_location(self.expanded, v.line, 1);
-                if !known {
-                    self.out.push(
-                        Diagnostic::error(
-                            Origin::Lint,
-                            format!("#version {}: no such GLSL version", v.number),
-                        )
-                        .at(loc),
-                    );
-                    return;
-                }
                 // The word after the number, if any.
                 let words: Vec<&str> = self
                     .expanded
@@ -491,6 +481,32 @@ impl<'a> Linter<'a> {
                     .iter()
                     .position(|w| w.ends_with("version"))
                     .and_then(|i| words.get(i + 2));
+                // `300 es`, and `100` (ES 1.00, which has no profile word).
+                if profile == Some(&"es") || v.number == 100 {
+                    self.out.push(
+                        Diagnostic::error(
+                            Origin::Lint,
+                            format!(
+                                "#version {}{}: that is GLSL ES (OpenGL ES, WebGL), which shadelab does not check; \
+                                 it checks desktop GLSL 1.30–3.30, e.g. `#version 330 core`",
+                                v.number,
+                                if profile.is_some() { " es" } else { "" }
+                            ),
+                        )
+                        .at(loc),
+                    );
+                    return;
+                }
+                if !known {
+                    self.out.push(
+                        Diagnostic::error(
+                            Origin::Lint,
+                            format!("#version {}: no such GLSL version", v.number),
+                        )
+                        .at(loc),
+                    );
+                    return;
+                }
                 if let Some(p) = profile {
                     if v.number < 150 {
                         self.out.push(

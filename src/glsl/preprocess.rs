@@ -64,6 +64,7 @@ pub fn preprocess<'a>(
         macros: HashMap::default(),
         out: Vec::with_capacity(tokens.len() / 2),
         produced: 0,
+        uncertain: false,
     };
     for (name, value) in predefined {
         let body = super::token::tokenize(value)
@@ -81,71 +82,29 @@ pub fn preprocess<'a>(
         p.macros
             .insert(Cow::Borrowed(name.as_str()), Macro { params: None, body });
     }
-    // (this branch active, a branch of this #if taken, parent active)
-    let mut stack: Vec<(bool, bool, bool)> = Vec::new();
-    let active = |stack: &[(bool, bool, bool)]| stack.last().is_none_or(|s| s.0 && s.2);
+    let mut branches: Vec<Branch> = Vec::new();
     let mut pending: Vec<PpToken<'a>> = Vec::new();
     let mut i = 0;
     while i < tokens.len() {
         let t = tokens[i];
         if t.directive {
             let mut j = i;
-            let mut words: Vec<Token> = Vec::new();
+            let mut words: Vec<PpToken<'a>> = Vec::new();
             while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
                 if !tokens[j].is_trivia() {
-                    words.push(tokens[j]);
+                    words.push(PpToken::of(src, tokens[j]));
                 }
                 j += 1;
             }
             // Code before a directive is expanded with the macros defined so far.
             p.flush(&mut pending)?;
-            let parent = active(&stack);
-            let word = words.get(1).map(|w| w.text(src)).unwrap_or("");
-            let rest = words.get(2..).unwrap_or(&[]);
-            match word {
-                "if" | "ifdef" | "ifndef" => {
-                    let c = parent && p.condition(src, word, rest)?;
-                    stack.push((c, c, parent));
-                }
-                "elif" => {
-                    let taken = stack.last().is_some_and(|s| s.1);
-                    let parent_active = stack.last().is_none_or(|s| s.2);
-                    let c = !taken && parent_active && p.condition(src, "if", rest)?;
-                    if let Some(top) = stack.last_mut() {
-                        top.0 = c;
-                        top.1 |= c;
-                    }
-                }
-                "else" => {
-                    if let Some(top) = stack.last_mut() {
-                        top.0 = !top.1;
-                        top.1 = true;
-                    }
-                }
-                "endif" => {
-                    stack.pop();
-                }
-                "define" if parent => p.define(src, &words[2..])?,
-                "undef" if parent => {
-                    if let Some(name) = rest.first() {
-                        p.macros.remove(name.text(src));
-                    }
-                }
-                _ => {}
-            }
+            p.directive(&mut branches, words.get(1..).unwrap_or(&[]), true)?;
             // Past the directive's newline (it belongs to the directive).
             i = j + 1;
             continue;
         }
-        if !t.is_trivia() && active(&stack) {
-            pending.push(PpToken {
-                text: Cow::Borrowed(t.text(src)),
-                kind: t.kind,
-                offset: t.start,
-                line: t.line,
-                column: t.column,
-                from_macro: false,
-            });
+        if !t.is_trivia() && active(&branches) == Some(true) {
+            pending.push(PpToken::of(src, t));
         }
         i += 1;
     }
@@ -157,6 +116,9 @@ struct Preprocessor<'a> {
     macros: HashMap<Cow<'a, str>, Macro<'a>>,
     out: Vec<PpToken<'a>>,
     produced: usize,
+    /// A `#define` or `#undef` ran where the lenient reading could not tell
+    /// whether its branch was live, so no macro is known for sure any more.
+    uncertain: bool,
 }
 
 impl<'a> Preprocessor<'a> {
@@ -175,8 +137,76 @@ impl<'a> Preprocessor<'a> {
         result
     }
 
+    /// One directive, from the words after its `#` (the name first).
+    /// `strict`: an unreadable condition gives up (the checker's reading);
+    /// otherwise it makes a branch of unknown state (the include expander's).
+    fn directive(
+        &mut self,
+        branches: &mut Vec<Branch>,
+        words: &[PpToken<'a>],
+        strict: bool,
+    ) -> Result<(), GiveUp> {
+        let parent = active(branches);
+        let word = words.first().map_or("", |w| w.text.as_ref());
+        let rest = words.get(1..).unwrap_or(&[]);
+        let holds = |p: &mut Self, word: &str| match p.condition(word, rest, strict) {
+            Ok(c) => Ok(Some(c)),
+            Err(e) if strict => Err(e),
+            Err(_) => Ok(None),
+        };
+        match word {
+            "if" | "ifdef" | "ifndef" => {
+                let c = if parent == Some(false) {
+                    Some(false)
+                } else {
+                    holds(self, word)?
+                };
+                branches.push(Branch {
+                    this: c,
+                    taken: c,
+                    parent,
+                });
+            }
+            "elif" => {
+                let Some(top) = branches.last().copied() else {
+                    return Ok(());
+                };
+                let c = if top.taken == Some(true) || top.parent == Some(false) {
+                    Some(false)
+                } else {
+                    and3(top.taken.map(|t| !t), holds(self, "if")?)
+                };
+                if let Some(top) = branches.last_mut() {
+                    top.this = c;
+                    top.taken = or3(top.taken, c);
+                }
+            }
+            "else" => {
+                if let Some(top) = branches.last_mut() {
+                    top.this = top.taken.map(|t| !t);
+                    top.taken = Some(true);
+                }
+            }
+            "endif" => {
+                branches.pop();
+            }
+            "define" | "undef" if parent.is_none() => self.uncertain = true,
+            "define" if parent == Some(true) => match self.define(rest) {
+                Err(_) if !strict => self.uncertain = true,
+                other => other?,
+            },
+            "undef" if parent == Some(true) => {
+                if let Some(name) = rest.first() {
+                    self.macros.remove(name.text.as_ref());
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
     /// `#define NAME body` or `#define NAME(params) body`, from the words after `define`.
-    fn define(&mut self, src: &'a str, words: &[Token]) -> Result<(), GiveUp> {
+    fn define(&mut self, words: &[PpToken<'a>]) -> Result<(), GiveUp> {
         let Some(name) = words.first() else {
             return Ok(());
         };
@@ -186,16 +216,16 @@ impl<'a> Preprocessor<'a> {
         // A function-like macro has `(` right after its name, with no space.
         let function_like = words
             .get(1)
-            .is_some_and(|t| t.text(src) == "(" && t.start == name.end);
+            .is_some_and(|t| t.text == "(" && t.offset == name.offset + name.text.len());
         let mut params = None;
         let mut body_from = 1;
         if function_like {
             let mut names = Vec::new();
             let mut k = 2;
-            while k < words.len() && words[k].text(src) != ")" {
+            while k < words.len() && words[k].text != ")" {
                 if words[k].kind == Kind::Ident {
-                    names.push(Cow::Borrowed(words[k].text(src)));
-                } else if words[k].text(src) == "..." || words[k].text(src) == "." {
+                    names.push(words[k].text.clone());
+                } else if words[k].text == "..." || words[k].text == "." {
                     return Err(GiveUp::Pasting);
                 }
                 k += 1;
@@ -208,19 +238,15 @@ impl<'a> Preprocessor<'a> {
             .unwrap_or(&[])
             .iter()
             .map(|t| PpToken {
-                text: Cow::Borrowed(t.text(src)),
-                kind: t.kind,
-                offset: t.start,
-                line: t.line,
-                column: t.column,
                 from_macro: true,
+                ..t.clone()
             })
             .collect();
         if body.iter().any(|t| t.text == "#" || t.text == "##") {
             return Err(GiveUp::Pasting);
         }
         self.macros
-            .insert(Cow::Borrowed(name.text(src)), Macro { params, body });
+            .insert(name.text.clone(), Macro { params, body });
         Ok(())
     }
 
@@ -318,48 +344,58 @@ impl<'a> Preprocessor<'a> {
         }
     }
 
-    /// Whether an `#if`/`#ifdef`/`#ifndef` line holds.
-    fn condition(&mut self, src: &'a str, word: &str, rest: &[Token]) -> Result<bool, GiveUp> {
-        let name = rest.first().map(|t| t.text(src));
+    /// Whether an `#if`/`#ifdef`/`#ifndef` line holds. Not `strict`, a
+    /// name the driver may predefine (`GL_…`, `__…`) or any name left after
+    /// expansion makes it unreadable instead of 0.
+    fn condition(
+        &mut self,
+        word: &str,
+        rest: &[PpToken<'a>],
+        strict: bool,
+    ) -> Result<bool, GiveUp> {
+        if self.uncertain {
+            return Err(GiveUp::Condition);
+        }
+        let defined = |p: &Self, name: Option<&str>| match name {
+            Some(n) if p.macros.contains_key(n) => Ok(true),
+            Some(n) if !strict && (n.starts_with("GL_") || n.contains("__")) => {
+                Err(GiveUp::Condition)
+            }
+            _ => Ok(false),
+        };
+        let name = rest.first().map(|t| t.text.as_ref());
         match word {
-            "ifdef" => return Ok(name.is_some_and(|n| self.macros.contains_key(n))),
-            "ifndef" => return Ok(!name.is_some_and(|n| self.macros.contains_key(n))),
+            "ifdef" => return defined(self, name),
+            "ifndef" => return defined(self, name).map(|d| !d),
             _ => {}
         }
         // `defined X` and `defined(X)` are read before expansion.
         let mut tokens: Vec<PpToken<'a>> = Vec::new();
         let mut k = 0;
         while k < rest.len() {
-            let text = rest[k].text(src);
-            if text == "defined" {
-                let (name, next) = match rest.get(k + 1).map(|t| t.text(src)) {
-                    Some("(") => (rest.get(k + 2).map(|t| t.text(src)), k + 4),
+            if rest[k].text == "defined" {
+                let (name, next) = match rest.get(k + 1).map(|t| t.text.as_ref()) {
+                    Some("(") => (rest.get(k + 2).map(|t| t.text.as_ref()), k + 4),
                     other => (other, k + 2),
                 };
-                let value = name.is_some_and(|n| self.macros.contains_key(n));
+                let value = defined(self, name)?;
                 tokens.push(PpToken {
                     text: Cow::Borrowed(if value { "1" } else { "0" }),
                     kind: Kind::Number,
-                    offset: rest[k].start,
-                    line: rest[k].line,
-                    column: rest[k].column,
                     from_macro: false,
+                    ..rest[k].clone()
                 });
                 k = next;
                 continue;
             }
-            tokens.push(PpToken {
-                text: Cow::Borrowed(text),
-                kind: rest[k].kind,
-                offset: rest[k].start,
-                line: rest[k].line,
-                column: rest[k].column,
-                from_macro: false,
-            });
+            tokens.push(rest[k].clone());
             k += 1;
         }
         let mut expanded = Vec::new();
         self.expand(tokens, &mut Vec::new(), 0, &mut expanded)?;
+        if !strict && expanded.iter().any(|t| t.kind == Kind::Ident) {
+            return Err(GiveUp::Condition);
+        }
         let texts: Vec<&str> = expanded.iter().map(|t| t.text.as_ref()).collect();
         let mut e = Eval {
             toks: &texts,
@@ -370,6 +406,111 @@ impl<'a> Preprocessor<'a> {
             return Err(GiveUp::Condition);
         }
         Ok(v != 0)
+    }
+}
+
+impl<'a> PpToken<'a> {
+    fn of(src: &'a str, t: Token) -> Self {
+        PpToken {
+            text: Cow::Borrowed(t.text(src)),
+            kind: t.kind,
+            offset: t.start,
+            line: t.line,
+            column: t.column,
+            from_macro: false,
+        }
+    }
+}
+
+/// One `#if` … `#endif` level. `None` is "cannot tell", which only the
+/// lenient reading ([`LineConditions`]) produces.
+#[derive(Debug, Clone, Copy)]
+struct Branch {
+    /// This branch is live, as far as this level goes.
+    this: Option<bool>,
+    /// Some branch of this level was taken.
+    taken: Option<bool>,
+    /// The enclosing level is live.
+    parent: Option<bool>,
+}
+
+fn active(branches: &[Branch]) -> Option<bool> {
+    branches
+        .last()
+        .map_or(Some(true), |b| and3(b.this, b.parent))
+}
+
+/// Three-valued `&&` and `||`: a known `false` (`true`) decides alone.
+fn and3(a: Option<bool>, b: Option<bool>) -> Option<bool> {
+    match (a, b) {
+        (Some(false), _) | (_, Some(false)) => Some(false),
+        (Some(true), Some(true)) => Some(true),
+        _ => None,
+    }
+}
+
+fn or3(a: Option<bool>, b: Option<bool>) -> Option<bool> {
+    and3(a.map(|v| !v), b.map(|v| !v)).map(|v| !v)
+}
+
+/// The `#define`s and `#if`s of a text read line by line, for the include
+/// expander, which must know whether an `#include` is live before it reads
+/// the file. It runs before the version's macros are known, so what it
+/// cannot decide stays unknown ("live", for an include), never guessed.
+pub struct LineConditions {
+    p: Preprocessor<'static>,
+    branches: Vec<Branch>,
+    /// A directive continued with `\` so far.
+    pending: String,
+}
+
+impl Default for LineConditions {
+    fn default() -> Self {
+        LineConditions {
+            p: Preprocessor {
+                macros: HashMap::default(),
+                out: Vec::new(),
+                produced: 0,
+                uncertain: false,
+            },
+            branches: Vec::new(),
+            pending: String::new(),
+        }
+    }
+}
+
+impl LineConditions {
+    /// Reads one line of code (comments already blanked); only directives count.
+    pub fn line(&mut self, code: &str) {
+        if self.pending.is_empty() && !code.trim_start().starts_with('#') {
+            return;
+        }
+        self.pending.push_str(code);
+        if code.ends_with('\\') {
+            self.pending.push('\n');
+            return;
+        }
+        let text = std::mem::take(&mut self.pending);
+        let words: Vec<PpToken<'static>> = super::token::tokenize(&text)
+            .into_iter()
+            .filter(|t| t.directive && !t.is_trivia())
+            .skip(1)
+            .map(|t| PpToken {
+                text: Cow::Owned(t.text(&text).to_string()),
+                kind: t.kind,
+                offset: t.start,
+                line: t.line,
+                column: t.column,
+                from_macro: false,
+            })
+            .collect();
+        // Not strict: this never gives up.
+        let _ = self.p.directive(&mut self.branches, &words, false);
+    }
+
+    /// Whether the next line is surely in a branch the preprocessor skips.
+    pub fn skipping(&self) -> bool {
+        active(&self.branches) == Some(false)
     }
 }
 

@@ -4,9 +4,11 @@
 //! expanded text, and every diagnostic they produce comes back through the
 //! [`SourceMap`] to the file and line the user actually wrote.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
+use super::preprocess::LineConditions;
 use crate::diag::{Diagnostic, Location, Origin};
 
 /// Index of a file in [`Expanded::files`].
@@ -81,17 +83,46 @@ impl Expanded {
     }
 }
 
+/// The largest source file shadelab reads, root or include (1 MiB).
+pub const MAX_FILE_BYTES: u64 = 1 << 20;
+/// The largest expanded text of one shader, all its includes together (4 MiB).
+pub const MAX_EXPANDED_BYTES: usize = 4 << 20;
+/// The deepest chain of includes (a includes b includes c …).
+pub const MAX_INCLUDE_DEPTH: usize = 64;
+
 /// Where sources come from. The file system in the CLI; memory in tests.
 pub trait SourceLoader {
     fn load(&mut self, path: &Path) -> std::io::Result<String>;
+
+    /// Folders, besides the root file's own, that includes may come from.
+    fn include_roots(&self) -> &[PathBuf] {
+        &[]
+    }
 }
 
-/// Reads files from disk.
+/// Reads files from disk (regular files only, up to [`MAX_FILE_BYTES`]).
 pub struct FsLoader;
 
 impl SourceLoader for FsLoader {
     fn load(&mut self, path: &Path) -> std::io::Result<String> {
-        std::fs::read_to_string(path)
+        read_source(path)
+    }
+}
+
+/// Another loader, with more folders that includes may come from
+/// (the preset's folder, the folders given to `check`, `--include-root`).
+pub struct Rooted<'a> {
+    pub loader: &'a mut dyn SourceLoader,
+    pub roots: &'a [PathBuf],
+}
+
+impl SourceLoader for Rooted<'_> {
+    fn load(&mut self, path: &Path) -> std::io::Result<String> {
+        self.loader.load(path)
+    }
+
+    fn include_roots(&self) -> &[PathBuf] {
+        self.roots
     }
 }
 
@@ -117,22 +148,231 @@ impl SourceLoader for MemoryLoader {
     }
 }
 
+/// Why a path is not a readable source. Travels inside an [`std::io::Error`]
+/// so that any loader can give it; [`ReadError::of`] gets it back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReadError {
+    /// A folder, device, FIFO or socket: reading one may never end.
+    NotRegular(&'static str),
+    /// Over [`MAX_FILE_BYTES`].
+    TooLarge,
+    /// The first byte that is not UTF-8, at a 1-based line and byte column.
+    NotUtf8 {
+        line: u32,
+        column: u32,
+        byte: u8,
+    },
+    SymlinkLoop,
+}
+
+impl std::fmt::Display for ReadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReadError::NotRegular(what) => {
+                write!(
+                    f,
+                    "not a regular file ({what}); shadelab reads only regular files"
+                )
+            }
+            ReadError::TooLarge => write!(
+                f,
+                "larger than {} MiB, the most shadelab reads from one source file",
+                MAX_FILE_BYTES >> 20
+            ),
+            ReadError::NotUtf8 { byte, .. } => {
+                write!(f, "not UTF-8 (byte 0x{byte:02x}); save the file as UTF-8")
+            }
+            ReadError::SymlinkLoop => {
+                write!(f, "a symlink loop (a link that leads back to itself)")
+            }
+        }
+    }
+}
+
+impl std::error::Error for ReadError {}
+
+impl ReadError {
+    /// The reason inside an I/O error, when it is one of ours.
+    pub fn of(e: &std::io::Error) -> Option<ReadError> {
+        e.get_ref()?.downcast_ref::<ReadError>().copied()
+    }
+
+    /// About the text rather than about reading it (exit status 1, not 2).
+    fn is_content(self) -> bool {
+        matches!(self, ReadError::TooLarge | ReadError::NotUtf8 { .. })
+    }
+
+    fn into_io(self) -> std::io::Error {
+        use std::io::ErrorKind;
+        let kind = match self {
+            ReadError::NotRegular(_) => ErrorKind::InvalidInput,
+            ReadError::TooLarge => ErrorKind::FileTooLarge,
+            ReadError::NotUtf8 { .. } => ErrorKind::InvalidData,
+            ReadError::SymlinkLoop => ErrorKind::Other,
+        };
+        std::io::Error::new(kind, self)
+    }
+}
+
+/// `ELOOP`, which std has no stable kind for.
+#[cfg(target_os = "linux")]
+const ELOOP: i32 = 40;
+#[cfg(not(target_os = "linux"))]
+const ELOOP: i32 = 62;
+
+/// The metadata of `path` if it may be read as a source: a regular file, or
+/// a link to one. Devices, FIFOs and sockets are refused before any read.
+pub fn source_metadata(path: &Path) -> std::io::Result<std::fs::Metadata> {
+    let meta = std::fs::metadata(path).map_err(|e| {
+        if e.raw_os_error() == Some(ELOOP) {
+            ReadError::SymlinkLoop.into_io()
+        } else {
+            e
+        }
+    })?;
+    regular(&meta)?;
+    Ok(meta)
+}
+
+fn regular(meta: &std::fs::Metadata) -> std::io::Result<()> {
+    if meta.is_file() {
+        return Ok(());
+    }
+    let t = meta.file_type();
+    let what = if t.is_dir() {
+        "a folder"
+    } else {
+        special_kind(t)
+    };
+    Err(ReadError::NotRegular(what).into_io())
+}
+
+#[cfg(unix)]
+fn special_kind(t: std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a file"
+    }
+}
+
+#[cfg(not(unix))]
+fn special_kind(_: std::fs::FileType) -> &'static str {
+    "not a file"
+}
+
+/// Reads a source file from disk: a regular file of at most
+/// [`MAX_FILE_BYTES`], in UTF-8.
+pub fn read_source(path: &Path) -> std::io::Result<String> {
+    use std::io::Read;
+    let meta = source_metadata(path)?;
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(ReadError::TooLarge.into_io());
+    }
+    let file = std::fs::File::open(path)?;
+    // The path may name something else by now: judge what was opened, and
+    // never read past the limit, whatever it grew to.
+    regular(&file.metadata()?)?;
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(ReadError::TooLarge.into_io());
+    }
+    decode(bytes)
+}
+
+/// UTF-8 bytes as text; otherwise an error naming the first bad byte's line
+/// and column (lines end at LF, CRLF or a lone CR, as [`expand`] counts them).
+pub fn decode(bytes: Vec<u8>) -> std::io::Result<String> {
+    String::from_utf8(bytes).map_err(|e| {
+        let bytes = e.as_bytes();
+        let at = e.utf8_error().valid_up_to();
+        let (mut line, mut line_start) = (1u32, 0usize);
+        for (i, &b) in bytes[..at].iter().enumerate() {
+            if b == b'\n' || (b == b'\r' && bytes.get(i + 1) != Some(&b'\n')) {
+                line += 1;
+                line_start = i + 1;
+            }
+        }
+        ReadError::NotUtf8 {
+            line,
+            column: (at - line_start) as u32 + 1,
+            byte: bytes[at],
+        }
+        .into_io()
+    })
+}
+
+/// A file's text as the expander reads it. A BOM is dropped (editors do not
+/// show one, so columns count from after it); lone CRs (old Mac line ends)
+/// become LFs, so that lines are the lines the editor shows.
+fn clean(text: String) -> String {
+    let text = match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
+    };
+    let b = text.as_bytes();
+    let lone_cr = (0..b.len()).any(|i| b[i] == b'\r' && b.get(i + 1) != Some(&b'\n'));
+    if !lone_cr {
+        return text;
+    }
+    text.replace("\r\n", "\n").replace('\r', "\n")
+}
+
 /// Why a shader could not be expanded. The diagnostic points at the including line.
 #[derive(Debug, Clone)]
 pub struct IncludeError {
     pub diagnostic: Diagnostic,
+    /// A file could not be read (missing root, permissions, not a regular
+    /// file, a symlink loop): an I/O error, not an error in the shader.
+    pub io: bool,
+}
+
+impl IncludeError {
+    fn new(diagnostic: Diagnostic) -> Self {
+        IncludeError {
+            diagnostic,
+            io: false,
+        }
+    }
 }
 
 /// Reads `root` and expands its includes, depth first.
 ///
 /// An `#include` line is replaced by the included file's lines. A file that
-/// says `#pragma once` is included only the first time.
+/// says `#pragma once` is included only the first time. Includes in block
+/// comments and in `#if` branches that are surely skipped become blank
+/// lines; an include must resolve inside the root file's folder or one of
+/// the loader's [`SourceLoader::include_roots`].
 pub fn expand(root: &Path, loader: &mut dyn SourceLoader) -> Result<Expanded, IncludeError> {
-    let text = loader.load(root).map_err(|e| IncludeError {
-        diagnostic: Diagnostic::error(
+    let text = loader.load(root).map_err(|e| {
+        let reason = ReadError::of(&e);
+        let at = match reason {
+            Some(ReadError::NotUtf8 { line, column, .. }) => Some((line, column)),
+            _ => None,
+        };
+        let mut d = Diagnostic::error(
             Origin::Include,
             format!("cannot read {}: {e}", root.display()),
-        ),
+        );
+        if let Some((line, column)) = at {
+            d = d.at(Location {
+                file: root.to_path_buf(),
+                line,
+                column,
+            });
+        }
+        IncludeError {
+            diagnostic: d,
+            io: !reason.is_some_and(ReadError::is_content),
+        }
     })?;
     expand_text(root, text, loader)
 }
@@ -143,17 +383,49 @@ pub fn expand_text(
     text: String,
     loader: &mut dyn SourceLoader,
 ) -> Result<Expanded, IncludeError> {
+    let root_key = absolute(root);
+    let mut roots: Vec<PathBuf> = Vec::new();
+    for r in root_key
+        .parent()
+        .map(Path::to_path_buf)
+        .into_iter()
+        .chain(loader.include_roots().iter().map(|r| absolute(r)))
+    {
+        if !roots.contains(&r) {
+            roots.push(r);
+        }
+    }
     let mut state = Expander {
         loader,
         files: vec![SourceFile {
             path: root.to_path_buf(),
-            text,
+            text: clean(text),
         }],
-        once_done: Vec::new(),
+        info: Vec::new(),
+        roots,
+        resolved: HashMap::new(),
         out: String::new(),
         lines: Vec::new(),
         stack: Vec::new(),
+        in_comment: false,
+        conditions: LineConditions::default(),
     };
+    state
+        .info
+        .push(FileInfo::new(root_key, &state.files[0].text));
+    if state.files[0].text.len() as u64 > MAX_FILE_BYTES {
+        return Err(IncludeError::new(
+            Diagnostic::error(
+                Origin::Include,
+                format!("cannot read {}: {}", root.display(), ReadError::TooLarge),
+            )
+            .at(Location {
+                file: root.to_path_buf(),
+                line: 1,
+                column: 1,
+            }),
+        ));
+    }
     state.expand_file(0)?;
     Ok(Expanded {
         files: state.files,
@@ -165,96 +437,138 @@ pub fn expand_text(
 struct Expander<'a> {
     loader: &'a mut dyn SourceLoader,
     files: Vec<SourceFile>,
-    once_done: Vec<PathBuf>,
+    /// `info[i]` is about `files[i]`.
+    info: Vec<FileInfo>,
+    /// Absolute, folded folders an include must lie in.
+    roots: Vec<PathBuf>,
+    /// `(including file, target as written)` → the file it names.
+    resolved: HashMap<(FileId, String), FileId>,
     out: String,
     lines: Vec<LineOrigin>,
     stack: Vec<FileId>,
+    /// A block comment runs on into the next line (across files too: the
+    /// expanded text is what the preprocessor reads).
+    in_comment: bool,
+    conditions: LineConditions,
+}
+
+struct FileInfo {
+    /// The absolute, folded path: what identity (cycles, `#pragma once`, the
+    /// file cache) and the roots compare.
+    key: PathBuf,
+    says_once: bool,
+    /// Said `#pragma once` and was expanded.
+    once_done: bool,
+}
+
+impl FileInfo {
+    fn new(key: PathBuf, text: &str) -> Self {
+        FileInfo {
+            key,
+            says_once: text.lines().any(is_pragma_once),
+            once_done: false,
+        }
+    }
 }
 
 impl Expander<'_> {
     fn expand_file(&mut self, id: FileId) -> Result<(), IncludeError> {
         self.stack.push(id);
-        let text = self.files[id].text.clone();
-        let dir = self.files[id]
-            .path
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_default();
+        // Lent out while it is expanded: a file being expanded is never
+        // expanded again inside itself (that is a cycle, an error).
+        let text = std::mem::take(&mut self.files[id].text);
+        let result = self.expand_lines(id, &text);
+        self.files[id].text = text;
+        self.stack.pop();
+        result
+    }
+
+    fn expand_lines(&mut self, id: FileId, text: &str) -> Result<(), IncludeError> {
         for (index, line) in text.lines().enumerate() {
             let line_no = index as u32 + 1;
             let here = LineOrigin {
                 file: id,
                 line: line_no,
             };
-            let location = |column: u32| Location {
-                file: self.files[id].path.clone(),
-                line: line_no,
-                column,
-            };
-            if is_pragma_once(line) {
+            if self.out.len() > MAX_EXPANDED_BYTES {
+                return Err(IncludeError::new(
+                    Diagnostic::error(
+                        Origin::Include,
+                        format!(
+                            "the expanded source passed {} MiB, the most shadelab expands; \
+                             every #include copies its file, so repeated includes add up",
+                            MAX_EXPANDED_BYTES >> 20
+                        ),
+                    )
+                    .at(self.location(here, 1)),
+                ));
+            }
+            let code = code_of(line, &mut self.in_comment);
+            if is_pragma_once(&code) {
                 // Keep the line (as a blank) so the map stays one line per line.
                 self.push_line("", here);
                 continue;
             }
-            let Some(target) = parse_include(line) else {
+            let Some(target) = parse_include(&code) else {
+                self.conditions.line(&code);
                 self.push_line(line, here);
                 continue;
             };
-            let column = line.find('#').map_or(1, |c| c as u32 + 1);
-            let target = match target {
-                Ok(t) => t,
-                Err(message) => {
-                    return Err(IncludeError {
-                        diagnostic: Diagnostic::error(Origin::Include, message)
-                            .at(location(column))
-                            .with_length(line.trim_end().len() as u32 + 1 - column),
-                    });
-                }
-            };
-            let path = normalize(&dir.join(target));
-            if let Some(pos) = self.stack.iter().position(|&f| self.files[f].path == path) {
-                let chain: Vec<String> = self.stack[pos..]
-                    .iter()
-                    .map(|&f| self.files[f].path.display().to_string())
-                    .chain([path.display().to_string()])
-                    .collect();
-                return Err(IncludeError {
-                    diagnostic: Diagnostic::error(
-                        Origin::Include,
-                        format!("include cycle: {}", chain.join(" -> ")),
-                    )
-                    .at(location(column)),
-                });
-            }
-            if self.once_done.contains(&path) {
+            if self.conditions.skipping() {
                 self.push_line("", here);
                 continue;
             }
-            let included = match self.loader.load(&path) {
+            let column = code.find('#').map_or(1, |c| c as u32 + 1);
+            let target = match target {
                 Ok(t) => t,
-                Err(e) => {
-                    return Err(IncludeError {
-                        diagnostic: Diagnostic::error(
-                            Origin::Include,
-                            format!("cannot include \"{target}\" ({}): {e}", path.display()),
-                        )
-                        .at(location(column)),
-                    });
+                Err(message) => {
+                    return Err(IncludeError::new(
+                        Diagnostic::error(Origin::Include, message)
+                            .at(self.location(here, column))
+                            .with_length(code.trim_end().len() as u32 + 1 - column),
+                    ));
                 }
             };
-            if included.lines().any(is_pragma_once) {
-                self.once_done.push(path.clone());
+            let error = |message: String| {
+                IncludeError::new(
+                    Diagnostic::error(Origin::Include, message).at(self.location(here, column)),
+                )
+            };
+            if self.stack.len() >= MAX_INCLUDE_DEPTH {
+                return Err(error(format!(
+                    "includes nest deeper than {MAX_INCLUDE_DEPTH} files"
+                )));
             }
-            let child = match self.files.iter().position(|f| f.path == path) {
-                Some(existing) => existing,
+            // An include already resolved from this file is not resolved or read again.
+            let child = match self.resolved.get(&(id, target.to_string())) {
+                Some(&child) => child,
                 None => {
-                    self.files.push(SourceFile {
-                        path,
-                        text: included,
-                    });
-                    self.files.len() - 1
+                    let at = self.location(here, column);
+                    let child = self.resolve(id, target, at)?;
+                    self.resolved.insert((id, target.to_string()), child);
+                    child
                 }
             };
+            if let Some(pos) = self.stack.iter().position(|&f| f == child) {
+                let chain: Vec<String> = self.stack[pos..]
+                    .iter()
+                    .chain([&child])
+                    .map(|&f| self.files[f].path.display().to_string())
+                    .collect();
+                return Err(IncludeError::new(
+                    Diagnostic::error(
+                        Origin::Include,
+                        format!("include cycle: {}", chain.join(" -> ")),
+                    )
+                    .at(self.location(here, column)),
+                ));
+            }
+            let info = &mut self.info[child];
+            if info.once_done {
+                self.push_line("", here);
+                continue;
+            }
+            info.once_done = info.says_once;
             let before = self.lines.len();
             self.expand_file(child)?;
             if self.lines.len() == before {
@@ -262,8 +576,93 @@ impl Expander<'_> {
                 self.push_line("", here);
             }
         }
-        self.stack.pop();
         Ok(())
+    }
+
+    fn location(&self, at: LineOrigin, column: u32) -> Location {
+        Location {
+            file: self.files[at.file].path.clone(),
+            line: at.line,
+            column,
+        }
+    }
+
+    /// The file `target` names from file `from`: found among those
+    /// already read, or read now if it lies inside a root.
+    fn resolve(
+        &mut self,
+        from: FileId,
+        target: &str,
+        at: Location,
+    ) -> Result<FileId, IncludeError> {
+        let dir = self.files[from].path.parent().unwrap_or(Path::new(""));
+        let path = normalize(&dir.join(target));
+        let key = absolute(&path);
+        let error = |message: String| {
+            IncludeError::new(Diagnostic::error(Origin::Include, message).at(at.clone()))
+        };
+        if !self.roots.iter().any(|r| key.starts_with(r)) {
+            let roots: Vec<String> = self.roots.iter().map(|r| r.display().to_string()).collect();
+            // Say where a relative path leads; an absolute one says it itself.
+            let leads = if Path::new(target) == key {
+                String::new()
+            } else {
+                format!(" is {},", key.display())
+            };
+            return Err(error(format!(
+                "#include \"{target}\"{leads} outside the include roots ({}); \
+                 allow its folder with --include-root DIR",
+                roots.join(", ")
+            )));
+        }
+        if let Some(existing) = self.info.iter().position(|i| i.key == key) {
+            return Ok(existing);
+        }
+        let text = match self.loader.load(&path) {
+            Ok(t) => clean(t),
+            Err(e) => return Err(self.load_error(&e, target, &path, at)),
+        };
+        if text.len() as u64 > MAX_FILE_BYTES {
+            return Err(error(format!(
+                "cannot include \"{target}\" ({}): {}",
+                path.display(),
+                ReadError::TooLarge
+            )));
+        }
+        self.info.push(FileInfo::new(key, &text));
+        self.files.push(SourceFile { path, text });
+        Ok(self.files.len() - 1)
+    }
+
+    fn load_error(
+        &self,
+        e: &std::io::Error,
+        target: &str,
+        path: &Path,
+        at: Location,
+    ) -> IncludeError {
+        let reason = ReadError::of(e);
+        let (message, at) = match reason {
+            // Point at the bad byte itself.
+            Some(r @ ReadError::NotUtf8 { line, column, .. }) => (
+                format!("{r} (included by {at})"),
+                Location {
+                    file: path.to_path_buf(),
+                    line,
+                    column,
+                },
+            ),
+            _ => (
+                format!("cannot include \"{target}\" ({}): {e}", path.display()),
+                at,
+            ),
+        };
+        IncludeError {
+            diagnostic: Diagnostic::error(Origin::Include, message).at(at),
+            // A missing include is a mistake in the shader, not an I/O failure.
+            io: !reason.is_some_and(ReadError::is_content)
+                && e.kind() != std::io::ErrorKind::NotFound,
+        }
     }
 
     fn push_line(&mut self, line: &str, origin: LineOrigin) {
@@ -271,6 +670,45 @@ impl Expander<'_> {
         self.out.push('\n');
         self.lines.push(origin);
     }
+}
+
+/// `line` with its comments blanked (byte columns kept), carrying whether a
+/// block comment runs on past it. Inside a directive's quotes nothing is a comment.
+fn code_of<'l>(line: &'l str, in_comment: &mut bool) -> Cow<'l, str> {
+    if !*in_comment && !line.contains('/') {
+        return Cow::Borrowed(line);
+    }
+    let bytes = line.as_bytes();
+    let mut out = String::with_capacity(line.len());
+    let mut quoted = false;
+    let mut chars = line.char_indices();
+    while let Some((i, c)) = chars.next() {
+        let next = bytes.get(i + 1).copied();
+        if *in_comment {
+            if c == '*' && next == Some(b'/') {
+                chars.next();
+                *in_comment = false;
+                out.push_str("  ");
+            } else {
+                out.extend(std::iter::repeat_n(' ', c.len_utf8()));
+            }
+        } else if quoted {
+            quoted = c != '"';
+            out.push(c);
+        } else if c == '"' && out.trim_start().starts_with('#') {
+            quoted = true;
+            out.push(c);
+        } else if c == '/' && next == Some(b'*') {
+            chars.next();
+            *in_comment = true;
+            out.push_str("  ");
+        } else if c == '/' && next == Some(b'/') {
+            break;
+        } else {
+            out.push(c);
+        }
+    }
+    Cow::Owned(out)
 }
 
 fn directive(line: &str) -> Option<(&str, &str)> {
@@ -285,14 +723,13 @@ fn is_pragma_once(line: &str) -> bool {
     matches!(directive(line), Some(("pragma", arg)) if arg == "once")
 }
 
-/// `Some(Ok(path))` for a well-formed include, `Some(Err(message))` for a broken one.
+/// `Some(Ok(path))` for a well-formed include, `Some(Err(message))` for a
+/// broken one. `line` has its comments blanked.
 fn parse_include(line: &str) -> Option<Result<&str, String>> {
     let (name, arg) = directive(line)?;
     if name != "include" {
         return None;
     }
-    // Drop a trailing line comment.
-    let arg = arg.split("//").next().unwrap_or("").trim();
     let quoted = arg
         .strip_prefix('"')
         .and_then(|a| a.strip_suffix('"'))
@@ -306,22 +743,30 @@ fn parse_include(line: &str) -> Option<Result<&str, String>> {
     })
 }
 
-/// Folds `.` and `..` without touching the file system, so that two spellings
-/// of the same include compare equal (cycles, `#pragma once`).
+/// Folds `.` and `..` without touching the file system, so that two
+/// spellings of the same include compare equal. A `..` that climbs past the
+/// start of a relative path is kept (`../x`); past `/` it stays at `/`.
 fn normalize(path: &Path) -> PathBuf {
     let mut out = PathBuf::new();
     for part in path.components() {
         match part {
-            std::path::Component::CurDir => {}
-            std::path::Component::ParentDir => {
-                if !out.pop() {
-                    out.push("..");
+            Component::CurDir => {}
+            Component::ParentDir => match out.components().next_back() {
+                Some(Component::Normal(_)) => {
+                    out.pop();
                 }
-            }
+                Some(Component::RootDir | Component::Prefix(_)) => {}
+                _ => out.push(".."),
+            },
             other => out.push(other.as_os_str()),
         }
     }
     out
+}
+
+/// `path` made absolute against the current folder, then folded.
+fn absolute(path: &Path) -> PathBuf {
+    normalize(&std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()))
 }
 
 #[cfg(test)]
@@ -396,5 +841,245 @@ mod tests {
         let mut loader = MemoryLoader::default().with("a.frag", "#include nope\n");
         let err = expand(Path::new("a.frag"), &mut loader).unwrap_err();
         assert!(err.diagnostic.message.contains("malformed #include"));
+    }
+
+    #[test]
+    fn normalize_folds_lexically_and_keeps_a_leading_climb() {
+        let n = |p: &str| normalize(Path::new(p));
+        assert_eq!(n("./a/./b"), Path::new("a/b"));
+        assert_eq!(n("a/../../b"), Path::new("../b"));
+        assert_eq!(n("../x/../../y"), Path::new("../../y"));
+        assert_eq!(
+            n("../../inc/../absinc.glsl"),
+            Path::new("../../absinc.glsl")
+        );
+        assert_eq!(n("/../../etc/passwd"), Path::new("/etc/passwd"));
+        assert_eq!(
+            n("s/../../../../etc/passwd"),
+            Path::new("../../../etc/passwd")
+        );
+    }
+
+    #[test]
+    fn includes_resolve_from_a_relative_including_file() {
+        let mut memory = MemoryLoader::default()
+            .with("../dotdot.frag", "#include \"../absinc.glsl\"\n")
+            .with("../../absinc.glsl", "float absinc;\n")
+            .with("absinc.glsl", "float decoy;\n");
+        let roots = [PathBuf::from("../..")];
+        let mut loader = Rooted {
+            loader: &mut memory,
+            roots: &roots,
+        };
+        let e = expand(Path::new("../dotdot.frag"), &mut loader).unwrap();
+        assert_eq!(e.text, "float absinc;\n");
+        assert_eq!(e.files[1].path, Path::new("../../absinc.glsl"));
+    }
+
+    #[test]
+    fn includes_outside_the_roots_are_refused() {
+        for target in [
+            "../../../../../../etc/passwd",
+            "/etc/shadow",
+            "../sibling/x.glsl",
+        ] {
+            let mut loader = MemoryLoader::default()
+                .with(
+                    "/w/s/a.frag",
+                    format!("#version 330\n  #include \"{target}\"\n"),
+                )
+                .with("/etc/passwd", "root:x:0:0")
+                .with("/etc/shadow", "root:secret")
+                .with("/w/sibling/x.glsl", "float x;\n");
+            let err = expand(Path::new("/w/s/a.frag"), &mut loader).unwrap_err();
+            let d = &err.diagnostic;
+            assert_eq!(
+                (d.line(), d.location.as_ref().unwrap().column),
+                (Some(2), 3)
+            );
+            assert!(
+                d.message.contains("outside the include roots (/w/s)"),
+                "{}",
+                d.message
+            );
+            assert!(d.message.contains("--include-root"), "{}", d.message);
+            assert!(!err.io);
+        }
+        // A root of the loader's lets the sibling in.
+        let mut memory = MemoryLoader::default()
+            .with("/w/s/a.frag", "#include \"../sibling/x.glsl\"\n")
+            .with("/w/sibling/x.glsl", "float x;\n");
+        let roots = [PathBuf::from("/w/sibling")];
+        let mut loader = Rooted {
+            loader: &mut memory,
+            roots: &roots,
+        };
+        assert_eq!(
+            expand(Path::new("/w/s/a.frag"), &mut loader).unwrap().text,
+            "float x;\n"
+        );
+    }
+
+    /// The expanded text of `root` (at /t/a.frag) with `b.glsl` = `float b;`.
+    fn expanded(root: &str) -> String {
+        let mut loader = MemoryLoader::default()
+            .with("/t/a.frag", root)
+            .with("/t/b.glsl", "float b;\n");
+        let e = expand(Path::new("/t/a.frag"), &mut loader).unwrap();
+        // One expanded line per user line: skipped includes are blanks.
+        assert_eq!(e.map.line_count(), root.lines().count(), "{root}");
+        e.text
+    }
+
+    #[test]
+    fn includes_in_comments_and_dead_branches_are_blank_lines() {
+        // Comment lines stay as they are; only the include is not read.
+        assert_eq!(
+            expanded("/* x\n#include \"nope\"\n*/\n"),
+            "/* x\n#include \"nope\"\n*/\n"
+        );
+        assert_eq!(
+            expanded("/* one line */ #include \"b.glsl\"\n"),
+            "float b;\n"
+        );
+        assert_eq!(expanded("// #include \"nope\"\n"), "// #include \"nope\"\n");
+        assert_eq!(
+            expanded("#if 0\n#include \"nope\"\n#else\n#include \"b.glsl\"\n#endif\n"),
+            "#if 0\n\n#else\nfloat b;\n#endif\n"
+        );
+        assert_eq!(
+            expanded(
+                "#define X 2\n#if X > 1 && defined(X)\n#include \"b.glsl\"\n#elif 1\n#include \"nope\"\n#endif\n"
+            ),
+            "#define X 2\n#if X > 1 && defined(X)\nfloat b;\n#elif 1\n\n#endif\n"
+        );
+        assert_eq!(
+            expanded("#ifdef Y\n#if 1\n#include \"nope\"\n#endif\n#endif\n"),
+            "#ifdef Y\n#if 1\n\n#endif\n#endif\n"
+        );
+        assert_eq!(
+            expanded("#define Z\n#undef Z\n#ifndef Z\n#include \"b.glsl\"\n#endif\n"),
+            "#define Z\n#undef Z\n#ifndef Z\nfloat b;\n#endif\n"
+        );
+        // A continued directive is one directive.
+        assert_eq!(
+            expanded("#if 1 && \\\n    0\n#include \"nope\"\n#endif\n"),
+            "#if 1 && \\\n    0\n\n#endif\n"
+        );
+        // A path may hold what looks like a comment.
+        let mut loader = MemoryLoader::default()
+            .with("/t/a.frag", "#include \"x/*y.glsl\" /* c */\n")
+            .with("/t/x/*y.glsl", "float y;\n");
+        assert_eq!(
+            expand(Path::new("/t/a.frag"), &mut loader).unwrap().text,
+            "float y;\n"
+        );
+    }
+
+    #[test]
+    fn what_cannot_be_decided_yet_is_included() {
+        // Predefined by the version or the driver: unknown until then.
+        for condition in [
+            "#if __VERSION__ >= 330",
+            "#ifdef GL_ARB_explicit_attrib_location",
+            "#ifndef GL_core_profile",
+            "#if defined(GL_ES) || 0",
+            "#if UNDEFINED_NAME",
+        ] {
+            let text = format!("{condition}\n#include \"b.glsl\"\n#endif\n");
+            assert!(expanded(&text).contains("float b;"), "{condition}");
+        }
+        // A define under an unknown condition makes every later one unknown.
+        let text =
+            "#if __VERSION__ > 100\n#define A\n#endif\n#ifndef A\n#include \"b.glsl\"\n#endif\n";
+        assert!(expanded(text).contains("float b;"));
+        // An unknown level's #else is unknown too; a known one inside it still counts.
+        let text =
+            "#ifdef GL_ES\n#else\n#if 0\n#include \"nope\"\n#endif\n#include \"b.glsl\"\n#endif\n";
+        assert_eq!(
+            expanded(text),
+            "#ifdef GL_ES\n#else\n#if 0\n\n#endif\nfloat b;\n#endif\n"
+        );
+    }
+
+    #[test]
+    fn a_bom_is_dropped_and_lone_crs_end_lines() {
+        let mut loader = MemoryLoader::default()
+            .with(
+                "/t/a.frag",
+                "\u{feff}#version 330\r#include \"b.glsl\"\rvoid main(){}\r",
+            )
+            .with("/t/b.glsl", "\u{feff}float b;\r\nfloat c;\r\n");
+        let e = expand(Path::new("/t/a.frag"), &mut loader).unwrap();
+        assert_eq!(e.text, "#version 330\nfloat b;\nfloat c;\nvoid main(){}\n");
+        assert_eq!(
+            e.files[0].text,
+            "#version 330\n#include \"b.glsl\"\nvoid main(){}\n"
+        );
+        assert_eq!(e.locate(4, 1).unwrap().line, 3);
+    }
+
+    #[test]
+    fn an_include_bomb_stops_at_the_expanded_limit() {
+        let mut loader = MemoryLoader::default().with("/t/a.frag", "#include \"l0\"\n");
+        for k in 0..25 {
+            loader = loader.with(
+                format!("/t/l{k}"),
+                format!("#include \"l{}\"\n", k + 1).repeat(2),
+            );
+        }
+        loader = loader.with("/t/l25", "float leaf;\n");
+        let start = std::time::Instant::now();
+        let err = expand(Path::new("/t/a.frag"), &mut loader).unwrap_err();
+        assert!(
+            err.diagnostic.message.contains("passed 4 MiB"),
+            "{}",
+            err.diagnostic.message
+        );
+        assert!(start.elapsed() < std::time::Duration::from_secs(5));
+    }
+
+    #[test]
+    fn deep_chains_and_big_files_are_refused() {
+        let mut loader = MemoryLoader::default().with("/t/a.frag", "#include \"c0\"\n");
+        for k in 0..200 {
+            loader = loader.with(format!("/t/c{k}"), format!("#include \"c{}\"\n", k + 1));
+        }
+        let err = expand(Path::new("/t/a.frag"), &mut loader).unwrap_err();
+        assert!(
+            err.diagnostic.message.contains("deeper than 64"),
+            "{}",
+            err.diagnostic.message
+        );
+        let big = "x".repeat(MAX_FILE_BYTES as usize + 1);
+        let mut loader = MemoryLoader::default()
+            .with("/t/a.frag", "#include \"big\"\n")
+            .with("/t/big", big.clone());
+        let err = expand(Path::new("/t/a.frag"), &mut loader).unwrap_err();
+        assert!(err.diagnostic.message.contains("larger than 1 MiB"));
+        let err = expand_text(Path::new("/t/a.frag"), big, &mut loader).unwrap_err();
+        assert!(err.diagnostic.message.contains("larger than 1 MiB"));
+    }
+
+    #[test]
+    fn bad_utf8_is_placed_at_its_byte() {
+        let err = decode(b"ab\ncd\r\nx\xff".to_vec()).unwrap_err();
+        assert_eq!(
+            ReadError::of(&err),
+            Some(ReadError::NotUtf8 {
+                line: 3,
+                column: 2,
+                byte: 0xff
+            })
+        );
+        let err = decode(b"a\rb\xc3".to_vec()).unwrap_err();
+        assert!(matches!(
+            ReadError::of(&err),
+            Some(ReadError::NotUtf8 {
+                line: 2,
+                column: 2,
+                ..
+            })
+        ));
     }
 }

@@ -29,7 +29,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::diag::Diagnostic;
-use crate::glsl::source::SourceLoader;
+use crate::glsl::source::{self, Rooted, SourceLoader};
 use crate::preset::{PassKind, Preset};
 use crate::render::Renderer;
 use crate::render::program::{self, Prepared, ProgramError};
@@ -232,6 +232,8 @@ pub struct ProgramSpec {
     pub fragment: PathBuf,
     /// Shaders and includes it was built from.
     pub files: Vec<PathBuf>,
+    /// Folders its includes may come from besides each shader's own.
+    pub include_roots: Vec<PathBuf>,
 }
 
 /// Watches a renderer's files and turns saves into programs. Owned by the
@@ -271,6 +273,7 @@ impl ReloadPipeline {
                 vertex: vertex.to_path_buf(),
                 fragment: fragment.to_path_buf(),
                 files: p.files.clone(),
+                include_roots: preset.include_roots(),
             });
             status.push(PassStatus {
                 kind,
@@ -517,6 +520,7 @@ struct Entry {
     fragment: PathBuf,
     /// Canonical.
     files: HashSet<PathBuf>,
+    include_roots: Vec<PathBuf>,
 }
 
 struct Worker {
@@ -555,9 +559,8 @@ impl SourceLoader for CacheLoader<'_> {
         let cached = self.cache.get(&c).cloned();
         self.requested.insert(c);
         match cached {
-            Some(bytes) => String::from_utf8(bytes.to_vec())
-                .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e)),
-            None => std::fs::read_to_string(path),
+            Some(bytes) => source::decode(bytes.to_vec()),
+            None => source::read_source(path),
         }
     }
 }
@@ -575,6 +578,7 @@ impl Worker {
                 vertex: p.vertex,
                 fragment: p.fragment,
                 files,
+                include_roots: p.include_roots,
             });
         }
         for (path, kind) in resources {
@@ -636,7 +640,14 @@ impl Worker {
                 canon: &mut self.canon,
                 requested: HashSet::new(),
             };
-            let outcome = program::prepare(&entry.vertex, &entry.fragment, &mut loader);
+            let outcome = program::prepare(
+                &entry.vertex,
+                &entry.fragment,
+                &mut Rooted {
+                    loader: &mut loader,
+                    roots: &entry.include_roots,
+                },
+            );
             let prepare_end = Instant::now();
             let requested = loader.requested;
             bump(&self.counters.prepares);

@@ -793,7 +793,7 @@ impl Running {
         std::thread::spawn(move || {
             let texts = files
                 .into_iter()
-                .filter_map(|f| std::fs::read_to_string(&f).ok().map(|t| (f, t)))
+                .filter_map(|f| crate::glsl::source::read_source(&f).ok().map(|t| (f, t)))
                 .collect();
             let _ = sender.send(Job::Sources(texts));
             let _ = proxy.send_event(Wake::Job);
@@ -805,9 +805,11 @@ impl Running {
     fn open_preset_file(&mut self, path: PathBuf) {
         let sender = self.jobs.0.clone();
         let proxy = self.proxy.clone();
+        let include_roots = self.preset.extra_include_roots.clone();
         std::thread::spawn(move || {
             match Preset::load(&path) {
-                Ok(preset) => {
+                Ok(mut preset) => {
+                    preset.extra_include_roots = include_roots;
                     let loaded = crate::render::assemble::load_scene(&preset);
                     let _ = sender.send(Job::Scene {
                         preset: Box::new(preset),

@@ -56,6 +56,9 @@ pub struct Preset {
     /// Defaults for the programs' uniforms, by uniform name.
     pub uniforms: Uniforms,
     pub shadow: Shadow,
+    /// More folders shaders' `#include`s may come from (`--include-root`),
+    /// besides [`Preset::include_roots`]' own.
+    pub extra_include_roots: Vec<PathBuf>,
     /// The file name used in messages.
     display_file: PathBuf,
     refs: Vec<FileRef>,
@@ -151,6 +154,7 @@ impl Preset {
             grid: b.grid,
             uniforms: b.uniforms,
             shadow: b.shadow,
+            extra_include_roots: Vec::new(),
             display_file: file.to_path_buf(),
             refs: b.refs,
         })
@@ -190,6 +194,14 @@ impl Preset {
             }
         }
         out
+    }
+
+    /// The folders shaders' `#include`s may come from besides each shader's
+    /// own: the preset's folder, its `shader_dir`, and the extra roots.
+    pub fn include_roots(&self) -> Vec<PathBuf> {
+        let mut roots = vec![self.base_dir.clone(), self.shader_dir.clone()];
+        roots.extend(self.extra_include_roots.iter().cloned());
+        roots
     }
 
     /// The material an object is drawn with ([`Material::DEFAULT`] when it

@@ -19,7 +19,7 @@ use crate::gl::{
     Face, Framebuffer, GlError, StateCache, Texture, TextureData, TextureFormat, TextureOptions,
     VertexArray, Wrap,
 };
-use crate::glsl::source::SourceLoader;
+use crate::glsl::source::{Rooted, SourceLoader};
 use crate::preset::{EnvironmentSource, PassKind, Preset};
 use crate::scene::bounds::Aabb;
 use crate::scene::camera::OrbitCamera;
@@ -206,9 +206,14 @@ impl Renderer {
                 .entry(name.into())
                 .or_insert(vec![value]);
         }
+        let roots = preset.include_roots();
+        let mut loader = Rooted {
+            loader,
+            roots: &roots,
+        };
         for pass in &preset.passes {
             let built =
-                program::build(gl, &pass.vertex, &pass.fragment, loader).map_err(|error| {
+                program::build(gl, &pass.vertex, &pass.fragment, &mut loader).map_err(|error| {
                     RenderError::Program {
                         pass: pass.kind.as_str(),
                         error,
