@@ -27,6 +27,15 @@ impl Run {
     }
 }
 
+/// The run exited with `code` and said each of `needles` (on stdout or stderr).
+fn expect(run: &Run, code: i32, needles: &[&str]) {
+    let all = run.all();
+    assert_eq!(run.code, code, "{all}");
+    for needle in needles {
+        assert!(all.contains(needle), "no {needle:?} in:\n{all}");
+    }
+}
+
 /// Runs `shadelab ARGS` in `cwd`, killed (and the test failed) after [`WATCHDOG`].
 fn shadelab(cwd: &Path, args: &[&str]) -> Run {
     let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
@@ -132,21 +141,13 @@ fn absolute_includes_are_refused_at_the_include_line() {
 fn devices_are_refused_even_where_the_folder_is_allowed() {
     let dir = folder(&[("a.frag", &frag_with("#include \"/dev/zero\""))]);
     let run = check(dir.path(), &["--include-root", "/dev", "a.frag"]);
-    assert_eq!(run.code, 2, "{}", run.all());
-    assert!(
-        run.stdout
-            .contains("not a regular file (a character device)"),
-        "{}",
-        run.all()
-    );
+    expect(&run, 2, &["not a regular file (a character device)"]);
     // A link inside the folder to a device is no way round it.
     for device in ["/dev/zero", "/dev/urandom"] {
         let dir = folder(&[("a.frag", &frag_with("#include \"dev.glsl\""))]);
         symlink(device, &dir.path().join("dev.glsl"));
         let run = check(dir.path(), &["a.frag"]);
-        assert_eq!(run.code, 2, "{device}: {}", run.all());
-        assert!(run.stdout.contains("a.frag:2:1"), "{}", run.all());
-        assert!(run.stdout.contains("a character device"), "{}", run.all());
+        expect(&run, 2, &["a.frag:2:1", "a character device"]);
     }
 }
 
@@ -156,30 +157,17 @@ fn fifos_are_refused_instead_of_blocking() {
     let dir = folder(&[("a.frag", &frag_with("#include \"pipe.glsl\""))]);
     mkfifo(&dir.path().join("pipe.glsl"));
     let run = check(dir.path(), &["a.frag"]);
-    assert_eq!(run.code, 2, "{}", run.all());
-    assert!(run.stdout.contains("a.frag:2:1"), "{}", run.all());
-    assert!(
-        run.stdout.contains("not a regular file (a FIFO)"),
-        "{}",
-        run.all()
-    );
+    expect(&run, 2, &["a.frag:2:1", "not a regular file (a FIFO)"]);
 
     // Named like a shader in a checked folder: the other files are still judged.
     let dir = folder(&[("good.frag", &frag_with(""))]);
     mkfifo(&dir.path().join("x.frag"));
     let run = check(dir.path(), &["."]);
-    assert_eq!(run.code, 2, "{}", run.all());
-    assert!(run.stdout.contains("a FIFO"), "{}", run.all());
-    assert!(run.stdout.contains("good.frag: ok"), "{}", run.all());
+    expect(&run, 2, &["a FIFO", "good.frag: ok"]);
 
     // Given by name.
     let run = check(dir.path(), &["x.frag"]);
-    assert_eq!(run.code, 2, "{}", run.all());
-    assert!(
-        run.stderr.contains("x.frag: not a regular file (a FIFO)"),
-        "{}",
-        run.all()
-    );
+    expect(&run, 2, &["x.frag: not a regular file (a FIFO)"]);
 }
 
 #[test]
@@ -199,12 +187,7 @@ fn an_include_bomb_ends_at_the_size_limit() {
     let dir = folder(&refs);
     let start = Instant::now();
     let run = check(dir.path(), &["a.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(
-        run.stdout.contains("the expanded source passed 4 MiB"),
-        "{}",
-        run.all()
-    );
+    expect(&run, 1, &["the expanded source passed 4 MiB"]);
     assert!(
         start.elapsed() < Duration::from_secs(10),
         "{:?}",
@@ -221,12 +204,9 @@ fn a_file_over_the_size_limit_is_refused() {
         ("b.frag", big.as_bytes()),
     ]);
     let run = check(dir.path(), &["a.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(run.stdout.contains("a.frag:2:1"), "{}", run.all());
-    assert!(run.stdout.contains("larger than 1 MiB"), "{}", run.all());
+    expect(&run, 1, &["a.frag:2:1", "larger than 1 MiB"]);
     let run = check(dir.path(), &["b.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(run.stdout.contains("larger than 1 MiB"), "{}", run.all());
+    expect(&run, 1, &["larger than 1 MiB"]);
 }
 
 #[test]
@@ -243,18 +223,12 @@ fn dot_dot_climbs_from_the_including_file_not_from_the_current_folder() {
     ]);
     let sub = dir.path().join("A/inc/sub");
     let run = check(&sub, &["--include-root", "../..", "../dotdot.frag"]);
-    assert_eq!(run.code, 0, "{}", run.all());
-    assert!(run.stdout.contains("../dotdot.frag: ok"), "{}", run.all());
+    expect(&run, 0, &["../dotdot.frag: ok"]);
     // Without the root, A/absinc.glsl is outside the checked file's folder.
     let run = check(&sub, &["../dotdot.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
     let a = dir.path().join("A").canonicalize().unwrap();
-    assert!(
-        run.stdout
-            .contains(&format!("is {}, outside", a.join("absinc.glsl").display())),
-        "{}",
-        run.all()
-    );
+    let leads = format!("is {}, outside", a.join("absinc.glsl").display());
+    expect(&run, 1, &[&leads]);
 }
 
 #[test]
@@ -264,13 +238,7 @@ fn climbing_out_of_the_root_is_refused_not_folded_away() {
         &frag_with("#include \"../../../../../../etc/passwd\""),
     )]);
     let run = check(dir.path(), &["a.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(
-        run.stdout
-            .contains("is /etc/passwd, outside the include roots"),
-        "{}",
-        run.all()
-    );
+    expect(&run, 1, &["is /etc/passwd, outside the include roots"]);
     assert!(!run.all().contains("root:"), "{}", run.all());
 }
 
@@ -284,15 +252,15 @@ fn a_folder_given_to_check_is_a_root_for_the_files_under_it() {
         ("shaders/common.glsl", b"const vec4 common_ = vec4(1.0);\n"),
     ]);
     let run = check(dir.path(), &["shaders"]);
-    assert_eq!(run.code, 0, "{}", run.all());
+    expect(&run, 0, &[]);
     // The file alone has only its own folder.
     let run = check(dir.path(), &["shaders/sub/a.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
+    expect(&run, 1, &[]);
     let run = check(
         dir.path(),
         &["--include-root", "shaders", "shaders/sub/a.frag"],
     );
-    assert_eq!(run.code, 0, "{}", run.all());
+    expect(&run, 0, &[]);
 }
 
 #[test]
@@ -323,7 +291,7 @@ void main() { o = vec4(a); }
         ("a.glsl", b"const float a = 1.0;\n"),
     ]);
     let run = check(dir.path(), &["s.frag"]);
-    assert_eq!(run.code, 0, "{}", run.all());
+    expect(&run, 0, &[]);
 
     // What cannot be decided before the version is known is still read.
     let dir = folder(&[(
@@ -331,9 +299,7 @@ void main() { o = vec4(a); }
         &frag_with("#if __VERSION__ >= 330\n#include \"missing.glsl\"\n#endif"),
     )]);
     let run = check(dir.path(), &["s.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(run.stdout.contains("s.frag:3:1"), "{}", run.all());
-    assert!(run.stdout.contains("missing.glsl"), "{}", run.all());
+    expect(&run, 1, &["s.frag:3:1", "missing.glsl"]);
 }
 
 #[test]
@@ -341,8 +307,7 @@ fn a_skipped_include_keeps_later_lines_in_place() {
     let text = "#version 330 core\n#if 0\n#include \"gone.glsl\"\n#endif\nout vec4 o;\nvoid main() { o = vec4(undefined_name); }\n";
     let dir = folder(&[("s.frag", text.as_bytes())]);
     let run = check(dir.path(), &["--format", "gcc", "s.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(run.stdout.contains("s.frag:6:"), "{}", run.all());
+    expect(&run, 1, &["s.frag:6:"]);
     assert!(!run.stdout.contains("gone.glsl"), "{}", run.all());
 }
 
@@ -354,12 +319,12 @@ fn a_bom_is_accepted() {
     inc.extend(b"const float k = 1.0;\n");
     let dir = folder(&[("bom.frag", &text), ("inc.glsl", &inc)]);
     let run = check(dir.path(), &["bom.frag"]);
-    assert_eq!(run.code, 0, "{}", run.all());
+    expect(&run, 0, &[]);
     // Columns count from after the BOM, as the editor shows them.
     let text = b"\xEF\xBB\xBFmissing version;\n";
     let dir = folder(&[("bom.frag", text)]);
     let run = check(dir.path(), &["--format", "gcc", "bom.frag"]);
-    assert!(run.stdout.contains("bom.frag:1:1:"), "{}", run.all());
+    expect(&run, 1, &["bom.frag:1:1:"]);
 }
 
 #[test]
@@ -371,25 +336,19 @@ fn bytes_that_are_not_utf8_are_named_by_line_and_column() {
         ("latin1.glsl", b"float x;\nfloat \xFFy;\n"),
     ]);
     let run = check(dir.path(), &["--format", "gcc", "latin1.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(
-        run.stdout
-            .contains("latin1.frag:3:7: error: cannot read latin1.frag: not UTF-8 (byte 0xe9)"),
-        "{}",
-        run.all()
+    expect(
+        &run,
+        1,
+        &["latin1.frag:3:7: error: cannot read latin1.frag: not UTF-8 (byte 0xe9)"],
     );
     let run = check(dir.path(), &["--format", "gcc", "a.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(
-        run.stdout
-            .contains("latin1.glsl:2:7: error: not UTF-8 (byte 0xff)"),
-        "{}",
-        run.all()
-    );
-    assert!(
-        run.stdout.contains("included by a.frag:2:1"),
-        "{}",
-        run.all()
+    expect(
+        &run,
+        1,
+        &[
+            "latin1.glsl:2:7: error: not UTF-8 (byte 0xff)",
+            "included by a.frag:2:1",
+        ],
     );
 }
 
@@ -401,10 +360,9 @@ fn cr_line_ends_are_lines() {
     let broken = "#version 330 core\rout vec4 o;\rvoid main() { o = vec4(nope); }\r";
     let dir = folder(&[("cr.frag", ok.as_bytes()), ("bad.frag", broken.as_bytes())]);
     let run = check(dir.path(), &["cr.frag"]);
-    assert_eq!(run.code, 0, "{}", run.all());
+    expect(&run, 0, &[]);
     let run = check(dir.path(), &["--format", "gcc", "bad.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(run.stdout.contains("bad.frag:3:"), "{}", run.all());
+    expect(&run, 1, &["bad.frag:3:"]);
     assert!(!run.stdout.contains("entry point"), "{}", run.all());
 }
 
@@ -414,7 +372,7 @@ fn glsl_es_is_named() {
         "#version 300 es\nprecision mediump float;\nout vec4 o;\nvoid main() { o = vec4(1.0); }\n";
     let dir = folder(&[("es.frag", text.as_bytes())]);
     let run = check(dir.path(), &["--format", "gcc", "es.frag"]);
-    assert_eq!(run.code, 1, "{}", run.all());
+    expect(&run, 1, &[]);
     let first = run.stdout.lines().next().unwrap_or_default();
     assert!(first.contains("es.frag:1:1"), "{}", run.all());
     assert!(first.contains("GLSL ES"), "{}", run.all());
@@ -428,16 +386,9 @@ fn a_symlink_loop_is_called_one() {
     symlink("loop2.frag", &dir.path().join("loop1.frag"));
     symlink("loop1.frag", &dir.path().join("loop2.frag"));
     let run = check(dir.path(), &["a.frag"]);
-    assert_eq!(run.code, 2, "{}", run.all());
-    assert!(run.stdout.contains("a.frag:2:1"), "{}", run.all());
-    assert!(run.stdout.contains("symlink loop"), "{}", run.all());
+    expect(&run, 2, &["a.frag:2:1", "symlink loop"]);
     let run = check(dir.path(), &["loop1.frag"]);
-    assert_eq!(run.code, 2, "{}", run.all());
-    assert!(
-        run.stderr.contains("loop1.frag: a symlink loop"),
-        "{}",
-        run.all()
-    );
+    expect(&run, 2, &["loop1.frag: a symlink loop"]);
 }
 
 #[test]
@@ -452,9 +403,7 @@ fn an_unreadable_file_is_an_io_error() {
         return;
     }
     let run = check(dir.path(), &["."]);
-    assert_eq!(run.code, 2, "{}", run.all());
-    assert!(run.stdout.contains("cannot read"), "{}", run.all());
-    assert!(run.stdout.contains("ok.frag: ok"), "{}", run.all());
+    expect(&run, 2, &["cannot read", "ok.frag: ok"]);
 }
 
 /// A preset in a temporary folder whose fragment shader includes `include`.
@@ -488,12 +437,7 @@ fn render_takes_include_root() {
     let mut plain = args.to_vec();
     plain.push(out.to_str().unwrap());
     let run = shadelab(dir.path(), &plain);
-    assert_eq!(run.code, 1, "{}", run.all());
-    assert!(
-        run.stderr.contains("outside the include roots"),
-        "{}",
-        run.all()
-    );
+    expect(&run, 1, &["outside the include roots"]);
     assert!(!out.exists());
     let mut allowed = plain.clone();
     allowed.extend(["--include-root", "lib"]);
@@ -502,6 +446,6 @@ fn render_takes_include_root() {
         eprintln!("skipped the render half: no headless GL ({})", run.stderr);
         return;
     }
-    assert_eq!(run.code, 0, "{}", run.all());
+    expect(&run, 0, &[]);
     assert!(out.exists());
 }
