@@ -271,9 +271,14 @@ fn special_kind(_: std::fs::FileType) -> &'static str {
 /// Reads a source file from disk: a regular file of at most
 /// [`MAX_FILE_BYTES`], in UTF-8.
 pub fn read_source(path: &Path) -> std::io::Result<String> {
+    decode(read_regular(path, MAX_FILE_BYTES)?)
+}
+
+/// The bytes of a regular file of at most `limit` bytes ([`ReadError::TooLarge`] past it).
+pub fn read_regular(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
     use std::io::Read;
     let meta = source_metadata(path)?;
-    if meta.len() > MAX_FILE_BYTES {
+    if meta.len() > limit {
         return Err(ReadError::TooLarge.into_io());
     }
     let file = std::fs::File::open(path)?;
@@ -281,11 +286,11 @@ pub fn read_source(path: &Path) -> std::io::Result<String> {
     // never read past the limit, whatever it grew to.
     regular(&file.metadata()?)?;
     let mut bytes = Vec::with_capacity(meta.len() as usize);
-    file.take(MAX_FILE_BYTES + 1).read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
+    file.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
         return Err(ReadError::TooLarge.into_io());
     }
-    decode(bytes)
+    Ok(bytes)
 }
 
 /// UTF-8 bytes as text; otherwise an error naming the first bad byte's line
@@ -1081,5 +1086,30 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn only_bounded_regular_files_are_read() {
+        let err = read_source(Path::new("/dev/zero")).unwrap_err();
+        assert_eq!(
+            ReadError::of(&err),
+            Some(ReadError::NotRegular("a character device"))
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let err = read_source(dir.path()).unwrap_err();
+        assert_eq!(ReadError::of(&err), Some(ReadError::NotRegular("a folder")));
+        let big = dir.path().join("big.glsl");
+        std::fs::write(&big, vec![b' '; MAX_FILE_BYTES as usize + 1]).unwrap();
+        let err = read_source(&big).unwrap_err();
+        assert_eq!(ReadError::of(&err), Some(ReadError::TooLarge));
+        assert_eq!(
+            read_regular(&big, MAX_FILE_BYTES + 1).unwrap().len() as u64,
+            MAX_FILE_BYTES + 1
+        );
+        let looped = dir.path().join("loop.glsl");
+        std::os::unix::fs::symlink(&looped, &looped).unwrap();
+        let err = read_source(&looped).unwrap_err();
+        assert_eq!(ReadError::of(&err), Some(ReadError::SymlinkLoop));
     }
 }

@@ -35,6 +35,16 @@ use std::time::{Duration, Instant};
 use notify::event::{AccessKind, AccessMode, ModifyKind, RenameMode};
 use notify::{Config, Event, EventKind, EventKindMask, RecommendedWatcher, RecursiveMode};
 
+/// The most the watcher reads of one file (shaders, presets, models, textures).
+const MAX_WATCHED_BYTES: u64 = 1 << 30;
+
+/// A watched file's bytes. Regular files only and bounded: a watched path
+/// may become a FIFO or a link to a device, which must not block or grow
+/// the watcher.
+fn read_watched(path: &Path) -> std::io::Result<Vec<u8>> {
+    crate::glsl::source::read_regular(path, MAX_WATCHED_BYTES)
+}
+
 /// How the watcher coalesces events.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct WatchOptions {
@@ -336,7 +346,7 @@ impl State {
             // Hashed after the folder's watch is in place: a save from now
             // on is either in this hash or in an event.
             let last_hash = if seed {
-                std::fs::read(path).ok().map(|b| content_hash(&b))
+                read_watched(path).ok().map(|b| content_hash(&b))
             } else {
                 None
             };
@@ -422,7 +432,7 @@ impl State {
         for path in due {
             let f = self.files.get_mut(&path).expect("listed above");
             let (first_event, _) = f.pending.take().expect("pending");
-            let bytes = match std::fs::read(&path) {
+            let bytes = match read_watched(&path) {
                 Ok(b) if !b.is_empty() => b,
                 // Gone or empty: mid-save; the next event brings the rest.
                 _ => continue,
