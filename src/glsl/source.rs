@@ -534,15 +534,14 @@ impl Expander<'_> {
                     ));
                 }
             };
-            let error = |message: String| {
-                IncludeError::new(
-                    Diagnostic::error(Origin::Include, message).at(self.location(here, column)),
-                )
-            };
             if self.stack.len() >= MAX_INCLUDE_DEPTH {
-                return Err(error(format!(
-                    "includes nest deeper than {MAX_INCLUDE_DEPTH} files"
-                )));
+                return Err(IncludeError::new(
+                    Diagnostic::error(
+                        Origin::Include,
+                        format!("includes nest deeper than {MAX_INCLUDE_DEPTH} files"),
+                    )
+                    .at(self.location(here, column)),
+                ));
             }
             // An include already resolved from this file is not resolved or read again.
             let child = match self.resolved.get(&(id, target.to_string())) {
