@@ -299,7 +299,13 @@ pub fn decode(bytes: Vec<u8>) -> std::io::Result<String> {
     String::from_utf8(bytes).map_err(|e| {
         let bytes = e.as_bytes();
         let at = e.utf8_error().valid_up_to();
-        let (mut line, mut line_start) = (1u32, 0usize);
+        // Columns count from after a BOM, as in the expanded text.
+        let bom = if bytes.starts_with("\u{feff}".as_bytes()) {
+            3
+        } else {
+            0
+        };
+        let (mut line, mut line_start) = (1u32, bom);
         for (i, &b) in bytes[..at].iter().enumerate() {
             if b == b'\n' || (b == b'\r' && bytes.get(i + 1) != Some(&b'\n')) {
                 line += 1;
@@ -468,9 +474,13 @@ struct FileInfo {
 
 impl FileInfo {
     fn new(key: PathBuf, text: &str) -> Self {
+        // A `#pragma once` inside a comment does not count.
+        let mut in_comment = false;
         FileInfo {
             key,
-            says_once: text.lines().any(is_pragma_once),
+            says_once: text
+                .lines()
+                .any(|l| is_pragma_once(&code_of(l, &mut in_comment))),
             once_done: false,
         }
     }
@@ -838,6 +848,12 @@ mod tests {
         let e = expand(Path::new("a.frag"), &mut loader).unwrap();
         assert_eq!(e.text, "\nfloat x;\n\nmain\n");
         assert_eq!(e.map.line_count(), 4);
+        // Commented out, it does not count.
+        let mut loader = MemoryLoader::default()
+            .with("a.frag", "#include \"x.glsl\"\n#include \"x.glsl\"\n")
+            .with("x.glsl", "/*\n#pragma once\n*/\n");
+        let e = expand(Path::new("a.frag"), &mut loader).unwrap();
+        assert_eq!(e.text, "/*\n#pragma once\n*/\n".repeat(2));
     }
 
     #[test]
@@ -1076,6 +1092,15 @@ mod tests {
                 byte: 0xff
             })
         );
+        let err = decode(b"\xEF\xBB\xBFab\xff".to_vec()).unwrap_err();
+        assert!(matches!(
+            ReadError::of(&err),
+            Some(ReadError::NotUtf8 {
+                line: 1,
+                column: 3,
+                ..
+            })
+        ));
         let err = decode(b"a\rb\xc3".to_vec()).unwrap_err();
         assert!(matches!(
             ReadError::of(&err),
