@@ -19,7 +19,7 @@ use crate::gl::{
     Face, Framebuffer, GlError, StateCache, Texture, TextureData, TextureFormat, TextureOptions,
     VertexArray, Wrap,
 };
-use crate::glsl::source::SourceLoader;
+use crate::glsl::source::{Rooted, SourceLoader};
 use crate::preset::{EnvironmentSource, PassKind, Preset};
 use crate::scene::bounds::Aabb;
 use crate::scene::camera::OrbitCamera;
@@ -232,8 +232,13 @@ impl Renderer {
                 .entry(name.into())
                 .or_insert(vec![value]);
         }
+        let roots = preset.include_roots();
+        let mut loader = Rooted {
+            loader,
+            roots: &roots,
+        };
         for (index, pass) in preset.passes.iter().enumerate() {
-            let built = match program::build(gl, &pass.vertex, &pass.fragment, loader) {
+            let built = match program::build(gl, &pass.vertex, &pass.fragment, &mut loader) {
                 Ok(built) => built,
                 Err(error) if keep_going => {
                     let mut placeholder =
