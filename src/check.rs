@@ -203,24 +203,40 @@ fn fold_candidates(messages: impl Iterator<Item = Diagnostic>) -> Vec<Diagnostic
     out
 }
 
+/// What [`collect_files`] found: the files to check, and what it skipped.
+#[derive(Debug, Default)]
+pub struct Collected {
+    pub files: Vec<(PathBuf, Stage)>,
+    /// One line each, for things passed over (FIFOs, devices, link loops).
+    pub warnings: Vec<String>,
+}
+
 /// The files to check under `paths`: files as given, folders searched for
 /// shader extensions (sorted, so output is stable).
+///
+/// Each real folder is visited once, however many symlinks lead to it, so
+/// a link back up the tree is a loop that is reported and not followed;
+/// each real file is checked once, under the first path that reached it.
+/// Inside folders, only regular files are taken: a FIFO or a device named
+/// `x.frag` is skipped with a warning and never opened.
 pub fn collect_files(
     paths: &[PathBuf],
     stage_override: Option<Stage>,
-) -> std::io::Result<Vec<(PathBuf, Stage)>> {
-    let mut out = Vec::new();
+) -> std::io::Result<Collected> {
+    let mut out = Collected::default();
+    let mut seen = Seen::default();
     for path in paths {
-        if path.is_dir() {
-            let mut found = Vec::new();
-            walk(path, &mut found)?;
-            found.sort();
-            for f in found {
-                if let Some(stage) = stage_override.or_else(|| Stage::from_path(&f)) {
-                    out.push((f, stage));
-                }
-            }
-        } else if path.is_file() {
+        let meta = std::fs::metadata(path).map_err(|e| {
+            let message = if e.kind() == std::io::ErrorKind::NotFound {
+                "no such file or folder".to_string()
+            } else {
+                e.to_string()
+            };
+            std::io::Error::new(e.kind(), format!("{}: {message}", path.display()))
+        })?;
+        if meta.is_dir() {
+            walk(path, &meta, stage_override, &mut seen, &mut out)?;
+        } else if meta.is_file() {
             let stage = stage_override
                 .or_else(|| Stage::from_path(path))
                 .ok_or_else(|| {
@@ -229,24 +245,125 @@ pub fn collect_files(
                         path.display()
                     ))
                 })?;
-            out.push((path.clone(), stage));
+            if seen.first_visit(&meta) {
+                out.files.push((path.clone(), stage));
+            }
         } else {
             return Err(std::io::Error::new(
-                std::io::ErrorKind::NotFound,
-                format!("{}: no such file or folder", path.display()),
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "{}: not a regular file ({}); shadelab reads only files",
+                    path.display(),
+                    kind_name(&meta)
+                ),
             ));
         }
     }
     Ok(out)
 }
 
-fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
-    for entry in std::fs::read_dir(dir)? {
-        let path = entry?.path();
-        if path.is_dir() {
-            walk(&path, out)?;
-        } else if Stage::from_path(&path).is_some() {
-            out.push(path);
+/// The real files and folders visited so far, by (device, inode).
+#[derive(Default)]
+struct Seen(std::collections::HashSet<(u64, u64)>);
+
+impl Seen {
+    fn first_visit(&mut self, meta: &std::fs::Metadata) -> bool {
+        self.0.insert(file_id(meta))
+    }
+}
+
+fn file_id(meta: &std::fs::Metadata) -> (u64, u64) {
+    use std::os::unix::fs::MetadataExt;
+    (meta.dev(), meta.ino())
+}
+
+fn kind_name(meta: &std::fs::Metadata) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    let t = meta.file_type();
+    if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_socket() {
+        "a socket"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else {
+        "not a file or folder"
+    }
+}
+
+/// Depth first with an explicit stack (no recursion on deep trees); the
+/// files are sorted by path before the duplicates are dropped.
+fn walk(
+    root: &Path,
+    root_meta: &std::fs::Metadata,
+    stage_override: Option<Stage>,
+    seen: &mut Seen,
+    out: &mut Collected,
+) -> std::io::Result<()> {
+    if !seen.first_visit(root_meta) {
+        return Ok(());
+    }
+    let in_dir = |dir: &Path, e: std::io::Error| {
+        std::io::Error::new(e.kind(), format!("{}: {e}", dir.display()))
+    };
+    // Each entry: a folder to read, with the (dev, inode) of the folders
+    // above it, to tell a loop from a second link to the same folder.
+    let mut stack = vec![(root.to_path_buf(), vec![file_id(root_meta)])];
+    let mut files = Vec::new();
+    while let Some((dir, ancestors)) = stack.pop() {
+        let mut entries = std::fs::read_dir(&dir)
+            .map_err(|e| in_dir(&dir, e))?
+            .map(|e| e.map(|e| e.path()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| in_dir(&dir, e))?;
+        entries.sort();
+        let mut subdirs = Vec::new();
+        for path in entries {
+            let shader = Stage::from_path(&path).is_some();
+            let meta = match std::fs::metadata(&path) {
+                Ok(m) => m,
+                Err(e) => {
+                    // A dangling link or a link loop: only worth a word when
+                    // it has a shader's name.
+                    if shader {
+                        out.warnings
+                            .push(format!("{}: skipped: {e}", path.display()));
+                    }
+                    continue;
+                }
+            };
+            if meta.is_dir() {
+                let id = file_id(&meta);
+                if ancestors.contains(&id) {
+                    out.warnings.push(format!(
+                        "{}: a link back to a folder above it (a loop); not followed",
+                        path.display()
+                    ));
+                } else if seen.first_visit(&meta) {
+                    let mut chain = ancestors.clone();
+                    chain.push(id);
+                    subdirs.push((path, chain));
+                }
+            } else if shader {
+                if !meta.is_file() {
+                    out.warnings.push(format!(
+                        "{}: skipped: {}, not a regular file",
+                        path.display(),
+                        kind_name(&meta)
+                    ));
+                } else {
+                    files.push((path, file_id(&meta)));
+                }
+            }
+        }
+        stack.extend(subdirs);
+    }
+    files.sort();
+    for (path, id) in files {
+        if seen.0.insert(id)
+            && let Some(stage) = stage_override.or_else(|| Stage::from_path(&path))
+        {
+            out.files.push((path, stage));
         }
     }
     Ok(())

@@ -59,19 +59,32 @@ pub fn read_manifest(path: &Path) -> Result<Vec<Case>, ManifestError> {
                 format!("expected 5 tab-separated columns, found {}", cols.len()),
             ));
         }
+        // Each field names its column (1-based, as a spreadsheet shows it).
+        let field = |column: usize, name: &str, message: String| {
+            bad(line, format!("column {column} ({name}): {message}"))
+        };
         let stage = Stage::from_short(cols[1]).ok_or_else(|| {
-            bad(
-                line,
-                format!("stage `{}` is not vert, frag or geom", cols[1]),
+            field(
+                2,
+                "stage",
+                format!("`{}` is not vert, frag or geom", cols[1]),
             )
         })?;
+        if !is_version_number(cols[2]) {
+            return Err(field(
+                3,
+                "glsl_version",
+                format!("`{}` is not a version number such as 1.30 or 330", cols[2]),
+            ));
+        }
         let expect_pass = match cols[3] {
             "pass" => true,
             "fail" => false,
             other => {
-                return Err(bad(
-                    line,
-                    format!("expect_result `{other}` is not pass or fail"),
+                return Err(field(
+                    4,
+                    "expect_result",
+                    format!("`{other}` is not pass or fail"),
                 ));
             }
         };
@@ -79,14 +92,25 @@ pub fn read_manifest(path: &Path) -> Result<Vec<Case>, ManifestError> {
             "true" => true,
             "false" => false,
             other => {
-                return Err(bad(
-                    line,
-                    format!("check_link `{other}` is not true or false"),
+                return Err(field(
+                    5,
+                    "check_link",
+                    format!("`{other}` is not true or false"),
                 ));
             }
         };
+        let case_path = base.join(cols[0]);
+        // A case that cannot be read has no verdict to compare: counting it
+        // as a rejection would turn a broken corpus into perfect agreement.
+        if let Err(message) = readable_file(&case_path) {
+            return Err(field(
+                1,
+                "path",
+                format!("{}: {message}", case_path.display()),
+            ));
+        }
         cases.push(Case {
-            path: base.join(cols[0]),
+            path: case_path,
             stage,
             glsl_version: cols[2].to_string(),
             expect_pass,
@@ -97,6 +121,27 @@ pub fn read_manifest(path: &Path) -> Result<Vec<Case>, ManifestError> {
         return Err(bad(1, "the manifest lists no cases".into()));
     }
     Ok(cases)
+}
+
+/// `1.30` (piglit's spelling) or `330` (the `#version` one).
+fn is_version_number(s: &str) -> bool {
+    let (major, minor) = s.split_once('.').unwrap_or((s, "0"));
+    let digits = |p: &str| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit());
+    digits(major) && digits(minor)
+}
+
+/// A regular file that opens; FIFOs and devices are refused unopened.
+fn readable_file(path: &Path) -> Result<(), String> {
+    let meta = std::fs::metadata(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => "no such file".to_string(),
+        _ => e.to_string(),
+    })?;
+    if !meta.is_file() {
+        return Err("not a regular file".into());
+    }
+    std::fs::File::open(path)
+        .map(drop)
+        .map_err(|e| e.to_string())
 }
 
 #[derive(Debug, Clone, Default, Serialize)]

@@ -32,6 +32,8 @@ pub enum Origin {
     Check,
     Driver,
     Include,
+    /// The renderer: values that set nothing, scene files it passed over.
+    Render,
 }
 
 impl Origin {
@@ -42,6 +44,7 @@ impl Origin {
             Origin::Check => "check",
             Origin::Driver => "driver",
             Origin::Include => "include",
+            Origin::Render => "render",
         }
     }
 }

@@ -6,6 +6,7 @@
 pub mod check;
 pub mod corpus;
 pub mod diag;
+pub mod fsutil;
 pub mod gl;
 pub mod glsl;
 pub mod lab;

@@ -9,6 +9,8 @@ use clap::{Parser, Subcommand};
 use shadelab::check::{self, Checker};
 use shadelab::corpus;
 use shadelab::glsl::validate::Verdict;
+use shadelab::render::headless::HeadlessRenderError;
+use shadelab::render::image_file::ImageTarget;
 use shadelab::report::{self, Format};
 use shadelab::stage::Stage;
 
@@ -62,7 +64,7 @@ enum Command {
     Render {
         /// The preset (TOML).
         preset: PathBuf,
-        /// Output file; default: the preset's name with .png, in the current folder.
+        /// Output file (.png, .jpg or .jpeg; - for PNG on standard output); default: the preset's name with .png, in the current folder.
         #[arg(short, long)]
         output: Option<PathBuf>,
         /// Image size, WIDTHxHEIGHT.
@@ -105,9 +107,15 @@ fn parse_set(s: &str) -> Result<(String, Vec<f32>), String> {
         .map(|v| match v.trim() {
             "true" => Ok(1.0),
             "false" => Ok(0.0),
-            n => n
-                .parse::<f32>()
-                .map_err(|_| format!("{name}: `{n}` is not a number")),
+            n => match n.parse::<f32>() {
+                // As in a preset: nan and inf (and what overflows to inf,
+                // such as 1e39) render nothing useful.
+                Ok(x) if x.is_finite() => Ok(x),
+                Ok(_) => Err(format!(
+                    "{name}: `{n}` is not a finite number (an f32 holds about ±3.4e38)"
+                )),
+                Err(_) => Err(format!("{name}: `{n}` is not a number")),
+            },
         })
         .collect::<Result<Vec<f32>, String>>()?;
     Ok((name.to_string(), numbers))
@@ -157,6 +165,13 @@ fn run_window(
     vsync: bool,
     split: u32,
 ) -> ExitCode {
+    // A screenshot path that cannot be written is refused before the window opens.
+    if let Some(shot) = &screenshot
+        && let Err(e) = ImageTarget::parse(shot)
+    {
+        eprintln!("shadelab: {e}");
+        return ExitCode::from(2);
+    }
     let path = path.unwrap_or_else(default_preset);
     let preset = if path.is_dir() {
         shadelab::preset::folder_preset(&path)
@@ -202,6 +217,18 @@ fn run_render(
     (width, height): (u32, u32),
     set: Vec<(String, Vec<f32>)>,
 ) -> ExitCode {
+    let output = output.unwrap_or_else(|| {
+        let stem = preset_path.file_stem().unwrap_or_default();
+        PathBuf::from(stem).with_extension("png")
+    });
+    // Refused before the preset loads, so a bad `-o` never touches the path.
+    let target = match ImageTarget::parse(&output).and_then(|t| t.ready().map(|()| t)) {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("shadelab: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let preset = match shadelab::preset::Preset::load(preset_path) {
         Ok(p) => p,
         Err(e) => {
@@ -209,23 +236,26 @@ fn run_render(
             return ExitCode::from(2);
         }
     };
-    let output = output.unwrap_or_else(|| {
-        let stem = preset_path.file_stem().unwrap_or_default();
-        PathBuf::from(stem).with_extension("png")
-    });
-    match shadelab::render::headless::render_to_png(
+    match shadelab::render::headless::render_to_file(
         &preset,
         width,
         height,
         set.into_iter().collect(),
-        &output,
+        &target,
     ) {
         Ok(warnings) => {
             for w in warnings {
                 eprintln!("shadelab: warning: {w}");
             }
-            println!("{}", output.display());
+            // Standard output holds the image itself for `-o -`.
+            if target != ImageTarget::Stdout {
+                println!("{}", output.display());
+            }
             ExitCode::SUCCESS
+        }
+        Err(HeadlessRenderError::Write(e)) => {
+            eprintln!("shadelab: {e}");
+            ExitCode::from(2)
         }
         Err(e) => {
             let diagnostics = e.diagnostics();
@@ -243,7 +273,12 @@ fn run_render(
 
 fn run_check(paths: &[PathBuf], gl: bool, format: Format, stage: Option<Stage>) -> ExitCode {
     let files = match check::collect_files(paths, stage) {
-        Ok(f) => f,
+        Ok(c) => {
+            for w in &c.warnings {
+                eprintln!("shadelab: warning: {w}");
+            }
+            c.files
+        }
         Err(e) => {
             eprintln!("shadelab: {e}");
             return ExitCode::from(2);

@@ -167,7 +167,7 @@ fn missing_obj_names_file() {
 }
 
 #[test]
-fn missing_or_garbled_mtl_names_the_mtl() {
+fn a_missing_mtl_warns_and_a_garbled_one_names_itself() {
     let dir = tempfile::tempdir().unwrap();
     let obj = dir.path().join("m.obj");
     fs::write(
@@ -175,8 +175,14 @@ fn missing_or_garbled_mtl_names_the_mtl() {
         "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
     )
     .unwrap();
-    let err = load_model(&obj, &mut |_| {}).unwrap_err();
-    assert!(err.to_string().contains("gone.mtl"), "{err}");
+    // Missing: like a missing texture, a warning, and default materials.
+    let m = load_model(&obj, &mut |_| {}).expect("renders without its materials");
+    assert!(
+        m.warnings.len() == 1 && m.warnings[0].contains("gone.mtl"),
+        "{:?}",
+        m.warnings
+    );
+    assert!(m.scene.materials.is_empty());
 
     fs::write(&obj, "mtllib bad.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
     fs::write(dir.path().join("bad.mtl"), "newmtl x\nKd 1 oops 1\n").unwrap();

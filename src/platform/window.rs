@@ -28,12 +28,13 @@ use winit::keyboard::{Key, NamedKey};
 use winit::raw_window_handle::HasWindowHandle;
 use winit::window::{Window, WindowAttributes, WindowId};
 
-use crate::diag::Severity;
+use crate::diag::{Diagnostic, Origin, Severity};
 use crate::glsl::source::FsLoader;
 use crate::lab::reload::{Applied, ReloadOptions, ReloadPipeline, ResourceKind};
 use crate::lab::uniforms::UniformStore;
 use crate::preset::Preset;
 use crate::render::Renderer;
+use crate::render::image_file::ImageTarget;
 use crate::ui::{self, UiAction};
 
 /// What the window opens and how long it stays.
@@ -603,6 +604,14 @@ impl Running {
             root: root.clone(),
             ..Default::default()
         };
+        // What the renderer passed over (values that set nothing, missing
+        // textures) has no file line; it is listed first.
+        for w in &self.renderer.warnings {
+            errors.entries.push(ui::model::ErrorEntry::new(
+                Diagnostic::warning(Origin::Render, w.clone()),
+                None,
+            ));
+        }
         if let Some(reload) = &self.reload {
             for status in reload.statuses() {
                 errors.stale |= !status.current;
@@ -996,8 +1005,10 @@ impl Running {
         }
     }
 
-    /// Writes the back buffer (the frame just drawn) as PNG.
+    /// Writes the back buffer (the frame just drawn) as PNG or JPEG, by
+    /// the path's extension; the file is replaced whole or not at all.
     fn screenshot(&self, path: &Path) -> anyhow::Result<()> {
+        let target = ImageTarget::parse(path)?;
         let size = self.window.inner_size();
         let (w, h) = (size.width.max(1), size.height.max(1));
         let mut pixels = vec![0u8; (w * h * 4) as usize];
@@ -1017,8 +1028,7 @@ impl Running {
         }
         let row = (w * 4) as usize;
         let flipped: Vec<u8> = pixels.chunks(row).rev().flatten().copied().collect();
-        image::save_buffer(path, &flipped, w, h, image::ExtendedColorType::Rgba8)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+        Ok(target.write(&flipped, w, h)?)
     }
 }
 

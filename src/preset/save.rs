@@ -13,8 +13,9 @@
 //! the same `f32` is written (`0.03`, not `0.029999999329447746`). A key
 //! that holds a boolean keeps being a boolean when the new value is 0 or 1.
 //!
-//! The new text is written to a temporary file beside the preset and
-//! renamed over it, so a failed save leaves the old file whole.
+//! The new text goes through [`crate::fsutil::replace_file`] (a temporary
+//! file beside the preset, renamed over it), so a failed save leaves the old
+//! file whole.
 
 use std::path::{Path, PathBuf};
 
@@ -60,16 +61,7 @@ pub fn save_uniforms(preset_path: &Path, values: &[(String, Vec<f32>)]) -> Resul
     if updated == text {
         return Ok(());
     }
-    let name = preset_path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "preset.toml".into());
-    let temp = preset_path.with_file_name(format!(".{name}.saving"));
-    std::fs::write(&temp, updated.as_bytes()).map_err(io)?;
-    if let Err(e) = std::fs::rename(&temp, preset_path) {
-        let _ = std::fs::remove_file(&temp);
-        return Err(io(e));
-    }
+    crate::fsutil::replace_file(preset_path, updated.as_bytes()).map_err(io)?;
     Ok(())
 }
 

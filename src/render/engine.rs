@@ -140,15 +140,27 @@ impl Renderer {
         let gpu = GpuScene::assemble(gl, &loaded)?;
         let fullscreen = assemble::upload_mesh(gl, &mesh::fullscreen_triangle())?;
 
+        let mut env_warning = None;
         let (env_texture, env_image) = match &preset.environment.source {
             EnvironmentSource::Procedural { sun_direction } => {
                 let img = env::procedural_sky(SKY_SIZE.0, SKY_SIZE.1, *sun_direction);
                 (Rc::new(upload_env(gl, &img)?), Some(img))
             }
-            EnvironmentSource::File { path } => {
-                let img = env::load_equirect(path)?;
-                (Rc::new(upload_env(gl, &img)?), Some(img))
-            }
+            // As for a texture a material names, an image that does not
+            // load (missing, garbled, too large to decode) is a warning and
+            // the black environment stands in.
+            EnvironmentSource::File { path } => match env::load_equirect(path) {
+                Ok(img) => (Rc::new(upload_env(gl, &img)?), Some(img)),
+                Err(e) => {
+                    env_warning = Some(format!("{e}; using a black environment"));
+                    let black = EnvImage {
+                        width: 1,
+                        height: 1,
+                        rgb: vec![0.0; 3],
+                    };
+                    (Rc::new(upload_env(gl, &black)?), Some(black))
+                }
+            },
         };
 
         let preset_uniforms = preset
@@ -233,7 +245,96 @@ impl Renderer {
                 renderer.shadow_map = Some(Framebuffer::depth_only(gl, size, size)?);
             }
         }
+        renderer.warnings.extend(env_warning);
+        let unused = renderer.value_warnings(preset);
+        renderer.warnings.extend(unused);
         Ok(renderer)
+    }
+
+    /// One line for each `--set` or `[uniforms]` value that sets nothing
+    /// (unknown name, engine-fed, sampler, material-fed, wrong count), or
+    /// that lies outside the `@range` its shader declares.
+    fn value_warnings(&self, preset: &Preset) -> Vec<String> {
+        let mut out = Vec::new();
+        for (name, numbers) in &self.overrides {
+            if let Some(why) = self.why_ignored(name, numbers, false) {
+                out.push(format!("--set {name}: {why}"));
+            }
+        }
+        let file = preset
+            .source
+            .as_ref()
+            .map_or_else(|| preset.name.clone(), |p| p.display().to_string());
+        for (name, value) in &preset.uniforms {
+            // A `--set` beating the preset is what the user asked for.
+            if self.overrides.contains_key(name) {
+                continue;
+            }
+            if let Some(why) = self.why_ignored(name, &value.to_floats(), true) {
+                out.push(format!("{file}: `uniforms.{name}`: {why}"));
+            }
+        }
+        out
+    }
+
+    /// Mirrors [`Renderer::sources_for`]: why a value for `name` reaches no
+    /// program, or why it is suspect; `None` when it is used as given.
+    fn why_ignored(&self, name: &str, numbers: &[f32], from_preset: bool) -> Option<String> {
+        let nothing = "this value sets nothing";
+        let users: Vec<_> = self
+            .passes
+            .iter()
+            .flat_map(|p| p.program.table.user.iter())
+            .filter(|u| u.name == name)
+            .collect();
+        if users.is_empty() {
+            if let Some(s) = Semantic::from_name(name) {
+                let hint = match s {
+                    Semantic::LightDir | Semantic::LightColor | Semantic::LightIntensity => {
+                        " (set it in the preset's [light])"
+                    }
+                    _ => " (docs/UNIFORMS.md)",
+                };
+                return Some(format!("fed by the engine{hint}; {nothing}"));
+            }
+            let declared = self
+                .passes
+                .iter()
+                .any(|p| p.program.reflected.iter().any(|r| r.name == name));
+            return Some(if declared {
+                format!("declared but unused, so the driver removed it; {nothing}")
+            } else {
+                format!("no shader of the preset declares this uniform; {nothing}")
+            });
+        }
+        if users.iter().all(|u| u.unit.is_some()) {
+            return Some(format!("a sampler, which reads a texture; {nothing}"));
+        }
+        if from_preset && MATERIAL_UNIFORMS.contains(&name) {
+            return Some(format!(
+                "set per object by its material; {nothing} (change the material, or use --set)"
+            ));
+        }
+        for u in users.iter().filter(|u| u.unit.is_none()) {
+            if let Err(e) = UniformValue::for_type(u.type_name, u.size, numbers) {
+                return Some(format!("{e}; {nothing}"));
+            }
+        }
+        let declared = self.passes.iter().flat_map(|p| p.program.reflected.iter());
+        for r in declared.filter(|r| r.name == name) {
+            if let Some((lo, hi)) = r.annotations.range
+                && let Some(x) = numbers
+                    .iter()
+                    .find(|&&x| f64::from(x) < lo || f64::from(x) > hi)
+            {
+                return Some(format!(
+                    "{x} is outside @range({lo}, {hi}) declared at {}:{}",
+                    r.file.display(),
+                    r.line
+                ));
+            }
+        }
+        None
     }
 
     /// Decides, once, where each user uniform of a program gets its value.

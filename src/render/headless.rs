@@ -1,14 +1,13 @@
 //! Rendering a preset without a window: a headless context, an offscreen
-//! target, a read-back and a PNG.
-
-use std::collections::BTreeMap;
-use std::path::Path;
+//! target, a read-back and an image file.
 
 use crate::gl::{Framebuffer, TextureFormat};
 use crate::glsl::source::FsLoader;
 use crate::platform::headless::{HeadlessError, HeadlessGl, Profile};
 use crate::preset::Preset;
+use std::collections::BTreeMap;
 
+use super::image_file::ImageTarget;
 use super::{RenderError, Renderer};
 
 /// Why a headless render failed.
@@ -20,11 +19,8 @@ pub enum HeadlessRenderError {
     Render(#[from] RenderError),
     #[error("{0}")]
     Gl(#[from] crate::gl::GlError),
-    #[error("{}: {source}", path.display())]
-    Write {
-        path: std::path::PathBuf,
-        source: image::ImageError,
-    },
+    #[error("{0}")]
+    Write(#[from] super::image_file::ImageFileError),
 }
 
 impl HeadlessRenderError {
@@ -66,27 +62,18 @@ pub fn render_image(
     ))
 }
 
-/// `shadelab render`: one frame to a PNG file.
-pub fn render_to_png(
+/// `shadelab render`: one frame to an image file (or standard output).
+pub fn render_to_file(
     preset: &Preset,
     width: u32,
     height: u32,
     overrides: BTreeMap<String, Vec<f32>>,
-    output: &Path,
+    output: &ImageTarget,
 ) -> Result<Vec<String>, HeadlessRenderError> {
+    output.ready()?;
     let gl = HeadlessGl::new(Profile::Core)?;
     let (image, renderer) = render_image(&gl, preset, width, height, overrides)?;
-    image::save_buffer(
-        output,
-        &image.rgba,
-        width,
-        height,
-        image::ExtendedColorType::Rgba8,
-    )
-    .map_err(|source| HeadlessRenderError::Write {
-        path: output.to_path_buf(),
-        source,
-    })?;
+    output.write(&image.rgba, width, height)?;
     let mut warnings = renderer.warnings.clone();
     warnings.extend(
         renderer

@@ -25,7 +25,7 @@ use super::storage::{SceneStorage, Transform};
 pub enum LoadError {
     #[error("{}: {source}", path.display())]
     Io { path: PathBuf, source: io::Error },
-    #[error("{}: {}{source}", path.display(), line_prefix(*line))]
+    #[error("{}: {}{}", path.display(), line_prefix(*line), describe(*source))]
     Obj {
         path: PathBuf,
         /// 1-based line for syntax errors; `None` when tobj reports the
@@ -33,7 +33,13 @@ pub enum LoadError {
         line: Option<usize>,
         source: tobj::LoadError,
     },
-    #[error("{}: {}{source}", path.display(), line_prefix(*line))]
+    #[error("{}: line {line}: {message}", path.display())]
+    Number {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+    #[error("{}: {}{}", path.display(), line_prefix(*line), describe(*source))]
     Mtl {
         path: PathBuf,
         line: Option<usize>,
@@ -54,11 +60,46 @@ impl LoadError {
         match self {
             LoadError::Io { path, .. }
             | LoadError::Obj { path, .. }
+            | LoadError::Number { path, .. }
             | LoadError::Mtl { path, .. }
             | LoadError::Image { path, .. }
             | LoadError::Panicked { path } => path,
         }
     }
+}
+
+/// tobj's words, where they do not say what is wrong.
+fn describe(e: tobj::LoadError) -> String {
+    match e {
+        // tobj reads lines as UTF-8 text; this is what its "read error" means.
+        tobj::LoadError::ReadError => "not UTF-8 text (is this a binary file?)".into(),
+        other => other.to_string(),
+    }
+}
+
+/// The first `v`, `vn` or `vt` number that is not finite (`nan`, `inf`, or
+/// too large for 32 bits), which tobj would take as it is.
+fn check_numbers(path: &Path, data: &[u8]) -> Result<(), LoadError> {
+    for (i, line) in data.split(|&b| b == b'\n').enumerate() {
+        let Ok(line) = std::str::from_utf8(line) else {
+            continue; // tobj reports it, with its line
+        };
+        let mut words = line.split_whitespace();
+        let what = match words.next() {
+            Some("v") => "vertex position",
+            Some("vn") => "normal",
+            Some("vt") => "texture coordinate",
+            _ => continue,
+        };
+        if let Some(bad) = words.find(|w| w.parse::<f32>().is_ok_and(|x| !x.is_finite())) {
+            return Err(LoadError::Number {
+                path: path.to_owned(),
+                line: i + 1,
+                message: format!("{what} `{bad}` is not a finite number"),
+            });
+        }
+    }
+    Ok(())
 }
 
 fn line_prefix(line: Option<usize>) -> String {
@@ -458,6 +499,7 @@ pub fn load_model(
     });
     let dir = path.parent().unwrap_or(Path::new("")).to_owned();
     let data = read_file(path)?;
+    check_numbers(path, &data)?;
     let mut cur = Cursor::new(data.as_slice());
     // `..Default` covers fields that only exist with tobj's optional features.
     #[allow(clippy::needless_update)]
@@ -469,9 +511,19 @@ pub fn load_model(
         ..Default::default()
     };
     let mtl_error: RefCell<Option<LoadError>> = RefCell::new(None);
+    // A missing library is like a missing texture: downloaded models often
+    // lack it, so the model renders with default materials and a warning.
+    let missing_mtl: RefCell<Vec<String>> = RefCell::new(Vec::new());
     let parsed = tobj::load_obj_buf(&mut cur, &options, |mtl: &Path| {
         match parse_mtl(&dir.join(mtl)) {
             Ok(r) => r,
+            Err(LoadError::Io { path, source }) if source.kind() == io::ErrorKind::NotFound => {
+                missing_mtl.borrow_mut().push(format!(
+                    "{}: material library not found; using default materials",
+                    path.display()
+                ));
+                Err(tobj::LoadError::OpenFileFailed)
+            }
             Err(e) => {
                 mtl_error.borrow_mut().get_or_insert(e);
                 Err(tobj::LoadError::OpenFileFailed)
@@ -481,19 +533,28 @@ pub fn load_model(
     if let Some(e) = mtl_error.into_inner() {
         return Err(e);
     }
+    let missing_mtl = missing_mtl.into_inner();
     let (models, materials) = parsed.map_err(|source| LoadError::Obj {
         path: path.to_owned(),
         line: is_syntax_error(source).then(|| line_at(&data, cur.position() as usize)),
         source,
     })?;
-    let materials = materials.map_err(|source| LoadError::Mtl {
-        path: path.to_owned(),
-        line: None,
-        source,
-    })?;
+    let materials = match materials {
+        Ok(m) => m,
+        // Only missing libraries failed (the others are reported above).
+        Err(_) if !missing_mtl.is_empty() => Vec::new(),
+        Err(source) => {
+            return Err(LoadError::Mtl {
+                path: path.to_owned(),
+                line: None,
+                source,
+            });
+        }
+    };
 
     let mut out = LoadedModel {
         source: path.to_owned(),
+        warnings: missing_mtl,
         ..Default::default()
     };
     out.scene.materials = materials
