@@ -533,3 +533,79 @@ fn shipped_presets_render_without_a_warning() {
         assert!(r.warnings().is_empty(), "{name}: {}", r.stderr);
     }
 }
+
+// ---- scene files ----
+
+/// A preset in `dir` drawing `m.obj` (written from `obj`) with the shipped
+/// flat shaders; `extra` is appended (an `[environment]`, say).
+fn model_preset(dir: &Scratch, obj: &[u8], extra: &str) -> String {
+    dir.write("m.obj", obj);
+    let shader = |name: &str| root().join("shaders").join(name).display().to_string();
+    dir.write(
+        "m.toml",
+        format!(
+            "name = \"m\"\n[[pass]]\nkind = \"forward\"\nvertex = {:?}\nfragment = {:?}\n\
+             [[object]]\nshape = \"model\"\nmodel = \"m.obj\"\n{extra}",
+            shader("common.vert"),
+            shader("flat.frag")
+        ),
+    );
+    "m.toml".into()
+}
+
+const TRIANGLE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+#[test]
+fn obj_garbage_says_what_is_wrong() {
+    let dir = Scratch::new("objbin");
+    let preset = model_preset(&dir, b"v 0 0 0\n\xff\xfe\x00\x01 binary\n", "");
+    let r = render_preset(&dir, &preset, &[]);
+    r.expect(1, &["m.obj", "line 2", "not UTF-8 text"]);
+}
+
+#[test]
+fn a_nan_vertex_is_an_error_at_its_line() {
+    let dir = Scratch::new("objnan");
+    for bad in ["nan", "inf", "1e39"] {
+        let obj = format!("v 0 0 0\nv {bad} 0 0\nv 0 1 0\nf 1 2 3\n");
+        let preset = model_preset(&dir, obj.as_bytes(), "");
+        let r = render_preset(&dir, &preset, &[]);
+        r.expect(1, &["m.obj: line 2", bad, "not a finite number"]);
+    }
+}
+
+#[test]
+fn a_missing_mtl_warns_like_a_missing_texture() {
+    let dir = Scratch::new("nomtl");
+    let obj = format!("mtllib gone.mtl\n{TRIANGLE}");
+    let preset = model_preset(&dir, obj.as_bytes(), "");
+    let r = render_preset(&dir, &preset, &[]);
+    r.expect(0, &[]);
+    assert_one_warning(&r, &["gone.mtl", "not found"]);
+    assert!(image::open(dir.path("v.png")).is_ok());
+}
+
+#[test]
+fn an_environment_that_does_not_decode_warns_like_a_texture() {
+    let dir = Scratch::new("env");
+    dir.write("sky.png", b"not a png at all");
+    let preset = model_preset(
+        &dir,
+        TRIANGLE.as_bytes(),
+        "[environment]\nkind = \"file\"\npath = \"sky.png\"\n",
+    );
+    let r = render_preset(&dir, &preset, &[]);
+    r.expect(0, &[]);
+    assert_one_warning(&r, &["sky.png", "black environment"]);
+}
+
+#[test]
+fn a_fov_that_rounds_to_180_says_so() {
+    let dir = Scratch::new("fov");
+    let preset = model_preset(&dir, TRIANGLE.as_bytes(), "[camera]\nfov = 179.9999999\n");
+    let r = render_preset(&dir, &preset, &[]);
+    r.expect(
+        2,
+        &["camera.fov", "found 180 (after rounding to a 32-bit float"],
+    );
+}

@@ -606,7 +606,7 @@ impl Running {
         };
         // What the renderer passed over (values that set nothing, missing
         // textures) has no file line; it is listed first.
-        for w in &self.renderer.warnings {
+        for w in self.renderer.warnings() {
             errors.entries.push(ui::model::ErrorEntry::new(
                 Diagnostic::warning(Origin::Render, w.clone()),
                 None,

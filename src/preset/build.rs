@@ -430,10 +430,16 @@ impl Ctx<'_> {
             MAX_PITCH,
         )?;
         if !(camera.fov > 0.0 && camera.fov < 180.0) {
+            // 179.9999999 is stored as 180: say so, or "found 180" reads as a lie.
+            let rounded = if camera.fov == 180.0 {
+                " (after rounding to a 32-bit float, as any value within 0.00001 of 180 is)"
+            } else {
+                ""
+            };
             return Err(self.bad(
                 &key_path!["camera", "fov"],
                 format!(
-                    "must be between 0 and 180 degrees (exclusive), found {}",
+                    "must be between 0 and 180 degrees (exclusive), found {}{rounded}",
                     camera.fov
                 ),
             ));

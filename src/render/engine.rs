@@ -105,10 +105,25 @@ pub struct Renderer {
     /// Preset defaults and `--set` values, by uniform name.
     overrides: BTreeMap<String, Vec<f32>>,
     preset_uniforms: BTreeMap<String, Vec<f32>>,
+    /// The scene's and the environment's warnings (see [`Renderer::warnings`]).
     pub warnings: Vec<String>,
+    /// The values [`Renderer::value_warnings`] judges, as the renderer was
+    /// made: the preset's file, its `[uniforms]` and the `--set` values (not
+    /// the UI's tweaks, which only ever set declared uniforms).
+    judged: JudgedValues,
+    /// Values that set nothing, for the current programs.
+    value_warnings: Vec<String>,
     /// Notes and warnings from building the programs.
     pub diagnostics: Vec<Diagnostic>,
     bounds: Aabb,
+}
+
+/// See [`Renderer::value_warnings`].
+#[derive(Debug, Clone, Default)]
+struct JudgedValues {
+    file: String,
+    set: BTreeMap<String, Vec<f32>>,
+    uniforms: BTreeMap<String, Vec<f32>>,
 }
 
 /// Environment texture size for procedural skies: 1024×512 texels of
@@ -196,6 +211,19 @@ impl Renderer {
             shadow_cull_front: preset.shadow.cull_front,
             frame: 0,
             started: Instant::now(),
+            judged: JudgedValues {
+                file: preset
+                    .source
+                    .as_ref()
+                    .map_or_else(|| preset.name.clone(), |p| p.display().to_string()),
+                set: overrides.clone(),
+                uniforms: preset
+                    .uniforms
+                    .iter()
+                    .map(|(k, v)| (k.clone(), v.to_floats()))
+                    .collect(),
+            },
+            value_warnings: Vec::new(),
             overrides,
             preset_uniforms,
             diagnostics: Vec::new(),
@@ -246,31 +274,37 @@ impl Renderer {
             }
         }
         renderer.warnings.extend(env_warning);
-        let unused = renderer.value_warnings(preset);
-        renderer.warnings.extend(unused);
+        renderer.value_warnings = renderer.judge_values();
         Ok(renderer)
+    }
+
+    /// Every warning of the renderer, one line each: the scene's, then the
+    /// values that set nothing for the programs it runs now.
+    pub fn warnings(&self) -> impl Iterator<Item = &String> {
+        self.warnings.iter().chain(&self.value_warnings)
     }
 
     /// One line for each `--set` or `[uniforms]` value that sets nothing
     /// (unknown name, engine-fed, sampler, material-fed, wrong count), or
     /// that lies outside the `@range` its shader declares.
-    fn value_warnings(&self, preset: &Preset) -> Vec<String> {
+    fn judge_values(&self) -> Vec<String> {
+        let JudgedValues {
+            file,
+            set,
+            uniforms,
+        } = &self.judged;
         let mut out = Vec::new();
-        for (name, numbers) in &self.overrides {
+        for (name, numbers) in set {
             if let Some(why) = self.why_ignored(name, numbers, false) {
                 out.push(format!("--set {name}: {why}"));
             }
         }
-        let file = preset
-            .source
-            .as_ref()
-            .map_or_else(|| preset.name.clone(), |p| p.display().to_string());
-        for (name, value) in &preset.uniforms {
+        for (name, numbers) in uniforms {
             // A `--set` beating the preset is what the user asked for.
-            if self.overrides.contains_key(name) {
+            if set.contains_key(name) {
                 continue;
             }
-            if let Some(why) = self.why_ignored(name, &value.to_floats(), true) {
+            if let Some(why) = self.why_ignored(name, numbers, true) {
                 out.push(format!("{file}: `uniforms.{name}`: {why}"));
             }
         }
@@ -556,7 +590,10 @@ impl Renderer {
         pass.sources = sources;
         // A relink may drop a texture unit the cache remembers.
         self.state.invalidate();
-        std::mem::replace(&mut pass.program, program)
+        let old = std::mem::replace(&mut pass.program, program);
+        // The new program may declare what the old one did not, or drop it.
+        self.value_warnings = self.judge_values();
+        old
     }
 
     /// Sets (or, with `None`, clears) a user value that beats every other

@@ -74,7 +74,7 @@ pub fn render_to_file(
     let gl = HeadlessGl::new(Profile::Core)?;
     let (image, renderer) = render_image(&gl, preset, width, height, overrides)?;
     output.write(&image.rgba, width, height)?;
-    let mut warnings = renderer.warnings.clone();
+    let mut warnings: Vec<String> = renderer.warnings().cloned().collect();
     warnings.extend(
         renderer
             .diagnostics
