@@ -585,18 +585,48 @@ fn a_missing_mtl_warns_like_a_missing_texture() {
     assert!(image::open(dir.path("v.png")).is_ok());
 }
 
+/// The start of a PNG that claims `side`×`side` RGB pixels: enough for a
+/// decoder to weigh it (and refuse it) without megabytes of data.
+fn png_header(side: u32) -> Vec<u8> {
+    fn crc32(bytes: &[u8]) -> u32 {
+        let mut c = !0u32;
+        for &b in bytes {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    }
+    let mut ihdr = b"IHDR".to_vec();
+    ihdr.extend(side.to_be_bytes());
+    ihdr.extend(side.to_be_bytes());
+    ihdr.extend([8, 2, 0, 0, 0]); // 8-bit RGB, no interlace
+    let mut png = b"\x89PNG\r\n\x1a\n".to_vec();
+    png.extend(13u32.to_be_bytes());
+    png.extend(&ihdr);
+    png.extend(crc32(&ihdr).to_be_bytes());
+    png
+}
+
 #[test]
 fn an_environment_that_does_not_decode_warns_like_a_texture() {
     let dir = Scratch::new("env");
-    dir.write("sky.png", b"not a png at all");
-    let preset = model_preset(
-        &dir,
-        TRIANGLE.as_bytes(),
-        "[environment]\nkind = \"file\"\npath = \"sky.png\"\n",
-    );
-    let r = render_preset(&dir, &preset, &[]);
-    r.expect(0, &[]);
-    assert_one_warning(&r, &["sky.png", "black environment"]);
+    for image in [b"not a png at all".to_vec(), png_header(16384)] {
+        dir.write("sky.png", image);
+        let preset = model_preset(
+            &dir,
+            TRIANGLE.as_bytes(),
+            "[environment]\nkind = \"file\"\npath = \"sky.png\"\n",
+        );
+        let r = render_preset(&dir, &preset, &[]);
+        r.expect(0, &[]);
+        assert_one_warning(&r, &["sky.png", "black environment"]);
+    }
 }
 
 #[test]
@@ -608,4 +638,18 @@ fn a_fov_that_rounds_to_180_says_so() {
         2,
         &["camera.fov", "found 180 (after rounding to a 32-bit float"],
     );
+}
+
+#[test]
+fn a_symlink_loop_is_named_as_one() {
+    let dir = Scratch::new("selflink");
+    dir.write("tree/a.frag", VALID_FRAG);
+    std::os::unix::fs::symlink("loop.frag", dir.path("tree/loop.frag")).unwrap();
+    // Named: an error that says what it is, not "no such file".
+    let r = shadelab(&dir, &["check", "tree/loop.frag"]);
+    r.expect(2, &["tree/loop.frag", "symbolic links"]);
+    // Met in a folder: a warning, and the rest is checked.
+    let r = check_tree(&dir);
+    assert_eq!(ok_lines(&r, "a.frag"), 1, "{}", r.out());
+    assert_one_warning(&r, &["loop.frag", "symbolic links"]);
 }
