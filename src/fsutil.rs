@@ -9,7 +9,8 @@
 //! What the target may be:
 //! - missing, or a regular file: replaced atomically (a symlink to a regular
 //!   file is followed, so the link survives and its target is replaced; the
-//!   replaced file keeps its permissions);
+//!   replaced file keeps its permissions; a file with other hard links
+//!   gets a new inode under this name, the other names keep the old bytes);
 //! - a character or block device (`/dev/null`, `/dev/full`): written in place,
 //!   since renaming over a device would swap it for a plain file; a write
 //!   error is reported as it comes;

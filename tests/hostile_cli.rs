@@ -525,12 +525,18 @@ fn preset_uniforms_that_set_nothing_are_named() {
 #[test]
 fn shipped_presets_render_without_a_warning() {
     let dir = Scratch::new("shipped");
-    for name in ["flat", "blinn_phong"] {
-        let preset = root().join(format!("presets/{name}.toml"));
+    let mut presets: Vec<PathBuf> = fs::read_dir(root().join("presets"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    presets.sort();
+    assert!(presets.len() >= 5, "{presets:?}");
+    for preset in presets {
         let preset = preset.to_str().unwrap();
         let r = shadelab(&dir, &["render", preset, "--size", "16x16", "-o", "s.png"]);
-        assert_eq!(r.code, Some(0), "{name}: {}", r.stderr);
-        assert!(r.warnings().is_empty(), "{name}: {}", r.stderr);
+        r.expect(0, &[]);
+        assert!(r.warnings().is_empty(), "{preset}: {}", r.stderr);
     }
 }
 
