@@ -588,6 +588,7 @@ fn a_missing_mtl_warns_like_a_missing_texture() {
     let r = render_preset(&dir, &preset, &[]);
     r.expect(0, &[]);
     assert_one_warning(&r, &["gone.mtl", "not found"]);
+    assert_eq!(r.stderr.lines().count(), 1, "said once: {}", r.stderr);
     assert!(image::open(dir.path("v.png")).is_ok());
 }
 

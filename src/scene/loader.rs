@@ -643,8 +643,10 @@ pub fn load_model(
         total,
         what: "done".into(),
     });
+    // The caller shows them (the renderer's warnings reach stderr and the
+    // workbench's panel); at warn level they would print twice.
     for w in &out.warnings {
-        log::warn!("{w}");
+        log::debug!("{w}");
     }
     Ok(out)
 }
