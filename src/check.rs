@@ -311,11 +311,22 @@ fn walk(
     let mut stack = vec![(root.to_path_buf(), vec![file_id(root_meta)])];
     let mut files = Vec::new();
     while let Some((dir, ancestors)) = stack.pop() {
-        let mut entries = std::fs::read_dir(&dir)
-            .map_err(|e| in_dir(&dir, e))?
-            .map(|e| e.map(|e| e.path()))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| in_dir(&dir, e))?;
+        let listed = std::fs::read_dir(&dir).and_then(|entries| {
+            entries
+                .map(|e| e.map(|e| e.path()))
+                .collect::<Result<Vec<_>, _>>()
+        });
+        let mut entries = match listed {
+            Ok(entries) => entries,
+            // The folder asked for must be read; one below it that cannot
+            // be (no permission) costs its files, not the whole run.
+            Err(e) if dir != root => {
+                out.warnings
+                    .push(format!("{}: skipped: {e}", dir.display()));
+                continue;
+            }
+            Err(e) => return Err(in_dir(&dir, e)),
+        };
         entries.sort();
         let mut subdirs = Vec::new();
         for path in entries {
