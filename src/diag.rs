@@ -36,6 +36,8 @@ pub enum Origin {
     Include,
     /// shadelab itself failed (a panic caught): a bug to report.
     Internal,
+    /// The renderer: values that set nothing, scene files it passed over.
+    Render,
 }
 
 impl Origin {
@@ -47,6 +49,7 @@ impl Origin {
             Origin::Check => "check",
             Origin::Driver => "driver",
             Origin::Include => "include",
+            Origin::Render => "render",
         }
     }
 }

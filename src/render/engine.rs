@@ -105,10 +105,25 @@ pub struct Renderer {
     /// Preset defaults and `--set` values, by uniform name.
     overrides: BTreeMap<String, Vec<f32>>,
     preset_uniforms: BTreeMap<String, Vec<f32>>,
+    /// The scene's and the environment's warnings (see [`Renderer::warnings`]).
     pub warnings: Vec<String>,
+    /// The values [`Renderer::value_warnings`] judges, as the renderer was
+    /// made: the preset's file, its `[uniforms]` and the `--set` values (not
+    /// the UI's tweaks, which only ever set declared uniforms).
+    judged: JudgedValues,
+    /// Values that set nothing, for the current programs.
+    value_warnings: Vec<String>,
     /// Notes and warnings from building the programs.
     pub diagnostics: Vec<Diagnostic>,
     bounds: Aabb,
+}
+
+/// See [`Renderer::value_warnings`].
+#[derive(Debug, Clone, Default)]
+struct JudgedValues {
+    file: String,
+    set: BTreeMap<String, Vec<f32>>,
+    uniforms: BTreeMap<String, Vec<f32>>,
 }
 
 /// Environment texture size for procedural skies: 1024×512 texels of
@@ -166,15 +181,27 @@ impl Renderer {
         let gpu = GpuScene::assemble(gl, &loaded)?;
         let fullscreen = assemble::upload_mesh(gl, &mesh::fullscreen_triangle())?;
 
+        let mut env_warning = None;
         let (env_texture, env_image) = match &preset.environment.source {
             EnvironmentSource::Procedural { sun_direction } => {
                 let img = env::procedural_sky(SKY_SIZE.0, SKY_SIZE.1, *sun_direction);
                 (Rc::new(upload_env(gl, &img)?), Some(img))
             }
-            EnvironmentSource::File { path } => {
-                let img = env::load_equirect(path)?;
-                (Rc::new(upload_env(gl, &img)?), Some(img))
-            }
+            // As for a texture a material names, an image that does not
+            // load (missing, garbled, too large to decode) is a warning and
+            // the black environment stands in.
+            EnvironmentSource::File { path } => match env::load_equirect(path) {
+                Ok(img) => (Rc::new(upload_env(gl, &img)?), Some(img)),
+                Err(e) => {
+                    env_warning = Some(format!("{e}; using a black environment"));
+                    let black = EnvImage {
+                        width: 1,
+                        height: 1,
+                        rgb: vec![0.0; 3],
+                    };
+                    (Rc::new(upload_env(gl, &black)?), Some(black))
+                }
+            },
         };
 
         let preset_uniforms = preset
@@ -210,6 +237,19 @@ impl Renderer {
             shadow_cull_front: preset.shadow.cull_front,
             frame: 0,
             started: Instant::now(),
+            judged: JudgedValues {
+                file: preset
+                    .source
+                    .as_ref()
+                    .map_or_else(|| preset.name.clone(), |p| p.display().to_string()),
+                set: overrides.clone(),
+                uniforms: preset
+                    .uniforms
+                    .iter()
+                    .map(|(k, v)| (k.clone(), v.to_floats()))
+                    .collect(),
+            },
+            value_warnings: Vec::new(),
             overrides,
             preset_uniforms,
             diagnostics: Vec::new(),
@@ -277,7 +317,102 @@ impl Renderer {
                 renderer.shadow_map = Some(Framebuffer::depth_only(gl, size, size)?);
             }
         }
+        renderer.warnings.extend(env_warning);
+        renderer.value_warnings = renderer.judge_values();
         Ok((renderer, refused))
+    }
+
+    /// Every warning of the renderer, one line each: the scene's, then the
+    /// values that set nothing for the programs it runs now.
+    pub fn warnings(&self) -> impl Iterator<Item = &String> {
+        self.warnings.iter().chain(&self.value_warnings)
+    }
+
+    /// One line for each `--set` or `[uniforms]` value that sets nothing
+    /// (unknown name, engine-fed, sampler, material-fed, wrong count), or
+    /// that lies outside the `@range` its shader declares.
+    fn judge_values(&self) -> Vec<String> {
+        let JudgedValues {
+            file,
+            set,
+            uniforms,
+        } = &self.judged;
+        let mut out = Vec::new();
+        for (name, numbers) in set {
+            if let Some(why) = self.why_ignored(name, numbers, false) {
+                out.push(format!("--set {name}: {why}"));
+            }
+        }
+        for (name, numbers) in uniforms {
+            // A `--set` beating the preset is what the user asked for.
+            if set.contains_key(name) {
+                continue;
+            }
+            if let Some(why) = self.why_ignored(name, numbers, true) {
+                out.push(format!("{file}: `uniforms.{name}`: {why}"));
+            }
+        }
+        out
+    }
+
+    /// Mirrors [`Renderer::sources_for`]: why a value for `name` reaches no
+    /// program, or why it is suspect; `None` when it is used as given.
+    fn why_ignored(&self, name: &str, numbers: &[f32], from_preset: bool) -> Option<String> {
+        let nothing = "this value sets nothing";
+        let users: Vec<_> = self
+            .passes
+            .iter()
+            .flat_map(|p| p.program.table.user.iter())
+            .filter(|u| u.name == name)
+            .collect();
+        if users.is_empty() {
+            if let Some(s) = Semantic::from_name(name) {
+                let hint = match s {
+                    Semantic::LightDir | Semantic::LightColor | Semantic::LightIntensity => {
+                        " (set it in the preset's [light])"
+                    }
+                    _ => " (docs/UNIFORMS.md)",
+                };
+                return Some(format!("fed by the engine{hint}; {nothing}"));
+            }
+            let declared = self
+                .passes
+                .iter()
+                .any(|p| p.program.reflected.iter().any(|r| r.name == name));
+            return Some(if declared {
+                format!("declared but unused, so the driver removed it; {nothing}")
+            } else {
+                format!("no shader of the preset declares this uniform; {nothing}")
+            });
+        }
+        if users.iter().all(|u| u.unit.is_some()) {
+            return Some(format!("a sampler, which reads a texture; {nothing}"));
+        }
+        if from_preset && MATERIAL_UNIFORMS.contains(&name) {
+            return Some(format!(
+                "set per object by its material; {nothing} (change the material, or use --set)"
+            ));
+        }
+        for u in users.iter().filter(|u| u.unit.is_none()) {
+            if let Err(e) = UniformValue::for_type(u.type_name, u.size, numbers) {
+                return Some(format!("{e}; {nothing}"));
+            }
+        }
+        let declared = self.passes.iter().flat_map(|p| p.program.reflected.iter());
+        for r in declared.filter(|r| r.name == name) {
+            if let Some((lo, hi)) = r.annotations.range
+                && let Some(x) = numbers
+                    .iter()
+                    .find(|&&x| f64::from(x) < lo || f64::from(x) > hi)
+            {
+                return Some(format!(
+                    "{x} is outside @range({lo}, {hi}) declared at {}:{}",
+                    r.file.display(),
+                    r.line
+                ));
+            }
+        }
+        None
     }
 
     /// Decides, once, where each user uniform of a program gets its value.
@@ -499,7 +634,10 @@ impl Renderer {
         pass.sources = sources;
         // A relink may drop a texture unit the cache remembers.
         self.state.invalidate();
-        std::mem::replace(&mut pass.program, program)
+        let old = std::mem::replace(&mut pass.program, program);
+        // The new program may declare what the old one did not, or drop it.
+        self.value_warnings = self.judge_values();
+        old
     }
 
     /// Sets (or, with `None`, clears) a user value that beats every other
