@@ -266,7 +266,7 @@ pub fn collect_files(
     let mut out = Collected::default();
     let mut seen = Seen::default();
     for path in paths {
-        let meta = std::fs::metadata(path).map_err(|e| {
+        let meta = source::metadata(path).map_err(|e| {
             let message = if e.kind() == std::io::ErrorKind::NotFound {
                 "no such file or folder".to_string()
             } else {
@@ -371,7 +371,7 @@ fn walk(
         let mut subdirs = Vec::new();
         for path in entries {
             let shader = Stage::from_path(&path).is_some();
-            let meta = match std::fs::metadata(&path) {
+            let meta = match source::metadata(&path) {
                 Ok(m) => m,
                 Err(e) => {
                     // A dangling link or a link loop: only worth a word when

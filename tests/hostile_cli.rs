@@ -654,9 +654,9 @@ fn a_symlink_loop_is_named_as_one() {
     std::os::unix::fs::symlink("loop.frag", dir.path("tree/loop.frag")).unwrap();
     // Named: an error that says what it is, not "no such file".
     let r = shadelab(&dir, &["check", "tree/loop.frag"]);
-    r.expect(2, &["tree/loop.frag", "symbolic links"]);
+    r.expect(2, &["tree/loop.frag", "a symlink loop"]);
     // Met in a folder: a warning, and the rest is checked.
     let r = check_tree(&dir);
     assert_eq!(ok_lines(&r, "a.frag"), 1, "{}", r.out());
-    assert_one_warning(&r, &["loop.frag", "symbolic links"]);
+    assert_one_warning(&r, &["loop.frag", "a symlink loop"]);
 }

@@ -223,15 +223,20 @@ const ELOOP: i32 = 62;
 /// The metadata of `path` if it may be read as a source: a regular file, or
 /// a link to one. Devices, FIFOs and sockets are refused before any read.
 pub fn source_metadata(path: &Path) -> std::io::Result<std::fs::Metadata> {
-    let meta = std::fs::metadata(path).map_err(|e| {
+    let meta = metadata(path)?;
+    regular(&meta)?;
+    Ok(meta)
+}
+
+/// `std::fs::metadata`, links followed, with a symlink loop named as one.
+pub fn metadata(path: &Path) -> std::io::Result<std::fs::Metadata> {
+    std::fs::metadata(path).map_err(|e| {
         if e.raw_os_error() == Some(ELOOP) {
             ReadError::SymlinkLoop.into_io()
         } else {
             e
         }
-    })?;
-    regular(&meta)?;
-    Ok(meta)
+    })
 }
 
 fn regular(meta: &std::fs::Metadata) -> std::io::Result<()> {
