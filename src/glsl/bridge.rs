@@ -52,8 +52,6 @@ pub struct UniformDecl {
     pub glsl_type: String,
     /// The array size as spelled, if an array (`4`, `N`, or empty for `[]`).
     pub array: Option<String>,
-    /// The GLSL initialiser text (`0.5` in `uniform float k = 0.5;`).
-    pub initializer: Option<String>,
     pub line: u32,
     pub column: u32,
     pub carrier: UniformCarrier,
@@ -1190,9 +1188,6 @@ impl<'a> Bridge<'a> {
                 name: self.t(dec.name).to_string(),
                 glsl_type: ty.clone(),
                 array: self.array_text(dec.array.or(d.type_array)),
-                initializer: dec
-                    .init
-                    .map(|(s, e)| (s + 1..=e).map(|k| self.t(k)).collect::<Vec<_>>().join(" ")),
                 line: t.line,
                 column: t.column,
                 carrier,
@@ -1333,7 +1328,6 @@ impl<'a> Bridge<'a> {
                         name: user,
                         glsl_type: combined.clone(),
                         array: None,
-                        initializer: None,
                         line: at.line,
                         column: at.column,
                         carrier: UniformCarrier::Sampler,
@@ -1684,7 +1678,6 @@ impl<'a> Bridge<'a> {
                                 name: self.t(dec.name).to_string(),
                                 glsl_type: self.t(d.ty).to_string(),
                                 array: self.array_text(dec.array.or(d.type_array)),
-                                initializer: None,
                                 line: t.line,
                                 column: t.column,
                                 carrier: UniformCarrier::BlockMember,

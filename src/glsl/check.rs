@@ -16,6 +16,7 @@ use std::fmt;
 
 use super::bridge::Bridged;
 use super::builtins::{self, Builtin};
+use super::constant;
 use super::preprocess::PpToken;
 use super::source::Expanded;
 use super::syntax;
@@ -271,6 +272,21 @@ pub struct Checked {
     /// the parser met something it does not model. The caller reports it
     /// only when naga's parser also fails.
     pub missing_semicolon: Option<Diagnostic>,
+    /// The global uniforms, by the expanded line and column of their name;
+    /// `None` when the shader could not be read this far.
+    pub uniforms: Option<Vec<DeclaredUniform>>,
+}
+
+/// A global uniform as the checker read it from the tree.
+#[derive(Debug, Clone)]
+pub struct DeclaredUniform {
+    pub name: String,
+    /// 1-based, in the expanded text.
+    pub line: u32,
+    pub column: u32,
+    /// See [`UniformAt::array_len`].
+    pub array_len: Option<u32>,
+    pub initializer: Option<constant::Value>,
 }
 
 /// Types the shader, given its preprocessed tokens (`None` when the
@@ -298,7 +314,23 @@ pub fn diagnostics(
             return out;
         }
     };
-    out.errors = check(&unit, stage, version)
+    let (findings, uniforms) = check_unit(&unit, stage, version);
+    out.uniforms = Some(
+        uniforms
+            .into_iter()
+            .map(|u| {
+                let t = &pp[u.at as usize];
+                DeclaredUniform {
+                    name: u.name,
+                    line: t.line,
+                    column: t.column,
+                    array_len: u.array_len,
+                    initializer: u.initializer,
+                }
+            })
+            .collect(),
+    );
+    out.errors = findings
         .into_iter()
         .map(|f| {
             let first = &pp[f.span.lo as usize];
@@ -346,7 +378,29 @@ fn missing_semicolon(
 
 /// Checks a parsed shader.
 pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
+    check_unit(unit, stage, version).0
+}
+
+/// A global uniform as the checker typed it, by the token of its name.
+#[derive(Debug, Clone)]
+pub struct UniformAt {
+    pub at: Tok,
+    pub name: String,
+    /// Its (outermost) array length: `Some(0)` when the size is not a
+    /// constant the checker folds; `None` for a non-array.
+    pub array_len: Option<u32>,
+    /// Its initialiser, when that is a constant literal.
+    pub initializer: Option<constant::Value>,
+}
+
+/// Checks a parsed shader, and gives its uniforms as read on the way.
+pub fn check_unit<'t>(
+    unit: &Unit<'t>,
+    stage: Stage,
+    version: u32,
+) -> (Vec<Finding>, Vec<UniformAt>) {
     let mut c = Checker {
+        uniforms: Vec::new(),
         stage,
         switches: Vec::new(),
         builtin_count: 0,
@@ -397,7 +451,7 @@ pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
             External::Other(_) => {}
         }
     }
-    c.findings
+    (c.findings, c.uniforms)
 }
 
 struct Checker<'t> {
@@ -418,6 +472,7 @@ struct Checker<'t> {
     scopes: Vec<Vec<(&'t str, Var<'t>)>>,
     functions: HashMap<&'t str, Vec<Signature<'t>>>,
     findings: Vec<Finding>,
+    uniforms: Vec<UniformAt>,
     /// The return type and name of the function being checked.
     ret: Option<(Ty<'t>, &'t str)>,
 }
@@ -727,6 +782,17 @@ impl<'t> Checker<'t> {
                     );
                 }
             }
+            if global && q.has("uniform") {
+                self.uniforms.push(UniformAt {
+                    at: decl.at,
+                    name: decl.name.to_string(),
+                    array_len: match &ty {
+                        Ty::Array(_, n) => Some(n.and_then(|n| u32::try_from(n).ok()).unwrap_or(0)),
+                        _ => None,
+                    },
+                    initializer: decl.init.as_ref().and_then(constant::evaluate),
+                });
+            }
             let read_only = self.read_only(&d.qualifiers, global);
             // Only the first redeclaration must precede every use; a later
             // identical one may follow uses (the lint checks they agree).
@@ -950,8 +1016,8 @@ impl<'t> Checker<'t> {
         match &e.kind {
             ExprKind::Int(_) => Ty::Scalar(Scalar::Int),
             ExprKind::Uint(_) => Ty::Scalar(Scalar::Uint),
-            ExprKind::Float => Ty::Scalar(Scalar::Float),
-            ExprKind::Bool => Ty::Scalar(Scalar::Bool),
+            ExprKind::Float(_) => Ty::Scalar(Scalar::Float),
+            ExprKind::Bool(_) => Ty::Scalar(Scalar::Bool),
             ExprKind::Ident(name) => self.identifier(name, e.span),
             ExprKind::Unary(op, operand) => {
                 let ty = self.expr(operand);

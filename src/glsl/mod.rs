@@ -6,6 +6,7 @@ pub mod annotate;
 pub mod bridge;
 pub mod builtins;
 pub mod check;
+pub mod constant;
 pub mod edit;
 pub mod limits;
 pub mod lint;

@@ -20,8 +20,10 @@ use naga::{AddressSpace, ArraySize, Handle, ImageClass, ImageDimension, ScalarKi
 
 use super::annotate::{Annotations, parse_annotations};
 use super::bridge::{self, PREFIX, UniformCarrier, UniformDecl};
+use super::check::DeclaredUniform;
+use super::constant;
 use super::source::Expanded;
-use super::token::{self, Kind, Token};
+use super::token::{Kind, Token};
 use super::validate::{Validation, user_location};
 use crate::diag::{Diagnostic, Origin};
 
@@ -73,30 +75,39 @@ pub fn reflect(
         .module
         .as_ref()
         .map(|m| ModuleIndex::new(m, &validation.bridged));
-    let constants = Constants::scan(src, tokens);
+    // The checker's reading of each declaration, by the place of its name.
+    let declared: HashMap<(u32, u32), &DeclaredUniform> = validation
+        .declared
+        .iter()
+        .flatten()
+        .map(|u| ((u.line, u.column), u))
+        .collect();
 
     let mut uniforms = Vec::new();
     let mut problems = Problems::default();
     for d in decls {
+        let tree = declared.get(&(d.line, d.column));
+        // Without naga's module or the tree, the size is unknown (0).
+        let declared_len = || {
+            d.array
+                .as_ref()
+                .map(|_| tree.and_then(|u| u.array_len).unwrap_or(0))
+        };
         let (glsl_type, array_len) = match index.as_mut() {
             Some(ix) => match ix.claim(d) {
                 Some(found) => found,
                 // Not in the module: preprocessed away.
                 None => continue,
             },
-            None => (
-                canonical_type(&d.glsl_type).to_string(),
-                d.array.as_deref().map(|a| constants.array_size(a)),
-            ),
+            None => (canonical_type(&d.glsl_type).to_string(), declared_len()),
         };
         let mut array_len = array_len;
         if d.carrier == UniformCarrier::Sampler && array_len.is_none() {
             // A sampler array split per element: the size is the declaration's.
-            array_len = d.array.as_deref().map(|a| constants.array_size(a));
+            array_len = declared_len();
         }
-        let initializer = d.initializer.as_deref().and_then(|text| {
-            let value = literal::evaluate(text)?;
-            let (components, count) = literal::fit(&value, &glsl_type, array_len)?;
+        let initializer = tree.and_then(|u| u.initializer.as_ref()).and_then(|value| {
+            let (components, count) = constant::fit(value, &glsl_type, array_len)?;
             if array_len == Some(0) {
                 // `uniform float w[] = float[](…)` sized by its initialiser.
                 array_len = count;
@@ -539,484 +550,6 @@ fn canonical_type(t: &str) -> &str {
         "dmat3x3" => "dmat3",
         "dmat4x4" => "dmat4",
         other => other,
-    }
-}
-
-// ---- without a module ----
-
-/// Integer constants a shader names, for array sizes when naga gave no module:
-/// `const int N = 4;` (or `uint`) and `#define N 4`.
-struct Constants {
-    values: HashMap<String, u32>,
-}
-
-impl Constants {
-    fn scan(src: &str, tokens: &[Token]) -> Self {
-        let mut values = HashMap::new();
-        let code: Vec<&Token> = tokens.iter().filter(|t| !t.is_trivia()).collect();
-        let text = |k: usize| code.get(k).map_or("", |t| t.text(src));
-        // Tokens of the same directive line as `code[k]`.
-        let same_line = |k: usize, j: usize| {
-            code.get(j)
-                .is_some_and(|n| n.directive && n.line == code[k].line)
-        };
-        for (k, t) in code.iter().enumerate() {
-            if t.directive {
-                // `# define NAME VALUE` and nothing more on the line.
-                let starts_line = k == 0 || !same_line(k, k - 1);
-                if text(k) == "#"
-                    && starts_line
-                    && text(k + 1) == "define"
-                    && (1..=3).all(|d| same_line(k, k + d))
-                    && !same_line(k, k + 4)
-                    && let Some(n) = literal::parse_uint(text(k + 3))
-                {
-                    values.insert(text(k + 2).to_string(), n);
-                }
-            } else if text(k) == "const"
-                && matches!(text(k + 1), "int" | "uint")
-                && text(k + 3) == "="
-                && text(k + 5) == ";"
-                && let Some(n) = literal::parse_uint(text(k + 4))
-            {
-                values.insert(text(k + 2).to_string(), n);
-            }
-        }
-        Constants { values }
-    }
-
-    fn array_size(&self, spelled: &str) -> u32 {
-        literal::parse_uint(spelled)
-            .or_else(|| self.values.get(spelled).copied())
-            .unwrap_or(0)
-    }
-}
-
-// ---- GLSL initialisers ----
-
-/// Constant-literal GLSL initialisers: `0.5`, `-1`, `true`, `vec3(1.0)`,
-/// `vec4(vec3(0.5), 1.0)`, `mat3(2.0)`, `float[3](1.0, 2.0, 3.0)`.
-mod literal {
-    use super::token::{self, Kind};
-    // The front end's one scalar kind.
-    pub use crate::glsl::check::Scalar;
-
-    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-    pub enum Shape {
-        Scalar,
-        Vector(u32),
-        /// Columns, rows.
-        Matrix(u32, u32),
-    }
-
-    impl Shape {
-        fn components(self) -> usize {
-            match self {
-                Shape::Scalar => 1,
-                Shape::Vector(n) => n as usize,
-                Shape::Matrix(c, r) => (c * r) as usize,
-            }
-        }
-    }
-
-    #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-    pub struct Type {
-        pub scalar: Scalar,
-        pub shape: Shape,
-    }
-
-    /// A GLSL scalar, vector or matrix type name.
-    pub fn type_of(name: &str) -> Option<Type> {
-        let scalar_of = |p: &str| match p {
-            "" | "d" => Some(Scalar::Float),
-            "i" => Some(Scalar::Int),
-            "u" => Some(Scalar::Uint),
-            "b" => Some(Scalar::Bool),
-            _ => None,
-        };
-        let dim = |s: &str| match s {
-            "2" => Some(2),
-            "3" => Some(3),
-            "4" => Some(4),
-            _ => None,
-        };
-        let (scalar, shape) = match name {
-            "float" | "double" => (Scalar::Float, Shape::Scalar),
-            "int" => (Scalar::Int, Shape::Scalar),
-            "uint" => (Scalar::Uint, Shape::Scalar),
-            "bool" => (Scalar::Bool, Shape::Scalar),
-            _ => {
-                if let Some(at) = name.find("vec") {
-                    (
-                        scalar_of(&name[..at])?,
-                        Shape::Vector(dim(&name[at + 3..])?),
-                    )
-                } else {
-                    let rest = name.strip_prefix("d").unwrap_or(name);
-                    let dims = rest.strip_prefix("mat")?;
-                    let shape = match dims.split_once('x') {
-                        Some((c, r)) => Shape::Matrix(dim(c)?, dim(r)?),
-                        None => {
-                            let n = dim(dims)?;
-                            Shape::Matrix(n, n)
-                        }
-                    };
-                    (Scalar::Float, shape)
-                }
-            }
-        };
-        Some(Type { scalar, shape })
-    }
-
-    /// A constant value: one typed value, or an array of them.
-    #[derive(Debug, Clone, PartialEq)]
-    pub enum Value {
-        One {
-            ty: Type,
-            components: Vec<f64>,
-        },
-        Array {
-            element: Type,
-            elements: Vec<Vec<f64>>,
-        },
-    }
-
-    /// The value of an initialiser, if it is made of literals and constructors.
-    pub fn evaluate(text: &str) -> Option<Value> {
-        let toks: Vec<&str> = token::tokenize(text)
-            .iter()
-            .filter(|t| !t.is_trivia())
-            .map(|t| {
-                if t.kind == Kind::Other {
-                    "\u{0}"
-                } else {
-                    t.text(text)
-                }
-            })
-            .collect();
-        let mut p = Parser { toks, pos: 0 };
-        let v = p.expr()?;
-        (p.pos == p.toks.len()).then_some(v)
-    }
-
-    /// The components of `value` as the initialiser of a uniform of type
-    /// `glsl_type` (with `array_len`), and the array length it implies.
-    /// `None` when they do not fit; `array_len == Some(0)` means unknown.
-    pub fn fit(
-        value: &Value,
-        glsl_type: &str,
-        array_len: Option<u32>,
-    ) -> Option<(Vec<f64>, Option<u32>)> {
-        let target = type_of(glsl_type)?;
-        match (value, array_len) {
-            (Value::One { ty, components }, None) => {
-                let out = convert_to(*ty, target, components)?;
-                Some((out, None))
-            }
-            (Value::Array { element, elements }, Some(n)) => {
-                if n != 0 && elements.len() != n as usize {
-                    return None;
-                }
-                let mut out = Vec::new();
-                for e in elements {
-                    out.extend(convert_to(*element, target, e)?);
-                }
-                Some((out, Some(elements.len() as u32)))
-            }
-            _ => None,
-        }
-    }
-
-    /// An implicit conversion, as GLSL 330 allows in an initialiser.
-    fn convert_to(from: Type, to: Type, components: &[f64]) -> Option<Vec<f64>> {
-        if from.shape != to.shape {
-            return None;
-        }
-        let allowed = from.scalar == to.scalar
-            || matches!(
-                (from.scalar, to.scalar),
-                (Scalar::Int, Scalar::Uint | Scalar::Float) | (Scalar::Uint, Scalar::Float)
-            );
-        if !allowed {
-            return None;
-        }
-        components.iter().map(|&c| cast(c, to.scalar)).collect()
-    }
-
-    /// An explicit conversion, as constructors make.
-    fn cast(c: f64, to: Scalar) -> Option<f64> {
-        Some(match to {
-            Scalar::Float => c,
-            Scalar::Int => {
-                let t = c.trunc();
-                if t < i32::MIN as f64 || t > i32::MAX as f64 {
-                    return None;
-                }
-                t
-            }
-            Scalar::Uint => {
-                let t = c.trunc();
-                if t < 0.0 || t > u32::MAX as f64 {
-                    return None;
-                }
-                t
-            }
-            Scalar::Bool => {
-                if c != 0.0 {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
-        })
-    }
-
-    /// An unsigned integer literal: decimal, octal (`010`) or hex, with an optional `u`.
-    pub fn parse_uint(s: &str) -> Option<u32> {
-        match parse_number(s)? {
-            (Scalar::Int | Scalar::Uint, v) => Some(v as u32),
-            _ => None,
-        }
-    }
-
-    /// A GLSL number literal: its type and value.
-    fn parse_number(s: &str) -> Option<(Scalar, f64)> {
-        if let Some(hex) = s.strip_prefix("0x").or_else(|| s.strip_prefix("0X")) {
-            let (digits, scalar) = int_suffix(hex);
-            let v = u32::from_str_radix(digits, 16).ok()?;
-            return Some((scalar, v as f64));
-        }
-        let is_float = s.contains(['.', 'e', 'E']);
-        if is_float {
-            let body = s
-                .strip_suffix("lf")
-                .or_else(|| s.strip_suffix("LF"))
-                .or_else(|| s.strip_suffix(['f', 'F']))
-                .unwrap_or(s);
-            if !body
-                .bytes()
-                .all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'e' | b'E' | b'+' | b'-'))
-            {
-                return None;
-            }
-            let v: f64 = body.parse().ok()?;
-            return v.is_finite().then_some((Scalar::Float, v));
-        }
-        let (digits, scalar) = int_suffix(s);
-        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
-            return None;
-        }
-        let radix = if digits.len() > 1 && digits.starts_with('0') {
-            8
-        } else {
-            10
-        };
-        let v = u32::from_str_radix(digits, radix).ok()?;
-        Some((scalar, v as f64))
-    }
-
-    fn int_suffix(s: &str) -> (&str, Scalar) {
-        match s.strip_suffix(['u', 'U']) {
-            Some(d) => (d, Scalar::Uint),
-            None => (s, Scalar::Int),
-        }
-    }
-
-    struct Parser<'a> {
-        toks: Vec<&'a str>,
-        pos: usize,
-    }
-
-    impl Parser<'_> {
-        fn peek(&self) -> &str {
-            self.toks.get(self.pos).copied().unwrap_or("")
-        }
-
-        fn next(&mut self) -> &str {
-            let t = self.toks.get(self.pos).copied().unwrap_or("");
-            self.pos += 1;
-            t
-        }
-
-        fn expect(&mut self, want: &str) -> Option<()> {
-            (self.next() == want).then_some(())
-        }
-
-        fn expr(&mut self) -> Option<Value> {
-            let first = self.next().to_string();
-            match first.as_str() {
-                "-" | "+" => {
-                    let v = self.expr()?;
-                    if first == "+" {
-                        return Some(v);
-                    }
-                    negate(v)
-                }
-                "(" => {
-                    let v = self.expr()?;
-                    self.expect(")")?;
-                    Some(v)
-                }
-                "true" | "false" => Some(Value::One {
-                    ty: Type {
-                        scalar: Scalar::Bool,
-                        shape: Shape::Scalar,
-                    },
-                    components: vec![if first == "true" { 1.0 } else { 0.0 }],
-                }),
-                t if t.starts_with(|c: char| c.is_ascii_digit() || c == '.') => {
-                    let (scalar, v) = parse_number(t)?;
-                    Some(Value::One {
-                        ty: Type {
-                            scalar,
-                            shape: Shape::Scalar,
-                        },
-                        components: vec![v],
-                    })
-                }
-                name => {
-                    let ty = type_of(name)?;
-                    if self.peek() == "[" {
-                        return self.array(ty);
-                    }
-                    let args = self.args()?;
-                    construct(ty, &args)
-                }
-            }
-        }
-
-        /// `T[n](…)` or `T[](…)`, after `T`.
-        fn array(&mut self, element: Type) -> Option<Value> {
-            self.expect("[")?;
-            let size = if self.peek() == "]" {
-                None
-            } else {
-                Some(parse_uint(self.next())?)
-            };
-            self.expect("]")?;
-            let args = self.args()?;
-            if size.is_some_and(|n| n as usize != args.len()) || args.is_empty() {
-                return None;
-            }
-            let elements = args
-                .iter()
-                .map(|a| match a {
-                    Value::One { ty, components } => convert_to(*ty, element, components),
-                    Value::Array { .. } => None,
-                })
-                .collect::<Option<Vec<_>>>()?;
-            Some(Value::Array { element, elements })
-        }
-
-        /// `( expr, … )`.
-        fn args(&mut self) -> Option<Vec<Value>> {
-            self.expect("(")?;
-            let mut args = Vec::new();
-            loop {
-                args.push(self.expr()?);
-                match self.next() {
-                    "," => continue,
-                    ")" => return Some(args),
-                    _ => return None,
-                }
-            }
-        }
-    }
-
-    fn negate(v: Value) -> Option<Value> {
-        match v {
-            Value::One { ty, components } if ty.scalar != Scalar::Bool => {
-                let components = components
-                    .into_iter()
-                    .map(|c| if c == 0.0 { 0.0 } else { -c })
-                    .collect();
-                Some(Value::One { ty, components })
-            }
-            _ => None,
-        }
-    }
-
-    /// A constructor call `ty(args)`, by GLSL's rules.
-    fn construct(ty: Type, args: &[Value]) -> Option<Value> {
-        let mut parts: Vec<(Type, &[f64])> = Vec::new();
-        for a in args {
-            match a {
-                Value::One { ty, components } => parts.push((*ty, components)),
-                Value::Array { .. } => return None,
-            }
-        }
-        let components = constructor_components(ty.shape, &parts)?
-            .into_iter()
-            .map(|c| cast(c, ty.scalar))
-            .collect::<Option<Vec<_>>>()?;
-        Some(Value::One { ty, components })
-    }
-
-    fn constructor_components(shape: Shape, parts: &[(Type, &[f64])]) -> Option<Vec<f64>> {
-        let want = shape.components();
-        let cells =
-            |cols: u32, rows: u32| (0..cols).flat_map(move |i| (0..rows).map(move |j| (i, j)));
-        match (shape, parts) {
-            // One scalar: the scalar, a splat, or a diagonal.
-            (_, [(from, c)]) if from.shape == Shape::Scalar => Some(match shape {
-                Shape::Scalar | Shape::Vector(_) => vec![c[0]; want],
-                Shape::Matrix(cols, rows) => cells(cols, rows)
-                    .map(|(i, j)| if i == j { c[0] } else { 0.0 })
-                    .collect(),
-            }),
-            // The first component of anything.
-            (Shape::Scalar, [(_, c)]) => Some(vec![c[0]]),
-            (Shape::Scalar, _) => None,
-            // A matrix from a matrix: the overlap, the rest from the identity.
-            (
-                Shape::Matrix(cols, rows),
-                [
-                    (
-                        Type {
-                            shape: Shape::Matrix(fc, fr),
-                            ..
-                        },
-                        c,
-                    ),
-                ],
-            ) => Some(
-                cells(cols, rows)
-                    .map(|(i, j)| {
-                        if i < *fc && j < *fr {
-                            c[(i * fr + j) as usize]
-                        } else if i == j {
-                            1.0
-                        } else {
-                            0.0
-                        }
-                    })
-                    .collect(),
-            ),
-            // A matrix among other arguments is an error.
-            (Shape::Matrix(..), _)
-                if parts.len() > 1
-                    && parts.iter().any(|p| matches!(p.0.shape, Shape::Matrix(..))) =>
-            {
-                None
-            }
-            _ => by_components(parts, want),
-        }
-    }
-
-    /// Components taken in order; every argument must give at least one.
-    fn by_components(parts: &[(Type, &[f64])], want: usize) -> Option<Vec<f64>> {
-        let mut out = Vec::new();
-        for (_, c) in parts {
-            if out.len() >= want {
-                return None;
-            }
-            out.extend_from_slice(c);
-        }
-        if out.len() < want {
-            return None;
-        }
-        out.truncate(want);
-        Some(out)
     }
 }
 
@@ -1465,9 +998,9 @@ void main() { o = vec4(w[0]); }
                     initializer: Some(vec![1.0, 2.0, 3.0]),
                     ..u("u", "float", 6)
                 },
-                // An expression: unresolved.
+                // A constant expression: folded by the checker on the tree.
                 ReflectedUniform {
-                    array_len: Some(0),
+                    array_len: Some(5),
                     ..u("q", "float", 7)
                 },
                 ReflectedUniform {
@@ -1551,111 +1084,6 @@ void main() { o = vec4(a, b + c + d + e); }
         let w = warnings(&diags);
         assert_eq!(w.len(), 1);
         assert_eq!((w[0].1, w[0].2, w[0].3), (8, 4, 6));
-    }
-
-    fn init(text: &str, ty: &str, len: Option<u32>) -> Option<Vec<f64>> {
-        literal::fit(&literal::evaluate(text)?, ty, len).map(|f| f.0)
-    }
-
-    #[test]
-    fn initialisers_by_glsl_rules() {
-        assert_eq!(init("0.5", "float", None), Some(vec![0.5]));
-        assert_eq!(init("- 0.5", "float", None), Some(vec![-0.5]));
-        assert_eq!(init("( 2.5e1 )", "float", None), Some(vec![25.0]));
-        assert_eq!(init("1.5f", "float", None), Some(vec![1.5]));
-        assert_eq!(init("3", "float", None), Some(vec![3.0]));
-        assert_eq!(init("010", "int", None), Some(vec![8.0]));
-        assert_eq!(init("0xFFu", "uint", None), Some(vec![255.0]));
-        assert_eq!(init("true", "bool", None), Some(vec![1.0]));
-        assert_eq!(init("false", "bool", None), Some(vec![0.0]));
-        assert_eq!(init("vec3 ( 1.0 )", "vec3", None), Some(vec![1.0; 3]));
-        assert_eq!(
-            init("vec4(vec3(0.5), 1)", "vec4", None),
-            Some(vec![0.5, 0.5, 0.5, 1.0])
-        );
-        assert_eq!(
-            init("vec2(vec4(1, 2, 3, 4))", "vec2", None),
-            Some(vec![1.0, 2.0])
-        );
-        assert_eq!(init("-vec2(1, -2)", "vec2", None), Some(vec![-1.0, 2.0]));
-        assert_eq!(
-            init("ivec2(1.7, -2.7)", "ivec2", None),
-            Some(vec![1.0, -2.0])
-        );
-        assert_eq!(
-            init("bvec3(0, 2.5, false)", "bvec3", None),
-            Some(vec![0.0, 1.0, 0.0])
-        );
-        assert_eq!(init("float(vec2(7, 8))", "float", None), Some(vec![7.0]));
-        assert_eq!(
-            init("mat2(2.0)", "mat2", None),
-            Some(vec![2.0, 0.0, 0.0, 2.0])
-        );
-        assert_eq!(
-            init("mat3x2(1, 2, 3, 4, 5, 6)", "mat3x2", None),
-            Some(vec![1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
-        );
-        assert_eq!(
-            init("mat2(vec2(1, 2), vec2(3, 4))", "mat2", None),
-            Some(vec![1.0, 2.0, 3.0, 4.0])
-        );
-        // A matrix from a bigger and a smaller one.
-        assert_eq!(
-            init("mat2(mat3(1, 2, 3, 4, 5, 6, 7, 8, 9))", "mat2", None),
-            Some(vec![1.0, 2.0, 4.0, 5.0])
-        );
-        assert_eq!(
-            init("mat3(mat2(5))", "mat3", None),
-            Some(vec![5.0, 0.0, 0.0, 0.0, 5.0, 0.0, 0.0, 0.0, 1.0])
-        );
-        assert_eq!(
-            init("vec2[2](vec2(1), vec2(2, 3))", "vec2", Some(2)),
-            Some(vec![1.0, 1.0, 2.0, 3.0])
-        );
-        assert_eq!(
-            literal::fit(
-                &literal::evaluate("int[](1, 2, 3)").unwrap(),
-                "int",
-                Some(0)
-            ),
-            Some((vec![1.0, 2.0, 3.0], Some(3)))
-        );
-    }
-
-    #[test]
-    fn initialisers_that_are_not_constant_literals() {
-        for (text, ty, len) in [
-            ("k", "float", None),
-            ("vec3(k)", "vec3", None),
-            ("0.5 * 2.0", "float", None),
-            ("sin(1.0)", "float", None),
-            ("Light(vec3(1), 1.0)", "Light", None),
-            // Wrong shape or count for the uniform.
-            ("0.5", "vec3", None),
-            ("vec2(1.0)", "vec3", None),
-            ("vec3(1.0, 2.0)", "vec3", None),
-            ("vec2(1, 2, 3)", "vec2", None),
-            ("vec2(vec2(1), 3)", "vec2", None),
-            ("mat2(mat2(1), 1.0)", "mat2", None),
-            ("float[2](1.0, 2.0)", "float", Some(3)),
-            ("float[3](1.0, 2.0)", "float", Some(2)),
-            ("1.0", "float", Some(1)),
-            // No implicit conversion from float to int or from numbers to bool.
-            ("1.5", "int", None),
-            ("1", "bool", None),
-            ("-1", "uint", None),
-            ("uint(-1.0)", "uint", None),
-            ("-true", "bool", None),
-            // Not literals.
-            ("1.0.0", "float", None),
-            ("08", "int", None),
-            ("vec3(1.0", "vec3", None),
-            ("vec3(1.0) )", "vec3", None),
-            ("vec3(,)", "vec3", None),
-            ("@", "float", None),
-        ] {
-            assert_eq!(init(text, ty, len), None, "{text} as {ty} {len:?}");
-        }
     }
 
     /// The shaders shipped in `shaders/`: their annotations are well formed

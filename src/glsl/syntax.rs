@@ -276,8 +276,9 @@ pub enum ExprKind<'t> {
     Ident(&'t str),
     Int(u64),
     Uint(u64),
-    Float,
-    Bool,
+    /// `None` when malformed (the lint's business).
+    Float(Option<f64>),
+    Bool(bool),
     Unary(UnOp, Box<Expr<'t>>),
     Binary(BinOp, Box<Expr<'t>>, Box<Expr<'t>>),
     /// `a = b`, or `a op= b`.
@@ -1211,7 +1212,7 @@ impl<'t> Parser<'t> {
             }
             Kind::Ident if t == "true" || t == "false" => {
                 self.pos += 1;
-                ExprKind::Bool
+                ExprKind::Bool(t == "true")
             }
             Kind::Ident if self.is_type_name(t) && self.peek_at(1) == "[" => {
                 // An array constructor: `float[3](…)`.
@@ -1311,8 +1312,12 @@ fn number(t: &str) -> Option<ExprKind<'static>> {
         && !t.starts_with("0X")
         && (t.contains('.') || t.contains(['e', 'E']) || t.ends_with(['f', 'F']));
     if is_float {
-        // Malformed float literals are the lint's business.
-        return Some(ExprKind::Float);
+        let body = t
+            .strip_suffix("lf")
+            .or_else(|| t.strip_suffix("LF"))
+            .or_else(|| t.strip_suffix(['f', 'F']))
+            .unwrap_or(t);
+        return Some(ExprKind::Float(body.parse().ok()));
     }
     if t.ends_with(['u', 'U']) {
         return parse_int(t).map(ExprKind::Uint);

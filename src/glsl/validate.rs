@@ -48,6 +48,10 @@ pub struct Validation {
     pub tokens: Vec<token::Token>,
     /// The validated module, when naga accepted it.
     pub module: Option<naga::Module>,
+    /// The global uniforms as the checker read them from the syntax tree
+    /// (array lengths, constant initialisers); `None` when the tree could
+    /// not be built (the preprocessor or the parser gave up).
+    pub declared: Option<Vec<check::DeclaredUniform>>,
 }
 
 impl Validation {
@@ -102,6 +106,7 @@ fn internal_error(expanded: &Expanded, stage: Stage, why: &str) -> Validation {
         bridged,
         tokens,
         module: None,
+        declared: None,
     }
 }
 
@@ -137,6 +142,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
             bridged,
             tokens,
             module: None,
+            declared: None,
         };
     }
     let too_long_for_naga = breach;
@@ -385,6 +391,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
         bridged,
         tokens,
         module,
+        declared: typed.uniforms,
     }
 }
 
