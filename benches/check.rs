@@ -10,7 +10,7 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 
 use shadelab::glsl::source::{self, FsLoader};
 use shadelab::glsl::validate;
@@ -105,4 +105,12 @@ fn bench(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+// On a judge stack, as `check`, `render` and the reload worker judge.
+fn main() {
+    validate::with_judge_stack(|| {
+        benches();
+        Criterion::default().configure_from_args().final_summary();
+    })
+    .expect("a judge thread");
+}

@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 
 use shadelab::check::{self, Checker};
 use shadelab::corpus;
-use shadelab::glsl::validate::Verdict;
+use shadelab::glsl::validate::{self, Verdict};
 use shadelab::platform::driver_sandbox::{self, DriverSandbox};
 use shadelab::render::headless::HeadlessRenderError;
 use shadelab::render::image_file::ImageTarget;
@@ -51,9 +51,13 @@ enum Command {
     DriverWorker,
     /// Check shaders with naga (through the GL 3.3 bridge) and, with --gl, the driver.
     Check {
-        /// Also compile with the headless GL driver.
+        /// Also compile with the headless GL driver (only what naga did not
+        /// reject: the driver adds nothing to a rejection and may crash on it).
         #[arg(long)]
         gl: bool,
+        /// With --gl, compile what naga rejected too, to compare the judges.
+        #[arg(long, requires = "gl")]
+        gl_all: bool,
         /// Output format: human, gcc or json.
         #[arg(long, default_value = "human", value_parser = ["human", "gcc", "json"])]
         format: String,
@@ -155,6 +159,7 @@ fn main() -> ExitCode {
         Command::DriverWorker => driver_sandbox::worker_main(),
         Command::Check {
             gl,
+            gl_all,
             format,
             stage,
             manifest,
@@ -165,7 +170,7 @@ fn main() -> ExitCode {
             let stage = stage.as_deref().and_then(Stage::from_short);
             match manifest {
                 Some(m) => run_manifest(&m, gl, format),
-                None => run_check(&paths, gl, format, stage, include_roots),
+                None => run_check(&paths, gl, gl_all, format, stage, include_roots),
             }
         }
         Command::Render {
@@ -270,13 +275,23 @@ fn run_render(
         }
     };
     preset.extra_include_roots = include_roots;
-    match shadelab::render::headless::render_to_file(
-        &preset,
-        width,
-        height,
-        set.into_iter().collect(),
-        &target,
-    ) {
+    let rendered = validate::with_judge_stack(|| {
+        shadelab::render::headless::render_to_file(
+            &preset,
+            width,
+            height,
+            set.into_iter().collect(),
+            &target,
+        )
+    });
+    let rendered = match rendered {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("shadelab: no thread to render on: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    match rendered {
         Ok(warnings) => {
             for w in warnings {
                 eprintln!("shadelab: warning: {w}");
@@ -323,6 +338,7 @@ fn checker(gl: bool) -> Checker {
 fn run_check(
     paths: &[PathBuf],
     gl: bool,
+    gl_all: bool,
     format: Format,
     stage: Option<Stage>,
     mut include_roots: Vec<PathBuf>,
@@ -347,13 +363,24 @@ fn run_check(
     }
     // A folder given is a root for the includes of every file under it.
     include_roots.extend(paths.iter().filter(|p| p.is_dir()).cloned());
-    let mut checker = checker(gl)
-        .verdicts_only()
-        .with_include_roots(include_roots);
-    let reports: Vec<_> = files
-        .iter()
-        .map(|(path, stage)| checker.check_file(path, *stage, false))
-        .collect();
+    let judged = validate::with_judge_stack(|| {
+        let mut checker = checker(gl);
+        if !gl_all {
+            checker = checker.verdicts_only();
+        }
+        let mut checker = checker.with_include_roots(include_roots);
+        files
+            .iter()
+            .map(|(path, stage)| checker.check_file(path, *stage, false))
+            .collect::<Vec<_>>()
+    });
+    let reports = match judged {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("shadelab: no thread to judge on: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let mut out = std::io::stdout().lock();
     match format {
         Format::Json => {
@@ -389,8 +416,14 @@ fn run_manifest(manifest: &std::path::Path, gl: bool, format: Format) -> ExitCod
         }
     };
     let base = manifest.parent().unwrap_or(std::path::Path::new("."));
-    let mut checker = checker(gl);
-    let r = corpus::run(&cases, &mut checker, base);
+    let judged = validate::with_judge_stack(|| corpus::run(&cases, &mut checker(gl), base));
+    let r = match judged {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("shadelab: no thread to judge on: {e}");
+            return ExitCode::from(2);
+        }
+    };
     match format {
         Format::Json => println!("{}", serde_json::to_string(&r).unwrap_or_default()),
         _ => {

@@ -4,10 +4,12 @@
 //! limit of their own: 2 500 nested calls overflow an 8 MiB stack (about
 //! 3.3 KiB a level, measured by `limits::tests` and the hostile-input tests).
 //! So the source is measured first, in one linear pass over its tokens, and
-//! every judge then runs on a thread whose stack holds the deepest source
-//! that passes ([`JUDGE_STACK_BYTES`]): `check`, `render` and the reload
-//! worker all go through [`super::validate::validate`], so the limit is the
-//! same for all of them.
+//! naga then runs only on a stack that holds the deepest source that passes
+//! ([`JUDGE_STACK_BYTES`]): `check`, `render` and the reload worker judge on
+//! such a thread ([`super::validate::with_judge_stack`]), and any other
+//! caller of [`super::validate::validate`] gets a naga thread of that size.
+//! Within the limits our own passes need little stack (the syntax tree
+//! stops at 200 levels), so the limit is the same for every caller.
 //!
 //! The numbers are far above what real shaders reach (their deepest nesting
 //! is under 20 levels, their longest statements under 200 operators) and far
@@ -33,7 +35,7 @@ pub const MAX_EXPANDED_TOKENS: usize = 1 << 20;
 /// statements of 48 tokens take 9 s). A longer function is left to the driver.
 pub const MAX_NAGA_FUNCTION_TOKENS: usize = 1 << 16;
 
-/// The stack of the thread every judge runs on. The deepest source within
+/// The stack naga always runs on. The deepest source within
 /// the limits needs about 15 MiB in naga (4 552 levels at 3.3 KiB); the rest
 /// is margin for our own passes and for debug builds. Only the pages a
 /// shader touches are ever committed.
@@ -93,8 +95,9 @@ pub type Spot<'a> = (&'a str, u32, u32);
 /// worse is found.
 pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach> {
     let mut tokens = tokens.into_iter().peekable();
-    // Open brackets; for each, the `else` branches open at its level.
-    let mut open: Vec<usize> = Vec::new();
+    // Open brackets; for each, the `else` branches open at its level and
+    // the statement's chain when it opened.
+    let mut open: Vec<(usize, usize)> = Vec::new();
     let mut elses_here = 0usize;
     let mut elses_total = 0usize;
     let mut chain = 0usize;
@@ -114,7 +117,7 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
                 if open.len() >= MAX_NESTING {
                     return Some(at(Exceeded::Nesting));
                 }
-                open.push(elses_here);
+                open.push((elses_here, chain));
                 elses_here = 0;
                 if text == "{" {
                     chain = 0;
@@ -126,7 +129,7 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
             ")" | "]" | "}" => {
                 // The inner level's `else` chain ends with its block.
                 elses_total = elses_total.saturating_sub(elses_here);
-                elses_here = open.pop().unwrap_or(0);
+                elses_here = open.pop().map_or(0, |o| o.0);
                 if text == "}" {
                     chain = 0;
                     if next != "else" {
@@ -142,6 +145,9 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
                     elses_here = 0;
                 }
             }
+            // Each argument (or array element) is a tree of its own: a
+            // table of 10 000 negative numbers nests no deeper than one.
+            "," => chain = open.last().map_or(0, |o| o.1),
             "else" => {
                 elses_here += 1;
                 elses_total += 1;
@@ -211,6 +217,14 @@ mod tests {
         assert_eq!(
             breach(&format!("void main() {{ {nested} }}")),
             Some(Exceeded::ElseChain)
+        );
+        // Arguments do not add up; a chain inside one still counts.
+        let table = format!("float[]({})", vec!["-1.0"; 2 * MAX_CHAIN].join(", "));
+        assert_eq!(breach(&format!("const float t[] = {table};")), None);
+        let inner = format!("f(1.0, {})", vec!["u"; MAX_CHAIN + 2].join(" + "));
+        assert_eq!(
+            breach(&format!("float x = {inner};")),
+            Some(Exceeded::Chain)
         );
         let ifs = "if (u > 0.0) ".repeat(MAX_CHAIN);
         assert_eq!(

@@ -4,7 +4,9 @@
 //! reports [`Diagnostic`]s; none of them panics on user input (naga itself is
 //! run under `catch_unwind`, and a panic there becomes an internal error).
 
+use std::cell::RefCell;
 use std::panic::{self, AssertUnwindSafe};
+use std::sync::mpsc;
 
 use naga::front::glsl::{Frontend, Options};
 use naga::valid::{Capabilities, ValidationFlags, Validator};
@@ -65,29 +67,147 @@ impl Validation {
     }
 }
 
-/// The size of expanded source from which the lint and the checker run on a
-/// second thread beside naga (measured: the thread pays off on the 5 and
-/// 9 KiB shipped shaders, not on the 1–2 KiB ones).
-const PARALLEL_FROM_BYTES: usize = 4096;
-
 /// Bridges, lints and validates an expanded shader.
 ///
-/// Every judge runs on a thread of its own with a stack sized for the
-/// deepest source the [`limits`] let through, whichever thread calls this
-/// (`check`'s main thread, `render`, the reload worker, a test); a panic in
-/// any judge becomes an internal error on this shader.
+/// The source is measured against the [`limits`] before anything that
+/// recurses reads it; within them our own passes need little stack. naga,
+/// which recurses once per level, runs only on a stack sized for the
+/// deepest source the limits let through, whichever thread calls this: on
+/// the calling thread inside [`with_judge_stack`] (what `check`, `render`
+/// and the reload worker do), else on a naga thread that each calling
+/// thread keeps for later calls (a test, a library user). A panic in any
+/// judge becomes an internal error on this shader.
 pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
-    let outcome = std::thread::scope(|scope| {
-        std::thread::Builder::new()
+    panic::catch_unwind(AssertUnwindSafe(|| judge(expanded, stage)))
+        .unwrap_or_else(|_| internal_error(expanded, stage, "a judge panicked on this shader"))
+}
+
+/// The size of expanded source from which, on a judge stack, the lint and
+/// the checker run on a second thread beside naga (measured: the thread
+/// pays off on the 5 and 9 KiB shipped shaders, not on the 1–2 KiB ones).
+const PARALLEL_FROM_BYTES: usize = 4096;
+
+thread_local! {
+    /// Whether this thread's stack holds naga within the limits.
+    static ON_JUDGE_STACK: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `work` on a thread with a [`limits::JUDGE_STACK_BYTES`] stack, where
+/// [`validate`] runs naga in place: the fast path for a thread that judges
+/// many shaders (`check`, `render`, the reload worker). `Err` when no such
+/// thread can be started.
+pub fn with_judge_stack<R: Send>(work: impl FnOnce() -> R + Send) -> std::io::Result<R> {
+    std::thread::scope(|scope| {
+        let handle = std::thread::Builder::new()
             .name("shadelab-judge".into())
             .stack_size(limits::JUDGE_STACK_BYTES)
-            .spawn_scoped(scope, || judge(expanded, stage))
-            .map(|handle| handle.join())
-    });
-    match outcome {
-        Ok(Ok(validation)) => validation,
-        Ok(Err(_)) => internal_error(expanded, stage, "a judge panicked on this shader"),
-        Err(e) => internal_error(expanded, stage, &format!("no thread to judge on ({e})")),
+            .spawn_scoped(scope, || {
+                ON_JUDGE_STACK.set(true);
+                work()
+            })?;
+        Ok(handle.join().unwrap_or_else(|p| panic::resume_unwind(p)))
+    })
+}
+
+/// Spawns a long-lived thread with a [`limits::JUDGE_STACK_BYTES`] stack on
+/// which [`validate`] runs naga in place (the reload worker).
+pub fn spawn_judge_thread<T: Send + 'static>(
+    name: &str,
+    work: impl FnOnce() -> T + Send + 'static,
+) -> std::io::Result<std::thread::JoinHandle<T>> {
+    std::thread::Builder::new()
+        .name(name.into())
+        .stack_size(limits::JUDGE_STACK_BYTES)
+        .spawn(move || {
+            ON_JUDGE_STACK.set(true);
+            work()
+        })
+}
+
+/// No naga thread to be had: naga's verdict is a crash of ours, and the
+/// driver decides.
+fn naga_thread_lost() -> NagaFailure {
+    NagaFailure::from(vec![NagaError {
+        span: None,
+        message: "internal error: no thread to run naga on".into(),
+        class: Class::Panic,
+    }])
+}
+
+/// naga's half of a check, sent to the naga thread.
+struct NagaJob {
+    bridged: Bridged,
+    stage: Stage,
+    reply: mpsc::Sender<Option<Result<naga::Module, NagaFailure>>>,
+}
+
+thread_local! {
+    /// This thread's naga thread (see [`validate`]).
+    static NAGA: RefCell<Option<mpsc::Sender<NagaJob>>> = const { RefCell::new(None) };
+}
+
+/// A long-lived worker on a [`limits::JUDGE_STACK_BYTES`] stack; it ends
+/// when its sender is dropped (with the thread that owns it).
+fn start_thread<J: Send + 'static>(
+    name: &str,
+    work: fn(mpsc::Receiver<J>),
+) -> std::io::Result<mpsc::Sender<J>> {
+    let (jobs, rx) = mpsc::channel();
+    std::thread::Builder::new()
+        .name(name.into())
+        .stack_size(limits::JUDGE_STACK_BYTES)
+        .spawn(move || work(rx))?;
+    Ok(jobs)
+}
+
+fn naga_loop(jobs: mpsc::Receiver<NagaJob>) {
+    for job in jobs {
+        // `run_naga` catches naga's panics itself.
+        let _ = job.reply.send(Some(run_naga(&job.bridged, job.stage)));
+    }
+}
+
+/// Starts naga on this thread's naga thread; `None` when there is none to be had.
+fn naga_beside(
+    bridged: &Bridged,
+    stage: Stage,
+) -> Option<mpsc::Receiver<Option<Result<naga::Module, NagaFailure>>>> {
+    let (reply, answer) = mpsc::channel();
+    let job = NagaJob {
+        bridged: bridged.clone(),
+        stage,
+        reply,
+    };
+    NAGA.with(|naga| {
+        let mut naga = naga.borrow_mut();
+        if naga.is_none() {
+            *naga = start_thread("shadelab-naga", naga_loop).ok();
+        }
+        let sent = naga.as_ref()?.send(job).ok();
+        if sent.is_none() {
+            naga.take();
+        }
+        sent
+    })?;
+    Some(answer)
+}
+
+/// A source past the limits: one error, and nothing else reads it (naga
+/// would overflow its stack, and our passes need not be ready for it).
+fn past_the_limits(
+    expanded: &Expanded,
+    stage: Stage,
+    tokens: Vec<token::Token>,
+    b: limits::Breach,
+) -> Validation {
+    let d = Diagnostic::error(Origin::Check, b.message()).at(locate(expanded, b.line, b.column));
+    Validation {
+        verdict: Verdict::Error,
+        diagnostics: vec![d],
+        bridged: bridge::bridge_tokens(&expanded.text, &[], stage),
+        tokens,
+        module: None,
+        declared: None,
     }
 }
 
@@ -96,7 +216,7 @@ fn internal_error(expanded: &Expanded, stage: Stage, why: &str) -> Validation {
     let tokens = token::tokenize(&expanded.text);
     let bridged = bridge::bridge_tokens(&expanded.text, &[], stage);
     let d = Diagnostic::error(
-        Origin::Naga,
+        Origin::Internal,
         format!("internal error: {why}; please report it"),
     )
     .at(locate(expanded, 1, 1));
@@ -112,8 +232,20 @@ fn internal_error(expanded: &Expanded, stage: Stage, why: &str) -> Validation {
 
 fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     let tokens = token::tokenize(&expanded.text);
+    // The user's own tokens (directives included: naga's preprocessor
+    // recurses on `#if` expressions) first, before the bridge reads them.
+    let raw = limits::measure(
+        tokens
+            .iter()
+            .filter(|t| !t.is_trivia())
+            .map(|t| (t.text(&expanded.text), t.line, t.column)),
+    );
+    if let Some(b) = raw.filter(limits::Breach::is_error) {
+        return past_the_limits(expanded, stage, tokens, b);
+    }
     let bridged = bridge::bridge_tokens(&expanded.text, &tokens, stage);
-    // One preprocessing, read by the limits and the checker.
+    // One preprocessing, read by the limits (what macros expand to) and
+    // the checker.
     let pp = preprocess::preprocess(&expanded.text, &tokens, &bridged.defines);
     let breach = match &pp {
         Ok(pp) => limits::measure(pp.iter().map(|t| (t.text.as_ref(), t.line, t.column))),
@@ -123,27 +255,11 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
             column: *column,
         }),
         // The preprocessor gave up on something it does not follow: the
-        // user's own tokens are measured instead.
-        Err(_) => limits::measure(
-            tokens
-                .iter()
-                .filter(|t| !t.is_trivia())
-                .map(|t| (t.text(&expanded.text), t.line, t.column)),
-        ),
+        // user's own tokens stand.
+        Err(_) => raw,
     };
     if let Some(b) = breach.filter(limits::Breach::is_error) {
-        // Nothing else reads a source past the limits: naga would overflow
-        // its stack, and our passes need not be ready for it either.
-        let d =
-            Diagnostic::error(Origin::Check, b.message()).at(locate(expanded, b.line, b.column));
-        return Validation {
-            verdict: Verdict::Error,
-            diagnostics: vec![d],
-            bridged,
-            tokens,
-            module: None,
-            declared: None,
-        };
+        return past_the_limits(expanded, stage, tokens, b);
     }
     let too_long_for_naga = breach;
     let pp = pp.ok();
@@ -158,31 +274,40 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
             check::diagnostics(expanded, pp.as_deref(), &bridged, stage),
         )
     };
-    // Below a few KiB, starting a thread costs more than it saves.
-    let side_by_side = expanded.text.len() >= PARALLEL_FROM_BYTES;
-    let ((mut diagnostics, typed), naga_outcome) = std::thread::scope(|scope| {
-        let worker = if side_by_side {
-            std::thread::Builder::new()
-                .name("shadelab-check".into())
-                .stack_size(limits::JUDGE_STACK_BYTES)
-                .spawn_scoped(scope, ours)
-        } else {
-            Err(std::io::Error::other("small shader: judged on one thread"))
-        };
-        let naga_outcome = can_parse.then(|| run_naga(&bridged, stage));
-        let mine = match worker {
-            Ok(handle) => handle.join().unwrap_or_else(|_| {
-                let d = Diagnostic::warning(
-                    Origin::Internal,
-                    "internal error: the lint or the checker panicked; naga and the driver decide",
-                );
-                (vec![d], check::Checked::default())
-            }),
-            // A small shader, or no thread to be had: one after the other.
-            Err(_) => ours(),
+    let ((mut diagnostics, typed), naga_outcome) = if ON_JUDGE_STACK.get() {
+        // naga here, where its front end and the allocator are warm; ours
+        // beside it on a scoped thread, from a few KiB (below, starting the
+        // thread costs more than it saves).
+        std::thread::scope(|scope| {
+            let worker = (expanded.text.len() >= PARALLEL_FROM_BYTES)
+                .then(|| {
+                    std::thread::Builder::new()
+                        .name("shadelab-check".into())
+                        .spawn_scoped(scope, ours)
+                        .ok()
+                })
+                .flatten();
+            let naga_outcome = can_parse.then(|| run_naga(&bridged, stage));
+            let mine = match worker {
+                Some(handle) => handle.join().unwrap_or_else(|p| panic::resume_unwind(p)),
+                None => ours(),
+            };
+            (mine, naga_outcome)
+        })
+    } else {
+        // naga on this thread's naga thread, ours here meanwhile.
+        let beside = can_parse.then(|| naga_beside(&bridged, stage));
+        let mine = ours();
+        let naga_outcome = match beside {
+            Some(Some(answer)) => Some(answer.recv().ok().flatten().unwrap_or_else(|| {
+                NAGA.with(|naga| naga.borrow_mut().take());
+                Err(naga_thread_lost())
+            })),
+            Some(None) => Some(Err(naga_thread_lost())),
+            None => None,
         };
         (mine, naga_outcome)
-    });
+    };
     if let Some(b) = too_long_for_naga {
         diagnostics.push(
             Diagnostic::warning(Origin::Naga, b.message()).at(locate(expanded, b.line, b.column)),

@@ -333,13 +333,12 @@ impl ReloadPipeline {
             counters: counters.clone(),
         };
         let (ready_tx, ready_rx) = mpsc::channel();
-        let thread = std::thread::Builder::new()
-            .name("shadelab-reload".into())
-            .spawn(move || {
-                worker.start(programs, resources);
-                let _ = ready_tx.send(());
-                worker.run(change_rx);
-            })?;
+        // Judges every save: naga runs in place on its stack.
+        let thread = crate::glsl::validate::spawn_judge_thread("shadelab-reload", move || {
+            worker.start(programs, resources);
+            let _ = ready_tx.send(());
+            worker.run(change_rx);
+        })?;
         // Startup only: the file set is known once this returns.
         let _ = ready_rx.recv();
         Ok(ReloadPipeline {
