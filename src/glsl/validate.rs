@@ -597,54 +597,56 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
         options.defines.insert(k.clone(), v.clone());
     }
     let text = bridged.text.as_str();
-    let outcome = panic::catch_unwind(AssertUnwindSafe(|| {
-        // One front end per thread: `parse` resets it, and reusing it keeps
-        // its allocations warm across saves.
-        let parsed = FRONTEND.with(|f| f.borrow_mut().parse(&options, text));
-        let module = match parsed {
-            Ok(m) => m,
-            Err(e) => {
-                return Err(NagaFailure::from(
-                    e.errors
-                        .iter()
-                        .map(|err| {
-                            let span = err.meta.to_range().map(|r| (r.start, r.end));
-                            let found = span.and_then(|(a, b)| text.get(a..b)).unwrap_or("");
-                            let (class, message) = naga_message::parse_error(&err.kind, found);
-                            NagaError {
-                                span,
-                                message,
-                                class,
-                            }
-                        })
-                        .collect::<NagaErrors>(),
-                ));
+    let outcome = quietly(|| {
+        panic::catch_unwind(AssertUnwindSafe(|| {
+            // One front end per thread: `parse` resets it, and reusing it keeps
+            // its allocations warm across saves.
+            let parsed = FRONTEND.with(|f| f.borrow_mut().parse(&options, text));
+            let module = match parsed {
+                Ok(m) => m,
+                Err(e) => {
+                    return Err(NagaFailure::from(
+                        e.errors
+                            .iter()
+                            .map(|err| {
+                                let span = err.meta.to_range().map(|r| (r.start, r.end));
+                                let found = span.and_then(|(a, b)| text.get(a..b)).unwrap_or("");
+                                let (class, message) = naga_message::parse_error(&err.kind, found);
+                                NagaError {
+                                    span,
+                                    message,
+                                    class,
+                                }
+                            })
+                            .collect::<NagaErrors>(),
+                    ));
+                }
+            };
+            let mut validator = Validator::new(ValidationFlags::all(), Capabilities::all());
+            match validator.validate(&module) {
+                Ok(_) => Ok(module),
+                Err(e) => {
+                    // naga attaches the enclosing item's span first and the
+                    // failing expression's last (`WithSpan::and_then` puts the
+                    // outer error's spans before the inner's): the last one is
+                    // the expression, whatever its length.
+                    let span = e
+                        .spans()
+                        .filter_map(|(s, _)| s.to_range())
+                        .last()
+                        .map(|r| (r.start, r.end));
+                    Err(NagaFailure {
+                        errors: vec![NagaError {
+                            span,
+                            message: naga_message::describe(e.as_inner(), &module),
+                            class: naga_message::validation_class(e.as_inner()),
+                        }],
+                        in_validation: true,
+                    })
+                }
             }
-        };
-        let mut validator = Validator::new(ValidationFlags::all(), Capabilities::all());
-        match validator.validate(&module) {
-            Ok(_) => Ok(module),
-            Err(e) => {
-                // naga attaches the enclosing item's span first and the
-                // failing expression's last (`WithSpan::and_then` puts the
-                // outer error's spans before the inner's): the last one is
-                // the expression, whatever its length.
-                let span = e
-                    .spans()
-                    .filter_map(|(s, _)| s.to_range())
-                    .last()
-                    .map(|r| (r.start, r.end));
-                Err(NagaFailure {
-                    errors: vec![NagaError {
-                        span,
-                        message: naga_message::describe(e.as_inner(), &module),
-                        class: naga_message::validation_class(e.as_inner()),
-                    }],
-                    in_validation: true,
-                })
-            }
-        }
-    }));
+        }))
+    });
     match outcome {
         Ok(result) => result,
         Err(payload) => {
@@ -662,6 +664,30 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
             }]))
         }
     }
+}
+
+thread_local! {
+    /// Set while naga runs under `catch_unwind`: its panics become
+    /// diagnostics, so the panic hook keeps quiet about them.
+    static QUIET_PANICS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f` with the panic hook silent on this thread (installed once,
+/// around whatever hook was there; other threads' panics still print).
+fn quietly<R>(f: impl FnOnce() -> R) -> R {
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    INSTALL.call_once(|| {
+        let previous = panic::take_hook();
+        panic::set_hook(Box::new(move |info| {
+            if !QUIET_PANICS.get() {
+                previous(info);
+            }
+        }));
+    });
+    let was = QUIET_PANICS.replace(true);
+    let r = f();
+    QUIET_PANICS.set(was);
+    r
 }
 
 /// Extensions whose features the bridge, the lint and the checker model:
