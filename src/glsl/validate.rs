@@ -50,21 +50,53 @@ pub struct Validation {
     pub tokens: Vec<token::Token>,
     /// The validated module, when naga accepted it.
     pub module: Option<naga::Module>,
+    /// Why the verdict is `unchecked` (empty otherwise).
+    pub unchecked: Vec<Unchecked>,
     /// The global uniforms as the checker read them from the syntax tree
     /// (array lengths, constant initialisers); `None` when the tree could
     /// not be built (the preprocessor or the parser gave up).
     pub declared: Option<Vec<check::DeclaredUniform>>,
 }
 
+/// One reason a shader is `unchecked`: what naga cannot judge, and where.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unchecked {
+    /// What naga cannot check, in GLSL words (`` `samplerBuffer` ``, "the
+    /// extension `GL_ARB_shading_language_420pack`").
+    pub what: String,
+    pub location: Option<Location>,
+}
+
 impl Validation {
     /// Why the verdict is `unchecked`, one construct per entry.
     pub fn unchecked_reasons(&self) -> Vec<String> {
-        self.bridged
-            .unsupported
+        self.unchecked
             .iter()
-            .map(|u| format!("{} (line {})", u.construct, u.line))
+            .map(|u| match &u.location {
+                Some(l) => format!("{} (line {})", u.what, l.line),
+                None => u.what.clone(),
+            })
             .collect()
     }
+}
+
+/// Records that naga cannot check `what`: a warning for the user, and the
+/// typed reason for the UI.
+fn cannot_check(
+    diagnostics: &mut Vec<Diagnostic>,
+    why: &mut Vec<Unchecked>,
+    what: String,
+    location: Option<Location>,
+) {
+    let mut d = Diagnostic::warning(
+        Origin::Naga,
+        format!("naga cannot check {what}; this shader is unchecked and the driver decides"),
+    );
+    if let Some(l) = &location {
+        d = d.at(l.clone());
+    }
+    diagnostics.push(d);
+    why.push(Unchecked { what, location });
 }
 
 /// Bridges, lints and validates an expanded shader.
@@ -207,6 +239,7 @@ fn past_the_limits(
         bridged: bridge::bridge_tokens(&expanded.text, &[], stage),
         tokens,
         module: None,
+        unchecked: Vec::new(),
         declared: None,
     }
 }
@@ -226,6 +259,7 @@ fn internal_error(expanded: &Expanded, stage: Stage, why: &str) -> Validation {
         bridged,
         tokens,
         module: None,
+        unchecked: Vec::new(),
         declared: None,
     }
 }
@@ -308,9 +342,16 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
         };
         (mine, naga_outcome)
     };
+    let mut why = Vec::new();
     if let Some(b) = too_long_for_naga {
-        diagnostics.push(
-            Diagnostic::warning(Origin::Naga, b.message()).at(locate(expanded, b.line, b.column)),
+        cannot_check(
+            &mut diagnostics,
+            &mut why,
+            format!(
+                "a function of more than {} tokens in reasonable time",
+                limits::MAX_NAGA_FUNCTION_TOKENS
+            ),
+            Some(locate(expanded, b.line, b.column)),
         );
     }
     // The checker knows where a type goes wrong; naga's validator reports
@@ -328,14 +369,11 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     // become notes.
     let extensions = unmodelled_extensions(&expanded.text, &tokens);
     for (name, line, column) in &extensions {
-        diagnostics.push(
-            Diagnostic::warning(
-                Origin::Naga,
-                format!(
-                    "naga cannot check the extension `{name}`; this shader is unchecked and the driver decides"
-                ),
-            )
-            .at(locate(expanded, *line, *column)),
+        cannot_check(
+            &mut diagnostics,
+            &mut why,
+            format!("the extension `{name}`"),
+            Some(locate(expanded, *line, *column)),
         );
     }
     if !extensions.is_empty() {
@@ -347,15 +385,11 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     let lint_failed = diagnostics.iter().any(Diagnostic::is_error);
 
     for u in &bridged.unsupported {
-        diagnostics.push(
-            Diagnostic::warning(
-                Origin::Naga,
-                format!(
-                    "naga cannot check {}; this shader is unchecked and the driver decides",
-                    u.construct
-                ),
-            )
-            .at(locate(expanded, u.line, u.column)),
+        cannot_check(
+            &mut diagnostics,
+            &mut why,
+            u.construct.clone(),
+            Some(locate(expanded, u.line, u.column)),
         );
     }
     let mut unchecked =
@@ -406,17 +440,11 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                             _ => "`==`/`!=` on a struct or an array",
                         };
                         unchecked = true;
-                        let mut d = Diagnostic::warning(
-                            Origin::Naga,
-                            format!(
-                                "naga cannot check {what}; this shader is unchecked and the driver decides"
-                            ),
-                        );
-                        if let Some((start, _)) = span {
+                        let location = span.map(|(start, _)| {
                             let (line, column) = position(&bridged, start);
-                            d = d.at(locate(expanded, line, column));
-                        }
-                        diagnostics.push(d);
+                            locate(expanded, line, column)
+                        });
+                        cannot_check(&mut diagnostics, &mut why, what.into(), location);
                         continue;
                     }
                     let mut d = Diagnostic::error(Origin::Naga, bridged.user_message(&message));
@@ -476,6 +504,10 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                             d.message
                         );
                         unchecked = true;
+                        why.push(Unchecked {
+                            what: "a constant whose value is undefined (naga stops there)".into(),
+                            location: d.location.clone(),
+                        });
                     } else if unchecked {
                         // naga's complaint may be about the very construct it cannot model.
                         d.severity = Severity::Note;
@@ -516,6 +548,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
         bridged,
         tokens,
         module,
+        unchecked: why,
         declared: typed.uniforms,
     }
 }

@@ -35,6 +35,8 @@ pub struct PassProgram {
     pub files: Vec<PathBuf>,
     /// naga's verdicts per stage, vertex then fragment.
     pub verdicts: [Verdict; 2],
+    /// Why a stage is `unchecked`, both stages' reasons.
+    pub unchecked: Vec<validate::Unchecked>,
 }
 
 /// Why a program was not built: every diagnostic, errors first.
@@ -364,5 +366,12 @@ pub fn link(gl: &Rc<glow::Context>, prepared: Prepared) -> Result<PassProgram, P
         diagnostics,
         files,
         verdicts: [vs.verdict, fs.verdict],
+        unchecked: vs
+            .validation
+            .unchecked
+            .iter()
+            .chain(&fs.validation.unchecked)
+            .cloned()
+            .collect(),
     })
 }

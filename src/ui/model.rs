@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use glam::Vec3;
 
-use crate::diag::{Diagnostic, Origin, Severity};
-use crate::glsl::validate::Verdict;
+use crate::diag::Diagnostic;
+use crate::glsl::validate::{Unchecked, Verdict};
 use crate::preset::direction_from_angles;
 use crate::render::program::PassProgram;
 use crate::scene::{SceneStorage, TextureSlot};
@@ -140,14 +140,13 @@ pub struct PassVerdict {
 }
 
 impl PassVerdict {
-    /// The verdicts of a built program; reasons come from naga's
-    /// "cannot check" warnings.
+    /// The verdicts of a built program, with why a stage is unchecked.
     pub fn of(label: impl Into<String>, program: &PassProgram) -> PassVerdict {
         PassVerdict {
             label: label.into(),
             vertex: program.verdicts[0],
             fragment: program.verdicts[1],
-            reasons: unchecked_reasons(&program.diagnostics),
+            reasons: unchecked_reasons(&program.unchecked),
         }
     }
 
@@ -166,28 +165,22 @@ impl PassVerdict {
     }
 }
 
-/// What naga could not model, from its "cannot check" warnings, with the
-/// place when known (`textureGather at pbr.frag:12`).
-pub fn unchecked_reasons(diagnostics: &[Diagnostic]) -> Vec<String> {
+/// What naga could not model, with the place when known
+/// (`textureGather at pbr.frag:12`), from the validation's typed reasons.
+pub fn unchecked_reasons(reasons: &[Unchecked]) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
-    for d in diagnostics {
-        if d.origin != Origin::Naga || d.severity != Severity::Warning {
-            continue;
-        }
-        let Some(rest) = d.message.strip_prefix("naga cannot check ") else {
-            continue;
-        };
-        let what = rest.split(';').next().unwrap_or(rest).trim();
-        let reason = match &d.location {
+    for u in reasons {
+        let reason = match &u.location {
             Some(l) => format!(
-                "{what} at {}:{}",
+                "{} at {}:{}",
+                u.what,
                 l.file.file_name().map_or_else(
                     || l.file.display().to_string(),
                     |n| n.to_string_lossy().into_owned()
                 ),
                 l.line
             ),
-            None => what.to_string(),
+            None => u.what.clone(),
         };
         if !out.contains(&reason) {
             out.push(reason);
@@ -440,7 +433,7 @@ pub fn display_path(path: &Path, root: Option<&Path>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::diag::Location;
+    use crate::diag::{Location, Origin};
     use crate::scene::{Material, Transform, mesh};
 
     #[test]
@@ -511,24 +504,28 @@ mod tests {
 
     #[test]
     fn reasons_for_unchecked() {
-        let diags = vec![
-            Diagnostic::warning(
-                Origin::Naga,
-                "naga cannot check `textureGather`; this shader is unchecked and the driver decides",
-            )
-            .at(Location {
-                file: "/s/pbr.frag".into(),
-                line: 12,
-                column: 5,
-            }),
-            Diagnostic::warning(Origin::Lint, "naga cannot check this either"),
-            Diagnostic::warning(
-                Origin::Naga,
-                "naga cannot check geometry shaders; this shader is unchecked",
-            ),
+        let at = |line| Location {
+            file: "/s/pbr.frag".into(),
+            line,
+            column: 5,
+        };
+        let reasons = vec![
+            Unchecked {
+                what: "`textureGather`".into(),
+                location: Some(at(12)),
+            },
+            // The same construct twice on one line is one reason.
+            Unchecked {
+                what: "`textureGather`".into(),
+                location: Some(at(12)),
+            },
+            Unchecked {
+                what: "geometry shaders".into(),
+                location: None,
+            },
         ];
         assert_eq!(
-            unchecked_reasons(&diags),
+            unchecked_reasons(&reasons),
             ["`textureGather` at pbr.frag:12", "geometry shaders"]
         );
         let v = PassVerdict {
