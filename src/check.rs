@@ -220,6 +220,7 @@ fn driver_diagnostic(m: &DriverMessage, expanded: &Expanded) -> Diagnostic {
             d = d.at(loc);
         }
     }
+    expanded.note_includes(&mut d);
     d
 }
 

@@ -58,9 +58,44 @@ pub struct Expanded {
     pub files: Vec<SourceFile>,
     pub text: String,
     pub map: SourceMap,
+    /// `included_from[i]`: the file and line of the `#include` that first
+    /// brought in `files[i]` (`None` for the root).
+    pub included_from: Vec<Option<(FileId, u32)>>,
 }
 
 impl Expanded {
+    /// "included from pbr.frag:14" for a location in an included file,
+    /// innermost first, up to the root; empty for the root's own lines.
+    pub fn include_chain(&self, file: &Path) -> Vec<String> {
+        let mut chain = Vec::new();
+        let mut at = self.files.iter().position(|f| f.path == file);
+        while let Some((parent, line)) =
+            at.and_then(|i| self.included_from.get(i).copied().flatten())
+        {
+            chain.push(format!(
+                "included from {}:{line}",
+                self.files[parent].path.display()
+            ));
+            // A cycle cannot reach here (expansion refuses it); stop anyway.
+            if chain.len() > self.files.len() {
+                break;
+            }
+            at = Some(parent);
+        }
+        chain
+    }
+
+    /// Adds the include chain of its location to a diagnostic's notes.
+    pub fn note_includes(&self, d: &mut crate::diag::Diagnostic) {
+        if let Some(l) = &d.location {
+            for note in self.include_chain(&l.file) {
+                if !d.notes.contains(&note) {
+                    d.notes.push(note);
+                }
+            }
+        }
+    }
+
     /// A user location for a 1-based expanded line and 1-based column.
     pub fn locate(&self, expanded_line: u32, column: u32) -> Option<Location> {
         let origin = self.map.origin(expanded_line)?;
@@ -447,6 +482,7 @@ pub fn expand_text(
         files: state.files,
         text: state.out,
         map: SourceMap { lines: state.lines },
+        included_from: state.info.iter().map(|i| i.included_from).collect(),
     })
 }
 
@@ -475,6 +511,8 @@ struct FileInfo {
     says_once: bool,
     /// Said `#pragma once` and was expanded.
     once_done: bool,
+    /// The file and line of the first `#include` that expanded it.
+    included_from: Option<(FileId, u32)>,
 }
 
 impl FileInfo {
@@ -487,6 +525,7 @@ impl FileInfo {
                 .lines()
                 .any(|l| is_pragma_once(&code_of(l, &mut in_comment))),
             once_done: false,
+            included_from: None,
         }
     }
 }
@@ -588,6 +627,7 @@ impl Expander<'_> {
                 continue;
             }
             info.once_done = info.says_once;
+            info.included_from.get_or_insert((id, here.line));
             let before = self.lines.len();
             self.expand_file(child)?;
             if self.lines.len() == before {
@@ -818,6 +858,29 @@ mod tests {
         assert_eq!(at(3), ("s/inc/c.glsl".into(), 1));
         assert_eq!(at(4), ("s/inc/b.glsl".into(), 3));
         assert_eq!(at(5), ("s/a.frag".into(), 3));
+    }
+
+    #[test]
+    fn a_location_in_an_include_knows_who_included_it() {
+        let mut loader = MemoryLoader::default()
+            .with(
+                "s/a.frag",
+                "#version 330\n\n#include \"inc/b.glsl\"\nvoid main(){}\n",
+            )
+            .with("s/inc/b.glsl", "float b1;\n#include \"c.glsl\"\n")
+            .with("s/inc/c.glsl", "float c1;\n");
+        let e = expand(Path::new("s/a.frag"), &mut loader).unwrap();
+        assert_eq!(
+            e.include_chain(Path::new("s/inc/c.glsl")),
+            ["included from s/inc/b.glsl:2", "included from s/a.frag:3"]
+        );
+        assert!(e.include_chain(Path::new("s/a.frag")).is_empty());
+        let mut d = Diagnostic::error(Origin::Check, "x").at(e.locate(4, 1).unwrap());
+        e.note_includes(&mut d);
+        assert_eq!(
+            d.notes,
+            ["included from s/inc/b.glsl:2", "included from s/a.frag:3"]
+        );
     }
 
     #[test]

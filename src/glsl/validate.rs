@@ -535,6 +535,9 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     sort_errors(expanded, &mut diagnostics);
     diagnostics.extend(naga_parse);
     diagnostics.extend(late);
+    for d in &mut diagnostics {
+        expanded.note_includes(d);
+    }
     let verdict = if lint_failed || diagnostics.iter().any(Diagnostic::is_error) {
         Verdict::Error
     } else if unchecked {
