@@ -625,3 +625,15 @@ fn user_data_never_panics() {
         }
     }
 }
+
+#[test]
+fn a_folder_given_relative_to_the_current_one_is_a_preset() {
+    // `cargo test` runs in the package root, where `shaders/` is.
+    let preset = shadelab::preset::folder_preset(std::path::Path::new("shaders"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(preset.name, "shaders");
+    for pass in &preset.passes {
+        assert!(pass.vertex.is_file(), "{}", pass.vertex.display());
+        assert!(pass.fragment.is_file(), "{}", pass.fragment.display());
+    }
+}

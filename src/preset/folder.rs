@@ -8,6 +8,10 @@ use super::{Preset, PresetError};
 /// Builds a preset for `dir`: the first `.frag`/`.fs` (by name) on a sphere,
 /// with the folder's first `.vert`/`.vs`, or the shipped common.vert.
 pub fn folder_preset(dir: &Path) -> Result<Preset, PresetError> {
+    // The preset's paths are resolved against its folder: they must not be
+    // relative to the current one as well (`shadelab myshaders`).
+    let absolute = std::path::absolute(dir).unwrap_or_else(|_| dir.to_path_buf());
+    let dir = absolute.as_path();
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map(|rd| rd.filter_map(|e| e.ok().map(|e| e.path())).collect())
         .unwrap_or_default();
@@ -31,7 +35,10 @@ pub fn folder_preset(dir: &Path) -> Result<Preset, PresetError> {
          [camera]\ndistance = 3\npitch = 15\n\
          [environment]\nkind = \"procedural\"\n\
          [[object]]\nshape = \"sphere\"\nradius = 1\nsegments = 128\nrings = 64\n",
-        name = dir.display().to_string(),
+        name = dir.file_name().map_or_else(
+            || dir.display().to_string(),
+            |n| n.to_string_lossy().into_owned()
+        ),
         vertex = vertex.display().to_string(),
         fragment = fragment.display().to_string(),
     );
