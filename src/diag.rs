@@ -36,6 +36,8 @@ pub enum Origin {
     Include,
     /// shadelab itself failed (a panic caught): a bug to report.
     Internal,
+    /// The workbench: a preset, a save, a screenshot or a texture that failed.
+    Workbench,
     /// The renderer: values that set nothing, scene files it passed over.
     Render,
 }
@@ -45,6 +47,7 @@ impl Origin {
         match self {
             Origin::Naga => "naga",
             Origin::Internal => "internal",
+            Origin::Workbench => "workbench",
             Origin::Lint => "lint",
             Origin::Check => "check",
             Origin::Driver => "driver",

@@ -70,11 +70,40 @@ enum Job {
     },
     /// The texts of files that diagnostics point into, for excerpts.
     Sources(Vec<(PathBuf, String)>),
+    /// Something a loader thread could not do, for the error panel.
+    Problem(Problem, String),
     /// A preset whose CPU scene (a model, say) is loaded.
     Scene {
         preset: Box<Preset>,
         loaded: Result<crate::render::assemble::LoadedScene, crate::scene::loader::LoadError>,
     },
+}
+
+/// What failed outside the shaders: shown in the error panel (not only
+/// logged), one entry per kind, until that kind next succeeds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Problem {
+    Preset,
+    Reload,
+    Save,
+    Screenshot,
+    Texture,
+    SplitView,
+    HotReload,
+}
+
+impl Problem {
+    fn label(self) -> &'static str {
+        match self {
+            Problem::Preset => "preset",
+            Problem::Reload => "reload",
+            Problem::Save => "save to preset",
+            Problem::Screenshot => "screenshot",
+            Problem::Texture => "texture",
+            Problem::SplitView => "split view",
+            Problem::HotReload => "hot reload is off",
+        }
+    }
 }
 
 /// Runs the window until it is closed (or `exit_after_frames` is reached).
@@ -106,6 +135,8 @@ struct App {
 struct Running {
     /// Stopped before the renderer it watches.
     reload: Option<ReloadPipeline>,
+    /// Failures outside the shaders, for the error panel (see [`Problem`]).
+    problems: Vec<(Problem, Diagnostic)>,
     store: UniformStore,
     preset: Preset,
     specs: Vec<Vec<ui::ControlSpec>>,
@@ -168,7 +199,7 @@ impl ApplicationHandler<Wake> for App {
         };
         r.finish_jobs();
         if let Err(e) = r.apply_reloads() {
-            log::error!("{e}");
+            r.problem(Problem::Reload, &e);
             if self.options.exit_after_frames.is_some() {
                 self.error = Some(e);
                 event_loop.exit();
@@ -318,7 +349,15 @@ impl Running {
             true,
         );
         renderer.set_profiling(true);
-        let mut reload = start_reload(&renderer, &options.preset, proxy);
+        let (mut reload, reload_problem) = match start_reload(&renderer, &options.preset, proxy) {
+            Ok(r) => (Some(r), None),
+            Err(e) => {
+                log::error!("hot reload is off: {e}");
+                let message = format!("{}: {e}", Problem::HotReload.label());
+                let d = Diagnostic::error(Origin::Workbench, message);
+                (None, Some((Problem::HotReload, d)))
+            }
+        };
         for (pass, error) in refused {
             for d in error.diagnostics.iter().filter(|d| d.is_error()) {
                 log::error!("{d}");
@@ -336,6 +375,7 @@ impl Running {
         };
         let mut running = Running {
             reload,
+            problems: reload_problem.into_iter().collect(),
             store,
             preset: options.preset.clone(),
             specs,
@@ -644,6 +684,11 @@ impl Running {
                 None,
             ));
         }
+        for (_, d) in &self.problems {
+            errors
+                .entries
+                .push(ui::model::ErrorEntry::new(d.clone(), None));
+        }
         if let Some(reload) = &self.reload {
             for status in reload.statuses() {
                 errors.stale |= !status.current;
@@ -734,8 +779,9 @@ impl Running {
                         .iter()
                         .flat_map(|specs| ui::values_to_save(specs, self.renderer.overrides()))
                         .collect();
-                    if let Err(e) = crate::preset::save::save_uniforms(path, &values) {
-                        log::error!("{e}");
+                    match crate::preset::save::save_uniforms(path, &values) {
+                        Ok(_) => self.solved(Problem::Save),
+                        Err(e) => self.problem(Problem::Save, &e),
                     }
                 }
             }
@@ -858,7 +904,9 @@ impl Running {
                         loaded,
                     });
                 }
-                Err(e) => log::error!("{e}"),
+                Err(e) => {
+                    let _ = sender.send(Job::Problem(Problem::Preset, e.to_string()));
+                }
             }
             let _ = proxy.send_event(Wake::Job);
         });
@@ -948,19 +996,23 @@ impl Running {
                     image,
                 } => match image {
                     Ok(img) => {
-                        if let Err(e) = self
+                        match self
                             .renderer
                             .set_material_texture(material, slot, &path, &img)
                         {
-                            log::error!("{}: {e}", path.display());
+                            Ok(_) => self.solved(Problem::Texture),
+                            Err(e) => {
+                                self.problem(Problem::Texture, &format!("{}: {e}", path.display()))
+                            }
                         }
                         for side in &mut self.side {
                             let _ = side.set_material_texture(material, slot, &path, &img);
                         }
                     }
                     // A bad image keeps the current one.
-                    Err(e) => log::error!("{e}"),
+                    Err(e) => self.problem(Problem::Texture, &e),
                 },
+                Job::Problem(kind, message) => self.problem(kind, &message),
                 Job::Sources(texts) => self.sources.extend(texts),
                 Job::Scene { preset, loaded } => match loaded {
                     Ok(loaded) => match Renderer::with_scene(
@@ -980,17 +1032,27 @@ impl Running {
                             self.reload = None;
                             self.renderer = r;
                             self.specs = specs_of(&self.renderer);
-                            self.reload = start_reload(&self.renderer, &preset, &self.proxy);
+                            self.reload = match start_reload(&self.renderer, &preset, &self.proxy) {
+                                Ok(r) => {
+                                    self.solved(Problem::HotReload);
+                                    Some(r)
+                                }
+                                Err(e) => {
+                                    self.problem(Problem::HotReload, &e);
+                                    None
+                                }
+                            };
                             self.store.select(crate::lab::uniforms::preset_key(&preset));
                             self.preset = *preset;
                             self.apply_store();
                             self.set_split(self.split);
                             self.window
                                 .set_title(&format!("shadelab — {}", self.preset.name));
+                            self.solved(Problem::Preset);
                         }
-                        Err(e) => log::error!("{e}"),
+                        Err(e) => self.problem(Problem::Preset, &e),
                     },
-                    Err(e) => log::error!("{e}"),
+                    Err(e) => self.problem(Problem::Preset, &e),
                 },
             }
         }
@@ -1017,12 +1079,12 @@ impl Running {
             match build_renderer(&self.gl, &preset) {
                 Ok((mut r, refused)) => {
                     for (_, e) in refused {
-                        log::error!("split view: {e}");
+                        self.problem(Problem::SplitView, &e);
                     }
                     self.store.apply(&mut r);
                     self.side.push(r);
                 }
-                Err(e) => log::error!("split view: {e}"),
+                Err(e) => self.problem(Problem::SplitView, &e),
             }
         }
     }
@@ -1035,12 +1097,29 @@ impl Running {
             .map(|s| s.glsl_type.clone())
     }
 
-    fn take_screenshot(&self, preset_name: &str) {
+    fn take_screenshot(&mut self, preset_name: &str) {
         let name = screenshot_name(preset_name);
         match self.screenshot(&name) {
-            Ok(()) => log::info!("screenshot written to {}", name.display()),
-            Err(e) => log::error!("screenshot: {e}"),
+            Ok(()) => {
+                log::info!("screenshot written to {}", name.display());
+                self.solved(Problem::Screenshot);
+            }
+            Err(e) => self.problem(Problem::Screenshot, &e),
         }
+    }
+
+    /// Shows a failure in the error panel (and the log) until its kind
+    /// next succeeds.
+    fn problem(&mut self, kind: Problem, e: &dyn std::fmt::Display) {
+        let message = format!("{}: {e}", kind.label());
+        log::error!("{message}");
+        self.problems.retain(|(k, _)| *k != kind);
+        self.problems
+            .push((kind, Diagnostic::error(Origin::Workbench, message)));
+    }
+
+    fn solved(&mut self, kind: Problem) {
+        self.problems.retain(|(k, _)| *k != kind);
     }
 
     /// Writes the back buffer (the frame just drawn) as PNG or JPEG, by
@@ -1095,18 +1174,12 @@ fn start_reload(
     renderer: &Renderer,
     preset: &Preset,
     proxy: &EventLoopProxy<Wake>,
-) -> Option<ReloadPipeline> {
+) -> Result<ReloadPipeline, crate::lab::watch::WatchError> {
     let proxy = proxy.clone();
     let wake = Box::new(move || {
         let _ = proxy.send_event(Wake::Reload);
     });
-    match ReloadPipeline::new(renderer, preset, ReloadOptions::default(), wake) {
-        Ok(r) => Some(r),
-        Err(e) => {
-            log::error!("hot reload is off: {e}");
-            None
-        }
-    }
+    ReloadPipeline::new(renderer, preset, ReloadOptions::default(), wake)
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
