@@ -926,3 +926,30 @@ void main() {
     );
     assert_eq!(d.line(), Some(4), "{d}");
 }
+
+#[test]
+fn texture_on_an_integer_sampler_becomes_the_nearest_texel_fetch() {
+    let src = "#version 330 core\nuniform usampler2D ids;\nuniform isampler3D volume;\nstruct M { isampler2D labels; };\nuniform M m;\nin vec2 uv;\nout vec4 color;\nvoid main() {\n    uvec4 id = texture(ids, uv);\n    ivec4 v = texture(volume, vec3(uv, 0.5));\n    ivec4 l = texture(m.labels, uv * 2.0);\n    color = vec4(id) + vec4(v) + vec4(l);\n}\n";
+    let bridged = accepts(src, Stage::Fragment);
+    let line = |n: usize| bridged.lines().nth(n - 1).unwrap().to_string();
+    assert!(line(9).contains("texelFetch("), "{}", line(9));
+    assert!(line(9).contains("textureSize("), "{}", line(9));
+    assert!(line(10).contains("ivec3(("), "{}", line(10));
+    assert!(line(11).contains("texelFetch("), "{}", line(11));
+    // The value keeps its integer type: assigning it to a float vector is
+    // still the user's mistake, on the user's line.
+    broken_use_is_reported_at(
+        src,
+        "uvec4 id = texture",
+        "uvec3 id = texture",
+        Stage::Fragment,
+        9,
+    );
+    // A shape the rewrite does not take (a bias) stays unchecked, never wrong.
+    let biased = src.replace("texture(ids, uv)", "texture(ids, uv, 1.0)");
+    let expanded = expand_text(Path::new("t.glsl"), biased, &mut MemoryLoader::default()).unwrap();
+    assert_eq!(
+        validate(&expanded, Stage::Fragment).verdict,
+        Verdict::Unchecked
+    );
+}

@@ -2333,7 +2333,11 @@ impl<'a> Bridge<'a> {
                         .is_some_and(|ps| ps.contains(arg))
                 });
                 let outer_call = frames.last().map_or("", |f| f.0);
-                if var.integer && outer_call.starts_with("texture") && outer_call != "textureSize" {
+                if var.integer
+                    && outer_call.starts_with("texture")
+                    && outer_call != "textureSize"
+                    && !self.integer_texture_as_fetch(&frames, &parens, &var, (k, last), &texture)
+                {
                     self.unsupported(k, format!("`{outer_call}()` on an integer sampler"));
                 }
                 match texture {
@@ -2369,6 +2373,60 @@ impl<'a> Bridge<'a> {
                 self.insert(self.start(close), format!("{stores} "));
             }
         }
+    }
+
+    /// `texture(s, p)` on an integer sampler, which naga cannot sample
+    /// (integer images are only loaded), becomes the texel fetch that GL's
+    /// nearest filtering, the only filtering integer textures have, reads:
+    /// `texelFetch(s, ivec2(p * vec2(textureSize(s, 0))), 0)`. The sampler
+    /// use spans `use_at`; `false` when the call has another shape (a bias,
+    /// an array or cube sampler, the sampler not first), left unsupported.
+    fn integer_texture_as_fetch(
+        &mut self,
+        frames: &[(&'a str, usize)],
+        parens: &[usize],
+        var: &SamplerVar,
+        (k, last): (usize, usize),
+        texture: &Option<String>,
+    ) -> bool {
+        let (Some(&("texture", 0)), Some(&open)) = (frames.last(), parens.last()) else {
+            return false;
+        };
+        let Some(close) = self.matching(open) else {
+            return false;
+        };
+        let args = self.split_params(open + 1, close);
+        let [sampler, coordinate] = args.as_slice() else {
+            return false;
+        };
+        if sampler.first() != Some(&k) || sampler.last() != Some(&last) || coordinate.is_empty() {
+            return false;
+        }
+        if self.lod_calls.contains_key(&(open - 1)) {
+            return false;
+        }
+        let Some((int_vector, float_vector)) = (match var.combined.get(1..) {
+            Some("sampler1D") => Some(("int", "float")),
+            Some("sampler2D") => Some(("ivec2", "vec2")),
+            Some("sampler3D") => Some(("ivec3", "vec3")),
+            _ => None,
+        }) else {
+            return false;
+        };
+        let image = match texture {
+            Some(t) => t.clone(),
+            None if k == last => self.spelling(self.t(k)),
+            None => return false,
+        };
+        let sampled = format!("{}({image}, {})", var.combined, var.sampler_name);
+        let (from, to) = (coordinate[0], coordinate[coordinate.len() - 1]);
+        self.replace(self.start(open - 1), self.end(open - 1), "texelFetch");
+        self.insert(self.start(from), format!("{int_vector}(("));
+        self.insert(
+            self.end(to),
+            format!(") * {float_vector}(textureSize({sampled}, 0))), 0"),
+        );
+        true
     }
 
     /// The last position of the statement whose header's `(` is at `open`
