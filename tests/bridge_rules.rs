@@ -953,3 +953,33 @@ fn texture_on_an_integer_sampler_becomes_the_nearest_texel_fetch() {
         Verdict::Unchecked
     );
 }
+
+#[test]
+fn rectangle_and_buffer_samplers_read_as_2d_and_1d_textures() {
+    let src = "#version 330 core\nuniform sampler2DRect frame;\nuniform isamplerBuffer table;\nout vec4 color;\nvoid main() {\n    ivec2 size = textureSize(frame);\n    vec4 a = texture(frame, gl_FragCoord.xy);\n    vec4 b = texelFetch(frame, ivec2(gl_FragCoord.xy) % size);\n    ivec4 t = texelFetch(table, textureSize(table) - 1);\n    color = a + b + vec4(t);\n}\n";
+    let bridged = accepts(src, Stage::Fragment);
+    assert!(bridged.contains("texture2D frame"), "{bridged}");
+    assert!(bridged.contains("itexture1D table"), "{bridged}");
+    let line = |n: usize| bridged.lines().nth(n - 1).unwrap().to_string();
+    assert!(line(6).contains(", 0)"), "{}", line(6));
+    assert!(line(9).matches(", 0)").count() == 2, "{}", line(9));
+    // Reflection keeps the user's types.
+    let expanded = expand_text(
+        Path::new("t.glsl"),
+        src.to_string(),
+        &mut MemoryLoader::default(),
+    )
+    .unwrap();
+    let v = validate(&expanded, Stage::Fragment);
+    let (uniforms, _) = shadelab::glsl::reflect::reflect(&v, &expanded);
+    let types: Vec<&str> = uniforms.iter().map(|u| u.glsl_type.as_str()).collect();
+    assert_eq!(types, ["sampler2DRect", "isamplerBuffer"]);
+    // A wrong coordinate is still the user's mistake, at the user's line.
+    broken_use_is_reported_at(
+        src,
+        "texelFetch(table, textureSize(table) - 1)",
+        "texelFetch(table, vec2(1.0))",
+        Stage::Fragment,
+        9,
+    );
+}

@@ -120,6 +120,10 @@ const TEXTURE_RENAMES: &[(&str, &str, bool)] = &[
     ("shadow2DProj", "textureProj", true),
     ("shadow2DLod", "textureLod", true),
     ("shadow2DProjLod", "textureProjLod", true),
+    ("texture2DRect", "texture", false),
+    ("texture2DRectProj", "textureProj", false),
+    ("shadow2DRect", "texture", true),
+    ("shadow2DRectProj", "textureProj", true),
 ];
 
 /// Implicit-LOD lookups, their explicit-LOD form and argument count
@@ -145,6 +149,8 @@ const IMPLICIT_LOD: &[(&str, &str, usize)] = &[
 /// Whether GLSL 1.30–3.30 has the explicit-LOD lookup `function` for a
 /// float or shadow sampler type (integer lookups naga cannot check anyway).
 fn has_lod_form(sampler: &str, function: &str) -> bool {
+    let sampler = &naga_combined(sampler);
+    let sampler = sampler.as_str();
     let lod = matches!(
         sampler,
         "sampler1D"
@@ -270,21 +276,33 @@ const SAMPLERS: &[(&str, &str, &str)] = &[
     ("usampler1DArray", "utexture1DArray", "sampler"),
     ("usampler2DArray", "utexture2DArray", "sampler"),
     ("usampler2DMS", "utexture2DMS", "sampler"),
+    // Rectangle and buffer textures become the 2D and 1D textures they
+    // read like (naga has neither); `naga_combined` spells their uses, and
+    // `texelFetch`/`textureSize` on them gain the level they lack.
+    ("sampler2DRect", "texture2D", "sampler"),
+    ("sampler2DRectShadow", "texture2D", "samplerShadow"),
+    ("isampler2DRect", "itexture2D", "sampler"),
+    ("usampler2DRect", "utexture2D", "sampler"),
+    ("samplerBuffer", "texture1D", "sampler"),
+    ("isamplerBuffer", "itexture1D", "sampler"),
+    ("usamplerBuffer", "utexture1D", "sampler"),
 ];
 
+/// The combined sampler type naga reads for a user's type: a rectangle
+/// texture is a 2D one, a buffer texture a 1D one.
+pub fn naga_combined(ty: &str) -> String {
+    ty.replace("2DRect", "2D").replace("Buffer", "1D")
+}
+
+/// Sampler types with no mipmap level: `texelFetch` and `textureSize` on
+/// them take none, where naga's 2D and 1D forms need one.
+fn has_no_levels(ty: &str) -> bool {
+    ty.contains("2DRect") || ty.ends_with("Buffer")
+}
+
 /// Sampler types that naga has no model for at all.
-const UNMODELLED_SAMPLERS: &[&str] = &[
-    "sampler2DRect",
-    "sampler2DRectShadow",
-    "isampler2DRect",
-    "usampler2DRect",
-    "samplerBuffer",
-    "isamplerBuffer",
-    "usamplerBuffer",
-    "sampler2DMSArray",
-    "isampler2DMSArray",
-    "usampler2DMSArray",
-];
+const UNMODELLED_SAMPLERS: &[&str] =
+    &["sampler2DMSArray", "isampler2DMSArray", "usampler2DMSArray"];
 
 /// Built-in functions naga's GLSL front end lacks.
 const UNMODELLED_FUNCTIONS: &[&str] = &["modf", "frexp", "ldexp", "matrixCompMult"];
@@ -2346,7 +2364,11 @@ impl<'a> Bridge<'a> {
                         let text = if pair_wanted {
                             format!("{texture}, {}", var.sampler_name)
                         } else {
-                            format!("{}({texture}, {})", var.combined, var.sampler_name)
+                            format!(
+                                "{}({texture}, {})",
+                                naga_combined(&var.combined),
+                                var.sampler_name
+                            )
                         };
                         self.replace(self.start(k), self.end(last), text);
                     }
@@ -2354,9 +2376,13 @@ impl<'a> Bridge<'a> {
                         self.insert(self.end(last), format!(", {}", var.sampler_name));
                     }
                     None => {
-                        self.insert(self.start(k), format!("{}(", var.combined));
+                        self.insert(self.start(k), format!("{}(", naga_combined(&var.combined)));
                         self.insert(self.end(last), format!(", {})", var.sampler_name));
                     }
+                }
+                // After the sampler's own edits, which end at the same place.
+                if has_no_levels(&var.combined) {
+                    self.add_missing_level(&frames, &parens, (k, last));
                 }
                 k = last + 1;
                 continue;
@@ -2372,6 +2398,36 @@ impl<'a> Bridge<'a> {
                 let stores = self.main_epilogue.join(" ");
                 self.insert(self.start(close), format!("{stores} "));
             }
+        }
+    }
+
+    /// `texelFetch(r, p)` and `textureSize(r)` on a rectangle or buffer
+    /// sampler (use at `use_at`) take level 0 in naga's 2D and 1D forms;
+    /// other calls on them that differ (`texelFetchOffset`) are unsupported.
+    fn add_missing_level(
+        &mut self,
+        frames: &[(&'a str, usize)],
+        parens: &[usize],
+        (k, last): (usize, usize),
+    ) {
+        let (Some(&(callee, 0)), Some(&open)) = (frames.last(), parens.last()) else {
+            return;
+        };
+        let Some(close) = self.matching(open) else {
+            return;
+        };
+        let args = self.split_params(open + 1, close);
+        let sampler_first = args
+            .first()
+            .is_some_and(|a| a.first() == Some(&k) && a.last() == Some(&last));
+        match (callee, args.len()) {
+            ("texelFetch", 2) | ("textureSize", 1) if sampler_first => {
+                self.insert(self.start(close), ", 0");
+            }
+            ("texelFetchOffset" | "textureQueryLod" | "textureQueryLevels", _) => {
+                self.unsupported(k, format!("`{callee}()` on a rectangle or buffer sampler"));
+            }
+            _ => {}
         }
     }
 
@@ -2418,7 +2474,11 @@ impl<'a> Bridge<'a> {
             None if k == last => self.spelling(self.t(k)),
             None => return false,
         };
-        let sampled = format!("{}({image}, {})", var.combined, var.sampler_name);
+        let sampled = format!(
+            "{}({image}, {})",
+            naga_combined(&var.combined),
+            var.sampler_name
+        );
         let (from, to) = (coordinate[0], coordinate[coordinate.len() - 1]);
         self.replace(self.start(open - 1), self.end(open - 1), "texelFetch");
         self.insert(self.start(from), format!("{int_vector}(("));
@@ -2781,7 +2841,11 @@ impl<'a> Bridge<'a> {
                         let text = if pair_wanted {
                             format!("{texture}, {}", var.sampler_name)
                         } else {
-                            format!("{}({texture}, {})", var.combined, var.sampler_name)
+                            format!(
+                                "{}({texture}, {})",
+                                naga_combined(&var.combined),
+                                var.sampler_name
+                            )
                         };
                         edits.push((start, stop, text));
                     }
@@ -2789,7 +2853,7 @@ impl<'a> Bridge<'a> {
                         edits.push((stop, stop, format!(", {}", var.sampler_name)));
                     }
                     None => {
-                        edits.push((start, start, format!("{}(", var.combined)));
+                        edits.push((start, start, format!("{}(", naga_combined(&var.combined))));
                         edits.push((stop, stop, format!(", {})", var.sampler_name)));
                     }
                 }

@@ -454,7 +454,9 @@ fn array_len(size: ArraySize) -> u32 {
 
 /// Whether two sampler spellings differ at most in `Shadow`.
 fn same_texture(a: &str, b: &str) -> bool {
-    bridge::is_sampler_type(b) && a.trim_end_matches("Shadow") == b.trim_end_matches("Shadow")
+    // A rectangle or buffer texture reaches naga as a 2D or 1D one.
+    bridge::is_sampler_type(b)
+        && a.trim_end_matches("Shadow") == bridge::naga_combined(b).trim_end_matches("Shadow")
 }
 
 /// The GLSL 330 combined-sampler name of a naga image type.
@@ -970,7 +972,7 @@ uniform float u[] = float[](1.0, 2.0, 3.0);
 uniform float q[N + 1];
 uniform mat2x2 r = mat2x2(1.0, 2.0, 3.0, 4.0);
 uniform vec3 c = vec3(1.0); // @color @nope
-uniform sampler2DRect rect;
+uniform sampler2DMSArray ms;
 out vec4 o;
 void main() { o = vec4(w[0]); }
 ";
@@ -1015,7 +1017,7 @@ void main() { o = vec4(w[0]); }
                     initializer: Some(vec![1.0, 1.0, 1.0]),
                     ..u("c", "vec3", 9)
                 },
-                u("rect", "sampler2DRect", 10),
+                u("ms", "sampler2DMSArray", 10),
             ]
         );
         let w = warnings(&diags);
