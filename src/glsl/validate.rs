@@ -518,6 +518,15 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                         // The checker said it already, at the same place.
                         continue;
                     }
+                    // The same mistake, seen by the checker or the lint at
+                    // the same place and reported first: once is enough.
+                    let said = d.is_error()
+                        && diagnostics.iter().any(|o| {
+                            o.is_error() && o.location == d.location && o.message == d.message
+                        });
+                    if said {
+                        continue;
+                    }
                     if in_validation && d.is_error() {
                         late.push(d);
                     } else if d.is_error() {
@@ -813,4 +822,28 @@ fn locate(expanded: &Expanded, line: u32, column: u32) -> Location {
 /// Where a naga-free judge (lint) found something, in user terms.
 pub fn user_location(expanded: &Expanded, line: u32, column: u32) -> Location {
     locate(expanded, line, column)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::glsl::source::{MemoryLoader, expand_text};
+    use std::path::Path;
+
+    #[test]
+    fn a_mistake_two_judges_see_alike_is_reported_once() {
+        let src =
+            "#version 330 core\nout vec4 c;\nvoid main() {\n    c = vec4(undefinedThing);\n}\n";
+        let e = expand_text(
+            Path::new("t.frag"),
+            src.into(),
+            &mut MemoryLoader::default(),
+        )
+        .unwrap();
+        let v = validate(&e, Stage::Fragment);
+        let errors: Vec<_> = v.diagnostics.iter().filter(|d| d.is_error()).collect();
+        assert_eq!(errors.len(), 1, "{errors:#?}");
+        assert_eq!(errors[0].line(), Some(4));
+        assert!(errors[0].message.contains("undefinedThing"));
+    }
 }
