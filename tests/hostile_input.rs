@@ -370,3 +370,20 @@ fn a_geometry_shader_checked_as_a_vertex_shader_says_so_at_its_layout() {
         assert!(!d.message.contains("_sl_"), "the bridge's names leak: {d}");
     }
 }
+
+#[test]
+fn an_overflowing_division_in_an_if_is_named_in_glsl_words() {
+    let text = "#version 330 core\n#if (-9223372036854775807 - 1) / -1\n#endif\nout vec4 color;\nvoid main() { color = vec4(1.0); }\n";
+    let path = Path::new("pp.frag");
+    let mut loader = MemoryLoader::default().with(path, text);
+    let expanded = source::expand(path, &mut loader).expect("expands");
+    let v = validate::validate(&expanded, Stage::Fragment);
+    let first = v
+        .diagnostics
+        .iter()
+        .find(|d| d.is_error())
+        .expect("an error");
+    assert_eq!(first.line(), Some(2), "{first}");
+    assert!(first.message.contains("overflows"), "{first}");
+    assert!(!first.message.contains("DivisionByZero"), "{first}");
+}

@@ -188,6 +188,34 @@ fn preprocessor(name: &str) -> String {
         "TooManyDefineArguments" => "a macro is called with too many arguments".into(),
         "TooFewDefineArguments" => "a macro is called with too few arguments".into(),
         "UnexpectedHash" => "unexpected `#`".into(),
+        "IntegerOverflow" => "an integer in a preprocessor line is too large".into(),
+        "FloatParsingError" => "a malformed number in a preprocessor line".into(),
+        "UnexpectedCharacter" => "a character the preprocessor does not read".into(),
+        "UnexpectedNewLine" => "a preprocessor line ends too early".into(),
+        "UnexpectedEndOfInput" => "the source ends inside a preprocessor construct".into(),
+        "DuplicateParameter" => "a macro names the same parameter twice".into(),
+        "UnknownDirective" => "unknown preprocessor directive".into(),
+        "DefineRedefined" => "a macro is defined again with another body".into(),
+        "ElifOutsideOfBlock" => "#elif without a matching #if".into(),
+        "ElseOutsideOfBlock" => "#else without a matching #if".into(),
+        "ElifAfterElse" => "#elif after #else".into(),
+        "MoreThanOneElse" => "a second #else for one #if".into(),
+        "LineOverflow" => "a #line number is too large".into(),
+        "NotSupported16BitLiteral" | "NotSupported64BitLiteral" => {
+            "a 16- or 64-bit literal, which GLSL 1.30–3.30 does not have".into()
+        }
+        "MacroNotDefined" => "an undefined macro in a preprocessor expression".into(),
+        "RecursionLimitReached" => "macros expand into themselves too deeply".into(),
+        // naga's preprocessor says so for an overflowing division too.
+        "DivisionByZero" => {
+            "division by zero, or one that overflows (`INT_MIN / -1`), in an #if expression".into()
+        }
+        "RemainderByZero" => {
+            "remainder by zero, or one that overflows, in an #if expression".into()
+        }
+        other if other.starts_with("UnexpectedToken") => {
+            "an unexpected token in a preprocessor line".into()
+        }
         other => format!("preprocessor: {other}"),
     }
 }
