@@ -983,3 +983,37 @@ fn rectangle_and_buffer_samplers_read_as_2d_and_1d_textures() {
         9,
     );
 }
+
+#[test]
+fn sampler_arrays_inside_structs_split_per_element() {
+    let src = "#version 330 core\nstruct Material {\n    sampler2D maps[2];\n    vec4 tint;\n};\nuniform Material material;\nuniform Material layers[2];\nin vec2 uv;\nout vec4 color;\nvoid main() {\n    vec4 a = texture(material.maps[0], uv) + texture(material.maps[1], uv);\n    vec4 b = texture(layers[1].maps[1], uv) * layers[0].tint;\n    color = a + b * material.tint;\n}\n";
+    let bridged = accepts(src, Stage::Fragment);
+    assert!(bridged.contains("_sl_material_maps_1"), "{bridged}");
+    assert!(bridged.contains("_sl_layers_1_maps_1"), "{bridged}");
+    // Reflection names them as the driver does.
+    let expanded = expand_text(
+        Path::new("t.glsl"),
+        src.to_string(),
+        &mut MemoryLoader::default(),
+    )
+    .unwrap();
+    let v = validate(&expanded, Stage::Fragment);
+    let (uniforms, _) = shadelab::glsl::reflect::reflect(&v, &expanded);
+    let names: Vec<&str> = uniforms.iter().map(|u| u.name.as_str()).collect();
+    for want in ["material.maps[0]", "material.maps[1]", "layers[1].maps[1]"] {
+        assert!(names.contains(&want), "{want} not in {names:?}");
+    }
+    broken_use_is_reported_at(
+        src,
+        "vec4 a = texture(material.maps[0], uv)",
+        "vec3 a = texture(material.maps[0], uv)",
+        Stage::Fragment,
+        11,
+    );
+    // Out of bounds or not constant: never a wrong verdict.
+    for use_ in ["material.maps[2]", "material.maps[int(uv.x)]"] {
+        let other = src.replace("material.maps[1]", use_);
+        let e = expand_text(Path::new("t.glsl"), other, &mut MemoryLoader::default()).unwrap();
+        assert_ne!(validate(&e, Stage::Fragment).verdict, Verdict::Ok, "{use_}");
+    }
+}

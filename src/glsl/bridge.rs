@@ -1433,11 +1433,24 @@ impl<'a> Bridge<'a> {
                 if !SAMPLER_TYPES.contains_key(ty) {
                     continue;
                 }
-                if d.type_array.is_some() || d.declarators.iter().any(|x| x.array.is_some()) {
+                if d.type_array.is_some() {
                     self.unsupported(d.ty, "an array of samplers inside a struct");
                 }
                 for dec in &d.declarators {
-                    members.push((self.t(dec.name).to_string(), ty.to_string()));
+                    let member = self.t(dec.name);
+                    match dec.array {
+                        None => members.push((member.to_string(), ty.to_string())),
+                        // `sampler2D maps[2];`: a member per element,
+                        // `maps[0]`, `maps[1]`, as the driver names them.
+                        Some((open, close)) => match self.constant_value(open + 1, close) {
+                            Some(n) => members
+                                .extend((0..n).map(|e| (format!("{member}[{e}]"), ty.to_string()))),
+                            None => self.unsupported(
+                                d.ty,
+                                "an array of samplers inside a struct whose size is not a constant",
+                            ),
+                        },
+                    }
                 }
             }
             if !members.is_empty() {
@@ -2548,12 +2561,31 @@ impl<'a> Bridge<'a> {
         if self.t(j) != "." {
             return None;
         }
-        let member = self.t(j + 1);
+        let mut member = self.t(j + 1).to_string();
+        let mut last = j + 1;
+        let members = self.struct_samplers.get(&ty)?;
+        let arrayed = format!("{member}[");
+        if members.iter().any(|(m, _)| m.starts_with(&arrayed)) {
+            // A member array of samplers: its element, by a constant index.
+            let index = (self.t(j + 2) == "[")
+                .then(|| self.matching(j + 2))
+                .flatten()
+                .and_then(|c| Some((c, self.constant_value(j + 3, c)?)));
+            let Some((close, index)) = index else {
+                self.unsupported(
+                    k,
+                    "an array of samplers inside a struct, used whole or with a non-constant index",
+                );
+                return None;
+            };
+            member = format!("{member}[{index}]");
+            last = close;
+        }
         let combined = self
             .struct_samplers
             .get(&ty)?
             .iter()
-            .find(|(m, _)| m == member)?
+            .find(|(m, _)| *m == member)?
             .1
             .clone();
         if len.is_some() && element.is_none() {
@@ -2563,7 +2595,7 @@ impl<'a> Bridge<'a> {
             );
             return None;
         }
-        let (texture, sampler_name) = struct_sampler_names(name, element, member);
+        let (texture, sampler_name) = struct_sampler_names(name, element, &member);
         let integer = combined.starts_with('i') || combined.starts_with('u');
         Some((
             SamplerVar {
@@ -2571,7 +2603,7 @@ impl<'a> Bridge<'a> {
                 sampler_name,
                 integer,
             },
-            j + 1,
+            last,
             Some(texture),
         ))
     }
@@ -2782,6 +2814,7 @@ impl<'a> Bridge<'a> {
                 } else {
                     (None, None)
                 };
+                let mut array_member_in_macro = None;
                 let found = if let Some(var) = self.global_samplers.get(t) {
                     Some((var.clone(), index_end.unwrap_or(k), None))
                 } else if let (Some((combined, len)), Some(close)) =
@@ -2802,6 +2835,14 @@ impl<'a> Bridge<'a> {
                 } else if let Some((ty, len)) = self.sampler_struct_uniforms.get(t) {
                     let dot = index_end.map_or(k + 1, |c| c + 1);
                     let member = text(dot + 1);
+                    let arrayed = format!("{member}[");
+                    if self.struct_samplers[ty]
+                        .iter()
+                        .any(|(m, _)| m.starts_with(&arrayed))
+                    {
+                        // A member array of samplers in a macro body: not followed here.
+                        array_member_in_macro = Some((words[k].line, words[k].column));
+                    }
                     let combined = self.struct_samplers[ty]
                         .iter()
                         .find(|(m, _)| m == member)
@@ -2826,6 +2867,14 @@ impl<'a> Bridge<'a> {
                 } else {
                     None
                 };
+                if let Some((line, column)) = array_member_in_macro.take() {
+                    self.unsupported.push(Unsupported {
+                        construct: "an array of samplers inside a struct, used in a macro body"
+                            .into(),
+                        line,
+                        column,
+                    });
+                }
                 let Some((var, last, texture)) = found else {
                     k += 1;
                     continue;
@@ -3220,6 +3269,8 @@ fn sampler_element_names(array: &str, e: u32) -> (String, String) {
 
 /// The texture and sampler globals of a struct uniform's sampler member.
 fn struct_sampler_names(uniform: &str, element: Option<u32>, member: &str) -> (String, String) {
+    // `maps[1]`, an element of a member array, is `maps_1`.
+    let member = member.replace('[', "_").replace(']', "");
     let flat = match element {
         Some(e) => format!("{uniform}_{e}_{member}"),
         None => format!("{uniform}_{member}"),
