@@ -12,9 +12,11 @@
 use std::ffi::OsStr;
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::sync::atomic::{AtomicU32, Ordering};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+mod watchdog;
 
 /// How long any one run may take before it counts as a hang.
 const LIMIT: Duration = Duration::from_secs(30);
@@ -101,47 +103,16 @@ impl Run {
     }
 }
 
-/// Runs shadelab with `args` in `cwd`, output to files (a full pipe could
-/// block the child), killed and failed past [`LIMIT`].
+/// Runs shadelab with `args` in `cwd`, killed and failed past [`LIMIT`].
 fn shadelab<S: AsRef<OsStr>>(cwd: &Scratch, args: &[S]) -> Run {
-    static N: AtomicU32 = AtomicU32::new(0);
-    let n = N.fetch_add(1, Ordering::Relaxed);
-    // Beside the scratch folder, so listing it shows only what shadelab wrote.
-    let out_path = cwd.0.with_extension(format!("stdout{n}"));
-    let err_path = cwd.0.with_extension(format!("stderr{n}"));
-    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(&cwd.0)
-        .env("MESA_SHADER_CACHE_DISABLE", "true")
-        .stdin(Stdio::null())
-        .stdout(fs::File::create(&out_path).unwrap())
-        .stderr(fs::File::create(&err_path).unwrap())
-        .spawn()
-        .expect("shadelab starts");
-    let started = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if started.elapsed() > LIMIT {
-            let _ = child.kill();
-            let _ = child.wait();
-            let err = fs::read_to_string(&err_path).unwrap_or_default();
-            let _ = fs::remove_file(&out_path);
-            let _ = fs::remove_file(&err_path);
-            let args: Vec<_> = args.iter().map(|a| a.as_ref().to_string_lossy()).collect();
-            panic!("shadelab {args:?} ran past {LIMIT:?} (a hang); stderr so far:\n{err}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    let run = Run {
-        code: status.code(),
-        stdout: fs::read(&out_path).unwrap(),
-        stderr: fs::read_to_string(&err_path).unwrap(),
-    };
-    let _ = fs::remove_file(&out_path);
-    let _ = fs::remove_file(&err_path);
-    run
+    let mut command = watchdog::shadelab();
+    command.args(args).current_dir(&cwd.0);
+    let out = watchdog::run(command, LIMIT);
+    Run {
+        code: out.status.code(),
+        stdout: out.stdout,
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
 }
 
 const VALID_FRAG: &str = "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n";

@@ -7,10 +7,11 @@
 //! The CLI runs under a watchdog: a regression fails the test instead of
 //! hanging CI or filling the machine's memory.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::process::Command;
+use std::time::Duration;
+
+mod watchdog;
 
 /// The longest a hostile case may take; all of them take well under a second.
 const WATCHDOG: Duration = Duration::from_secs(20);
@@ -38,42 +39,13 @@ fn expect(run: &Run, code: i32, needles: &[&str]) {
 
 /// Runs `shadelab ARGS` in `cwd`, killed (and the test failed) after [`WATCHDOG`].
 fn shadelab(cwd: &Path, args: &[&str]) -> Run {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .current_dir(cwd)
-        .env("MESA_SHADER_CACHE_DISABLE", "true")
-        .stdin(Stdio::null())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("shadelab starts");
-    // Drain both pipes on threads so that a chatty child never blocks on a full pipe.
-    let drain = |mut pipe: Box<dyn Read + Send>| {
-        std::thread::spawn(move || {
-            let mut text = Vec::new();
-            // Bounded: a runaway child must not fill the test's memory either.
-            let _ = (&mut pipe).take(1 << 20).read_to_end(&mut text);
-            String::from_utf8_lossy(&text).into_owned()
-        })
-    };
-    let out = drain(Box::new(child.stdout.take().expect("piped")));
-    let err = drain(Box::new(child.stderr.take().expect("piped")));
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().expect("wait") {
-            break status;
-        }
-        if start.elapsed() > WATCHDOG {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("shadelab {args:?} ran past {WATCHDOG:?} and was killed");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let mut command = watchdog::shadelab();
+    command.args(args).current_dir(cwd);
+    let out = watchdog::run(command, WATCHDOG);
     Run {
-        code: status.code().unwrap_or(-1),
-        stdout: out.join().expect("stdout"),
-        stderr: err.join().expect("stderr"),
+        code: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
     }
 }
 

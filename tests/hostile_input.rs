@@ -4,10 +4,10 @@
 //!
 //! The sources are generated here, never stored.
 
-use std::io::Read;
 use std::path::Path;
-use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+mod watchdog;
 
 use shadelab::glsl::limits::{MAX_CHAIN, MAX_ELSE_CHAIN, MAX_NAGA_FUNCTION_TOKENS, MAX_NESTING};
 use shadelab::glsl::source::{self, MemoryLoader};
@@ -182,37 +182,14 @@ fn a_function_too_long_for_naga_is_left_to_the_driver() {
     assert_eq!(warning.line(), Some(line), "{warning}");
 }
 
-/// Runs the binary with a deadline, so that a regression fails instead of hanging CI.
+/// Runs the binary with a deadline: its exit code and all it printed.
 fn shadelab_within(args: &[&str], deadline: Duration) -> (Option<i32>, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .args(args)
-        .env("MESA_SHADER_CACHE_DISABLE", "true")
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("shadelab runs");
-    // Read both pipes while it runs: a full pipe would stall it.
-    let drain = |mut pipe: Box<dyn Read + Send>| {
-        std::thread::spawn(move || {
-            let mut text = String::new();
-            let _ = pipe.read_to_string(&mut text);
-            text
-        })
-    };
-    let stdout = drain(Box::new(child.stdout.take().unwrap()));
-    let stderr = drain(Box::new(child.stderr.take().unwrap()));
-    let start = Instant::now();
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            let out = stdout.join().unwrap() + &stderr.join().unwrap();
-            return (status.code(), out);
-        }
-        if start.elapsed() > deadline {
-            let _ = child.kill();
-            panic!("shadelab {args:?} ran past {deadline:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    let mut command = watchdog::shadelab();
+    command.args(args);
+    let out = watchdog::run(command, deadline);
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    (out.status.code(), text)
 }
 
 #[test]
