@@ -9,7 +9,7 @@ use crate::diag::Severity;
 
 /// One message from a GL driver's info log, before it is mapped back to the
 /// user's files.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct DriverMessage {
     pub severity: Severity,
     /// The GLSL source string index (the number before the line); 0 when the

@@ -50,7 +50,7 @@ pub struct Job {
 /// (`None` for the link).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Verdict {
-    pub messages: Vec<(Option<usize>, WireMessage)>,
+    pub messages: Vec<(Option<usize>, DriverMessage)>,
 }
 
 impl Verdict {
@@ -65,42 +65,8 @@ impl Verdict {
         self.messages
             .iter()
             .filter(|(s, _)| s.is_none_or(|s| s == index))
-            .map(|(_, m)| m.clone().into())
+            .map(|(_, m)| m.clone())
             .collect()
-    }
-}
-
-/// A [`DriverMessage`] as it crosses the pipe.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct WireMessage {
-    pub severity: Severity,
-    pub source_string: u32,
-    pub line: Option<u32>,
-    pub column: Option<u32>,
-    pub message: String,
-}
-
-impl From<DriverMessage> for WireMessage {
-    fn from(m: DriverMessage) -> Self {
-        WireMessage {
-            severity: m.severity,
-            source_string: m.source_string,
-            line: m.line,
-            column: m.column,
-            message: m.message,
-        }
-    }
-}
-
-impl From<WireMessage> for DriverMessage {
-    fn from(m: WireMessage) -> Self {
-        DriverMessage {
-            severity: m.severity,
-            source_string: m.source_string,
-            line: m.line,
-            column: m.column,
-            message: m.message,
-        }
     }
 }
 
@@ -276,13 +242,14 @@ pub fn compile_job(gl: &std::rc::Rc<glow::Context>, job: &Job) -> Verdict {
     for (index, (stage, text)) in job.stages.iter().enumerate() {
         match gl::compile_shader(gl, *stage, text) {
             Ok(compiled) => {
-                let log = compiled.log.iter().cloned().map(WireMessage::from);
+                let log = compiled.log.iter().cloned();
                 verdict.messages.extend(log.map(|m| (Some(index), m)));
                 shaders.push(compiled);
             }
             Err(messages) => {
-                let log = messages.into_iter().map(WireMessage::from);
-                verdict.messages.extend(log.map(|m| (Some(index), m)));
+                verdict
+                    .messages
+                    .extend(messages.into_iter().map(|m| (Some(index), m)));
                 return verdict;
             }
         }
@@ -295,8 +262,9 @@ pub fn compile_job(gl: &std::rc::Rc<glow::Context>, job: &Job) -> Verdict {
         match gl::compile_shader(gl, Stage::Vertex, gl::pass_through_vertex_for_geometry()) {
             Ok(helper) => shaders.push(helper),
             Err(messages) => {
-                let log = messages.into_iter().map(WireMessage::from);
-                verdict.messages.extend(log.map(|m| (None, m)));
+                verdict
+                    .messages
+                    .extend(messages.into_iter().map(|m| (None, m)));
                 return verdict;
             }
         }
@@ -306,9 +274,7 @@ pub fn compile_job(gl: &std::rc::Rc<glow::Context>, job: &Job) -> Verdict {
         Ok(linked) => linked.log,
         Err(messages) => messages,
     };
-    verdict
-        .messages
-        .extend(log.into_iter().map(|m| (None, WireMessage::from(m))));
+    verdict.messages.extend(log.into_iter().map(|m| (None, m)));
     verdict
 }
 
