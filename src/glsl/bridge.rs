@@ -2358,11 +2358,7 @@ impl<'a> Bridge<'a> {
                 None
             };
             if let Some((var, last, texture)) = use_of {
-                let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
-                    self.sampler_params
-                        .get(*callee)
-                        .is_some_and(|ps| ps.contains(arg))
-                });
+                let pair_wanted = self.takes_pair(frames.last());
                 let outer_call = frames.last().map_or("", |f| f.0);
                 if var.integer
                     && outer_call.starts_with("texture")
@@ -2371,27 +2367,11 @@ impl<'a> Bridge<'a> {
                 {
                     self.unsupported(k, format!("`{outer_call}()` on an integer sampler"));
                 }
-                match texture {
-                    // A struct member: the whole `s.member` becomes the split pair.
-                    Some(texture) => {
-                        let text = if pair_wanted {
-                            format!("{texture}, {}", var.sampler_name)
-                        } else {
-                            format!(
-                                "{}({texture}, {})",
-                                naga_combined(&var.combined),
-                                var.sampler_name
-                            )
-                        };
-                        self.replace(self.start(k), self.end(last), text);
-                    }
-                    None if pair_wanted => {
-                        self.insert(self.end(last), format!(", {}", var.sampler_name));
-                    }
-                    None => {
-                        self.insert(self.start(k), format!("{}(", naga_combined(&var.combined)));
-                        self.insert(self.end(last), format!(", {})", var.sampler_name));
-                    }
+                let span = (self.start(k), self.end(last));
+                for (from, to, text) in
+                    sampler_use_edits(&var, texture.as_deref(), pair_wanted, span)
+                {
+                    self.replace(from, to, text);
                 }
                 // After the sampler's own edits, which end at the same place.
                 if has_no_levels(&var.combined) {
@@ -2412,6 +2392,16 @@ impl<'a> Bridge<'a> {
                 self.insert(self.start(close), format!("{stores} "));
             }
         }
+    }
+
+    /// Whether the innermost call frame is a user function's sampler
+    /// parameter, which the bridge split into a texture and a sampler.
+    fn takes_pair(&self, frame: Option<&(&str, usize)>) -> bool {
+        frame.is_some_and(|(callee, arg)| {
+            self.sampler_params
+                .get(*callee)
+                .is_some_and(|ps| ps.contains(arg))
+        })
     }
 
     /// `texelFetch(r, p)` and `textureSize(r)` on a rectangle or buffer
@@ -2879,33 +2869,14 @@ impl<'a> Bridge<'a> {
                     k += 1;
                     continue;
                 };
-                let pair_wanted = frames.last().is_some_and(|(callee, arg)| {
-                    self.sampler_params
-                        .get(*callee)
-                        .is_some_and(|ps| ps.contains(arg))
-                });
-                let (start, stop) = (words[k].start, words[last].end);
-                match texture {
-                    Some(texture) => {
-                        let text = if pair_wanted {
-                            format!("{texture}, {}", var.sampler_name)
-                        } else {
-                            format!(
-                                "{}({texture}, {})",
-                                naga_combined(&var.combined),
-                                var.sampler_name
-                            )
-                        };
-                        edits.push((start, stop, text));
-                    }
-                    None if pair_wanted => {
-                        edits.push((stop, stop, format!(", {}", var.sampler_name)));
-                    }
-                    None => {
-                        edits.push((start, start, format!("{}(", naga_combined(&var.combined))));
-                        edits.push((stop, stop, format!(", {})", var.sampler_name)));
-                    }
-                }
+                let pair_wanted = self.takes_pair(frames.last());
+                let span = (words[k].start, words[last].end);
+                edits.extend(sampler_use_edits(
+                    &var,
+                    texture.as_deref(),
+                    pair_wanted,
+                    span,
+                ));
                 k = last + 1;
             }
             i = end;
@@ -3265,6 +3236,29 @@ fn sampler_element_names(array: &str, e: u32) -> (String, String) {
         format!("{PREFIX}{array}_{e}"),
         format!("{PREFIX}s_{array}_{e}"),
     )
+}
+
+/// How a use of a split sampler spanning the bytes `start..stop` reads in
+/// naga's input, as `(start, end, text)` edits: a split struct member or
+/// array element (`texture`) is replaced whole, a plain name is wrapped;
+/// a user function taking the pair (`pair_wanted`) gets both, unwrapped.
+fn sampler_use_edits(
+    var: &SamplerVar,
+    texture: Option<&str>,
+    pair_wanted: bool,
+    (start, stop): (usize, usize),
+) -> Vec<(usize, usize, String)> {
+    let combined = naga_combined(&var.combined);
+    let sampler = &var.sampler_name;
+    match texture {
+        Some(t) if pair_wanted => vec![(start, stop, format!("{t}, {sampler}"))],
+        Some(t) => vec![(start, stop, format!("{combined}({t}, {sampler})"))],
+        None if pair_wanted => vec![(stop, stop, format!(", {sampler}"))],
+        None => vec![
+            (start, start, format!("{combined}(")),
+            (stop, stop, format!(", {sampler})")),
+        ],
+    }
 }
 
 /// The texture and sampler globals of a struct uniform's sampler member.
