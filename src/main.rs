@@ -275,7 +275,7 @@ fn run_render(
         }
     };
     preset.extra_include_roots = include_roots;
-    let rendered = validate::with_judge_stack(|| {
+    let rendered = match on_judge_stack(|| {
         shadelab::render::headless::render_to_file(
             &preset,
             width,
@@ -283,13 +283,9 @@ fn run_render(
             set.into_iter().collect(),
             &target,
         )
-    });
-    let rendered = match rendered {
+    }) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("shadelab: no thread to render on: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     match rendered {
         Ok(warnings) => {
@@ -318,6 +314,15 @@ fn run_render(
             ExitCode::from(1)
         }
     }
+}
+
+/// Runs `work` where `check`, `render` and the reload worker judge: on a
+/// judge stack (naga in place). No thread to be had is an I/O error.
+fn on_judge_stack<R: Send>(work: impl FnOnce() -> R + Send) -> Result<R, ExitCode> {
+    validate::with_judge_stack(work).map_err(|e| {
+        eprintln!("shadelab: no thread to judge on: {e}");
+        ExitCode::from(2)
+    })
 }
 
 /// A checker whose driver runs in a child process, when there is a driver to run.
@@ -363,7 +368,7 @@ fn run_check(
     }
     // A folder given is a root for the includes of every file under it.
     include_roots.extend(paths.iter().filter(|p| p.is_dir()).cloned());
-    let judged = validate::with_judge_stack(|| {
+    let reports = match on_judge_stack(|| {
         let mut checker = checker(gl);
         if !gl_all {
             checker = checker.verdicts_only();
@@ -373,13 +378,9 @@ fn run_check(
             .iter()
             .map(|(path, stage)| checker.check_file(path, *stage, false))
             .collect::<Vec<_>>()
-    });
-    let reports = match judged {
+    }) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("shadelab: no thread to judge on: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let mut out = std::io::stdout().lock();
     match format {
@@ -416,13 +417,9 @@ fn run_manifest(manifest: &std::path::Path, gl: bool, format: Format) -> ExitCod
         }
     };
     let base = manifest.parent().unwrap_or(std::path::Path::new("."));
-    let judged = validate::with_judge_stack(|| corpus::run(&cases, &mut checker(gl), base));
-    let r = match judged {
+    let r = match on_judge_stack(|| corpus::run(&cases, &mut checker(gl), base)) {
         Ok(r) => r,
-        Err(e) => {
-            eprintln!("shadelab: no thread to judge on: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     match format {
         Format::Json => println!("{}", serde_json::to_string(&r).unwrap_or_default()),
