@@ -87,17 +87,17 @@ fn a_bad_preset_is_one_line_with_file_key_and_line() {
     );
 }
 
-#[test]
-fn a_broken_shader_is_reported_at_its_line() {
+/// Renders a one-pass preset of `common.vert` and a fragment shader named
+/// `name` holding `text`, in a fresh folder: the run and its stderr.
+fn render_fragment(name: &str, text: &str) -> (std::process::Output, String) {
     let dir = tempfile::tempdir().unwrap();
-    let shader = dir.path().join("broken.frag");
-    std::fs::write(&shader, "#version 330 core\nout vec4 fragColor;\nvoid main() {\n    fragColor = vec4(undefinedThing);\n}\n").unwrap();
+    std::fs::write(dir.path().join(name), text).unwrap();
     let preset = dir.path().join("p.toml");
     let vert = root().join("shaders/common.vert");
     std::fs::write(
         &preset,
         format!(
-            "name = \"b\"\n[[pass]]\nkind = \"forward\"\nvertex = {:?}\nfragment = \"broken.frag\"\n[[object]]\nshape = \"cube\"\n",
+            "name = \"b\"\n[[pass]]\nkind = \"forward\"\nvertex = {:?}\nfragment = {name:?}\n[[object]]\nshape = \"cube\"\n",
             vert.to_str().unwrap()
         ),
     )
@@ -108,38 +108,28 @@ fn a_broken_shader_is_reported_at_its_line() {
         "-o",
         dir.path().join("x.png").to_str().unwrap(),
     ]);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    (out, err)
+}
+
+#[test]
+fn a_broken_shader_is_reported_at_its_line() {
+    let (out, err) = render_fragment(
+        "broken.frag",
+        "#version 330 core\nout vec4 fragColor;\nvoid main() {\n    fragColor = vec4(undefinedThing);\n}\n",
+    );
     assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("broken.frag:4:"), "{err}");
 }
 
 #[test]
 fn a_link_error_is_placed_at_the_declaration_it_names() {
-    let dir = tempfile::tempdir().unwrap();
     // common.vert writes `vec3 worldPos`; this stage reads a vec4.
-    std::fs::write(
-        dir.path().join("mismatch.frag"),
+    let (out, err) = render_fragment(
+        "mismatch.frag",
         "#version 330 core\nout vec4 fragColor;\n\nin vec4 worldPos;\nvoid main() {\n    fragColor = worldPos;\n}\n",
-    )
-    .unwrap();
-    let preset = dir.path().join("p.toml");
-    let vert = root().join("shaders/common.vert");
-    std::fs::write(
-        &preset,
-        format!(
-            "name = \"b\"\n[[pass]]\nkind = \"forward\"\nvertex = {:?}\nfragment = \"mismatch.frag\"\n[[object]]\nshape = \"cube\"\n",
-            vert.to_str().unwrap()
-        ),
-    )
-    .unwrap();
-    let out = shadelab(&[
-        "render",
-        preset.to_str().unwrap(),
-        "-o",
-        dir.path().join("x.png").to_str().unwrap(),
-    ]);
+    );
     assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("mismatch.frag:4:9: error: link:"), "{err}");
     assert!(err.contains("worldPos"), "{err}");
 }
