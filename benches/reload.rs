@@ -33,22 +33,11 @@ use shadelab::render::Renderer;
 use shadelab::render::program;
 use shadelab::stage::Stage;
 
+mod support;
+
 const WIDTH: u32 = 640;
 const HEIGHT: u32 = 360;
 const WARM_UP: usize = 4;
-
-fn copy_dir(from: &Path, to: &Path) {
-    fs::create_dir_all(to).unwrap();
-    for e in fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            fs::copy(e.path(), target).unwrap();
-        }
-    }
-}
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1000.0
@@ -132,15 +121,12 @@ struct Sample {
 fn main() {
     // SAFETY: set before any context exists, on the only thread.
     unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
-    let saves: usize = std::env::var("RELOAD_SAVES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(200);
+    let saves = support::env_count("RELOAD_SAVES", 200);
 
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
-    copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
-    copy_dir(&root.join("presets"), &dir.path().join("presets"));
+    support::copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
+    support::copy_dir(&root.join("presets"), &dir.path().join("presets"));
     let frag = dir.path().join("shaders/pbr.frag");
     let tmp = dir.path().join("shaders/.pbr.frag.tmp");
     let original = fs::read_to_string(&frag).unwrap();

@@ -28,6 +28,8 @@ use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::render::Renderer;
 
+mod support;
+
 const SIZE: u32 = 128;
 
 /// What the process holds at one moment.
@@ -66,23 +68,11 @@ fn held(gl: &glow::Context, highest_name: u32) -> Held {
 fn main() {
     // SAFETY: set before any context exists, on the only thread.
     unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
-    let saves: usize = std::env::var("SOAK_SAVES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(1000);
+    let saves = support::env_count("SOAK_SAVES", 1000);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
-    for sub in ["shaders", "shaders/include", "presets"] {
-        fs::create_dir_all(dir.path().join(sub)).unwrap();
-    }
-    for entry in ["shaders", "shaders/include", "presets"] {
-        for e in fs::read_dir(root.join(entry)).unwrap() {
-            let e = e.unwrap();
-            if e.file_type().unwrap().is_file() {
-                fs::copy(e.path(), dir.path().join(entry).join(e.file_name())).unwrap();
-            }
-        }
-    }
+    support::copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
+    support::copy_dir(&root.join("presets"), &dir.path().join("presets"));
     let frag = dir.path().join("shaders/flat.frag");
     let original = fs::read_to_string(&frag).unwrap();
     let good = |i: usize| format!("{original}\n// save {i}\n");
