@@ -10,7 +10,7 @@ use crate::diag::{Diagnostic, Location, Origin, Severity};
 use crate::gl::DriverMessage;
 use crate::glsl::source::{self, Expanded, FsLoader, Rooted, SourceLoader};
 use crate::glsl::validate::{self, Verdict};
-use crate::platform::driver_sandbox::{self, DriverSandbox, Job, SandboxError};
+use crate::platform::driver_sandbox::{self, Job, SandboxError};
 use crate::platform::headless::{self, HeadlessGl, Profile};
 use crate::stage::Stage;
 
@@ -40,34 +40,25 @@ impl FileReport {
     }
 }
 
-/// Runs the judges. Holds the headless GL contexts when `--gl` is on, made on
-/// first use, or the child process that holds them ([`DriverSandbox`]).
+/// Runs the judges. With `--gl`, the driver compiles in the process's driver
+/// sandbox when one is installed (`driver_sandbox::install`, as the binary
+/// does), else in headless GL contexts of this process, made on first use.
 pub struct Checker {
     use_gl: bool,
     contexts: Vec<HeadlessGl>,
-    sandbox: Option<DriverSandbox>,
     /// Whether the driver also sees what naga rejected (to compare judges).
     driver_after_naga_error: bool,
     include_roots: Vec<PathBuf>,
 }
 
 impl Checker {
-    /// A checker that compiles in this process (tests, the library).
     pub fn new(use_gl: bool) -> Self {
         Checker {
             use_gl,
             contexts: Vec::new(),
-            sandbox: None,
             driver_after_naga_error: true,
             include_roots: Vec::new(),
         }
-    }
-
-    /// Compiles in a child process instead, so that a driver crash is a
-    /// diagnostic, not the end of the run.
-    pub fn sandboxed(mut self, sandbox: DriverSandbox) -> Self {
-        self.sandbox = Some(sandbox);
-        self
     }
 
     /// When the point is a verdict, the driver never sees a source naga
@@ -193,8 +184,8 @@ impl Checker {
             stages: vec![(stage, expanded.text.clone())],
             link,
         };
-        let verdict = match &mut self.sandbox {
-            Some(sandbox) => sandbox.judge(&job)?,
+        let verdict = match driver_sandbox::prove(&job)? {
+            Some(verdict) => verdict,
             None => {
                 let ctx = self
                     .context(profile)

@@ -238,8 +238,9 @@ fn default_preset() -> PathBuf {
     }
 }
 
-/// Every program `render` and the window build is compiled in a child
-/// process first, so that a driver crash never takes this one down.
+/// Every program `render` and the window build, and every file `check --gl`
+/// judges, is compiled in a child process first, so that a driver crash
+/// never takes this one down.
 fn install_driver_sandbox() {
     match DriverSandbox::current_exe() {
         Ok(sandbox) => driver_sandbox::install(sandbox),
@@ -327,17 +328,10 @@ fn on_judge_stack<R: Send>(work: impl FnOnce() -> R + Send) -> Result<R, ExitCod
 
 /// A checker whose driver runs in a child process, when there is a driver to run.
 fn checker(gl: bool) -> Checker {
-    let checker = Checker::new(gl);
-    if !gl {
-        return checker;
+    if gl {
+        install_driver_sandbox();
     }
-    match DriverSandbox::current_exe() {
-        Ok(sandbox) => checker.sandboxed(sandbox),
-        Err(e) => {
-            eprintln!("shadelab: warning: {e}; the driver runs in this process");
-            checker
-        }
-    }
+    Checker::new(gl)
 }
 
 fn run_check(
