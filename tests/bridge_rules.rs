@@ -50,6 +50,29 @@ fn first_error(src: &str, stage: Stage) -> shadelab::diag::Diagnostic {
         .unwrap_or_else(|| panic!("expected an error for:\n{src}"))
 }
 
+/// naga's path over `src` as a file of its own.
+fn judged(src: &str, stage: Stage) -> shadelab::glsl::validate::Validation {
+    let expanded = expand_text(
+        Path::new("t.glsl"),
+        src.to_string(),
+        &mut MemoryLoader::default(),
+    )
+    .unwrap();
+    validate(&expanded, stage)
+}
+
+/// The uniforms reflection finds in a fragment shader `src`.
+fn reflected(src: &str) -> Vec<shadelab::glsl::reflect::ReflectedUniform> {
+    let expanded = expand_text(
+        Path::new("t.glsl"),
+        src.to_string(),
+        &mut MemoryLoader::default(),
+    )
+    .unwrap();
+    let v = validate(&expanded, Stage::Fragment);
+    shadelab::glsl::reflect::reflect(&v, &expanded).0
+}
+
 /// A valid shader broken at one use (`from` → `to`): the first error is on
 /// the user's line `line`, in the user's names (no `_sl_` of the bridge's).
 fn broken_use_is_reported_at(src: &str, from: &str, to: &str, stage: Stage, line: u32) {
@@ -565,14 +588,7 @@ void main() {
     assert!(!out.lines().nth(2).unwrap().contains("sampler2D"));
 
     // Reflection names them as the driver does.
-    let expanded = expand_text(
-        Path::new("t.glsl"),
-        src.to_string(),
-        &mut MemoryLoader::default(),
-    )
-    .unwrap();
-    let v = validate(&expanded, Stage::Fragment);
-    let (uniforms, _) = shadelab::glsl::reflect::reflect(&v, &expanded);
+    let uniforms = reflected(src);
     let names: Vec<(&str, &str)> = uniforms
         .iter()
         .map(|u| (u.name.as_str(), u.glsl_type.as_str()))
@@ -947,11 +963,7 @@ fn texture_on_an_integer_sampler_becomes_the_nearest_texel_fetch() {
     );
     // A shape the rewrite does not take (a bias) stays unchecked, never wrong.
     let biased = src.replace("texture(ids, uv)", "texture(ids, uv, 1.0)");
-    let expanded = expand_text(Path::new("t.glsl"), biased, &mut MemoryLoader::default()).unwrap();
-    assert_eq!(
-        validate(&expanded, Stage::Fragment).verdict,
-        Verdict::Unchecked
-    );
+    assert_eq!(judged(&biased, Stage::Fragment).verdict, Verdict::Unchecked);
 }
 
 #[test]
@@ -964,14 +976,7 @@ fn rectangle_and_buffer_samplers_read_as_2d_and_1d_textures() {
     assert!(line(6).contains(", 0)"), "{}", line(6));
     assert!(line(9).matches(", 0)").count() == 2, "{}", line(9));
     // Reflection keeps the user's types.
-    let expanded = expand_text(
-        Path::new("t.glsl"),
-        src.to_string(),
-        &mut MemoryLoader::default(),
-    )
-    .unwrap();
-    let v = validate(&expanded, Stage::Fragment);
-    let (uniforms, _) = shadelab::glsl::reflect::reflect(&v, &expanded);
+    let uniforms = reflected(src);
     let types: Vec<&str> = uniforms.iter().map(|u| u.glsl_type.as_str()).collect();
     assert_eq!(types, ["sampler2DRect", "isamplerBuffer"]);
     // A wrong coordinate is still the user's mistake, at the user's line.
@@ -991,14 +996,7 @@ fn sampler_arrays_inside_structs_split_per_element() {
     assert!(bridged.contains("_sl_material_maps_1"), "{bridged}");
     assert!(bridged.contains("_sl_layers_1_maps_1"), "{bridged}");
     // Reflection names them as the driver does.
-    let expanded = expand_text(
-        Path::new("t.glsl"),
-        src.to_string(),
-        &mut MemoryLoader::default(),
-    )
-    .unwrap();
-    let v = validate(&expanded, Stage::Fragment);
-    let (uniforms, _) = shadelab::glsl::reflect::reflect(&v, &expanded);
+    let uniforms = reflected(src);
     let names: Vec<&str> = uniforms.iter().map(|u| u.name.as_str()).collect();
     for want in ["material.maps[0]", "material.maps[1]", "layers[1].maps[1]"] {
         assert!(names.contains(&want), "{want} not in {names:?}");
@@ -1013,7 +1011,10 @@ fn sampler_arrays_inside_structs_split_per_element() {
     // Out of bounds or not constant: never a wrong verdict.
     for use_ in ["material.maps[2]", "material.maps[int(uv.x)]"] {
         let other = src.replace("material.maps[1]", use_);
-        let e = expand_text(Path::new("t.glsl"), other, &mut MemoryLoader::default()).unwrap();
-        assert_ne!(validate(&e, Stage::Fragment).verdict, Verdict::Ok, "{use_}");
+        assert_ne!(
+            judged(&other, Stage::Fragment).verdict,
+            Verdict::Ok,
+            "{use_}"
+        );
     }
 }
