@@ -1018,3 +1018,57 @@ fn sampler_arrays_inside_structs_split_per_element() {
         );
     }
 }
+
+#[test]
+fn pack420_bindings_initializer_lists_and_qualifier_orders() {
+    let frag = "#version 330 core\n#extension GL_ARB_shading_language_420pack : require\n#define UNIT 2\nlayout(binding = UNIT) uniform sampler2D tex;\nlayout(std140, binding = 2) uniform Params\n{\n    vec4 tint;\n} params;\nin flat int id;\nin smooth vec2 uv;\ncentroid flat in float level;\nout vec4 color;\nstruct S { float a; vec2 b; };\nconst float weights[3] = { 0.25, 0.5, 0.25 };\nfloat f(in const float x)\n{\n    const float y = sin(x);\n    return y;\n}\nvoid main()\n{\n    S s = { 1.0, vec2(0.5) };\n    mat2 m = { vec2(1.0, 0.0), { 0.0, 1.0 } };\n    float w[] = { 1.0, 2.0, };\n    vec4 v = texture(tex, uv) * params.tint;\n    color = v * (weights[id] + w[1] + s.b.x + m[1].y + f(uv.x) + level);\n}\n";
+    let bridged = accepts(frag, Stage::Fragment);
+    // The user's binding goes: GL's unit 2 and binding point 2 are apart, naga's are one.
+    assert!(!bridged.contains("binding = 2"), "{bridged}");
+    let vert = "#version 330 core\n#extension GL_ARB_shading_language_420pack : enable\nin vec3 position;\nout flat invariant float a;\nout centroid flat float b;\nsmooth out vec2 c;\nvoid main() {\n    a = 1.0; b = 2.0; c = position.xy;\n    gl_Position = vec4(position, 1.0);\n}\n";
+    accepts(vert, Stage::Vertex);
+    // A wrong element is the user's mistake, at the element.
+    let d = first_error(
+        &frag.replace("{ 1.0, vec2(0.5) }", "{ vec2(0.5), 1.0 }"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(22), "{d}");
+    assert!(d.message.contains("'float'"), "{d}");
+    // Without the extension the same lists are errors of GLSL 3.30.
+    let plain = frag.replace("#extension GL_ARB_shading_language_420pack : require", "");
+    let d = first_error(&plain, Stage::Fragment);
+    assert!(
+        d.message.contains("4.20") && d.message.contains("420pack"),
+        "{d}"
+    );
+}
+
+#[test]
+fn pack420_vector_length_and_scalar_swizzles_are_said_again_for_naga() {
+    let src = "#version 330 core\n#extension GL_ARB_shading_language_420pack : enable\nin vec2 uv;\nout vec4 color;\nvoid main()\n{\n    float s = uv.x;\n    vec3 g = s.xxx;\n    mat3x2 m = mat3x2(1.0);\n    float n = float(g.length() + m.length() + uv.length());\n    color = vec4(g * s.r, n);\n}\n";
+    let bridged = accepts(src, Stage::Fragment);
+    let lines: Vec<&str> = bridged.lines().collect();
+    assert!(lines[7].contains("vec3(s)"), "{}", lines[7]);
+    assert!(lines[9].contains("float(3 + 3 + 2)"), "{}", lines[9]);
+    // A mistake beside them is still found, at its line.
+    broken_use_is_reported_at(
+        src,
+        "color = vec4(g * s.r, n)",
+        "color = vec3(g * s.r, n)",
+        Stage::Fragment,
+        11,
+    );
+    // Made by a macro, the construct cannot be rewritten in place: unchecked, never wrong.
+    let macro_made = src.replace(
+        "    float s = uv.x;\n",
+        "    float s = uv.x;\n#define ALL(x) x.xxx\n",
+    );
+    let macro_made = macro_made.replace("vec3 g = s.xxx", "vec3 g = ALL(s)");
+    let v = judged(&macro_made, Stage::Fragment);
+    assert_eq!(v.verdict, Verdict::Unchecked, "{:#?}", v.diagnostics);
+    assert!(
+        v.unchecked_reasons()[0].contains("a swizzle of a scalar"),
+        "{:?}",
+        v.unchecked_reasons()
+    );
+}

@@ -1248,6 +1248,58 @@ void main() {
     gl_Position = vec4(position, 1.0);
 }
 "#),
+        case("initializer_list_without_420pack", F, 4, "initializer lists", r#"#version 330 core
+in vec2 uv;
+out vec4 fragColor;
+const float weights[2] = { 0.25, 0.75 }; // <-
+void main() {
+    fragColor = vec4(uv * weights[0], 0.0, 1.0);
+}
+"#),
+        case("scalar_swizzle_without_420pack", F, 5, "swizzling a 'float'", r#"#version 330 core
+in vec2 uv;
+out vec4 fragColor;
+void main() {
+    vec3 g = uv.x.xxx; // <-
+    fragColor = vec4(g, 1.0);
+}
+"#),
+        case("vector_length_without_420pack", F, 5, "`.length()` of a 'vec2'", r#"#version 330 core
+in vec2 uv;
+out vec4 fragColor;
+void main() {
+    float n = float(uv.length()); // <-
+    fragColor = vec4(uv, n, 1.0);
+}
+"#),
+        case("initializer_list_of_the_wrong_size", F, 6, "needs 2 elements, got 3", r#"#version 330 core
+#extension GL_ARB_shading_language_420pack : require
+in vec2 uv;
+out vec4 fragColor;
+void main() {
+    vec2 v = { 1.0, 2.0, 3.0 }; // <-
+    fragColor = vec4(uv * v, 0.0, 1.0);
+}
+"#),
+        case("storage_qualifier_given_twice", V, 2, "given twice", r#"#version 330 core
+in in vec3 position; // <-
+void main() {
+    gl_Position = vec4(position, 1.0);
+}
+"#),
+        case("in_and_out_on_one_varying", V, 3, "cannot qualify the same declaration", r#"#version 330 core
+in vec3 position;
+in out vec2 uv; // <-
+void main() {
+    gl_Position = vec4(position, 1.0);
+}
+"#),
+        case("two_layouts_without_420pack", V, 2, "second `layout", r#"#version 330 core
+layout(location = 0) layout(location = 1) in vec3 position; // <-
+void main() {
+    gl_Position = vec4(position, 1.0);
+}
+"#),
         case("attribute_in_fragment_shader", F, 2, "attribute", r#"#version 330 core
 attribute vec2 uv; // <-
 out vec4 fragColor;

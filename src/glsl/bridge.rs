@@ -69,6 +69,9 @@ pub struct Bridged {
     pub defines: Vec<(String, String)>,
     /// `(bridged spelling, user spelling)` for names the bridge made or changed.
     pub renames: Vec<(String, String)>,
+    /// The extensions the shader enables, requires or warns on (not `all`,
+    /// not those it disables), in order.
+    pub extensions: Vec<String>,
 }
 
 impl Bridged {
@@ -428,20 +431,50 @@ pub fn bridge(src: &str, stage: Stage) -> Bridged {
 pub fn bridge_tokens(src: &str, tokens: &[Token], stage: Stage) -> Bridged {
     let mut b = Bridge::new(src, tokens, stage);
     b.run();
-    let (text, columns) = edit::apply(src, std::mem::take(&mut b.edits));
-    Bridged {
-        text,
-        columns,
-        version: b.version,
-        unsupported: b.unsupported,
-        uniforms: b.uniforms,
-        defines: b.defines,
-        renames: {
-            // Longest first: `_sl_s_x_y` must not be rewritten through `_sl_s_x`.
-            let mut r: Vec<(String, String)> = b.renames.into_iter().collect();
-            r.sort_by(|a, b| b.0.len().cmp(&a.0.len()).then_with(|| a.0.cmp(&b.0)));
-            r
-        },
+    b.finish(Vec::new())
+}
+
+/// [`bridge_tokens`] with `extra` edits made beside the bridge's own (the
+/// checker's typed rewrites); `None` when one of them would collide with
+/// an edit of the bridge's.
+pub fn bridge_tokens_with(
+    src: &str,
+    tokens: &[Token],
+    stage: Stage,
+    extra: Vec<Edit>,
+) -> Option<Bridged> {
+    let mut b = Bridge::new(src, tokens, stage);
+    b.run();
+    let collides = |e: &Edit, o: &Edit| {
+        let inside = |x: usize, r: &Edit| r.start < x && x < r.end;
+        (e.start < o.end && o.start < e.end)
+            || (e.start == e.end && inside(e.start, o))
+            || (o.start == o.end && inside(o.start, e))
+    };
+    if extra.iter().any(|e| b.edits.iter().any(|o| collides(e, o))) {
+        return None;
+    }
+    Some(b.finish(extra))
+}
+
+impl Bridge<'_> {
+    fn finish(self, extra: Vec<Edit>) -> Bridged {
+        let mut edits = self.edits;
+        edits.extend(extra);
+        let (text, columns) = edit::apply(self.src, edits);
+        // Longest first: `_sl_s_x_y` must not be rewritten through `_sl_s_x`.
+        let mut renames: Vec<(String, String)> = self.renames.into_iter().collect();
+        renames.sort_by(|a, b| b.0.len().cmp(&a.0.len()).then_with(|| a.0.cmp(&b.0)));
+        Bridged {
+            text,
+            columns,
+            version: self.version,
+            unsupported: self.unsupported,
+            uniforms: self.uniforms,
+            defines: self.defines,
+            extensions: self.extensions,
+            renames,
+        }
     }
 }
 
@@ -478,6 +511,7 @@ struct Bridge<'a> {
     uniforms: Vec<UniformDecl>,
     defines: Vec<(String, String)>,
     renames: HashMap<String, String>,
+    extensions: Vec<String>,
     next_binding: u32,
     global_samplers: HashMap<String, SamplerVar>,
     /// Struct name → its body's code range.
@@ -527,6 +561,7 @@ impl<'a> Bridge<'a> {
             uniforms: Vec::new(),
             defines: Vec::new(),
             renames: HashMap::new(),
+            extensions: Vec::new(),
             next_binding: 0,
             global_samplers: HashMap::new(),
             structs: HashMap::new(),
@@ -732,6 +767,10 @@ impl<'a> Bridge<'a> {
                 "const" if self.t(k + 1) == "in" => {
                     self.replace(self.start(k + 1), self.end(k + 1), "");
                 }
+                // 420pack's order of the same parameter qualifiers.
+                "in" if self.t(k + 1) == "const" => {
+                    self.replace(self.start(k), self.end(k), "");
+                }
                 _ => {}
             }
             k += 1;
@@ -774,6 +813,14 @@ impl<'a> Bridge<'a> {
                 let last = *words.last().unwrap_or(&i);
                 self.replace_keep_lines(t.start, self.toks[last].end, "#version 450 core".into());
             } else if name == Some("extension") {
+                let word = |n: usize| words.get(n).map(|&w| self.toks[w].text(self.src));
+                if let (Some(ext), Some(":"), Some(behavior)) = (word(1), word(2), word(3))
+                    && ext != "all"
+                    && behavior != "disable"
+                    && !self.extensions.iter().any(|e| e == ext)
+                {
+                    self.extensions.push(ext.to_string());
+                }
                 // naga knows few extensions; the driver judges them.
                 let last = *words.last().unwrap_or(&i);
                 self.replace_keep_lines(t.start, self.toks[last].end, String::new());
@@ -1524,12 +1571,18 @@ impl<'a> Bridge<'a> {
                 *next += 1;
             }
         };
-        let keep_quals: Vec<&str> = d
+        // In the order naga reads (interpolation, then sampling), which
+        // 420pack lets the user change. A flat input has no sampling to
+        // choose, and naga refuses the pair.
+        let flat = self.has_qual(d, "flat");
+        let mut keep_quals: Vec<&str> = d
             .quals
             .iter()
             .map(|&k| self.t(k))
             .filter(|q| !matches!(*q, "in" | "out" | "attribute" | "varying" | "invariant"))
+            .filter(|q| !(flat && matches!(*q, "centroid" | "sample")))
             .collect();
+        keep_quals.sort_by_key(|q| !matches!(*q, "flat" | "smooth" | "noperspective"));
         let quals_text = keep_quals.join(" ");
         let is_matrix = matrix_columns(&ty);
         // Stage inputs of a vertex shader and outputs of a fragment shader are
@@ -1596,6 +1649,34 @@ impl<'a> Bridge<'a> {
         };
         if d.declarators.len() == 1 {
             let flat = if needs_flat { "flat " } else { "" };
+            // Qualifiers in an order naga does not read (420pack's), or
+            // with an `invariant` or a sampling naga refuses: said again
+            // in naga's order, in their place.
+            let written: Vec<usize> = d
+                .quals
+                .iter()
+                .copied()
+                .filter(|&k| !matches!(self.t(k), "highp" | "mediump" | "lowp"))
+                .collect();
+            let canonical = format!("{quals_text} {dir}").trim().to_string();
+            let as_written = written
+                .iter()
+                .map(|&k| match self.t(k) {
+                    "attribute" | "varying" => dir,
+                    q => q,
+                })
+                .filter(|&q| q != "invariant")
+                .collect::<Vec<_>>()
+                .join(" ");
+            // `qualifiers` takes away an `invariant` only before in/out.
+            let stray_invariant = written
+                .iter()
+                .any(|&k| self.t(k) == "invariant" && !STORAGE_QUALIFIERS.contains(&self.t(k + 1)));
+            let reordered = as_written != canonical || stray_invariant;
+            if let (true, Some(&first), Some(&last)) = (reordered, written.first(), written.last())
+            {
+                self.replace(self.start(first), self.end(last), canonical);
+            }
             if !explicit {
                 let count = self.array_len(d.declarators[0].array.or(d.type_array));
                 let loc = alloc(count);
@@ -1606,7 +1687,7 @@ impl<'a> Bridge<'a> {
             } else if needs_flat {
                 self.insert(self.start(d.from), "flat ");
             }
-            if let Some(q) = new_qual {
+            if let (Some(q), false) = (new_qual, reordered) {
                 self.replace(self.start(old_qual), self.end(old_qual), q);
             }
             return;
@@ -1656,7 +1737,7 @@ impl<'a> Bridge<'a> {
                     Some(l) if self.t(l + 1) == "(" => {
                         // naga knows std140 and std430; shared/packed are std140-compatible.
                         let lclose = self.matching(l + 1).unwrap_or(l + 1);
-                        if let Some(kept) = self.without_matrix_order(l + 1, lclose) {
+                        if let Some(kept) = self.layout_naga_keeps(l + 1, lclose) {
                             let text = std::iter::once(format!("binding={binding}"))
                                 .chain(kept.into_iter().map(|q| match q.as_str() {
                                     "shared" | "packed" => "std140".to_string(),
@@ -1686,7 +1767,7 @@ impl<'a> Bridge<'a> {
                     let Some(mclose) = self.matching(mfrom + 1) else {
                         continue;
                     };
-                    match self.without_matrix_order(mfrom + 1, mclose) {
+                    match self.layout_naga_keeps(mfrom + 1, mclose) {
                         Some(kept) if kept.is_empty() => {
                             self.replace_range_keep_lines(mfrom, mclose, String::new())
                         }
@@ -1729,19 +1810,25 @@ impl<'a> Bridge<'a> {
     }
 
     /// naga's parser rejects `row_major`/`column_major`; matrix order changes
-    /// no type and naga lays blocks out itself, so they go. The layout
-    /// `(…)` at `open..close` without them, or `None` if it has neither.
-    fn without_matrix_order(&self, open: usize, close: usize) -> Option<Vec<String>> {
+    /// no type and naga lays blocks out itself, so they go, with any
+    /// `binding`. The layout `(…)` at `open..close` without them, or `None`
+    /// if it has none of them.
+    fn layout_naga_keeps(&self, open: usize, close: usize) -> Option<Vec<String>> {
         let qualifiers = self.split_params(open + 1, close);
-        let order =
-            |q: &Vec<usize>| q.len() == 1 && matches!(self.t(q[0]), "row_major" | "column_major");
-        if !qualifiers.iter().any(order) {
+        // The user's `binding = N` (420pack) goes too: the bridge numbers
+        // every resource for naga, and GL's sampler units and block binding
+        // points are separate spaces, which naga's one space is not.
+        let dropped = |q: &Vec<usize>| {
+            (q.len() == 1 && matches!(self.t(q[0]), "row_major" | "column_major"))
+                || q.first().is_some_and(|&k| self.t(k) == "binding")
+        };
+        if !qualifiers.iter().any(dropped) {
             return None;
         }
         Some(
             qualifiers
                 .iter()
-                .filter(|q| !order(q))
+                .filter(|q| !dropped(q))
                 .map(|q| q.iter().map(|&k| self.t(k)).collect::<Vec<_>>().join(" "))
                 .collect(),
         )

@@ -17,6 +17,7 @@ use std::fmt;
 use super::bridge::Bridged;
 use super::builtins::{self, Builtin};
 use super::constant;
+use super::edit::Edit;
 use super::preprocess::PpToken;
 use super::source::Expanded;
 use super::syntax;
@@ -25,7 +26,7 @@ use super::syntax::{
     Stmt, Tok, TypeKind, TypeSpec, UnOp, Unit,
 };
 use super::validate::user_location;
-use crate::diag::{Diagnostic, Origin};
+use crate::diag::{Diagnostic, Location, Origin};
 use crate::stage::Stage;
 
 /// A scalar kind.
@@ -275,6 +276,9 @@ pub struct Checked {
     /// The global uniforms, by the expanded line and column of their name;
     /// `None` when the shader could not be read this far.
     pub uniforms: Option<Vec<DeclaredUniform>>,
+    /// Valid constructs naga cannot read, where they are, and how to say
+    /// them for naga (see [`UnitReport::beyond_naga`]).
+    pub beyond_naga: Vec<NagaRewrite>,
 }
 
 /// A global uniform as the checker read it from the tree.
@@ -301,6 +305,7 @@ pub fn diagnostics(
     let Some(version) = bridged.version.map(|v| v.number) else {
         return out;
     };
+    let dialect = Dialect::new(version, &bridged.extensions);
     if stage == Stage::Geometry {
         return out;
     }
@@ -314,9 +319,10 @@ pub fn diagnostics(
             return out;
         }
     };
-    let (findings, uniforms) = check_unit(&unit, stage, version);
+    let report = check_unit(&unit, stage, dialect);
     out.uniforms = Some(
-        uniforms
+        report
+            .uniforms
             .into_iter()
             .map(|u| {
                 let t = &pp[u.at as usize];
@@ -330,26 +336,94 @@ pub fn diagnostics(
             })
             .collect(),
     );
-    out.errors = findings
+    out.errors = report
+        .findings
         .into_iter()
         .map(|f| {
-            let first = &pp[f.span.lo as usize];
-            let last = &pp[(f.span.hi as usize)
-                .saturating_sub(1)
-                .max(f.span.lo as usize)];
-            let length = if last.line == first.line && !first.from_macro && !last.from_macro {
-                last.offset + last.text.len() - first.offset
-            } else {
-                first.text.len()
-            };
+            let (at, length) = place(expanded, pp, f.span);
             let mut d = Diagnostic::error(Origin::Check, f.message)
-                .at(user_location(expanded, first.line, first.column))
-                .with_length(length as u32);
+                .at(at)
+                .with_length(length);
             d.notes = f.notes;
             d
         })
         .collect();
+    out.beyond_naga = report
+        .beyond_naga
+        .into_iter()
+        .map(|b| NagaRewrite {
+            what: b.what,
+            location: place(expanded, pp, b.span).0,
+            edits: edits(pp, &b.rewrite),
+        })
+        .collect();
     out
+}
+
+/// A [`BeyondNaga`] in the user's files, with its rewrite as edits of the
+/// expanded text.
+#[derive(Debug, Clone)]
+pub struct NagaRewrite {
+    pub what: &'static str,
+    pub location: Location,
+    /// `None` when a token of it came from a macro: the rewrite cannot be
+    /// made in the text naga reads, and the shader stays unchecked.
+    pub edits: Option<Vec<Edit>>,
+}
+
+/// The byte range in the expanded text of the tokens of `span`, if none
+/// came from a macro.
+fn byte_range(pp: &[PpToken], span: Span) -> Option<(usize, usize)> {
+    let tokens = pp.get(span.lo as usize..span.hi as usize)?;
+    if tokens.is_empty() || tokens.iter().any(|t| t.from_macro) {
+        return None;
+    }
+    let (first, last) = (tokens.first()?, tokens.last()?);
+    Some((first.offset, last.offset + last.text.len()))
+}
+
+fn edits(pp: &[PpToken], rewrite: &Rewrite) -> Option<Vec<Edit>> {
+    let edit = |start, end, text: &str| Edit {
+        start,
+        end,
+        text: text.to_string(),
+        early: false,
+    };
+    match rewrite {
+        Rewrite::Replace { span, text } => {
+            let (start, end) = byte_range(pp, *span)?;
+            Some(vec![edit(start, end, text)])
+        }
+        Rewrite::Wrap {
+            base,
+            tail,
+            open,
+            close,
+        } => {
+            let (start, _) = byte_range(pp, *base)?;
+            let (tail_start, tail_end) = byte_range(pp, *tail)?;
+            Some(vec![
+                edit(start, start, open),
+                edit(tail_start, tail_end, close),
+            ])
+        }
+    }
+}
+
+/// Where a span of preprocessed tokens starts in the user's files, and how
+/// many columns it covers on that line.
+fn place(expanded: &Expanded, pp: &[PpToken], span: Span) -> (Location, u32) {
+    let first = &pp[span.lo as usize];
+    let last = &pp[(span.hi as usize).saturating_sub(1).max(span.lo as usize)];
+    let length = if last.line == first.line && !first.from_macro && !last.from_macro {
+        last.offset + last.text.len() - first.offset
+    } else {
+        first.text.len()
+    };
+    (
+        user_location(expanded, first.line, first.column),
+        length as u32,
+    )
 }
 
 /// A parse that stopped wanting `;` before a token on a later line: the
@@ -377,8 +451,8 @@ fn missing_semicolon(
 }
 
 /// Checks a parsed shader.
-pub fn check<'t>(unit: &Unit<'t>, stage: Stage, version: u32) -> Vec<Finding> {
-    check_unit(unit, stage, version).0
+pub fn check<'t>(unit: &Unit<'t>, stage: Stage, dialect: impl Into<Dialect>) -> Vec<Finding> {
+    check_unit(unit, stage, dialect).findings
 }
 
 /// A global uniform as the checker typed it, by the token of its name.
@@ -393,19 +467,82 @@ pub struct UniformAt {
     pub initializer: Option<constant::Value>,
 }
 
+/// The language a shader is written in: its `#version`, and whether
+/// `GL_ARB_shading_language_420pack` brings 4.20's relaxations to it
+/// (initializer lists, `.length()` on vectors, scalar swizzles, any
+/// qualifier order, `layout(binding)`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dialect {
+    pub version: u32,
+    pub pack420: bool,
+}
+
+/// The extension that gives a 1.30–4.10 shader GLSL 4.20's relaxations.
+pub const PACK420: &str = "GL_ARB_shading_language_420pack";
+
+impl Dialect {
+    /// The dialect of a shader with this `#version` and these enabled extensions.
+    pub fn new(version: u32, extensions: &[String]) -> Self {
+        Dialect {
+            version,
+            pack420: version >= 420 || extensions.iter().any(|e| e == PACK420),
+        }
+    }
+}
+
+impl From<u32> for Dialect {
+    fn from(version: u32) -> Self {
+        Dialect::new(version, &[])
+    }
+}
+
+/// What the checker learned from a parsed shader.
+#[derive(Debug, Default)]
+pub struct UnitReport {
+    pub findings: Vec<Finding>,
+    pub uniforms: Vec<UniformAt>,
+    /// Valid constructs that naga's GLSL front end cannot read (a scalar
+    /// swizzle, `.length()` of a vector), each with the rewrite, made from
+    /// their types, that says the same in words naga reads.
+    pub beyond_naga: Vec<BeyondNaga>,
+}
+
+/// A valid construct naga cannot read: what it is, in GLSL words, where,
+/// and how to say it for naga.
+#[derive(Debug)]
+pub struct BeyondNaga {
+    pub what: &'static str,
+    pub span: Span,
+    pub rewrite: Rewrite,
+}
+
+/// A rewrite of preprocessed tokens for naga.
+#[derive(Debug)]
+pub enum Rewrite {
+    /// The tokens of `span` become `text` (`v.length()` → `4`).
+    Replace { span: Span, text: String },
+    /// `open` goes before the tokens of `base`, and the tokens of `tail`
+    /// become `close` (`s.xxx` → `vec3(s)`).
+    Wrap {
+        base: Span,
+        tail: Span,
+        open: String,
+        close: String,
+    },
+}
+
 /// Checks a parsed shader, and gives its uniforms as read on the way.
-pub fn check_unit<'t>(
-    unit: &Unit<'t>,
-    stage: Stage,
-    version: u32,
-) -> (Vec<Finding>, Vec<UniformAt>) {
+pub fn check_unit<'t>(unit: &Unit<'t>, stage: Stage, dialect: impl Into<Dialect>) -> UnitReport {
+    let dialect = dialect.into();
     let mut c = Checker {
         uniforms: Vec::new(),
         stage,
         switches: Vec::new(),
         builtin_count: 0,
         used_builtins: Vec::new(),
-        version,
+        version: dialect.version,
+        pack420: dialect.pack420,
+        beyond_naga: Vec::new(),
         structs: Vec::new(),
         struct_ids: HashMap::default(),
         struct_names: Vec::new(),
@@ -451,7 +588,11 @@ pub fn check_unit<'t>(
             External::Other(_) => {}
         }
     }
-    (c.findings, c.uniforms)
+    UnitReport {
+        findings: c.findings,
+        uniforms: c.uniforms,
+        beyond_naga: c.beyond_naga,
+    }
 }
 
 struct Checker<'t> {
@@ -464,6 +605,9 @@ struct Checker<'t> {
     used_builtins: Vec<&'t str>,
     /// The user's `#version`.
     version: u32,
+    /// 4.20's relaxations apply (see [`Dialect`]).
+    pack420: bool,
+    beyond_naga: Vec<BeyondNaga>,
     structs: Vec<StructInfo<'t>>,
     /// Struct ids by the token their definition starts at.
     struct_ids: HashMap<Tok, u32>,
@@ -763,9 +907,23 @@ impl<'t> Checker<'t> {
             }
             let mut ty = self.arrayed(base.clone(), &decl.array);
             if let Some(init) = &decl.init {
-                let value = self.expr(init);
+                let value = self.initial_value(init, &ty);
                 // An unsized array takes its size from the initializer.
                 if let (Ty::Array(e, None), Ty::Array(_, Some(n))) = (&ty, &value) {
+                    // naga sizes it from a constructor, not from a list:
+                    // the size is written in for it.
+                    let open_size = decl.array.first().or(d.ty.array.first());
+                    if let (ExprKind::List(_), Some(size)) = (&init.kind, open_size) {
+                        let rewrite = Rewrite::Replace {
+                            span: size.span,
+                            text: format!("[{n}]"),
+                        };
+                        self.beyond_naga(
+                            size.span,
+                            "an array sized by its initializer list",
+                            rewrite,
+                        );
+                    }
                     ty = Ty::Array(e.clone(), Some(*n));
                 }
                 if !converts(&value, &ty) {
@@ -812,6 +970,76 @@ impl<'t> Checker<'t> {
             {
                 var.value = value;
             }
+        }
+    }
+
+    /// The type of a declarator's value: an expression's, or for a braced
+    /// list the target's, once its elements are checked against it.
+    fn initial_value(&mut self, init: &Expr<'t>, target: &Ty<'t>) -> Ty<'t> {
+        let ExprKind::List(items) = &init.kind else {
+            return self.expr(init);
+        };
+        if !self.pack420 {
+            self.error(
+                init.span,
+                format!(
+                    "initializer lists (`{{ … }}`) need GLSL 4.20 or `#extension {PACK420}`; write a constructor, `{target}(…)`"
+                ),
+            );
+            return Ty::Unknown;
+        }
+        let expected: Vec<Ty<'t>> = match target {
+            Ty::Array(element, size) => {
+                let n = size.map_or(items.len(), |n| n as usize);
+                vec![(**element).clone(); n]
+            }
+            Ty::Struct(id, _) => self.structs[*id as usize]
+                .members
+                .iter()
+                .map(|(_, t)| t.clone())
+                .collect(),
+            Ty::Vector(scalar, n) => vec![Ty::Scalar(*scalar); *n as usize],
+            Ty::Matrix(columns, rows) => vec![Ty::Vector(Scalar::Float, *rows); *columns as usize],
+            Ty::Unknown => {
+                for item in items {
+                    self.initial_value(item, &Ty::Unknown);
+                }
+                return Ty::Unknown;
+            }
+            _ => {
+                self.error(
+                    init.span,
+                    format!("a '{target}' cannot take an initializer list; only vectors, matrices, arrays and structs can"),
+                );
+                return Ty::Unknown;
+            }
+        };
+        if items.len() != expected.len() {
+            self.error(
+                init.span,
+                format!(
+                    "the initializer list for '{target}' needs {} elements, got {}",
+                    expected.len(),
+                    items.len()
+                ),
+            );
+            return Ty::Unknown;
+        }
+        for (item, want) in items.iter().zip(&expected) {
+            let got = self.initial_value(item, want);
+            if !converts(&got, want) {
+                self.error(
+                    item.span,
+                    format!(
+                        "cannot initialize an element of type '{want}' with a value of type '{got}'{}",
+                        signedness_hint(&got, want)
+                    ),
+                );
+            }
+        }
+        match target {
+            Ty::Array(element, None) => Ty::Array(element.clone(), Some(items.len() as u64)),
+            _ => target.clone(),
         }
     }
 
@@ -1010,6 +1238,15 @@ impl<'t> Checker<'t> {
         }
     }
 
+    /// Notes a valid construct naga cannot read (see [`UnitReport::beyond_naga`]).
+    fn beyond_naga(&mut self, span: Span, what: &'static str, rewrite: Rewrite) {
+        self.beyond_naga.push(BeyondNaga {
+            what,
+            span,
+            rewrite,
+        });
+    }
+
     /// The type of an expression; errors are reported and give `Unknown`,
     /// so one mistake is reported once.
     fn expr(&mut self, e: &Expr<'t>) -> Ty<'t> {
@@ -1124,15 +1361,35 @@ impl<'t> Checker<'t> {
                 }
             }
             ExprKind::Length(base) => {
-                self.expr(base);
+                let of = self.expr(base);
+                if let Ty::Vector(_, n) | Ty::Matrix(n, _) = of {
+                    if self.pack420 {
+                        // A constant: the components of a vector, the columns of a matrix.
+                        let rewrite = Rewrite::Replace {
+                            span: e.span,
+                            text: n.to_string(),
+                        };
+                        self.beyond_naga(e.span, "`.length()` of a vector or matrix", rewrite);
+                    } else {
+                        self.error(
+                            e.span,
+                            format!("`.length()` of a '{of}' needs GLSL 4.20 or `#extension {PACK420}`; before, only arrays have it"),
+                        );
+                    }
+                }
                 Ty::Scalar(Scalar::Int)
             }
+            // Only a declarator's value may be a list (`initial_value`).
+            ExprKind::List(_) => Ty::Unknown,
             ExprKind::Field(base, name, at) => {
                 let tb = self.expr(base);
                 let span = Span {
                     lo: *at,
                     hi: *at + 1,
                 };
+                if let (Ty::Scalar(scalar), true) = (&tb, self.pack420) {
+                    return self.scalar_swizzle(*scalar, base.span, name, span);
+                }
                 self.field(tb, name, span)
             }
             ExprKind::Call { callee, args } => self.call(callee, args, e.span),
@@ -1201,6 +1458,13 @@ impl<'t> Checker<'t> {
                     Ty::Unknown
                 }
             },
+            Ty::Scalar(_) if swizzle(name, 4).is_ok() => {
+                self.error(
+                    span,
+                    format!("swizzling a '{base}' (`.{name}`) needs GLSL 4.20 or `#extension {PACK420}`; write a constructor"),
+                );
+                Ty::Unknown
+            }
             Ty::Struct(id, sname) => {
                 let info = &self.structs[id as usize];
                 if let Some((_, ty)) = info.members.iter().find(|(m, _)| *m == name) {
@@ -1216,6 +1480,44 @@ impl<'t> Checker<'t> {
             }
             _ => Ty::Unknown,
         }
+    }
+
+    /// `s.x`, `s.xxx` on a scalar `s` (GLSL 4.20, 420pack): said to naga
+    /// as `s` and `vec3(s)`.
+    fn scalar_swizzle(&mut self, scalar: Scalar, base: Span, name: &str, at: Span) -> Ty<'t> {
+        let len = match swizzle(name, 1) {
+            Ok(len) => len,
+            Err(_) => {
+                let ty = Ty::Scalar(scalar);
+                self.error(
+                    at,
+                    format!("'{ty}' has no field '{name}': a scalar's only component is x, r or s"),
+                );
+                return Ty::Unknown;
+            }
+        };
+        let tail = Span {
+            lo: base.hi,
+            hi: at.hi,
+        };
+        let (ty, rewrite) = if len == 1 {
+            let rewrite = Rewrite::Replace {
+                span: tail,
+                text: String::new(),
+            };
+            (Ty::Scalar(scalar), rewrite)
+        } else {
+            let ty = Ty::Vector(scalar, len);
+            let rewrite = Rewrite::Wrap {
+                base,
+                tail,
+                open: format!("{ty}("),
+                close: ")".into(),
+            };
+            (ty, rewrite)
+        };
+        self.beyond_naga(at, "a swizzle of a scalar", rewrite);
+        ty
     }
 
     fn unary(&mut self, op: UnOp, ty: Ty<'t>, span: Span) -> Ty<'t> {

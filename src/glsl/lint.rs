@@ -12,6 +12,7 @@ use std::sync::LazyLock;
 use naga::{FastHashMap, FastHashSet};
 
 use super::bridge::{self, Bridged};
+use super::check::{Dialect, PACK420};
 use super::source::Expanded;
 use super::token::{self, Kind, Token};
 use super::validate::user_location;
@@ -33,11 +34,13 @@ pub fn lint_tokens(
     let compatibility = version < 140 || bridged.version.is_some_and(|v| v.compatibility);
     let code = active_code(&expanded.text, tokens, bridged);
     let brackets = token::Brackets::new(code.iter().map(|t| t.text(&expanded.text)));
+    let pack420 = Dialect::new(version, &bridged.extensions).pack420;
     let mut l = Linter {
         src: &expanded.text,
         expanded,
         stage,
         version,
+        pack420,
         compatibility,
         all: tokens,
         code,
@@ -86,6 +89,8 @@ struct Linter<'a> {
     expanded: &'a Expanded,
     stage: Stage,
     version: u32,
+    /// 4.20's relaxations apply (see [`Dialect`]).
+    pack420: bool,
     /// The fixed-function built-ins exist (GLSL 1.30, or a compatibility profile).
     compatibility: bool,
     all: &'a [Token],
@@ -895,7 +900,7 @@ impl<'a> Linter<'a> {
             for w in 1..words.len() {
                 let (a, b) = (rank(words[w - 1]).unwrap(), rank(words[w]).unwrap());
                 // `centroid` right before in/out/varying is one storage qualifier.
-                if b < a && self.version < 420 {
+                if b < a && !self.pack420 {
                     let what = match rank(words[w]) {
                         Some(4) => {
                             "precision qualifiers must come last, just before the type".to_string()
@@ -907,6 +912,25 @@ impl<'a> Linter<'a> {
                         ),
                     };
                     errors.push((start + w, what));
+                }
+            }
+            for (w, word) in words.iter().enumerate() {
+                if words[..w].contains(word) {
+                    errors.push((start + w, format!("`{word}` is given twice")));
+                }
+            }
+            for set in [
+                &["in", "out", "inout", "attribute", "varying", "uniform"][..],
+                &["smooth", "flat", "noperspective"][..],
+            ] {
+                let mut seen = words.iter().enumerate().filter(|(_, w)| set.contains(w));
+                if let (Some((_, first)), Some((w, second))) = (seen.next(), seen.next())
+                    && first != second
+                {
+                    errors.push((
+                        start + w,
+                        format!("`{first}` and `{second}` cannot qualify the same declaration"),
+                    ));
                 }
             }
             let has = |q: &str| words.contains(&q);
@@ -1661,22 +1685,28 @@ impl<'a> Linter<'a> {
     /// Layout qualifiers newer than the user's version.
     fn layouts(&mut self) {
         // GL_ARB_separate_shader_objects gives varyings locations before 4.10.
-        // (An extension none of our judges models, 420pack among them,
-        // makes the whole shader unchecked: `validate`.)
+        // (An extension none of our judges models makes the whole shader
+        // unchecked: `validate`.)
         let separate = self.extension("GL_ARB_separate_shader_objects");
         for k in 0..self.code.len() {
             if self.t(k) != "layout" || self.t(k + 1) != "(" {
                 continue;
             }
             let close = self.matching(k + 1).unwrap_or(k + 1);
+            if self.t(close + 1) == "layout" && !self.pack420 {
+                self.error_at(
+                    close + 1,
+                    format!("a second `layout(…)` on one declaration needs GLSL 4.20 or `#extension {PACK420}`; put the items in one"),
+                );
+            }
             let storage = (close + 1..self.code.len())
                 .map(|j| self.t(j))
                 .find(|t| matches!(*t, "in" | "out" | "uniform"))
                 .unwrap_or("");
             for j in k + 2..close {
                 match self.t(j) {
-                    "binding" if self.version < 420 => {
-                        self.error_at(j, format!("`layout(binding = …)` needs GLSL 4.20; in {} set the unit with glUniform1i", self.ver()));
+                    "binding" if !self.pack420 => {
+                        self.error_at(j, format!("`layout(binding = …)` needs GLSL 4.20 or `#extension {PACK420}`; in {} set the unit with glUniform1i", self.ver()));
                     }
                     "location" if self.version < 410 => {
                         let bad = !separate

@@ -293,6 +293,9 @@ pub enum ExprKind<'t> {
     /// `a.length()`.
     Length(Box<Expr<'t>>),
     Comma(Box<Expr<'t>>, Box<Expr<'t>>),
+    /// `{ a, b, … }`, an initializer list (GLSL 4.20 or 420pack); only
+    /// after a declarator's `=` or inside another list.
+    List(Vec<Expr<'t>>),
 }
 
 #[derive(Debug)]
@@ -648,11 +651,7 @@ impl<'t> Parser<'t> {
             let array = self.array_sizes()?;
             // Members take no initializer; the checker says so, at the `=`'s value.
             let init = if self.eat("=") {
-                if self.peek() == "{" {
-                    // Initializer lists are GLSL 4.20.
-                    return None;
-                }
-                Some(self.assignment()?)
+                Some(self.initializer()?)
             } else {
                 None
             };
@@ -1042,6 +1041,29 @@ impl<'t> Parser<'t> {
         let s = self.statement();
         self.scopes.pop();
         s
+    }
+
+    /// A declarator's value: an expression, or a braced list of them
+    /// (nested, with an optional trailing comma).
+    fn initializer(&mut self) -> Option<Expr<'t>> {
+        let lo = self.at();
+        if !self.eat("{") {
+            return self.assignment();
+        }
+        self.enter()?;
+        let mut items = Vec::new();
+        while self.peek() != "}" {
+            items.push(self.initializer()?);
+            if !self.eat(",") {
+                break;
+            }
+        }
+        self.leave();
+        self.expect("}")?;
+        Some(Expr {
+            kind: ExprKind::List(items),
+            span: self.span_from(lo),
+        })
     }
 
     fn expression(&mut self) -> Option<Expr<'t>> {

@@ -332,14 +332,10 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
         // naga on this thread's naga thread, ours here meanwhile.
         let beside = can_parse.then(|| naga_beside(&bridged, stage));
         let mine = ours();
-        let naga_outcome = match beside {
-            Some(Some(answer)) => Some(answer.recv().ok().flatten().unwrap_or_else(|| {
-                NAGA.with(|naga| naga.borrow_mut().take());
-                Err(naga_thread_lost())
-            })),
-            Some(None) => Some(Err(naga_thread_lost())),
-            None => None,
-        };
+        let naga_outcome = beside.map(|beside| match beside {
+            Some(answer) => received(answer),
+            None => Err(naga_thread_lost()),
+        });
         (mine, naga_outcome)
     };
     let mut why = Vec::new();
@@ -392,8 +388,29 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
             Some(locate(expanded, u.line, u.column)),
         );
     }
-    let mut unchecked =
-        !bridged.unsupported.is_empty() || !extensions.is_empty() || too_long_for_naga.is_some();
+    // Valid constructs the checker typed but naga's front end cannot read:
+    // said again in words naga reads, and judged by naga once more; where
+    // that cannot be done, the driver decides.
+    let rebridged = rewritten(expanded, &tokens, stage, &typed.beyond_naga);
+    let (bridged, naga_outcome, beyond_naga) = match rebridged {
+        Some(rebridged) => {
+            let outcome = can_parse.then(|| naga_here(&rebridged, stage));
+            (rebridged, outcome, false)
+        }
+        None => (bridged, naga_outcome, !typed.beyond_naga.is_empty()),
+    };
+    if beyond_naga {
+        for r in &typed.beyond_naga {
+            if !why.iter().any(|u| u.what == r.what) {
+                let location = Some(r.location.clone());
+                cannot_check(&mut diagnostics, &mut why, r.what.into(), location);
+            }
+        }
+    }
+    let mut unchecked = !bridged.unsupported.is_empty()
+        || !extensions.is_empty()
+        || too_long_for_naga.is_some()
+        || beyond_naga;
 
     let mut module = None;
     if let Some(outcome) = naga_outcome {
@@ -735,10 +752,52 @@ fn quietly<R>(f: impl FnOnce() -> R) -> R {
     r
 }
 
+/// The shader bridged again with the checker's typed rewrites, when it
+/// needs some and all of them can be made.
+fn rewritten(
+    expanded: &Expanded,
+    tokens: &[token::Token],
+    stage: Stage,
+    rewrites: &[check::NagaRewrite],
+) -> Option<Bridged> {
+    if rewrites.is_empty() {
+        return None;
+    }
+    let mut extra = Vec::new();
+    for r in rewrites {
+        extra.extend(r.edits.clone()?);
+    }
+    bridge::bridge_tokens_with(&expanded.text, tokens, stage, extra)
+}
+
+/// naga's verdict on `bridged`, from this thread: in place on a judge
+/// stack, else on this thread's naga thread.
+fn naga_here(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFailure> {
+    if ON_JUDGE_STACK.get() {
+        return run_naga(bridged, stage);
+    }
+    match naga_beside(bridged, stage) {
+        Some(answer) => received(answer),
+        None => Err(naga_thread_lost()),
+    }
+}
+
+/// The naga thread's answer; a thread that died is dropped, and a new one
+/// serves the next call.
+fn received(
+    answer: mpsc::Receiver<Option<Result<naga::Module, NagaFailure>>>,
+) -> Result<naga::Module, NagaFailure> {
+    answer.recv().ok().flatten().unwrap_or_else(|| {
+        NAGA.with(|naga| naga.borrow_mut().take());
+        Err(naga_thread_lost())
+    })
+}
+
 /// Extensions whose features the bridge, the lint and the checker model:
-/// locations, uniform blocks, `gl_FragCoord` layouts, instancing. (420pack
-/// is not: naga rejects several of its relaxed qualifier orders.)
+/// locations, uniform blocks, `gl_FragCoord` layouts, instancing, and
+/// 420pack's relaxations (see [`check::Dialect`]).
 const MODELLED_EXTENSIONS: &[&str] = &[
+    check::PACK420,
     "GL_ARB_explicit_attrib_location",
     "GL_ARB_separate_shader_objects",
     "GL_ARB_explicit_uniform_location",
