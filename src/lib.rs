@@ -3,6 +3,7 @@
 //! The library holds every stage; `main.rs` is a thin CLI over it.
 //! Dependencies point one way: `glsl` (no GL) and `gl` are the leaves.
 
+pub mod app;
 pub mod check;
 pub mod corpus;
 pub mod diag;

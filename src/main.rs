@@ -42,6 +42,10 @@ struct Cli {
     /// Let `#include` read from this folder too (repeatable).
     #[arg(long = "include-root", value_name = "DIR")]
     include_roots: Vec<PathBuf>,
+    /// The problems panel's "open in editor" command, e.g. 'code -g {file}:{line}:{col}'
+    /// (default: $SHADELAB_EDITOR, then $VISUAL or $EDITOR).
+    #[arg(long, value_name = "TEMPLATE")]
+    editor: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -153,6 +157,7 @@ fn main() -> ExitCode {
             !cli.no_vsync,
             cli.split,
             cli.include_roots,
+            cli.editor,
         );
     };
     match command {
@@ -190,6 +195,7 @@ fn run_window(
     vsync: bool,
     split: u32,
     include_roots: Vec<PathBuf>,
+    editor: Option<String>,
 ) -> ExitCode {
     // A screenshot path that cannot be written is refused before the window opens.
     if let Some(shot) = &screenshot
@@ -218,6 +224,7 @@ fn run_window(
         screenshot,
         vsync,
         split,
+        editor,
     };
     match shadelab::platform::window::run(options) {
         Ok(()) => ExitCode::SUCCESS,

@@ -118,8 +118,8 @@ fn errors() -> ErrorPanelModel {
     ErrorPanelModel {
         entries: vec![
             ErrorEntry {
-                diagnostic: error,
                 excerpt: Some(source.to_string()),
+                ..ErrorEntry::new(error, None)
             },
             ErrorEntry::new(warning, Some(&shadow_source)),
             ErrorEntry::new(driver, None),

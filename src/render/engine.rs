@@ -169,6 +169,18 @@ impl Renderer {
         Self::assemble(gl, preset, loaded, overrides, loader, true)
     }
 
+    /// [`Renderer::new_keeping_going`] on a scene that stage one already
+    /// built (a preset switch done on a loader thread).
+    pub fn with_scene_keeping_going(
+        gl: &Rc<glow::Context>,
+        preset: &Preset,
+        loaded: LoadedScene,
+        overrides: BTreeMap<String, Vec<f32>>,
+        loader: &mut dyn SourceLoader,
+    ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
+        Self::assemble(gl, preset, loaded, overrides, loader, true)
+    }
+
     fn assemble(
         gl: &Rc<glow::Context>,
         preset: &Preset,

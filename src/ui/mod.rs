@@ -4,12 +4,11 @@
 //! `&mut egui::Ui` and a model the window fills (values, lists, timings),
 //! draws, and returns what the user asked for as [`UiAction`]s. It owns no
 //! GL objects, threads or files and never changes the renderer itself; the
-//! integration (the winit/egui_glow window) applies the actions. The one
-//! exception is [`crate::preset::save`], which writes a preset file when the
-//! window handles [`UiAction::SaveToPreset`].
+//! application (`crate::app::Workbench`) applies the actions; the window
+//! only hosts the panels.
 //!
 //! - [`controls`]: which control each uniform gets ([`control_specs`]), pure.
-//! - [`model`]: the models the window fills.
+//! - [`model`]: the models the workbench fills.
 //! - [`panels`]: the egui drawing functions.
 
 pub mod controls;
@@ -22,13 +21,16 @@ use crate::scene::TextureSlot;
 
 pub use controls::{ColorSpace, ControlKind, ControlSpec, Element, control_specs, values_to_save};
 pub use model::{
-    ErrorEntry, ErrorPanelModel, GeometryInfo, LightModel, MaterialModel, MaterialParam, NodeModel,
-    PassTiming, PassVerdict, ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView,
-    StatusModel, ToolbarModel, UniformValues,
+    ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel, MaterialParam,
+    NodeModel, PassTiming, PassUniforms, PassVerdict, ProblemKind, ReloadTiming,
+    SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues,
+    WorkbenchModel,
 };
-pub use panels::{error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel};
+pub use panels::{
+    error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel, workbench,
+};
 
-/// What the user asked for. The window applies it; nothing in `ui` does.
+/// What the user asked for. The workbench applies it; nothing in `ui` does.
 #[derive(Debug, Clone, PartialEq)]
 pub enum UiAction {
     /// A new value for a user uniform (all components; colours linear).
@@ -41,8 +43,14 @@ pub enum UiAction {
     /// Write the current user values to the preset's `[uniforms]`
     /// (see [`values_to_save`] and [`crate::preset::save::save_uniforms`]).
     SaveToPreset,
-    /// Put `file:line` on the clipboard.
+    /// Put `file:line:col` on the clipboard (the window's clipboard).
     CopyLocation(String),
+    /// Open a file at a line and column in the user's editor.
+    OpenInEditor {
+        file: PathBuf,
+        line: u32,
+        column: u32,
+    },
     /// Switch to the preset at this index of the list the window gave.
     SelectPreset(usize),
     /// Switch the model at this index of the list the window gave.

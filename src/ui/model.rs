@@ -60,18 +60,69 @@ impl UniformValues {
     }
 }
 
-/// One diagnostic for the error panel.
+/// What a problem row is about: a shader build, or a failure of the
+/// workbench around it. Rows of a kind replace each other (see `app`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum ProblemKind {
+    /// A diagnostic of a shader build (naga, the checker, the lint, the driver).
+    Shader,
+    /// What the renderer passed over: values that set nothing, missing files.
+    Render,
+    /// A preset that does not load (with its key and line).
+    Preset,
+    /// A model file that does not load.
+    Model,
+    /// An image for a texture slot that does not load or upload.
+    Texture,
+    /// Save to preset.
+    Save,
+    Screenshot,
+    /// The comparison programs of the split view.
+    SplitView,
+    /// The file watcher could not start: saves are not seen.
+    HotReload,
+    /// The "open in editor" command.
+    Editor,
+}
+
+impl ProblemKind {
+    pub fn label(self) -> &'static str {
+        match self {
+            ProblemKind::Shader => "shader",
+            ProblemKind::Render => "render",
+            ProblemKind::Preset => "preset",
+            ProblemKind::Model => "model",
+            ProblemKind::Texture => "texture",
+            ProblemKind::Save => "save to preset",
+            ProblemKind::Screenshot => "screenshot",
+            ProblemKind::SplitView => "split view",
+            ProblemKind::HotReload => "hot reload is off",
+            ProblemKind::Editor => "editor",
+        }
+    }
+}
+
+/// One row of the problems panel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ErrorEntry {
     pub diagnostic: Diagnostic,
     /// The text of the diagnostic's line in its file, if known.
     pub excerpt: Option<String>,
+    pub kind: ProblemKind,
+    /// The file the row is about when the diagnostic has no line in it
+    /// (an image that does not decode), for "open in editor".
+    pub file: Option<PathBuf>,
 }
 
 impl ErrorEntry {
-    /// An entry whose excerpt is taken from `source`, the text of the
-    /// diagnostic's file (the window reads it; `None` leaves no excerpt).
+    /// A shader entry whose excerpt is taken from `source`, the text of
+    /// the diagnostic's file (`None` leaves no excerpt).
     pub fn new(diagnostic: Diagnostic, source: Option<&str>) -> ErrorEntry {
+        ErrorEntry::of_kind(ProblemKind::Shader, diagnostic, source)
+    }
+
+    /// An entry of any kind, excerpt as for [`ErrorEntry::new`].
+    pub fn of_kind(kind: ProblemKind, diagnostic: Diagnostic, source: Option<&str>) -> ErrorEntry {
         let excerpt = match (&diagnostic.location, source) {
             (Some(loc), Some(text)) => excerpt_line(text, loc.line),
             _ => None,
@@ -79,15 +130,38 @@ impl ErrorEntry {
         ErrorEntry {
             diagnostic,
             excerpt,
+            kind,
+            file: None,
         }
     }
 
-    /// `file:line` (the full path), what the copy button puts on the clipboard.
-    pub fn file_line(&self) -> Option<String> {
-        self.diagnostic
-            .location
-            .as_ref()
-            .map(|l| format!("{}:{}", l.file.display(), l.line))
+    /// `file:line:col` (the full path; `file` alone without a position),
+    /// what the copy button puts on the clipboard.
+    pub fn location_text(&self) -> Option<String> {
+        match (&self.diagnostic.location, &self.file) {
+            (Some(l), _) => Some(l.to_string()),
+            (None, Some(file)) => Some(file.display().to_string()),
+            (None, None) => None,
+        }
+    }
+
+    /// What "open in editor" asks for: the file, line and column (1 when
+    /// the row has a file but no position).
+    pub fn open_action(&self) -> Option<super::UiAction> {
+        let (file, line, column) = match (&self.diagnostic.location, &self.file) {
+            (Some(l), _) => (l.file.clone(), l.line.max(1), l.column.max(1)),
+            (None, Some(file)) => (file.clone(), 1, 1),
+            (None, None) => return None,
+        };
+        Some(super::UiAction::OpenInEditor { file, line, column })
+    }
+
+    /// The row's tag: the judge for shader diagnostics, else the kind.
+    pub fn tag(&self) -> &'static str {
+        match self.kind {
+            ProblemKind::Shader => self.diagnostic.origin.as_str(),
+            kind => kind.label(),
+        }
     }
 }
 
@@ -199,6 +273,42 @@ pub struct StatusModel {
     /// `None` before the first reload.
     pub reload: Option<ReloadTiming>,
     pub verdicts: Vec<PassVerdict>,
+    /// Rows of the problems panel that are errors.
+    pub errors: usize,
+    /// Rows of the problems panel that are warnings.
+    pub warnings: usize,
+}
+
+/// The worst of everything the status bar reports, for its colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
+pub enum Health {
+    #[default]
+    Ok,
+    /// A warning row, or a stage naga could not judge.
+    Warning,
+    /// An error row, or a stage whose latest build failed.
+    Error,
+}
+
+impl StatusModel {
+    /// The worst verdict of the passes and the problem rows.
+    pub fn health(&self) -> Health {
+        let rows = if self.errors > 0 {
+            Health::Error
+        } else if self.warnings > 0 {
+            Health::Warning
+        } else {
+            Health::Ok
+        };
+        self.verdicts
+            .iter()
+            .map(|v| match v.verdict() {
+                Verdict::Ok => Health::Ok,
+                Verdict::Unchecked => Health::Warning,
+                Verdict::Error => Health::Error,
+            })
+            .fold(rows, Health::max)
+    }
 }
 
 /// How many programs are drawn side by side.
@@ -422,6 +532,30 @@ impl ScenePanelModel {
     }
 }
 
+/// One pass's uniform panel: its controls and their values.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PassUniforms {
+    pub specs: Vec<super::ControlSpec>,
+    pub values: UniformValues,
+}
+
+/// Everything the workbench's panels draw, filled by `app::Workbench::model`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WorkbenchModel {
+    /// The window's title.
+    pub title: String,
+    pub toolbar: ToolbarModel,
+    pub scene_controls: SceneControlsModel,
+    /// Every problem, shader or not, errors first.
+    pub problems: ErrorPanelModel,
+    /// One entry per pass, in pass order.
+    pub uniforms: Vec<PassUniforms>,
+    pub scene: ScenePanelModel,
+    pub status: StatusModel,
+    /// A loader job (preset, model, texture) is still running.
+    pub loading: bool,
+}
+
 /// `path` relative to `root` when inside it, else as given.
 pub fn display_path(path: &Path, root: Option<&Path>) -> String {
     root.and_then(|r| path.strip_prefix(r).ok())
@@ -450,9 +584,36 @@ mod tests {
         });
         let e = ErrorEntry::new(d, Some(text));
         assert_eq!(e.excerpt.as_deref(), Some("third"));
-        assert_eq!(e.file_line().as_deref(), Some("/p/shaders/x.frag:3"));
+        assert_eq!(e.location_text().as_deref(), Some("/p/shaders/x.frag:3:2"));
+        assert_eq!(e.tag(), "naga");
+        assert_eq!(
+            e.open_action(),
+            Some(crate::ui::UiAction::OpenInEditor {
+                file: "/p/shaders/x.frag".into(),
+                line: 3,
+                column: 2
+            })
+        );
         let e = ErrorEntry::new(Diagnostic::error(Origin::Driver, "x"), Some(text));
-        assert_eq!((e.excerpt.clone(), e.file_line()), (None, None));
+        assert_eq!((e.excerpt.clone(), e.location_text()), (None, None));
+        assert_eq!(e.open_action(), None);
+        // A file without a position: the file alone, opened at its start.
+        let mut e = ErrorEntry::of_kind(
+            ProblemKind::Texture,
+            Diagnostic::error(Origin::Workbench, "bad png"),
+            None,
+        );
+        e.file = Some("/p/t.png".into());
+        assert_eq!(e.location_text().as_deref(), Some("/p/t.png"));
+        assert_eq!(e.tag(), "texture");
+        assert!(matches!(
+            e.open_action(),
+            Some(crate::ui::UiAction::OpenInEditor {
+                line: 1,
+                column: 1,
+                ..
+            })
+        ));
         assert_eq!(
             display_path(Path::new("/p/shaders/x.frag"), Some(Path::new("/p"))),
             "shaders/x.frag"
@@ -535,6 +696,32 @@ mod tests {
             reasons: vec![],
         };
         assert_eq!(v.verdict(), Verdict::Unchecked);
+    }
+
+    #[test]
+    fn status_health_is_the_worst_of_verdicts_and_rows() {
+        let pass = |fragment| PassVerdict {
+            label: "forward".into(),
+            vertex: Verdict::Ok,
+            fragment,
+            reasons: vec![],
+        };
+        let mut s = StatusModel {
+            verdicts: vec![pass(Verdict::Ok)],
+            ..StatusModel::default()
+        };
+        assert_eq!(s.health(), Health::Ok);
+        s.warnings = 1;
+        assert_eq!(s.health(), Health::Warning);
+        // A failed screenshot is no shader verdict, yet the bar turns red.
+        s.errors = 1;
+        assert_eq!(s.health(), Health::Error);
+        s.errors = 0;
+        s.warnings = 0;
+        s.verdicts.push(pass(Verdict::Unchecked));
+        assert_eq!(s.health(), Health::Warning);
+        s.verdicts.push(pass(Verdict::Error));
+        assert_eq!(s.health(), Health::Error);
     }
 
     #[test]

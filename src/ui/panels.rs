@@ -20,8 +20,9 @@ use crate::scene::TextureSlot;
 use super::UiAction;
 use super::controls::{ControlKind, ControlSpec, Element, linear_to_srgb, srgb_hex};
 use super::model::{
-    ErrorEntry, ErrorPanelModel, LightModel, MaterialModel, NodeModel, SceneControlsModel,
-    ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues, display_path,
+    ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel, SceneControlsModel,
+    ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues, WorkbenchModel,
+    display_path,
 };
 
 const ERROR_COLOR: Color32 = Color32::from_rgb(0xf0, 0x50, 0x50);
@@ -449,9 +450,10 @@ pub fn excerpt_text(excerpt: &str, line: u32, column: u32, length: u32) -> Strin
     )
 }
 
-/// Every diagnostic with `file:line:col`, its message, the source line
-/// with a caret and a button copying `file:line`; a banner when the last
-/// good program is still running.
+/// Every problem with its tag, `file:line:col`, its message and notes (the
+/// include chain), the source line with a caret, and buttons copying the
+/// location and opening it in the editor; a banner when the last good
+/// program is still running.
 pub fn error_panel(ui: &mut Ui, model: &ErrorPanelModel) -> Vec<UiAction> {
     let mut actions = Vec::new();
     if model.stale {
@@ -498,21 +500,34 @@ fn diagnostic_entry(
                 .color(severity_color(d.severity))
                 .strong(),
         );
-        ui.weak(format!("[{}]", d.origin.as_str()));
-        if let Some(loc) = &d.location {
-            ui.monospace(format!(
+        ui.weak(format!("[{}]", entry.tag()));
+        let shown = match (&d.location, &entry.file) {
+            (Some(loc), _) => Some(format!(
                 "{}:{}:{}",
                 display_path(&loc.file, root),
                 loc.line,
                 loc.column
-            ));
+            )),
+            (None, Some(file)) => Some(display_path(file, root)),
+            (None, None) => None,
+        };
+        if let Some(shown) = shown {
+            ui.monospace(shown);
             if ui
                 .small_button("copy")
-                .on_hover_text("Copy file:line")
+                .on_hover_text("Copy file:line:col")
                 .clicked()
-                && let Some(text) = entry.file_line()
+                && let Some(text) = entry.location_text()
             {
                 actions.push(UiAction::CopyLocation(text));
+            }
+            if ui
+                .small_button("open")
+                .on_hover_text("Open in the editor ($VISUAL, $EDITOR or --editor)")
+                .clicked()
+                && let Some(open) = entry.open_action()
+            {
+                actions.push(open);
             }
         }
     });
@@ -536,6 +551,14 @@ fn diagnostic_entry(
 /// breakdown, naga's verdict per pass (with why a stage is unchecked).
 pub fn status_bar(ui: &mut Ui, model: &StatusModel) -> Vec<UiAction> {
     ui.horizontal_wrapped(|ui| {
+        // First, in the colour of the worst verdict: what needs a look.
+        let (color, text) = match model.health() {
+            Health::Ok => (OK_COLOR, "ok".to_string()),
+            Health::Warning => (WARNING_COLOR, counted(model.errors, model.warnings)),
+            Health::Error => (ERROR_COLOR, counted(model.errors, model.warnings)),
+        };
+        ui.label(RichText::new(format!("● {text}")).color(color).monospace());
+        ui.separator();
         ui.monospace(format!("{:.0} fps", model.fps));
         ui.monospace(format!("{:.2} ms", model.frame_ms));
         if !model.passes.is_empty() {
@@ -587,6 +610,61 @@ pub fn status_bar(ui: &mut Ui, model: &StatusModel) -> Vec<UiAction> {
         }
     });
     Vec::new()
+}
+
+/// `2 errors · 1 warning`; `unchecked` when only a verdict is at fault.
+fn counted(errors: usize, warnings: usize) -> String {
+    let plural = |n: usize, one: &str| {
+        if n == 1 {
+            format!("1 {one}")
+        } else {
+            format!("{n} {one}s")
+        }
+    };
+    match (errors, warnings) {
+        (0, 0) => "see the verdicts".to_string(),
+        (e, 0) => plural(e, "error"),
+        (0, w) => plural(w, "warning"),
+        (e, w) => format!("{} · {}", plural(e, "error"), plural(w, "warning")),
+    }
+}
+
+// ---- the whole workbench ----
+
+/// Every panel of the workbench around the view: the status bar below,
+/// the side panel (toolbar, scene controls, problems, uniforms, scene) on
+/// the right. Returns the actions and the rect left for the view, in points.
+pub fn workbench(ui: &mut Ui, model: &WorkbenchModel) -> (Vec<UiAction>, egui::Rect) {
+    let mut actions = Vec::new();
+    egui::Panel::bottom("status").show(ui, |ui| actions.extend(status_bar(ui, &model.status)));
+    egui::Panel::right("workbench")
+        .default_size(340.0)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                actions.extend(toolbar(ui, &model.toolbar));
+                ui.separator();
+                actions.extend(scene_controls(ui, &model.scene_controls));
+                if model.loading {
+                    ui.weak("Loading…");
+                }
+                ui.separator();
+                if !model.problems.entries.is_empty() || model.problems.stale {
+                    actions.extend(error_panel(ui, &model.problems));
+                    ui.separator();
+                }
+                for (i, pass) in model.uniforms.iter().enumerate() {
+                    if pass.specs.iter().any(|s| !s.hidden) {
+                        ui.push_id(i, |ui| {
+                            actions.extend(uniform_panel(ui, &pass.specs, &pass.values))
+                        });
+                    }
+                }
+                ui.separator();
+                CollapsingHeader::new("Scene")
+                    .show(ui, |ui| actions.extend(scene_panel(ui, &model.scene)));
+            });
+        });
+    (actions, ui.available_rect_before_wrap())
 }
 
 // ---- toolbar ----
@@ -1189,6 +1267,8 @@ mod tests {
                     reasons: vec!["`textureGather` at pbr.frag:12".into()],
                 },
             ],
+            errors: 1,
+            warnings: 2,
         };
         let scene = ScenePanelModel::default();
         let mut h = Harness::new(|ui| {
@@ -1214,11 +1294,78 @@ mod tests {
             "naga forward: unchecked (`textureGather` at pbr.frag:12)",
             "Hidden (1)",
             "1 | a = b;\n  |   ^",
+            "● 1 error · 2 warnings",
+            "[naga]",
         ] {
             assert!(h.find(text).is_some(), "`{text}` not drawn");
         }
         // Hidden specs stay folded.
         assert!(h.find("h").is_none());
+    }
+
+    #[test]
+    fn the_workbench_layout_draws_every_part_of_its_model() {
+        let mut problem = ErrorEntry::of_kind(
+            crate::ui::ProblemKind::Preset,
+            Diagnostic::error(Origin::Workbench, "camera.distance: expected a number").at(
+                Location {
+                    file: "/p/flat.toml".into(),
+                    line: 12,
+                    column: 12,
+                },
+            ),
+            None,
+        );
+        problem.file = None;
+        let model = WorkbenchModel {
+            title: "shadelab — flat".into(),
+            problems: ErrorPanelModel {
+                entries: vec![problem],
+                root: Some("/p".into()),
+                ..Default::default()
+            },
+            status: StatusModel {
+                errors: 1,
+                ..Default::default()
+            },
+            uniforms: vec![crate::ui::PassUniforms {
+                specs: sample_specs(),
+                values: UniformValues::default(),
+            }],
+            loading: true,
+            ..Default::default()
+        };
+        let mut rect = None;
+        let mut h = Harness::new(|ui| {
+            let (actions, r) = workbench(ui, &model);
+            rect = Some(r);
+            actions
+        });
+        for text in [
+            "● 1 error",
+            "[preset]",
+            "flat.toml:12:12",
+            "camera.distance: expected a number",
+            "Loading…",
+            "Roughness",
+            "Scene",
+        ] {
+            assert!(h.find(text).is_some(), "`{text}` not drawn");
+        }
+        assert_eq!(
+            h.click("open"),
+            vec![UiAction::OpenInEditor {
+                file: "/p/flat.toml".into(),
+                line: 12,
+                column: 12
+            }]
+        );
+        // The view keeps the top left, the side panel the right, the
+        // status bar the bottom.
+        let view = rect.expect("a view rect");
+        assert_eq!(view.min, egui::Pos2::ZERO);
+        assert!(view.max.x > 0.0 && view.max.x < 600.0, "{view:?}");
+        assert!(view.max.y > 700.0 && view.max.y < 800.0, "{view:?}");
     }
 
     #[test]
@@ -1259,7 +1406,15 @@ mod tests {
         );
         assert_eq!(
             h.click("copy"),
-            vec![UiAction::CopyLocation("/p/a.frag:7".into())]
+            vec![UiAction::CopyLocation("/p/a.frag:7:3".into())]
+        );
+        assert_eq!(
+            h.click("open"),
+            vec![UiAction::OpenInEditor {
+                file: "/p/a.frag".into(),
+                line: 7,
+                column: 3
+            }]
         );
         assert_eq!(h.click("Screenshot"), vec![UiAction::Screenshot]);
         assert_eq!(

@@ -1,0 +1,1100 @@
+//! [`Workbench`]: the application behind the window. It owns the renderer,
+//! the reload pipeline, the user's tweaks, the loader jobs and the problem
+//! list; it takes the UI's actions ([`Workbench::apply`]), the wake-ups of
+//! its threads ([`Workbench::poll`]) and draws frames
+//! ([`Workbench::render`]); the panels draw from [`Workbench::model`].
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+use std::sync::Arc;
+use std::time::{Instant, SystemTime};
+
+use crate::diag::{Diagnostic, Origin, Severity};
+use crate::gl::{Framebuffer, TextureFormat};
+use crate::glsl::source::FsLoader;
+use crate::glsl::validate::Verdict;
+use crate::lab::reload::{Applied, ReloadOptions, ReloadPipeline, ResourceKind};
+use crate::lab::uniforms::{UniformState, UniformStore, preset_key};
+use crate::preset::{Preset, PresetError};
+use crate::render::Renderer;
+use crate::render::assemble::LoadedScene;
+use crate::render::image_file::{ImageFileError, ImageTarget};
+use crate::render::program::ProgramError;
+use crate::scene::TextureSlot;
+use crate::scene::loader::{DecodedImage, LoadError};
+use crate::ui::{self, ProblemKind, SplitView, UiAction};
+
+use super::capture::screenshot_name;
+use super::editor::EditorCommand;
+use super::files::{FolderFiles, same_file};
+use super::jobs::{JobKey, JobPanicked, Jobs, Wake};
+use super::problems::{Problem, Problems};
+
+/// What the workbench opens, and how.
+#[derive(Debug, Clone)]
+pub struct WorkbenchOptions {
+    pub preset: Preset,
+    pub split: SplitView,
+    /// The "open in editor" template (`code -g {file}:{line}:{col}`);
+    /// `None`: `$SHADELAB_EDITOR`, `$VISUAL`, then `$EDITOR`.
+    pub editor: Option<String>,
+    /// Where screenshots go.
+    pub screenshot_dir: PathBuf,
+    pub reload: ReloadOptions,
+    /// GPU timer queries per pass, for the status bar.
+    pub profiling: bool,
+}
+
+impl WorkbenchOptions {
+    pub fn new(preset: Preset) -> WorkbenchOptions {
+        WorkbenchOptions {
+            preset,
+            split: SplitView::Single,
+            editor: None,
+            screenshot_dir: PathBuf::from("."),
+            reload: ReloadOptions::default(),
+            profiling: true,
+        }
+    }
+}
+
+/// A scene a loader thread prepared: the preset read (for a switch) and
+/// its CPU scene loaded, or why not.
+type SceneLoad = Result<(Box<Preset>, LoadedScene, FolderFiles), Problem>;
+
+/// What a loader thread hands back to the frame thread.
+enum JobDone {
+    Scene(SceneLoad),
+    Texture {
+        material: usize,
+        slot: TextureSlot,
+        path: PathBuf,
+        image: Result<DecodedImage, LoadError>,
+    },
+    Sources(Vec<(PathBuf, String)>),
+    Screenshot {
+        path: PathBuf,
+        written: Result<(), ImageFileError>,
+    },
+    /// The editor command ran (`Ok`), or why it failed or did not start.
+    Editor(Result<(), String>),
+}
+
+/// The workbench's state and behaviour, with no window: GL through the
+/// context it is given, everything else through plain data.
+pub struct Workbench {
+    // Field order is drop order: the pipeline stops before the renderer it
+    // watches, GL objects go before the context.
+    reload: Option<ReloadPipeline>,
+    /// The other lighting models of a split view (flat, Blinn-Phong).
+    side: Vec<Renderer>,
+    renderer: Renderer,
+    gl: Rc<glow::Context>,
+    preset: Preset,
+    /// The user's tweaks, per preset, by name and type.
+    store: UniformStore,
+    specs: Vec<Vec<ui::ControlSpec>>,
+    split: SplitView,
+    files: FolderFiles,
+    /// File texts for the problems' excerpts, read off the frame thread.
+    sources: HashMap<PathBuf, String>,
+    problems: Problems,
+    jobs: Jobs<JobDone>,
+    editor: Option<String>,
+    screenshot_dir: PathBuf,
+    reload_options: ReloadOptions,
+    wake: Wake,
+    profiling: bool,
+    /// The last rect drawn, in pixels: the screenshot's size.
+    viewport: [i32; 4],
+    last_frame: Option<Instant>,
+    frame_ms: f32,
+    reload_timing: Option<ui::model::ReloadTiming>,
+    last_screenshot: Option<PathBuf>,
+}
+
+impl Workbench {
+    /// Builds the renderer (a broken shader opens on a placeholder, its
+    /// errors listed), lists the preset's folder and starts watching.
+    /// `wake` is called from other threads whenever [`Workbench::poll`]
+    /// has something to do.
+    pub fn new(
+        gl: &Rc<glow::Context>,
+        options: WorkbenchOptions,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> anyhow::Result<Workbench> {
+        let wake: Wake = Arc::new(wake);
+        let (mut renderer, refused) = build_renderer(gl, &options.preset)?;
+        renderer.set_profiling(options.profiling);
+        let mut problems = Problems::default();
+        let mut reload = match start_reload(&renderer, &options.preset, options.reload, &wake) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                problems.report(Problem::new(ProblemKind::HotReload, e));
+                None
+            }
+        };
+        mark_refused(&mut reload, &mut problems, refused);
+        let mut workbench = Workbench {
+            reload,
+            side: Vec::new(),
+            specs: specs_of(&renderer),
+            renderer,
+            gl: gl.clone(),
+            store: UniformStore::new(preset_key(&options.preset)),
+            // Before the first frame: the lists come with later loads.
+            files: FolderFiles::beside(&options.preset),
+            preset: options.preset,
+            split: SplitView::Single,
+            sources: HashMap::new(),
+            problems,
+            jobs: Jobs::new(wake.clone()),
+            editor: options.editor,
+            screenshot_dir: options.screenshot_dir,
+            reload_options: options.reload,
+            wake,
+            profiling: options.profiling,
+            viewport: [0, 0, 0, 0],
+            last_frame: None,
+            frame_ms: 0.0,
+            reload_timing: None,
+            last_screenshot: None,
+        };
+        workbench.set_split(options.split);
+        workbench.request_sources();
+        Ok(workbench)
+    }
+
+    // ---- what the window calls ----
+
+    /// Does what the user asked. `CopyLocation` is the window's (its
+    /// clipboard) and does nothing here.
+    pub fn apply(&mut self, action: UiAction) {
+        match action {
+            UiAction::SetUniform { name, value } => match self.glsl_type_of(&name) {
+                Some(t) => {
+                    self.store.set(&name, &t, value);
+                    self.apply_store();
+                }
+                None => self.renderer.set_override(&name, Some(value)),
+            },
+            UiAction::ResetUniform { name } => match self.glsl_type_of(&name) {
+                Some(t) => {
+                    self.store.reset(&name, &t);
+                    self.apply_store();
+                }
+                None => self.renderer.set_override(&name, None),
+            },
+            UiAction::SaveToPreset => self.save_to_preset(),
+            UiAction::CopyLocation(_) => {}
+            UiAction::OpenInEditor { file, line, column } => {
+                self.open_in_editor(&file, line, column)
+            }
+            UiAction::SetLight(model) => {
+                self.renderer.light.direction = -model.direction();
+                self.renderer.light.color = model.color.into();
+                self.renderer.light.intensity = model.intensity;
+            }
+            UiAction::ResetCamera => {
+                let c = &self.preset.camera;
+                self.renderer.camera.target = c.target;
+                self.renderer.camera.distance = c.distance;
+                self.renderer.camera.yaw_deg = c.yaw;
+                self.renderer.camera.pitch_deg = c.pitch;
+            }
+            UiAction::SetSplitView(split) => self.set_split(split),
+            UiAction::SelectPreset(i) => {
+                if let Some(path) = self.files.presets.get(i).cloned() {
+                    self.open_preset_file(path);
+                }
+            }
+            UiAction::SetMaterialTexture {
+                material,
+                slot,
+                file,
+            } => self.load_texture(material, slot, file),
+            UiAction::SetTexture { name, file } => {
+                // A sampler of the program: switch that slot of every material.
+                if let Some(slot) = crate::render::assemble::slot_for_sampler(&name) {
+                    for material in 0..self.renderer.scene().materials.len() {
+                        self.load_texture(material, slot, file.clone());
+                    }
+                }
+            }
+            UiAction::SelectModel(i) => {
+                if let Some(path) = self.files.models.get(i).cloned() {
+                    self.open_model(path);
+                }
+            }
+            UiAction::OpenModel(path) => self.open_model(path),
+            UiAction::SetNodeTransform {
+                node,
+                rotation_deg,
+                scale,
+            } => {
+                for r in self.renderers_mut() {
+                    r.set_node_transform(node, rotation_deg.into(), scale.into());
+                }
+            }
+            UiAction::SetMaterialParam {
+                material,
+                name,
+                value,
+            } => {
+                for r in self.renderers_mut() {
+                    r.set_material_param(material, name, &value);
+                }
+            }
+            UiAction::Screenshot => self.take_screenshot(),
+        }
+    }
+
+    /// Takes in what the loader threads and the reload pipeline finished:
+    /// call it whenever `wake` was called (it never blocks).
+    pub fn poll(&mut self) {
+        self.finish_jobs();
+        self.apply_reloads();
+    }
+
+    /// Draws the scene (side by side in a split view) into `rect`
+    /// (`[x, y, width, height]`, GL's y up) of `target`, the default
+    /// framebuffer when `None`.
+    pub fn render(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) {
+        self.viewport = rect;
+        self.draw_views(target, rect);
+        if let Some(reload) = &mut self.reload {
+            for (pass, timings) in reload.mark_first_frame(Instant::now()) {
+                self.reload_timing = timings.total().map(|total| ui::model::ReloadTiming {
+                    total_ms: total.as_secs_f32() * 1000.0,
+                    stages: timings
+                        .stages()
+                        .into_iter()
+                        .map(|(name, d)| (name.to_string(), d.as_secs_f32() * 1000.0))
+                        .collect(),
+                });
+                log::info!("pass {pass} reloaded");
+            }
+        }
+        let now = Instant::now();
+        if let Some(last) = self.last_frame {
+            self.frame_ms = (now - last).as_secs_f32() * 1000.0;
+        }
+        self.last_frame = Some(now);
+    }
+
+    /// Someone else (the UI painter) changed GL state: the renderers'
+    /// caches must forget theirs.
+    pub fn gl_state_changed(&mut self) {
+        for r in self.renderers_mut() {
+            r.state.invalidate();
+        }
+    }
+
+    /// Turns the camera about its target (degrees).
+    pub fn orbit_camera(&mut self, yaw_deg: f32, pitch_deg: f32) {
+        self.renderer.camera.orbit(yaw_deg, pitch_deg);
+    }
+
+    /// Moves the camera's target, in fractions of the view's height.
+    pub fn pan_camera(&mut self, dx: f32, dy: f32) {
+        self.renderer.camera.pan(dx, dy);
+    }
+
+    /// Scales the camera's distance (below 1: closer).
+    pub fn zoom_camera(&mut self, factor: f32) {
+        self.renderer.camera.zoom(factor);
+    }
+
+    /// Everything the panels draw, as plain data.
+    pub fn model(&self) -> ui::WorkbenchModel {
+        let root = self
+            .preset
+            .source
+            .as_ref()
+            .and_then(|p| p.parent())
+            .map(Path::to_path_buf);
+        let problems = self.problem_rows(root.clone());
+        let uniforms = self
+            .specs
+            .iter()
+            .map(|specs| ui::PassUniforms {
+                specs: specs.clone(),
+                values: self.uniform_values(specs, root.clone()),
+            })
+            .collect();
+        let count = |s: Severity| {
+            problems
+                .entries
+                .iter()
+                .filter(|e| e.diagnostic.severity == s)
+                .count()
+        };
+        let status = ui::StatusModel {
+            fps: if self.frame_ms > 0.0 {
+                1000.0 / self.frame_ms
+            } else {
+                0.0
+            },
+            frame_ms: self.frame_ms,
+            passes: self
+                .renderer
+                .pass_gpu_ms()
+                .into_iter()
+                .map(|(kind, ms)| ui::PassTiming {
+                    label: kind.as_str().to_string(),
+                    gpu_ms: ms,
+                })
+                .collect(),
+            reload: self.reload_timing.clone(),
+            verdicts: self.verdicts(),
+            errors: count(Severity::Error),
+            warnings: count(Severity::Warning),
+        };
+        let mut scene = ui::ScenePanelModel::from_scene(self.renderer.scene());
+        scene.root = root;
+        scene.image_files = self.files.images.clone();
+        scene.model_files = self.files.models.clone();
+        ui::WorkbenchModel {
+            title: format!("shadelab — {}", self.preset.name),
+            toolbar: ui::ToolbarModel { split: self.split },
+            scene_controls: self.scene_controls(),
+            problems,
+            uniforms,
+            scene,
+            status,
+            loading: self.jobs.pending(|k| *k != JobKey::Sources),
+        }
+    }
+
+    // ---- for tests and the window's extras ----
+
+    pub fn preset(&self) -> &Preset {
+        &self.preset
+    }
+
+    pub fn renderer(&self) -> &Renderer {
+        &self.renderer
+    }
+
+    pub fn reload_pipeline(&self) -> Option<&ReloadPipeline> {
+        self.reload.as_ref()
+    }
+
+    /// Jobs started whose results have not been taken in by `poll` yet.
+    pub fn jobs_in_flight(&self) -> usize {
+        self.jobs.in_flight()
+    }
+
+    /// Loader results dropped because a later request superseded them.
+    pub fn stale_results_dropped(&self) -> u64 {
+        self.jobs.stale_dropped()
+    }
+
+    /// The last screenshot written.
+    pub fn last_screenshot(&self) -> Option<&Path> {
+        self.last_screenshot.as_deref()
+    }
+
+    pub fn set_screenshot_dir(&mut self, dir: PathBuf) {
+        self.screenshot_dir = dir;
+    }
+
+    pub fn set_editor(&mut self, template: Option<String>) {
+        self.editor = template;
+    }
+
+    // ---- jobs ----
+
+    fn spawn(&mut self, key: Option<JobKey>, work: impl FnOnce() -> JobDone + Send + 'static) {
+        if let Err(e) = self.jobs.spawn(key, work) {
+            self.problems.report(Problem::new(
+                ProblemKind::Preset,
+                format!("no loader thread: {e}"),
+            ));
+        }
+    }
+
+    /// Opens a preset file (another one, or the same one changed on disk):
+    /// read and loaded on a loader thread, assembled in `finish_jobs`; the
+    /// running picture stays until then.
+    fn open_preset_file(&mut self, path: PathBuf) {
+        let include_roots = self.preset.extra_include_roots.clone();
+        self.spawn(Some(JobKey::Scene), move || {
+            let preset = Preset::load(&path).map_err(|e: PresetError| Problem::preset(&e));
+            JobDone::Scene(preset.and_then(|mut preset| {
+                preset.extra_include_roots = include_roots;
+                load_scene(preset)
+            }))
+        });
+    }
+
+    /// Loads `preset`'s scene on a loader thread (a model was picked, or
+    /// a model file changed).
+    fn load_scene_async(&mut self, preset: Preset) {
+        self.spawn(Some(JobKey::Scene), move || {
+            JobDone::Scene(load_scene(preset))
+        });
+    }
+
+    /// Loads a model in place of the preset's objects.
+    fn open_model(&mut self, path: PathBuf) {
+        let mut preset = self.preset.clone();
+        preset.objects = vec![crate::preset::Object {
+            name: path.file_stem().map(|s| s.to_string_lossy().into_owned()),
+            shape: crate::preset::Shape::Model { path },
+            material: None,
+            position: glam::Vec3::ZERO,
+            rotation: glam::Vec3::ZERO,
+            scale: glam::Vec3::ONE,
+        }];
+        preset.grid = None;
+        self.load_scene_async(preset);
+    }
+
+    /// Decodes an image for a slot on a loader thread; `None` empties the
+    /// slot now (and makes a load still running for it stale).
+    fn load_texture(&mut self, material: usize, slot: TextureSlot, file: Option<PathBuf>) {
+        let key = JobKey::Texture { material, slot };
+        let Some(path) = file else {
+            self.jobs.supersede(key);
+            for r in self.renderers_mut() {
+                r.clear_material_texture(material, slot);
+            }
+            self.problems
+                .solved(ProblemKind::Texture, &texture_subject(material, slot));
+            return;
+        };
+        self.spawn(Some(key), move || {
+            let image = crate::scene::loader::decode_image(&path, slot.is_srgb());
+            JobDone::Texture {
+                material,
+                slot,
+                path,
+                image,
+            }
+        });
+    }
+
+    /// Reads the files the current diagnostics point into, for excerpts.
+    fn request_sources(&mut self) {
+        let Some(reload) = &self.reload else {
+            return;
+        };
+        let files: Vec<PathBuf> = reload
+            .statuses()
+            .iter()
+            .flat_map(|s| s.diagnostics.iter())
+            .filter_map(|d| d.location.as_ref().map(|l| l.file.clone()))
+            .collect();
+        if files.is_empty() {
+            return;
+        }
+        self.spawn(Some(JobKey::Sources), move || {
+            JobDone::Sources(
+                files
+                    .into_iter()
+                    .filter_map(|f| crate::glsl::source::read_source(&f).ok().map(|t| (f, t)))
+                    .collect(),
+            )
+        });
+    }
+
+    /// Finishes, on the GL thread, what the loader threads prepared.
+    fn finish_jobs(&mut self) {
+        for done in self.jobs.finished() {
+            match done {
+                Ok(JobDone::Scene(Ok((preset, loaded, files)))) => {
+                    self.swap_scene(*preset, loaded, files)
+                }
+                Ok(JobDone::Scene(Err(problem))) => self.problems.report(problem),
+                Ok(JobDone::Texture {
+                    material,
+                    slot,
+                    path,
+                    image,
+                }) => self.finish_texture(material, slot, &path, image),
+                Ok(JobDone::Sources(texts)) => self.sources.extend(texts),
+                Ok(JobDone::Screenshot { path, written }) => match written {
+                    Ok(()) => {
+                        log::info!("screenshot written to {}", path.display());
+                        self.problems.solved(ProblemKind::Screenshot, "");
+                        self.last_screenshot = Some(path);
+                    }
+                    Err(e) => self
+                        .problems
+                        .report(Problem::new(ProblemKind::Screenshot, e)),
+                },
+                Ok(JobDone::Editor(Ok(()))) => {}
+                Ok(JobDone::Editor(Err(message))) => self
+                    .problems
+                    .report(Problem::new(ProblemKind::Editor, message)),
+                Err(JobPanicked { key }) => self.problems.report(Problem::new(
+                    match key {
+                        Some(JobKey::Texture { .. }) => ProblemKind::Texture,
+                        Some(JobKey::Scene) => ProblemKind::Preset,
+                        _ => ProblemKind::Render,
+                    },
+                    "a loader thread stopped without a result (a bug in shadelab)",
+                )),
+            }
+        }
+    }
+
+    /// Stage two of a scene load: a new renderer, pipeline and split view
+    /// in place of the old ones. Texture loads for the old scene are stale.
+    fn swap_scene(&mut self, preset: Preset, loaded: LoadedScene, files: FolderFiles) {
+        let built = Renderer::with_scene_keeping_going(
+            &self.gl,
+            &preset,
+            loaded,
+            self.renderer.overrides().clone(),
+            &mut FsLoader,
+        );
+        let (mut renderer, refused) = match built {
+            Ok(built) => built,
+            Err(e) => {
+                let problem = Problem::new(ProblemKind::Preset, render_error_text(&e));
+                let problem = match &preset.source {
+                    Some(file) => problem.in_file(file),
+                    None => problem,
+                };
+                self.problems.report(problem);
+                return;
+            }
+        };
+        renderer.set_profiling(self.profiling);
+        // The same preset reloaded (a model changed) keeps the view.
+        if preset.source == self.preset.source {
+            renderer.camera = self.renderer.camera;
+            renderer.light = self.renderer.light;
+        }
+        self.jobs
+            .supersede_where(|k| matches!(k, JobKey::Texture { .. } | JobKey::Sources));
+        self.reload = None;
+        self.renderer = renderer;
+        self.specs = specs_of(&self.renderer);
+        self.reload = match start_reload(&self.renderer, &preset, self.reload_options, &self.wake) {
+            Ok(r) => {
+                self.problems.solved(ProblemKind::HotReload, "");
+                Some(r)
+            }
+            Err(e) => {
+                self.problems
+                    .report(Problem::new(ProblemKind::HotReload, e));
+                None
+            }
+        };
+        mark_refused(&mut self.reload, &mut self.problems, refused);
+        self.store.select(preset_key(&preset));
+        self.preset = preset;
+        self.files = files;
+        self.sources.clear();
+        self.apply_store();
+        self.set_split(self.split);
+        self.problems.solved(ProblemKind::Preset, "");
+        self.problems.solved(ProblemKind::Model, "");
+        self.problems.solved_all(ProblemKind::Texture);
+        self.request_sources();
+    }
+
+    fn finish_texture(
+        &mut self,
+        material: usize,
+        slot: TextureSlot,
+        path: &Path,
+        image: Result<DecodedImage, LoadError>,
+    ) {
+        let subject = texture_subject(material, slot);
+        let image = match image {
+            Ok(image) => image,
+            // A bad image keeps the current one.
+            Err(e) => {
+                let problem = Problem::load(ProblemKind::Texture, &e).about(subject);
+                self.problems.report(problem);
+                return;
+            }
+        };
+        match self
+            .renderer
+            .set_material_texture(material, slot, path, &image)
+        {
+            Ok(_) => self.problems.solved(ProblemKind::Texture, &subject),
+            Err(e) => {
+                let problem =
+                    Problem::new(ProblemKind::Texture, format!("{}: {e}", path.display()))
+                        .about(subject)
+                        .in_file(path);
+                self.problems.report(problem);
+            }
+        }
+        for side in &mut self.side {
+            // The main renderer's result is the one reported.
+            let _ = side.set_material_texture(material, slot, path, &image);
+        }
+    }
+
+    // ---- reloads ----
+
+    /// Swaps in the programs the reload pipeline finished; reloads the
+    /// preset, models and textures whose files changed.
+    fn apply_reloads(&mut self) {
+        let Some(reload) = &mut self.reload else {
+            return;
+        };
+        let applied = reload.apply(&mut self.renderer, &self.gl);
+        let mut preset_changed = false;
+        let mut asset_changes: Vec<PathBuf> = Vec::new();
+        let mut swapped = false;
+        for a in &applied {
+            match a {
+                Applied::Swapped { pass, .. } => {
+                    self.specs[*pass] = ui::control_specs(self.renderer.program(*pass));
+                    swapped = true;
+                }
+                Applied::Kept { diagnostics, .. } => {
+                    for d in diagnostics.iter().filter(|d| d.is_error()) {
+                        log::warn!("{d}");
+                    }
+                }
+                Applied::Resource {
+                    kind: ResourceKind::Preset,
+                    ..
+                } => preset_changed = true,
+                Applied::Resource { change, .. } => asset_changes.push(change.path.clone()),
+            }
+        }
+        if swapped {
+            // The tweaks go to the new program only where their types still match.
+            self.apply_store();
+        }
+        if !applied.is_empty() {
+            self.request_sources();
+        }
+        if preset_changed && let Some(path) = self.preset.source.clone() {
+            // A broken preset save keeps the running picture (and the scene
+            // reload below would be superseded by this one anyway).
+            self.open_preset_file(path);
+            return;
+        }
+        let model_changed = asset_changes.iter().any(|c| {
+            self.preset.objects.iter().any(|o| match &o.shape {
+                crate::preset::Shape::Model { path } => same_file(path, c),
+                _ => false,
+            })
+        });
+        if model_changed {
+            self.load_scene_async(self.preset.clone());
+        }
+        for path in asset_changes {
+            let uses: Vec<(usize, TextureSlot)> = self
+                .renderer
+                .scene()
+                .materials
+                .iter()
+                .enumerate()
+                .flat_map(|(i, m)| {
+                    TextureSlot::ALL
+                        .into_iter()
+                        .filter(|s| {
+                            m.textures
+                                .get(*s)
+                                .is_some_and(|t| same_file(&t.path, &path))
+                        })
+                        .map(move |s| (i, s))
+                })
+                .collect();
+            for (material, slot) in uses {
+                self.load_texture(material, slot, Some(path.clone()));
+            }
+        }
+    }
+
+    // ---- actions ----
+
+    fn save_to_preset(&mut self) {
+        let Some(path) = self.preset.source.clone() else {
+            return;
+        };
+        let values: Vec<(String, Vec<f32>)> = self
+            .specs
+            .iter()
+            .flat_map(|specs| ui::values_to_save(specs, self.renderer.overrides()))
+            .collect();
+        // Small and the user waits for it: written here, like a text editor's save.
+        match crate::preset::save::save_uniforms(&path, &values) {
+            Ok(()) => self.problems.solved(ProblemKind::Save, ""),
+            Err(e) => self
+                .problems
+                .report(Problem::new(ProblemKind::Save, e).in_file(&path)),
+        }
+    }
+
+    /// Renders the view alone (no UI) offscreen at the last viewport's
+    /// size and writes it on a loader thread.
+    fn take_screenshot(&mut self) {
+        let [_, _, w, h] = self.viewport;
+        let (w, h) = if w > 0 && h > 0 {
+            (w as u32, h as u32)
+        } else {
+            (640, 480)
+        };
+        let target = match Framebuffer::color_depth(&self.gl, w, h, TextureFormat::Rgba8) {
+            Ok(t) => t,
+            Err(e) => {
+                self.problems
+                    .report(Problem::new(ProblemKind::Screenshot, e));
+                return;
+            }
+        };
+        self.draw_views(Some(&target), [0, 0, w as i32, h as i32]);
+        let rgba = target.read_rgba8_top_down();
+        drop(target);
+        // The deleted framebuffer may have been the cached binding.
+        self.gl_state_changed();
+        let path = self
+            .screenshot_dir
+            .join(screenshot_name(&self.preset.name, SystemTime::now()));
+        self.spawn(None, move || {
+            let written = ImageTarget::parse(&path).and_then(|t| t.write(&rgba, w, h));
+            JobDone::Screenshot { path, written }
+        });
+    }
+
+    /// Starts the editor on a loader thread, which waits for it so that a
+    /// failure (or a command that does not start) becomes a problem row.
+    fn open_in_editor(&mut self, file: &Path, line: u32, column: u32) {
+        let command =
+            match EditorCommand::resolve(self.editor.as_deref(), |name| std::env::var(name).ok()) {
+                Ok(c) => c,
+                Err(e) => {
+                    self.problems.report(Problem::new(ProblemKind::Editor, e));
+                    return;
+                }
+            };
+        self.problems.solved(ProblemKind::Editor, "");
+        let invocation = command.invocation(file, line, column);
+        self.spawn(None, move || {
+            let status = std::process::Command::new(&invocation.program)
+                .args(&invocation.args)
+                .stdin(std::process::Stdio::null())
+                .status();
+            JobDone::Editor(match status {
+                Ok(s) if s.success() => Ok(()),
+                Ok(s) => Err(format!("`{invocation}` failed ({s})")),
+                Err(e) => Err(format!("`{invocation}` did not start: {e}")),
+            })
+        });
+    }
+
+    /// Builds (or drops) the flat and Blinn-Phong renderers of a split view.
+    fn set_split(&mut self, split: SplitView) {
+        self.split = split;
+        self.side.clear();
+        self.problems.solved(ProblemKind::SplitView, "");
+        let fragments: &[&str] = match split.count() {
+            2 | 3 => &["flat.frag", "blinn_phong.frag"],
+            _ => &[],
+        };
+        for fragment in fragments {
+            let mut preset = self.preset.clone();
+            let shader = preset.shader_dir.join(fragment);
+            for pass in preset
+                .passes
+                .iter_mut()
+                .filter(|p| p.kind == crate::preset::PassKind::Forward)
+            {
+                pass.fragment = shader.clone();
+            }
+            match build_renderer(&self.gl, &preset) {
+                Ok((mut r, refused)) => {
+                    for (_, e) in refused {
+                        self.problems
+                            .report(Problem::new(ProblemKind::SplitView, e));
+                    }
+                    self.store.apply(&mut r);
+                    self.side.push(r);
+                }
+                Err(e) => self
+                    .problems
+                    .report(Problem::new(ProblemKind::SplitView, e)),
+            }
+        }
+    }
+
+    // ---- drawing ----
+
+    fn draw_views(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) {
+        if self.side.is_empty() {
+            self.renderer.render_viewport(target, rect);
+            return;
+        }
+        // Side by side, one camera and one light: the origin's comparison.
+        let views = self.side.len() + usize::from(self.split.count() > self.side.len());
+        let width = rect[2] / views as i32;
+        for (i, side) in self.side.iter_mut().enumerate() {
+            side.camera = self.renderer.camera;
+            side.light = self.renderer.light;
+            // Each renderer caches GL state; another one just changed it.
+            side.state.invalidate();
+            side.render_viewport(
+                target,
+                [rect[0] + width * i as i32, rect[1], width, rect[3]],
+            );
+        }
+        if views > self.side.len() {
+            self.renderer.state.invalidate();
+            let x = rect[0] + width * self.side.len() as i32;
+            self.renderer
+                .render_viewport(target, [x, rect[1], width, rect[3]]);
+        }
+    }
+
+    fn renderers_mut(&mut self) -> impl Iterator<Item = &mut Renderer> {
+        std::iter::once(&mut self.renderer).chain(self.side.iter_mut())
+    }
+
+    /// Pushes the user's tweaks (by name and type) to every renderer.
+    fn apply_store(&mut self) {
+        for report in self.store.apply(&mut self.renderer) {
+            if report.state != UniformState::Applied {
+                log::warn!("{report:?}");
+            }
+        }
+        for side in &mut self.side {
+            self.store.apply(side);
+        }
+    }
+
+    fn glsl_type_of(&self, name: &str) -> Option<String> {
+        self.specs
+            .iter()
+            .flatten()
+            .find(|s| s.name == name)
+            .map(|s| s.glsl_type.clone())
+    }
+
+    // ---- the model's parts ----
+
+    /// Errors and warnings of every kind: the renderer's warnings, the
+    /// workbench's failures, then every pass's diagnostics.
+    fn problem_rows(&self, root: Option<PathBuf>) -> ui::ErrorPanelModel {
+        let mut panel = ui::ErrorPanelModel {
+            root,
+            ..Default::default()
+        };
+        // What the renderer passed over has no file line; listed first.
+        for w in self.renderer.warnings() {
+            panel.entries.push(ui::ErrorEntry::of_kind(
+                ProblemKind::Render,
+                Diagnostic::warning(Origin::Render, w.clone()),
+                None,
+            ));
+        }
+        for p in self.problems.iter() {
+            let text = p
+                .diagnostic
+                .location
+                .as_ref()
+                .and_then(|l| self.sources.get(&l.file));
+            let mut entry =
+                ui::ErrorEntry::of_kind(p.kind, p.diagnostic.clone(), text.map(String::as_str));
+            entry.file = p.file.clone();
+            panel.entries.push(entry);
+        }
+        if let Some(reload) = &self.reload {
+            for status in reload.statuses() {
+                panel.stale |= !status.current;
+                panel.placeholder |= status.placeholder;
+                for d in status
+                    .diagnostics
+                    .iter()
+                    .filter(|d| d.severity != Severity::Note)
+                {
+                    // Excerpts come from texts a loader thread read.
+                    let text = d.location.as_ref().and_then(|l| self.sources.get(&l.file));
+                    panel
+                        .entries
+                        .push(ui::ErrorEntry::new(d.clone(), text.map(String::as_str)));
+                }
+            }
+        }
+        panel
+    }
+
+    fn uniform_values(
+        &self,
+        specs: &[ui::ControlSpec],
+        root: Option<PathBuf>,
+    ) -> ui::UniformValues {
+        let mut v = ui::UniformValues::resolve(
+            specs,
+            self.renderer.overrides(),
+            self.renderer.preset_uniforms(),
+        );
+        v.root = root;
+        v.image_files = self.files.images.clone();
+        v.can_save = self.preset.source.is_some();
+        // What the engine feeds, shown as it is fed.
+        for (name, value) in self.engine_values() {
+            if !v.overridden.contains(name) {
+                v.current.insert(name.to_string(), value);
+            }
+        }
+        v
+    }
+
+    /// The values the engine feeds itself (semantic uniforms).
+    fn engine_values(&self) -> Vec<(&'static str, Vec<f32>)> {
+        let light = self.renderer.light;
+        let (time, frame) = self.renderer.clock();
+        vec![
+            ("lightDir", light.to_light().to_array().to_vec()),
+            ("lightColor", light.color.to_array().to_vec()),
+            ("lightIntensity", vec![light.intensity]),
+            ("eyePos", self.renderer.camera.eye().to_array().to_vec()),
+            ("time", vec![time]),
+            ("frame", vec![frame as f32]),
+        ]
+    }
+
+    /// naga's verdict per pass, of the latest build as the banner speaks
+    /// of it, not of the program still drawing.
+    fn verdicts(&self) -> Vec<ui::PassVerdict> {
+        (0..self.renderer.pass_count())
+            .map(|i| {
+                let (kind, ..) = self.renderer.pass_info(i);
+                let mut verdict = ui::PassVerdict::of(kind.as_str(), self.renderer.program(i));
+                if let Some(status) = self.reload.as_ref().and_then(|r| r.statuses().get(i))
+                    && !status.current
+                {
+                    let failed_in = |path: &Path| {
+                        status.diagnostics.iter().any(|d| {
+                            d.is_error() && d.location.as_ref().is_some_and(|l| l.file == path)
+                        })
+                    };
+                    let vertex = failed_in(&status.vertex);
+                    if vertex {
+                        verdict.vertex = Verdict::Error;
+                    }
+                    if !vertex || failed_in(&status.fragment) {
+                        verdict.fragment = Verdict::Error;
+                    }
+                }
+                verdict
+            })
+            .collect()
+    }
+
+    fn scene_controls(&self) -> ui::SceneControlsModel {
+        let light = self.renderer.light;
+        let name = |p: &PathBuf, stem: bool| {
+            let part = if stem { p.file_stem() } else { p.file_name() };
+            part.unwrap_or_default().to_string_lossy().into_owned()
+        };
+        // The model picker shows the model in the scene when it is one of its files.
+        let current_model = match self.preset.objects.as_slice() {
+            [object] => match &object.shape {
+                crate::preset::Shape::Model { path } => {
+                    self.files.models.iter().position(|m| same_file(m, path))
+                }
+                _ => None,
+            },
+            _ => None,
+        };
+        ui::SceneControlsModel {
+            presets: self.files.presets.iter().map(|p| name(p, true)).collect(),
+            current_preset: self
+                .files
+                .presets
+                .iter()
+                .position(|p| Some(p) == self.preset.source.as_ref()),
+            models: self.files.models.iter().map(|p| name(p, false)).collect(),
+            current_model,
+            light: ui::LightModel::from_direction(light.direction, light.color, light.intensity),
+        }
+    }
+}
+
+/// Stage one of a scene load, with the folder lists (a loader thread's work).
+fn load_scene(preset: Preset) -> SceneLoad {
+    match crate::render::assemble::load_scene(&preset) {
+        Ok(loaded) => {
+            let files = FolderFiles::beside(&preset);
+            Ok((Box::new(preset), loaded, files))
+        }
+        Err(e) => {
+            let kind = match e {
+                LoadError::Image { .. } => ProblemKind::Texture,
+                _ => ProblemKind::Model,
+            };
+            Err(Problem::load(kind, &e))
+        }
+    }
+}
+
+fn texture_subject(material: usize, slot: TextureSlot) -> String {
+    format!("material {material} {slot:?}")
+}
+
+fn render_error_text(e: &crate::render::RenderError) -> String {
+    let lines: Vec<String> = e.diagnostics().iter().map(|d| d.to_string()).collect();
+    if lines.is_empty() {
+        e.to_string()
+    } else {
+        lines.join("\n")
+    }
+}
+
+fn build_renderer(
+    gl: &Rc<glow::Context>,
+    preset: &Preset,
+) -> anyhow::Result<(Renderer, Vec<(usize, ProgramError)>)> {
+    Renderer::new_keeping_going(gl, preset, BTreeMap::new(), &mut FsLoader)
+        .map_err(|e| anyhow::anyhow!("{}", render_error_text(&e)))
+}
+
+/// Watches the preset's files; without a watcher the workbench still runs.
+fn start_reload(
+    renderer: &Renderer,
+    preset: &Preset,
+    options: ReloadOptions,
+    wake: &Wake,
+) -> Result<ReloadPipeline, crate::lab::watch::WatchError> {
+    let wake = wake.clone();
+    ReloadPipeline::new(renderer, preset, options, Box::new(move || wake()))
+}
+
+/// Passes whose programs were refused at build: their errors show (and
+/// are logged), as after a refused save, until a good save. Without a
+/// pipeline to carry them they become the workbench's own rows.
+fn mark_refused(
+    reload: &mut Option<ReloadPipeline>,
+    problems: &mut Problems,
+    refused: Vec<(usize, ProgramError)>,
+) {
+    for (pass, error) in refused {
+        for d in error.diagnostics.iter().filter(|d| d.is_error()) {
+            log::error!("{d}");
+        }
+        match reload {
+            Some(reload) => reload.refused_at_start(pass, error),
+            None => {
+                for (i, d) in error.diagnostics.into_iter().enumerate() {
+                    problems.report(Problem {
+                        kind: ProblemKind::Shader,
+                        subject: format!("pass {pass} #{i}"),
+                        diagnostic: d,
+                        file: None,
+                    });
+                }
+            }
+        }
+    }
+}
+
+fn specs_of(renderer: &Renderer) -> Vec<Vec<ui::ControlSpec>> {
+    (0..renderer.pass_count())
+        .map(|i| ui::control_specs(renderer.program(i)))
+        .collect()
+}

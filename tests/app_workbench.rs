@@ -1,0 +1,494 @@
+//! The application layer driven headlessly: a `Workbench` on a headless GL
+//! context, scripted UI actions, real saves in a temporary folder (copies
+//! of the shipped preset and shaders), results taken in as the window
+//! would (wake → `poll`), pixels read back from an offscreen target.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::mpsc::{Receiver, channel};
+use std::time::{Duration, Instant};
+
+use shadelab::app::{Workbench, WorkbenchOptions};
+use shadelab::gl::{Framebuffer, TextureFormat};
+use shadelab::platform::headless::{HeadlessGl, Profile};
+use shadelab::preset::Preset;
+use shadelab::ui::{ErrorEntry, Health, ProblemKind, UiAction, WorkbenchModel};
+
+const SIZE: u32 = 64;
+/// How long to wait for a reload or a load on a loaded machine.
+const PATIENCE: Duration = Duration::from_secs(90);
+
+// One GL test at a time: llvmpipe on two cores.
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    fs::create_dir_all(to).unwrap();
+    for e in fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+/// A temporary folder with the shipped shaders and `presets/flat.toml`.
+fn workspace() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    copy_dir(&root().join("shaders"), &dir.path().join("shaders"));
+    fs::create_dir_all(dir.path().join("presets")).unwrap();
+    fs::copy(
+        root().join("presets/flat.toml"),
+        dir.path().join("presets/flat.toml"),
+    )
+    .unwrap();
+    dir
+}
+
+fn flat_preset_text() -> String {
+    fs::read_to_string(root().join("presets/flat.toml")).unwrap()
+}
+
+// Fields drop in order: GL objects before the context.
+struct Bench {
+    workbench: Workbench,
+    target: Framebuffer,
+    woken: Receiver<()>,
+    gl: HeadlessGl,
+}
+
+impl Bench {
+    fn open(preset: &Path, configure: impl FnOnce(&mut WorkbenchOptions)) -> Bench {
+        // SAFETY: set before any context exists; the tests run one at a time.
+        unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+        let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+        let preset = Preset::load(preset).unwrap_or_else(|e| panic!("{e}"));
+        let mut options = WorkbenchOptions::new(preset);
+        options.profiling = false;
+        configure(&mut options);
+        let (wake, woken) = channel();
+        let workbench = Workbench::new(gl.gl(), options, move || {
+            let _ = wake.send(());
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        let target = Framebuffer::color_depth(gl.gl(), SIZE, SIZE, TextureFormat::Rgba8).unwrap();
+        Bench {
+            workbench,
+            target,
+            woken,
+            gl,
+        }
+    }
+
+    /// Takes in results as the window does (wake, then `poll`, then a
+    /// frame) until `done` holds.
+    fn until(&mut self, what: &str, mut done: impl FnMut(&mut Bench) -> bool) {
+        let start = Instant::now();
+        loop {
+            self.workbench.poll();
+            self.frame();
+            if done(self) {
+                return;
+            }
+            let left = PATIENCE.saturating_sub(start.elapsed());
+            assert!(
+                !left.is_zero(),
+                "timed out waiting for {what}; problems: {:#?}",
+                self.model().problems.entries
+            );
+            let _ = self
+                .woken
+                .recv_timeout(left.min(Duration::from_millis(200)));
+        }
+    }
+
+    /// Until every job started so far has come back.
+    fn settle(&mut self) {
+        self.until("the loader jobs", |b| b.workbench.jobs_in_flight() == 0);
+    }
+
+    fn frame(&mut self) {
+        let _ = &self.gl;
+        self.workbench
+            .render(Some(&self.target), [0, 0, SIZE as i32, SIZE as i32]);
+    }
+
+    /// A frame's centre pixel (on the sphere).
+    fn centre(&mut self) -> [u8; 4] {
+        self.frame();
+        let rgba = self.target.read_rgba8();
+        let i = ((SIZE / 2 * SIZE + SIZE / 2) * 4) as usize;
+        rgba[i..i + 4].try_into().unwrap()
+    }
+
+    fn model(&self) -> WorkbenchModel {
+        self.workbench.model()
+    }
+
+    fn rows(&self, kind: ProblemKind) -> Vec<ErrorEntry> {
+        self.model()
+            .problems
+            .entries
+            .into_iter()
+            .filter(|e| e.kind == kind)
+            .collect()
+    }
+}
+
+fn line_of(text: &str, needle: &str) -> u32 {
+    text.lines().position(|l| l.contains(needle)).unwrap() as u32 + 1
+}
+
+fn reddish(p: [u8; 4]) -> bool {
+    p[0] > 60 && p[0] > 2 * p[1] && p[0] > 2 * p[2]
+}
+
+fn greyish(p: [u8; 4]) -> bool {
+    p[0] > 40 && p[0].abs_diff(p[1]) < 8 && p[1].abs_diff(p[2]) < 8
+}
+
+#[test]
+fn a_broken_preset_reload_shows_its_key_and_line_and_recovers() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = dir.path().join("presets/flat.toml");
+    let mut bench = Bench::open(&preset, |_| {});
+    let grey = bench.centre();
+    assert!(greyish(grey), "{grey:?}");
+    assert!(bench.rows(ProblemKind::Preset).is_empty());
+
+    // A value of the wrong type, saved for real.
+    let broken = flat_preset_text().replace("distance = 4", "distance = \"far\"");
+    fs::write(&preset, &broken).unwrap();
+    bench.until("the preset's problem row", |b| {
+        !b.rows(ProblemKind::Preset).is_empty()
+    });
+    let rows = bench.rows(ProblemKind::Preset);
+    assert_eq!(rows.len(), 1, "{rows:#?}");
+    let loc = rows[0].diagnostic.location.clone().expect("a line");
+    assert_eq!(loc.line, line_of(&broken, "distance = \"far\""));
+    assert!(
+        loc.file.ends_with("presets/flat.toml"),
+        "{}",
+        loc.file.display()
+    );
+    assert!(
+        rows[0].diagnostic.message.starts_with("camera.distance: "),
+        "{}",
+        rows[0].diagnostic.message
+    );
+    assert_eq!(rows[0].tag(), "preset");
+    let copied = rows[0].location_text().unwrap();
+    assert!(copied.ends_with(&format!("flat.toml:{}:{}", loc.line, loc.column)));
+    // The running picture stays; the bar says something is wrong.
+    assert_eq!(bench.centre(), grey);
+    assert_eq!(bench.model().status.health(), Health::Error);
+
+    // A good save (a red clay this time) clears the row and takes effect.
+    let red = flat_preset_text().replace("albedo = [0.8, 0.8, 0.8]", "albedo = [0.8, 0.05, 0.05]");
+    fs::write(&preset, red).unwrap();
+    bench.until("the fixed preset", |b| {
+        b.rows(ProblemKind::Preset).is_empty() && reddish(b.centre())
+    });
+    assert_eq!(bench.model().status.health(), Health::Ok);
+}
+
+#[test]
+fn two_quick_preset_switches_end_on_the_later_one() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let presets = dir.path().join("presets");
+    // The first switch goes to a preset that is a named pipe: its loader
+    // blocks until the test writes it, after the second switch has
+    // landed. Without generations the first one would land last.
+    let slow = presets.join("slow.toml");
+    let made = std::process::Command::new("mkfifo").arg(&slow).status();
+    assert!(made.is_ok_and(|s| s.success()), "mkfifo");
+    let red = flat_preset_text()
+        .replace("name = \"Flat sphere\"", "name = \"Red sphere\"")
+        .replace("albedo = [0.8, 0.8, 0.8]", "albedo = [0.8, 0.05, 0.05]");
+    fs::write(presets.join("red.toml"), red).unwrap();
+
+    let mut bench = Bench::open(&presets.join("flat.toml"), |_| {});
+    let listed = bench.model().scene_controls.presets;
+    assert_eq!(listed, ["flat", "red", "slow"]);
+    bench.workbench.apply(UiAction::SelectPreset(2));
+    bench.workbench.apply(UiAction::SelectPreset(1));
+    assert!(bench.model().loading);
+    bench.until("the red preset", |b| {
+        b.workbench.preset().name == "Red sphere"
+    });
+    assert_eq!(
+        bench.workbench.jobs_in_flight(),
+        1,
+        "the slow one still reads"
+    );
+    // Now the earlier request finishes, a good preset, and is dropped.
+    let slow_text = flat_preset_text().replace("name = \"Flat sphere\"", "name = \"Slow\"");
+    fs::write(&slow, slow_text).unwrap();
+    bench.settle();
+    assert_eq!(bench.workbench.preset().name, "Red sphere");
+    assert_eq!(bench.workbench.stale_results_dropped(), 1);
+    let model = bench.model();
+    assert_eq!(model.title, "shadelab — Red sphere");
+    assert_eq!(model.scene_controls.current_preset, Some(1));
+    assert!(!model.loading);
+    assert!(model.problems.entries.is_empty(), "{:#?}", model.problems);
+    let centre = bench.centre();
+    assert!(reddish(centre), "{centre:?}");
+}
+
+#[test]
+fn a_failed_screenshot_is_a_problem_row_until_one_is_written() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    // A "folder" that is a file: no one can write under it (root neither).
+    let not_a_folder = dir.path().join("not-a-folder");
+    fs::write(&not_a_folder, "").unwrap();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |o| {
+        o.screenshot_dir = not_a_folder.clone();
+    });
+    let centre = bench.centre();
+    bench.workbench.apply(UiAction::Screenshot);
+    bench.settle();
+    let rows = bench.rows(ProblemKind::Screenshot);
+    assert_eq!(rows.len(), 1, "{:#?}", bench.model().problems);
+    let message = &rows[0].diagnostic.message;
+    assert!(message.contains("not-a-folder/flat-sphere-"), "{message}");
+    assert!(rows[0].diagnostic.is_error());
+    assert_eq!(bench.model().status.errors, 1);
+    assert_eq!(bench.model().status.health(), Health::Error);
+    assert_eq!(bench.workbench.last_screenshot(), None);
+
+    // Into a real folder: written, named by date and time, the view's
+    // pixels (not the UI's), and the row is gone.
+    let shots = dir.path().join("shots");
+    fs::create_dir(&shots).unwrap();
+    bench.workbench.set_screenshot_dir(shots.clone());
+    bench.workbench.apply(UiAction::Screenshot);
+    bench.settle();
+    assert!(bench.rows(ProblemKind::Screenshot).is_empty());
+    let written = bench
+        .workbench
+        .last_screenshot()
+        .expect("a screenshot")
+        .to_path_buf();
+    assert_eq!(written.parent(), Some(shots.as_path()));
+    let name = written.file_name().unwrap().to_string_lossy().into_owned();
+    // flat-sphere-YYYYmmdd-HHMMSS.png
+    assert_eq!(name.len(), "flat-sphere-".len() + 15 + 4, "{name}");
+    assert!(
+        name.starts_with("flat-sphere-20") && name.ends_with(".png"),
+        "{name}"
+    );
+    let img = image::open(&written).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (SIZE, SIZE));
+    // The file is top-down, the framebuffer bottom-up: the centre is the same pixel.
+    let p = img.get_pixel(SIZE / 2, SIZE - 1 - SIZE / 2).0;
+    assert_eq!(p, centre);
+}
+
+#[test]
+fn open_in_editor_runs_the_template_and_reports_failures() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let out = dir.path().join("editor-args.txt");
+    let template = format!(
+        "sh -c 'printf \"%s|\" \"$0\" \"$1\" \"$2\" > \"{}\"' {{file}} {{line}} {{col}}",
+        out.display()
+    );
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |o| {
+        o.editor = Some(template);
+    });
+    let file = dir.path().join("shaders/my flat.frag");
+    bench.workbench.apply(UiAction::OpenInEditor {
+        file: file.clone(),
+        line: 30,
+        column: 5,
+    });
+    bench.settle();
+    // The path with a space arrived as one argument, then line and column.
+    assert_eq!(
+        fs::read_to_string(&out).unwrap(),
+        format!("{}|30|5|", file.display())
+    );
+    assert!(bench.rows(ProblemKind::Editor).is_empty());
+
+    bench.workbench.set_editor(Some("true {file}".into()));
+    bench.workbench.apply(UiAction::OpenInEditor {
+        file: file.clone(),
+        line: 1,
+        column: 1,
+    });
+    bench.settle();
+    assert!(bench.rows(ProblemKind::Editor).is_empty());
+
+    // An editor that fails, one that does not exist: rows, not log lines.
+    bench.workbench.set_editor(Some("false".into()));
+    bench.workbench.apply(UiAction::OpenInEditor {
+        file: file.clone(),
+        line: 1,
+        column: 1,
+    });
+    bench.settle();
+    let rows = bench.rows(ProblemKind::Editor);
+    assert_eq!(rows.len(), 1);
+    assert!(
+        rows[0].diagnostic.message.starts_with("`false ")
+            && rows[0].diagnostic.message.contains("failed"),
+        "{}",
+        rows[0].diagnostic.message
+    );
+    bench
+        .workbench
+        .set_editor(Some("/nonexistent/shadelab-editor {file}:{line}".into()));
+    bench.workbench.apply(UiAction::OpenInEditor {
+        file,
+        line: 2,
+        column: 1,
+    });
+    bench.settle();
+    let rows = bench.rows(ProblemKind::Editor);
+    assert_eq!(rows.len(), 1, "one row per kind: {rows:#?}");
+    assert!(
+        rows[0].diagnostic.message.contains("did not start"),
+        "{}",
+        rows[0].diagnostic.message
+    );
+    assert!(rows[0].diagnostic.message.contains("my flat.frag:2"));
+}
+
+#[test]
+fn a_broken_shader_save_keeps_the_last_good_pixels_and_lists_the_line() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let frag = dir.path().join("shaders/flat.frag");
+    let original = fs::read_to_string(&frag).unwrap();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    let grey = bench.centre();
+    assert!(greyish(grey), "{grey:?}");
+    assert!(!bench.model().problems.stale);
+
+    let broken = original.replace(
+        "fragColor = vec4(linearToSrgb(color), 1.0);",
+        "fragColor = vec4(linearToSrgb(colour), 1.0);",
+    );
+    assert_ne!(broken, original);
+    fs::write(&frag, &broken).unwrap();
+    bench.until("the refused build", |b| b.model().problems.stale);
+    assert_eq!(bench.centre(), grey, "the last good program draws on");
+    let model = bench.model();
+    assert!(!model.problems.placeholder);
+    let row = model
+        .problems
+        .entries
+        .iter()
+        .find(|e| e.kind == ProblemKind::Shader && e.diagnostic.is_error())
+        .expect("the shader's error");
+    let loc = row.diagnostic.location.as_ref().unwrap();
+    assert_eq!(loc.file.file_name().unwrap(), "flat.frag");
+    assert_eq!(loc.line, line_of(&broken, "linearToSrgb(colour)"));
+    assert!(
+        row.diagnostic.message.contains("colour"),
+        "{}",
+        row.diagnostic.message
+    );
+    assert_eq!(model.status.health(), Health::Error);
+    // The excerpt comes from a loader thread's read.
+    bench.until("the excerpt", |b| {
+        b.model()
+            .problems
+            .entries
+            .iter()
+            .any(|e| e.excerpt.as_deref().is_some_and(|x| x.contains("colour")))
+    });
+
+    // An error in an include carries the chain back to the shader.
+    let include = dir.path().join("shaders/include/color.glsl");
+    let include_text = fs::read_to_string(&include).unwrap();
+    fs::write(&frag, &original).unwrap();
+    fs::write(&include, format!("{include_text}\nfloat broken = ;\n")).unwrap();
+    bench.until("the include's error", |b| {
+        b.model().problems.entries.iter().any(|e| {
+            e.diagnostic
+                .location
+                .as_ref()
+                .is_some_and(|l| l.file.ends_with("include/color.glsl"))
+        })
+    });
+    let model = bench.model();
+    let row = model
+        .problems
+        .entries
+        .iter()
+        .find(|e| e.kind == ProblemKind::Shader && e.diagnostic.is_error())
+        .unwrap();
+    let chain = format!("flat.frag:{}", line_of(&original, "#include"));
+    assert!(
+        row.diagnostic
+            .notes
+            .iter()
+            .any(|n| n.starts_with("included from") && n.ends_with(&chain)),
+        "{:?}",
+        row.diagnostic.notes
+    );
+    assert_eq!(bench.centre(), grey);
+
+    // Fixed: the new program draws and the list is empty again.
+    fs::write(&include, &include_text).unwrap();
+    let blue = original.replace(
+        "fragColor = vec4(linearToSrgb(color), 1.0);",
+        "fragColor = vec4(0.2, 0.4, 0.6, 1.0);",
+    );
+    fs::write(&frag, blue).unwrap();
+    bench.until("the fixed shader", |b| b.centre() == [51, 102, 153, 255]);
+    let model = bench.model();
+    assert!(!model.problems.stale);
+    assert!(model.problems.entries.is_empty(), "{:#?}", model.problems);
+    assert_eq!(model.status.health(), Health::Ok);
+}
+
+#[test]
+fn a_texture_that_does_not_decode_is_a_row_about_its_file() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let bad = dir.path().join("presets/garbled.png");
+    fs::write(&bad, b"not a png at all").unwrap();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    let grey = bench.centre();
+    assert!(bench.model().scene.image_files.contains(&bad));
+    bench.workbench.apply(UiAction::SetMaterialTexture {
+        material: 0,
+        slot: shadelab::scene::TextureSlot::Diffuse,
+        file: Some(bad.clone()),
+    });
+    bench.settle();
+    let rows = bench.rows(ProblemKind::Texture);
+    assert_eq!(rows.len(), 1, "{:#?}", bench.model().problems);
+    assert_eq!(rows[0].file.as_deref(), Some(bad.as_path()));
+    assert_eq!(rows[0].location_text(), Some(bad.display().to_string()));
+    assert!(matches!(
+        rows[0].open_action(),
+        Some(UiAction::OpenInEditor {
+            line: 1,
+            column: 1,
+            ..
+        })
+    ));
+    // The slot keeps what it had.
+    assert_eq!(bench.centre(), grey);
+    // Emptying the slot is a success for it.
+    bench.workbench.apply(UiAction::SetMaterialTexture {
+        material: 0,
+        slot: shadelab::scene::TextureSlot::Diffuse,
+        file: None,
+    });
+    assert!(bench.rows(ProblemKind::Texture).is_empty());
+}
