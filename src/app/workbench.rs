@@ -61,7 +61,7 @@ impl WorkbenchOptions {
 
 /// A scene a loader thread prepared: the preset read (for a switch) and
 /// its CPU scene loaded, or why not.
-type SceneLoad = Result<(Box<Preset>, LoadedScene, FolderFiles), Problem>;
+type SceneLoad = Result<(Box<Preset>, LoadedScene, FolderFiles), Box<Problem>>;
 
 /// What a loader thread hands back to the frame thread.
 enum JobDone {
@@ -421,7 +421,8 @@ impl Workbench {
     fn open_preset_file(&mut self, path: PathBuf) {
         let include_roots = self.preset.extra_include_roots.clone();
         self.spawn(Some(JobKey::Scene), move || {
-            let preset = Preset::load(&path).map_err(|e: PresetError| Problem::preset(&e));
+            let preset =
+                Preset::load(&path).map_err(|e: PresetError| Box::new(Problem::preset(&e)));
             JobDone::Scene(preset.and_then(|mut preset| {
                 preset.extra_include_roots = include_roots;
                 load_scene(preset)
@@ -507,7 +508,7 @@ impl Workbench {
                 Ok(JobDone::Scene(Ok((preset, loaded, files)))) => {
                     self.swap_scene(*preset, loaded, files)
                 }
-                Ok(JobDone::Scene(Err(problem))) => self.problems.report(problem),
+                Ok(JobDone::Scene(Err(problem))) => self.problems.report(*problem),
                 Ok(JobDone::Texture {
                     material,
                     slot,
@@ -1028,7 +1029,7 @@ fn load_scene(preset: Preset) -> SceneLoad {
                 LoadError::Image { .. } => ProblemKind::Texture,
                 _ => ProblemKind::Model,
             };
-            Err(Problem::load(kind, &e))
+            Err(Box::new(Problem::load(kind, &e)))
         }
     }
 }
