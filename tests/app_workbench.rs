@@ -3,6 +3,9 @@
 //! of the shipped preset and shaders), results taken in as the window
 //! would (wake → `poll`), pixels read back from an offscreen target.
 
+#[path = "support/scratch.rs"]
+mod scratch;
+
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -26,23 +29,10 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    fs::create_dir_all(to).unwrap();
-    for e in fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            fs::copy(e.path(), target).unwrap();
-        }
-    }
-}
-
 /// A temporary folder with the shipped shaders and `presets/flat.toml`.
 fn workspace() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
-    copy_dir(&root().join("shaders"), &dir.path().join("shaders"));
+    scratch::copy_dir(&root().join("shaders"), &dir.path().join("shaders"));
     fs::create_dir_all(dir.path().join("presets")).unwrap();
     fs::copy(
         root().join("presets/flat.toml"),
@@ -321,24 +311,20 @@ fn open_in_editor_runs_the_template_and_reports_failures() {
     );
     assert!(bench.rows(ProblemKind::Editor).is_empty());
 
-    bench.workbench.set_editor(Some("true {file}".into()));
-    bench.workbench.apply(UiAction::OpenInEditor {
-        file: file.clone(),
-        line: 1,
-        column: 1,
-    });
-    bench.settle();
-    assert!(bench.rows(ProblemKind::Editor).is_empty());
+    let mut open_with = |template: &str, line| {
+        bench.workbench.set_editor(Some(template.into()));
+        bench.workbench.apply(UiAction::OpenInEditor {
+            file: file.clone(),
+            line,
+            column: 1,
+        });
+        bench.settle();
+        bench.rows(ProblemKind::Editor)
+    };
+    assert!(open_with("true {file}", 1).is_empty());
 
     // An editor that fails, one that does not exist: rows, not log lines.
-    bench.workbench.set_editor(Some("false".into()));
-    bench.workbench.apply(UiAction::OpenInEditor {
-        file: file.clone(),
-        line: 1,
-        column: 1,
-    });
-    bench.settle();
-    let rows = bench.rows(ProblemKind::Editor);
+    let rows = open_with("false", 1);
     assert_eq!(rows.len(), 1);
     assert!(
         rows[0].diagnostic.message.starts_with("`false ")
@@ -346,16 +332,7 @@ fn open_in_editor_runs_the_template_and_reports_failures() {
         "{}",
         rows[0].diagnostic.message
     );
-    bench
-        .workbench
-        .set_editor(Some("/nonexistent/shadelab-editor {file}:{line}".into()));
-    bench.workbench.apply(UiAction::OpenInEditor {
-        file,
-        line: 2,
-        column: 1,
-    });
-    bench.settle();
-    let rows = bench.rows(ProblemKind::Editor);
+    let rows = open_with("/nonexistent/shadelab-editor {file}:{line}", 2);
     assert_eq!(rows.len(), 1, "one row per kind: {rows:#?}");
     assert!(
         rows[0].diagnostic.message.contains("did not start"),

@@ -1,6 +1,9 @@
 //! The reload pipeline end to end, headless: real files in a temporary
 //! folder, a real watcher, programs linked by Mesa, pixels read back.
 
+#[path = "support/scratch.rs"]
+mod scratch;
+
 use std::collections::BTreeMap;
 use std::fs;
 use std::io::Write;
@@ -31,24 +34,11 @@ fn gl() -> HeadlessGl {
     HeadlessGl::new(Profile::Core).expect("a headless GL context")
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    fs::create_dir_all(to).unwrap();
-    for e in fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let target = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &target);
-        } else {
-            fs::copy(e.path(), target).unwrap();
-        }
-    }
-}
-
 /// A temporary folder with a copy of the shipped shaders and `presets/`.
 fn workspace() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
+    scratch::copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
     fs::create_dir_all(dir.path().join("presets")).unwrap();
     dir
 }
