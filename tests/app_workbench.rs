@@ -433,6 +433,43 @@ fn a_broken_shader_save_keeps_the_last_good_pixels_and_lists_the_line() {
 }
 
 #[test]
+fn save_to_preset_writes_on_a_loader_thread_and_a_failure_is_a_row() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = dir.path().join("presets/flat.toml");
+    let mut bench = Bench::open(&preset, |_| {});
+    bench.workbench.apply(UiAction::SetUniform {
+        name: "albedo".into(),
+        value: vec![0.8, 0.05, 0.05],
+    });
+    assert!(reddish(bench.centre()));
+    bench.workbench.apply(UiAction::SaveToPreset);
+    bench.settle();
+    assert!(bench.rows(ProblemKind::Save).is_empty());
+    let saved = fs::read_to_string(&preset).unwrap();
+    assert!(
+        saved.contains("[uniforms]") && saved.contains("albedo"),
+        "{saved}"
+    );
+    // The shipped comments survive.
+    assert!(saved.contains("# degrees about +Y"), "{saved}");
+
+    // A preset that is no longer TOML cannot be saved into.
+    fs::write(&preset, "name = [[[\n").unwrap();
+    bench.workbench.apply(UiAction::SaveToPreset);
+    bench.settle();
+    let rows = bench.rows(ProblemKind::Save);
+    assert_eq!(rows.len(), 1, "{:#?}", bench.model().problems);
+    assert!(
+        rows[0].diagnostic.message.contains("not valid TOML"),
+        "{}",
+        rows[0].diagnostic.message
+    );
+    assert_eq!(rows[0].file.as_deref(), Some(preset.as_path()));
+    assert_eq!(fs::read_to_string(&preset).unwrap(), "name = [[[\n");
+}
+
+#[test]
 fn a_texture_that_does_not_decode_is_a_row_about_its_file() {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = workspace();

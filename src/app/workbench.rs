@@ -77,6 +77,11 @@ enum JobDone {
         path: PathBuf,
         written: Result<(), ImageFileError>,
     },
+    /// Save to preset: the preset file, rewritten with the user's values.
+    Saved {
+        path: PathBuf,
+        saved: Result<(), crate::preset::save::SaveError>,
+    },
     /// The editor command ran (`Ok`), or why it failed or did not start.
     Editor(Result<(), String>),
 }
@@ -526,6 +531,12 @@ impl Workbench {
                         .problems
                         .report(Problem::new(ProblemKind::Screenshot, e)),
                 },
+                Ok(JobDone::Saved { path, saved }) => match saved {
+                    Ok(()) => self.problems.solved(ProblemKind::Save, ""),
+                    Err(e) => self
+                        .problems
+                        .report(Problem::new(ProblemKind::Save, e).in_file(&path)),
+                },
                 Ok(JobDone::Editor(Ok(()))) => {}
                 Ok(JobDone::Editor(Err(message))) => self
                     .problems
@@ -722,13 +733,10 @@ impl Workbench {
             .iter()
             .flat_map(|specs| ui::values_to_save(specs, self.renderer.overrides()))
             .collect();
-        // Small and the user waits for it: written here, like a text editor's save.
-        match crate::preset::save::save_uniforms(&path, &values) {
-            Ok(()) => self.problems.solved(ProblemKind::Save, ""),
-            Err(e) => self
-                .problems
-                .report(Problem::new(ProblemKind::Save, e).in_file(&path)),
-        }
+        self.spawn(None, move || {
+            let saved = crate::preset::save::save_uniforms(&path, &values);
+            JobDone::Saved { path, saved }
+        });
     }
 
     /// Renders the view alone (no UI) offscreen at the last viewport's
