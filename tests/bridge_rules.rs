@@ -334,18 +334,18 @@ fn clip_distance_is_sized_by_its_redeclaration_or_its_constant_indices() {
     );
     assert_eq!(d.line(), Some(4), "{d}");
     assert!(!d.message.contains("_sl_"), "{}", d.message);
-    // A non-constant index without a redeclaration has no size: the driver decides.
-    let src = "#version 130\nin vec4 p;\nuniform int n;\nvoid main() { gl_Position = p; gl_ClipDistance[n] = p.x; }\n";
-    let expanded = expand_text(
-        Path::new("t.glsl"),
-        src.to_string(),
-        &mut MemoryLoader::default(),
-    )
-    .unwrap();
-    let v = validate(&expanded, Stage::Vertex);
-    assert_eq!(v.verdict, Verdict::Unchecked, "{:#?}", v.diagnostics);
-    assert!(v.unchecked_reasons()[0].contains("gl_ClipDistance"));
-    assert_eq!(v.bridged.text.lines().count(), src.lines().count());
+    // A non-constant index without a redeclaration leaves it without a
+    // size, which GLSL 1.30–3.30 forbids (Mesa too: tests/broken_shaders.rs).
+    let src = "#version 130\nin vec4 p;\nuniform int n;\nvoid main() { gl_Position = p;\n  gl_ClipDistance[n] = p.x; }\n";
+    let d = first_error(src, Stage::Vertex);
+    assert_eq!(d.line(), Some(5), "{d}");
+    assert!(d.message.contains("no size"), "{d}");
+    // Sized by a redeclaration, the same index is fine.
+    let sized = src.replace(
+        "uniform int n;",
+        "uniform int n; out float gl_ClipDistance[2];",
+    );
+    assert_ne!(judged(&sized, Stage::Vertex).verdict, Verdict::Error);
 }
 
 #[test]

@@ -1300,6 +1300,24 @@ void main() {
     gl_Position = vec4(position, 1.0);
 }
 "#),
+        case("constructor_style_member_in_an_output_block", V, 4, "expected `;`", r#"#version 330 core
+in vec3 position;
+out Block {
+    vec4 tint(1.0, 0.0, 0.0, 1.0); // <-
+} vs_out;
+void main() {
+    vs_out.tint = vec4(1.0);
+    gl_Position = vec4(position, 1.0);
+}
+"#),
+        case("clip_distance_without_size_indexed_by_a_variable", V, 5, "gl_clipdistance", r#"#version 330 core
+in vec3 position;
+uniform int plane;
+void main() {
+    gl_ClipDistance[plane] = dot(position, vec3(1.0)); // <-
+    gl_Position = vec4(position, 1.0);
+}
+"#),
         case("attribute_in_fragment_shader", F, 2, "attribute", r#"#version 330 core
 attribute vec2 uv; // <-
 out vec4 fragColor;

@@ -1900,7 +1900,10 @@ impl<'a> Bridge<'a> {
         let mut members = Vec::new();
         for (mfrom, mto) in self.statements(open + 1, close) {
             let Some(d) = self.parse_declaration(mfrom, mto) else {
-                self.unsupported(mfrom, "an interface block member naga cannot flatten");
+                self.unsupported(
+                    mfrom,
+                    "an interface block member that is not a plain declaration",
+                );
                 return;
             };
             let ty = self.t(d.ty);

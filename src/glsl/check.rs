@@ -273,6 +273,9 @@ pub struct Checked {
     /// the parser met something it does not model. The caller reports it
     /// only when naga's parser also fails.
     pub missing_semicolon: Option<Diagnostic>,
+    /// Where the parser stopped for want of a token (not at a construct it
+    /// does not model): a syntax error, when naga's parser stops there too.
+    pub wanted_token_at: Option<Location>,
     /// The global uniforms, by the expanded line and column of their name;
     /// `None` when the shader could not be read this far.
     pub uniforms: Option<Vec<DeclaredUniform>>,
@@ -316,6 +319,11 @@ pub fn diagnostics(
         Ok(unit) => unit,
         Err(stop) => {
             out.missing_semicolon = missing_semicolon(expanded, pp, stop);
+            out.wanted_token_at = stop
+                .expected
+                .and_then(|_| pp.get(stop.at as usize))
+                .filter(|t| !t.from_macro)
+                .map(|t| user_location(expanded, t.line, t.column));
             return out;
         }
     };
@@ -1321,6 +1329,17 @@ impl<'t> Checker<'t> {
                     self.error(
                         index.span,
                         format!("an index must be an 'int' or 'uint', not '{ti}'"),
+                    );
+                }
+                // The built-in is sized by a redeclaration, or by the
+                // constant indices it is used with (GLSL 1.30–3.30).
+                if let (ExprKind::Ident("gl_ClipDistance"), Ty::Array(_, None)) = (&base.kind, &tb)
+                    && !ti.is_unknown()
+                    && self.const_int(index).is_none()
+                {
+                    self.error(
+                        index.span,
+                        "'gl_ClipDistance' has no size, so its indices must be constant; redeclare it with one first (`out float gl_ClipDistance[N];`)",
                     );
                 }
                 // A constant index past a vector's or matrix's size, or an

@@ -9,8 +9,8 @@
 use naga::front::glsl::{ErrorKind, ExpectedToken, TokenValue};
 use naga::proc::ConstantEvaluatorError;
 use naga::valid::{
-    CallError, ComposeError, EntryPointError, ExpressionError, FunctionError, LocalVariableError,
-    ValidationError,
+    CallError, ComposeError, EntryPointError, ExpressionError, FunctionError, GlobalVariableError,
+    LocalVariableError, TypeFlags, ValidationError,
 };
 use naga::{Module, TypeInner};
 
@@ -291,6 +291,20 @@ pub fn describe(error: &ValidationError, module: &Module) -> String {
             source: EntryPointError::Function(source),
             ..
         } => function(source, module),
+        ValidationError::GlobalVariable { name, source, .. } => match source {
+            GlobalVariableError::MissingTypeFlags { required, seen }
+                if required.contains(TypeFlags::CONSTRUCTIBLE)
+                    && !seen.contains(TypeFlags::CONSTRUCTIBLE) =>
+            {
+                format!("'{name}' needs a type of known size here (an array without a size?)")
+            }
+            GlobalVariableError::MissingTypeFlags { .. }
+            | GlobalVariableError::InvalidType(_)
+            | GlobalVariableError::InvalidUsage(_) => {
+                format!("'{name}' has a type that its storage qualifier cannot hold")
+            }
+            other => innermost(other),
+        },
         other => innermost(other),
     }
 }
@@ -305,6 +319,11 @@ fn function(error: &FunctionError, module: &Module) -> String {
         } => {
             format!("the initializer of '{name}' does not have the type '{name}' is declared with")
         }
+        FunctionError::LocalVariable {
+            name,
+            source: LocalVariableError::InvalidType(_),
+            ..
+        } => format!("the local '{name}' needs a type of known size (an array without a size?)"),
         FunctionError::InvalidStorePointer(_) => {
             "this cannot be assigned to: it is not a variable the shader may write".into()
         }
@@ -423,6 +442,41 @@ fn innermost(error: &dyn std::error::Error) -> String {
         }
     }
     out.push_str(rest);
+    without_debug_values(&without_debug_tuples(&out))
+}
+
+/// naga's text with any Rust tuple value (`TypeFlags(DATA | COPY)`,
+/// `Capabilities(FLOAT64)`) replaced by "this value".
+fn without_debug_tuples(message: &str) -> String {
+    let mut out = String::with_capacity(message.len());
+    let mut rest = message;
+    while let Some(open) = rest.find('(') {
+        let name_start = rest[..open]
+            .rfind(|c: char| !c.is_ascii_alphanumeric() && c != '_')
+            .map_or(0, |i| i + 1);
+        let is_type_name = rest[name_start..open].starts_with(|c: char| c.is_ascii_uppercase());
+        let mut depth = 0usize;
+        let close = rest[open..].char_indices().find_map(|(i, c)| {
+            match c {
+                '(' => depth += 1,
+                ')' => depth -= 1,
+                _ => {}
+            }
+            (depth == 0).then_some(open + i + 1)
+        });
+        match (is_type_name, close) {
+            (true, Some(close)) => {
+                out.push_str(&rest[..name_start]);
+                out.push_str("this value");
+                rest = &rest[close..];
+            }
+            _ => {
+                out.push_str(&rest[..=open]);
+                rest = &rest[open + 1..];
+            }
+        }
+    }
+    out.push_str(rest);
     out
 }
 
@@ -515,5 +569,18 @@ mod tests {
         #[error("Loading of [12] can't be done")]
         struct E;
         assert_eq!(innermost(&E), "Loading of can't be done");
+    }
+
+    #[test]
+    fn debug_tuples_are_taken_out_of_the_fallback() {
+        #[derive(Debug, thiserror::Error)]
+        #[error(
+            "Type flags TypeFlags(DATA | COPY) do not meet the required TypeFlags(Outer(INNER)) (see f(x))"
+        )]
+        struct E;
+        assert_eq!(
+            innermost(&E),
+            "Type flags this value do not meet the required this value (see f(x))"
+        );
     }
 }

@@ -371,10 +371,96 @@ fn clean(text: String) -> String {
     };
     let b = text.as_bytes();
     let lone_cr = (0..b.len()).any(|i| b[i] == b'\r' && b.get(i + 1) != Some(&b'\n'));
-    if !lone_cr {
+    let text = if lone_cr {
+        text.replace("\r\n", "\n").replace('\r', "\n")
+    } else {
+        text
+    };
+    join_split_tokens(text)
+}
+
+/// A `\` at a line's end splices the next line on (GLSL 4.20, and Mesa in
+/// every version), even inside a token: `f\` then `oo` is `foo`. Where a
+/// splice cuts a token, the token's rest is moved up and the rest of its
+/// line padded to keep its columns, so that every line stays where it
+/// was; splices between tokens stay for the tokenizer, which reads them.
+fn join_split_tokens(text: String) -> String {
+    let b = text.as_bytes();
+    let word = |c: u8| c.is_ascii_alphanumeric() || c == b'_' || c == b'.';
+    let pair = |a: u8, c: u8| {
+        matches!(
+            [a, c],
+            [b'/', b'/' | b'*' | b'=']
+                | [b'*', b'/' | b'=']
+                | [b'+', b'+' | b'=']
+                | [b'-', b'-' | b'=']
+                | [b'<', b'<' | b'=']
+                | [b'>', b'>' | b'=']
+                | [b'=' | b'!' | b'%' | b'^' | b'&' | b'|', b'=']
+                | [b'&', b'&']
+                | [b'|', b'|']
+                | [b'^', b'^']
+                | [b'#', b'#']
+        )
+    };
+    let mut cuts = Vec::new();
+    let (mut line_comment, mut block_comment) = (false, false);
+    let mut i = 0;
+    while i < b.len() {
+        match b[i] {
+            b'\n' => line_comment = false,
+            b'/' if !line_comment && !block_comment && b.get(i + 1) == Some(&b'/') => {
+                line_comment = true
+            }
+            b'/' if !line_comment && !block_comment && b.get(i + 1) == Some(&b'*') => {
+                block_comment = true;
+                i += 1;
+            }
+            b'*' if block_comment && b.get(i + 1) == Some(&b'/') => {
+                block_comment = false;
+                i += 1;
+            }
+            b'\\' if !line_comment && i > 0 => {
+                let newline = match b.get(i + 1..i + 3) {
+                    Some([b'\r', b'\n']) => 2,
+                    _ if b.get(i + 1) == Some(&b'\n') => 1,
+                    _ => 0,
+                };
+                let after = i + 1 + newline;
+                if let (true, Some(&next)) = (newline > 0, b.get(after)) {
+                    let prev = b[i - 1];
+                    let rest = if word(prev) && word(next) {
+                        b[after..].iter().take_while(|&&c| word(c)).count()
+                    } else if pair(prev, next) {
+                        1
+                    } else {
+                        0
+                    };
+                    if rest > 0 {
+                        cuts.push((i, newline, rest));
+                    }
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    if cuts.is_empty() {
         return text;
     }
-    text.replace("\r\n", "\n").replace('\r', "\n")
+    let mut out = String::with_capacity(text.len() + 16);
+    let mut from = 0;
+    for (at, newline, rest) in cuts {
+        let after = at + 1 + newline;
+        out.push_str(&text[from..at]);
+        out.push_str(&text[after..after + rest]);
+        out.push_str(&text[at + 1..after]);
+        // The rest of the line keeps its columns.
+        out.extend(std::iter::repeat_n(' ', rest));
+        from = after + rest;
+    }
+    out.push_str(&text[from..]);
+    out
 }
 
 /// Why a shader could not be expanded. The diagnostic points at the including line.
@@ -1087,6 +1173,17 @@ mod tests {
         assert_eq!(
             expanded(text),
             "#ifdef GL_ES\n#else\n#if 0\n\n#endif\nfloat b;\n#endif\n"
+        );
+    }
+
+    #[test]
+    fn splices_inside_tokens_join_them_and_keep_the_lines() {
+        let text = "uniform vec4 f\\\noo;\n/\\\n* c */ x +\\\n+;\n#define M(a) \\\n  a\n// no \\\nsplice\n".to_string();
+        let joined = join_split_tokens(text.clone());
+        assert_eq!(joined.lines().count(), text.lines().count(), "{joined}");
+        assert_eq!(
+            joined,
+            "uniform vec4 foo\n  ;\n/*\n  c */ x ++\n ;\n#define M(a) \\\n  a\n// no \\\nsplice\n"
         );
     }
 

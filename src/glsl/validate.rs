@@ -525,8 +525,15 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                             what: "a constant whose value is undefined (naga stops there)".into(),
                             location: d.location.clone(),
                         });
-                    } else if unchecked {
-                        // naga's complaint may be about the very construct it cannot model.
+                    } else if unchecked
+                        && !(extensions.is_empty()
+                            && !in_validation
+                            && d.location.is_some()
+                            && d.location == typed.wanted_token_at)
+                    {
+                        // naga's complaint may be about the very construct it
+                        // cannot model; not where both parsers stop wanting
+                        // a token (a syntax error is one in any shader).
                         d.severity = Severity::Note;
                         d.message = format!("(not blocking: shader is unchecked) {}", d.message);
                     }
