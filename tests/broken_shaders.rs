@@ -1318,6 +1318,43 @@ void main() {
     gl_Position = vec4(position, 1.0);
 }
 "#),
+        case("precision_statement_without_semicolon", F, 2, "missing semicolon", r#"#version 330 core
+precision highp float // <-
+uniform vec4 tint;
+out vec4 fragColor;
+void main() {
+    fragColor = tint;
+}
+"#)
+            // Mesa reports the `uniform` that follows.
+            .driver_line(3),
+        case("per_vertex_member_without_semicolon", V, 5, "missing semicolon", r#"#version 330 core
+in vec3 position;
+out gl_PerVertex
+{
+    vec4 gl_Position // <-
+};
+void main() {
+    gl_Position = vec4(position, 1.0);
+}
+"#)
+            // Mesa reports the `}` that follows.
+            .driver_line(6),
+        case("default_block_layout_without_semicolon", F, 2, "cannot qualify the same declaration", r#"#version 330 core
+layout(std140) uniform // <-
+layout(location = 0) out vec4 fragColor;
+void main() {
+    fragColor = vec4(1.0);
+}
+"#),
+        case("initializer_on_the_next_line_of_the_wrong_size", V, 4, "cannot initialize 'vec2 world'", r#"#version 330 core
+in vec3 position;
+void main() {
+    vec2 world = // <-
+        vec4(position, 1.0);
+    gl_Position = vec4(world, 0.0, 1.0);
+}
+"#),
         case("attribute_in_fragment_shader", F, 2, "attribute", r#"#version 330 core
 attribute vec2 uv; // <-
 out vec4 fragColor;

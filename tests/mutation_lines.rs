@@ -11,7 +11,8 @@
 //!
 //! The piglit part reads the corpus from `SHADELAB_PIGLIT` and says it was
 //! skipped without it; without a headless GL driver the whole test says it
-//! was skipped.
+//! was skipped. `SHADELAB_MUTATION_EXTRA=DIR` adds every `.vert`/`.frag`
+//! under DIR, to measure on shaders kept out of the repo.
 
 use std::collections::{BTreeMap, HashMap, HashSet};
 use std::io::Write;
@@ -704,6 +705,30 @@ fn sources() -> Vec<Source> {
                     link: case.check_link,
                 });
             }
+        }
+    }
+    // A folder of shaders from elsewhere, to measure on (never in CI).
+    if let Some(dir) = std::env::var_os("SHADELAB_MUTATION_EXTRA") {
+        let dir = PathBuf::from(dir);
+        let mut files = Vec::new();
+        shader_files(&dir, &mut files);
+        files.sort();
+        for path in files {
+            let stage = match path.extension().and_then(|e| e.to_str()) {
+                Some("vert") => Stage::Vertex,
+                Some("frag") => Stage::Fragment,
+                _ => continue,
+            };
+            let name = format!(
+                "extra/{}",
+                path.strip_prefix(&dir).unwrap_or(&path).display()
+            );
+            out.push(Source {
+                path,
+                name,
+                stage,
+                link: false,
+            });
         }
     }
     for folder in ["shaders", "tests/shaders/tutorial"] {

@@ -2047,10 +2047,13 @@ impl<'a> Bridge<'a> {
             && self.t(close + 1) == ";"
             && !members.is_empty()
             && members.iter().all(|&(mfrom, mto)| {
-                matches!(
-                    (mto - mfrom, self.t(mfrom), self.t(mfrom + 1)),
-                    (2, "vec4", "gl_Position") | (2, "float", "gl_PointSize")
-                )
+                // Each member ends in its own `;` (a missing one is the
+                // user's mistake, which blanking would hide from naga).
+                self.t(mto) == ";"
+                    && matches!(
+                        (mto - mfrom, self.t(mfrom), self.t(mfrom + 1)),
+                        (2, "vec4", "gl_Position") | (2, "float", "gl_PointSize")
+                    )
             })
     }
 

@@ -61,6 +61,11 @@ textureLod: gvec4(gsampler1D,float,float) gvec4(gsampler2D,vec2,float) gvec4(gsa
 textureProj: gvec4(gsampler1D,vec2,float?) gvec4(gsampler1D,vec4,float?) gvec4(gsampler2D,vec3,float?) gvec4(gsampler2D,vec4,float?) gvec4(gsampler3D,vec4,float?) float(sampler1DShadow,vec4,float?) float(sampler2DShadow,vec4,float?) gvec4(gsampler2DRect,vec3) gvec4(gsampler2DRect,vec4) float(sampler2DRectShadow,vec4)
 texelFetch: gvec4(gsampler1D,int,int) gvec4(gsampler2D,ivec2,int) gvec4(gsampler3D,ivec3,int) gvec4(gsampler2DRect,ivec2) gvec4(gsampler1DArray,ivec2,int) gvec4(gsampler2DArray,ivec3,int) gvec4(gsamplerBuffer,int) gvec4(gsampler2DMS,ivec2,int) gvec4(gsampler2DMSArray,ivec3,int)
 textureSize: int(gsampler1D,int) ivec2(gsampler2D,int) ivec3(gsampler3D,int) ivec2(gsamplerCube,int) int(sampler1DShadow,int) ivec2(sampler2DShadow,int) ivec2(samplerCubeShadow,int) ivec2(gsampler1DArray,int) ivec3(gsampler2DArray,int) ivec2(sampler1DArrayShadow,int) ivec3(sampler2DArrayShadow,int) ivec2(gsampler2DRect) ivec2(sampler2DRectShadow) int(gsamplerBuffer) ivec2(gsampler2DMS) ivec3(gsampler2DMSArray)
+textureOffset: gvec4(gsampler1D,float,int,float?) gvec4(gsampler2D,vec2,ivec2,float?) gvec4(gsampler3D,vec3,ivec3,float?) gvec4(gsampler2DRect,vec2,ivec2) float(sampler2DRectShadow,vec3,ivec2) float(sampler1DShadow,vec3,int,float?) float(sampler2DShadow,vec3,ivec2,float?) gvec4(gsampler1DArray,vec2,int,float?) gvec4(gsampler2DArray,vec3,ivec2,float?) float(sampler1DArrayShadow,vec3,int,float?)
+texelFetchOffset: gvec4(gsampler1D,int,int,int) gvec4(gsampler2D,ivec2,int,ivec2) gvec4(gsampler3D,ivec3,int,ivec3) gvec4(gsampler2DRect,ivec2,ivec2) gvec4(gsampler1DArray,ivec2,int,int) gvec4(gsampler2DArray,ivec3,int,ivec2)
+textureLodOffset: gvec4(gsampler1D,float,float,int) gvec4(gsampler2D,vec2,float,ivec2) gvec4(gsampler3D,vec3,float,ivec3) float(sampler1DShadow,vec3,float,int) float(sampler2DShadow,vec3,float,ivec2) gvec4(gsampler1DArray,vec2,float,int) gvec4(gsampler2DArray,vec3,float,ivec2) float(sampler1DArrayShadow,vec3,float,int)
+textureGrad: gvec4(gsampler1D,float,float,float) gvec4(gsampler2D,vec2,vec2,vec2) gvec4(gsampler3D,vec3,vec3,vec3) gvec4(gsamplerCube,vec3,vec3,vec3) gvec4(gsampler2DRect,vec2,vec2,vec2) float(sampler2DRectShadow,vec3,vec2,vec2) float(sampler1DShadow,vec3,float,float) float(sampler2DShadow,vec3,vec2,vec2) float(samplerCubeShadow,vec4,vec3,vec3) gvec4(gsampler1DArray,vec2,float,float) gvec4(gsampler2DArray,vec3,vec2,vec2) float(sampler1DArrayShadow,vec3,float,float) float(sampler2DArrayShadow,vec4,vec2,vec2)
+textureProjLod: gvec4(gsampler1D,vec2,float) gvec4(gsampler1D,vec4,float) gvec4(gsampler2D,vec3,float) gvec4(gsampler2D,vec4,float) gvec4(gsampler3D,vec4,float) float(sampler1DShadow,vec4,float) float(sampler2DShadow,vec4,float)
 texture1D: vec4(sampler1D,float,float?)
 texture2D: vec4(sampler2D,vec2,float?)
 texture3D: vec4(sampler3D,vec3,float?)
@@ -101,13 +106,8 @@ const KNOWN: &[&str] = &[
     "bitCount",
     "findLSB",
     "findMSB",
-    "textureOffset",
-    "texelFetchOffset",
     "textureProjOffset",
-    "textureLodOffset",
-    "textureProjLod",
     "textureProjLodOffset",
-    "textureGrad",
     "textureGradOffset",
     "textureProjGrad",
     "textureProjGradOffset",

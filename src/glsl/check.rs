@@ -865,8 +865,38 @@ impl<'t> Checker<'t> {
         id
     }
 
+    /// A qualifier given twice, or two of one kind (storage, interpolation)
+    /// on one declaration, `layout(…)`s between them or not. The second
+    /// kind is reported at the first word: the usual cause is a missing
+    /// `;` after it (`layout(std140) uniform` then `out vec4 c;`).
+    fn qualifier_words(&mut self, q: &Qualifiers<'t>) {
+        for (i, &(word, at)) in q.words.iter().enumerate() {
+            if q.words[..i].iter().any(|(w, _)| *w == word) {
+                self.error(
+                    Span { lo: at, hi: at + 1 },
+                    format!("`{word}` is given twice"),
+                );
+                return;
+            }
+        }
+        for kind in [
+            &["in", "out", "inout", "attribute", "varying", "uniform"][..],
+            &["smooth", "flat", "noperspective"][..],
+        ] {
+            let mut of_kind = q.words.iter().filter(|(w, _)| kind.contains(w));
+            if let (Some(&(first, at)), Some(&(second, _))) = (of_kind.next(), of_kind.next()) {
+                self.error(
+                    Span { lo: at, hi: at + 1 },
+                    format!("`{first}` and `{second}` cannot qualify the same declaration"),
+                );
+                return;
+            }
+        }
+    }
+
     /// Before GLSL 4.40 a layout value is an integer literal, not an expression.
     fn layout_values(&mut self, q: &Qualifiers<'t>) {
+        self.qualifier_words(q);
         if self.version >= 440 {
             return;
         }
@@ -935,7 +965,12 @@ impl<'t> Checker<'t> {
                     ty = Ty::Array(e.clone(), Some(*n));
                 }
                 if !converts(&value, &ty) {
-                    let span = init.span;
+                    // From the name: the declared type is half of the
+                    // mistake, and may stand a line above the value.
+                    let span = Span {
+                        lo: decl.at,
+                        hi: init.span.hi,
+                    };
                     self.error(
                         span,
                         format!(
@@ -1100,6 +1135,7 @@ impl<'t> Checker<'t> {
         };
         self.scopes.push(Vec::new());
         for p in &f.params {
+            self.qualifier_words(&p.qualifiers);
             let base = self.type_of(&p.ty);
             let ty = self.arrayed(base, &p.array);
             if let Some((name, at)) = p.name {

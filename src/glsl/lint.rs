@@ -914,25 +914,6 @@ impl<'a> Linter<'a> {
                     errors.push((start + w, what));
                 }
             }
-            for (w, word) in words.iter().enumerate() {
-                if words[..w].contains(word) {
-                    errors.push((start + w, format!("`{word}` is given twice")));
-                }
-            }
-            for set in [
-                &["in", "out", "inout", "attribute", "varying", "uniform"][..],
-                &["smooth", "flat", "noperspective"][..],
-            ] {
-                let mut seen = words.iter().enumerate().filter(|(_, w)| set.contains(w));
-                if let (Some((_, first)), Some((w, second))) = (seen.next(), seen.next())
-                    && first != second
-                {
-                    errors.push((
-                        start + w,
-                        format!("`{first}` and `{second}` cannot qualify the same declaration"),
-                    ));
-                }
-            }
             let has = |q: &str| words.contains(&q);
             let interp = words
                 .iter()

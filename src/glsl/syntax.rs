@@ -676,13 +676,17 @@ impl<'t> Parser<'t> {
         if self.eat(";") {
             return Some(External::Other(self.span_from(lo)));
         }
-        if self.peek() == "precision" {
-            while !self.eat(";") {
-                self.bump();
-                if self.pos >= self.toks.len() {
-                    return None;
-                }
+        if self.eat("precision") {
+            // `precision highp float;`: a precision word, a type, a `;`.
+            if !matches!(self.peek(), "highp" | "mediump" | "lowp") {
+                return None;
             }
+            self.bump();
+            if self.kind_at(0) != Some(Kind::Ident) {
+                return None;
+            }
+            self.bump();
+            self.expect(";")?;
             return Some(External::Other(self.span_from(lo)));
         }
         let qualifiers = self.qualifiers()?;

@@ -415,7 +415,15 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     let mut module = None;
     if let Some(outcome) = naga_outcome {
         match outcome {
-            Ok(m) => module = Some(m),
+            Ok(m) => {
+                // naga read past it (a construct the bridge blanked or
+                // rewrote): the semicolon is missing all the same, unless
+                // an extension we do not model brings syntax of its own.
+                if let (Some(semicolon), true) = (&typed.missing_semicolon, extensions.is_empty()) {
+                    diagnostics.push(semicolon.clone());
+                }
+                module = Some(m);
+            }
             Err(failure) => {
                 let in_validation = failure.in_validation;
                 let errors = if checker_failed && in_validation {
