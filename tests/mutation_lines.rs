@@ -679,6 +679,29 @@ fn shader_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
+/// The `.vert` and `.frag` files among `files`, in order, named by their
+/// path under `base` after `prefix`.
+fn push_shaders(out: &mut Vec<Source>, mut files: Vec<PathBuf>, base: &Path, prefix: &str) {
+    files.sort();
+    for path in files {
+        let stage = match path.extension().and_then(|e| e.to_str()) {
+            Some("vert") => Stage::Vertex,
+            Some("frag") => Stage::Fragment,
+            _ => continue,
+        };
+        let name = format!(
+            "{prefix}{}",
+            path.strip_prefix(base).unwrap_or(&path).display()
+        );
+        out.push(Source {
+            path,
+            name,
+            stage,
+            link: false,
+        });
+    }
+}
+
 fn sources() -> Vec<Source> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut out = Vec::new();
@@ -712,24 +735,7 @@ fn sources() -> Vec<Source> {
         let dir = PathBuf::from(dir);
         let mut files = Vec::new();
         shader_files(&dir, &mut files);
-        files.sort();
-        for path in files {
-            let stage = match path.extension().and_then(|e| e.to_str()) {
-                Some("vert") => Stage::Vertex,
-                Some("frag") => Stage::Fragment,
-                _ => continue,
-            };
-            let name = format!(
-                "extra/{}",
-                path.strip_prefix(&dir).unwrap_or(&path).display()
-            );
-            out.push(Source {
-                path,
-                name,
-                stage,
-                link: false,
-            });
-        }
+        push_shaders(&mut out, files, &dir, "extra/");
     }
     for folder in ["shaders", "tests/shaders/tutorial"] {
         let dir = root.join(folder);
@@ -750,25 +756,7 @@ fn sources() -> Vec<Source> {
         } else {
             shader_files(&dir, &mut files);
         }
-        files.sort();
-        for path in files {
-            let stage = match path.extension().and_then(|e| e.to_str()) {
-                Some("vert") => Stage::Vertex,
-                Some("frag") => Stage::Fragment,
-                _ => continue,
-            };
-            let name = path
-                .strip_prefix(root)
-                .unwrap_or(&path)
-                .display()
-                .to_string();
-            out.push(Source {
-                path,
-                name,
-                stage,
-                link: false,
-            });
-        }
+        push_shaders(&mut out, files, root, "");
     }
     out
 }
