@@ -304,7 +304,7 @@ impl Ctx<'_> {
 
         let mut materials = BTreeMap::new();
         for (name, m) in &raw.materials {
-            let built = self.material(name, m)?;
+            let built = self.material(name, m, &Material::DEFAULT)?;
             materials.insert(name.clone(), built);
         }
 
@@ -536,9 +536,13 @@ impl Ctx<'_> {
         Ok(Environment { source, intensity })
     }
 
-    fn material(&mut self, name: &str, m: &RawMaterial) -> Result<Material> {
-        let d = &Material::DEFAULT;
+    /// `[materials.NAME]`: the keys it gives over `d` (the defaults, or a
+    /// grid cell's material).
+    fn material(&mut self, name: &str, m: &RawMaterial, d: &Material) -> Result<Material> {
         let at = |key: &str| key_path!["materials", name, key];
+        let file = |this: &mut Self, key: &str, raw: &Option<Text>, base: &Option<PathBuf>| {
+            Ok::<_, PresetError>(this.optional_file(&at(key), raw)?.or_else(|| base.clone()))
+        };
         let out = Material {
             ambient: v3(m.ambient, d.ambient),
             diffuse: v3(m.diffuse, d.diffuse),
@@ -549,13 +553,13 @@ impl Ctx<'_> {
             roughness: num(m.roughness, d.roughness),
             ao: num(m.ao, d.ao),
             emissive: v3(m.emissive, d.emissive),
-            diffuse_map: self.optional_file(&at("diffuse_map"), &m.diffuse_map)?,
-            specular_map: self.optional_file(&at("specular_map"), &m.specular_map)?,
-            normal_map: self.optional_file(&at("normal_map"), &m.normal_map)?,
-            emissive_map: self.optional_file(&at("emissive_map"), &m.emissive_map)?,
-            metallic_map: self.optional_file(&at("metallic_map"), &m.metallic_map)?,
-            roughness_map: self.optional_file(&at("roughness_map"), &m.roughness_map)?,
-            ao_map: self.optional_file(&at("ao_map"), &m.ao_map)?,
+            diffuse_map: file(self, "diffuse_map", &m.diffuse_map, &d.diffuse_map)?,
+            specular_map: file(self, "specular_map", &m.specular_map, &d.specular_map)?,
+            normal_map: file(self, "normal_map", &m.normal_map, &d.normal_map)?,
+            emissive_map: file(self, "emissive_map", &m.emissive_map, &d.emissive_map)?,
+            metallic_map: file(self, "metallic_map", &m.metallic_map, &d.metallic_map)?,
+            roughness_map: file(self, "roughness_map", &m.roughness_map, &d.roughness_map)?,
+            ao_map: file(self, "ao_map", &m.ao_map, &d.ao_map)?,
         };
         for (key, c) in [
             ("ambient", out.ambient),
@@ -655,7 +659,7 @@ impl Ctx<'_> {
     }
 
     fn grid(
-        &self,
+        &mut self,
         g: &RawGrid,
         raw_materials: &BTreeMap<String, RawMaterial>,
         materials: &mut BTreeMap<String, Material>,
@@ -692,17 +696,16 @@ impl Ctx<'_> {
                     {
                         let (row, col) = (cell.row, cell.col);
                         let name = grid_name(row, col);
-                        if materials.contains_key(&name) {
-                            return Err(self.bad(
-                                &key_path!["materials", name.as_str()],
-                                format!("the name \"{name}\" is taken by the grid's spheres"),
-                            ));
-                        }
-                        let material = Material {
+                        let mut material = Material {
                             metallic: cell.metallic,
                             roughness: cell.roughness,
                             ..base.clone()
                         };
+                        // `[materials."grid[r][c]"]` changes one cell: its
+                        // keys over the base material and the chart's ramp.
+                        if let Some(raw) = raw_materials.get(&name) {
+                            material = self.material(&name, raw, &material)?;
+                        }
                         materials.insert(name.clone(), material);
                         let offset = cell.transform.translation;
                         objects.push(Object {

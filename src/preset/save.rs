@@ -1,12 +1,16 @@
-//! Writing uniform values back into a preset file's `[uniforms]` table,
-//! keeping everything else as the user wrote it.
+//! Writing values back into a preset file where they take effect: uniform
+//! values into its `[uniforms]` table, material values into their
+//! `[materials.NAME]` entries ([`PresetValues`]), keeping everything else as
+//! the user wrote it.
 //!
 //! The file is edited with `toml_edit`: comments, blank lines, key order,
 //! spacing and the other tables stay byte for byte. For a key that already
 //! exists, the new value keeps the old one's surrounding whitespace and
 //! trailing comment; an array of the same length keeps each element's
 //! spacing (a multi-line array stays multi-line). New keys go at the end of
-//! `[uniforms]`, which is created at the end of the file when missing.
+//! their table, which is created at the end of the file when missing (a grid
+//! sphere's own entry, `[materials."grid[2][3]"]`, the first time one of its
+//! values is saved).
 //!
 //! Numbers are written as TOML floats (`1.0`, not `1`), one value as a
 //! number and several as an array. The shortest decimal that reads back as
@@ -32,29 +36,59 @@ pub enum SaveError {
     },
     #[error("{}: not valid TOML: {message}", path.display())]
     Parse { path: PathBuf, message: String },
-    #[error("{}: `uniforms` is not a table", path.display())]
-    NotATable { path: PathBuf },
+    #[error("{}: `{key}` is not a table", path.display())]
+    NotATable { path: PathBuf, key: String },
     #[error("`{name}`: {value} cannot be saved (not a finite number)")]
     NotFinite { name: String, value: f32 },
     #[error("`{name}`: no value to save")]
     Empty { name: String },
 }
 
+/// What save to preset writes, each value where it takes effect.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PresetValues {
+    /// `[uniforms] name = value`.
+    pub uniforms: Vec<(String, Vec<f32>)>,
+    /// `[materials.MATERIAL] key = value`, as (material, key, value).
+    pub materials: Vec<(String, String, Vec<f32>)>,
+}
+
+impl PresetValues {
+    /// Only `[uniforms]` values.
+    pub fn uniforms(values: &[(String, Vec<f32>)]) -> PresetValues {
+        PresetValues {
+            uniforms: values.to_vec(),
+            materials: Vec::new(),
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.uniforms.is_empty() && self.materials.is_empty()
+    }
+}
+
 /// Sets each `(name, value)` in the `[uniforms]` table of the preset at
 /// `preset_path`, adding the keys (and the table) that are missing.
 pub fn save_uniforms(preset_path: &Path, values: &[(String, Vec<f32>)]) -> Result<(), SaveError> {
+    save_values(preset_path, &PresetValues::uniforms(values))
+}
+
+/// Writes `values` into the preset at `preset_path`, adding the keys and
+/// tables that are missing.
+pub fn save_values(preset_path: &Path, values: &PresetValues) -> Result<(), SaveError> {
     let io = |source| SaveError::Io {
         path: preset_path.to_path_buf(),
         source,
     };
     let text = std::fs::read_to_string(preset_path).map_err(io)?;
-    let updated = update_uniforms(&text, values).map_err(|e| match e {
+    let updated = update_values(&text, values).map_err(|e| match e {
         UpdateError::Parse(message) => SaveError::Parse {
             path: preset_path.to_path_buf(),
             message,
         },
-        UpdateError::NotATable => SaveError::NotATable {
+        UpdateError::NotATable(key) => SaveError::NotATable {
             path: preset_path.to_path_buf(),
+            key,
         },
         UpdateError::Value(e) => e,
     })?;
@@ -65,53 +99,85 @@ pub fn save_uniforms(preset_path: &Path, values: &[(String, Vec<f32>)]) -> Resul
     Ok(())
 }
 
-/// Why [`update_uniforms`] failed.
+/// Why [`update_values`] failed.
 #[derive(Debug)]
 pub enum UpdateError {
     Parse(String),
-    NotATable,
+    /// The dotted key that should be a table and is not (`uniforms`).
+    NotATable(String),
     Value(SaveError),
 }
 
 /// [`save_uniforms`] on text: returns the preset text with the values set.
 pub fn update_uniforms(text: &str, values: &[(String, Vec<f32>)]) -> Result<String, UpdateError> {
-    for (name, v) in values {
+    update_values(text, &PresetValues::uniforms(values))
+}
+
+/// [`save_values`] on text: returns the preset text with the values set.
+pub fn update_values(text: &str, values: &PresetValues) -> Result<String, UpdateError> {
+    let named = values
+        .uniforms
+        .iter()
+        .map(|(name, v)| (name.clone(), v))
+        .chain(
+            values
+                .materials
+                .iter()
+                .map(|(m, key, v)| (format!("materials.{m}.{key}"), v)),
+        );
+    for (name, v) in named {
         if v.is_empty() {
-            return Err(UpdateError::Value(SaveError::Empty { name: name.clone() }));
+            return Err(UpdateError::Value(SaveError::Empty { name }));
         }
         if let Some(&bad) = v.iter().find(|x| !x.is_finite()) {
-            return Err(UpdateError::Value(SaveError::NotFinite {
-                name: name.clone(),
-                value: bad,
-            }));
+            return Err(UpdateError::Value(SaveError::NotFinite { name, value: bad }));
         }
     }
     let mut doc: DocumentMut = text
         .parse()
         .map_err(|e: toml_edit::TomlError| UpdateError::Parse(e.to_string()))?;
-    if values.is_empty() {
-        return Ok(doc.to_string());
-    }
-    if !doc.contains_key("uniforms") {
-        doc.insert("uniforms", Item::Table(Table::new()));
-    }
-    let table = doc
-        .get_mut("uniforms")
-        .and_then(Item::as_table_like_mut)
-        .ok_or(UpdateError::NotATable)?;
-    for (name, v) in values {
-        match table.get_mut(name) {
-            Some(item) if item.is_value() => {
-                let old = item.as_value().expect("checked to be a value");
-                let new = replace(old, v);
-                *item = Item::Value(new);
-            }
-            _ => {
-                table.insert(name, Item::Value(fresh(v)));
-            }
+    if !values.uniforms.is_empty() {
+        let table = table_at(doc.as_table_mut(), "uniforms", "uniforms")?;
+        for (name, v) in &values.uniforms {
+            set_value(table, name, v);
         }
     }
+    for (material, key, v) in &values.materials {
+        let materials = table_at(doc.as_table_mut(), "materials", "materials")?;
+        let table = table_at(materials, material, &format!("materials.{material}"))?;
+        set_value(table, key, v);
+    }
     Ok(doc.to_string())
+}
+
+/// The table under `key` of `parent`, made (as a `[header]` table) when
+/// missing; `path` names it in the error.
+fn table_at<'a>(
+    parent: &'a mut dyn toml_edit::TableLike,
+    key: &str,
+    path: &str,
+) -> Result<&'a mut dyn toml_edit::TableLike, UpdateError> {
+    if !parent.contains_key(key) {
+        parent.insert(key, Item::Table(Table::new()));
+    }
+    parent
+        .get_mut(key)
+        .and_then(Item::as_table_like_mut)
+        .ok_or_else(|| UpdateError::NotATable(path.to_string()))
+}
+
+/// `key = v` in `table`, keeping an existing value's decor.
+fn set_value(table: &mut dyn toml_edit::TableLike, key: &str, v: &[f32]) {
+    match table.get_mut(key) {
+        Some(item) if item.is_value() => {
+            let old = item.as_value().expect("checked to be a value");
+            let new = replace(old, v);
+            *item = Item::Value(new);
+        }
+        _ => {
+            table.insert(key, Item::Value(fresh(v)));
+        }
+    }
 }
 
 /// The shortest decimal that reads back as `v`, as an f64 for toml_edit.
@@ -259,7 +325,7 @@ distance = 4\n";
     fn bad_input_is_refused() {
         assert!(matches!(
             update_uniforms("uniforms = 3\n", &vals(&[("k", &[1.0])])),
-            Err(UpdateError::NotATable)
+            Err(UpdateError::NotATable(_))
         ));
         assert!(matches!(
             update_uniforms("a = = 1\n", &vals(&[("k", &[1.0])])),
@@ -299,6 +365,56 @@ distance = 4\n";
             UniformValue::Vector(vec![0.9, 0.1, 0.05])
         );
         assert_eq!(p.uniforms["envIntensity"], UniformValue::Float(1.0));
+    }
+
+    #[test]
+    fn material_values_go_to_their_entries() {
+        let text = include_str!("../../presets/pbr.toml");
+        let values = PresetValues {
+            uniforms: vals(&[("ambientLevel", &[0.05])]),
+            materials: vec![
+                ("base".into(), "albedo".into(), vec![0.2, 0.3, 0.4]),
+                ("grid[2][3]".into(), "metallic".into(), vec![0.25]),
+            ],
+        };
+        let out = update_values(text, &values).unwrap();
+        assert!(
+            out.contains("albedo = [0.2, 0.3, 0.4]   # linear RGB\n"),
+            "{out}"
+        );
+        // The new entry sits with the other materials.
+        assert!(
+            out.contains("ao = 1\n\n[materials.\"grid[2][3]\"]\nmetallic = 0.25\n\n[grid]"),
+            "{out}"
+        );
+        assert!(out.contains("ambientLevel = 0.05\n"));
+        // Nothing material-fed lands in [uniforms].
+        let p = crate::preset::Preset::parse_unchecked(&out, "pbr.toml", "/w/presets").unwrap();
+        assert!(!p.uniforms.contains_key("metallic"));
+        assert!(p.materials.contains_key("base"));
+        let cell = &p.materials["grid[2][3]"];
+        assert_eq!((cell.metallic, cell.roughness), (0.25, 2.0 / 6.0));
+        assert_eq!(cell.albedo, glam::Vec3::new(0.2, 0.3, 0.4));
+        // Inline tables take inline entries.
+        let out = update_values(
+            "materials = { a = { ao = 1 } }\n",
+            &PresetValues {
+                materials: vec![("b".into(), "ao".into(), vec![0.5])],
+                ..PresetValues::default()
+            },
+        )
+        .unwrap();
+        assert_eq!(out, "materials = { a = { ao = 1 } , b = { ao = 0.5 } }\n");
+        assert!(matches!(
+            update_values(
+                "materials = 3\n",
+                &PresetValues {
+                    materials: vec![("b".into(), "ao".into(), vec![0.5])],
+                    ..PresetValues::default()
+                }
+            ),
+            Err(UpdateError::NotATable(key)) if key == "materials"
+        ));
     }
 
     #[test]

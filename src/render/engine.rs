@@ -511,66 +511,57 @@ impl Renderer {
         self.loaded.scene.update_world_transforms();
     }
 
-    /// Sets one material parameter by its scene name (`diffuse`,
+    /// Sets one material parameter by its preset key (`diffuse`,
     /// `roughness`, …), on the CPU scene and in the values the passes send.
-    pub fn set_material_param(&mut self, material: usize, name: &str, value: &[f32]) {
-        let Some(m) = self.loaded.scene.materials.get_mut(material) else {
+    /// `material` may be the default material nodes without one draw with
+    /// (see [`Renderer::material_of_node`]).
+    pub fn set_material_param(&mut self, material: usize, key: &str, value: &[f32]) {
+        let Some(uniform) = material_uniform(key) else {
             return;
         };
         if value.is_empty() {
             return;
         }
-        let v3 = |v: &[f32]| {
-            Vec3::new(
-                v[0],
-                v.get(1).copied().unwrap_or(v[0]),
-                v.get(2).copied().unwrap_or(v[0]),
-            )
-        };
-        let uniform = match name {
-            "ambient" => {
-                m.ambient = v3(value);
-                "ambientColor"
+        if let Some(m) = self.loaded.scene.materials.get_mut(material) {
+            let v3 = || {
+                Vec3::new(
+                    value[0],
+                    value.get(1).copied().unwrap_or(value[0]),
+                    value.get(2).copied().unwrap_or(value[0]),
+                )
+            };
+            match key {
+                "ambient" => m.ambient = v3(),
+                "diffuse" => m.diffuse = v3(),
+                "specular" => m.specular = v3(),
+                "shininess" => m.shininess = value[0],
+                "albedo" => m.albedo = v3(),
+                "metallic" => m.metallic = value[0],
+                "roughness" => m.roughness = value[0],
+                "ao" => m.ao = value[0],
+                _ => m.emissive = v3(),
             }
-            "diffuse" => {
-                m.diffuse = v3(value);
-                "diffuseColor"
-            }
-            "specular" => {
-                m.specular = v3(value);
-                "specularColor"
-            }
-            "shininess" => {
-                m.shininess = value[0];
-                "shininess"
-            }
-            "albedo" => {
-                m.albedo = v3(value);
-                "albedo"
-            }
-            "metallic" => {
-                m.metallic = value[0];
-                "metallic"
-            }
-            "roughness" => {
-                m.roughness = value[0];
-                "roughness"
-            }
-            "ao" => {
-                m.ao = value[0];
-                "ao"
-            }
-            "emissive" => {
-                m.emissive = v3(value);
-                "emissive"
-            }
-            _ => return,
-        };
+        }
         if let Some(gm) = self.gpu.materials.get_mut(material)
             && let Some(slot) = gm.values.iter_mut().find(|(n, _)| *n == uniform)
         {
             slot.1 = value.to_vec();
         }
+    }
+
+    /// The material `node` draws with (its own, else the default one, whose
+    /// index is one past the scene's materials); `None` for a node that
+    /// draws nothing.
+    pub fn material_of_node(&self, node: usize) -> Option<usize> {
+        let n = self.loaded.scene.nodes.get(node)?;
+        n.geometry?;
+        Some(n.material.unwrap_or(self.loaded.scene.materials.len()))
+    }
+
+    /// The value a material sends for a material-fed uniform (`albedo`,
+    /// `diffuseColor`, …), as the draws send it.
+    pub fn material_value(&self, material: usize, uniform: &str) -> Option<&[f32]> {
+        self.gpu.materials.get(material)?.value(uniform)
     }
 
     /// Puts a decoded image in a material's texture slot (uploaded here, on
@@ -907,6 +898,31 @@ pub const MATERIAL_UNIFORMS: &[&str] = &[
     "ao",
     "emissive",
 ];
+
+/// The preset key (`[materials.NAME]`) of a material-fed uniform:
+/// `diffuseColor` is `diffuse`, `metallic` is `metallic`.
+pub fn material_key(uniform: &str) -> Option<&'static str> {
+    Some(match uniform {
+        "ambientColor" => "ambient",
+        "diffuseColor" => "diffuse",
+        "specularColor" => "specular",
+        "shininess" => "shininess",
+        "albedo" => "albedo",
+        "metallic" => "metallic",
+        "roughness" => "roughness",
+        "ao" => "ao",
+        "emissive" => "emissive",
+        _ => return None,
+    })
+}
+
+/// The uniform a material's preset key feeds; the inverse of [`material_key`].
+pub fn material_uniform(key: &str) -> Option<&'static str> {
+    MATERIAL_UNIFORMS
+        .iter()
+        .copied()
+        .find(|u| material_key(u) == Some(key))
+}
 
 struct FrameValues {
     view_proj: Mat4,
