@@ -16,7 +16,9 @@ use shadelab::app::{Workbench, WorkbenchOptions};
 use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
-use shadelab::ui::{ErrorEntry, Health, ProblemKind, UiAction, WorkbenchModel};
+use shadelab::ui::{
+    ErrorEntry, Health, ProblemKind, UiAction, UniformValues, ValueSource, WorkbenchModel,
+};
 
 const SIZE: u32 = 64;
 /// How long to wait for a reload or a load on a loaded machine.
@@ -37,6 +39,17 @@ fn workspace() -> tempfile::TempDir {
     fs::copy(
         root().join("presets/flat.toml"),
         dir.path().join("presets/flat.toml"),
+    )
+    .unwrap();
+    dir
+}
+
+/// [`workspace`] with the shipped PBR sphere grid as well.
+fn pbr_workspace() -> tempfile::TempDir {
+    let dir = workspace();
+    fs::copy(
+        root().join("presets/pbr.toml"),
+        dir.path().join("presets/pbr.toml"),
     )
     .unwrap();
     dir
@@ -120,6 +133,39 @@ impl Bench {
 
     fn model(&self) -> WorkbenchModel {
         self.workbench.model()
+    }
+
+    /// A scene node by name.
+    fn node(&self, name: &str) -> usize {
+        self.model()
+            .scene
+            .nodes
+            .iter()
+            .position(|n| n.name == name)
+            .unwrap_or_else(|| panic!("no node {name}"))
+    }
+
+    /// The uniform panel of the pass that declares `uniform`.
+    fn panel_of(&self, uniform: &str) -> UniformValues {
+        self.model()
+            .uniforms
+            .into_iter()
+            .find(|p| p.specs.iter().any(|s| s.name == uniform))
+            .unwrap_or_else(|| panic!("no pass declares {uniform}"))
+            .values
+    }
+
+    /// A frame's pixel at the centre of a node, projected with the camera.
+    fn pixel_of(&mut self, node: usize) -> [u8; 4] {
+        self.frame();
+        let renderer = self.workbench.renderer();
+        let centre = renderer.scene().nodes[node].world.w_axis;
+        let clip = renderer.camera.view_projection(1.0) * centre;
+        let to_pixel = |ndc: f32| ((ndc * 0.5 + 0.5) * SIZE as f32) as usize;
+        let (x, y) = (to_pixel(clip.x / clip.w), to_pixel(clip.y / clip.w));
+        let rgba = self.target.read_rgba8();
+        let i = (y * SIZE as usize + x) * 4;
+        rgba[i..i + 4].try_into().unwrap()
     }
 
     fn rows(&self, kind: ProblemKind) -> Vec<ErrorEntry> {
@@ -446,11 +492,15 @@ fn save_to_preset_writes_on_a_loader_thread_and_a_failure_is_a_row() {
     bench.workbench.apply(UiAction::SaveToPreset);
     bench.settle();
     assert!(bench.rows(ProblemKind::Save).is_empty());
+    // albedo is material-fed: an override for all objects is in effect in
+    // every object's material, so it is saved into the material's entry
+    // (a [uniforms] value would be beaten by the material).
     let saved = fs::read_to_string(&preset).unwrap();
     assert!(
-        saved.contains("[uniforms]") && saved.contains("albedo"),
+        saved.contains("[materials.clay]\nalbedo = [0.8, 0.05, 0.05]\n"),
         "{saved}"
     );
+    assert!(!saved.contains("[uniforms]"), "{saved}");
     // The shipped comments survive.
     assert!(saved.contains("# degrees about +Y"), "{saved}");
 
@@ -505,4 +555,199 @@ fn a_texture_that_does_not_decode_is_a_row_about_its_file() {
         file: None,
     });
     assert!(bench.rows(ProblemKind::Texture).is_empty());
+}
+
+#[test]
+fn the_uniform_panel_shows_the_selected_spheres_material_and_its_source() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    let spec_default = |b: &Bench, name: &str| {
+        b.model()
+            .uniforms
+            .into_iter()
+            .flat_map(|p| p.specs)
+            .find(|s| s.name == name)
+            .and_then(|s| s.default)
+    };
+    // What the shader's annotations say, which the grid never shows.
+    assert_eq!(spec_default(&bench, "metallic"), Some(vec![0.0]));
+    assert_eq!(spec_default(&bench, "roughness"), Some(vec![0.5]));
+
+    // All objects: 49 materials with different metallic values, so no single
+    // value; the albedo all of them share; the preset's and the engine's own.
+    let all = bench.panel_of("metallic");
+    assert_eq!(all.scope, None);
+    assert_eq!(all.sources["metallic"], ValueSource::Materials);
+    assert!(!all.current.contains_key("metallic"), "{:?}", all.current);
+    assert_eq!(all.sources["albedo"], ValueSource::Materials);
+    assert_eq!(all.current["albedo"], vec![0.9, 0.1, 0.05]);
+    assert_eq!(all.sources["ambientLevel"], ValueSource::Preset);
+    assert_eq!(all.current["ambientLevel"], vec![0.03]);
+    assert_eq!(all.sources["lightIntensity"], ValueSource::Engine);
+
+    // A sphere in row 2, column 5: its own material's values.
+    let node = bench.node("grid[2][5]");
+    bench.workbench.apply(UiAction::SelectNode(Some(node)));
+    assert_eq!(bench.model().scene.selected, Some(node));
+    let one = bench.panel_of("metallic");
+    let material = ValueSource::Material("grid[2][5]".into());
+    assert_eq!(one.sources["metallic"], material);
+    assert_eq!(one.current["metallic"], vec![5.0 / 6.0]);
+    assert_eq!(one.sources["roughness"], material);
+    assert_eq!(one.current["roughness"], vec![2.0 / 6.0]);
+    assert_eq!(one.current["albedo"], vec![0.9, 0.1, 0.05]);
+    assert_eq!(one.sources["ambientLevel"], ValueSource::Preset);
+    assert!(one.overridden.is_empty());
+    let scope = one.scope.expect("a scope");
+    assert!(scope.contains("grid[2][5]"), "{scope}");
+
+    // An override for all objects beats every material, and says so.
+    bench.workbench.apply(UiAction::SelectNode(None));
+    bench.workbench.apply(UiAction::SetUniform {
+        name: "roughness".into(),
+        value: vec![0.9],
+    });
+    bench.workbench.apply(UiAction::SelectNode(Some(node)));
+    let overridden = bench.panel_of("roughness");
+    assert_eq!(overridden.sources["roughness"], ValueSource::Override);
+    assert_eq!(overridden.current["roughness"], vec![0.9]);
+    assert_eq!(overridden.sources["metallic"], material);
+}
+
+#[test]
+fn editing_a_selected_spheres_material_changes_it_and_not_its_neighbour() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    let (edited, neighbour) = (bench.node("grid[3][3]"), bench.node("grid[3][4]"));
+    let (before, beside) = (bench.pixel_of(edited), bench.pixel_of(neighbour));
+    assert!(reddish(before), "{before:?}");
+
+    bench.workbench.apply(UiAction::SelectNode(Some(edited)));
+    let blue = vec![0.02, 0.1, 0.9];
+    bench.workbench.apply(UiAction::SetUniform {
+        name: "albedo".into(),
+        value: blue.clone(),
+    });
+    let after = bench.pixel_of(edited);
+    assert!(after[2] > after[0] && after[2] > 2 * before[2], "{after:?}");
+    assert_eq!(bench.pixel_of(neighbour), beside);
+    let panel = bench.panel_of("albedo");
+    assert_eq!(panel.current["albedo"], blue);
+    assert_eq!(
+        panel.sources["albedo"],
+        ValueSource::Material("grid[3][3]".into())
+    );
+    assert!(panel.overridden.contains("albedo"), "reset is offered");
+    // The material tab shows the same material changed.
+    let model = bench.model();
+    let m = model.scene.nodes[edited].material.unwrap();
+    let param = model.scene.materials[m]
+        .params
+        .iter()
+        .find(|p| p.name == "albedo")
+        .unwrap();
+    assert_eq!(param.value, blue);
+    // No override was made: all objects still show their materials.
+    bench.workbench.apply(UiAction::SelectNode(None));
+    assert!(bench.workbench.renderer().overrides().is_empty());
+    assert_eq!(
+        bench.panel_of("albedo").sources["albedo"],
+        ValueSource::Materials
+    );
+    assert!(!bench.panel_of("albedo").current.contains_key("albedo"));
+
+    // Reset goes back to the preset's material.
+    bench.workbench.apply(UiAction::SelectNode(Some(edited)));
+    bench.workbench.apply(UiAction::ResetUniform {
+        name: "albedo".into(),
+    });
+    assert_eq!(bench.pixel_of(edited), before);
+    assert!(bench.panel_of("albedo").overridden.is_empty());
+}
+
+#[test]
+fn a_tweak_saved_to_the_preset_reloads_to_the_same_pixels() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let preset = dir.path().join("presets/pbr.toml");
+    let shown: Vec<(String, [u8; 4])>;
+    {
+        let mut bench = Bench::open(&preset, |_| {});
+        let names = ["grid[1][1]", "grid[5][5]"];
+        let original: Vec<[u8; 4]> = names
+            .iter()
+            .map(|n| {
+                let node = bench.node(n);
+                bench.pixel_of(node)
+            })
+            .collect();
+        // A green metal sphere, and more ambient light for all.
+        bench
+            .workbench
+            .apply(UiAction::SelectNode(Some(bench.node("grid[1][1]"))));
+        for (name, value) in [("metallic", vec![1.0]), ("albedo", vec![0.1, 0.6, 0.2])] {
+            bench.workbench.apply(UiAction::SetUniform {
+                name: name.into(),
+                value,
+            });
+        }
+        bench.workbench.apply(UiAction::SelectNode(None));
+        bench.workbench.apply(UiAction::SetUniform {
+            name: "ambientLevel".into(),
+            value: vec![0.25],
+        });
+        shown = names
+            .iter()
+            .map(|n| {
+                let node = bench.node(n);
+                (n.to_string(), bench.pixel_of(node))
+            })
+            .collect();
+        for ((_, now), was) in shown.iter().zip(&original) {
+            assert_ne!(now, was, "the tweak shows");
+        }
+        bench.workbench.apply(UiAction::SaveToPreset);
+        bench.settle();
+        assert!(
+            bench.rows(ProblemKind::Save).is_empty(),
+            "{:#?}",
+            bench.model().problems
+        );
+    }
+
+    // Each value where it takes effect, the comments kept.
+    let saved = fs::read_to_string(&preset).unwrap();
+    assert!(
+        saved.contains("albedo = [0.9, 0.1, 0.05]   # linear RGB"),
+        "{saved}"
+    );
+    assert!(
+        saved.contains("[materials.\"grid[1][1]\"]\nalbedo = [0.1, 0.6, 0.2]\nmetallic = 1.0\n"),
+        "{saved}"
+    );
+    let uniforms = &saved[saved.find("[uniforms]").unwrap()..];
+    assert!(uniforms.contains("ambientLevel = 0.25"), "{saved}");
+    assert!(!uniforms.contains("metallic") && !uniforms.contains("albedo"));
+
+    // A fresh workbench on the saved file (a restart): the same pixels, and
+    // the panel says they come from the preset now.
+    let mut bench = Bench::open(&preset, |_| {});
+    for (name, pixel) in &shown {
+        let node = bench.node(name);
+        assert_eq!(bench.pixel_of(node), *pixel, "{name}");
+    }
+    bench
+        .workbench
+        .apply(UiAction::SelectNode(Some(bench.node("grid[1][1]"))));
+    let panel = bench.panel_of("metallic");
+    assert_eq!(panel.current["metallic"], vec![1.0]);
+    assert_eq!(
+        panel.sources["metallic"],
+        ValueSource::Material("grid[1][1]".into())
+    );
+    assert_eq!(panel.current["ambientLevel"], vec![0.25]);
+    assert_eq!(panel.sources["ambientLevel"], ValueSource::Preset);
+    assert!(bench.workbench.renderer().overrides().is_empty());
 }

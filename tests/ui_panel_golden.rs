@@ -36,7 +36,7 @@ use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::render::Renderer;
 use shadelab::render::semantic::Semantic;
-use shadelab::ui::model::{ErrorEntry, ErrorPanelModel, UniformValues};
+use shadelab::ui::model::{ErrorEntry, ErrorPanelModel, UniformValues, ValueSource};
 use shadelab::ui::{UiAction, control_specs, error_panel, uniform_panel};
 
 const WIDTH: u32 = 480;
@@ -78,13 +78,32 @@ fn values(specs: &[shadelab::ui::ControlSpec]) -> UniformValues {
         ("lightColor", vec![1.0, 0.97, 0.9]),
         ("lightIntensity", vec![3.0]),
         ("roughness", vec![0.35]),
+        ("metallic", vec![0.333]),
         ("albedo", vec![0.9, 0.1, 0.05]),
         ("ambientLevel", vec![0.03]),
     ] {
         current.insert(name.to_string(), v);
     }
+    // A grid sphere is selected: its material feeds albedo and roughness
+    // (the user edited both), the preset feeds ambientLevel.
+    let sources = specs
+        .iter()
+        .filter(|s| !s.semantic && s.components() > 0)
+        .map(|s| {
+            let source = match s.name.as_str() {
+                "albedo" | "roughness" | "metallic" | "ao" => {
+                    ValueSource::Material("grid[3][2]".into())
+                }
+                "ambientLevel" => ValueSource::Preset,
+                _ => ValueSource::Default,
+            };
+            (s.name.clone(), source)
+        })
+        .collect();
     UniformValues {
         current,
+        sources,
+        scope: Some("grid[3][2] · material grid[3][2]".into()),
         overridden: BTreeSet::from(["roughness".to_string(), "albedo".to_string()]),
         textures: BTreeMap::from([("aoMap".to_string(), PathBuf::from("textures/ao.png"))]),
         image_files: vec!["textures/ao.png".into(), "textures/checker.png".into()],

@@ -30,6 +30,7 @@ use super::jobs::{JobKey, JobPanicked, Jobs, Wake};
 use super::problems::{Problem, Problems};
 
 mod model;
+mod scope;
 
 /// What the workbench opens, and how.
 #[derive(Debug, Clone)]
@@ -77,10 +78,12 @@ enum JobDone {
         path: PathBuf,
         written: Result<(), ImageFileError>,
     },
-    /// Save to preset: the preset file, rewritten with the user's values.
+    /// Save to preset: the preset file, rewritten with the user's values;
+    /// `skipped`: what had no place in it.
     Saved {
         path: PathBuf,
         saved: Result<(), crate::preset::save::SaveError>,
+        skipped: Vec<String>,
     },
     /// The editor command ran (`Ok`), or why it failed or did not start.
     Editor(Result<(), String>),
@@ -99,6 +102,12 @@ pub struct Workbench {
     preset: Preset,
     /// The user's tweaks, per preset, by name and type.
     store: UniformStore,
+    /// The node the uniform panel speaks for; `None`: all objects.
+    selected: Option<usize>,
+    /// The user's edits of the current preset's materials.
+    material_edits: scope::MaterialEdits,
+    /// The scene's materials as loaded: what a reset goes back to.
+    pristine_materials: Vec<crate::scene::Material>,
     specs: Vec<Vec<ui::ControlSpec>>,
     split: SplitView,
     files: FolderFiles,
@@ -141,6 +150,7 @@ impl Workbench {
             }
         };
         mark_refused(&mut reload, &mut problems, refused);
+        let pristine_materials = renderer.scene().materials.clone();
         let mut workbench = Workbench {
             reload,
             side: Vec::new(),
@@ -148,6 +158,9 @@ impl Workbench {
             renderer,
             gl: gl.clone(),
             store: UniformStore::new(preset_key(&options.preset)),
+            selected: None,
+            material_edits: scope::MaterialEdits::new(),
+            pristine_materials,
             // Before the first frame: the lists come with later loads.
             files: FolderFiles::beside(&options.preset),
             preset: options.preset,
@@ -177,6 +190,9 @@ impl Workbench {
     /// clipboard) and does nothing here.
     pub fn apply(&mut self, action: UiAction) {
         match action {
+            UiAction::SetUniform { name, value } if self.edits_materials(&name) => {
+                self.set_scope_materials(&name, &value)
+            }
             UiAction::SetUniform { name, value } => match self.glsl_type_of(&name) {
                 Some(t) => {
                     self.store.set(&name, &t, value);
@@ -184,6 +200,9 @@ impl Workbench {
                 }
                 None => self.renderer.set_override(&name, Some(value)),
             },
+            UiAction::ResetUniform { name } if self.edits_materials(&name) => {
+                self.reset_scope_materials(&name)
+            }
             UiAction::ResetUniform { name } => match self.glsl_type_of(&name) {
                 Some(t) => {
                     self.store.reset(&name, &t);
@@ -233,24 +252,22 @@ impl Workbench {
                 }
             }
             UiAction::OpenModel(path) => self.open_model(path),
+            UiAction::SelectNode(node) => self.select_node(node),
             UiAction::SetNodeTransform {
                 node,
+                position,
                 rotation_deg,
                 scale,
             } => {
                 for r in self.renderers_mut() {
-                    r.set_node_transform(node, rotation_deg.into(), scale.into());
+                    r.set_node_transform(node, position.into(), rotation_deg.into(), scale.into());
                 }
             }
             UiAction::SetMaterialParam {
                 material,
                 name,
                 value,
-            } => {
-                for r in self.renderers_mut() {
-                    r.set_material_param(material, name, &value);
-                }
-            }
+            } => self.set_material(material, name, value),
             UiAction::Screenshot => self.take_screenshot(),
         }
     }
@@ -470,8 +487,15 @@ impl Workbench {
                         .problems
                         .report(Problem::new(ProblemKind::Screenshot, e)),
                 },
-                Ok(JobDone::Saved { path, saved }) => match saved {
-                    Ok(()) => self.problems.solved(ProblemKind::Save, ""),
+                Ok(JobDone::Saved {
+                    path,
+                    saved,
+                    skipped,
+                }) => match saved {
+                    Ok(()) if skipped.is_empty() => self.problems.solved(ProblemKind::Save, ""),
+                    Ok(()) => self
+                        .problems
+                        .report(Problem::new(ProblemKind::Save, skipped.join("\n")).in_file(&path)),
                     Err(e) => self
                         .problems
                         .report(Problem::new(ProblemKind::Save, e).in_file(&path)),
@@ -516,10 +540,15 @@ impl Workbench {
         };
         renderer.set_profiling(self.profiling);
         // The same preset reloaded (a model changed) keeps the view.
-        if preset.source == self.preset.source {
+        let same_preset = preset.source == self.preset.source;
+        if same_preset {
             renderer.camera = self.renderer.camera;
             renderer.light = self.renderer.light;
         }
+        let selected_name = self
+            .selected
+            .and_then(|n| self.renderer.scene().nodes.get(n))
+            .map(|n| n.name.clone());
         self.jobs
             .supersede_where(|k| matches!(k, JobKey::Texture { .. } | JobKey::Sources));
         self.reload = None;
@@ -542,6 +571,7 @@ impl Workbench {
         self.files = files;
         self.sources.clear();
         self.apply_store();
+        self.carry_scope(same_preset, selected_name);
         self.set_split(self.split);
         self.problems.solved(ProblemKind::Preset, "");
         self.problems.solved(ProblemKind::Model, "");
@@ -667,14 +697,14 @@ impl Workbench {
         let Some(path) = self.preset.source.clone() else {
             return;
         };
-        let values: Vec<(String, Vec<f32>)> = self
-            .specs
-            .iter()
-            .flat_map(|specs| ui::values_to_save(specs, self.renderer.overrides()))
-            .collect();
+        let (values, skipped) = self.preset_values();
         self.spawn(None, move || {
-            let saved = crate::preset::save::save_uniforms(&path, &values);
-            JobDone::Saved { path, saved }
+            let saved = crate::preset::save::save_values(&path, &values);
+            JobDone::Saved {
+                path,
+                saved,
+                skipped,
+            }
         });
     }
 
@@ -761,6 +791,7 @@ impl Workbench {
                             .report(Problem::new(ProblemKind::SplitView, e));
                     }
                     self.store.apply(&mut r);
+                    scope::apply_material_edits(&self.material_edits, &mut r);
                     self.side.push(r);
                 }
                 Err(e) => self

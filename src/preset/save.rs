@@ -130,7 +130,10 @@ pub fn update_values(text: &str, values: &PresetValues) -> Result<String, Update
             return Err(UpdateError::Value(SaveError::Empty { name }));
         }
         if let Some(&bad) = v.iter().find(|x| !x.is_finite()) {
-            return Err(UpdateError::Value(SaveError::NotFinite { name, value: bad }));
+            return Err(UpdateError::Value(SaveError::NotFinite {
+                name,
+                value: bad,
+            }));
         }
     }
     let mut doc: DocumentMut = text

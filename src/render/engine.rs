@@ -500,12 +500,19 @@ impl Renderer {
         &self.preset_uniforms
     }
 
-    /// Sets a node's rotation (Euler XYZ, degrees) and scale; world
-    /// transforms follow in the one parent-first pass.
-    pub fn set_node_transform(&mut self, node: usize, rotation_deg: Vec3, scale: Vec3) {
+    /// Sets a node's position, rotation (Euler XYZ, degrees) and scale;
+    /// world transforms follow in the one parent-first pass.
+    pub fn set_node_transform(
+        &mut self,
+        node: usize,
+        position: Vec3,
+        rotation_deg: Vec3,
+        scale: Vec3,
+    ) {
         let Some(n) = self.loaded.scene.nodes.get_mut(node) else {
             return;
         };
+        n.local.translation = position;
         n.local.rotation_euler_deg = rotation_deg;
         n.local.scale = scale;
         self.loaded.scene.update_world_transforms();

@@ -24,7 +24,7 @@ pub use model::{
     ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel, MaterialParam,
     NodeModel, PassTiming, PassUniforms, PassVerdict, ProblemKind, ReloadTiming,
     SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues,
-    WorkbenchModel,
+    ValueSource, WorkbenchModel,
 };
 pub use panels::{
     error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel, workbench,
@@ -33,15 +33,18 @@ pub use panels::{
 /// What the user asked for. The workbench applies it; nothing in `ui` does.
 #[derive(Debug, Clone, PartialEq)]
 pub enum UiAction {
-    /// A new value for a user uniform (all components; colours linear).
+    /// A new value for a user uniform (all components; colours linear): an
+    /// override for all objects, or, for a material-fed uniform with an
+    /// object selected, that object's material.
     SetUniform { name: String, value: Vec<f32> },
-    /// Drop the user's value: the uniform goes back to the preset's
-    /// `[uniforms]` value, else the shader's default (`set_override(name, None)`).
+    /// Drop the user's value in the panel's scope: the override, or the
+    /// selected material's edit (back to the preset's value).
     ResetUniform { name: String },
     /// Bind another image file to a sampler (`None`: back to the default).
     SetTexture { name: String, file: Option<PathBuf> },
-    /// Write the current user values to the preset's `[uniforms]`
-    /// (see [`values_to_save`] and [`crate::preset::save::save_uniforms`]).
+    /// Write the user's values into the preset where they take effect:
+    /// `[uniforms]`, or the materials' entries
+    /// (see [`crate::preset::save::save_values`]).
     SaveToPreset,
     /// Put `file:line:col` on the clipboard (the window's clipboard).
     CopyLocation(String),
@@ -59,9 +62,14 @@ pub enum UiAction {
     SetLight(LightModel),
     /// Put the camera back where the preset has it.
     ResetCamera,
-    /// New rotation (Euler XYZ, degrees) and scale for a scene node.
+    /// Choose the object the uniform panel speaks for (its material takes
+    /// edits of material-fed uniforms); `None`: all objects (edits are
+    /// overrides).
+    SelectNode(Option<usize>),
+    /// New position, rotation (Euler XYZ, degrees) and scale for a scene node.
     SetNodeTransform {
         node: usize,
+        position: [f32; 3],
         rotation_deg: [f32; 3],
         scale: [f32; 3],
     },

@@ -13,16 +13,60 @@ use crate::preset::direction_from_angles;
 use crate::render::program::PassProgram;
 use crate::scene::{SceneStorage, TextureSlot};
 
+/// Where the value a control shows comes from, strongest first as the
+/// engine resolves it (docs/UNIFORMS.md): the panel's small source label.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ValueSource {
+    /// A value for every object (the user's, in "all objects" mode, or
+    /// `--set`): it beats materials and the preset.
+    Override,
+    /// The material of the selected object, by name (all objects sharing
+    /// it take an edit).
+    Material(String),
+    /// The materials of several objects (all objects, or a group node);
+    /// with no value shown when they differ.
+    Materials,
+    /// The preset's `[uniforms]` (with the sections folded into it).
+    Preset,
+    /// The shader's `@default(...)`, else its GLSL initialiser.
+    Default,
+    /// Fed by the engine every frame.
+    Engine,
+    /// Nothing sets it: GL's zero.
+    Unset,
+}
+
+impl ValueSource {
+    /// The label next to the control.
+    pub fn label(&self) -> String {
+        match self {
+            ValueSource::Override => "override".into(),
+            ValueSource::Material(_) => "material".into(),
+            ValueSource::Materials => "materials".into(),
+            ValueSource::Preset => "preset".into(),
+            ValueSource::Default => "@default".into(),
+            ValueSource::Engine => "engine".into(),
+            ValueSource::Unset => "unset".into(),
+        }
+    }
+}
+
 /// What the uniform panel shows besides the specs.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct UniformValues {
-    /// The value each uniform has now (what the engine sends: the user's
-    /// value, else the preset's, else the shader's default; semantic values
-    /// as the engine last fed them). Colours linear. A uniform missing here
-    /// shows its spec's default, else zeros.
+    /// The value each uniform has now for the objects in scope (what the
+    /// engine sends: see [`UniformValues::resolve`]; semantic values as the
+    /// engine last fed them). Colours linear. A uniform missing here has no
+    /// single value (materials that differ) or none at all.
     pub current: BTreeMap<String, Vec<f32>>,
-    /// Uniforms the user changed (their reset button is enabled).
+    /// Where each value of `current` comes from, for every spec with a value
+    /// (and for material-fed ones that differ between objects).
+    pub sources: BTreeMap<String, ValueSource>,
+    /// Uniforms the user changed in this scope (their reset button is enabled).
     pub overridden: BTreeSet<String>,
+    /// What the panel edits: the selected object (and its material), or
+    /// `None` for all objects (edits are overrides).
+    pub scope: Option<String>,
     /// The image bound to each sampler, by uniform name, when it is a file.
     pub textures: BTreeMap<String, PathBuf>,
     /// Image files the texture pickers offer (the preset folder's images).
@@ -33,28 +77,41 @@ pub struct UniformValues {
     pub can_save: bool,
 }
 
+/// What the materials in scope send for a material-fed uniform: one value,
+/// or `None` when they differ; and from which material(s).
+pub type MaterialValue = (Option<Vec<f32>>, ValueSource);
+
 impl UniformValues {
-    /// `current` and `overridden` for `specs` as the engine resolves user
+    /// `current` and `sources` for `specs` as the engine resolves user
     /// uniforms: the user's `overrides` (`Renderer::overrides`) first, then
+    /// what the `materials` in scope send (for material-fed names), then
     /// the preset's `[uniforms]`, then the shader's default. Semantic
-    /// uniforms are left out: the window adds what the engine fed them.
-    /// The file lists, `root` and `can_save` stay empty.
+    /// uniforms are left out: the workbench adds what the engine fed them.
+    /// The file lists, `scope`, `root` and `can_save` stay empty.
     pub fn resolve(
         specs: &[super::ControlSpec],
         overrides: &BTreeMap<String, Vec<f32>>,
+        materials: &BTreeMap<String, MaterialValue>,
         preset: &BTreeMap<String, Vec<f32>>,
     ) -> UniformValues {
         let mut values = UniformValues::default();
         for s in specs.iter().filter(|s| !s.semantic && s.components() > 0) {
-            let value = if let Some(v) = overrides.get(&s.name) {
+            let (value, source) = if let Some(v) = overrides.get(&s.name) {
                 values.overridden.insert(s.name.clone());
-                Some(v)
+                (Some(v.clone()), ValueSource::Override)
+            } else if let Some((v, source)) = materials.get(&s.name) {
+                (v.clone(), source.clone())
+            } else if let Some(v) = preset.get(&s.name) {
+                (Some(v.clone()), ValueSource::Preset)
+            } else if let Some(v) = &s.default {
+                (Some(v.clone()), ValueSource::Default)
             } else {
-                preset.get(&s.name).or(s.default.as_ref())
+                (None, ValueSource::Unset)
             };
             if let Some(v) = value {
-                values.current.insert(s.name.clone(), v.clone());
+                values.current.insert(s.name.clone(), v);
             }
+            values.sources.insert(s.name.clone(), source);
         }
         values
     }
@@ -421,6 +478,7 @@ pub struct NodeModel {
     pub name: String,
     pub parent: Option<usize>,
     pub children: Vec<usize>,
+    pub position: [f32; 3],
     pub rotation_deg: [f32; 3],
     pub scale: [f32; 3],
     pub geometry: Option<GeometryInfo>,
@@ -487,6 +545,8 @@ impl MaterialModel {
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ScenePanelModel {
     pub nodes: Vec<NodeModel>,
+    /// The node the uniform panel speaks for; `None`: all objects.
+    pub selected: Option<usize>,
     pub materials: Vec<MaterialModel>,
     /// Image files a texture slot can switch to.
     pub image_files: Vec<PathBuf>,
@@ -506,6 +566,7 @@ impl ScenePanelModel {
                 name: n.name.clone(),
                 parent: n.parent,
                 children: n.children.clone(),
+                position: n.local.translation.to_array(),
                 rotation_deg: n.local.rotation_euler_deg.to_array(),
                 scale: n.local.scale.to_array(),
                 geometry: n
@@ -651,16 +712,27 @@ mod tests {
         );
         let overrides = BTreeMap::from([("a".to_string(), vec![10.0])]);
         let preset = BTreeMap::from([("a".to_string(), vec![20.0]), ("b".to_string(), vec![30.0])]);
-        let v = UniformValues::resolve(&specs, &overrides, &preset);
+        // `c` is material-fed here: the material beats its default.
+        let materials = BTreeMap::from([(
+            "c".to_string(),
+            (Some(vec![0.25]), ValueSource::Material("steel".into())),
+        )]);
+        let v = UniformValues::resolve(&specs, &overrides, &materials, &preset);
         assert_eq!(
             v.current,
             BTreeMap::from([
                 ("a".to_string(), vec![10.0]),
                 ("b".to_string(), vec![30.0]),
-                ("c".to_string(), vec![3.0]),
+                ("c".to_string(), vec![0.25]),
             ])
         );
         assert_eq!(v.overridden, BTreeSet::from(["a".to_string()]));
+        assert_eq!(v.sources["a"], ValueSource::Override);
+        assert_eq!(v.sources["b"], ValueSource::Preset);
+        assert_eq!(v.sources["c"].label(), "material");
+        let v = UniformValues::resolve(&specs, &BTreeMap::new(), &BTreeMap::new(), &preset);
+        assert_eq!(v.sources["c"], ValueSource::Default);
+        assert_eq!(v.current["c"], vec![3.0]);
     }
 
     #[test]

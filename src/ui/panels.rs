@@ -21,8 +21,8 @@ use super::UiAction;
 use super::controls::{ControlKind, ControlSpec, Element, linear_to_srgb, srgb_hex};
 use super::model::{
     ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel, SceneControlsModel,
-    ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues, WorkbenchModel,
-    display_path,
+    ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues, ValueSource,
+    WorkbenchModel, display_path,
 };
 
 const ERROR_COLOR: Color32 = Color32::from_rgb(0xf0, 0x50, 0x50);
@@ -32,19 +32,39 @@ const OK_COLOR: Color32 = Color32::from_rgb(0x60, 0xc0, 0x60);
 
 // ---- uniforms ----
 
-/// One control per visible spec with its current value, a reset button for
-/// each editable one, engine-fed values read-only, `@hidden` ones in a
-/// collapsed section; a "Save to preset" button on top.
+/// One control per visible spec with the value in effect for the objects
+/// in scope and where it comes from, a reset button for each editable one,
+/// engine-fed values read-only, `@hidden` ones in a collapsed section; on
+/// top, what the panel edits and a "Save to preset" button.
 pub fn uniform_panel(ui: &mut Ui, specs: &[ControlSpec], values: &UniformValues) -> Vec<UiAction> {
     let mut actions = Vec::new();
     ui.horizontal(|ui| {
         ui.strong("Uniforms");
         let save = ui
             .add_enabled(values.can_save, Button::new("Save to preset"))
-            .on_hover_text("Write the edited values to the preset's [uniforms]")
+            .on_hover_text(
+                "Write the edited values where they take effect: the materials' \
+                 entries, or the preset's [uniforms]",
+            )
             .on_disabled_hover_text("The preset has no file to save to");
         if save.clicked() {
             actions.push(UiAction::SaveToPreset);
+        }
+    });
+    ui.horizontal(|ui| match &values.scope {
+        Some(scope) => {
+            ui.label(format!("Editing: {scope}"));
+            if ui
+                .small_button("All objects")
+                .on_hover_text("Edit every object: values become overrides")
+                .clicked()
+            {
+                actions.push(UiAction::SelectNode(None));
+            }
+        }
+        None => {
+            ui.label("Editing: all objects")
+                .on_hover_text("Values set here override every material; pick a node in the scene to edit its material");
         }
     });
     let (hidden, shown): (Vec<&ControlSpec>, Vec<&ControlSpec>) =
@@ -117,8 +137,14 @@ fn uniform_rows(
         };
         label_cell(ui, spec, &label);
         let slice = &value[element * per..(element + 1) * per];
+        let source = values.sources.get(&spec.name);
+        let differs =
+            source == Some(&ValueSource::Materials) && !values.current.contains_key(&spec.name);
         ui.push_id((&spec.name, element), |ui| {
-            if let Some(new) = control_cell(ui, spec, slice, values, actions) {
+            if differs {
+                ui.weak("differs per object")
+                    .on_hover_text("Select a node to see and edit its material's value");
+            } else if let Some(new) = control_cell(ui, spec, slice, values, actions) {
                 let mut whole = value.clone();
                 whole[element * per..(element + 1) * per].copy_from_slice(&new);
                 actions.push(UiAction::SetUniform {
@@ -132,20 +158,47 @@ fn uniform_rows(
             ui.weak("engine")
                 .on_hover_text("Fed by the engine every frame; not editable here");
         } else if element == 0 && resettable && spec.active {
-            let changed = values.overridden.contains(&spec.name);
-            let reset = ui
-                .add_enabled(changed, Button::new("reset").small())
-                .on_hover_text("Back to the preset's value, else the shader's default");
-            if reset.clicked() {
-                actions.push(UiAction::ResetUniform {
-                    name: spec.name.clone(),
-                });
-            }
+            ui.horizontal(|ui| {
+                if let Some(source) = source {
+                    ui.weak(RichText::new(source.label()).small())
+                        .on_hover_text(source_tip(source));
+                }
+                let changed = values.overridden.contains(&spec.name);
+                let reset = ui
+                    .add_enabled(changed, Button::new("reset").small())
+                    .on_hover_text(
+                        "Drop the edit: back to the material's, the preset's or the shader's value",
+                    );
+                if reset.clicked() {
+                    actions.push(UiAction::ResetUniform {
+                        name: spec.name.clone(),
+                    });
+                }
+            });
         } else {
             ui.label("");
         }
         ui.end_row();
     }
+}
+
+/// What a source label means, for its tooltip.
+fn source_tip(source: &ValueSource) -> String {
+    let text = match source {
+        ValueSource::Override => "Set for every object; beats materials and the preset",
+        ValueSource::Material(name) => {
+            let name = if name.is_empty() { "default" } else { name };
+            return format!(
+                "Material {name}, the selected object's (edits change every object sharing it)"
+            );
+        }
+        ValueSource::Materials => "Each object's material",
+        ValueSource::Preset => "The preset's [uniforms]",
+        ValueSource::Default => "The shader's @default or initialiser",
+        ValueSource::Engine => "Fed by the engine every frame",
+        ValueSource::Unset => "Nothing sets it: zero",
+    };
+    text.to_string()
 }
 
 fn label_cell(ui: &mut Ui, spec: &ControlSpec, label: &str) {
@@ -799,12 +852,8 @@ enum SceneTab {
 pub fn scene_panel(ui: &mut Ui, model: &ScenePanelModel) -> Vec<UiAction> {
     let mut actions = Vec::new();
     let tab_id = ui.scope_id().with("scene_tab");
-    let node_id = ui.scope_id().with("scene_node");
     let mut tab: SceneTab = ui.ctx().data(|d| d.get_temp(tab_id)).unwrap_or_default();
-    let mut selected: Option<usize> = ui.ctx().data(|d| d.get_temp(node_id)).flatten();
-    if selected.is_some_and(|s| s >= model.nodes.len()) {
-        selected = None;
-    }
+    let selected = model.selected.filter(|&s| s < model.nodes.len());
     ui.horizontal(|ui| {
         ui.selectable_value(&mut tab, SceneTab::Nodes, "Nodes");
         ui.selectable_value(&mut tab, SceneTab::Material, "Material");
@@ -816,10 +865,22 @@ pub fn scene_panel(ui: &mut Ui, model: &ScenePanelModel) -> Vec<UiAction> {
             if model.nodes.is_empty() {
                 ui.weak("The scene is empty.");
             }
+            if ui
+                .selectable_label(selected.is_none(), "All objects")
+                .on_hover_text("The uniform panel edits every object (overrides)")
+                .clicked()
+                && selected.is_some()
+            {
+                actions.push(UiAction::SelectNode(None));
+            }
+            let mut picked = selected;
             for (i, n) in model.nodes.iter().enumerate() {
                 if n.parent.is_none() {
-                    node_tree(ui, model, i, &mut selected);
+                    node_tree(ui, model, i, &mut picked);
                 }
+            }
+            if picked != selected {
+                actions.push(UiAction::SelectNode(picked));
             }
             if let Some(i) = selected {
                 ui.separator();
@@ -869,10 +930,7 @@ pub fn scene_panel(ui: &mut Ui, model: &ScenePanelModel) -> Vec<UiAction> {
             }
         }
     }
-    ui.ctx().data_mut(|d| {
-        d.insert_temp(tab_id, tab);
-        d.insert_temp(node_id, selected);
-    });
+    ui.ctx().data_mut(|d| d.insert_temp(tab_id, tab));
     actions
 }
 
@@ -926,6 +984,7 @@ fn xyz(ui: &mut Ui, v: &mut [f32; 3], speed: f64, suffix: &str) -> bool {
 
 fn node_details(ui: &mut Ui, model: &ScenePanelModel, index: usize, actions: &mut Vec<UiAction>) {
     let node = &model.nodes[index];
+    let mut position = node.position;
     let mut rotation = node.rotation_deg;
     let mut scale = node.scale;
     let mut changed = false;
@@ -933,6 +992,9 @@ fn node_details(ui: &mut Ui, model: &ScenePanelModel, index: usize, actions: &mu
         .num_columns(2)
         .spacing([8.0, 4.0])
         .show(ui, |ui| {
+            ui.label("Position");
+            changed |= xyz(ui, &mut position, 0.01, "");
+            ui.end_row();
             ui.label("Rotation");
             changed |= xyz(ui, &mut rotation, 1.0, "°");
             ui.end_row();
@@ -964,6 +1026,7 @@ fn node_details(ui: &mut Ui, model: &ScenePanelModel, index: usize, actions: &mu
     if changed {
         actions.push(UiAction::SetNodeTransform {
             node: index,
+            position,
             rotation_deg: rotation,
             scale,
         });
@@ -1456,17 +1519,30 @@ mod tests {
             current_model: Some(0),
             ..Default::default()
         };
+        // The selection is the workbench's: applied here as it would.
+        let model = std::cell::RefCell::new(model);
         let mut h = Harness::new(|ui| {
             let mut a = scene_controls(ui, &controls);
-            a.extend(scene_panel(ui, &model));
+            let scene = scene_panel(ui, &model.borrow());
+            for action in &scene {
+                if let UiAction::SelectNode(node) = action {
+                    model.borrow_mut().selected = *node;
+                }
+            }
+            a.extend(scene);
             a
         });
         assert_eq!(h.click("Reset camera"), vec![UiAction::ResetCamera]);
         assert_eq!(h.click("flat"), vec![]);
         assert_eq!(h.click("pbr"), vec![UiAction::SelectPreset(1)]);
-        // Selecting a node shows its geometry.
-        assert_eq!(h.click("cube"), vec![]);
+        // Selecting a node asks the workbench, then shows its geometry.
+        assert_eq!(h.click("cube"), vec![UiAction::SelectNode(Some(1))]);
+        h.step(vec![]);
         assert!(h.find("24").is_some() && h.find("12").is_some());
+        assert!(h.find("Position").is_some());
+        assert_eq!(h.click("All objects"), vec![UiAction::SelectNode(None)]);
+        assert_eq!(h.click("cube"), vec![UiAction::SelectNode(Some(1))]);
+        h.step(vec![]);
         assert!(h.find("position, normal, tangent, bitangent, uv").is_some());
         // The material tab lists the slots; switch one to an image.
         assert_eq!(h.click("Material"), vec![]);

@@ -59,6 +59,7 @@ impl Workbench {
         };
         let mut scene = ui::ScenePanelModel::from_scene(self.renderer.scene());
         scene.root = root;
+        scene.selected = self.selected;
         scene.image_files = self.files.images.clone();
         scene.model_files = self.files.models.clone();
         ui::WorkbenchModel {
@@ -127,8 +128,11 @@ impl Workbench {
         let mut v = ui::UniformValues::resolve(
             specs,
             self.renderer.overrides(),
+            &self.material_values(specs),
             self.renderer.preset_uniforms(),
         );
+        v.overridden.extend(self.edited_in_scope(specs));
+        v.scope = self.scope_label();
         v.root = root;
         v.image_files = self.files.images.clone();
         v.can_save = self.preset.source.is_some();
@@ -136,6 +140,7 @@ impl Workbench {
         for (name, value) in self.engine_values() {
             if !v.overridden.contains(name) {
                 v.current.insert(name.to_string(), value);
+                v.sources.insert(name.to_string(), ui::ValueSource::Engine);
             }
         }
         v
