@@ -62,6 +62,72 @@ fn write_scene(dir: &Path) -> PathBuf {
     dir.join("scene.obj")
 }
 
+/// A unit cube of 8 shared corners and no normals, and a gently bent strip.
+const BARE_OBJ: &str = "\
+o cube
+v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+v 0 0 1
+v 1 0 1
+v 1 1 1
+v 0 1 1
+f 1 4 3 2
+f 5 6 7 8
+f 1 2 6 5
+f 4 8 7 3
+f 1 5 8 4
+f 2 3 7 6
+o strip
+v 0 5 0
+v 1 5 0
+v 2 5.2 0
+v 0 5 1
+v 1 5 1
+v 2 5.2 1
+f 9 12 13 10
+f 10 13 14 11
+";
+
+#[test]
+fn an_obj_without_normals_is_smoothed_within_the_crease_angle() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = dir.path().join("bare.obj");
+    fs::write(&obj, BARE_OBJ).unwrap();
+    let m = load_model(&obj, &mut |_| {}).unwrap();
+    let s = &m.scene;
+    let cube = &s.geometries[s.nodes[0].geometry.unwrap()];
+    // 90° edges are creases: each corner splits into its three faces',
+    // each normal the face's own axis, pointing out of the cube.
+    assert_eq!((cube.vertex_count(), cube.triangle_count()), (24, 12));
+    for (p, n) in cube.positions.iter().zip(&cube.normals) {
+        let n = Vec3::from(*n);
+        let axis = [Vec3::X, Vec3::Y, Vec3::Z]
+            .into_iter()
+            .find(|a| n.abs().abs_diff_eq(*a, 1e-6))
+            .unwrap_or_else(|| panic!("{n:?} is not a face normal"));
+        let outward = Vec3::from(*p) - Vec3::splat(0.5);
+        assert!(n.dot(outward) > 0.0, "{p:?} {n:?}");
+        assert!(axis.dot(n).abs() == 1.0);
+    }
+    // The strip bends by about 11° at x = 1: one smooth normal there,
+    // between the two faces'.
+    let strip = &s.geometries[s.nodes[1].geometry.unwrap()];
+    assert_eq!(strip.vertex_count(), 6);
+    let at_bend: Vec<Vec3> = strip
+        .positions
+        .iter()
+        .zip(&strip.normals)
+        .filter(|(p, _)| p[0] == 1.0)
+        .map(|(_, n)| Vec3::from(*n))
+        .collect();
+    assert_eq!(at_bend.len(), 2);
+    for n in at_bend {
+        assert!(n.x < 0.0 && n.y > 0.9 && n.x > -0.2, "{n:?}");
+    }
+}
+
 #[test]
 fn loads_obj_mtl_and_texture() {
     let dir = tempfile::tempdir().unwrap();
@@ -87,7 +153,7 @@ fn loads_obj_mtl_and_texture() {
     }
     assert_eq!(quad.interleaved().len(), 4 * 14);
 
-    // No normals in the file: flat normals (unwelded), still a full frame.
+    // No normals in the file: generated (smooth), still a full frame.
     let bare = &s.geometries[s.nodes[1].geometry.unwrap()];
     assert_eq!(bare.triangle_count(), 1);
     assert!(bare.has_normals() && bare.has_tangents() && !bare.has_uvs());

@@ -468,7 +468,7 @@ fn convert_mesh(model: &tobj::Model) -> MeshData {
         out.uvs = m.texcoords.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
     }
     if !out.has_normals() {
-        mesh::compute_flat_normals(&mut out);
+        mesh::compute_smooth_normals(&mut out, mesh::SMOOTHING_CREASE_DEG);
     }
     // With uvs this follows the mapping (needed by normal maps); without,
     // it still gives a valid frame so the attribute is never zero.

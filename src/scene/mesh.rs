@@ -8,6 +8,8 @@
 //!   so shaders should use the B attribute rather than rebuilding it;
 //! - uvs have (0, 0) at the bottom-left of an image stored bottom row first.
 
+use std::collections::HashMap;
+
 use glam::{Vec2, Vec3};
 
 use super::bounds::Aabb;
@@ -313,9 +315,9 @@ pub fn fullscreen_triangle() -> MeshData {
     }
 }
 
-/// Replaces the mesh by an unwelded copy with one face normal per triangle,
-/// for models that ship without normals (averaging would smear hard edges we
-/// cannot detect). Degenerate triangles get +Y. Tangents are cleared; call
+/// Replaces the mesh by an unwelded copy with one face normal per triangle
+/// (facets; models without normals get [`compute_smooth_normals`]).
+/// Degenerate triangles get +Y. Tangents are cleared; call
 /// [`generate_tangents`] afterwards.
 pub fn compute_flat_normals(mesh: &mut MeshData) {
     let has_uvs = mesh.has_uvs();
@@ -339,6 +341,70 @@ pub fn compute_flat_normals(mesh: &mut MeshData) {
     mesh.uvs = uvs;
     mesh.tangents.clear();
     mesh.bitangents.clear();
+}
+
+/// The crease angle models without normals are smoothed with: edges
+/// sharper than this stay hard (a cube keeps its faces, a sphere is round).
+pub const SMOOTHING_CREASE_DEG: f32 = 60.0;
+
+/// Gives a mesh without normals smooth ones: each corner's normal is the
+/// area-weighted sum of the face normals around its position (vertices at
+/// the same position count as one, so uv seams do not show) whose faces
+/// lie within `crease_deg` of the corner's own face. A vertex whose
+/// corners disagree (it sits on a crease) is split, one copy per normal.
+/// Degenerate triangles get +Y. Tangents are cleared; call
+/// [`generate_tangents`] afterwards.
+pub fn compute_smooth_normals(mesh: &mut MeshData, crease_deg: f32) {
+    let triangles: Vec<[u32; 3]> = mesh.triangles().collect();
+    // The cross product's length is twice the area: summing it weights by area.
+    let weighted: Vec<Vec3> = triangles
+        .iter()
+        .map(|&[a, b, c]| {
+            let (pa, pb, pc) = (mesh.pos(a), mesh.pos(b), mesh.pos(c));
+            (pb - pa).cross(pc - pa)
+        })
+        .collect();
+    let unit: Vec<Vec3> = weighted
+        .iter()
+        .map(|n| n.try_normalize().unwrap_or(Vec3::Y))
+        .collect();
+    let key = |i: u32| mesh.positions[i as usize].map(f32::to_bits);
+    let mut around: HashMap<[u32; 3], Vec<usize>> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        for &i in tri {
+            around.entry(key(i)).or_default().push(t);
+        }
+    }
+    // A little slack, so faces exactly at the crease angle are smoothed.
+    let min_cos = crease_deg.to_radians().cos() - 1e-4;
+    let has_uvs = mesh.has_uvs();
+    let mut out = MeshData {
+        name: mesh.name.clone(),
+        ..MeshData::default()
+    };
+    let mut made: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
+    for (t, tri) in triangles.iter().enumerate() {
+        for &i in tri {
+            let sum: Vec3 = around[&key(i)]
+                .iter()
+                .filter(|&&other| unit[other].dot(unit[t]) >= min_cos)
+                .map(|&other| weighted[other])
+                .sum();
+            let normal = sum.try_normalize().unwrap_or(unit[t]);
+            let index = *made
+                .entry((i, normal.to_array().map(f32::to_bits)))
+                .or_insert_with(|| {
+                    out.positions.push(mesh.positions[i as usize]);
+                    out.normals.push(normal.to_array());
+                    if has_uvs {
+                        out.uvs.push(mesh.uvs[i as usize]);
+                    }
+                    out.positions.len() as u32 - 1
+                });
+            out.indices.push(index);
+        }
+    }
+    *mesh = out;
 }
 
 /// Builds per-vertex tangents and bitangents from the uv mapping: per
@@ -573,6 +639,121 @@ mod tests {
         generate_tangents(&mut m);
         assert!(m.has_tangents());
         assert_frames(&m, true);
+    }
+
+    /// A mesh of positions and triangles only.
+    fn bare(positions: &[[f32; 3]], indices: &[u32]) -> MeshData {
+        MeshData {
+            positions: positions.to_vec(),
+            indices: indices.to_vec(),
+            ..MeshData::default()
+        }
+    }
+
+    #[test]
+    fn smooth_normals_of_a_flat_quad_are_its_plane() {
+        let mut m = bare(
+            &[
+                [0.0, 0.0, 0.0],
+                [2.0, 0.0, 0.0],
+                [2.0, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ],
+            &[0, 1, 2, 0, 2, 3],
+        );
+        compute_smooth_normals(&mut m, SMOOTHING_CREASE_DEG);
+        assert_eq!((m.vertex_count(), m.triangle_count()), (4, 2));
+        for n in &m.normals {
+            assert!(Vec3::from(*n).abs_diff_eq(Vec3::Z, 1e-6), "{n:?}");
+        }
+    }
+
+    /// Three faces of a cube meeting at the corner (1, 1, 1), one triangle
+    /// each, all of the same area; the corner is one shared vertex.
+    fn cube_corner() -> MeshData {
+        bare(
+            &[
+                [1.0, 1.0, 1.0],
+                [0.0, 1.0, 1.0],
+                [1.0, 0.0, 1.0],
+                [1.0, 1.0, 0.0],
+            ],
+            // +Z face, +X face, +Y face; counter-clockwise from outside.
+            &[0, 1, 2, 0, 2, 3, 0, 3, 1],
+        )
+    }
+
+    #[test]
+    fn a_cube_corner_keeps_its_crease() {
+        let mut m = cube_corner();
+        compute_smooth_normals(&mut m, SMOOTHING_CREASE_DEG);
+        // 90° between the faces: the corner splits into one vertex per face,
+        // each with its face's normal.
+        let corner: Vec<Vec3> = (0..m.vertex_count())
+            .filter(|&i| m.positions[i] == [1.0, 1.0, 1.0])
+            .map(|i| Vec3::from(m.normals[i]))
+            .collect();
+        assert_eq!(corner.len(), 3);
+        for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+            assert!(
+                corner.iter().any(|n| n.abs_diff_eq(axis, 1e-6)),
+                "{corner:?}"
+            );
+        }
+        for [a, b, c] in m.triangles() {
+            let face = (m.pos(b) - m.pos(a)).cross(m.pos(c) - m.pos(a)).normalize();
+            for i in [a, b, c] {
+                assert!(Vec3::from(m.normals[i as usize]).abs_diff_eq(face, 1e-6));
+            }
+        }
+
+        // Past the crease angle the corner is one vertex, equally weighted.
+        let mut m = cube_corner();
+        compute_smooth_normals(&mut m, 100.0);
+        let i = m
+            .positions
+            .iter()
+            .position(|p| *p == [1.0, 1.0, 1.0])
+            .unwrap();
+        assert_eq!(
+            m.positions
+                .iter()
+                .filter(|p| **p == [1.0, 1.0, 1.0])
+                .count(),
+            1
+        );
+        assert!(Vec3::from(m.normals[i]).abs_diff_eq(Vec3::ONE.normalize(), 1e-6));
+    }
+
+    #[test]
+    fn smooth_normals_weight_by_area_and_ignore_seams() {
+        // Two faces meeting at 30° along the X axis, the one above twice
+        // as large; its edge vertices are duplicated (a uv seam).
+        let tilt = 30f32.to_radians();
+        let far = [0.0, tilt.sin() * 2.0, tilt.cos() * 2.0];
+        let mut m = bare(
+            &[
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 0.0, -1.0],
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                far,
+            ],
+            &[0, 1, 2, 3, 5, 4],
+        );
+        compute_smooth_normals(&mut m, SMOOTHING_CREASE_DEG);
+        let flat = Vec3::Y;
+        let tilted = Vec3::new(0.0, tilt.cos(), -tilt.sin());
+        let expected = (flat * 1.0 + tilted * 2.0).normalize();
+        for i in [0, 1] {
+            assert!(
+                Vec3::from(m.normals[i]).abs_diff_eq(expected, 1e-5),
+                "{:?}",
+                m.normals[i]
+            );
+        }
+        assert!(Vec3::from(m.normals[m.indices[4] as usize]).abs_diff_eq(tilted, 1e-5));
     }
 
     #[test]
