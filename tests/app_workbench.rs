@@ -751,3 +751,59 @@ fn a_tweak_saved_to_the_preset_reloads_to_the_same_pixels() {
     assert_eq!(panel.sources["ambientLevel"], ValueSource::Preset);
     assert!(bench.workbench.renderer().overrides().is_empty());
 }
+
+#[test]
+fn an_opened_model_is_framed_and_reset_camera_frames_it_again() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    // A cube far from the preset's view, with no normals in the file.
+    let obj = dir.path().join("presets/far_cube.obj");
+    let mut text = String::new();
+    for z in [50.0, 58.0] {
+        for (x, y) in [(50.0, 50.0), (58.0, 50.0), (58.0, 58.0), (50.0, 58.0)] {
+            text.push_str(&format!("v {x} {y} {z}\n"));
+        }
+    }
+    text.push_str("f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6\n");
+    fs::write(&obj, text).unwrap();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    let background = {
+        let b = bench.workbench.renderer().bounds();
+        assert!(b.center().length() < 2.0);
+        bench.pixel_of(bench.node("sphere"))
+    };
+    bench.workbench.apply(UiAction::OpenModel(obj.clone()));
+    bench.settle();
+    assert!(bench.rows(ProblemKind::Model).is_empty());
+    let camera = bench.workbench.renderer().camera;
+    let centre = glam::Vec3::splat(54.0);
+    let radius = (8.0f32 * 8.0 * 3.0).sqrt() * 0.5;
+    let framed = radius / (camera.fov_y_deg.to_radians() * 0.5).sin();
+    assert!(
+        camera.target.abs_diff_eq(centre, 1e-4),
+        "{:?}",
+        camera.target
+    );
+    assert!(
+        (camera.distance - framed).abs() < 1e-3,
+        "{}",
+        camera.distance
+    );
+    // The cube fills the centre of the view.
+    let lit = bench.centre();
+    assert_ne!(lit, background);
+    assert!(lit[0] > 30, "{lit:?}");
+
+    bench.workbench.orbit_camera(40.0, 20.0);
+    bench.workbench.zoom_camera(6.0);
+    bench.workbench.pan_camera(0.5, 0.5);
+    bench.workbench.apply(UiAction::ResetCamera);
+    let camera = bench.workbench.renderer().camera;
+    assert!(
+        camera.target.abs_diff_eq(centre, 1e-4),
+        "{:?}",
+        camera.target
+    );
+    assert!((camera.distance - framed).abs() < 1e-3);
+    assert_eq!(bench.centre(), lit);
+}

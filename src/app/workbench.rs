@@ -108,6 +108,12 @@ pub struct Workbench {
     material_edits: scope::MaterialEdits,
     /// The scene's materials as loaded: what a reset goes back to.
     pristine_materials: Vec<crate::scene::Material>,
+    /// The scene is a model the user opened: with no camera of its own, the
+    /// view frames its bounds (on load and on Reset camera).
+    model_scene: bool,
+    /// What the scene load in flight makes of `model_scene` (`None`: a
+    /// reload, which keeps it and the view).
+    next_model_scene: Option<bool>,
     specs: Vec<Vec<ui::ControlSpec>>,
     split: SplitView,
     files: FolderFiles,
@@ -161,6 +167,8 @@ impl Workbench {
             selected: None,
             material_edits: scope::MaterialEdits::new(),
             pristine_materials,
+            model_scene: false,
+            next_model_scene: None,
             // Before the first frame: the lists come with later loads.
             files: FolderFiles::beside(&options.preset),
             preset: options.preset,
@@ -226,6 +234,9 @@ impl Workbench {
                 self.renderer.camera.distance = c.distance;
                 self.renderer.camera.yaw_deg = c.yaw;
                 self.renderer.camera.pitch_deg = c.pitch;
+                if self.model_scene {
+                    self.frame_scene();
+                }
             }
             UiAction::SetSplitView(split) => self.set_split(split),
             UiAction::SelectPreset(i) => {
@@ -380,6 +391,7 @@ impl Workbench {
     /// read and loaded on a loader thread, assembled in `finish_jobs`; the
     /// running picture stays until then.
     fn open_preset_file(&mut self, path: PathBuf) {
+        self.next_model_scene = Some(false);
         let include_roots = self.preset.extra_include_roots.clone();
         self.spawn(Some(JobKey::Scene), move || {
             let preset =
@@ -412,6 +424,7 @@ impl Workbench {
         }];
         preset.grid = None;
         self.load_scene_async(preset);
+        self.next_model_scene = Some(true);
     }
 
     /// Decodes an image for a slot on a loader thread; `None` empties the
@@ -545,6 +558,11 @@ impl Workbench {
             renderer.camera = self.renderer.camera;
             renderer.light = self.renderer.light;
         }
+        // A model just opened is framed; a reload keeps the view.
+        let frame = self.next_model_scene == Some(true);
+        if let Some(model_scene) = self.next_model_scene.take() {
+            self.model_scene = model_scene;
+        }
         let selected_name = self
             .selected
             .and_then(|n| self.renderer.scene().nodes.get(n))
@@ -553,6 +571,9 @@ impl Workbench {
             .supersede_where(|k| matches!(k, JobKey::Texture { .. } | JobKey::Sources));
         self.reload = None;
         self.renderer = renderer;
+        if frame {
+            self.frame_scene();
+        }
         self.specs = specs_of(&self.renderer);
         self.reload = match start_reload(&self.renderer, &preset, self.reload_options, &self.wake) {
             Ok(r) => {
@@ -826,6 +847,16 @@ impl Workbench {
             let x = rect[0] + width * self.side.len() as i32;
             self.renderer
                 .render_viewport(target, [x, rect[1], width, rect[3]]);
+        }
+    }
+
+    /// Points the camera at the whole scene, backed off until it fits.
+    fn frame_scene(&mut self) {
+        let bounds = self.renderer.bounds();
+        if !bounds.is_empty() {
+            self.renderer
+                .camera
+                .frame(bounds.center(), bounds.bounding_radius());
         }
     }
 
