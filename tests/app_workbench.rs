@@ -807,3 +807,85 @@ fn an_opened_model_is_framed_and_reset_camera_frames_it_again() {
     assert!((camera.distance - framed).abs() < 1e-3);
     assert_eq!(bench.centre(), lit);
 }
+
+#[test]
+fn dropped_files_are_opened_by_their_kind() {
+    use shadelab::scene::TextureSlot;
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let presets = dir.path().join("presets");
+    let mut bench = Bench::open(&presets.join("flat.toml"), |_| {});
+    let sphere = bench.node("sphere");
+
+    // An image: into the chosen slot of the selected node's material.
+    let png = dir.path().join("checker.png");
+    image::RgbaImage::from_fn(4, 4, |x, y| {
+        image::Rgba(if (x + y) % 2 == 0 {
+            [255; 4]
+        } else {
+            [0, 0, 0, 255]
+        })
+    })
+    .save(&png)
+    .unwrap();
+    bench.workbench.apply(UiAction::SelectNode(Some(sphere)));
+    bench
+        .workbench
+        .apply(UiAction::SelectDropSlot(TextureSlot::Ao));
+    bench.workbench.apply(UiAction::DropFile(png.clone()));
+    bench.settle();
+    let model = bench.model();
+    assert_eq!(model.scene.drop_slot, TextureSlot::Ao);
+    let material = &model.scene.materials[model.scene.nodes[sphere].material.unwrap()];
+    assert!(
+        material
+            .textures
+            .contains(&(TextureSlot::Ao, Some(png.clone()))),
+        "{:?}",
+        material.textures
+    );
+    assert!(material.textures.contains(&(TextureSlot::Diffuse, None)));
+
+    // An environment map, then one that does not decode: a row, and the
+    // first one stays.
+    let hdr = dir.path().join("sky.hdr");
+    image::Rgb32FImage::from_pixel(8, 4, image::Rgb([0.5, 0.6, 0.9]))
+        .save(&hdr)
+        .unwrap();
+    bench.workbench.apply(UiAction::DropFile(hdr.clone()));
+    bench.settle();
+    assert_eq!(bench.model().scene.environment, Some(hdr.clone()));
+    let garbled = dir.path().join("garbled.hdr");
+    fs::write(&garbled, "#?RADIANCE\nnot really\n").unwrap();
+    bench.workbench.apply(UiAction::DropFile(garbled.clone()));
+    bench.settle();
+    let rows = bench.rows(ProblemKind::Texture);
+    assert_eq!(rows.len(), 1, "{rows:#?}");
+    assert!(
+        rows[0].diagnostic.message.contains("garbled.hdr"),
+        "{}",
+        rows[0].diagnostic.message
+    );
+    assert_eq!(bench.model().scene.environment, Some(hdr.clone()));
+
+    // Something else: a row about the file; the scene is untouched.
+    let notes = dir.path().join("notes.txt");
+    fs::write(&notes, "hello").unwrap();
+    bench.workbench.apply(UiAction::DropFile(notes.clone()));
+    let rows = bench.rows(ProblemKind::DroppedFile);
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0].file.as_deref(), Some(notes.as_path()));
+
+    // A model: it replaces the objects (and clears that row).
+    let obj = dir.path().join("tri.obj");
+    fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    bench.workbench.apply(UiAction::DropFile(obj.clone()));
+    bench.settle();
+    assert!(bench.rows(ProblemKind::DroppedFile).is_empty());
+    assert!(bench.rows(ProblemKind::Model).is_empty());
+    let nodes = bench.model().scene.nodes;
+    assert_eq!(nodes[0].name, "tri", "{nodes:#?}");
+    assert!(nodes.iter().all(|n| n.name != "sphere"));
+    // The dropped environment outlives the scene switch.
+    assert_eq!(bench.model().scene.environment, Some(hdr));
+}

@@ -24,6 +24,8 @@ pub enum JobKey {
     Texture { material: usize, slot: TextureSlot },
     /// The texts of the files diagnostics point into.
     Sources,
+    /// The environment map.
+    Environment,
 }
 
 /// A job's thread panicked: it has no result.

@@ -20,6 +20,7 @@ use crate::render::assemble::LoadedScene;
 use crate::render::image_file::{ImageFileError, ImageTarget};
 use crate::render::program::ProgramError;
 use crate::scene::TextureSlot;
+use crate::scene::env::EnvImage;
 use crate::scene::loader::{DecodedImage, LoadError};
 use crate::ui::{self, ProblemKind, SplitView, UiAction};
 
@@ -87,6 +88,11 @@ enum JobDone {
     },
     /// The editor command ran (`Ok`), or why it failed or did not start.
     Editor(Result<(), String>),
+    /// An environment map decoded (or not).
+    Environment {
+        path: PathBuf,
+        image: Result<EnvImage, LoadError>,
+    },
 }
 
 /// The workbench's state and behaviour, with no window: GL through the
@@ -114,6 +120,10 @@ pub struct Workbench {
     /// What the scene load in flight makes of `model_scene` (`None`: a
     /// reload, which keeps it and the view).
     next_model_scene: Option<bool>,
+    /// The texture slot a dropped image goes into.
+    drop_slot: TextureSlot,
+    /// The environment map the user dropped: it outlives scene switches.
+    environment: Option<(PathBuf, EnvImage)>,
     specs: Vec<Vec<ui::ControlSpec>>,
     split: SplitView,
     files: FolderFiles,
@@ -169,6 +179,8 @@ impl Workbench {
             pristine_materials,
             model_scene: false,
             next_model_scene: None,
+            drop_slot: TextureSlot::Diffuse,
+            environment: None,
             // Before the first frame: the lists come with later loads.
             files: FolderFiles::beside(&options.preset),
             preset: options.preset,
@@ -263,6 +275,8 @@ impl Workbench {
                 }
             }
             UiAction::OpenModel(path) => self.open_model(path),
+            UiAction::DropFile(path) => self.open_dropped(path),
+            UiAction::SelectDropSlot(slot) => self.drop_slot = slot,
             UiAction::SelectNode(node) => self.select_node(node),
             UiAction::SetNodeTransform {
                 node,
@@ -451,6 +465,77 @@ impl Workbench {
         });
     }
 
+    /// Opens a file dropped on the window by its kind: a model, an image
+    /// for the drop slot of the materials in the panel's scope, or an
+    /// environment map. Anything else is a problem row.
+    fn open_dropped(&mut self, path: PathBuf) {
+        let extension = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        match extension.as_str() {
+            "obj" => self.open_model(path),
+            "hdr" => {
+                self.spawn(Some(JobKey::Environment), move || {
+                    let image = crate::scene::env::load_equirect(&path);
+                    JobDone::Environment { path, image }
+                });
+            }
+            "png" | "jpg" | "jpeg" => {
+                for material in self.scope_materials() {
+                    self.load_texture(material, self.drop_slot, Some(path.clone()));
+                }
+            }
+            _ => {
+                let problem = Problem::new(
+                    ProblemKind::DroppedFile,
+                    format!(
+                        "{}: not a model (.obj), an image (.png, .jpg) or an environment map (.hdr)",
+                        path.display()
+                    ),
+                )
+                .in_file(&path);
+                self.problems.report(problem);
+                return;
+            }
+        }
+        self.problems.solved(ProblemKind::DroppedFile, "");
+    }
+
+    fn finish_environment(&mut self, path: PathBuf, image: Result<EnvImage, LoadError>) {
+        let image = match image {
+            Ok(image) => image,
+            Err(e) => {
+                let problem = Problem::load(ProblemKind::Texture, &e).about("environment");
+                self.problems.report(problem);
+                return;
+            }
+        };
+        self.environment = Some((path, image));
+        self.apply_environment();
+    }
+
+    /// Puts the user's environment map into every renderer.
+    fn apply_environment(&mut self) {
+        let Some((path, image)) = self.environment.clone() else {
+            return;
+        };
+        let mut failed = None;
+        for r in self.renderers_mut() {
+            if let Err(e) = r.set_environment(image.clone()) {
+                failed = Some(e);
+            }
+        }
+        match failed {
+            None => self.problems.solved(ProblemKind::Texture, "environment"),
+            Some(e) => self.problems.report(
+                Problem::new(ProblemKind::Texture, format!("{}: {e}", path.display()))
+                    .about("environment")
+                    .in_file(&path),
+            ),
+        }
+    }
+
     /// Reads the files the current diagnostics point into, for excerpts.
     fn request_sources(&mut self) {
         let Some(reload) = &self.reload else {
@@ -513,13 +598,14 @@ impl Workbench {
                         .problems
                         .report(Problem::new(ProblemKind::Save, e).in_file(&path)),
                 },
+                Ok(JobDone::Environment { path, image }) => self.finish_environment(path, image),
                 Ok(JobDone::Editor(Ok(()))) => {}
                 Ok(JobDone::Editor(Err(message))) => self
                     .problems
                     .report(Problem::new(ProblemKind::Editor, message)),
                 Err(JobPanicked { key }) => self.problems.report(Problem::new(
                     match key {
-                        Some(JobKey::Texture { .. }) => ProblemKind::Texture,
+                        Some(JobKey::Texture { .. } | JobKey::Environment) => ProblemKind::Texture,
                         Some(JobKey::Scene) => ProblemKind::Preset,
                         _ => ProblemKind::Render,
                     },
@@ -594,6 +680,7 @@ impl Workbench {
         self.apply_store();
         self.carry_scope(same_preset, selected_name);
         self.set_split(self.split);
+        self.apply_environment();
         self.problems.solved(ProblemKind::Preset, "");
         self.problems.solved(ProblemKind::Model, "");
         self.problems.solved_all(ProblemKind::Texture);

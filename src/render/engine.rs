@@ -609,6 +609,15 @@ impl Renderer {
         }
     }
 
+    /// Puts a decoded equirectangular image in as the environment
+    /// (uploaded here, on the GL thread; decode it elsewhere).
+    pub fn set_environment(&mut self, image: EnvImage) -> Result<(), RenderError> {
+        self.env = Rc::new(upload_env(&self.gl, &image)?);
+        self.env_image = Some(image);
+        self.state.invalidate();
+        Ok(())
+    }
+
     /// The CPU scene (nodes, geometries, materials).
     pub fn scene(&self) -> &crate::scene::storage::SceneStorage {
         &self.loaded.scene

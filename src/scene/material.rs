@@ -28,9 +28,10 @@ impl TextureRef {
 }
 
 /// The texture maps a material can have.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum TextureSlot {
     /// Diffuse colour for Blinn-Phong, albedo for PBR.
+    #[default]
     Diffuse,
     Specular,
     /// Tangent-space normal map (+Z out of the surface, +X along T, +Y along B).

@@ -88,6 +88,11 @@ pub enum UiAction {
     },
     /// Load this model file (from the model browser).
     OpenModel(PathBuf),
+    /// A file dropped on the window, opened by its kind: `.obj` a model, an
+    /// image the texture of the drop slot, `.hdr` the environment.
+    DropFile(PathBuf),
+    /// The texture slot a dropped image goes into.
+    SelectDropSlot(TextureSlot),
     /// Show one, two or three programs side by side.
     SetSplitView(SplitView),
     /// Save a screenshot.

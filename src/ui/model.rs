@@ -140,6 +140,8 @@ pub enum ProblemKind {
     HotReload,
     /// The "open in editor" command.
     Editor,
+    /// A file dropped on the window that the workbench cannot open.
+    DroppedFile,
 }
 
 impl ProblemKind {
@@ -155,6 +157,7 @@ impl ProblemKind {
             ProblemKind::SplitView => "split view",
             ProblemKind::HotReload => "hot reload is off",
             ProblemKind::Editor => "editor",
+            ProblemKind::DroppedFile => "dropped file",
         }
     }
 }
@@ -547,6 +550,11 @@ pub struct ScenePanelModel {
     pub nodes: Vec<NodeModel>,
     /// The node the uniform panel speaks for; `None`: all objects.
     pub selected: Option<usize>,
+    /// The texture slot a dropped image goes into (of the selected node's
+    /// material, else of every material).
+    pub drop_slot: TextureSlot,
+    /// The environment map file the user dropped, once it is in use.
+    pub environment: Option<PathBuf>,
     pub materials: Vec<MaterialModel>,
     /// Image files a texture slot can switch to.
     pub image_files: Vec<PathBuf>,

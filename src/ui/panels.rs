@@ -873,12 +873,42 @@ pub fn scene_panel(ui: &mut Ui, model: &ScenePanelModel) -> Vec<UiAction> {
             {
                 actions.push(UiAction::SelectNode(None));
             }
+            // The filter is the panel's own: nothing else needs it.
+            let filter_id = ui.scope_id().with("node_filter");
+            let mut filter: String = ui.ctx().data(|d| d.get_temp(filter_id)).unwrap_or_default();
+            ui.add(egui::TextEdit::singleline(&mut filter).hint_text("Filter nodes by name"));
             let mut picked = selected;
-            for (i, n) in model.nodes.iter().enumerate() {
-                if n.parent.is_none() {
-                    node_tree(ui, model, i, &mut picked);
-                }
-            }
+            egui::ScrollArea::vertical()
+                .id_salt("node_list")
+                .max_height(260.0)
+                .show(ui, |ui| {
+                    let needle = filter.trim().to_lowercase();
+                    if needle.is_empty() {
+                        for (i, n) in model.nodes.iter().enumerate() {
+                            if n.parent.is_none() {
+                                node_tree(ui, model, i, &mut picked);
+                            }
+                        }
+                        return;
+                    }
+                    // Filtered: the matching nodes as one flat list.
+                    let matching = model
+                        .nodes
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, n)| n.name.to_lowercase().contains(&needle));
+                    let mut any = false;
+                    for (i, n) in matching {
+                        any = true;
+                        if ui.selectable_label(picked == Some(i), &n.name).clicked() {
+                            picked = Some(i);
+                        }
+                    }
+                    if !any {
+                        ui.weak("No node matches.");
+                    }
+                });
+            ui.ctx().data_mut(|d| d.insert_temp(filter_id, filter));
             if picked != selected {
                 actions.push(UiAction::SelectNode(picked));
             }
@@ -898,6 +928,24 @@ pub fn scene_panel(ui: &mut Ui, model: &ScenePanelModel) -> Vec<UiAction> {
                 .flatten()
                 .or(material)
                 .filter(|&m| m < model.materials.len());
+            ui.horizontal(|ui| {
+                ui.label("Dropped images go to");
+                ComboBox::from_id_salt("drop_slot")
+                    .selected_text(model.drop_slot.name())
+                    .show_ui(ui, |ui| {
+                        for slot in TextureSlot::ALL {
+                            if ui
+                                .selectable_label(slot == model.drop_slot, slot.name())
+                                .clicked()
+                                && slot != model.drop_slot
+                            {
+                                actions.push(UiAction::SelectDropSlot(slot));
+                            }
+                        }
+                    });
+            })
+            .response
+            .on_hover_text("Of the selected node's material, else of every material");
             if model.materials.is_empty() {
                 ui.weak("No materials.");
             } else {

@@ -60,6 +60,8 @@ impl Workbench {
         let mut scene = ui::ScenePanelModel::from_scene(self.renderer.scene());
         scene.root = root;
         scene.selected = self.selected;
+        scene.drop_slot = self.drop_slot;
+        scene.environment = self.environment.as_ref().map(|(path, _)| path.clone());
         scene.image_files = self.files.images.clone();
         scene.model_files = self.files.models.clone();
         ui::WorkbenchModel {
