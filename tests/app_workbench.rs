@@ -16,7 +16,9 @@ use shadelab::app::{Workbench, WorkbenchOptions};
 use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
-use shadelab::ui::{ErrorEntry, Health, ProblemKind, UiAction, WorkbenchModel};
+use shadelab::ui::{
+    ErrorEntry, Health, ProblemKind, UiAction, UniformValues, ValueSource, WorkbenchModel,
+};
 
 const SIZE: u32 = 64;
 /// How long to wait for a reload or a load on a loaded machine.
@@ -37,6 +39,17 @@ fn workspace() -> tempfile::TempDir {
     fs::copy(
         root().join("presets/flat.toml"),
         dir.path().join("presets/flat.toml"),
+    )
+    .unwrap();
+    dir
+}
+
+/// [`workspace`] with the shipped PBR sphere grid as well.
+fn pbr_workspace() -> tempfile::TempDir {
+    let dir = workspace();
+    fs::copy(
+        root().join("presets/pbr.toml"),
+        dir.path().join("presets/pbr.toml"),
     )
     .unwrap();
     dir
@@ -120,6 +133,39 @@ impl Bench {
 
     fn model(&self) -> WorkbenchModel {
         self.workbench.model()
+    }
+
+    /// A scene node by name.
+    fn node(&self, name: &str) -> usize {
+        self.model()
+            .scene
+            .nodes
+            .iter()
+            .position(|n| n.name == name)
+            .unwrap_or_else(|| panic!("no node {name}"))
+    }
+
+    /// The uniform panel of the pass that declares `uniform`.
+    fn panel_of(&self, uniform: &str) -> UniformValues {
+        self.model()
+            .uniforms
+            .into_iter()
+            .find(|p| p.specs.iter().any(|s| s.name == uniform))
+            .unwrap_or_else(|| panic!("no pass declares {uniform}"))
+            .values
+    }
+
+    /// A frame's pixel at the centre of a node, projected with the camera.
+    fn pixel_of(&mut self, node: usize) -> [u8; 4] {
+        self.frame();
+        let renderer = self.workbench.renderer();
+        let centre = renderer.scene().nodes[node].world.w_axis;
+        let clip = renderer.camera.view_projection(1.0) * centre;
+        let to_pixel = |ndc: f32| ((ndc * 0.5 + 0.5) * SIZE as f32) as usize;
+        let (x, y) = (to_pixel(clip.x / clip.w), to_pixel(clip.y / clip.w));
+        let rgba = self.target.read_rgba8();
+        let i = (y * SIZE as usize + x) * 4;
+        rgba[i..i + 4].try_into().unwrap()
     }
 
     fn rows(&self, kind: ProblemKind) -> Vec<ErrorEntry> {
@@ -446,11 +492,15 @@ fn save_to_preset_writes_on_a_loader_thread_and_a_failure_is_a_row() {
     bench.workbench.apply(UiAction::SaveToPreset);
     bench.settle();
     assert!(bench.rows(ProblemKind::Save).is_empty());
+    // albedo is material-fed: an override for all objects is in effect in
+    // every object's material, so it is saved into the material's entry
+    // (a [uniforms] value would be beaten by the material).
     let saved = fs::read_to_string(&preset).unwrap();
     assert!(
-        saved.contains("[uniforms]") && saved.contains("albedo"),
+        saved.contains("[materials.clay]\nalbedo = [0.8, 0.05, 0.05]\n"),
         "{saved}"
     );
+    assert!(!saved.contains("[uniforms]"), "{saved}");
     // The shipped comments survive.
     assert!(saved.contains("# degrees about +Y"), "{saved}");
 
@@ -505,4 +555,337 @@ fn a_texture_that_does_not_decode_is_a_row_about_its_file() {
         file: None,
     });
     assert!(bench.rows(ProblemKind::Texture).is_empty());
+}
+
+#[test]
+fn the_uniform_panel_shows_the_selected_spheres_material_and_its_source() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    let spec_default = |b: &Bench, name: &str| {
+        b.model()
+            .uniforms
+            .into_iter()
+            .flat_map(|p| p.specs)
+            .find(|s| s.name == name)
+            .and_then(|s| s.default)
+    };
+    // What the shader's annotations say, which the grid never shows.
+    assert_eq!(spec_default(&bench, "metallic"), Some(vec![0.0]));
+    assert_eq!(spec_default(&bench, "roughness"), Some(vec![0.5]));
+
+    // All objects: 49 materials with different metallic values, so no single
+    // value; the albedo all of them share; the preset's and the engine's own.
+    let all = bench.panel_of("metallic");
+    assert_eq!(all.scope, None);
+    assert_eq!(all.sources["metallic"], ValueSource::Materials);
+    assert!(!all.current.contains_key("metallic"), "{:?}", all.current);
+    assert_eq!(all.sources["albedo"], ValueSource::Materials);
+    assert_eq!(all.current["albedo"], vec![0.9, 0.1, 0.05]);
+    assert_eq!(all.sources["ambientLevel"], ValueSource::Preset);
+    assert_eq!(all.current["ambientLevel"], vec![0.03]);
+    assert_eq!(all.sources["lightIntensity"], ValueSource::Engine);
+
+    // A sphere in row 2, column 5: its own material's values.
+    let node = bench.node("grid[2][5]");
+    bench.workbench.apply(UiAction::SelectNode(Some(node)));
+    assert_eq!(bench.model().scene.selected, Some(node));
+    let one = bench.panel_of("metallic");
+    let material = ValueSource::Material("grid[2][5]".into());
+    assert_eq!(one.sources["metallic"], material);
+    assert_eq!(one.current["metallic"], vec![5.0 / 6.0]);
+    assert_eq!(one.sources["roughness"], material);
+    assert_eq!(one.current["roughness"], vec![2.0 / 6.0]);
+    assert_eq!(one.current["albedo"], vec![0.9, 0.1, 0.05]);
+    assert_eq!(one.sources["ambientLevel"], ValueSource::Preset);
+    assert!(one.overridden.is_empty());
+    let scope = one.scope.expect("a scope");
+    assert!(scope.contains("grid[2][5]"), "{scope}");
+
+    // An override for all objects beats every material, and says so.
+    bench.workbench.apply(UiAction::SelectNode(None));
+    bench.workbench.apply(UiAction::SetUniform {
+        name: "roughness".into(),
+        value: vec![0.9],
+    });
+    bench.workbench.apply(UiAction::SelectNode(Some(node)));
+    let overridden = bench.panel_of("roughness");
+    assert_eq!(overridden.sources["roughness"], ValueSource::Override);
+    assert_eq!(overridden.current["roughness"], vec![0.9]);
+    assert_eq!(overridden.sources["metallic"], material);
+}
+
+#[test]
+fn editing_a_selected_spheres_material_changes_it_and_not_its_neighbour() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    let (edited, neighbour) = (bench.node("grid[3][3]"), bench.node("grid[3][4]"));
+    let (before, beside) = (bench.pixel_of(edited), bench.pixel_of(neighbour));
+    assert!(reddish(before), "{before:?}");
+
+    bench.workbench.apply(UiAction::SelectNode(Some(edited)));
+    let blue = vec![0.02, 0.1, 0.9];
+    bench.workbench.apply(UiAction::SetUniform {
+        name: "albedo".into(),
+        value: blue.clone(),
+    });
+    let after = bench.pixel_of(edited);
+    assert!(after[2] > after[0] && after[2] > 2 * before[2], "{after:?}");
+    assert_eq!(bench.pixel_of(neighbour), beside);
+    let panel = bench.panel_of("albedo");
+    assert_eq!(panel.current["albedo"], blue);
+    assert_eq!(
+        panel.sources["albedo"],
+        ValueSource::Material("grid[3][3]".into())
+    );
+    assert!(panel.overridden.contains("albedo"), "reset is offered");
+    // The material tab shows the same material changed.
+    let model = bench.model();
+    let m = model.scene.nodes[edited].material.unwrap();
+    let param = model.scene.materials[m]
+        .params
+        .iter()
+        .find(|p| p.name == "albedo")
+        .unwrap();
+    assert_eq!(param.value, blue);
+    // No override was made: all objects still show their materials.
+    bench.workbench.apply(UiAction::SelectNode(None));
+    assert!(bench.workbench.renderer().overrides().is_empty());
+    assert_eq!(
+        bench.panel_of("albedo").sources["albedo"],
+        ValueSource::Materials
+    );
+    assert!(!bench.panel_of("albedo").current.contains_key("albedo"));
+
+    // Reset goes back to the preset's material.
+    bench.workbench.apply(UiAction::SelectNode(Some(edited)));
+    bench.workbench.apply(UiAction::ResetUniform {
+        name: "albedo".into(),
+    });
+    assert_eq!(bench.pixel_of(edited), before);
+    assert!(bench.panel_of("albedo").overridden.is_empty());
+}
+
+#[test]
+fn a_tweak_saved_to_the_preset_reloads_to_the_same_pixels() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let preset = dir.path().join("presets/pbr.toml");
+    let shown: Vec<(String, [u8; 4])>;
+    {
+        let mut bench = Bench::open(&preset, |_| {});
+        let names = ["grid[1][1]", "grid[5][5]"];
+        let original: Vec<[u8; 4]> = names
+            .iter()
+            .map(|n| {
+                let node = bench.node(n);
+                bench.pixel_of(node)
+            })
+            .collect();
+        // A green metal sphere, and more ambient light for all.
+        bench
+            .workbench
+            .apply(UiAction::SelectNode(Some(bench.node("grid[1][1]"))));
+        for (name, value) in [("metallic", vec![1.0]), ("albedo", vec![0.1, 0.6, 0.2])] {
+            bench.workbench.apply(UiAction::SetUniform {
+                name: name.into(),
+                value,
+            });
+        }
+        bench.workbench.apply(UiAction::SelectNode(None));
+        bench.workbench.apply(UiAction::SetUniform {
+            name: "ambientLevel".into(),
+            value: vec![0.25],
+        });
+        shown = names
+            .iter()
+            .map(|n| {
+                let node = bench.node(n);
+                (n.to_string(), bench.pixel_of(node))
+            })
+            .collect();
+        for ((_, now), was) in shown.iter().zip(&original) {
+            assert_ne!(now, was, "the tweak shows");
+        }
+        bench.workbench.apply(UiAction::SaveToPreset);
+        bench.settle();
+        assert!(
+            bench.rows(ProblemKind::Save).is_empty(),
+            "{:#?}",
+            bench.model().problems
+        );
+    }
+
+    // Each value where it takes effect, the comments kept.
+    let saved = fs::read_to_string(&preset).unwrap();
+    assert!(
+        saved.contains("albedo = [0.9, 0.1, 0.05]   # linear RGB"),
+        "{saved}"
+    );
+    assert!(
+        saved.contains("[materials.\"grid[1][1]\"]\nalbedo = [0.1, 0.6, 0.2]\nmetallic = 1.0\n"),
+        "{saved}"
+    );
+    let uniforms = &saved[saved.find("[uniforms]").unwrap()..];
+    assert!(uniforms.contains("ambientLevel = 0.25"), "{saved}");
+    assert!(!uniforms.contains("metallic") && !uniforms.contains("albedo"));
+
+    // A fresh workbench on the saved file (a restart): the same pixels, and
+    // the panel says they come from the preset now.
+    let mut bench = Bench::open(&preset, |_| {});
+    for (name, pixel) in &shown {
+        let node = bench.node(name);
+        assert_eq!(bench.pixel_of(node), *pixel, "{name}");
+    }
+    bench
+        .workbench
+        .apply(UiAction::SelectNode(Some(bench.node("grid[1][1]"))));
+    let panel = bench.panel_of("metallic");
+    assert_eq!(panel.current["metallic"], vec![1.0]);
+    assert_eq!(
+        panel.sources["metallic"],
+        ValueSource::Material("grid[1][1]".into())
+    );
+    assert_eq!(panel.current["ambientLevel"], vec![0.25]);
+    assert_eq!(panel.sources["ambientLevel"], ValueSource::Preset);
+    assert!(bench.workbench.renderer().overrides().is_empty());
+}
+
+#[test]
+fn an_opened_model_is_framed_and_reset_camera_frames_it_again() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    // A cube far from the preset's view, with no normals in the file.
+    let obj = dir.path().join("presets/far_cube.obj");
+    let mut text = String::new();
+    for z in [50.0, 58.0] {
+        for (x, y) in [(50.0, 50.0), (58.0, 50.0), (58.0, 58.0), (50.0, 58.0)] {
+            text.push_str(&format!("v {x} {y} {z}\n"));
+        }
+    }
+    text.push_str("f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 4 8 7 3\nf 1 5 8 4\nf 2 3 7 6\n");
+    fs::write(&obj, text).unwrap();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    let background = {
+        let b = bench.workbench.renderer().bounds();
+        assert!(b.center().length() < 2.0);
+        bench.pixel_of(bench.node("sphere"))
+    };
+    bench.workbench.apply(UiAction::OpenModel(obj.clone()));
+    bench.settle();
+    assert!(bench.rows(ProblemKind::Model).is_empty());
+    let camera = bench.workbench.renderer().camera;
+    let centre = glam::Vec3::splat(54.0);
+    let radius = (8.0f32 * 8.0 * 3.0).sqrt() * 0.5;
+    let framed = radius / (camera.fov_y_deg.to_radians() * 0.5).sin();
+    assert!(
+        camera.target.abs_diff_eq(centre, 1e-4),
+        "{:?}",
+        camera.target
+    );
+    assert!(
+        (camera.distance - framed).abs() < 1e-3,
+        "{}",
+        camera.distance
+    );
+    // The cube fills the centre of the view.
+    let lit = bench.centre();
+    assert_ne!(lit, background);
+    assert!(lit[0] > 30, "{lit:?}");
+
+    bench.workbench.orbit_camera(40.0, 20.0);
+    bench.workbench.zoom_camera(6.0);
+    bench.workbench.pan_camera(0.5, 0.5);
+    bench.workbench.apply(UiAction::ResetCamera);
+    let camera = bench.workbench.renderer().camera;
+    assert!(
+        camera.target.abs_diff_eq(centre, 1e-4),
+        "{:?}",
+        camera.target
+    );
+    assert!((camera.distance - framed).abs() < 1e-3);
+    assert_eq!(bench.centre(), lit);
+}
+
+#[test]
+fn dropped_files_are_opened_by_their_kind() {
+    use shadelab::scene::TextureSlot;
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let presets = dir.path().join("presets");
+    let mut bench = Bench::open(&presets.join("flat.toml"), |_| {});
+    let sphere = bench.node("sphere");
+
+    // An image: into the chosen slot of the selected node's material.
+    let png = dir.path().join("checker.png");
+    image::RgbaImage::from_fn(4, 4, |x, y| {
+        image::Rgba(if (x + y) % 2 == 0 {
+            [255; 4]
+        } else {
+            [0, 0, 0, 255]
+        })
+    })
+    .save(&png)
+    .unwrap();
+    bench.workbench.apply(UiAction::SelectNode(Some(sphere)));
+    bench
+        .workbench
+        .apply(UiAction::SelectDropSlot(TextureSlot::Ao));
+    bench.workbench.apply(UiAction::DropFile(png.clone()));
+    bench.settle();
+    let model = bench.model();
+    assert_eq!(model.scene.drop_slot, TextureSlot::Ao);
+    let material = &model.scene.materials[model.scene.nodes[sphere].material.unwrap()];
+    assert!(
+        material
+            .textures
+            .contains(&(TextureSlot::Ao, Some(png.clone()))),
+        "{:?}",
+        material.textures
+    );
+    assert!(material.textures.contains(&(TextureSlot::Diffuse, None)));
+
+    // An environment map, then one that does not decode: a row, and the
+    // first one stays.
+    let hdr = dir.path().join("sky.hdr");
+    image::Rgb32FImage::from_pixel(8, 4, image::Rgb([0.5, 0.6, 0.9]))
+        .save(&hdr)
+        .unwrap();
+    bench.workbench.apply(UiAction::DropFile(hdr.clone()));
+    bench.settle();
+    assert_eq!(bench.model().scene.environment, Some(hdr.clone()));
+    let garbled = dir.path().join("garbled.hdr");
+    fs::write(&garbled, "#?RADIANCE\nnot really\n").unwrap();
+    bench.workbench.apply(UiAction::DropFile(garbled.clone()));
+    bench.settle();
+    let rows = bench.rows(ProblemKind::Texture);
+    assert_eq!(rows.len(), 1, "{rows:#?}");
+    assert!(
+        rows[0].diagnostic.message.contains("garbled.hdr"),
+        "{}",
+        rows[0].diagnostic.message
+    );
+    assert_eq!(bench.model().scene.environment, Some(hdr.clone()));
+
+    // Something else: a row about the file; the scene is untouched.
+    let notes = dir.path().join("notes.txt");
+    fs::write(&notes, "hello").unwrap();
+    bench.workbench.apply(UiAction::DropFile(notes.clone()));
+    let rows = bench.rows(ProblemKind::DroppedFile);
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0].file.as_deref(), Some(notes.as_path()));
+
+    // A model: it replaces the objects (and clears that row).
+    let obj = dir.path().join("tri.obj");
+    fs::write(&obj, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    bench.workbench.apply(UiAction::DropFile(obj.clone()));
+    bench.settle();
+    assert!(bench.rows(ProblemKind::DroppedFile).is_empty());
+    assert!(bench.rows(ProblemKind::Model).is_empty());
+    let nodes = bench.model().scene.nodes;
+    assert_eq!(nodes[0].name, "tri", "{nodes:#?}");
+    assert!(nodes.iter().all(|n| n.name != "sphere"));
+    // The dropped environment outlives the scene switch.
+    assert_eq!(bench.model().scene.environment, Some(hdr));
 }

@@ -20,6 +20,7 @@ use crate::render::assemble::LoadedScene;
 use crate::render::image_file::{ImageFileError, ImageTarget};
 use crate::render::program::ProgramError;
 use crate::scene::TextureSlot;
+use crate::scene::env::EnvImage;
 use crate::scene::loader::{DecodedImage, LoadError};
 use crate::ui::{self, ProblemKind, SplitView, UiAction};
 
@@ -30,6 +31,7 @@ use super::jobs::{JobKey, JobPanicked, Jobs, Wake};
 use super::problems::{Problem, Problems};
 
 mod model;
+mod scope;
 
 /// What the workbench opens, and how.
 #[derive(Debug, Clone)]
@@ -77,13 +79,20 @@ enum JobDone {
         path: PathBuf,
         written: Result<(), ImageFileError>,
     },
-    /// Save to preset: the preset file, rewritten with the user's values.
+    /// Save to preset: the preset file, rewritten with the user's values;
+    /// `skipped`: what had no place in it.
     Saved {
         path: PathBuf,
         saved: Result<(), crate::preset::save::SaveError>,
+        skipped: Vec<String>,
     },
     /// The editor command ran (`Ok`), or why it failed or did not start.
     Editor(Result<(), String>),
+    /// An environment map decoded (or not).
+    Environment {
+        path: PathBuf,
+        image: Result<EnvImage, LoadError>,
+    },
 }
 
 /// The workbench's state and behaviour, with no window: GL through the
@@ -99,6 +108,22 @@ pub struct Workbench {
     preset: Preset,
     /// The user's tweaks, per preset, by name and type.
     store: UniformStore,
+    /// The node the uniform panel speaks for; `None`: all objects.
+    selected: Option<usize>,
+    /// The user's edits of the current preset's materials.
+    material_edits: scope::MaterialEdits,
+    /// The scene's materials as loaded: what a reset goes back to.
+    pristine_materials: Vec<crate::scene::Material>,
+    /// The scene is a model the user opened: with no camera of its own, the
+    /// view frames its bounds (on load and on Reset camera).
+    model_scene: bool,
+    /// What the scene load in flight makes of `model_scene` (`None`: a
+    /// reload, which keeps it and the view).
+    next_model_scene: Option<bool>,
+    /// The texture slot a dropped image goes into.
+    drop_slot: TextureSlot,
+    /// The environment map the user dropped: it outlives scene switches.
+    environment: Option<(PathBuf, EnvImage)>,
     specs: Vec<Vec<ui::ControlSpec>>,
     split: SplitView,
     files: FolderFiles,
@@ -141,6 +166,7 @@ impl Workbench {
             }
         };
         mark_refused(&mut reload, &mut problems, refused);
+        let pristine_materials = renderer.scene().materials.clone();
         let mut workbench = Workbench {
             reload,
             side: Vec::new(),
@@ -148,6 +174,13 @@ impl Workbench {
             renderer,
             gl: gl.clone(),
             store: UniformStore::new(preset_key(&options.preset)),
+            selected: None,
+            material_edits: scope::MaterialEdits::new(),
+            pristine_materials,
+            model_scene: false,
+            next_model_scene: None,
+            drop_slot: TextureSlot::Diffuse,
+            environment: None,
             // Before the first frame: the lists come with later loads.
             files: FolderFiles::beside(&options.preset),
             preset: options.preset,
@@ -177,6 +210,9 @@ impl Workbench {
     /// clipboard) and does nothing here.
     pub fn apply(&mut self, action: UiAction) {
         match action {
+            UiAction::SetUniform { name, value } if self.edits_materials(&name) => {
+                self.set_scope_materials(&name, &value)
+            }
             UiAction::SetUniform { name, value } => match self.glsl_type_of(&name) {
                 Some(t) => {
                     self.store.set(&name, &t, value);
@@ -184,6 +220,9 @@ impl Workbench {
                 }
                 None => self.renderer.set_override(&name, Some(value)),
             },
+            UiAction::ResetUniform { name } if self.edits_materials(&name) => {
+                self.reset_scope_materials(&name)
+            }
             UiAction::ResetUniform { name } => match self.glsl_type_of(&name) {
                 Some(t) => {
                     self.store.reset(&name, &t);
@@ -207,6 +246,9 @@ impl Workbench {
                 self.renderer.camera.distance = c.distance;
                 self.renderer.camera.yaw_deg = c.yaw;
                 self.renderer.camera.pitch_deg = c.pitch;
+                if self.model_scene {
+                    self.frame_scene();
+                }
             }
             UiAction::SetSplitView(split) => self.set_split(split),
             UiAction::SelectPreset(i) => {
@@ -233,24 +275,24 @@ impl Workbench {
                 }
             }
             UiAction::OpenModel(path) => self.open_model(path),
+            UiAction::DropFile(path) => self.open_dropped(path),
+            UiAction::SelectDropSlot(slot) => self.drop_slot = slot,
+            UiAction::SelectNode(node) => self.select_node(node),
             UiAction::SetNodeTransform {
                 node,
+                position,
                 rotation_deg,
                 scale,
             } => {
                 for r in self.renderers_mut() {
-                    r.set_node_transform(node, rotation_deg.into(), scale.into());
+                    r.set_node_transform(node, position.into(), rotation_deg.into(), scale.into());
                 }
             }
             UiAction::SetMaterialParam {
                 material,
                 name,
                 value,
-            } => {
-                for r in self.renderers_mut() {
-                    r.set_material_param(material, name, &value);
-                }
-            }
+            } => self.set_material(material, name, value),
             UiAction::Screenshot => self.take_screenshot(),
         }
     }
@@ -363,6 +405,7 @@ impl Workbench {
     /// read and loaded on a loader thread, assembled in `finish_jobs`; the
     /// running picture stays until then.
     fn open_preset_file(&mut self, path: PathBuf) {
+        self.next_model_scene = Some(false);
         let include_roots = self.preset.extra_include_roots.clone();
         self.spawn(Some(JobKey::Scene), move || {
             let preset =
@@ -395,6 +438,7 @@ impl Workbench {
         }];
         preset.grid = None;
         self.load_scene_async(preset);
+        self.next_model_scene = Some(true);
     }
 
     /// Decodes an image for a slot on a loader thread; `None` empties the
@@ -419,6 +463,77 @@ impl Workbench {
                 image,
             }
         });
+    }
+
+    /// Opens a file dropped on the window by its kind: a model, an image
+    /// for the drop slot of the materials in the panel's scope, or an
+    /// environment map. Anything else is a problem row.
+    fn open_dropped(&mut self, path: PathBuf) {
+        let extension = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase())
+            .unwrap_or_default();
+        match extension.as_str() {
+            "obj" => self.open_model(path),
+            "hdr" => {
+                self.spawn(Some(JobKey::Environment), move || {
+                    let image = crate::scene::env::load_equirect(&path);
+                    JobDone::Environment { path, image }
+                });
+            }
+            "png" | "jpg" | "jpeg" => {
+                for material in self.scope_materials() {
+                    self.load_texture(material, self.drop_slot, Some(path.clone()));
+                }
+            }
+            _ => {
+                let problem = Problem::new(
+                    ProblemKind::DroppedFile,
+                    format!(
+                        "{}: not a model (.obj), an image (.png, .jpg) or an environment map (.hdr)",
+                        path.display()
+                    ),
+                )
+                .in_file(&path);
+                self.problems.report(problem);
+                return;
+            }
+        }
+        self.problems.solved(ProblemKind::DroppedFile, "");
+    }
+
+    fn finish_environment(&mut self, path: PathBuf, image: Result<EnvImage, LoadError>) {
+        let image = match image {
+            Ok(image) => image,
+            Err(e) => {
+                let problem = Problem::load(ProblemKind::Texture, &e).about("environment");
+                self.problems.report(problem);
+                return;
+            }
+        };
+        self.environment = Some((path, image));
+        self.apply_environment();
+    }
+
+    /// Puts the user's environment map into every renderer.
+    fn apply_environment(&mut self) {
+        let Some((path, image)) = self.environment.clone() else {
+            return;
+        };
+        let mut failed = None;
+        for r in self.renderers_mut() {
+            if let Err(e) = r.set_environment(image.clone()) {
+                failed = Some(e);
+            }
+        }
+        match failed {
+            None => self.problems.solved(ProblemKind::Texture, "environment"),
+            Some(e) => self.problems.report(
+                Problem::new(ProblemKind::Texture, format!("{}: {e}", path.display()))
+                    .about("environment")
+                    .in_file(&path),
+            ),
+        }
     }
 
     /// Reads the files the current diagnostics point into, for excerpts.
@@ -470,19 +585,27 @@ impl Workbench {
                         .problems
                         .report(Problem::new(ProblemKind::Screenshot, e)),
                 },
-                Ok(JobDone::Saved { path, saved }) => match saved {
-                    Ok(()) => self.problems.solved(ProblemKind::Save, ""),
+                Ok(JobDone::Saved {
+                    path,
+                    saved,
+                    skipped,
+                }) => match saved {
+                    Ok(()) if skipped.is_empty() => self.problems.solved(ProblemKind::Save, ""),
+                    Ok(()) => self
+                        .problems
+                        .report(Problem::new(ProblemKind::Save, skipped.join("\n")).in_file(&path)),
                     Err(e) => self
                         .problems
                         .report(Problem::new(ProblemKind::Save, e).in_file(&path)),
                 },
+                Ok(JobDone::Environment { path, image }) => self.finish_environment(path, image),
                 Ok(JobDone::Editor(Ok(()))) => {}
                 Ok(JobDone::Editor(Err(message))) => self
                     .problems
                     .report(Problem::new(ProblemKind::Editor, message)),
                 Err(JobPanicked { key }) => self.problems.report(Problem::new(
                     match key {
-                        Some(JobKey::Texture { .. }) => ProblemKind::Texture,
+                        Some(JobKey::Texture { .. } | JobKey::Environment) => ProblemKind::Texture,
                         Some(JobKey::Scene) => ProblemKind::Preset,
                         _ => ProblemKind::Render,
                     },
@@ -516,14 +639,27 @@ impl Workbench {
         };
         renderer.set_profiling(self.profiling);
         // The same preset reloaded (a model changed) keeps the view.
-        if preset.source == self.preset.source {
+        let same_preset = preset.source == self.preset.source;
+        if same_preset {
             renderer.camera = self.renderer.camera;
             renderer.light = self.renderer.light;
         }
+        // A model just opened is framed; a reload keeps the view.
+        let frame = self.next_model_scene == Some(true);
+        if let Some(model_scene) = self.next_model_scene.take() {
+            self.model_scene = model_scene;
+        }
+        let selected_name = self
+            .selected
+            .and_then(|n| self.renderer.scene().nodes.get(n))
+            .map(|n| n.name.clone());
         self.jobs
             .supersede_where(|k| matches!(k, JobKey::Texture { .. } | JobKey::Sources));
         self.reload = None;
         self.renderer = renderer;
+        if frame {
+            self.frame_scene();
+        }
         self.specs = specs_of(&self.renderer);
         self.reload = match start_reload(&self.renderer, &preset, self.reload_options, &self.wake) {
             Ok(r) => {
@@ -542,7 +678,9 @@ impl Workbench {
         self.files = files;
         self.sources.clear();
         self.apply_store();
+        self.carry_scope(same_preset, selected_name);
         self.set_split(self.split);
+        self.apply_environment();
         self.problems.solved(ProblemKind::Preset, "");
         self.problems.solved(ProblemKind::Model, "");
         self.problems.solved_all(ProblemKind::Texture);
@@ -667,14 +805,14 @@ impl Workbench {
         let Some(path) = self.preset.source.clone() else {
             return;
         };
-        let values: Vec<(String, Vec<f32>)> = self
-            .specs
-            .iter()
-            .flat_map(|specs| ui::values_to_save(specs, self.renderer.overrides()))
-            .collect();
+        let (values, skipped) = self.preset_values();
         self.spawn(None, move || {
-            let saved = crate::preset::save::save_uniforms(&path, &values);
-            JobDone::Saved { path, saved }
+            let saved = crate::preset::save::save_values(&path, &values);
+            JobDone::Saved {
+                path,
+                saved,
+                skipped,
+            }
         });
     }
 
@@ -761,6 +899,7 @@ impl Workbench {
                             .report(Problem::new(ProblemKind::SplitView, e));
                     }
                     self.store.apply(&mut r);
+                    scope::apply_material_edits(&self.material_edits, &mut r);
                     self.side.push(r);
                 }
                 Err(e) => self
@@ -795,6 +934,16 @@ impl Workbench {
             let x = rect[0] + width * self.side.len() as i32;
             self.renderer
                 .render_viewport(target, [x, rect[1], width, rect[3]]);
+        }
+    }
+
+    /// Points the camera at the whole scene, backed off until it fits.
+    fn frame_scene(&mut self) {
+        let bounds = self.renderer.bounds();
+        if !bounds.is_empty() {
+            self.renderer
+                .camera
+                .frame(bounds.center(), bounds.bounding_radius());
         }
     }
 
