@@ -20,6 +20,15 @@ impl Stage {
         }
     }
 
+    /// The stage in words: `vertex`, `fragment`, `geometry`.
+    pub fn word(self) -> &'static str {
+        match self {
+            Stage::Vertex => "vertex",
+            Stage::Fragment => "fragment",
+            Stage::Geometry => "geometry",
+        }
+    }
+
     pub fn from_short(s: &str) -> Option<Stage> {
         match s {
             "vert" | "vs" | "vertex" => Some(Stage::Vertex),

@@ -214,6 +214,8 @@ struct Var<'t> {
     read_only: Option<&'static str>,
     /// The value of a `const` integer, for array sizes and indices.
     value: Option<u64>,
+    /// A global `out`: in a fragment shader, one of its own outputs.
+    output: bool,
 }
 
 #[derive(Debug, Clone)]
@@ -261,6 +263,26 @@ impl Dir {
         }
     }
 }
+
+/// `3.30` for 330.
+fn version_words(version: u32) -> String {
+    format!("{}.{:02}", version / 100, version % 100)
+}
+
+/// gl_MaxClipDistances in GL 3.3 (the minimum an implementation gives).
+const MAX_CLIP_DISTANCES: u64 = 8;
+
+/// The texture functions whose offset argument (at this position) must be
+/// a constant expression.
+const OFFSET_ARGUMENT: &[(&str, usize)] = &[
+    ("textureOffset", 2),
+    ("textureProjOffset", 2),
+    ("texelFetchOffset", 3),
+    ("textureLodOffset", 3),
+    ("textureProjLodOffset", 3),
+    ("textureGradOffset", 4),
+    ("textureProjGradOffset", 4),
+];
 
 /// What the checker found in an expanded shader, at the user's lines.
 #[derive(Debug, Default)]
@@ -551,6 +573,9 @@ pub fn check_unit<'t>(unit: &Unit<'t>, stage: Stage, dialect: impl Into<Dialect>
         version: dialect.version,
         pack420: dialect.pack420,
         beyond_naga: Vec::new(),
+        fragment_writes: [None; 3],
+        uniform_blocks: Vec::new(),
+        block_names: Vec::new(),
         structs: Vec::new(),
         struct_ids: HashMap::default(),
         struct_names: Vec::new(),
@@ -574,9 +599,13 @@ pub fn check_unit<'t>(unit: &Unit<'t>, stage: Stage, dialect: impl Into<Dialect>
                     c.redeclared_after_use(&members, b.name.0, b.name.1);
                 }
                 let members = c.members(&b.members);
+                c.block_names.push(b.name);
                 match &b.instance {
                     Some(inst) => {
                         let id = c.struct_at(b.span.lo, members);
+                        if b.qualifiers.has("uniform") {
+                            c.uniform_blocks.push(id);
+                        }
                         let ty = c.arrayed(Ty::Struct(id, b.name.0), &inst.array);
                         let read_only = c.read_only(&b.qualifiers, true);
                         c.redeclaration(inst.name, inst.at, &ty);
@@ -596,6 +625,8 @@ pub fn check_unit<'t>(unit: &Unit<'t>, stage: Stage, dialect: impl Into<Dialect>
             External::Other(_) => {}
         }
     }
+    c.fragment_outputs();
+    c.block_name_clashes();
     UnitReport {
         findings: c.findings,
         uniforms: c.uniforms,
@@ -616,6 +647,12 @@ struct Checker<'t> {
     /// 4.20's relaxations apply (see [`Dialect`]).
     pack420: bool,
     beyond_naga: Vec<BeyondNaga>,
+    /// The first writes of `gl_FragColor`, `gl_FragData` and an own output.
+    fragment_writes: [Option<(Span, &'t str)>; 3],
+    /// The struct ids of uniform blocks with an instance name.
+    uniform_blocks: Vec<u32>,
+    /// Every interface block's name, where it is written.
+    block_names: Vec<(&'t str, Tok)>,
     structs: Vec<StructInfo<'t>>,
     /// Struct ids by the token their definition starts at.
     struct_ids: HashMap<Tok, u32>,
@@ -638,10 +675,6 @@ impl<'t> Checker<'t> {
         });
     }
 
-    fn declare(&mut self, name: &'t str, ty: Ty<'t>) {
-        self.declare_var(name, ty, None);
-    }
-
     fn declare_var(&mut self, name: &'t str, ty: Ty<'t>, read_only: Option<&'static str>) {
         if let Some(scope) = self.scopes.last_mut() {
             scope.push((
@@ -650,6 +683,7 @@ impl<'t> Checker<'t> {
                     ty,
                     read_only,
                     value: None,
+                    output: false,
                 },
             ));
         }
@@ -675,12 +709,73 @@ impl<'t> Checker<'t> {
         while let ExprKind::Field(base, ..) | ExprKind::Index(base, _) = &root.kind {
             root = base;
         }
-        if let ExprKind::Ident(name) = root.kind
-            && let Some(q) = self.lookup(name).and_then(|v| v.read_only)
-        {
+        let ExprKind::Ident(name) = root.kind else {
+            return;
+        };
+        let Some(var) = self.lookup(name) else {
+            return;
+        };
+        let (read_only, output) = (var.read_only, var.output);
+        if let Some(q) = read_only {
+            let message = if name.starts_with("gl_") {
+                format!(
+                    "`{name}` is a read-only built-in input in a {} shader",
+                    self.stage.word()
+                )
+            } else {
+                format!("`{name}` is a `{q}` variable and is read-only")
+            };
+            self.error(root.span, message);
+        }
+        if self.stage == Stage::Fragment {
+            let slot = match name {
+                "gl_FragColor" => Some(0),
+                "gl_FragData" => Some(1),
+                _ => output.then_some(2),
+            };
+            if let Some(slot) = slot {
+                self.fragment_writes[slot].get_or_insert((root.span, name));
+            }
+        }
+    }
+
+    /// A block's name may not be a global variable's, a function's or a
+    /// struct's, declared before or after it (run after the whole unit).
+    fn block_name_clashes(&mut self) {
+        for (name, at) in std::mem::take(&mut self.block_names) {
+            let global = self.scopes[0]
+                .iter()
+                .skip(self.builtin_count)
+                .any(|(n, _)| *n == name);
+            if global
+                || self.functions.contains_key(name)
+                || self.struct_names.iter().any(|(n, _)| *n == name)
+            {
+                self.error(
+                    Span { lo: at, hi: at + 1 },
+                    format!("the block name `{name}` is already used by another global"),
+                );
+            }
+        }
+    }
+
+    /// A fragment shader writes `gl_FragColor`, `gl_FragData` or its own
+    /// outputs, not two of them (statically: dead code counts).
+    fn fragment_outputs(&mut self) {
+        let [color, data, own] = self.fragment_writes;
+        let later = |a: (Span, &str), b: (Span, &str)| if a.0.lo > b.0.lo { a.0 } else { b.0 };
+        if let (Some(c), Some(d)) = (color, data) {
             self.error(
-                root.span,
-                format!("`{name}` is a `{q}` variable and is read-only"),
+                later(c, d),
+                "a fragment shader cannot write both `gl_FragColor` and `gl_FragData`",
+            );
+        } else if let (Some(builtin), Some(user)) = (color.or(data), own) {
+            self.error(
+                later(builtin, user),
+                format!(
+                    "a fragment shader cannot write both `{}` and its own output `{}`",
+                    builtin.1, user.1
+                ),
             );
         }
     }
@@ -716,8 +811,22 @@ impl<'t> Checker<'t> {
             ]),
             Stage::Geometry => {}
         }
+        // The built-in inputs of the stage (a fragment shader's
+        // gl_ClipDistance too) cannot be written.
+        let inputs: &[&str] = match self.stage {
+            Stage::Fragment => &[
+                "gl_ClipDistance",
+                "gl_FragCoord",
+                "gl_FrontFacing",
+                "gl_PointCoord",
+                "gl_PrimitiveID",
+            ],
+            Stage::Vertex => &["gl_VertexID", "gl_InstanceID"],
+            Stage::Geometry => &[],
+        };
         for (name, ty) in vars {
-            self.declare(name, ty);
+            let read_only = inputs.contains(&name).then_some("in");
+            self.declare_var(name, ty, read_only);
         }
     }
 
@@ -994,6 +1103,11 @@ impl<'t> Checker<'t> {
                     initializer: decl.init.as_ref().and_then(constant::evaluate),
                 });
             }
+            if decl.name == "gl_ClipDistance" {
+                self.clip_distance_redeclaration(q, &ty, decl.at);
+            } else if interface {
+                self.interface_variable(q, &ty, decl.name, decl.at);
+            }
             let read_only = self.read_only(&d.qualifiers, global);
             // Only the first redeclaration must precede every use; a later
             // identical one may follow uses (the lint checks they agree).
@@ -1012,7 +1126,141 @@ impl<'t> Checker<'t> {
                 && let Some((_, var)) = scope.last_mut()
             {
                 var.value = value;
+                var.output = global && q.has("out");
             }
+        }
+    }
+
+    /// The types a stage input or output may have, by stage and version.
+    fn interface_variable(&mut self, q: &Qualifiers<'t>, ty: &Ty<'t>, name: &str, at: Tok) {
+        let span = Span { lo: at, hi: at + 1 };
+        let input = q.has("in")
+            || q.has("attribute")
+            || (self.stage == Stage::Fragment && q.has("varying"));
+        let what = if input { "input" } else { "output" };
+        let mut element = ty;
+        while let Ty::Array(e, _) = element {
+            element = e;
+        }
+        let message = match element {
+            Ty::Scalar(Scalar::Bool) | Ty::Vector(Scalar::Bool, _) => {
+                Some(format!("shader {what}s cannot be of type '{element}'"))
+            }
+            Ty::Struct(..) if self.version < 150 => Some(format!(
+                "shader {what}s cannot be structs in GLSL {}",
+                version_words(self.version)
+            )),
+            _ if self.stage == Stage::Vertex
+                && input
+                && matches!(ty, Ty::Array(..))
+                && self.version < 150 =>
+            {
+                Some(format!(
+                    "vertex shader inputs cannot be arrays in GLSL {}",
+                    version_words(self.version)
+                ))
+            }
+            Ty::Matrix(..) if self.stage == Stage::Fragment && !input => {
+                Some("fragment shader outputs cannot be matrices".to_string())
+            }
+            Ty::Scalar(Scalar::Int | Scalar::Uint) | Ty::Vector(Scalar::Int | Scalar::Uint, _)
+                if self.stage == Stage::Fragment && input && !q.has("flat") =>
+            {
+                Some(format!(
+                    "integer fragment inputs must be qualified `flat` (`flat in {ty} {name}`)"
+                ))
+            }
+            Ty::Sampler(_) => Some(format!("shader {what}s cannot be samplers")),
+            _ => None,
+        };
+        if let Some(message) = message {
+            self.error(span, message);
+        }
+        if q.has("attribute") && self.stage != Stage::Vertex {
+            self.error(span, "`attribute` is only for vertex shader inputs");
+        }
+    }
+
+    /// A redeclaration of `gl_ClipDistance`: an `in` (fragment) or `out`
+    /// float array, of at most gl_MaxClipDistances.
+    fn clip_distance_redeclaration(&mut self, q: &Qualifiers<'t>, ty: &Ty<'t>, at: Tok) {
+        let span = Span { lo: at, hi: at + 1 };
+        let storage = if self.stage == Stage::Fragment {
+            "in"
+        } else {
+            "out"
+        };
+        if !q.has(storage) {
+            self.error(
+                span,
+                format!(
+                    "'gl_ClipDistance' must be redeclared as `{storage}` in a {} shader",
+                    self.stage.word()
+                ),
+            );
+        } else if !matches!(ty, Ty::Array(e, _) if **e == Ty::Scalar(Scalar::Float)) {
+            self.error(
+                span,
+                format!("'gl_ClipDistance' is a float array, not '{ty}'"),
+            );
+        } else if let Ty::Array(_, Some(n)) = ty
+            && *n > MAX_CLIP_DISTANCES
+        {
+            self.error(
+                span,
+                format!("'gl_ClipDistance' cannot be larger than gl_MaxClipDistances ({MAX_CLIP_DISTANCES}), found {n}"),
+            );
+        }
+    }
+
+    /// Whether `e` is a constant expression: literals, `const` variables,
+    /// `gl_Max*`, and operators, constructors, built-in calls (not texture
+    /// lookups), members and indices of constants.
+    fn is_constant(&self, e: &Expr<'t>) -> bool {
+        match &e.kind {
+            ExprKind::Int(_) | ExprKind::Uint(_) | ExprKind::Float(_) | ExprKind::Bool(_) => true,
+            ExprKind::Ident(name) => match self.lookup(name) {
+                Some(v) => v.read_only == Some("const"),
+                None => name.starts_with("gl_Max"),
+            },
+            ExprKind::Unary(op, a) => {
+                !matches!(
+                    op,
+                    UnOp::PreInc | UnOp::PreDec | UnOp::PostInc | UnOp::PostDec
+                ) && self.is_constant(a)
+            }
+            ExprKind::Binary(_, a, b) | ExprKind::Index(a, b) => {
+                self.is_constant(a) && self.is_constant(b)
+            }
+            ExprKind::Ternary(c, a, b) => {
+                self.is_constant(c) && self.is_constant(a) && self.is_constant(b)
+            }
+            ExprKind::Field(base, ..) => self.is_constant(base),
+            ExprKind::Length(base) => matches!(self.static_type(base), Some(Ty::Array(_, Some(_)))),
+            ExprKind::Call { callee, args } => {
+                let constant_callee = match callee {
+                    Callee::Array(_) => true,
+                    Callee::Name(name, _) => {
+                        Ty::builtin(name).is_some()
+                            || self.struct_id(name).is_some()
+                            || (builtins::lookup(name).is_some()
+                                && !self.functions.contains_key(name)
+                                && !name.starts_with("texture")
+                                && !name.starts_with("texel")
+                                && !name.starts_with("shadow"))
+                    }
+                };
+                constant_callee && args.iter().all(|a| self.is_constant(a))
+            }
+            ExprKind::Assign(..) | ExprKind::Comma(..) | ExprKind::List(_) => false,
+        }
+    }
+
+    /// The declared type of a plain variable, without typing anything.
+    fn static_type(&self, e: &Expr<'t>) -> Option<Ty<'t>> {
+        match &e.kind {
+            ExprKind::Ident(name) => self.lookup(name).map(|v| v.ty.clone()),
+            _ => None,
         }
     }
 
@@ -1370,12 +1618,40 @@ impl<'t> Checker<'t> {
                 // The built-in is sized by a redeclaration, or by the
                 // constant indices it is used with (GLSL 1.30–3.30).
                 if let (ExprKind::Ident("gl_ClipDistance"), Ty::Array(_, None)) = (&base.kind, &tb)
-                    && !ti.is_unknown()
-                    && self.const_int(index).is_none()
+                {
+                    match self.const_int(index) {
+                        None if !ti.is_unknown() => self.error(
+                            index.span,
+                            "'gl_ClipDistance' has no size, so its indices must be constant; redeclare it with one first (`out float gl_ClipDistance[N];`)",
+                        ),
+                        Some(i) if i >= MAX_CLIP_DISTANCES => self.error(
+                            index.span,
+                            format!("index {i} is out of bounds for 'gl_ClipDistance', which has at most gl_MaxClipDistances ({MAX_CLIP_DISTANCES})"),
+                        ),
+                        _ => {}
+                    }
+                }
+                // Before GLSL 4.00, arrays of samplers and of uniform blocks
+                // take constant indices only.
+                let what = match &tb {
+                    Ty::Array(element, _) => match **element {
+                        Ty::Sampler(_) => Some("arrays of samplers"),
+                        Ty::Struct(id, _) if self.uniform_blocks.contains(&id) => {
+                            Some("arrays of uniform blocks")
+                        }
+                        _ => None,
+                    },
+                    _ => None,
+                };
+                if let Some(what) = what
+                    && self.version < 400
+                    && !self.is_constant(index)
                 {
                     self.error(
                         index.span,
-                        "'gl_ClipDistance' has no size, so its indices must be constant; redeclare it with one first (`out float gl_ClipDistance[N];`)",
+                        format!(
+                            "{what} may be indexed only with constant expressions before GLSL 4.00"
+                        ),
                     );
                 }
                 // A constant index past a vector's or matrix's size, or an
@@ -1417,6 +1693,13 @@ impl<'t> Checker<'t> {
             }
             ExprKind::Length(base) => {
                 let of = self.expr(base);
+                if let (ExprKind::Ident("gl_ClipDistance"), Ty::Array(_, None)) = (&base.kind, &of)
+                {
+                    self.error(
+                        e.span,
+                        "'gl_ClipDistance' has no size until it is redeclared with one; `.length()` needs a sized array",
+                    );
+                }
                 if let Ty::Vector(_, n) | Ty::Matrix(n, _) = of {
                     if self.pack420 {
                         // A constant: the components of a vector, the columns of a matrix.
@@ -1657,6 +1940,17 @@ impl<'t> Checker<'t> {
 
     fn call(&mut self, callee: &Callee<'t>, args: &[Expr<'t>], span: Span) -> Ty<'t> {
         let types: Vec<Ty<'t>> = args.iter().map(|a| self.expr(a)).collect();
+        if let Callee::Name(name, _) = callee
+            && !self.functions.contains_key(name)
+            && let Some(&(_, at)) = OFFSET_ARGUMENT.iter().find(|(f, _)| f == name)
+            && let Some(offset) = args.get(at)
+            && !self.is_constant(offset)
+        {
+            self.error(
+                offset.span,
+                format!("the offset of `{name}` must be a constant expression"),
+            );
+        }
         match callee {
             Callee::Array(spec) => {
                 let ty = self.type_of(spec);
@@ -2149,6 +2443,118 @@ mod tests {
             .into_iter()
             .map(|f| (pp[f.span.lo as usize].line, f.message))
             .collect()
+    }
+
+    /// Rules the checker took over from the token lint: each shader breaks
+    /// one, on the line and with the words given.
+    #[test]
+    fn interface_and_constant_rules() {
+        let v = Stage::Vertex;
+        let f = Stage::Fragment;
+        let cases: &[(Stage, &str, u32, &str)] = &[
+            (
+                f,
+                "out vec4 c;\nvoid main() {\n  gl_FragCoord = vec4(0.0); c = vec4(1.0);\n}\n",
+                3,
+                "read-only built-in input in a fragment shader",
+            ),
+            (
+                v,
+                "void main() {\n  gl_VertexID = 1; gl_Position = vec4(0.0);\n}\n",
+                2,
+                "read-only built-in input in a vertex shader",
+            ),
+            (
+                f,
+                "out vec4 c;\nvoid main() {\n  c = vec4(1.0);\n  gl_FragColor = vec4(0.0);\n}\n",
+                4,
+                "cannot write both `gl_FragColor` and its own output `c`",
+            ),
+            (
+                f,
+                "void main() {\n  gl_FragColor = vec4(0.0);\n  gl_FragData[0] = vec4(1.0);\n}\n",
+                3,
+                "cannot write both `gl_FragColor` and `gl_FragData`",
+            ),
+            (
+                f,
+                "uniform sampler2D s;\nuniform int o;\nin vec2 uv;\nout vec4 c;\nvoid main() {\n  c = textureOffset(s, uv, ivec2(o, 0));\n}\n",
+                6,
+                "the offset of `textureOffset` must be a constant",
+            ),
+            (
+                f,
+                "uniform sampler2D s[2];\nuniform int i;\nin vec2 uv;\nout vec4 c;\nvoid main() {\n  c = texture(s[i], uv);\n}\n",
+                6,
+                "arrays of samplers may be indexed only with constant",
+            ),
+            (
+                f,
+                "uniform B { vec4 t; } b[2];\nuniform int i;\nout vec4 c;\nvoid main() {\n  c = b[i].t;\n}\n",
+                5,
+                "arrays of uniform blocks may be indexed only with constant",
+            ),
+            (
+                f,
+                "in int id;\nout vec4 c;\nvoid main() { c = vec4(id); }\n",
+                1,
+                "integer fragment inputs must be qualified `flat`",
+            ),
+            (
+                v,
+                "in vec3 p;\nout bvec2 on;\nvoid main() { on = bvec2(true); gl_Position = vec4(p, 1.0); }\n",
+                2,
+                "shader outputs cannot be of type 'bvec2'",
+            ),
+            (
+                f,
+                "in vec2 uv;\nout mat2 m;\nvoid main() { m = mat2(1.0); }\n",
+                2,
+                "fragment shader outputs cannot be matrices",
+            ),
+            (
+                v,
+                "float block;\nout block { vec4 a; } inst;\nvoid main() { gl_Position = inst.a; }\n",
+                2,
+                "the block name `block` is already used",
+            ),
+            (
+                v,
+                "out float gl_ClipDistance[9];\nvoid main() { gl_Position = vec4(0.0); }\n",
+                1,
+                "cannot be larger than gl_MaxClipDistances (8)",
+            ),
+            (
+                v,
+                "in float gl_ClipDistance[4];\nvoid main() { gl_Position = vec4(0.0); }\n",
+                1,
+                "must be redeclared as `out`",
+            ),
+            (
+                v,
+                "void main() {\n  gl_ClipDistance[8] = 0.0; gl_Position = vec4(0.0);\n}\n",
+                2,
+                "index 8 is out of bounds for 'gl_ClipDistance'",
+            ),
+            (
+                v,
+                "void main() {\n  gl_Position = vec4(float(gl_ClipDistance.length()));\n}\n",
+                2,
+                "no size until it is redeclared",
+            ),
+        ];
+        for (stage, body, line, words) in cases {
+            let src = format!("#version 330 core\n{body}");
+            let got = findings_in(&src, *stage);
+            assert!(
+                got.iter().any(|(l, m)| *l == line + 1 && m.contains(words)),
+                "{body}\nwanted line {} `{words}`, got {got:?}",
+                line + 1
+            );
+        }
+        // Constants are constant: literals, `const`s, constructors, built-ins.
+        let ok = "#version 330 core\nuniform sampler2D s[2];\nconst int k = 1;\nin vec2 uv;\nout vec4 c;\nvoid main() {\n  c = texture(s[k - 1], uv) + textureOffset(s[1], uv, ivec2(k, int(abs(-2.0))));\n}\n";
+        assert_eq!(findings_in(ok, Stage::Fragment), []);
     }
 
     #[test]

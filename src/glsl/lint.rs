@@ -47,23 +47,15 @@ pub fn lint_tokens(
         brackets,
         out: Vec::new(),
         structs: FastHashSet::default(),
-        globals: FastHashMap::default(),
-        const_values: FastHashMap::default(),
-        locals: FastHashMap::default(),
-        declared_at: FastHashSet::default(),
     };
     l.version_line(bridged);
-    l.collect_declarations();
+    l.collect_structs();
     l.reserved_words();
     l.builtins();
     l.qualifiers();
     l.stage_interface();
     l.interface_blocks();
-    l.assignments();
     l.literals();
-    l.indexing();
-    l.texel_offsets();
-    l.fragment_outputs();
     l.frag_coord_layouts();
     l.comments();
     l.declarations();
@@ -73,15 +65,6 @@ pub fn lint_tokens(
     let mut seen = HashSet::new();
     l.out.retain(|d| seen.insert((d.line(), d.message.clone())));
     l.out
-}
-
-/// A declared variable as far as the lint needs it.
-#[derive(Debug, Clone)]
-struct Var {
-    ty: String,
-    quals: Vec<String>,
-    /// `Some(None)`: an array of unknown size; `Some(Some(n))`: of size n.
-    array: Option<Option<u64>>,
 }
 
 struct Linter<'a> {
@@ -99,13 +82,6 @@ struct Linter<'a> {
     brackets: token::Brackets,
     out: Vec<Diagnostic>,
     structs: FastHashSet<String>,
-    globals: FastHashMap<String, Var>,
-    /// Values of `const int/uint` names with constant initialisers.
-    const_values: FastHashMap<String, u64>,
-    /// Locals and parameters; a name declared with two types is dropped.
-    locals: FastHashMap<String, Option<Var>>,
-    /// Code positions of declared names (`d` in `vec2 c, d[2];`): not indexing.
-    declared_at: FastHashSet<usize>,
 }
 
 const BASIC_TYPES: &[&str] = &[
@@ -150,10 +126,6 @@ const OTHER_KEYWORDS: &[&str] = &[
     "return",
     "struct",
     "precision",
-];
-
-const ASSIGN_OPS: &[&str] = &[
-    "=", "+=", "-=", "*=", "/=", "%=", "<<=", ">>=", "&=", "|=", "^=",
 ];
 
 /// Words GLSL 1.30 reserves for future use (section 3.6), with the version
@@ -394,14 +366,6 @@ fn is_other_keyword(t: &str) -> bool {
     KEYWORD_SET.contains(t)
 }
 
-fn is_signed_int(t: &str) -> bool {
-    matches!(t, "int" | "ivec2" | "ivec3" | "ivec4")
-}
-
-fn is_unsigned_int(t: &str) -> bool {
-    matches!(t, "uint" | "uvec2" | "uvec3" | "uvec4")
-}
-
 impl<'a> Linter<'a> {
     fn t(&self, k: usize) -> &'a str {
         self.code.get(k).map_or("", |t| t.text(self.src))
@@ -441,14 +405,6 @@ impl<'a> Linter<'a> {
 
     fn ver(&self) -> String {
         format!("GLSL {}.{:02}", self.version / 100, self.version % 100)
-    }
-
-    fn var(&self, name: &str) -> Option<&Var> {
-        match self.locals.get(name) {
-            Some(Some(v)) => Some(v),
-            Some(None) => None,
-            None => self.globals.get(name),
-        }
     }
 
     // ---- rules ----
@@ -550,196 +506,13 @@ impl<'a> Linter<'a> {
         }
     }
 
-    /// Structs, globals (with qualifiers) and locals, on tokens.
-    fn collect_declarations(&mut self) {
+    /// The struct names, which are types to the precision rule.
+    fn collect_structs(&mut self) {
         for k in 1..self.code.len() {
             if self.t(k - 1) == "struct" && self.code[k].kind == Kind::Ident {
                 self.structs.insert(self.t(k).to_string());
             }
         }
-        let mut depth = 0i32;
-        let mut parens = 0i32;
-        let mut k = 0;
-        while k < self.code.len() {
-            match self.t(k) {
-                "{" => depth += 1,
-                "}" => depth -= 1,
-                "(" => parens += 1,
-                ")" => parens -= 1,
-                _ => {}
-            }
-            if self.is_type(self.t(k)) && self.t(k.wrapping_sub(1)) != "." {
-                // Parameters are locals of their function.
-                self.declaration_at(k, depth == 0 && parens == 0);
-            }
-            k += 1;
-        }
-    }
-
-    /// Records `TYPE name[N] (= …)?, name2 …` starting at the type token `ty`.
-    fn declaration_at(&mut self, ty: usize, global: bool) {
-        let mut quals = Vec::new();
-        let mut q = ty;
-        while q > 0 && is_qualifier(self.t(q - 1)) {
-            q -= 1;
-            quals.push(self.t(q).to_string());
-        }
-        if q > 0 && self.t(q - 1) == ")" {
-            // layout(...) before the qualifiers.
-            let mut depth = 0;
-            let mut j = q - 1;
-            loop {
-                match self.t(j) {
-                    ")" => depth += 1,
-                    "(" => {
-                        depth -= 1;
-                        if depth == 0 {
-                            break;
-                        }
-                    }
-                    _ => {}
-                }
-                if j == 0 {
-                    break;
-                }
-                j -= 1;
-            }
-            if j > 0 && self.t(j - 1) == "layout" {
-                let mut jj = j - 1;
-                while jj > 0 && is_qualifier(self.t(jj - 1)) {
-                    jj -= 1;
-                    quals.push(self.t(jj).to_string());
-                }
-            }
-        }
-        let type_name = self.t(ty).to_string();
-        let mut k = ty + 1;
-        let mut type_array = None;
-        if self.t(k) == "[" {
-            let close = self.matching(k).unwrap_or(k);
-            type_array = Some(self.const_int(k + 1, close));
-            k = close + 1;
-        }
-        loop {
-            if self.code.get(k).is_none_or(|t| t.kind != Kind::Ident) {
-                return;
-            }
-            let name = self.t(k).to_string();
-            if is_type_word(&name) || is_other_keyword(&name) {
-                return;
-            }
-            let name_at = k;
-            k += 1;
-            let mut array = type_array;
-            if self.t(k) == "[" {
-                let close = self.matching(k).unwrap_or(k);
-                array = Some(self.const_int(k + 1, close));
-                k = close + 1;
-            }
-            if self.t(k) == "(" {
-                return; // a function
-            }
-            self.declared_at.insert(name_at);
-            if self.t(k) == "=" && quals.iter().any(|q| q == "const") && array.is_none() {
-                let end = (k + 1..self.code.len())
-                    .find(|&j| matches!(self.t(j), ";" | ","))
-                    .unwrap_or(k + 1);
-                if let Some(v) = self.const_int(k + 1, end) {
-                    self.const_values.insert(name.clone(), v);
-                }
-            }
-            let var = Var {
-                ty: type_name.clone(),
-                quals: quals.clone(),
-                array,
-            };
-            if global {
-                self.globals.insert(name, var);
-            } else {
-                let entry = self.locals.entry(name).or_insert_with(|| Some(var.clone()));
-                if entry.as_ref().is_some_and(|v| v.ty != var.ty) {
-                    *entry = None;
-                }
-            }
-            // Skip an initialiser to the next top-level ',' or the end.
-            let mut depth = 0;
-            while k < self.code.len() {
-                match self.t(k) {
-                    "(" | "[" | "{" => depth += 1,
-                    ")" | "]" | "}" if depth > 0 => depth -= 1,
-                    ")" | "]" | "}" | ";" => return,
-                    "," if depth == 0 => break,
-                    _ => {}
-                }
-                k += 1;
-            }
-            if self.t(k) != "," {
-                return;
-            }
-            k += 1;
-        }
-    }
-
-    /// The value of a constant integer expression: literals, `gl_Max*`
-    /// constants, `const int` names with constant initialisers, `+ - * /` and
-    /// parentheses. `None` for anything else.
-    fn const_int(&self, from: usize, to: usize) -> Option<u64> {
-        let mut pos = from;
-        let v = self.const_sum(&mut pos, to)?;
-        (pos == to).then_some(v)
-    }
-
-    fn const_sum(&self, pos: &mut usize, to: usize) -> Option<u64> {
-        let mut v = self.const_product(pos, to)?;
-        while *pos < to && matches!(self.t(*pos), "+" | "-") {
-            let op = self.t(*pos);
-            *pos += 1;
-            let r = self.const_product(pos, to)?;
-            v = if op == "+" {
-                v.checked_add(r)?
-            } else {
-                v.checked_sub(r)?
-            };
-        }
-        Some(v)
-    }
-
-    fn const_product(&self, pos: &mut usize, to: usize) -> Option<u64> {
-        let mut v = self.const_atom(pos, to)?;
-        while *pos < to && matches!(self.t(*pos), "*" | "/") {
-            let op = self.t(*pos);
-            *pos += 1;
-            let r = self.const_atom(pos, to)?;
-            v = if op == "*" {
-                v.checked_mul(r)?
-            } else {
-                v.checked_div(r)?
-            };
-        }
-        Some(v)
-    }
-
-    fn const_atom(&self, pos: &mut usize, to: usize) -> Option<u64> {
-        if *pos >= to {
-            return None;
-        }
-        let t = self.t(*pos);
-        *pos += 1;
-        if t == "(" {
-            let v = self.const_sum(pos, to)?;
-            if self.t(*pos) != ")" {
-                return None;
-            }
-            *pos += 1;
-            return Some(v);
-        }
-        if let Some(v) = super::syntax::parse_int(t) {
-            return Some(v);
-        }
-        if let Some(&(_, v)) = bridge::GL_MAX_CONSTANTS.iter().find(|c| c.0 == t) {
-            return Some(v as u64);
-        }
-        self.const_values.get(t).copied()
     }
 
     fn reserved_words(&mut self) {
@@ -997,11 +770,6 @@ impl<'a> Linter<'a> {
         // Separate shader objects give every input and output a location.
         let separate = self.extension("GL_ARB_separate_shader_objects");
         let blocks = self.extension("GL_ARB_uniform_buffer_object");
-        let globals: Vec<(String, Var)> = self
-            .globals
-            .iter()
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect();
         for k in 0..self.code.len() {
             // `layout(location = …)` on an in/out.
             if self.t(k) == "layout" && self.t(k + 1) == "(" {
@@ -1028,66 +796,14 @@ impl<'a> Linter<'a> {
                 }
             }
         }
-        for (name, var) in globals {
-            let dir_in = var.quals.iter().any(|q| q == "in" || q == "attribute")
-                || (self.stage == Stage::Fragment && var.quals.iter().any(|q| q == "varying"));
-            let dir_out = var.quals.iter().any(|q| q == "out")
-                || (self.stage == Stage::Vertex && var.quals.iter().any(|q| q == "varying"));
-            if !(dir_in || dir_out) || name.starts_with("gl_") {
-                continue;
-            }
-            let Some(k) = self.declaration_token(&name) else {
-                continue;
-            };
-            let ty = var.ty.as_str();
-            let what = if dir_in { "input" } else { "output" };
-            if ty.starts_with("bool") || ty.starts_with("bvec") {
-                self.error_at(k, format!("shader {what}s cannot be of type `{ty}`"));
-            } else if self.structs.contains(ty) && self.version < 150 {
-                self.error_at(
-                    k,
-                    format!("shader {what}s cannot be structs in {}", self.ver()),
-                );
-            } else if self.stage == Stage::Vertex
-                && dir_in
-                && var.array.is_some()
-                && self.version < 150
+        // `attribute` and `varying` outside a compatibility profile.
+        for k in 0..self.code.len() {
+            let word = self.t(k);
+            if matches!(word, "attribute" | "varying")
+                && !self.compatibility
+                && self.depth_at(k) == 0
             {
-                self.error_at(
-                    k,
-                    format!("vertex shader inputs cannot be arrays in {}", self.ver()),
-                );
-            } else if self.stage == Stage::Fragment && dir_out && ty.starts_with("mat") {
-                self.error_at(k, "fragment shader outputs cannot be matrices");
-            } else if self.stage == Stage::Fragment
-                && dir_in
-                && (is_signed_int(ty) || is_unsigned_int(ty))
-                && !var.quals.iter().any(|q| q == "flat")
-            {
-                self.error_at(
-                    k,
-                    format!(
-                        "integer fragment inputs must be qualified `flat` (`flat in {ty} {name}`)"
-                    ),
-                );
-            } else if bridge::is_sampler_type(ty) {
-                self.error_at(k, format!("shader {what}s cannot be samplers"));
-            }
-            if var.quals.iter().any(|q| q == "attribute") && self.stage != Stage::Vertex {
-                self.error_at(k, "`attribute` is only for vertex shader inputs");
-            }
-            if var.quals.iter().any(|q| q == "attribute" || q == "varying") && !self.compatibility {
-                self.warn_at(
-                    k,
-                    format!(
-                        "`{}` is deprecated; use `in`/`out`",
-                        if var.quals.iter().any(|q| q == "attribute") {
-                            "attribute"
-                        } else {
-                            "varying"
-                        }
-                    ),
-                );
+                self.warn_at(k, format!("`{word}` is deprecated; use `in`/`out`"));
             }
         }
     }
@@ -1102,12 +818,6 @@ impl<'a> Linter<'a> {
                 .at(loc)
                 .with_length((tok.end - tok.start) as u32),
         );
-    }
-
-    /// The code position of the name in a global declaration.
-    fn declaration_token(&self, name: &str) -> Option<usize> {
-        (1..self.code.len())
-            .find(|&k| self.t(k) == name && (self.is_type(self.t(k - 1)) || self.t(k - 1) == "]"))
     }
 
     /// Interface blocks (1.40 uniform blocks, 1.50 in/out blocks).
@@ -1159,20 +869,6 @@ impl<'a> Linter<'a> {
             if let Some(_prev) = seen.insert((storage.clone(), name.clone()), k) {
                 self.error_at(k + 1, format!("interface block `{name}` is declared twice"));
             }
-            // Block name reused as a global name or function.
-            if self.globals.contains_key(&name)
-                || (0..self.code.len()).any(|j| {
-                    j != k + 1
-                        && self.t(j) == name
-                        && (self.t(j + 1) == "(" || self.t(j.wrapping_sub(1)) == "struct")
-                        && self.t(j.wrapping_sub(1)) != "."
-                })
-            {
-                self.error_at(
-                    k + 1,
-                    format!("the block name `{name}` is already used by another global"),
-                );
-            }
             // Members.
             let mut j = open + 1;
             while j < close {
@@ -1215,14 +911,14 @@ impl<'a> Linter<'a> {
             }
             let arrayed = self.t(after) == "[";
             match instance {
-                Some(inst) => self.block_instance_uses(&inst, arrayed, &storage, close),
+                Some(inst) => self.block_instance_uses(&inst, arrayed, close),
                 None => self.unnamed_block_members(open, close, k),
             }
             k = close + 1;
         }
     }
 
-    fn block_instance_uses(&mut self, inst: &str, arrayed: bool, storage: &str, after: usize) {
+    fn block_instance_uses(&mut self, inst: &str, arrayed: bool, after: usize) {
         for j in after + 2..self.code.len() {
             if self.t(j) != inst || self.t(j.wrapping_sub(1)) == "." {
                 continue;
@@ -1232,18 +928,6 @@ impl<'a> Linter<'a> {
                     j,
                     format!("`{inst}` is an array of blocks: index it before taking a member"),
                 );
-            }
-            if arrayed && self.t(j + 1) == "[" && storage == "uniform" {
-                let close = self.matching(j + 1).unwrap_or(j + 1);
-                if !self.is_constant(j + 2, close) {
-                    self.error_at(
-                        j + 2,
-                        "uniform block arrays must be indexed with a constant expression",
-                    );
-                }
-            }
-            if storage == "in" && self.is_assigned(j) {
-                self.error_at(j, format!("`{inst}` is a shader input and is read-only"));
             }
         }
     }
@@ -1288,55 +972,6 @@ impl<'a> Linter<'a> {
         depth
     }
 
-    /// Whether the name at `k` is the target of an assignment or ++/--.
-    fn is_assigned(&self, k: usize) -> bool {
-        if matches!(self.t(k.wrapping_sub(1)), "++" | "--") && k > 0 {
-            return true;
-        }
-        let mut j = k + 1;
-        loop {
-            match self.t(j) {
-                "[" => j = self.matching(j).map_or(j + 1, |c| c + 1),
-                "." => j += 2,
-                _ => break,
-            }
-        }
-        ASSIGN_OPS.contains(&self.t(j)) || matches!(self.t(j), "++" | "--")
-    }
-
-    /// Writes to inputs, uniforms and constants.
-    fn assignments(&mut self) {
-        let read_only_builtins: &[&str] = match self.stage {
-            Stage::Fragment => &[
-                "gl_ClipDistance",
-                "gl_FragCoord",
-                "gl_FrontFacing",
-                "gl_PointCoord",
-                "gl_PrimitiveID",
-            ],
-            Stage::Vertex => &["gl_VertexID", "gl_InstanceID"],
-            Stage::Geometry => &["gl_in", "gl_PrimitiveIDIn"],
-        };
-        for k in 0..self.code.len() {
-            let t = self.t(k);
-            if read_only_builtins.contains(&t)
-                && self.is_assigned(k)
-                && self.t(k.wrapping_sub(1)) != "."
-            {
-                let name = t.to_string();
-                self.error_at(
-                    k,
-                    format!(
-                        "`{name}` is a read-only built-in input in a {} shader",
-                        stage_word(self.stage)
-                    ),
-                );
-            }
-        }
-        // Writes to `uniform`, `in` and `const` variables are the typed
-        // checker's rule: it knows which declaration a name means in scope.
-    }
-
     /// int ↔ uint without a constructor: GLSL before 4.00 has no such implicit conversion.
     /// Integer literals that do not fit in 32 bits, and malformed float literals.
     fn literals(&mut self) {
@@ -1376,188 +1011,6 @@ impl<'a> Linter<'a> {
                 }
                 _ => {}
             }
-        }
-    }
-
-    /// Constant indices past a declared size; non-constant indices into
-    /// sampler arrays; `.length()` on an unsized array.
-    fn indexing(&mut self) {
-        let clip_size = self.globals.get("gl_ClipDistance").map(|v| v.array);
-        if let Some(Some(Some(n))) = clip_size
-            && n > 8
-            && let Some(k) = self.declaration_token("gl_ClipDistance")
-        {
-            self.error_at(
-                k,
-                format!(
-                    "`gl_ClipDistance` cannot be larger than gl_MaxClipDistances (8), found {n}"
-                ),
-            );
-        }
-        if let Some(var) = self.globals.get("gl_ClipDistance").cloned() {
-            let expected = if self.stage == Stage::Fragment {
-                "in"
-            } else {
-                "out"
-            };
-            let k = self.declaration_token("gl_ClipDistance").unwrap_or(0);
-            if !var.quals.iter().any(|q| q == expected) {
-                self.error_at(
-                    k,
-                    format!(
-                        "`gl_ClipDistance` must be redeclared as `{expected}` in a {} shader",
-                        stage_word(self.stage)
-                    ),
-                );
-            } else if var.ty != "float" {
-                self.error_at(
-                    k,
-                    format!("`gl_ClipDistance` is a float array, not `{}`", var.ty),
-                );
-            }
-        }
-        for k in 0..self.code.len() {
-            let tok = self.code[k];
-            if tok.kind != Kind::Ident || self.t(k.wrapping_sub(1)) == "." || self.t(k + 1) != "[" {
-                continue;
-            }
-            let name = self.t(k).to_string();
-            // Skip the declaration itself.
-            if (k > 0 && self.is_type(self.t(k - 1))) || self.declared_at.contains(&k) {
-                continue;
-            }
-            let (size, sampler) = if name == "gl_ClipDistance" {
-                (
-                    Some(clip_size.and_then(|s| s.flatten()).unwrap_or(8)),
-                    false,
-                )
-            } else {
-                match self.var(&name) {
-                    Some(v) => (v.array.flatten(), bridge::is_sampler_type(&v.ty)),
-                    None => continue,
-                }
-            };
-            let close = self.matching(k + 1).unwrap_or(k + 1);
-            // Other arrays' bounds are the checker's rule, on the tree.
-            if let (true, Some(n), Some(i)) = (
-                name == "gl_ClipDistance",
-                size,
-                self.const_int(k + 2, close),
-            ) && i >= n
-            {
-                self.error_at(
-                    k + 2,
-                    format!("index {i} is out of bounds for `{name}`, whose size is {n}"),
-                );
-            }
-            if sampler && !self.is_constant(k + 2, close) && self.version >= 130 {
-                self.error_at(
-                    k + 2,
-                    format!(
-                        "arrays of samplers may be indexed only with constant expressions in {}",
-                        self.ver()
-                    ),
-                );
-            }
-        }
-        for k in 0..self.code.len() {
-            if self.t(k) == "gl_ClipDistance"
-                && self.t(k + 1) == "."
-                && self.t(k + 2) == "length"
-                && !matches!(clip_size, Some(Some(Some(_))))
-            {
-                self.error_at(k + 2, "`gl_ClipDistance` has no size until you redeclare it; `.length()` needs a sized array");
-            }
-        }
-    }
-
-    /// Whether `from..to` is a constant expression: literals, constructors,
-    /// `const` variables and operators.
-    fn is_constant(&self, from: usize, to: usize) -> bool {
-        (from..to).all(|j| {
-            let t = self.code[j];
-            match t.kind {
-                Kind::Number | Kind::Punct => true,
-                Kind::Ident => {
-                    let text = t.text(self.src);
-                    is_type_word(text)
-                        || text.starts_with("gl_Max")
-                        || self
-                            .var(text)
-                            .is_some_and(|v| v.quals.iter().any(|q| q == "const"))
-                }
-                _ => false,
-            }
-        })
-    }
-
-    /// The `offset` of the *Offset texture functions must be a constant expression.
-    fn texel_offsets(&mut self) {
-        for k in 0..self.code.len() {
-            let f = self.t(k);
-            let offset_arg = match f {
-                "textureOffset" | "textureProjOffset" => 2,
-                "texelFetchOffset" | "textureLodOffset" | "textureProjLodOffset" => 3,
-                "textureGradOffset" | "textureProjGradOffset" => 4,
-                _ => continue,
-            };
-            if self.t(k + 1) != "(" {
-                continue;
-            }
-            let close = self.matching(k + 1).unwrap_or(k + 1);
-            let args = split_args(self, k + 2, close);
-            if let Some(&(from, to)) = args.get(offset_arg)
-                && !self.is_constant(from, to)
-            {
-                self.error_at(
-                    from,
-                    format!("the offset of `{f}` must be a constant expression"),
-                );
-            }
-        }
-    }
-
-    /// A fragment shader writes either gl_FragColor, gl_FragData, or its own outputs.
-    fn fragment_outputs(&mut self) {
-        if self.stage != Stage::Fragment {
-            return;
-        }
-        let mut frag_color = None;
-        let mut frag_data = None;
-        let mut user = None;
-        for k in 0..self.code.len() {
-            if self.code[k].kind != Kind::Ident || !self.is_assigned(k) {
-                continue;
-            }
-            let name = self.t(k);
-            match name {
-                "gl_FragColor" => frag_color = frag_color.or(Some(k)),
-                "gl_FragData" => frag_data = frag_data.or(Some(k)),
-                _ => {
-                    if !self.locals.contains_key(name)
-                        && self
-                            .globals
-                            .get(name)
-                            .is_some_and(|v| v.quals.iter().any(|q| q == "out"))
-                    {
-                        user = user.or(Some(k));
-                    }
-                }
-            }
-        }
-        if let (Some(a), Some(b)) = (frag_color, frag_data) {
-            self.error_at(
-                a.max(b),
-                "a fragment shader cannot write both `gl_FragColor` and `gl_FragData`",
-            );
-        }
-        if let (Some(builtin), Some(u)) = (frag_color.or(frag_data), user) {
-            let which = self.t(builtin).to_string();
-            let out = self.t(u).to_string();
-            self.error_at(
-                builtin.max(u),
-                format!("a fragment shader cannot write both `{which}` and its own output `{out}`"),
-            );
         }
     }
 
@@ -1836,13 +1289,5 @@ fn active_code(src: &str, tokens: &[Token], bridged: &Bridged) -> Vec<Token> {
 }
 
 fn stage_word(stage: Stage) -> &'static str {
-    match stage {
-        Stage::Vertex => "vertex",
-        Stage::Fragment => "fragment",
-        Stage::Geometry => "geometry",
-    }
-}
-
-fn split_args(l: &Linter<'_>, from: usize, to: usize) -> Vec<(usize, usize)> {
-    token::split_commas(|k| l.t(k), from, to)
+    stage.word()
 }

@@ -706,11 +706,13 @@ impl<'t> Parser<'t> {
             }
             return Some(External::Other(self.span_from(lo)));
         }
-        // An interface block: a qualifier, a name that is not a type, `{`.
+        // An interface block: a qualifier, a name, `{` (a struct's name
+        // too: the clash is the checker's to report).
         if !qualifiers.words.is_empty()
             && self.kind_at(0) == Some(Kind::Ident)
             && self.peek_at(1) == "{"
-            && !self.is_type_name(self.peek())
+            && self.peek() != "struct"
+            && !is_builtin_type(self.peek())
         {
             return self.interface_block(qualifiers, lo).map(External::Block);
         }
