@@ -1355,6 +1355,23 @@ void main() {
     gl_Position = vec4(world, 0.0, 1.0);
 }
 "#),
+        case("misspelt_type_in_a_local_declaration", F, 5, "did you mean 'vec3'", r#"#version 330 core
+in vec2 uv;
+out vec4 fragColor;
+void main() {
+    vex3 n = vec3(uv, 1.0); // <-
+    fragColor = vec4(n, 1.0);
+}
+"#),
+        case("unknown_type_made_by_token_pasting", F, 5, "unknown type 'lihgt'", r#"#version 330 core
+struct Light { vec3 color; };
+#define TYPE(a, b) a ## b
+out vec4 fragColor;
+uniform TYPE(li, hgt) sun; // <-
+void main() {
+    fragColor = vec4(1.0);
+}
+"#),
         case("attribute_in_fragment_shader", F, 2, "attribute", r#"#version 330 core
 attribute vec2 uv; // <-
 out vec4 fragColor;

@@ -137,12 +137,23 @@ fn hostile_sources_are_one_error_at_the_users_line_from_any_thread() {
 #[test]
 fn sources_at_the_limits_are_still_judged() {
     // Just inside every limit: the verdict is naga's, not the limit's.
-    let cases = [
+    let deep = MAX_NESTING - 10;
+    let nested = |open: &str, inner: &str, close: &str| {
         fragment(&format!(
-            "float x = {}1.0{};",
-            "(".repeat(MAX_NESTING - 10),
-            ")".repeat(MAX_NESTING - 10)
-        )),
+            "float x = 0.0; {}{inner}{};",
+            open.repeat(deep),
+            close.repeat(deep)
+        ))
+    };
+    let cases = [
+        nested("x = (", "1.0", ")"),
+        // Calls, unary operators and statements nest in our parser and
+        // checker as in naga: on a test thread's 2 MiB stack, the deepest
+        // must still be judged.
+        nested("x = abs(", "u", ")"),
+        nested("x = -(", "1.0", ")"),
+        nested("if (u > 0.0) ", "x = 1.0", ""),
+        nested("{ ", "x = 1.0; ", "}"),
         fragment(&format!(
             "float x = {};",
             vec!["u"; MAX_CHAIN / 2].join("+")

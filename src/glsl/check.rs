@@ -269,6 +269,46 @@ fn version_words(version: u32) -> String {
     format!("{}.{:02}", version / 100, version % 100)
 }
 
+/// The type names a misspelt type is compared with.
+const SUGGESTED_TYPES: &[&str] = &[
+    "void",
+    "bool",
+    "int",
+    "uint",
+    "float",
+    "vec2",
+    "vec3",
+    "vec4",
+    "ivec2",
+    "ivec3",
+    "ivec4",
+    "uvec2",
+    "uvec3",
+    "uvec4",
+    "bvec2",
+    "bvec3",
+    "bvec4",
+    "mat2",
+    "mat3",
+    "mat4",
+    "mat2x3",
+    "mat2x4",
+    "mat3x2",
+    "mat3x4",
+    "mat4x2",
+    "mat4x3",
+    "sampler1D",
+    "sampler2D",
+    "sampler3D",
+    "samplerCube",
+    "sampler2DShadow",
+    "sampler2DArray",
+    "sampler2DRect",
+    "samplerBuffer",
+    "isampler2D",
+    "usampler2D",
+];
+
 /// gl_MaxClipDistances in GL 3.3 (the minimum an implementation gives).
 const MAX_CLIP_DISTANCES: u64 = 8;
 
@@ -884,6 +924,24 @@ impl<'t> Checker<'t> {
                     None => Ty::Unknown,
                 },
             },
+            TypeKind::Unknown(name, at) => {
+                let mut message = match self.lookup(name) {
+                    Some(_) => format!("'{name}' is a variable, not a type"),
+                    None => format!("unknown type '{name}'"),
+                };
+                let structs = self.struct_names.iter().map(|(n, _)| *n);
+                if let Some(best) = nearest(name, SUGGESTED_TYPES.iter().copied().chain(structs)) {
+                    message += &format!("; did you mean '{best}'?");
+                }
+                self.error(
+                    Span {
+                        lo: *at,
+                        hi: *at + 1,
+                    },
+                    message,
+                );
+                Ty::Unknown
+            }
             TypeKind::Struct(def) => {
                 let members = self.members(&def.members);
                 let id = self.struct_at(def.span.lo, members);
@@ -1541,6 +1599,10 @@ impl<'t> Checker<'t> {
 
     /// The type of an expression; errors are reported and give `Unknown`,
     /// so one mistake is reported once.
+    /// Recursion runs through this function alone, whose frame stays
+    /// small: what each kind of expression checks once its operands are
+    /// typed lives in a function of its own (a long `.x.x.x…` chain nests
+    /// as deep as it is long).
     fn expr(&mut self, e: &Expr<'t>) -> Ty<'t> {
         match &e.kind {
             ExprKind::Int(_) => Ty::Scalar(Scalar::Int),
@@ -1567,40 +1629,13 @@ impl<'t> Checker<'t> {
                 let tt = self.expr(target);
                 self.written(target);
                 let tv = self.expr(value);
-                let result = match op {
-                    Some(op) => self.binary(*op, tt.clone(), tv, e.span),
-                    None => tv,
-                };
-                if !converts(&result, &tt) {
-                    let what = match lvalue_text(target) {
-                        Some(text) => format!("'{text}'"),
-                        None => "the target".to_string(),
-                    };
-                    self.error(
-                        value.span,
-                        format!(
-                            "cannot assign a value of type '{result}' to {what} of type '{tt}'{}",
-                            signedness_hint(&result, &tt)
-                        ),
-                    );
-                }
-                tt
+                self.assigned(*op, target, value, tt, tv, e.span)
             }
             ExprKind::Ternary(cond, a, b) => {
                 self.condition(cond, "'?:'");
                 let ta = self.expr(a);
                 let tb = self.expr(b);
-                if converts(&tb, &ta) {
-                    if ta.is_unknown() { tb } else { ta }
-                } else if converts(&ta, &tb) {
-                    tb
-                } else {
-                    self.error(
-                        e.span,
-                        format!("the two sides of '?:' have different types, '{ta}' and '{tb}'"),
-                    );
-                    Ty::Unknown
-                }
+                self.chosen(ta, tb, e.span)
             }
             ExprKind::Comma(a, b) => {
                 self.expr(a);
@@ -1609,129 +1644,183 @@ impl<'t> Checker<'t> {
             ExprKind::Index(base, index) => {
                 let tb = self.expr(base);
                 let ti = self.expr(index);
-                if !ti.is_unknown() && !matches!(ti, Ty::Scalar(Scalar::Int | Scalar::Uint)) {
-                    self.error(
-                        index.span,
-                        format!("an index must be an 'int' or 'uint', not '{ti}'"),
-                    );
-                }
-                // The built-in is sized by a redeclaration, or by the
-                // constant indices it is used with (GLSL 1.30–3.30).
-                if let (ExprKind::Ident("gl_ClipDistance"), Ty::Array(_, None)) = (&base.kind, &tb)
-                {
-                    match self.const_int(index) {
-                        None if !ti.is_unknown() => self.error(
-                            index.span,
-                            "'gl_ClipDistance' has no size, so its indices must be constant; redeclare it with one first (`out float gl_ClipDistance[N];`)",
-                        ),
-                        Some(i) if i >= MAX_CLIP_DISTANCES => self.error(
-                            index.span,
-                            format!("index {i} is out of bounds for 'gl_ClipDistance', which has at most gl_MaxClipDistances ({MAX_CLIP_DISTANCES})"),
-                        ),
-                        _ => {}
-                    }
-                }
-                // Before GLSL 4.00, arrays of samplers and of uniform blocks
-                // take constant indices only.
-                let what = match &tb {
-                    Ty::Array(element, _) => match **element {
-                        Ty::Sampler(_) => Some("arrays of samplers"),
-                        Ty::Struct(id, _) if self.uniform_blocks.contains(&id) => {
-                            Some("arrays of uniform blocks")
-                        }
-                        _ => None,
-                    },
-                    _ => None,
-                };
-                if let Some(what) = what
-                    && self.version < 400
-                    && !self.is_constant(index)
-                {
-                    self.error(
-                        index.span,
-                        format!(
-                            "{what} may be indexed only with constant expressions before GLSL 4.00"
-                        ),
-                    );
-                }
-                // A constant index past a vector's or matrix's size, or an
-                // array's declared one.
-                let count = match tb {
-                    Ty::Vector(_, n) => Some((u64::from(n), "components")),
-                    Ty::Matrix(c, _) => Some((u64::from(c), "columns")),
-                    _ => None,
-                };
-                if let (Some((n, what)), Some(i)) = (count, self.const_int(index))
-                    && i >= n
-                {
-                    self.error(
-                        index.span,
-                        format!("index {i} is out of bounds for a '{tb}', which has {n} {what}"),
-                    );
-                    return Ty::Unknown;
-                }
-                if let (Ty::Array(_, Some(n)), Some(i)) = (&tb, self.const_int(index))
-                    && i >= *n
-                {
-                    let name = lvalue_text(base).unwrap_or_else(|| "the array".into());
-                    self.error(
-                        index.span,
-                        format!("index {i} is out of bounds for `{name}`, whose size is {n}"),
-                    );
-                    return Ty::Unknown;
-                }
-                match tb {
-                    Ty::Array(elem, _) => *elem,
-                    Ty::Vector(s, _) => Ty::Scalar(s),
-                    Ty::Matrix(_, r) => Ty::Vector(Scalar::Float, r),
-                    Ty::Scalar(_) => {
-                        self.error(base.span, format!("cannot index a value of type '{tb}'"));
-                        Ty::Unknown
-                    }
-                    _ => Ty::Unknown,
-                }
+                self.indexed(base, index, tb, ti)
             }
             ExprKind::Length(base) => {
                 let of = self.expr(base);
-                if let (ExprKind::Ident("gl_ClipDistance"), Ty::Array(_, None)) = (&base.kind, &of)
-                {
-                    self.error(
-                        e.span,
-                        "'gl_ClipDistance' has no size until it is redeclared with one; `.length()` needs a sized array",
-                    );
-                }
-                if let Ty::Vector(_, n) | Ty::Matrix(n, _) = of {
-                    if self.pack420 {
-                        // A constant: the components of a vector, the columns of a matrix.
-                        let rewrite = Rewrite::Replace {
-                            span: e.span,
-                            text: n.to_string(),
-                        };
-                        self.beyond_naga(e.span, "`.length()` of a vector or matrix", rewrite);
-                    } else {
-                        self.error(
-                            e.span,
-                            format!("`.length()` of a '{of}' needs GLSL 4.20 or `#extension {PACK420}`; before, only arrays have it"),
-                        );
-                    }
-                }
-                Ty::Scalar(Scalar::Int)
+                self.length_of(e, base, of)
             }
             // Only a declarator's value may be a list (`initial_value`).
             ExprKind::List(_) => Ty::Unknown,
             ExprKind::Field(base, name, at) => {
                 let tb = self.expr(base);
-                let span = Span {
-                    lo: *at,
-                    hi: *at + 1,
-                };
-                if let (Ty::Scalar(scalar), true) = (&tb, self.pack420) {
-                    return self.scalar_swizzle(*scalar, base.span, name, span);
-                }
-                self.field(tb, name, span)
+                self.member(base, name, *at, tb)
             }
             ExprKind::Call { callee, args } => self.call(callee, args, e.span),
         }
+    }
+
+    #[inline(never)]
+    fn assigned(
+        &mut self,
+        op: Option<BinOp>,
+        target: &Expr<'t>,
+        value: &Expr<'t>,
+        tt: Ty<'t>,
+        tv: Ty<'t>,
+        span: Span,
+    ) -> Ty<'t> {
+        let result = match op {
+            Some(op) => self.binary(op, tt.clone(), tv, span),
+            None => tv,
+        };
+        if !converts(&result, &tt) {
+            let what = match lvalue_text(target) {
+                Some(text) => format!("'{text}'"),
+                None => "the target".to_string(),
+            };
+            self.error(
+                value.span,
+                format!(
+                    "cannot assign a value of type '{result}' to {what} of type '{tt}'{}",
+                    signedness_hint(&result, &tt)
+                ),
+            );
+        }
+        tt
+    }
+
+    /// The type of `c ? a : b`.
+    #[inline(never)]
+    fn chosen(&mut self, ta: Ty<'t>, tb: Ty<'t>, span: Span) -> Ty<'t> {
+        if converts(&tb, &ta) {
+            if ta.is_unknown() { tb } else { ta }
+        } else if converts(&ta, &tb) {
+            tb
+        } else {
+            self.error(
+                span,
+                format!("the two sides of '?:' have different types, '{ta}' and '{tb}'"),
+            );
+            Ty::Unknown
+        }
+    }
+
+    #[inline(never)]
+    fn indexed(&mut self, base: &Expr<'t>, index: &Expr<'t>, tb: Ty<'t>, ti: Ty<'t>) -> Ty<'t> {
+        if !ti.is_unknown() && !matches!(ti, Ty::Scalar(Scalar::Int | Scalar::Uint)) {
+            self.error(
+                index.span,
+                format!("an index must be an 'int' or 'uint', not '{ti}'"),
+            );
+        }
+        // The built-in is sized by a redeclaration, or by the
+        // constant indices it is used with (GLSL 1.30–3.30).
+        if let (ExprKind::Ident("gl_ClipDistance"), Ty::Array(_, None)) = (&base.kind, &tb) {
+            match self.const_int(index) {
+                None if !ti.is_unknown() => self.error(
+                    index.span,
+                    "'gl_ClipDistance' has no size, so its indices must be constant; redeclare it with one first (`out float gl_ClipDistance[N];`)",
+                ),
+                Some(i) if i >= MAX_CLIP_DISTANCES => self.error(
+                    index.span,
+                    format!("index {i} is out of bounds for 'gl_ClipDistance', which has at most gl_MaxClipDistances ({MAX_CLIP_DISTANCES})"),
+                ),
+                _ => {}
+            }
+        }
+        // Before GLSL 4.00, arrays of samplers and of uniform blocks
+        // take constant indices only.
+        let what = match &tb {
+            Ty::Array(element, _) => match **element {
+                Ty::Sampler(_) => Some("arrays of samplers"),
+                Ty::Struct(id, _) if self.uniform_blocks.contains(&id) => {
+                    Some("arrays of uniform blocks")
+                }
+                _ => None,
+            },
+            _ => None,
+        };
+        if let Some(what) = what
+            && self.version < 400
+            && !self.is_constant(index)
+        {
+            self.error(
+                index.span,
+                format!("{what} may be indexed only with constant expressions before GLSL 4.00"),
+            );
+        }
+        // A constant index past a vector's or matrix's size, or an
+        // array's declared one.
+        let count = match tb {
+            Ty::Vector(_, n) => Some((u64::from(n), "components")),
+            Ty::Matrix(c, _) => Some((u64::from(c), "columns")),
+            _ => None,
+        };
+        if let (Some((n, what)), Some(i)) = (count, self.const_int(index))
+            && i >= n
+        {
+            self.error(
+                index.span,
+                format!("index {i} is out of bounds for a '{tb}', which has {n} {what}"),
+            );
+            return Ty::Unknown;
+        }
+        if let (Ty::Array(_, Some(n)), Some(i)) = (&tb, self.const_int(index))
+            && i >= *n
+        {
+            let name = lvalue_text(base).unwrap_or_else(|| "the array".into());
+            self.error(
+                index.span,
+                format!("index {i} is out of bounds for `{name}`, whose size is {n}"),
+            );
+            return Ty::Unknown;
+        }
+        match tb {
+            Ty::Array(elem, _) => *elem,
+            Ty::Vector(s, _) => Ty::Scalar(s),
+            Ty::Matrix(_, r) => Ty::Vector(Scalar::Float, r),
+            Ty::Scalar(_) => {
+                self.error(base.span, format!("cannot index a value of type '{tb}'"));
+                Ty::Unknown
+            }
+            _ => Ty::Unknown,
+        }
+    }
+
+    #[inline(never)]
+    fn length_of(&mut self, e: &Expr<'t>, base: &Expr<'t>, of: Ty<'t>) -> Ty<'t> {
+        if let (ExprKind::Ident("gl_ClipDistance"), Ty::Array(_, None)) = (&base.kind, &of) {
+            self.error(
+                e.span,
+                "'gl_ClipDistance' has no size until it is redeclared with one; `.length()` needs a sized array",
+            );
+        }
+        if let Ty::Vector(_, n) | Ty::Matrix(n, _) = of {
+            if self.pack420 {
+                // A constant: the components of a vector, the columns of a matrix.
+                let rewrite = Rewrite::Replace {
+                    span: e.span,
+                    text: n.to_string(),
+                };
+                self.beyond_naga(e.span, "`.length()` of a vector or matrix", rewrite);
+            } else {
+                self.error(
+                    e.span,
+                    format!("`.length()` of a '{of}' needs GLSL 4.20 or `#extension {PACK420}`; before, only arrays have it"),
+                );
+            }
+        }
+        Ty::Scalar(Scalar::Int)
+    }
+
+    #[inline(never)]
+    fn member(&mut self, base: &Expr<'t>, name: &'t str, at: Tok, tb: Ty<'t>) -> Ty<'t> {
+        let span = Span { lo: at, hi: at + 1 };
+        if let (Ty::Scalar(scalar), true) = (&tb, self.pack420) {
+            return self.scalar_swizzle(*scalar, base.span, name, span);
+        }
+        self.field(tb, name, span)
     }
 
     fn identifier(&mut self, name: &'t str, span: Span) -> Ty<'t> {

@@ -4,12 +4,13 @@
 //! limit of their own: 2 500 nested calls overflow an 8 MiB stack (about
 //! 3.3 KiB a level, measured by `limits::tests` and the hostile-input tests).
 //! So the source is measured first, in one linear pass over its tokens, and
-//! naga then runs only on a stack that holds the deepest source that passes
-//! ([`JUDGE_STACK_BYTES`]): `check`, `render` and the reload worker judge on
-//! such a thread ([`super::validate::with_judge_stack`]), and any other
-//! caller of [`super::validate::validate`] gets a naga thread of that size.
-//! Within the limits our own passes need little stack (the syntax tree
-//! stops at 200 levels), so the limit is the same for every caller.
+//! every judge then runs only on a stack that holds the deepest source that
+//! passes ([`JUDGE_STACK_BYTES`]): `check`, `render` and the reload worker
+//! judge on such a thread ([`super::validate::with_judge_stack`]), and any
+//! other caller of [`super::validate::validate`] gets a judge thread of that
+//! size. Our own parser and checker recurse too (the syntax tree stops at
+//! 200 levels, but a debug build spends over 10 KiB a level of nested
+//! calls, more than a test thread's 2 MiB holds), so they run there as well.
 //!
 //! The numbers are far above what real shaders reach (their deepest nesting
 //! is under 20 levels, their longest statements under 200 operators) and far

@@ -34,7 +34,8 @@ pub struct PpToken<'a> {
 /// Why the preprocessor stopped; the checker then leaves the shader to naga.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GiveUp {
-    /// `##` or `#` in a macro body, which naga's preprocessor judges.
+    /// `#` in a macro body, a `##` at its start or end, or a paste that
+    /// makes no single token: naga's preprocessor and the driver judge.
     Pasting,
     /// An expansion past [`MAX_EXPANDED_TOKENS`] (hostile `#define`
     /// doubling), at the 1-based line and column of the macro use.
@@ -55,6 +56,41 @@ const DEPTH_BUDGET: usize = 64;
 struct Macro<'a> {
     params: Option<Vec<Cow<'a, str>>>,
     body: Vec<PpToken<'a>>,
+}
+
+/// Joins a macro body's substituted pieces (one per body token), pasting
+/// the tokens on either side of each `##` of the body into one token.
+fn paste<'a>(
+    pieces: Vec<Vec<PpToken<'a>>>,
+    body: &[PpToken<'a>],
+) -> Result<Vec<PpToken<'a>>, GiveUp> {
+    let mut out: Vec<PpToken<'a>> = Vec::new();
+    let mut glue = false;
+    for (piece, b) in pieces.into_iter().zip(body) {
+        if b.text == "##" {
+            glue = true;
+            continue;
+        }
+        let mut piece = piece.into_iter();
+        if std::mem::take(&mut glue) {
+            // An empty argument pastes nothing.
+            if let (Some(left), Some(right)) = (out.pop(), piece.next()) {
+                let text = format!("{}{}", left.text, right.text);
+                let tokens = super::token::tokenize(&text);
+                let [one] = tokens.as_slice() else {
+                    // Pasting must make one token (`+` and `x` do not).
+                    return Err(GiveUp::Pasting);
+                };
+                out.push(PpToken {
+                    kind: one.kind,
+                    text: Cow::Owned(text),
+                    ..left
+                });
+            }
+        }
+        out.extend(piece);
+    }
+    Ok(out)
 }
 
 /// Preprocesses `tokens` of `src`. `predefined` are the version's macros
@@ -249,7 +285,12 @@ impl<'a> Preprocessor<'a> {
                 ..t.clone()
             })
             .collect();
-        if body.iter().any(|t| t.text == "#" || t.text == "##") {
+        // `#` (stringizing: GLSL has no strings) and a `##` with nothing
+        // on one side are left to naga's preprocessor and the driver.
+        let dangling = |t: Option<&PpToken>| t.is_none_or(|t| t.text == "##");
+        if body.iter().any(|t| t.text == "#")
+            || (!body.is_empty() && (dangling(body.first()) || dangling(body.last())))
+        {
             return Err(GiveUp::Pasting);
         }
         self.macros
@@ -284,10 +325,10 @@ impl<'a> Preprocessor<'a> {
             };
             let m = m.clone();
             let site = input[i].clone();
-            let mut body: Vec<PpToken<'a>> = Vec::new();
+            let mut body: Vec<PpToken<'a>>;
             match &m.params {
                 None => {
-                    body.extend(m.body.iter().cloned());
+                    body = paste(m.body.iter().map(|b| vec![b.clone()]).collect(), &m.body)?;
                     i += 1;
                 }
                 Some(params) => {
@@ -310,21 +351,27 @@ impl<'a> Preprocessor<'a> {
                         return Err(GiveUp::Arguments);
                     }
                     let mut expanded_args = Vec::with_capacity(args.len());
-                    for arg in args {
+                    for arg in &args {
                         let mut e = Vec::new();
-                        self.expand(arg, disabled, depth + 1, &mut e)?;
+                        self.expand(arg.clone(), disabled, depth + 1, &mut e)?;
                         expanded_args.push(e);
                     }
-                    for b in &m.body {
-                        match params.iter().position(|p| *p == b.text) {
-                            Some(k) => {
-                                if let Some(arg) = expanded_args.get(k) {
-                                    body.extend(arg.iter().cloned());
-                                }
-                            }
-                            None => body.push(b.clone()),
-                        }
-                    }
+                    // A parameter beside `##` takes its argument as written.
+                    let pasted = |j: usize| {
+                        (j > 0 && m.body[j - 1].text == "##")
+                            || m.body.get(j + 1).is_some_and(|t| t.text == "##")
+                    };
+                    let pieces = m
+                        .body
+                        .iter()
+                        .enumerate()
+                        .map(|(j, b)| match params.iter().position(|p| *p == b.text) {
+                            Some(k) if pasted(j) => args.get(k).cloned().unwrap_or_default(),
+                            Some(k) => expanded_args.get(k).cloned().unwrap_or_default(),
+                            None => vec![b.clone()],
+                        })
+                        .collect();
+                    body = paste(pieces, &m.body)?;
                     i = next;
                 }
             }
@@ -686,6 +733,18 @@ mod tests {
     }
 
     #[test]
+    fn pasting_joins_tokens_before_they_are_rescanned() {
+        // The tokens are pasted as written, then `INT` expands.
+        let src = "#define I i\n#define N n\n#define T t\n#define INT invalid_type\n#define X I ## N ## T\nX y;\n";
+        assert_eq!(texts(src).join(" "), "invalid_type y ;");
+        // Arguments beside `##` are not expanded first; others are.
+        let src = "#define A 1\n#define CAT(a, b) a ## b + b\nint CAT(x, A);\n";
+        assert_eq!(texts(src).join(" "), "int xA + 1 ;");
+        let src = "#define NUM(a, b) a ## b\nfloat f = NUM(1, 5);\n";
+        assert_eq!(texts(src).join(" "), "float f = 15 ;");
+    }
+
+    #[test]
     fn conditions_choose_one_branch() {
         let src = "#if __VERSION__ >= 330 && defined(X) || 1\nint a;\n#elif 1\nint b;\n#else\nint c;\n#endif\n#ifdef Y\nint d;\n#endif\n";
         assert_eq!(texts(src).join(" "), "int a ;");
@@ -715,7 +774,12 @@ mod tests {
         );
         let src = "#if 1 / 0\n#endif\n";
         assert!(preprocess(src, &tokenize(src), &[]).is_err());
-        let src = "#define CAT(a, b) a ## b\n";
+        let src = "#define CAT(a, b) a ## b\n#define BAD(a) ## a\n";
+        assert_eq!(
+            preprocess(src, &tokenize(src), &[]).unwrap_err(),
+            GiveUp::Pasting
+        );
+        let src = "#define CAT(a, b) a + b\n#define PLUS(a) a ## +\nint x = PLUS(y);\n";
         assert_eq!(
             preprocess(src, &tokenize(src), &[]).unwrap_err(),
             GiveUp::Pasting

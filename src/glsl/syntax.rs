@@ -67,6 +67,9 @@ pub struct TypeSpec<'t> {
 pub enum TypeKind<'t> {
     Named(&'t str),
     Struct(Box<StructDef<'t>>),
+    /// A name that is no type in scope, where a declaration's type stands
+    /// (`vex3 n = …;`): the checker reports it.
+    Unknown(&'t str, Tok),
 }
 
 /// `[]` or `[N]`.
@@ -599,11 +602,16 @@ impl<'t> Parser<'t> {
             TypeKind::Struct(Box::new(self.struct_def()?))
         } else {
             let t = self.peek();
-            if self.kind_at(0) != Some(Kind::Ident) || !self.is_type_name(t) {
+            if self.unknown_type_here() {
+                let at = self.at();
+                self.pos += 1;
+                TypeKind::Unknown(t, at)
+            } else if self.kind_at(0) != Some(Kind::Ident) || !self.is_type_name(t) {
                 return None;
+            } else {
+                self.pos += 1;
+                TypeKind::Named(t)
             }
-            self.pos += 1;
-            TypeKind::Named(t)
         };
         let array = self.array_sizes()?;
         Some(TypeSpec {
@@ -849,9 +857,16 @@ impl<'t> Parser<'t> {
     }
 
     /// Whether a declaration starts here (in a function body).
+    /// Two names in a row, the first no type in scope: a declaration with
+    /// a misspelt or undeclared type (nothing else in GLSL reads so).
+    fn unknown_type_here(&self) -> bool {
+        let name = |k: usize| self.kind_at(k) == Some(Kind::Ident) && !is_keyword(self.peek_at(k));
+        name(0) && name(1) && !self.is_type_name(self.peek())
+    }
+
     fn starts_declaration(&self) -> bool {
         let t = self.peek();
-        if is_qualifier(t) || t == "struct" || t == "layout" {
+        if is_qualifier(t) || t == "struct" || t == "layout" || self.unknown_type_here() {
             return true;
         }
         if self.kind_at(0) != Some(Kind::Ident) || !self.is_type_name(t) {
@@ -906,118 +921,18 @@ impl<'t> Parser<'t> {
                 self.scopes.pop();
                 Some(Stmt::Block(body?))
             }
-            "if" => {
-                self.pos += 1;
-                self.expect("(")?;
-                let cond = self.expression()?;
-                self.expect(")")?;
-                let then = Box::new(self.scoped_statement()?);
-                let otherwise = if self.eat("else") {
-                    Some(Box::new(self.scoped_statement()?))
-                } else {
-                    None
-                };
-                Some(Stmt::If {
-                    cond,
-                    then,
-                    otherwise,
-                })
-            }
-            "for" => {
-                self.pos += 1;
-                self.expect("(")?;
-                self.scopes.push(Vec::new());
-                let result = (|| {
-                    let init = if self.eat(";") {
-                        None
-                    } else if self.starts_declaration() {
-                        let d = self.declaration_statement()?;
-                        self.expect(";")?;
-                        Some(Box::new(Stmt::Declaration(d)))
-                    } else {
-                        let e = self.expression()?;
-                        self.expect(";")?;
-                        Some(Box::new(Stmt::Expr(e)))
-                    };
-                    let cond = if self.peek() == ";" {
-                        None
-                    } else {
-                        Some(self.expression()?)
-                    };
-                    self.expect(";")?;
-                    let step = if self.peek() == ")" {
-                        None
-                    } else {
-                        Some(self.expression()?)
-                    };
-                    self.expect(")")?;
-                    let body = Box::new(self.scoped_statement()?);
-                    Some(Stmt::For {
-                        init,
-                        cond,
-                        step,
-                        body,
-                    })
-                })();
-                self.scopes.pop();
-                result
-            }
-            "while" => {
-                self.pos += 1;
-                self.expect("(")?;
-                if self.starts_declaration() {
-                    return None;
-                }
-                let cond = self.expression()?;
-                self.expect(")")?;
-                let body = Box::new(self.scoped_statement()?);
-                Some(Stmt::While { cond, body })
-            }
-            "do" => {
-                self.pos += 1;
-                let body = Box::new(self.scoped_statement()?);
-                self.expect("while")?;
-                self.expect("(")?;
-                let cond = self.expression()?;
-                self.expect(")")?;
-                self.expect(";")?;
-                Some(Stmt::DoWhile { body, cond })
-            }
-            "switch" => {
-                self.pos += 1;
-                self.expect("(")?;
-                let selector = self.expression()?;
-                self.expect(")")?;
-                self.expect("{")?;
-                self.scopes.push(Vec::new());
-                let body = self.statements_until_brace();
-                self.scopes.pop();
-                Some(Stmt::Switch {
-                    selector,
-                    body: body?,
-                })
-            }
-            "case" => {
-                self.pos += 1;
-                let e = self.expression()?;
-                self.expect(":")?;
-                Some(Stmt::Case(Some(e), self.span_from(lo)))
-            }
+            "if" => self.if_statement(),
+            "for" => self.for_statement(),
+            "while" => self.while_statement(),
+            "do" => self.do_statement(),
+            "switch" => self.switch_statement(),
+            "case" => self.case_label(lo),
             "default" => {
                 self.pos += 1;
                 self.expect(":")?;
                 Some(Stmt::Case(None, self.span_from(lo)))
             }
-            "return" => {
-                self.pos += 1;
-                let e = if self.peek() == ";" {
-                    None
-                } else {
-                    Some(self.expression()?)
-                };
-                self.expect(";")?;
-                Some(Stmt::Return(e, self.span_from(lo)))
-            }
+            "return" => self.return_statement(lo),
             "break" | "continue" | "discard" => {
                 let word = self.bump();
                 self.expect(";")?;
@@ -1028,17 +943,147 @@ impl<'t> Parser<'t> {
                     _ => Stmt::Discard(span),
                 })
             }
-            _ if self.starts_declaration() => {
+            _ if self.starts_declaration() => self.local_declaration(),
+            _ => self.expression_statement(),
+        }
+    }
+
+    #[inline(never)]
+    fn case_label(&mut self, lo: Tok) -> Option<Stmt<'t>> {
+        self.pos += 1;
+        let e = self.expression()?;
+        self.expect(":")?;
+        Some(Stmt::Case(Some(e), self.span_from(lo)))
+    }
+
+    #[inline(never)]
+    fn return_statement(&mut self, lo: Tok) -> Option<Stmt<'t>> {
+        self.pos += 1;
+        let e = if self.peek() == ";" {
+            None
+        } else {
+            Some(self.expression()?)
+        };
+        self.expect(";")?;
+        Some(Stmt::Return(e, self.span_from(lo)))
+    }
+
+    #[inline(never)]
+    fn local_declaration(&mut self) -> Option<Stmt<'t>> {
+        let d = self.declaration_statement()?;
+        self.expect(";")?;
+        Some(Stmt::Declaration(d))
+    }
+
+    #[inline(never)]
+    fn expression_statement(&mut self) -> Option<Stmt<'t>> {
+        let e = self.expression()?;
+        self.expect(";")?;
+        Some(Stmt::Expr(e))
+    }
+
+    // Out of line, so that the frame of `statement_inner`, which every
+    // nested statement pays, stays small (debug builds keep every arm's
+    // temporaries in it).
+    #[inline(never)]
+    fn if_statement(&mut self) -> Option<Stmt<'t>> {
+        self.pos += 1;
+        self.expect("(")?;
+        let cond = self.expression()?;
+        self.expect(")")?;
+        let then = Box::new(self.scoped_statement()?);
+        let otherwise = if self.eat("else") {
+            Some(Box::new(self.scoped_statement()?))
+        } else {
+            None
+        };
+        Some(Stmt::If {
+            cond,
+            then,
+            otherwise,
+        })
+    }
+
+    #[inline(never)]
+    fn for_statement(&mut self) -> Option<Stmt<'t>> {
+        self.pos += 1;
+        self.expect("(")?;
+        self.scopes.push(Vec::new());
+        let result = (|| {
+            let init = if self.eat(";") {
+                None
+            } else if self.starts_declaration() {
                 let d = self.declaration_statement()?;
                 self.expect(";")?;
-                Some(Stmt::Declaration(d))
-            }
-            _ => {
+                Some(Box::new(Stmt::Declaration(d)))
+            } else {
                 let e = self.expression()?;
                 self.expect(";")?;
-                Some(Stmt::Expr(e))
-            }
+                Some(Box::new(Stmt::Expr(e)))
+            };
+            let cond = if self.peek() == ";" {
+                None
+            } else {
+                Some(self.expression()?)
+            };
+            self.expect(";")?;
+            let step = if self.peek() == ")" {
+                None
+            } else {
+                Some(self.expression()?)
+            };
+            self.expect(")")?;
+            let body = Box::new(self.scoped_statement()?);
+            Some(Stmt::For {
+                init,
+                cond,
+                step,
+                body,
+            })
+        })();
+        self.scopes.pop();
+        result
+    }
+
+    #[inline(never)]
+    fn while_statement(&mut self) -> Option<Stmt<'t>> {
+        self.pos += 1;
+        self.expect("(")?;
+        if self.starts_declaration() {
+            return None;
         }
+        let cond = self.expression()?;
+        self.expect(")")?;
+        let body = Box::new(self.scoped_statement()?);
+        Some(Stmt::While { cond, body })
+    }
+
+    #[inline(never)]
+    fn do_statement(&mut self) -> Option<Stmt<'t>> {
+        self.pos += 1;
+        let body = Box::new(self.scoped_statement()?);
+        self.expect("while")?;
+        self.expect("(")?;
+        let cond = self.expression()?;
+        self.expect(")")?;
+        self.expect(";")?;
+        Some(Stmt::DoWhile { body, cond })
+    }
+
+    #[inline(never)]
+    fn switch_statement(&mut self) -> Option<Stmt<'t>> {
+        self.pos += 1;
+        self.expect("(")?;
+        let selector = self.expression()?;
+        self.expect(")")?;
+        self.expect("{")?;
+        self.scopes.push(Vec::new());
+        let body = self.statements_until_brace();
+        self.scopes.pop();
+        Some(Stmt::Switch {
+            selector,
+            body: body?,
+        })
     }
 
     /// A statement that opens its own scope (the body of `if`, `for`, `while`).

@@ -102,14 +102,24 @@ fn cannot_check(
 /// Bridges, lints and validates an expanded shader.
 ///
 /// The source is measured against the [`limits`] before anything that
-/// recurses reads it; within them our own passes need little stack. naga,
-/// which recurses once per level, runs only on a stack sized for the
-/// deepest source the limits let through, whichever thread calls this: on
-/// the calling thread inside [`with_judge_stack`] (what `check`, `render`
-/// and the reload worker do), else on a naga thread that each calling
-/// thread keeps for later calls (a test, a library user). A panic in any
-/// judge becomes an internal error on this shader.
+/// recurses reads it. naga and our own parser and checker recurse once per
+/// level (our frames are larger in a debug build than naga's in release),
+/// so every judge runs only on a stack sized for the deepest source the
+/// limits let through, whichever thread calls this: on the calling thread
+/// inside [`with_judge_stack`] (what `check`, `render` and the reload
+/// worker do), else on a judge thread that each calling thread keeps for
+/// later calls (a test, a library user). A panic in any judge becomes an
+/// internal error on this shader.
 pub fn validate(expanded: &Expanded, stage: Stage) -> Validation {
+    if ON_JUDGE_STACK.get() {
+        judged_here(expanded, stage)
+    } else {
+        judged_beside(expanded, stage)
+            .unwrap_or_else(|| internal_error(expanded, stage, "no thread to judge it on"))
+    }
+}
+
+fn judged_here(expanded: &Expanded, stage: Stage) -> Validation {
     panic::catch_unwind(AssertUnwindSafe(|| judge(expanded, stage)))
         .unwrap_or_else(|_| internal_error(expanded, stage, "a judge panicked on this shader"))
 }
@@ -156,26 +166,16 @@ pub fn spawn_judge_thread<T: Send + 'static>(
         })
 }
 
-/// No naga thread to be had: naga's verdict is a crash of ours, and the
-/// driver decides.
-fn naga_thread_lost() -> NagaFailure {
-    NagaFailure::from(vec![NagaError {
-        span: None,
-        message: "internal error: no thread to run naga on".into(),
-        class: Class::Panic,
-    }])
-}
-
-/// naga's half of a check, sent to the naga thread.
-struct NagaJob {
-    bridged: Bridged,
+/// A shader sent to a judge thread, and where its verdict goes.
+struct JudgeJob {
+    expanded: Expanded,
     stage: Stage,
-    reply: mpsc::Sender<Option<Result<naga::Module, NagaFailure>>>,
+    reply: mpsc::Sender<Validation>,
 }
 
 thread_local! {
-    /// This thread's naga thread (see [`validate`]).
-    static NAGA: RefCell<Option<mpsc::Sender<NagaJob>>> = const { RefCell::new(None) };
+    /// This thread's judge thread (see [`validate`]).
+    static JUDGE: RefCell<Option<mpsc::Sender<JudgeJob>>> = const { RefCell::new(None) };
 }
 
 /// A long-lived worker on a [`limits::JUDGE_STACK_BYTES`] stack; it ends
@@ -192,36 +192,39 @@ fn start_thread<J: Send + 'static>(
     Ok(jobs)
 }
 
-fn naga_loop(jobs: mpsc::Receiver<NagaJob>) {
+fn judge_loop(jobs: mpsc::Receiver<JudgeJob>) {
+    ON_JUDGE_STACK.set(true);
     for job in jobs {
-        // `run_naga` catches naga's panics itself.
-        let _ = job.reply.send(Some(run_naga(&job.bridged, job.stage)));
+        let _ = job.reply.send(judged_here(&job.expanded, job.stage));
     }
 }
 
-/// Starts naga on this thread's naga thread; `None` when there is none to be had.
-fn naga_beside(
-    bridged: &Bridged,
-    stage: Stage,
-) -> Option<mpsc::Receiver<Option<Result<naga::Module, NagaFailure>>>> {
+/// The verdict from this thread's judge thread, started on first use;
+/// `None` when there is none to be had. A thread that died is dropped, and
+/// a new one serves the next call.
+fn judged_beside(expanded: &Expanded, stage: Stage) -> Option<Validation> {
     let (reply, answer) = mpsc::channel();
-    let job = NagaJob {
-        bridged: bridged.clone(),
+    let job = JudgeJob {
+        expanded: expanded.clone(),
         stage,
         reply,
     };
-    NAGA.with(|naga| {
-        let mut naga = naga.borrow_mut();
-        if naga.is_none() {
-            *naga = start_thread("shadelab-naga", naga_loop).ok();
+    JUDGE.with(|judge| {
+        let mut judge = judge.borrow_mut();
+        if judge.is_none() {
+            *judge = start_thread("shadelab-judge", judge_loop).ok();
         }
-        let sent = naga.as_ref()?.send(job).ok();
+        let sent = judge.as_ref()?.send(job).ok();
         if sent.is_none() {
-            naga.take();
+            judge.take();
         }
         sent
     })?;
-    Some(answer)
+    let verdict = answer.recv().ok();
+    if verdict.is_none() {
+        JUDGE.with(|judge| judge.borrow_mut().take());
+    }
+    verdict
 }
 
 /// A source past the limits: one error, and nothing else reads it (naga
@@ -308,36 +311,26 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
             check::diagnostics(expanded, pp.as_deref(), &bridged, stage),
         )
     };
-    let ((mut diagnostics, typed), naga_outcome) = if ON_JUDGE_STACK.get() {
-        // naga here, where its front end and the allocator are warm; ours
-        // beside it on a scoped thread, from a few KiB (below, starting the
-        // thread costs more than it saves).
-        std::thread::scope(|scope| {
-            let worker = (expanded.text.len() >= PARALLEL_FROM_BYTES)
-                .then(|| {
-                    std::thread::Builder::new()
-                        .name("shadelab-check".into())
-                        .spawn_scoped(scope, ours)
-                        .ok()
-                })
-                .flatten();
-            let naga_outcome = can_parse.then(|| run_naga(&bridged, stage));
-            let mine = match worker {
-                Some(handle) => handle.join().unwrap_or_else(|p| panic::resume_unwind(p)),
-                None => ours(),
-            };
-            (mine, naga_outcome)
-        })
-    } else {
-        // naga on this thread's naga thread, ours here meanwhile.
-        let beside = can_parse.then(|| naga_beside(&bridged, stage));
-        let mine = ours();
-        let naga_outcome = beside.map(|beside| match beside {
-            Some(answer) => received(answer),
-            None => Err(naga_thread_lost()),
-        });
+    // naga here, where its front end and the allocator are warm; ours
+    // beside it on a scoped thread of the same stack, from a few KiB
+    // (below, starting the thread costs more than it saves).
+    let ((mut diagnostics, typed), naga_outcome) = std::thread::scope(|scope| {
+        let worker = (expanded.text.len() >= PARALLEL_FROM_BYTES)
+            .then(|| {
+                std::thread::Builder::new()
+                    .name("shadelab-check".into())
+                    .stack_size(limits::JUDGE_STACK_BYTES)
+                    .spawn_scoped(scope, ours)
+                    .ok()
+            })
+            .flatten();
+        let naga_outcome = can_parse.then(|| run_naga(&bridged, stage));
+        let mine = match worker {
+            Some(handle) => handle.join().unwrap_or_else(|p| panic::resume_unwind(p)),
+            None => ours(),
+        };
         (mine, naga_outcome)
-    };
+    });
     let mut why = Vec::new();
     if let Some(b) = too_long_for_naga {
         cannot_check(
@@ -394,7 +387,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     let rebridged = rewritten(expanded, &tokens, stage, &typed.beyond_naga);
     let (bridged, naga_outcome, beyond_naga) = match rebridged {
         Some(rebridged) => {
-            let outcome = can_parse.then(|| naga_here(&rebridged, stage));
+            let outcome = can_parse.then(|| run_naga(&rebridged, stage));
             (rebridged, outcome, false)
         }
         None => (bridged, naga_outcome, !typed.beyond_naga.is_empty()),
@@ -551,11 +544,12 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                         continue;
                     }
                     // The same mistake, seen by the checker or the lint at
-                    // the same place and reported first: once is enough.
+                    // the same token and reported first: once is enough.
                     let said = d.is_error()
-                        && diagnostics.iter().any(|o| {
-                            o.is_error() && o.location == d.location && o.message == d.message
-                        });
+                        && d.location.is_some()
+                        && diagnostics
+                            .iter()
+                            .any(|o| o.is_error() && o.location == d.location);
                     if said {
                         continue;
                     }
@@ -783,29 +777,6 @@ fn rewritten(
         extra.extend(r.edits.clone()?);
     }
     bridge::bridge_tokens_with(&expanded.text, tokens, stage, extra)
-}
-
-/// naga's verdict on `bridged`, from this thread: in place on a judge
-/// stack, else on this thread's naga thread.
-fn naga_here(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFailure> {
-    if ON_JUDGE_STACK.get() {
-        return run_naga(bridged, stage);
-    }
-    match naga_beside(bridged, stage) {
-        Some(answer) => received(answer),
-        None => Err(naga_thread_lost()),
-    }
-}
-
-/// The naga thread's answer; a thread that died is dropped, and a new one
-/// serves the next call.
-fn received(
-    answer: mpsc::Receiver<Option<Result<naga::Module, NagaFailure>>>,
-) -> Result<naga::Module, NagaFailure> {
-    answer.recv().ok().flatten().unwrap_or_else(|| {
-        NAGA.with(|naga| naga.borrow_mut().take());
-        Err(naga_thread_lost())
-    })
 }
 
 /// Extensions whose features the bridge, the lint and the checker model:
