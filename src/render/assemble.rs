@@ -18,6 +18,7 @@ use crate::scene::mesh::{self, MeshData};
 use crate::scene::storage::{SceneStorage, Transform};
 
 /// Stage one's output: everything the GPU needs, nothing GL.
+#[derive(Clone)]
 pub struct LoadedScene {
     pub scene: SceneStorage,
     pub images: BTreeMap<TextureRef, DecodedImage>,

@@ -85,6 +85,14 @@ struct Pass {
     sources: Vec<Source>,
 }
 
+/// Where a renderer's programs come from.
+enum Programs<'a> {
+    /// Built from the preset's files through this loader.
+    Build(&'a mut dyn SourceLoader),
+    /// Linked already, one per pass.
+    Linked(Vec<PassProgram>),
+}
+
 /// Renders a preset into framebuffers.
 pub struct Renderer {
     gl: Rc<glow::Context>,
@@ -105,6 +113,9 @@ pub struct Renderer {
     /// Preset defaults and `--set` values, by uniform name.
     overrides: BTreeMap<String, Vec<f32>>,
     preset_uniforms: BTreeMap<String, Vec<f32>>,
+    /// A comparison pane's: the material value its colour uniforms read
+    /// (see [`Renderer::pane`]); `None`: each reads its own.
+    colour_from: Option<&'static str>,
     /// The scene's and the environment's warnings (see [`Renderer::warnings`]).
     pub warnings: Vec<String>,
     /// The values [`Renderer::value_warnings`] judges, as the renderer was
@@ -152,7 +163,7 @@ impl Renderer {
         overrides: BTreeMap<String, Vec<f32>>,
         loader: &mut dyn SourceLoader,
     ) -> Result<Renderer, RenderError> {
-        Self::assemble(gl, preset, loaded, overrides, loader, false).map(|(r, _)| r)
+        Self::assemble(gl, preset, loaded, overrides, Programs::Build(loader), false, None).map(|(r, _)| r)
     }
 
     /// Like [`Renderer::new`], but a pass whose program cannot be built runs
@@ -166,7 +177,7 @@ impl Renderer {
         loader: &mut dyn SourceLoader,
     ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
         let loaded = assemble::load_scene(preset)?;
-        Self::assemble(gl, preset, loaded, overrides, loader, true)
+        Self::assemble(gl, preset, loaded, overrides, Programs::Build(loader), true, None)
     }
 
     /// [`Renderer::new_keeping_going`] on a scene that stage one already
@@ -178,7 +189,59 @@ impl Renderer {
         overrides: BTreeMap<String, Vec<f32>>,
         loader: &mut dyn SourceLoader,
     ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
-        Self::assemble(gl, preset, loaded, overrides, loader, true)
+        Self::assemble(gl, preset, loaded, overrides, Programs::Build(loader), true, None)
+    }
+
+    /// A comparison pane of `scene`: `preset`'s passes, drawn with
+    /// `programs` (one per pass, linked already) over a copy of `scene`'s
+    /// scene, with its overrides and its environment texture shared.
+    /// `colour`: the material value the pane's colour uniforms (`albedo`,
+    /// `diffuseColor`) read, so that every lighting model shows the
+    /// material in the colour the scene's own shader gives it.
+    pub fn pane(
+        scene: &Renderer,
+        preset: &Preset,
+        programs: Vec<PassProgram>,
+        colour: Option<&'static str>,
+    ) -> Result<Renderer, RenderError> {
+        if programs.len() != preset.passes.len() {
+            return Err(RenderError::Environment(format!(
+                "{} programs for {} passes",
+                programs.len(),
+                preset.passes.len()
+            )));
+        }
+        let environment = (scene.env.clone(), scene.env_image.clone());
+        let (mut renderer, _) = Self::assemble(
+            &scene.gl,
+            preset,
+            scene.loaded.clone(),
+            scene.overrides.clone(),
+            Programs::Linked(programs),
+            false,
+            Some(environment),
+        )?;
+        renderer.colour_from = colour;
+        renderer.refresh_sources();
+        Ok(renderer)
+    }
+
+    /// The programs of every pass, in order, for a pane rebuilt over a new
+    /// scene without building them again.
+    pub fn into_programs(self) -> Vec<PassProgram> {
+        self.passes.into_iter().map(|p| p.program).collect()
+    }
+
+    /// The material colour this renderer's forward shader reads: `albedo`
+    /// (flat, PBR) or `diffuseColor` (Blinn-Phong); `None` if neither.
+    pub fn colour_uniform(&self) -> Option<&'static str> {
+        let declared = |name: &str| {
+            self.passes
+                .iter()
+                .filter(|p| p.kind == PassKind::Forward)
+                .any(|p| p.program.table.user.iter().any(|u| u.name == name))
+        };
+        COLOUR_UNIFORMS.iter().copied().find(|u| declared(u))
     }
 
     fn assemble(
@@ -186,23 +249,25 @@ impl Renderer {
         preset: &Preset,
         loaded: LoadedScene,
         overrides: BTreeMap<String, Vec<f32>>,
-        loader: &mut dyn SourceLoader,
+        programs: Programs<'_>,
         keep_going: bool,
+        environment: Option<(Rc<Texture>, Option<EnvImage>)>,
     ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
         let mut refused = Vec::new();
         let gpu = GpuScene::assemble(gl, &loaded)?;
         let fullscreen = assemble::upload_mesh(gl, &mesh::fullscreen_triangle())?;
 
         let mut env_warning = None;
-        let (env_texture, env_image) = match &preset.environment.source {
-            EnvironmentSource::Procedural { sun_direction } => {
+        let (env_texture, env_image) = match (environment, &preset.environment.source) {
+            (Some(shared), _) => shared,
+            (None, EnvironmentSource::Procedural { sun_direction }) => {
                 let img = env::procedural_sky(SKY_SIZE.0, SKY_SIZE.1, *sun_direction);
                 (Rc::new(upload_env(gl, &img)?), Some(img))
             }
             // As for a texture a material names, an image that does not
             // load (missing, garbled, too large to decode) is a warning and
             // the black environment stands in.
-            EnvironmentSource::File { path } => match env::load_equirect(path) {
+            (None, EnvironmentSource::File { path }) => match env::load_equirect(path) {
                 Ok(img) => (Rc::new(upload_env(gl, &img)?), Some(img)),
                 Err(e) => {
                     env_warning = Some(format!("{e}; using a black environment"));
@@ -264,6 +329,7 @@ impl Renderer {
             value_warnings: Vec::new(),
             overrides,
             preset_uniforms,
+            colour_from: None,
             diagnostics: Vec::new(),
         };
         renderer.camera.far = (renderer.camera.distance + renderer.bounds.bounding_radius() * 4.0)
@@ -285,12 +351,23 @@ impl Renderer {
                 .or_insert(vec![value]);
         }
         let roots = preset.include_roots();
-        let mut loader = Rooted {
-            loader,
-            roots: &roots,
+        let (mut loader, mut linked) = match programs {
+            Programs::Build(loader) => (
+                Some(Rooted {
+                    loader,
+                    roots: &roots,
+                }),
+                Vec::new().into_iter(),
+            ),
+            Programs::Linked(programs) => (None, programs.into_iter()),
         };
         for (index, pass) in preset.passes.iter().enumerate() {
-            let built = match program::build(gl, &pass.vertex, &pass.fragment, &mut loader) {
+            let built = match (&mut loader, linked.next()) {
+                (_, Some(program)) => Ok(program),
+                (Some(loader), None) => program::build(gl, &pass.vertex, &pass.fragment, loader),
+                (None, None) => unreachable!("Renderer::pane checks one program per pass"),
+            };
+            let built = match built {
                 Ok(built) => built,
                 Err(error) if keep_going => {
                     let mut placeholder =
@@ -448,7 +525,10 @@ impl Renderer {
                     };
                 }
                 if let Some(name) = MATERIAL_UNIFORMS.iter().find(|n| **n == u.name) {
-                    return Source::Material(name);
+                    return Source::Material(match self.colour_from {
+                        Some(colour) if COLOUR_UNIFORMS.contains(name) => colour,
+                        _ => name,
+                    });
                 }
                 self.preset_uniforms
                     .get(&u.name)
@@ -666,6 +746,11 @@ impl Renderer {
             Some(v) => self.overrides.insert(name.to_string(), v),
             None => self.overrides.remove(name),
         };
+        self.refresh_sources();
+    }
+
+    /// Decides again where every pass's uniforms get their values.
+    fn refresh_sources(&mut self) {
         for i in 0..self.passes.len() {
             let sources = self.sources_for(&self.passes[i].program);
             self.passes[i].sources = sources;
@@ -695,6 +780,12 @@ impl Renderer {
     /// Draws one frame into a rectangle `[x, y, width, height]` of `target`
     /// (GL's convention: y up from the bottom); the rest is left alone.
     pub fn render_viewport(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) {
+        self.render_clipped(target, rect, rect);
+    }
+
+    /// Draws one frame framed for `rect` but only inside `clip` (both
+    /// `[x, y, width, height]`, y up): one side of a wipe comparison.
+    pub fn render_clipped(&mut self, target: Option<&Framebuffer>, rect: [i32; 4], clip: [i32; 4]) {
         let [x, y, width, height] = rect;
         let (width, height) = (width.max(1) as u32, height.max(1) as u32);
         let aspect = width as f32 / height as f32;
@@ -716,11 +807,10 @@ impl Renderer {
         self.state.viewport(x, y, width as i32, height as i32);
         self.state.set_depth_write(true);
         self.state.clear_color(0.05, 0.05, 0.06, 1.0);
-        // Clear only our rectangle: a window shares its framebuffer with the UI.
-        self.state
-            .set_scissor(Some([x, y, width as i32, height as i32]));
+        // Clear and draw only inside the clip: a window shares its
+        // framebuffer with the UI, a wipe with the other side.
+        self.state.set_scissor(Some(clip));
         self.state.clear(true, true);
-        self.state.set_scissor(None);
 
         for index in 0..self.passes.len() {
             self.begin_timer(index);
@@ -729,6 +819,8 @@ impl Renderer {
                     let Some(map) = self.shadow_map.take() else {
                         continue;
                     };
+                    // The whole map, whatever the view's clip.
+                    self.state.set_scissor(None);
                     self.state.bind_framebuffer(Some(&map));
                     self.state
                         .viewport(0, 0, map.width() as i32, map.height() as i32);
@@ -745,6 +837,7 @@ impl Renderer {
                     self.shadow_map = Some(map);
                     self.state.bind_framebuffer(target);
                     self.state.viewport(x, y, width as i32, height as i32);
+                    self.state.set_scissor(Some(clip));
                 }
                 PassKind::Sky => {
                     self.state.set_depth_test(false);
@@ -764,6 +857,7 @@ impl Renderer {
                 t.end();
             }
         }
+        self.state.set_scissor(None);
         self.frame += 1;
     }
 
@@ -914,6 +1008,9 @@ pub const MATERIAL_UNIFORMS: &[&str] = &[
     "ao",
     "emissive",
 ];
+
+/// The material-fed uniforms that are a lighting model's surface colour.
+pub const COLOUR_UNIFORMS: &[&str] = &["albedo", "diffuseColor"];
 
 /// The preset key (`[materials.NAME]`) of a material-fed uniform:
 /// `diffuseColor` is `diffuse`, `metallic` is `metallic`.

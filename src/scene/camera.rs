@@ -21,6 +21,8 @@ pub struct OrbitCamera {
     pub distance: f32,
     pub yaw_deg: f32,
     pub pitch_deg: f32,
+    /// The field of view across the view's height, or its width when that
+    /// is the narrower side.
     pub fov_y_deg: f32,
     pub near: f32,
     pub far: f32,
@@ -78,7 +80,15 @@ impl OrbitCamera {
         } else {
             1.0
         };
-        opengl::perspective(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+        // The field of view spans the view's narrower side, so a tall view
+        // (a comparison pane) frames the scene as a wide one does.
+        let half = (self.fov_y_deg.to_radians() * 0.5).tan();
+        let fov_y = if aspect < 1.0 {
+            2.0 * (half / aspect).atan()
+        } else {
+            self.fov_y_deg.to_radians()
+        };
+        opengl::perspective(fov_y, aspect, self.near, self.far)
     }
 
     pub fn view_projection(&self, aspect: f32) -> Mat4 {
@@ -167,6 +177,14 @@ mod tests {
         let top = (c.fov_y_deg.to_radians() * 0.5).tan();
         let edge = p.project_point3(Vec3::new(0.0, top, -1.0));
         assert!((edge.y - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_tall_view_keeps_the_field_of_view_across_its_width() {
+        let c = OrbitCamera::default();
+        let side = (c.fov_y_deg.to_radians() * 0.5).tan();
+        let edge = c.projection(0.5).project_point3(Vec3::new(side, 0.0, -1.0));
+        assert!((edge.x - 1.0).abs() < 1e-5, "{edge}");
     }
 
     #[test]
