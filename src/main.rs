@@ -36,9 +36,13 @@ struct Cli {
     /// Present as fast as possible instead of at the display's rate.
     #[arg(long)]
     no_vsync: bool,
-    /// Lighting models side by side: 1, 2 (flat | Blinn-Phong) or 3 (flat | Blinn-Phong | the preset's).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=3))]
+    /// Lighting models side by side, each the whole scene: 1 to 4 panes (the
+    /// preset's own, then flat, Blinn-Phong, PBR; each pane's picker changes it).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4))]
     split: u32,
+    /// One view split by a draggable line: the preset's lighting model left, flat right.
+    #[arg(long, conflicts_with = "split")]
+    wipe: bool,
     /// Let `#include` read from this folder too (repeatable).
     #[arg(long = "include-root", value_name = "DIR")]
     include_roots: Vec<PathBuf>,
@@ -156,6 +160,7 @@ fn main() -> ExitCode {
             cli.screenshot,
             !cli.no_vsync,
             cli.split,
+            cli.wipe,
             cli.include_roots,
             cli.editor,
         );
@@ -194,6 +199,7 @@ fn run_window(
     screenshot: Option<PathBuf>,
     vsync: bool,
     split: u32,
+    wipe: bool,
     include_roots: Vec<PathBuf>,
     editor: Option<String>,
 ) -> ExitCode {
@@ -224,6 +230,7 @@ fn run_window(
         screenshot,
         vsync,
         split,
+        wipe,
         editor,
     };
     match shadelab::platform::window::run(options) {

@@ -26,6 +26,8 @@ pub enum JobKey {
     Sources,
     /// The environment map.
     Environment,
+    /// A comparison pane's preset and programs.
+    Pane(usize),
 }
 
 /// A job's thread panicked: it has no result.

@@ -30,6 +30,7 @@ use super::files::{FolderFiles, same_file};
 use super::jobs::{JobKey, JobPanicked, Jobs, Wake};
 use super::problems::{Problem, Problems};
 
+mod compare;
 mod model;
 mod scope;
 
@@ -93,6 +94,8 @@ enum JobDone {
         path: PathBuf,
         image: Result<EnvImage, LoadError>,
     },
+    /// A comparison pane's preset read and its shaders judged (or not).
+    Pane(compare::PaneLoad),
 }
 
 /// The workbench's state and behaviour, with no window: GL through the
@@ -101,8 +104,8 @@ pub struct Workbench {
     // Field order is drop order: the pipeline stops before the renderer it
     // watches, GL objects go before the context.
     reload: Option<ReloadPipeline>,
-    /// The other lighting models of a split view (flat, Blinn-Phong).
-    side: Vec<Renderer>,
+    /// The comparison's panes (their renderers drop before the context).
+    compare: compare::Comparison,
     renderer: Renderer,
     gl: Rc<glow::Context>,
     preset: Preset,
@@ -125,7 +128,6 @@ pub struct Workbench {
     /// The environment map the user dropped: it outlives scene switches.
     environment: Option<(PathBuf, EnvImage)>,
     specs: Vec<Vec<ui::ControlSpec>>,
-    split: SplitView,
     files: FolderFiles,
     /// File texts for the problems' excerpts, read off the frame thread.
     sources: HashMap<PathBuf, String>,
@@ -169,7 +171,7 @@ impl Workbench {
         let pristine_materials = renderer.scene().materials.clone();
         let mut workbench = Workbench {
             reload,
-            side: Vec::new(),
+            compare: compare::Comparison::new(),
             specs: specs_of(&renderer),
             renderer,
             gl: gl.clone(),
@@ -184,7 +186,6 @@ impl Workbench {
             // Before the first frame: the lists come with later loads.
             files: FolderFiles::beside(&options.preset),
             preset: options.preset,
-            split: SplitView::Single,
             sources: HashMap::new(),
             problems,
             jobs: Jobs::new(wake.clone()),
@@ -251,6 +252,8 @@ impl Workbench {
                 }
             }
             UiAction::SetSplitView(split) => self.set_split(split),
+            UiAction::SetPanePreset { pane, preset } => self.set_pane_preset(pane, preset),
+            UiAction::SetWipeDivider(fraction) => self.set_wipe_divider(fraction),
             UiAction::SelectPreset(i) => {
                 if let Some(path) = self.files.presets.get(i).cloned() {
                     self.open_preset_file(path);
@@ -599,6 +602,7 @@ impl Workbench {
                         .report(Problem::new(ProblemKind::Save, e).in_file(&path)),
                 },
                 Ok(JobDone::Environment { path, image }) => self.finish_environment(path, image),
+                Ok(JobDone::Pane(load)) => self.finish_pane(load),
                 Ok(JobDone::Editor(Ok(()))) => {}
                 Ok(JobDone::Editor(Err(message))) => self
                     .problems
@@ -607,6 +611,7 @@ impl Workbench {
                     match key {
                         Some(JobKey::Texture { .. } | JobKey::Environment) => ProblemKind::Texture,
                         Some(JobKey::Scene) => ProblemKind::Preset,
+                        Some(JobKey::Pane(_)) => ProblemKind::SplitView,
                         _ => ProblemKind::Render,
                     },
                     "a loader thread stopped without a result (a bug in shadelab)",
@@ -679,7 +684,7 @@ impl Workbench {
         self.sources.clear();
         self.apply_store();
         self.carry_scope(same_preset, selected_name);
-        self.set_split(self.split);
+        self.rebuild_panes();
         self.apply_environment();
         self.problems.solved(ProblemKind::Preset, "");
         self.problems.solved(ProblemKind::Model, "");
@@ -717,9 +722,9 @@ impl Workbench {
                 self.problems.report(problem);
             }
         }
-        for side in &mut self.side {
+        for pane in self.compare.renderers_mut() {
             // The main renderer's result is the one reported.
-            let _ = side.set_material_texture(material, slot, path, &image);
+            let _ = pane.set_material_texture(material, slot, path, &image);
         }
     }
 
@@ -873,67 +878,11 @@ impl Workbench {
         });
     }
 
-    /// Builds (or drops) the flat and Blinn-Phong renderers of a split view.
-    fn set_split(&mut self, split: SplitView) {
-        self.split = split;
-        self.side.clear();
-        self.problems.solved(ProblemKind::SplitView, "");
-        let fragments: &[&str] = match split.count() {
-            2 | 3 => &["flat.frag", "blinn_phong.frag"],
-            _ => &[],
-        };
-        for fragment in fragments {
-            let mut preset = self.preset.clone();
-            let shader = preset.shader_dir.join(fragment);
-            for pass in preset
-                .passes
-                .iter_mut()
-                .filter(|p| p.kind == crate::preset::PassKind::Forward)
-            {
-                pass.fragment = shader.clone();
-            }
-            match build_renderer(&self.gl, &preset) {
-                Ok((mut r, refused)) => {
-                    for (_, e) in refused {
-                        self.problems
-                            .report(Problem::new(ProblemKind::SplitView, e));
-                    }
-                    self.store.apply(&mut r);
-                    scope::apply_material_edits(&self.material_edits, &mut r);
-                    self.side.push(r);
-                }
-                Err(e) => self
-                    .problems
-                    .report(Problem::new(ProblemKind::SplitView, e)),
-            }
-        }
-    }
-
     // ---- drawing ----
 
     fn draw_views(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) {
-        if self.side.is_empty() {
+        if !self.draw_comparison(target, rect) {
             self.renderer.render_viewport(target, rect);
-            return;
-        }
-        // Side by side, one camera and one light: the origin's comparison.
-        let views = self.side.len() + usize::from(self.split.count() > self.side.len());
-        let width = rect[2] / views as i32;
-        for (i, side) in self.side.iter_mut().enumerate() {
-            side.camera = self.renderer.camera;
-            side.light = self.renderer.light;
-            // Each renderer caches GL state; another one just changed it.
-            side.state.invalidate();
-            side.render_viewport(
-                target,
-                [rect[0] + width * i as i32, rect[1], width, rect[3]],
-            );
-        }
-        if views > self.side.len() {
-            self.renderer.state.invalidate();
-            let x = rect[0] + width * self.side.len() as i32;
-            self.renderer
-                .render_viewport(target, [x, rect[1], width, rect[3]]);
         }
     }
 
@@ -948,7 +897,7 @@ impl Workbench {
     }
 
     fn renderers_mut(&mut self) -> impl Iterator<Item = &mut Renderer> {
-        std::iter::once(&mut self.renderer).chain(self.side.iter_mut())
+        std::iter::once(&mut self.renderer).chain(self.compare.renderers_mut())
     }
 
     /// Pushes the user's tweaks (by name and type) to every renderer.
@@ -958,8 +907,8 @@ impl Workbench {
                 log::warn!("{report:?}");
             }
         }
-        for side in &mut self.side {
-            self.store.apply(side);
+        for pane in self.compare.renderers_mut() {
+            self.store.apply(pane);
         }
     }
 

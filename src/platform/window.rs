@@ -40,8 +40,10 @@ pub struct WindowOptions {
     /// Write the last frame there as PNG before exiting (with `exit_after_frames`).
     pub screenshot: Option<PathBuf>,
     pub vsync: bool,
-    /// Programs side by side at start: 1, 2 (flat | Blinn-Phong) or 3 (… | the preset's).
+    /// Lighting models side by side at start: 1 to 4 panes.
     pub split: u32,
+    /// Start with a wipe between the preset's lighting model and another.
+    pub wipe: bool,
     /// The "open in editor" command template (`code -g {file}:{line}:{col}`).
     pub editor: Option<String>,
 }
@@ -240,10 +242,10 @@ impl Running {
         // SAFETY: the context is current; both glow tables call into it.
         let gl = Rc::new(unsafe { glow::Context::from_loader_function_cstr(loader) });
         let mut workbench_options = WorkbenchOptions::new(options.preset.clone());
-        workbench_options.split = match options.split {
-            2 => SplitView::Two,
-            3 => SplitView::Three,
-            _ => SplitView::Single,
+        workbench_options.split = if options.wipe {
+            SplitView::Wipe
+        } else {
+            SplitView::panes(options.split as usize)
         };
         workbench_options.editor = options.editor.clone();
         let proxy = proxy.clone();

@@ -21,8 +21,8 @@ use crate::scene::TextureSlot;
 
 pub use controls::{ColorSpace, ControlKind, ControlSpec, Element, control_specs, values_to_save};
 pub use model::{
-    ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel, MaterialParam,
-    NodeModel, PassTiming, PassUniforms, PassVerdict, ProblemKind, ReloadTiming,
+    ComparisonModel, ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel, MaterialParam,
+    NodeModel, PaneModel, PassTiming, PassUniforms, PassVerdict, ProblemKind, ReloadTiming,
     SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues,
     ValueSource, WorkbenchModel,
 };
@@ -93,8 +93,13 @@ pub enum UiAction {
     DropFile(PathBuf),
     /// The texture slot a dropped image goes into.
     SelectDropSlot(TextureSlot),
-    /// Show one, two or three programs side by side.
+    /// One lighting model, 2 to 4 side by side, or a wipe between two.
     SetSplitView(SplitView),
+    /// Show the lighting model (the passes and `[uniforms]`) of the preset
+    /// at this index of [`ComparisonModel::presets`] in a pane.
+    SetPanePreset { pane: usize, preset: usize },
+    /// Move the wipe's line (a fraction of the view's width, from its left).
+    SetWipeDivider(f32),
     /// Save a screenshot.
     Screenshot,
 }

@@ -371,38 +371,98 @@ impl StatusModel {
     }
 }
 
-/// How many programs are drawn side by side.
+/// How the view shows lighting models: the preset's alone, 2 to 4 panes
+/// side by side (each the whole scene), or a wipe (one view, split by a
+/// draggable line between two models).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum SplitView {
-    /// The preset's own program.
     #[default]
     Single,
-    /// flat | Blinn-Phong.
     Two,
-    /// flat | Blinn-Phong | PBR.
     Three,
+    Four,
+    Wipe,
 }
 
 impl SplitView {
-    pub const ALL: [SplitView; 3] = [SplitView::Single, SplitView::Two, SplitView::Three];
+    pub const ALL: [SplitView; 5] = [
+        SplitView::Single,
+        SplitView::Two,
+        SplitView::Three,
+        SplitView::Four,
+        SplitView::Wipe,
+    ];
 
-    /// How many programs are shown.
+    /// How many lighting models are shown.
     pub fn count(self) -> usize {
         match self {
             SplitView::Single => 1,
-            SplitView::Two => 2,
+            SplitView::Two | SplitView::Wipe => 2,
             SplitView::Three => 3,
+            SplitView::Four => 4,
         }
     }
 
-    /// The programs shown, left to right.
+    /// Side by side with this many panes (2 to 4; others: one view).
+    pub fn panes(count: usize) -> SplitView {
+        match count {
+            2 => SplitView::Two,
+            3 => SplitView::Three,
+            4 => SplitView::Four,
+            _ => SplitView::Single,
+        }
+    }
+
     pub fn label(self) -> &'static str {
         match self {
             SplitView::Single => "single",
-            SplitView::Two => "flat | Blinn-Phong",
-            SplitView::Three => "flat | Blinn-Phong | PBR",
+            SplitView::Two => "2 panes",
+            SplitView::Three => "3 panes",
+            SplitView::Four => "4 panes",
+            SplitView::Wipe => "wipe",
         }
     }
+
+    /// Each pane's `[x, width]` within a view's `[x, width]`: equal
+    /// columns, or (a wipe, a single view) the whole view for each.
+    pub fn pane_columns(self, x: f32, width: f32) -> Vec<[f32; 2]> {
+        match self {
+            SplitView::Two | SplitView::Three | SplitView::Four => {
+                let n = self.count() as f32;
+                (0..self.count())
+                    .map(|i| {
+                        let left = (x + width * i as f32 / n).round();
+                        let right = (x + width * (i + 1) as f32 / n).round();
+                        [left, right - left]
+                    })
+                    .collect()
+            }
+            SplitView::Single | SplitView::Wipe => vec![[x, width]; self.count()],
+        }
+    }
+}
+
+/// One pane of a comparison: the lighting model it shows.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PaneModel {
+    /// The preset's name and its forward shader (`PBR sphere grid · pbr.frag`).
+    pub label: String,
+    /// Its preset's index in [`ComparisonModel::presets`].
+    pub preset: Option<usize>,
+    /// Its programs are still being read and built.
+    pub loading: bool,
+}
+
+/// The comparison drawn over the view: which models, where the wipe is.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ComparisonModel {
+    pub split: SplitView,
+    /// Left to right (in a wipe: left of the line, then right of it).
+    pub panes: Vec<PaneModel>,
+    /// The wipe's line, as a fraction of the view's width from its left.
+    pub divider: f32,
+    /// The presets a pane can show, by name.
+    pub presets: Vec<String>,
 }
 
 /// The toolbar's model.
@@ -614,6 +674,7 @@ pub struct WorkbenchModel {
     /// The window's title.
     pub title: String,
     pub toolbar: ToolbarModel,
+    pub comparison: ComparisonModel,
     pub scene_controls: SceneControlsModel,
     /// Every problem, shader or not, errors first.
     pub problems: ErrorPanelModel,

@@ -20,7 +20,7 @@ use crate::scene::TextureSlot;
 use super::UiAction;
 use super::controls::{ControlKind, ControlSpec, Element, linear_to_srgb, srgb_hex};
 use super::model::{
-    ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel, SceneControlsModel,
+    ComparisonModel, ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel, SceneControlsModel,
     ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues, ValueSource,
     WorkbenchModel, display_path,
 };
@@ -717,20 +717,86 @@ pub fn workbench(ui: &mut Ui, model: &WorkbenchModel) -> (Vec<UiAction>, egui::R
                     .show(ui, |ui| actions.extend(scene_panel(ui, &model.scene)));
             });
         });
-    (actions, ui.available_rect_before_wrap())
+    let view = ui.available_rect_before_wrap();
+    actions.extend(comparison_overlay(ui, view, &model.comparison));
+    (actions, view)
+}
+
+// ---- comparison ----
+
+/// Over the view (`view`, in points): each pane's label, a picker of the
+/// preset whose lighting model it shows; in a wipe, the draggable line.
+pub fn comparison_overlay(ui: &mut Ui, view: egui::Rect, model: &ComparisonModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    if model.split == SplitView::Single {
+        return actions;
+    }
+    let wipe = model.split == SplitView::Wipe;
+    let line_x = view.min.x + view.width() * model.divider.clamp(0.0, 1.0);
+    let columns = model.split.pane_columns(view.min.x, view.width());
+    for (pane, (state, [left, _])) in model.panes.iter().zip(columns).enumerate() {
+        // A wipe's right-hand model is labelled right of the line.
+        let x = if wipe && pane == 1 { line_x } else { left };
+        egui::Area::new(egui::Id::new(("pane label", pane)))
+            .fixed_pos(egui::pos2(x + 6.0, view.min.y + 6.0))
+            .show(ui.ctx(), |ui| {
+                Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.horizontal(|ui| {
+                        ComboBox::from_id_salt(("pane preset", pane))
+                            .selected_text(RichText::new(&state.label).strong())
+                            .show_ui(ui, |ui| {
+                                for (index, name) in model.presets.iter().enumerate() {
+                                    let chosen = state.preset == Some(index);
+                                    if ui.selectable_label(chosen, name).clicked() && !chosen {
+                                        actions.push(UiAction::SetPanePreset {
+                                            pane,
+                                            preset: index,
+                                        });
+                                    }
+                                }
+                            });
+                        if state.loading {
+                            ui.weak("loading…");
+                        }
+                    });
+                });
+            });
+    }
+    if wipe {
+        let handle = egui::Rect::from_x_y_ranges(line_x - 5.0..=line_x + 5.0, view.y_range());
+        let response = ui
+            .interact(handle, egui::Id::new("wipe line"), Sense::drag())
+            .on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
+        if response.dragged()
+            && let Some(pointer) = response.interact_pointer_pos()
+            && view.width() > 0.0
+        {
+            let fraction = ((pointer.x - view.min.x) / view.width()).clamp(0.0, 1.0);
+            actions.push(UiAction::SetWipeDivider(fraction));
+        }
+        ui.painter().line_segment(
+            [
+                egui::pos2(line_x, view.min.y),
+                egui::pos2(line_x, view.max.y),
+            ],
+            Stroke::new(2.0, Color32::WHITE),
+        );
+    }
+    actions
 }
 
 // ---- toolbar ----
 
-/// The split-view choice (one to three programs side by side) and the
+/// The view's choice (one lighting model, 2 to 4 panes, a wipe) and the
 /// screenshot button (F12 is the window's own shortcut).
 pub fn toolbar(ui: &mut Ui, model: &ToolbarModel) -> Vec<UiAction> {
     let mut actions = Vec::new();
     ui.horizontal(|ui| {
         ui.label("View:");
         for split in SplitView::ALL {
-            let text = format!("{}: {}", split.count(), split.label());
-            if ui.selectable_label(model.split == split, text).clicked() && model.split != split {
+            if ui.selectable_label(model.split == split, split.label()).clicked()
+                && model.split != split
+            {
                 actions.push(UiAction::SetSplitView(split));
             }
         }
@@ -1529,7 +1595,7 @@ mod tests {
         );
         assert_eq!(h.click("Screenshot"), vec![UiAction::Screenshot]);
         assert_eq!(
-            h.click("3: flat | Blinn-Phong | PBR"),
+            h.click("3 panes"),
             vec![UiAction::SetSplitView(SplitView::Three)]
         );
         // The texture picker: open it, pick a file.

@@ -66,7 +66,10 @@ impl Workbench {
         scene.model_files = self.files.models.clone();
         ui::WorkbenchModel {
             title: format!("shadelab — {}", self.preset.name),
-            toolbar: ui::ToolbarModel { split: self.split },
+            toolbar: ui::ToolbarModel {
+                split: self.compare.split,
+            },
+            comparison: self.comparison_model(),
             scene_controls: self.scene_controls(),
             problems,
             uniforms,
