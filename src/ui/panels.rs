@@ -737,7 +737,7 @@ pub fn comparison_overlay(ui: &mut Ui, view: egui::Rect, model: &ComparisonModel
     for (pane, (state, [left, _])) in model.panes.iter().zip(columns).enumerate() {
         // A wipe's right-hand model is labelled right of the line.
         let x = if wipe && pane == 1 { line_x } else { left };
-        egui::Area::new(egui::Id::new(("pane label", pane)))
+        egui::Area::new(ui.scope_id().with(("pane label", pane)))
             .fixed_pos(egui::pos2(x + 6.0, view.min.y + 6.0))
             .show(ui.ctx(), |ui| {
                 Frame::popup(ui.style()).show(ui, |ui| {
@@ -765,7 +765,7 @@ pub fn comparison_overlay(ui: &mut Ui, view: egui::Rect, model: &ComparisonModel
     if wipe {
         let handle = egui::Rect::from_x_y_ranges(line_x - 5.0..=line_x + 5.0, view.y_range());
         let response = ui
-            .interact(handle, egui::Id::new("wipe line"), Sense::drag())
+            .interact(handle, ui.scope_id().with("wipe line"), Sense::drag())
             .on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
         if response.dragged()
             && let Some(pointer) = response.interact_pointer_pos()
