@@ -1,4 +1,5 @@
-//! Golden images of every shipped preset at 256×256.
+//! Golden images of every shipped preset at 256×256, and of a two-pane
+//! comparison at 512×256.
 //!
 //! `SHADELAB_BLESS=1 cargo test --test golden` rewrites tests/golden/*.png.
 //! On a mismatch, an amplified difference image is written to
@@ -15,9 +16,12 @@ use std::path::{Path, PathBuf};
 #[path = "support/golden.rs"]
 mod golden_diff;
 
+use shadelab::app::{Workbench, WorkbenchOptions};
+use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::render::headless::render_image;
+use shadelab::ui::SplitView;
 
 const SIZE: u32 = 256;
 const CHANNEL_TOLERANCE: i32 = 2;
@@ -33,16 +37,15 @@ fn check(gl: &HeadlessGl, name: &str) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     let (image, _) =
         render_image(gl, &preset, SIZE, SIZE, BTreeMap::new()).map_err(|e| e.to_string())?;
+    check_image(name, &image.rgba, SIZE, SIZE)
+}
+
+/// Compares a top-down RGBA8 image with tests/golden/NAME.png (or blesses it).
+fn check_image(name: &str, rgba: &[u8], width: u32, height: u32) -> Result<(), String> {
     let golden = root().join("tests/golden").join(format!("{name}.png"));
     if std::env::var_os("SHADELAB_BLESS").is_some() {
-        image::save_buffer(
-            &golden,
-            &image.rgba,
-            SIZE,
-            SIZE,
-            image::ExtendedColorType::Rgba8,
-        )
-        .map_err(|e| e.to_string())?;
+        image::save_buffer(&golden, rgba, width, height, image::ExtendedColorType::Rgba8)
+            .map_err(|e| e.to_string())?;
         eprintln!("blessed {}", golden.display());
         return Ok(());
     }
@@ -54,9 +57,9 @@ fn check(gl: &HeadlessGl, name: &str) -> Result<(), String> {
             )
         })?
         .to_rgba8();
-    if expected.dimensions() != (SIZE, SIZE) {
+    if expected.dimensions() != (width, height) {
         return Err(format!(
-            "{}: golden is {:?}, not {SIZE}x{SIZE}",
+            "{}: golden is {:?}, not {width}x{height}",
             golden.display(),
             expected.dimensions()
         ));
@@ -65,25 +68,22 @@ fn check(gl: &HeadlessGl, name: &str) -> Result<(), String> {
         missing,
         worst,
         diff,
-    } = golden_diff::compare(&image.rgba, expected.as_raw(), 3, CHANNEL_TOLERANCE);
-    let fraction = missing as f64 / (SIZE * SIZE) as f64;
+    } = golden_diff::compare(rgba, expected.as_raw(), 3, CHANNEL_TOLERANCE);
+    let fraction = missing as f64 / (width * height) as f64;
     if fraction > MAX_MISSING_FRACTION || worst > MAX_CHANNEL_ERROR {
         let out = root().join("target/golden-diff");
         let _ = std::fs::create_dir_all(&out);
-        let _ = image::save_buffer(
-            out.join(format!("{name}.png")),
-            &image.rgba,
-            SIZE,
-            SIZE,
-            image::ExtendedColorType::Rgba8,
-        );
-        let _ = image::save_buffer(
-            out.join(format!("{name}-diff.png")),
-            &diff,
-            SIZE,
-            SIZE,
-            image::ExtendedColorType::Rgba8,
-        );
+        let save = |file: String, pixels: &[u8]| {
+            let _ = image::save_buffer(
+                out.join(file),
+                pixels,
+                width,
+                height,
+                image::ExtendedColorType::Rgba8,
+            );
+        };
+        save(format!("{name}.png"), rgba);
+        save(format!("{name}-diff.png"), &diff);
         return Err(format!(
             "{name}: {missing} pixels ({:.3} %) differ by more than {CHANNEL_TOLERANCE}, worst {worst}; see {}",
             fraction * 100.0,
@@ -104,6 +104,52 @@ fn every_shipped_preset_matches_its_golden_image() {
         .filter_map(|name| check(&gl, name).err())
         .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The comparison view, two panes of the Blinn-Phong preset's scene: its
+/// own lighting model, then flat, which shows the materials' diffuse
+/// colours (red sphere, blue cube). Labels are the UI's and not in it.
+#[test]
+fn a_two_pane_comparison_matches_its_golden_image() {
+    // SAFETY: set before any context exists.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    let preset = Preset::load(root().join("presets/blinn_phong.toml")).unwrap();
+    let mut options = WorkbenchOptions::new(preset);
+    options.profiling = false;
+    options.split = SplitView::Two;
+    let (wake, woken) = std::sync::mpsc::channel();
+    let mut workbench = Workbench::new(gl.gl(), options, move || {
+        let _ = wake.send(());
+    })
+    .unwrap();
+    let start = std::time::Instant::now();
+    while workbench.jobs_in_flight() > 0 {
+        assert!(start.elapsed().as_secs() < 90, "the panes did not load");
+        let _ = woken.recv_timeout(std::time::Duration::from_millis(200));
+        workbench.poll();
+    }
+    let labels: Vec<String> = workbench
+        .model()
+        .comparison
+        .panes
+        .into_iter()
+        .map(|p| p.label)
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            "Blinn-Phong sphere and cube · blinn_phong.frag",
+            "Flat sphere · flat.frag"
+        ]
+    );
+    let (width, height) = (2 * SIZE, SIZE);
+    let target = Framebuffer::color_depth(gl.gl(), width, height, TextureFormat::Rgba8).unwrap();
+    workbench.render(Some(&target), [0, 0, width as i32, height as i32]);
+    let rgba = target.read_rgba8_top_down();
+    drop(target);
+    drop(workbench);
+    check_image("compare_two", &rgba, width, height).unwrap();
 }
 
 #[test]
