@@ -17,7 +17,8 @@ use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::ui::{
-    ErrorEntry, Health, ProblemKind, UiAction, UniformValues, ValueSource, WorkbenchModel,
+    ErrorEntry, Health, ProblemKind, SplitView, UiAction, UniformValues, ValueSource,
+    WorkbenchModel,
 };
 
 const SIZE: u32 = 64;
@@ -888,4 +889,284 @@ fn dropped_files_are_opened_by_their_kind() {
     assert!(nodes.iter().all(|n| n.name != "sphere"));
     // The dropped environment outlives the scene switch.
     assert_eq!(bench.model().scene.environment, Some(hdr));
+}
+
+// ---- the comparison view ----
+
+/// The clear colour of the view (linear 0.05, 0.05, 0.06 written as is).
+const BACKGROUND: [u8; 4] = [13, 13, 15, 255];
+
+/// A frame of `width`×`height` (bottom-up RGBA8) from the workbench.
+fn view_of(bench: &mut Bench, width: u32, height: u32) -> Vec<u8> {
+    let target = Framebuffer::color_depth(bench.gl.gl(), width, height, TextureFormat::Rgba8)
+        .expect("a target");
+    bench
+        .workbench
+        .render(Some(&target), [0, 0, width as i32, height as i32]);
+    target.read_rgba8()
+}
+
+fn pixel(rgba: &[u8], width: u32, x: u32, y: u32) -> [u8; 4] {
+    let i = ((y * width + x) * 4) as usize;
+    rgba[i..i + 4].try_into().unwrap()
+}
+
+fn near(a: [u8; 4], b: [u8; 4], tolerance: u8) -> bool {
+    (0..3).all(|c| a[c].abs_diff(b[c]) <= tolerance)
+}
+
+fn srgb(linear: f32) -> f32 {
+    let c = linear.clamp(0.0, 1.0);
+    if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+fn to_rgb8(linear: glam::Vec3) -> [u8; 4] {
+    let q = |c: f32| (srgb(c) * 255.0).round() as u8;
+    [q(linear.x), q(linear.y), q(linear.z), 255]
+}
+
+/// The unit sphere at the origin as the pixel at `(px, py)` of a pane
+/// `[x, y, w, h]` sees it: its normal there (the ray through the pixel's
+/// centre hits it) and the direction to the eye.
+fn sphere_at(bench: &Bench, pane: [u32; 4], px: u32, py: u32) -> (glam::Vec3, glam::Vec3) {
+    let camera = bench.workbench.renderer().camera;
+    let [x, y, w, h] = pane;
+    let inverse = camera.view_projection(w as f32 / h as f32).inverse();
+    let ndc = |p: u32, o: u32| (p - o) as f32 + 0.5;
+    let (nx, ny) = (
+        ndc(px, x) / w as f32 * 2.0 - 1.0,
+        ndc(py, y) / h as f32 * 2.0 - 1.0,
+    );
+    let near = inverse.project_point3(glam::Vec3::new(nx, ny, -1.0));
+    let far = inverse.project_point3(glam::Vec3::new(nx, ny, 1.0));
+    let dir = (far - near).normalize();
+    // |near + t dir| = 1, the nearer root.
+    let b = near.dot(dir);
+    let t = -b - (b * b - (near.length_squared() - 1.0)).sqrt();
+    let hit = near + dir * t;
+    (hit.normalize(), (camera.eye() - hit).normalize())
+}
+
+/// A workspace with the shipped shaders, `presets/flat.toml` and these
+/// other presets from `presets/`.
+fn workspace_with(presets: &[&str]) -> tempfile::TempDir {
+    let dir = workspace();
+    for name in presets {
+        fs::copy(
+            root().join("presets").join(name),
+            dir.path().join("presets").join(name),
+        )
+        .unwrap();
+    }
+    dir
+}
+
+#[test]
+fn each_comparison_pane_shows_the_whole_sphere_framed_for_its_own_shape() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace_with(&["blinn_phong.toml"]);
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Two));
+    bench.settle();
+    let labels: Vec<String> = bench
+        .model()
+        .comparison
+        .panes
+        .iter()
+        .map(|p| p.label.clone())
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            "Flat sphere · flat.frag",
+            "Blinn-Phong sphere and cube · blinn_phong.frag"
+        ]
+    );
+    // Square panes (128×64), then tall ones (64×64: 32×64 each).
+    for (width, height) in [(128, 64), (64, 64)] {
+        let rgba = view_of(&mut bench, width, height);
+        let pane_width = width / 2;
+        for pane in 0..2 {
+            let left = pane * pane_width;
+            let centre = pixel(&rgba, width, left + pane_width / 2, height / 2);
+            assert!(
+                !near(centre, BACKGROUND, 30),
+                "pane {pane} of {width}×{height}: centre {centre:?} is not lit"
+            );
+            for (x, y) in [
+                (left + 1, height / 2),
+                (left + pane_width - 2, height / 2),
+                (left + pane_width / 2, 1),
+                (left + pane_width / 2, height - 2),
+            ] {
+                let edge = pixel(&rgba, width, x, y);
+                assert!(
+                    near(edge, BACKGROUND, 1),
+                    "pane {pane} of {width}×{height}: ({x}, {y}) is {edge:?}, not the background"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn comparison_panes_take_the_materials_colour_in_every_lighting_model() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // The scene's own shader is Blinn-Phong: its materials' colour is
+    // `diffuse`, which the flat pane must show as its albedo.
+    let dir = workspace();
+    let diffuse = glam::Vec3::new(0.7, 0.08, 0.06);
+    let red = flat_preset_text()
+        .replace("flat.frag", "blinn_phong.frag")
+        .replace("albedo = [0.8, 0.8, 0.8]", "diffuse = [0.7, 0.08, 0.06]");
+    let red_path = dir.path().join("presets/red.toml");
+    fs::write(&red_path, red).unwrap();
+    let mut bench = Bench::open(&red_path, |_| {});
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Two));
+    bench.settle();
+    assert_eq!(
+        bench.model().comparison.panes[1].label,
+        "Flat sphere · flat.frag"
+    );
+    let rgba = view_of(&mut bench, 128, 64);
+    let light = bench.workbench.renderer().light;
+    let to_light = light.to_light().normalize();
+    // Lambert: albedo × light colour × intensity × n·l, then sRGB.
+    let (n, _) = sphere_at(&bench, [64, 0, 64, 64], 96, 32);
+    let flat = diffuse * light.color * light.intensity * n.dot(to_light).max(0.0);
+    let got = pixel(&rgba, 128, 96, 32);
+    // Tolerance 3/255: 8-bit rounding and the tessellated sphere's normals.
+    assert!(
+        near(got, to_rgb8(flat), 3),
+        "flat pane {got:?}, expected {:?}",
+        to_rgb8(flat)
+    );
+
+    // The other way: a flat scene's albedo is the Blinn-Phong pane's diffuse.
+    drop(bench);
+    let dir = workspace_with(&["blinn_phong.toml"]);
+    let albedo = glam::Vec3::new(0.2, 0.5, 0.8);
+    let blue = flat_preset_text().replace("albedo = [0.8, 0.8, 0.8]", "albedo = [0.2, 0.5, 0.8]");
+    let flat_path = dir.path().join("presets/flat.toml");
+    fs::write(&flat_path, blue).unwrap();
+    let mut bench = Bench::open(&flat_path, |_| {});
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Two));
+    bench.settle();
+    let rgba = view_of(&mut bench, 128, 64);
+    let light = bench.workbench.renderer().light;
+    let l = light.to_light().normalize();
+    let (n, v) = sphere_at(&bench, [64, 0, 64, 64], 96, 32);
+    // blinn_phong.frag with the material defaults (ambient 0.05, specular
+    // 0.5, shininess 32), white maps (the ambient term is the ambient
+    // colour times the diffuse map, not the diffuse colour), no shadow pass.
+    let n_dot_l = n.dot(l).max(0.0);
+    let h = (l + v).normalize();
+    let spec = if n_dot_l > 0.0 {
+        n.dot(h).max(0.0).powf(32.0)
+    } else {
+        0.0
+    };
+    let blinn =
+        glam::Vec3::splat(0.05) + (albedo * n_dot_l + glam::Vec3::splat(0.5) * spec) * light.color;
+    let got = pixel(&rgba, 128, 96, 32);
+    assert!(
+        near(got, to_rgb8(blinn), 3),
+        "Blinn-Phong pane {got:?}, expected {:?}",
+        to_rgb8(blinn)
+    );
+}
+
+/// A preset of `flat.toml`'s scene whose shader paints every fragment one
+/// colour: which side of a wipe a pixel is on is plain to see.
+fn solid_preset(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let shader = dir.join(format!("shaders/{name}.frag"));
+    fs::write(
+        &shader,
+        format!("#version 330 core\nout vec4 fragColor;\nvoid main()\n{{\n{body}\n}}\n"),
+    )
+    .unwrap();
+    let path = dir.join(format!("presets/{name}.toml"));
+    fs::write(
+        &path,
+        flat_preset_text()
+            .replace("flat.frag", &format!("{name}.frag"))
+            .replace("Flat sphere", name),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn the_wipe_line_moves_which_model_a_pixel_shows_and_a_broken_pane_keeps_its_picture() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    solid_preset(
+        dir.path(),
+        "magenta",
+        "    fragColor = vec4(1.0, 0.0, 1.0, 1.0);",
+    );
+    // Listed after the others: no default pane picks it.
+    solid_preset(dir.path(), "zz_broken", "    fragColor = vec4(1.0;");
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Wipe));
+    bench.settle();
+    let magenta = [255, 0, 255, 255];
+    // On the sphere, 60 % across the view.
+    let (x, y) = (38, 32);
+    bench.workbench.apply(UiAction::SetWipeDivider(0.75));
+    let left = pixel(&view_of(&mut bench, 64, 64), 64, x, y);
+    assert!(greyish(left), "left of the line: flat, got {left:?}");
+    bench.workbench.apply(UiAction::SetWipeDivider(0.25));
+    let right = pixel(&view_of(&mut bench, 64, 64), 64, x, y);
+    assert!(
+        near(right, magenta, 0),
+        "right of the line: magenta, got {right:?}"
+    );
+    assert_eq!(bench.model().comparison.divider, 0.25);
+    // Both sides are the same framing: the sphere's edge, left and right.
+    let rgba = view_of(&mut bench, 64, 64);
+    assert!(near(pixel(&rgba, 64, 1, y), BACKGROUND, 1));
+    assert!(near(pixel(&rgba, 64, 62, y), BACKGROUND, 1));
+
+    // A pane switched to a preset whose shader does not build keeps the
+    // last good picture and lists why.
+    let index = bench
+        .model()
+        .comparison
+        .presets
+        .iter()
+        .position(|p| p == "zz_broken")
+        .expect("the broken preset listed");
+    bench.workbench.apply(UiAction::SetPanePreset {
+        pane: 1,
+        preset: index,
+    });
+    bench.until("the pane's error", |b| {
+        !b.rows(ProblemKind::SplitView).is_empty()
+    });
+    let row = &bench.rows(ProblemKind::SplitView)[0];
+    assert!(
+        row.diagnostic
+            .message
+            .starts_with("pane 2 (zz_broken.toml): "),
+        "{}",
+        row.diagnostic
+    );
+    let at = row.diagnostic.location.as_ref().expect("the error's line");
+    assert!(at.file.ends_with("shaders/zz_broken.frag"), "{at:?}");
+    assert_eq!(at.line, 5);
+    let kept = pixel(&view_of(&mut bench, 64, 64), 64, x, y);
+    assert!(near(kept, magenta, 0), "the last good pane: {kept:?}");
 }

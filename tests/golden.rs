@@ -44,8 +44,14 @@ fn check(gl: &HeadlessGl, name: &str) -> Result<(), String> {
 fn check_image(name: &str, rgba: &[u8], width: u32, height: u32) -> Result<(), String> {
     let golden = root().join("tests/golden").join(format!("{name}.png"));
     if std::env::var_os("SHADELAB_BLESS").is_some() {
-        image::save_buffer(&golden, rgba, width, height, image::ExtendedColorType::Rgba8)
-            .map_err(|e| e.to_string())?;
+        image::save_buffer(
+            &golden,
+            rgba,
+            width,
+            height,
+            image::ExtendedColorType::Rgba8,
+        )
+        .map_err(|e| e.to_string())?;
         eprintln!("blessed {}", golden.display());
         return Ok(());
     }

@@ -163,7 +163,16 @@ impl Renderer {
         overrides: BTreeMap<String, Vec<f32>>,
         loader: &mut dyn SourceLoader,
     ) -> Result<Renderer, RenderError> {
-        Self::assemble(gl, preset, loaded, overrides, Programs::Build(loader), false, None).map(|(r, _)| r)
+        Self::assemble(
+            gl,
+            preset,
+            loaded,
+            overrides,
+            Programs::Build(loader),
+            false,
+            None,
+        )
+        .map(|(r, _)| r)
     }
 
     /// Like [`Renderer::new`], but a pass whose program cannot be built runs
@@ -177,7 +186,15 @@ impl Renderer {
         loader: &mut dyn SourceLoader,
     ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
         let loaded = assemble::load_scene(preset)?;
-        Self::assemble(gl, preset, loaded, overrides, Programs::Build(loader), true, None)
+        Self::assemble(
+            gl,
+            preset,
+            loaded,
+            overrides,
+            Programs::Build(loader),
+            true,
+            None,
+        )
     }
 
     /// [`Renderer::new_keeping_going`] on a scene that stage one already
@@ -189,7 +206,15 @@ impl Renderer {
         overrides: BTreeMap<String, Vec<f32>>,
         loader: &mut dyn SourceLoader,
     ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
-        Self::assemble(gl, preset, loaded, overrides, Programs::Build(loader), true, None)
+        Self::assemble(
+            gl,
+            preset,
+            loaded,
+            overrides,
+            Programs::Build(loader),
+            true,
+            None,
+        )
     }
 
     /// A comparison pane of `scene`: `preset`'s passes, drawn with

@@ -21,10 +21,10 @@ use crate::scene::TextureSlot;
 
 pub use controls::{ColorSpace, ControlKind, ControlSpec, Element, control_specs, values_to_save};
 pub use model::{
-    ComparisonModel, ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel, MaterialParam,
-    NodeModel, PaneModel, PassTiming, PassUniforms, PassVerdict, ProblemKind, ReloadTiming,
-    SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues,
-    ValueSource, WorkbenchModel,
+    ComparisonModel, ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel,
+    MaterialParam, NodeModel, PaneModel, PassTiming, PassUniforms, PassVerdict, ProblemKind,
+    ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel,
+    UniformValues, ValueSource, WorkbenchModel,
 };
 pub use panels::{
     error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel, workbench,

@@ -20,9 +20,9 @@ use crate::scene::TextureSlot;
 use super::UiAction;
 use super::controls::{ControlKind, ControlSpec, Element, linear_to_srgb, srgb_hex};
 use super::model::{
-    ComparisonModel, ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel, SceneControlsModel,
-    ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues, ValueSource,
-    WorkbenchModel, display_path,
+    ComparisonModel, ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel,
+    SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues,
+    ValueSource, WorkbenchModel, display_path,
 };
 
 const ERROR_COLOR: Color32 = Color32::from_rgb(0xf0, 0x50, 0x50);
@@ -794,7 +794,9 @@ pub fn toolbar(ui: &mut Ui, model: &ToolbarModel) -> Vec<UiAction> {
     ui.horizontal(|ui| {
         ui.label("View:");
         for split in SplitView::ALL {
-            if ui.selectable_label(model.split == split, split.label()).clicked()
+            if ui
+                .selectable_label(model.split == split, split.label())
+                .clicked()
                 && model.split != split
             {
                 actions.push(UiAction::SetSplitView(split));

@@ -6,6 +6,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::diag::Diagnostic;
 use crate::gl::Framebuffer;
 use crate::glsl::source::{FsLoader, Rooted};
 use crate::preset::Preset;
@@ -143,7 +144,12 @@ impl Workbench {
                 .iter()
                 .any(|p| matches!(&p.source, PaneSource::File(f) if same_file(f, path)))
         };
-        if !self.compare.panes.iter().any(|p| p.source == PaneSource::Open) {
+        if !self
+            .compare
+            .panes
+            .iter()
+            .any(|p| p.source == PaneSource::Open)
+        {
             return PaneSource::Open;
         }
         let stem_rank = |path: &PathBuf| {
@@ -219,19 +225,8 @@ impl Workbench {
             match prepared.and_then(|p| program::link(&self.gl, p)) {
                 Ok(p) => programs.push(p),
                 Err(error) => {
-                    let text = error
-                        .diagnostics
-                        .iter()
-                        .map(|d| d.to_string())
-                        .collect::<Vec<_>>()
-                        .join("\n");
-                    let problem = Problem::new(
-                        ProblemKind::SplitView,
-                        format!("{}: {text}", source.display()),
-                    )
-                    .about(subject)
-                    .in_file(&source);
-                    self.problems.report(problem);
+                    self.problems
+                        .report(program_problem(pane, &source, error.diagnostics));
                     return;
                 }
             }
@@ -301,7 +296,11 @@ impl Workbench {
         let columns = split.pane_columns(x as f32, width as f32);
         let divider = x + (width as f32 * self.compare.divider).round() as i32;
         let (camera, light) = (self.renderer.camera, self.renderer.light);
-        for (pane, [left, span]) in columns.into_iter().enumerate().take(self.compare.panes.len()) {
+        for (pane, [left, span]) in columns
+            .into_iter()
+            .enumerate()
+            .take(self.compare.panes.len())
+        {
             let view = [left as i32, y, span as i32, height];
             // A wipe's two sides share the view, each clipped to its side.
             let clip = match (split, pane) {
@@ -369,9 +368,38 @@ impl Workbench {
                 .files
                 .presets
                 .iter()
-                .map(|p| p.file_stem().unwrap_or_default().to_string_lossy().into_owned())
+                .map(|p| {
+                    p.file_stem()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .into_owned()
+                })
                 .collect(),
         }
+    }
+}
+
+/// One row for a pane whose program did not build: its first error (its
+/// file and line, to copy and open), the others as notes.
+fn program_problem(pane: usize, source: &Path, diagnostics: Vec<Diagnostic>) -> Problem {
+    let mut errors = diagnostics.into_iter().filter(|d| d.is_error());
+    let subject = pane_subject(pane);
+    let preset = source.file_name().unwrap_or_default().to_string_lossy();
+    let Some(mut first) = errors.next() else {
+        return Problem::new(
+            ProblemKind::SplitView,
+            format!("{subject} ({preset}): its program did not build"),
+        )
+        .about(subject)
+        .in_file(source);
+    };
+    first.message = format!("{subject} ({preset}): {}", first.message);
+    first.notes.extend(errors.map(|d| d.to_string()));
+    Problem {
+        kind: ProblemKind::SplitView,
+        subject,
+        diagnostic: first,
+        file: None,
     }
 }
 
