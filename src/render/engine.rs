@@ -110,6 +110,11 @@ pub struct Renderer {
     shadow_cull_front: bool,
     frame: u64,
     started: Instant,
+    /// The `time` and `frame` to feed instead of this renderer's own clock
+    /// (the workbench's, which can be paused and scrubbed).
+    pub clock: Option<(f32, u64)>,
+    /// The `mouse` uniform's value (see [`Semantic::Mouse`]).
+    pub mouse: [f32; 4],
     /// Preset defaults and `--set` values, by uniform name.
     overrides: BTreeMap<String, Vec<f32>>,
     preset_uniforms: BTreeMap<String, Vec<f32>>,
@@ -339,6 +344,8 @@ impl Renderer {
             shadow_cull_front: preset.shadow.cull_front,
             frame: 0,
             started: Instant::now(),
+            clock: None,
+            mouse: [0.0; 4],
             judged: JudgedValues {
                 file: preset
                     .source
@@ -730,7 +737,8 @@ impl Renderer {
 
     /// Seconds since start and frames drawn, as the semantic uniforms see them.
     pub fn clock(&self) -> (f32, u64) {
-        (self.started.elapsed().as_secs_f32(), self.frame)
+        self.clock
+            .unwrap_or((self.started.elapsed().as_secs_f32(), self.frame))
     }
 
     /// How many passes the preset runs.
@@ -815,6 +823,7 @@ impl Renderer {
         let (width, height) = (width.max(1) as u32, height.max(1) as u32);
         let aspect = width as f32 / height as f32;
         let view_proj = self.camera.view_projection(aspect);
+        let (time, frame) = self.clock();
         let frame_values = FrameValues {
             view_proj,
             inv_view_proj: view_proj.inverse(),
@@ -823,9 +832,10 @@ impl Renderer {
             light_color: self.light.color,
             light_intensity: self.light.intensity,
             light_camera: self.light_camera(),
-            time: self.started.elapsed().as_secs_f32(),
+            time,
             resolution: [width as f32, height as f32],
-            frame: self.frame,
+            frame,
+            mouse: self.mouse,
         };
 
         self.state.bind_framebuffer(target);
@@ -912,6 +922,7 @@ impl Renderer {
                     Semantic::Time => gl.uniform_1_f32(loc, f.time),
                     Semantic::Resolution => gl.uniform_2_f32_slice(loc, &f.resolution),
                     Semantic::Frame => gl.uniform_1_i32(loc, f.frame as i32),
+                    Semantic::Mouse => gl.uniform_4_f32_slice(loc, &f.mouse),
                     Semantic::ShadowMap | Semantic::EnvMap => {}
                     Semantic::WorldTransform | Semantic::NormalMatrix => {}
                 }
@@ -1073,6 +1084,7 @@ struct FrameValues {
     time: f32,
     resolution: [f32; 2],
     frame: u64,
+    mouse: [f32; 4],
 }
 
 /// Uploads an equirect map: RGBA32F (so the CPU reference samples the same

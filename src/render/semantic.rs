@@ -40,10 +40,14 @@ pub enum Semantic {
     Resolution,
     /// `int`: frames drawn so far.
     Frame,
+    /// `vec4`: the pointer in the view, like Shadertoy's `iMouse`: xy its
+    /// position in pixels from the view's bottom-left, z 1 while the left
+    /// button is down, w 1 while the right one is.
+    Mouse,
 }
 
 impl Semantic {
-    pub const ALL: [Semantic; 14] = [
+    pub const ALL: [Semantic; 15] = [
         Semantic::WorldTransform,
         Semantic::ViewProjTransform,
         Semantic::InvViewProjTransform,
@@ -58,6 +62,7 @@ impl Semantic {
         Semantic::Time,
         Semantic::Resolution,
         Semantic::Frame,
+        Semantic::Mouse,
     ];
 
     /// The uniform's name in GLSL.
@@ -77,6 +82,7 @@ impl Semantic {
             Semantic::Time => "time",
             Semantic::Resolution => "resolution",
             Semantic::Frame => "frame",
+            Semantic::Mouse => "mouse",
         }
     }
 
@@ -94,6 +100,7 @@ impl Semantic {
             Semantic::EnvMap => "sampler2D",
             Semantic::Resolution => "vec2",
             Semantic::Frame => "int",
+            Semantic::Mouse => "vec4",
         }
     }
 
