@@ -33,6 +33,7 @@ use super::problems::{Problem, Problems};
 mod compare;
 mod model;
 mod scope;
+mod view;
 
 /// What the workbench opens, and how.
 #[derive(Debug, Clone)]
@@ -144,6 +145,7 @@ pub struct Workbench {
     frame_ms: f32,
     reload_timing: Option<ui::model::ReloadTiming>,
     last_screenshot: Option<PathBuf>,
+    view: view::ViewState,
 }
 
 impl Workbench {
@@ -199,6 +201,7 @@ impl Workbench {
             frame_ms: 0.0,
             reload_timing: None,
             last_screenshot: None,
+            view: view::ViewState::new(),
         };
         workbench.set_split(options.split);
         workbench.request_sources();
@@ -297,6 +300,12 @@ impl Workbench {
                 value,
             } => self.set_material(material, name, value),
             UiAction::Screenshot => self.take_screenshot(),
+            action @ (UiAction::ScreenshotWithUi
+            | UiAction::ToggleUi
+            | UiAction::ToggleFullscreen
+            | UiAction::SetTimePaused(_)
+            | UiAction::ScrubTime(_)
+            | UiAction::Pointer { .. }) => self.apply_view(action),
         }
     }
 
@@ -312,6 +321,7 @@ impl Workbench {
     /// framebuffer when `None`.
     pub fn render(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) {
         self.viewport = rect;
+        self.feed_view();
         self.draw_views(target, rect);
         if let Some(reload) = &mut self.reload {
             for (pass, timings) in reload.mark_first_frame(Instant::now()) {
@@ -582,6 +592,7 @@ impl Workbench {
                     Ok(()) => {
                         log::info!("screenshot written to {}", path.display());
                         self.problems.solved(ProblemKind::Screenshot, "");
+                        self.view.toast(format!("Saved {}", path.display()));
                         self.last_screenshot = Some(path);
                     }
                     Err(e) => self

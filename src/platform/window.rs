@@ -98,6 +98,7 @@ struct Running {
 struct Input {
     orbiting: bool,
     panning: bool,
+    shift: bool,
     cursor: Option<(f64, f64)>,
 }
 
@@ -160,14 +161,31 @@ impl ApplicationHandler<Wake> for App {
                 }
                 r.window.request_redraw();
             }
-            _ if response.consumed => {}
-            WindowEvent::MouseInput { state, button, .. } => {
-                let down = state == ElementState::Pressed;
+            // A release always ends a drag, wherever the pointer is.
+            WindowEvent::MouseInput {
+                state: ElementState::Released,
+                button,
+                ..
+            } => {
                 match button {
-                    MouseButton::Left => r.input.orbiting = down,
-                    MouseButton::Right | MouseButton::Middle => r.input.panning = down,
+                    MouseButton::Left => r.input.orbiting = false,
+                    MouseButton::Right | MouseButton::Middle => r.input.panning = false,
                     _ => {}
                 }
+                r.send_pointer();
+            }
+            WindowEvent::ModifiersChanged(modifiers) => {
+                r.input.shift = modifiers.state().shift_key();
+            }
+            _ if response.consumed => {}
+            // Scroll and drag go to the panels or the view, never both.
+            WindowEvent::MouseInput { button, .. } if !r.pointer_over_ui() => {
+                match button {
+                    MouseButton::Left => r.input.orbiting = true,
+                    MouseButton::Right | MouseButton::Middle => r.input.panning = true,
+                    _ => {}
+                }
+                r.send_pointer();
             }
             WindowEvent::CursorMoved { position, .. } => {
                 if let Some((x, y)) = r.input.cursor {
@@ -180,27 +198,35 @@ impl ApplicationHandler<Wake> for App {
                     }
                 }
                 r.input.cursor = Some((position.x, position.y));
+                if r.input.orbiting || r.input.panning || !r.pointer_over_ui() {
+                    r.send_pointer();
+                }
             }
-            WindowEvent::MouseWheel { delta, .. } => {
+            WindowEvent::MouseWheel { delta, .. } if !r.pointer_over_ui() => {
                 let lines = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y,
                     MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
                 };
                 r.workbench.zoom_camera(0.9f32.powf(lines));
             }
-            WindowEvent::KeyboardInput { event, .. }
-                if event.state == ElementState::Pressed
-                    && event.logical_key == Key::Named(NamedKey::F12) =>
-            {
-                r.workbench.apply(UiAction::Screenshot);
-            }
-            // V toggles vsync.
-            WindowEvent::KeyboardInput { event, .. }
-                if event.state == ElementState::Pressed
-                    && event.logical_key == Key::Character("v".into()) =>
-            {
-                r.vsync = !r.vsync;
-                set_vsync(&r.surface, &r.context, r.vsync);
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                let action = match &event.logical_key {
+                    Key::Named(NamedKey::F12) if r.input.shift => Some(UiAction::ScreenshotWithUi),
+                    Key::Named(NamedKey::F12) => Some(UiAction::Screenshot),
+                    Key::Named(NamedKey::F11) => Some(UiAction::ToggleFullscreen),
+                    Key::Named(NamedKey::Tab) => Some(UiAction::ToggleUi),
+                    // V toggles vsync (the window's own setting).
+                    Key::Character(c) if c.as_str() == "v" => {
+                        r.vsync = !r.vsync;
+                        set_vsync(&r.surface, &r.context, r.vsync);
+                        None
+                    }
+                    _ => None,
+                };
+                if let Some(action) = action {
+                    r.workbench.apply(action);
+                    r.window.request_redraw();
+                }
             }
             _ => {}
         }
@@ -314,6 +340,18 @@ impl Running {
         self.egui.paint(&self.window);
         // egui drew with its own GL state: the caches must forget ours.
         self.workbench.gl_state_changed();
+        if let Some(path) = self.workbench.take_window_capture() {
+            let rgba = capture::read_default_framebuffer(&self.gl, w, h);
+            self.workbench.save_window_capture(path, rgba, w, h);
+        }
+        if model.view.fullscreen != self.window.fullscreen().is_some() {
+            self.window.set_fullscreen(
+                model
+                    .view
+                    .fullscreen
+                    .then_some(winit::window::Fullscreen::Borderless(None)),
+            );
+        }
         self.frames += 1;
         if options.exit_after_frames.is_some_and(|n| self.frames >= n)
             && let Some(path) = &options.screenshot
@@ -325,6 +363,27 @@ impl Running {
         }
         self.surface.swap_buffers(&self.context)?;
         Ok(())
+    }
+}
+
+impl Running {
+    /// egui has the pointer: over a panel or a label, or dragging in one.
+    fn pointer_over_ui(&self) -> bool {
+        let ctx = &self.egui.egui_ctx;
+        ctx.is_pointer_over_egui() || ctx.egui_wants_pointer_input()
+    }
+
+    /// The pointer and buttons, for the `mouse` uniform (GL's y up).
+    fn send_pointer(&mut self) {
+        let Some((x, y)) = self.input.cursor else {
+            return;
+        };
+        let height = self.window.inner_size().height as f64;
+        self.workbench.apply(UiAction::Pointer {
+            position: [x as f32, (height - y) as f32],
+            left: self.input.orbiting,
+            right: self.input.panning,
+        });
     }
 }
 

@@ -24,7 +24,7 @@ pub use model::{
     ComparisonModel, ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel,
     MaterialParam, NodeModel, PaneModel, PassTiming, PassUniforms, PassVerdict, ProblemKind,
     ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel,
-    UniformValues, ValueSource, WorkbenchModel,
+    UniformValues, ValueSource, ViewModel, WorkbenchModel,
 };
 pub use panels::{
     error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel, workbench,
@@ -100,6 +100,24 @@ pub enum UiAction {
     SetPanePreset { pane: usize, preset: usize },
     /// Move the wipe's line (a fraction of the view's width, from its left).
     SetWipeDivider(f32),
-    /// Save a screenshot.
+    /// Save the view alone (no UI) as a PNG (F12).
     Screenshot,
+    /// Save the whole window, UI included (Shift+F12): the window reads its
+    /// framebuffer after painting (see `Workbench::take_window_capture`).
+    ScreenshotWithUi,
+    /// Hide or show the panels (Tab).
+    ToggleUi,
+    /// Fullscreen on or off (F11).
+    ToggleFullscreen,
+    /// Stop or restart the `time`/`frame` clock.
+    SetTimePaused(bool),
+    /// Set the clock to this many seconds.
+    ScrubTime(f32),
+    /// The pointer over the view: its position in the window's pixels from
+    /// the bottom-left (GL's y up), and the left and right buttons.
+    Pointer {
+        position: [f32; 2],
+        left: bool,
+        right: bool,
+    },
 }

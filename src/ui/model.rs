@@ -442,6 +442,21 @@ impl SplitView {
     }
 }
 
+/// The view's own state: what the keys toggle, the clock, the toast.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ViewModel {
+    /// Tab: the panels are hidden, the view fills the window.
+    pub ui_hidden: bool,
+    /// F11.
+    pub fullscreen: bool,
+    /// The `time`/`frame` clock stands still.
+    pub paused: bool,
+    /// Seconds on the clock (`time`).
+    pub time: f32,
+    /// A short message over the view (a screenshot's path).
+    pub toast: Option<String>,
+}
+
 /// One pane of a comparison: the lighting model it shows.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PaneModel {
@@ -674,6 +689,7 @@ pub struct WorkbenchModel {
     /// The window's title.
     pub title: String,
     pub toolbar: ToolbarModel,
+    pub view: ViewModel,
     pub comparison: ComparisonModel,
     pub scene_controls: SceneControlsModel,
     /// Every problem, shader or not, errors first.

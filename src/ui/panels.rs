@@ -689,37 +689,79 @@ fn counted(errors: usize, warnings: usize) -> String {
 /// the right. Returns the actions and the rect left for the view, in points.
 pub fn workbench(ui: &mut Ui, model: &WorkbenchModel) -> (Vec<UiAction>, egui::Rect) {
     let mut actions = Vec::new();
-    egui::Panel::bottom("status").show(ui, |ui| actions.extend(status_bar(ui, &model.status)));
-    egui::Panel::right("workbench")
-        .default_size(340.0)
-        .show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                actions.extend(toolbar(ui, &model.toolbar));
-                ui.separator();
-                actions.extend(scene_controls(ui, &model.scene_controls));
-                if model.loading {
-                    ui.weak("Loading…");
-                }
-                ui.separator();
-                if !model.problems.entries.is_empty() || model.problems.stale {
-                    actions.extend(error_panel(ui, &model.problems));
+    if !model.view.ui_hidden {
+        egui::Panel::bottom("status").show(ui, |ui| actions.extend(status_bar(ui, &model.status)));
+        egui::Panel::right("workbench")
+            .resizable(true)
+            .default_size(340.0)
+            .size_range(220.0..=900.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    actions.extend(toolbar(ui, &model.toolbar));
+                    actions.extend(clock(ui, &model.view));
                     ui.separator();
-                }
-                for (i, pass) in model.uniforms.iter().enumerate() {
-                    if pass.specs.iter().any(|s| !s.hidden) {
-                        ui.push_id(i, |ui| {
-                            actions.extend(uniform_panel(ui, &pass.specs, &pass.values))
-                        });
+                    actions.extend(scene_controls(ui, &model.scene_controls));
+                    if model.loading {
+                        ui.weak("Loading…");
                     }
-                }
-                ui.separator();
-                CollapsingHeader::new("Scene")
-                    .show(ui, |ui| actions.extend(scene_panel(ui, &model.scene)));
+                    ui.separator();
+                    if !model.problems.entries.is_empty() || model.problems.stale {
+                        actions.extend(error_panel(ui, &model.problems));
+                        ui.separator();
+                    }
+                    for (i, pass) in model.uniforms.iter().enumerate() {
+                        if pass.specs.iter().any(|s| !s.hidden) {
+                            ui.push_id(i, |ui| {
+                                actions.extend(uniform_panel(ui, &pass.specs, &pass.values))
+                            });
+                        }
+                    }
+                    ui.separator();
+                    CollapsingHeader::new("Scene")
+                        .show(ui, |ui| actions.extend(scene_panel(ui, &model.scene)));
+                });
             });
-        });
+    }
     let view = ui.available_rect_before_wrap();
-    actions.extend(comparison_overlay(ui, view, &model.comparison));
+    if !model.view.ui_hidden {
+        actions.extend(comparison_overlay(ui, view, &model.comparison));
+    }
+    if let Some(text) = &model.view.toast {
+        egui::Area::new(ui.scope_id().with("toast"))
+            .anchor(
+                egui::Align2::LEFT_BOTTOM,
+                egui::vec2(view.min.x + 8.0, -8.0),
+            )
+            .interactable(false)
+            .show(ui.ctx(), |ui| {
+                Frame::popup(ui.style()).show(ui, |ui| ui.label(text));
+            });
+    }
     (actions, view)
+}
+
+/// The `time`/`frame` clock: pause and scrub.
+pub fn clock(ui: &mut Ui, model: &super::model::ViewModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    ui.horizontal(|ui| {
+        ui.label("Time:");
+        let text = if model.paused { "Play" } else { "Pause" };
+        if ui.button(text).clicked() {
+            actions.push(UiAction::SetTimePaused(!model.paused));
+        }
+        let mut time = model.time;
+        let scrub = ui.add(
+            DragValue::new(&mut time)
+                .speed(0.01)
+                .range(0.0..=f32::MAX)
+                .suffix(" s"),
+        );
+        if scrub.changed() {
+            actions.push(UiAction::ScrubTime(time));
+        }
+    });
+    ui.weak("Tab hides the UI · F11 fullscreen · F12 saves the view · Shift+F12 the window");
+    actions
 }
 
 // ---- comparison ----
@@ -763,24 +805,27 @@ pub fn comparison_overlay(ui: &mut Ui, view: egui::Rect, model: &ComparisonModel
             });
     }
     if wipe {
-        let handle = egui::Rect::from_x_y_ranges(line_x - 5.0..=line_x + 5.0, view.y_range());
-        let response = ui
-            .interact(handle, ui.scope_id().with("wipe line"), Sense::drag())
-            .on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
-        if response.dragged()
-            && let Some(pointer) = response.interact_pointer_pos()
-            && view.width() > 0.0
-        {
-            let fraction = ((pointer.x - view.min.x) / view.width()).clamp(0.0, 1.0);
-            actions.push(UiAction::SetWipeDivider(fraction));
-        }
-        ui.painter().line_segment(
-            [
-                egui::pos2(line_x, view.min.y),
-                egui::pos2(line_x, view.max.y),
-            ],
-            Stroke::new(2.0, Color32::WHITE),
-        );
+        // An area of its own, so that the window sees the pointer is egui's
+        // over the line and leaves the camera alone.
+        let handle = egui::vec2(10.0, view.height());
+        egui::Area::new(ui.scope_id().with("wipe line"))
+            .fixed_pos(egui::pos2(line_x - handle.x / 2.0, view.min.y))
+            .show(ui.ctx(), |ui| {
+                let (rect, response) = ui.allocate_exact_size(handle, Sense::drag());
+                let response = response.on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
+                if response.dragged()
+                    && let Some(pointer) = response.interact_pointer_pos()
+                    && view.width() > 0.0
+                {
+                    let fraction = ((pointer.x - view.min.x) / view.width()).clamp(0.0, 1.0);
+                    actions.push(UiAction::SetWipeDivider(fraction));
+                }
+                let x = rect.center().x;
+                ui.painter().line_segment(
+                    [egui::pos2(x, rect.min.y), egui::pos2(x, rect.max.y)],
+                    Stroke::new(2.0, Color32::WHITE),
+                );
+            });
     }
     actions
 }

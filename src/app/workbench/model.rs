@@ -69,6 +69,7 @@ impl Workbench {
             toolbar: ui::ToolbarModel {
                 split: self.compare.split,
             },
+            view: self.view_model(),
             comparison: self.comparison_model(),
             scene_controls: self.scene_controls(),
             problems,

@@ -1,0 +1,141 @@
+//! The view's own state: the panels shown or not, fullscreen, the
+//! `time`/`frame` clock (paused, scrubbed), the pointer for the `mouse`
+//! uniform, screenshots of the window and the toast that names them. The
+//! window maps keys to the actions and does what the state asks of it
+//! (fullscreen, reading its framebuffer); the state is here.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant, SystemTime};
+
+use crate::render::image_file::ImageTarget;
+use crate::ui;
+
+use super::super::capture::screenshot_name;
+use super::{JobDone, Workbench};
+
+/// How long a toast stays.
+const TOAST_FOR: Duration = Duration::from_secs(4);
+
+pub(super) struct ViewState {
+    pub(super) ui_hidden: bool,
+    pub(super) fullscreen: bool,
+    paused: bool,
+    /// Seconds on the clock, and frames counted while it runs.
+    time: f32,
+    frame: u64,
+    /// When the clock last advanced.
+    ticked: Option<Instant>,
+    mouse: [f32; 4],
+    toast: Option<(String, Instant)>,
+    /// Shift+F12 asked for the window: where its image goes.
+    window_capture: Option<PathBuf>,
+}
+
+impl ViewState {
+    pub(super) fn new() -> ViewState {
+        ViewState {
+            ui_hidden: false,
+            fullscreen: false,
+            paused: false,
+            time: 0.0,
+            frame: 0,
+            ticked: None,
+            mouse: [0.0; 4],
+            toast: None,
+            window_capture: None,
+        }
+    }
+
+    /// Advances the clock to `now` unless it is paused.
+    fn tick(&mut self, now: Instant) {
+        if !self.paused {
+            if let Some(last) = self.ticked {
+                self.time += (now - last).as_secs_f32();
+            }
+            self.frame += 1;
+        }
+        self.ticked = Some(now);
+    }
+
+    pub(super) fn toast(&mut self, text: String) {
+        self.toast = Some((text, Instant::now()));
+    }
+}
+
+impl Workbench {
+    /// The view's actions: none of them draws or touches files here.
+    pub(super) fn apply_view(&mut self, action: ui::UiAction) {
+        let view = &mut self.view;
+        match action {
+            ui::UiAction::ToggleUi => view.ui_hidden = !view.ui_hidden,
+            ui::UiAction::ToggleFullscreen => view.fullscreen = !view.fullscreen,
+            ui::UiAction::SetTimePaused(paused) => view.paused = paused,
+            ui::UiAction::ScrubTime(seconds) if seconds.is_finite() => view.time = seconds.max(0.0),
+            ui::UiAction::Pointer {
+                position,
+                left,
+                right,
+            } => {
+                let [x, y, ..] = self.viewport;
+                let button = |down: bool| if down { 1.0 } else { 0.0 };
+                view.mouse = [
+                    position[0] - x as f32,
+                    position[1] - y as f32,
+                    button(left),
+                    button(right),
+                ];
+            }
+            ui::UiAction::ScreenshotWithUi => {
+                view.window_capture = Some(
+                    self.screenshot_dir
+                        .join(screenshot_name(&self.preset.name, SystemTime::now())),
+                )
+            }
+            _ => {}
+        }
+    }
+
+    /// Before a frame: the clock ticks and every renderer gets it and the pointer.
+    pub(super) fn feed_view(&mut self) {
+        let now = Instant::now();
+        self.view.tick(now);
+        if self
+            .view
+            .toast
+            .as_ref()
+            .is_some_and(|(_, since)| now - *since > TOAST_FOR)
+        {
+            self.view.toast = None;
+        }
+        let (clock, mouse) = (Some((self.view.time, self.view.frame)), self.view.mouse);
+        for r in self.renderers_mut() {
+            r.clock = clock;
+            r.mouse = mouse;
+        }
+    }
+
+    /// Where the window should write its next painted frame, UI included
+    /// (Shift+F12), once: it reads its framebuffer after painting and
+    /// hands the pixels to [`Workbench::save_window_capture`].
+    pub fn take_window_capture(&mut self) -> Option<PathBuf> {
+        self.view.window_capture.take()
+    }
+
+    /// Writes a window capture (top-down RGBA8) on a loader thread.
+    pub fn save_window_capture(&mut self, path: PathBuf, rgba: Vec<u8>, width: u32, height: u32) {
+        self.spawn(None, move || {
+            let written = ImageTarget::parse(&path).and_then(|t| t.write(&rgba, width, height));
+            JobDone::Screenshot { path, written }
+        });
+    }
+
+    pub(super) fn view_model(&self) -> ui::ViewModel {
+        ui::ViewModel {
+            ui_hidden: self.view.ui_hidden,
+            fullscreen: self.view.fullscreen,
+            paused: self.view.paused,
+            time: self.view.time,
+            toast: self.view.toast.as_ref().map(|(text, _)| text.clone()),
+        }
+    }
+}
