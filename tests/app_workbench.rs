@@ -1170,3 +1170,144 @@ fn the_wipe_line_moves_which_model_a_pixel_shows_and_a_broken_pane_keeps_its_pic
     let kept = pixel(&view_of(&mut bench, 64, 64), 64, x, y);
     assert!(near(kept, magenta, 0), "the last good pane: {kept:?}");
 }
+
+// ---- the view ----
+
+/// A preset of `flat.toml`'s scene with its own fragment shader.
+fn shader_preset(dir: &Path, name: &str, declarations: &str, body: &str) -> PathBuf {
+    fs::write(
+        dir.join(format!("shaders/{name}.frag")),
+        format!(
+            "#version 330 core\n{declarations}\nout vec4 fragColor;\nvoid main()\n{{\n    {body}\n}}\n"
+        ),
+    )
+    .unwrap();
+    let path = dir.join(format!("presets/{name}.toml"));
+    fs::write(
+        &path,
+        flat_preset_text().replace("flat.frag", &format!("{name}.frag")),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn pausing_freezes_time_and_frame_and_scrubbing_sets_time_in_the_shader() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = shader_preset(
+        dir.path(),
+        "clock",
+        "uniform float time;",
+        "fragColor = vec4(fract(time), 0.0, 0.0, 1.0);",
+    );
+    let mut bench = Bench::open(&preset, |_| {});
+    bench.workbench.apply(UiAction::SetTimePaused(true));
+    bench.workbench.apply(UiAction::ScrubTime(2.25));
+    // fract(2.25) = 0.25: 64/255 (± 1 for rounding).
+    let red = bench.centre()[0];
+    assert!(red.abs_diff(64) <= 1, "{red}");
+    let frame = bench.workbench.renderer().clock().1;
+    std::thread::sleep(Duration::from_millis(50));
+    let red = bench.centre()[0];
+    assert!(red.abs_diff(64) <= 1, "paused: {red}");
+    assert_eq!(bench.model().view.time, 2.25);
+    assert!(bench.model().view.paused);
+    assert_eq!(bench.workbench.renderer().clock(), (2.25, frame));
+    bench.workbench.apply(UiAction::SetTimePaused(false));
+    bench.frame();
+    std::thread::sleep(Duration::from_millis(50));
+    bench.frame();
+    let (time, running_frame) = bench.workbench.renderer().clock();
+    assert!(time >= 2.25 + 0.04, "{time}");
+    assert_eq!(running_frame, frame + 2);
+}
+
+#[test]
+fn the_mouse_uniform_is_the_pointer_in_the_view_y_up_with_its_buttons() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = shader_preset(
+        dir.path(),
+        "pointer",
+        "uniform vec4 mouse;",
+        "fragColor = vec4(mouse.x / 255.0, mouse.y / 255.0, mouse.z * 0.5 + mouse.w * 0.25, 1.0);",
+    );
+    let mut bench = Bench::open(&preset, |_| {});
+    // The view is the right 56 columns of the target, as beside a panel.
+    let view = [8, 0, 56, 64];
+    bench.workbench.render(Some(&bench.target), view);
+    bench.workbench.apply(UiAction::Pointer {
+        position: [28.0, 40.0],
+        left: true,
+        right: false,
+    });
+    bench.workbench.render(Some(&bench.target), view);
+    let rgba = bench.target.read_rgba8();
+    let got = pixel(&rgba, SIZE, 8 + 28, 32);
+    // x 28 - 8 = 20 in the view, y 40, left down: blue 0.5.
+    assert!(near(got, [20, 40, 128, 255], 1), "{got:?}");
+    bench.workbench.apply(UiAction::Pointer {
+        position: [28.0, 40.0],
+        left: false,
+        right: true,
+    });
+    bench.workbench.render(Some(&bench.target), view);
+    let got = pixel(&bench.target.read_rgba8(), SIZE, 8 + 28, 32);
+    assert!(near(got, [20, 40, 64, 255], 1), "{got:?}");
+}
+
+#[test]
+fn f12_saves_the_view_at_its_size_and_shift_f12_the_window_each_with_a_toast() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let shots = dir.path().join("shots");
+    fs::create_dir_all(&shots).unwrap();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |o| {
+        o.screenshot_dir = shots.clone();
+    });
+    // The view: 48×32 of the window, the rest is panels.
+    bench
+        .workbench
+        .render(Some(&bench.target), [16, 32, 48, 32]);
+    bench.workbench.apply(UiAction::Screenshot);
+    bench.until("the view's screenshot", |b| {
+        b.workbench.last_screenshot().is_some()
+    });
+    let path = bench.workbench.last_screenshot().unwrap().to_path_buf();
+    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    assert!(
+        name.starts_with("flat-sphere-")
+            && name.ends_with(".png")
+            && name.len() == "flat-sphere-20260101-000000.png".len(),
+        "{name}"
+    );
+    let image = image::open(&path).unwrap();
+    assert_eq!((image.width(), image.height()), (48, 32));
+    let toast = bench.model().view.toast.expect("a toast");
+    assert!(toast.contains(&path.display().to_string()), "{toast}");
+
+    // Shift+F12: the window is asked to read its framebuffer, once.
+    bench.workbench.apply(UiAction::ScreenshotWithUi);
+    let window_shot = bench
+        .workbench
+        .take_window_capture()
+        .expect("a capture asked for");
+    assert_eq!(bench.workbench.take_window_capture(), None);
+    assert!(window_shot.starts_with(&shots));
+    bench
+        .workbench
+        .save_window_capture(window_shot.clone(), vec![255; 8 * 4 * 4], 8, 4);
+    bench.until("the window's screenshot", |b| {
+        b.workbench.last_screenshot() == Some(window_shot.as_path())
+    });
+    assert_eq!(image::open(&window_shot).unwrap().width(), 8);
+
+    // Tab and F11 are state the window follows.
+    bench.workbench.apply(UiAction::ToggleUi);
+    bench.workbench.apply(UiAction::ToggleFullscreen);
+    let view = bench.model().view;
+    assert!(view.ui_hidden && view.fullscreen);
+    bench.workbench.apply(UiAction::ToggleUi);
+    assert!(!bench.model().view.ui_hidden);
+}

@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
 use std::sync::Arc;
-use std::time::{Instant, SystemTime};
+use std::time::Instant;
 
 use crate::gl::{Framebuffer, TextureFormat};
 use crate::glsl::source::FsLoader;
@@ -24,7 +24,6 @@ use crate::scene::env::EnvImage;
 use crate::scene::loader::{DecodedImage, LoadError};
 use crate::ui::{self, ProblemKind, SplitView, UiAction};
 
-use super::capture::screenshot_name;
 use super::editor::EditorCommand;
 use super::files::{FolderFiles, same_file};
 use super::jobs::{JobKey, JobPanicked, Jobs, Wake};
@@ -854,9 +853,7 @@ impl Workbench {
         drop(target);
         // The deleted framebuffer may have been the cached binding.
         self.gl_state_changed();
-        let path = self
-            .screenshot_dir
-            .join(screenshot_name(&self.preset.name, SystemTime::now()));
+        let path = self.next_screenshot_path();
         self.spawn(None, move || {
             let written = ImageTarget::parse(&path).and_then(|t| t.write(&rgba, w, h));
             JobDone::Screenshot { path, written }

@@ -29,6 +29,8 @@ pub(super) struct ViewState {
     toast: Option<(String, Instant)>,
     /// Shift+F12 asked for the window: where its image goes.
     window_capture: Option<PathBuf>,
+    /// The last screenshot's path and how many had it (within a second).
+    last_name: Option<(PathBuf, u32)>,
 }
 
 impl ViewState {
@@ -43,6 +45,7 @@ impl ViewState {
             mouse: [0.0; 4],
             toast: None,
             window_capture: None,
+            last_name: None,
         }
     }
 
@@ -86,13 +89,33 @@ impl Workbench {
                 ];
             }
             ui::UiAction::ScreenshotWithUi => {
-                view.window_capture = Some(
-                    self.screenshot_dir
-                        .join(screenshot_name(&self.preset.name, SystemTime::now())),
-                )
+                self.view.window_capture = Some(self.next_screenshot_path())
             }
             _ => {}
         }
+    }
+
+    /// `preset-YYYYmmdd-HHMMSS.png` in the screenshot folder; a second one
+    /// within the same second gets `-2`, `-3`, … rather than replacing it.
+    pub(super) fn next_screenshot_path(&mut self) -> PathBuf {
+        let path = self
+            .screenshot_dir
+            .join(screenshot_name(&self.preset.name, SystemTime::now()));
+        let repeat = match &mut self.view.last_name {
+            Some((last, count)) if *last == path => {
+                *count += 1;
+                *count
+            }
+            last => {
+                *last = Some((path.clone(), 1));
+                1
+            }
+        };
+        if repeat == 1 {
+            return path;
+        }
+        let stem = path.file_stem().unwrap_or_default().to_string_lossy();
+        path.with_file_name(format!("{stem}-{repeat}.png"))
     }
 
     /// Before a frame: the clock ticks and every renderer gets it and the pointer.
