@@ -14,6 +14,7 @@ use shadelab::render::headless::HeadlessRenderError;
 use shadelab::render::image_file::ImageTarget;
 use shadelab::report::{self, Format};
 use shadelab::stage::Stage;
+use shadelab::ui::SplitView;
 
 #[derive(Parser)]
 #[command(
@@ -159,8 +160,11 @@ fn main() -> ExitCode {
             cli.exit_after_frames,
             cli.screenshot,
             !cli.no_vsync,
-            cli.split,
-            cli.wipe,
+            if cli.wipe {
+                SplitView::Wipe
+            } else {
+                SplitView::panes(cli.split as usize)
+            },
             cli.include_roots,
             cli.editor,
         );
@@ -198,8 +202,7 @@ fn run_window(
     exit_after_frames: Option<u64>,
     screenshot: Option<PathBuf>,
     vsync: bool,
-    split: u32,
-    wipe: bool,
+    split: SplitView,
     include_roots: Vec<PathBuf>,
     editor: Option<String>,
 ) -> ExitCode {
@@ -230,7 +233,6 @@ fn run_window(
         screenshot,
         vsync,
         split,
-        wipe,
         editor,
     };
     match shadelab::platform::window::run(options) {

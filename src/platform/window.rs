@@ -40,10 +40,8 @@ pub struct WindowOptions {
     /// Write the last frame there as PNG before exiting (with `exit_after_frames`).
     pub screenshot: Option<PathBuf>,
     pub vsync: bool,
-    /// Lighting models side by side at start: 1 to 4 panes.
-    pub split: u32,
-    /// Start with a wipe between the preset's lighting model and another.
-    pub wipe: bool,
+    /// The view at start: one lighting model, 2 to 4 panes, or a wipe.
+    pub split: SplitView,
     /// The "open in editor" command template (`code -g {file}:{line}:{col}`).
     pub editor: Option<String>,
 }
@@ -268,11 +266,7 @@ impl Running {
         // SAFETY: the context is current; both glow tables call into it.
         let gl = Rc::new(unsafe { glow::Context::from_loader_function_cstr(loader) });
         let mut workbench_options = WorkbenchOptions::new(options.preset.clone());
-        workbench_options.split = if options.wipe {
-            SplitView::Wipe
-        } else {
-            SplitView::panes(options.split as usize)
-        };
+        workbench_options.split = options.split;
         workbench_options.editor = options.editor.clone();
         let proxy = proxy.clone();
         let workbench = Workbench::new(&gl, workbench_options, move || {

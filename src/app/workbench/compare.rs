@@ -57,8 +57,11 @@ struct Look {
 pub(super) struct PaneLoad {
     pane: usize,
     source: PathBuf,
-    loaded: Result<(Box<Preset>, Vec<Result<Prepared, ProgramError>>), Box<Problem>>,
+    loaded: Result<(Box<Preset>, Vec<JudgedPass>), Box<Problem>>,
 }
+
+/// One pass's program judged without GL, or why it cannot be built.
+type JudgedPass = Result<Prepared, ProgramError>;
 
 /// The comparison's state.
 pub(super) struct Comparison {
