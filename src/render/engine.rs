@@ -191,15 +191,7 @@ impl Renderer {
         loader: &mut dyn SourceLoader,
     ) -> Result<(Renderer, Vec<(usize, ProgramError)>), RenderError> {
         let loaded = assemble::load_scene(preset)?;
-        Self::assemble(
-            gl,
-            preset,
-            loaded,
-            overrides,
-            Programs::Build(loader),
-            true,
-            None,
-        )
+        Self::with_scene_keeping_going(gl, preset, loaded, overrides, loader)
     }
 
     /// [`Renderer::new_keeping_going`] on a scene that stage one already
