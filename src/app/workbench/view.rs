@@ -70,7 +70,12 @@ impl Workbench {
     pub(super) fn apply_view(&mut self, action: ui::UiAction) {
         let view = &mut self.view;
         match action {
-            ui::UiAction::ToggleUi => view.ui_hidden = !view.ui_hidden,
+            ui::UiAction::ToggleUi => {
+                view.ui_hidden = !view.ui_hidden;
+                if view.ui_hidden {
+                    view.toast("UI hidden: Tab shows it".into());
+                }
+            }
             ui::UiAction::ToggleFullscreen => view.fullscreen = !view.fullscreen,
             ui::UiAction::SetTimePaused(paused) => view.paused = paused,
             ui::UiAction::ScrubTime(seconds) if seconds.is_finite() => view.time = seconds.max(0.0),
