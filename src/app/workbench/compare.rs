@@ -96,10 +96,11 @@ impl Workbench {
         } else {
             split.count()
         };
-        self.compare.panes.truncate(count);
-        for pane in self.compare.panes.len()..count {
+        // Loads for the panes dropped are stale.
+        for pane in count..self.compare.panes.len() {
             self.jobs.supersede(JobKey::Pane(pane));
         }
+        self.compare.panes.truncate(count);
         while self.compare.panes.len() < count {
             let source = self.default_pane_source();
             let pane = self.compare.panes.len();
