@@ -17,7 +17,8 @@ use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::ui::{
-    ErrorEntry, Health, ProblemKind, UiAction, UniformValues, ValueSource, WorkbenchModel,
+    ErrorEntry, Health, ProblemKind, SplitView, UiAction, UniformValues, ValueSource,
+    WorkbenchModel,
 };
 
 const SIZE: u32 = 64;
@@ -888,4 +889,425 @@ fn dropped_files_are_opened_by_their_kind() {
     assert!(nodes.iter().all(|n| n.name != "sphere"));
     // The dropped environment outlives the scene switch.
     assert_eq!(bench.model().scene.environment, Some(hdr));
+}
+
+// ---- the comparison view ----
+
+/// The clear colour of the view (linear 0.05, 0.05, 0.06 written as is).
+const BACKGROUND: [u8; 4] = [13, 13, 15, 255];
+
+/// A frame of `width`×`height` (bottom-up RGBA8) from the workbench.
+fn view_of(bench: &mut Bench, width: u32, height: u32) -> Vec<u8> {
+    let target = Framebuffer::color_depth(bench.gl.gl(), width, height, TextureFormat::Rgba8)
+        .expect("a target");
+    bench
+        .workbench
+        .render(Some(&target), [0, 0, width as i32, height as i32]);
+    target.read_rgba8()
+}
+
+fn pixel(rgba: &[u8], width: u32, x: u32, y: u32) -> [u8; 4] {
+    let i = ((y * width + x) * 4) as usize;
+    rgba[i..i + 4].try_into().unwrap()
+}
+
+fn near(a: [u8; 4], b: [u8; 4], tolerance: u8) -> bool {
+    (0..3).all(|c| a[c].abs_diff(b[c]) <= tolerance)
+}
+
+fn srgb(linear: f32) -> f32 {
+    let c = linear.clamp(0.0, 1.0);
+    if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+fn to_rgb8(linear: glam::Vec3) -> [u8; 4] {
+    let q = |c: f32| (srgb(c) * 255.0).round() as u8;
+    [q(linear.x), q(linear.y), q(linear.z), 255]
+}
+
+/// The unit sphere at the origin as the pixel at `(px, py)` of a pane
+/// `[x, y, w, h]` sees it: its normal there (the ray through the pixel's
+/// centre hits it) and the direction to the eye.
+fn sphere_at(bench: &Bench, pane: [u32; 4], px: u32, py: u32) -> (glam::Vec3, glam::Vec3) {
+    let camera = bench.workbench.renderer().camera;
+    let [x, y, w, h] = pane;
+    let inverse = camera.view_projection(w as f32 / h as f32).inverse();
+    let ndc = |p: u32, o: u32| (p - o) as f32 + 0.5;
+    let (nx, ny) = (
+        ndc(px, x) / w as f32 * 2.0 - 1.0,
+        ndc(py, y) / h as f32 * 2.0 - 1.0,
+    );
+    let near = inverse.project_point3(glam::Vec3::new(nx, ny, -1.0));
+    let far = inverse.project_point3(glam::Vec3::new(nx, ny, 1.0));
+    let dir = (far - near).normalize();
+    // |near + t dir| = 1, the nearer root.
+    let b = near.dot(dir);
+    let t = -b - (b * b - (near.length_squared() - 1.0)).sqrt();
+    let hit = near + dir * t;
+    (hit.normalize(), (camera.eye() - hit).normalize())
+}
+
+/// A workspace with the shipped shaders, `presets/flat.toml` and these
+/// other presets from `presets/`.
+fn workspace_with(presets: &[&str]) -> tempfile::TempDir {
+    let dir = workspace();
+    for name in presets {
+        fs::copy(
+            root().join("presets").join(name),
+            dir.path().join("presets").join(name),
+        )
+        .unwrap();
+    }
+    dir
+}
+
+#[test]
+fn each_comparison_pane_shows_the_whole_sphere_framed_for_its_own_shape() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace_with(&["blinn_phong.toml"]);
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Two));
+    bench.settle();
+    let labels: Vec<String> = bench
+        .model()
+        .comparison
+        .panes
+        .iter()
+        .map(|p| p.label.clone())
+        .collect();
+    assert_eq!(
+        labels,
+        [
+            "Flat sphere · flat.frag",
+            "Blinn-Phong sphere and cube · blinn_phong.frag"
+        ]
+    );
+    // Square panes (128×64), then tall ones (64×64: 32×64 each).
+    for (width, height) in [(128, 64), (64, 64)] {
+        let rgba = view_of(&mut bench, width, height);
+        let pane_width = width / 2;
+        for pane in 0..2 {
+            let left = pane * pane_width;
+            let centre = pixel(&rgba, width, left + pane_width / 2, height / 2);
+            assert!(
+                !near(centre, BACKGROUND, 30),
+                "pane {pane} of {width}×{height}: centre {centre:?} is not lit"
+            );
+            for (x, y) in [
+                (left + 1, height / 2),
+                (left + pane_width - 2, height / 2),
+                (left + pane_width / 2, 1),
+                (left + pane_width / 2, height - 2),
+            ] {
+                let edge = pixel(&rgba, width, x, y);
+                assert!(
+                    near(edge, BACKGROUND, 1),
+                    "pane {pane} of {width}×{height}: ({x}, {y}) is {edge:?}, not the background"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn comparison_panes_take_the_materials_colour_in_every_lighting_model() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    // The scene's own shader is Blinn-Phong: its materials' colour is
+    // `diffuse`, which the flat pane must show as its albedo.
+    let dir = workspace();
+    let diffuse = glam::Vec3::new(0.7, 0.08, 0.06);
+    let red = flat_preset_text()
+        .replace("flat.frag", "blinn_phong.frag")
+        .replace("albedo = [0.8, 0.8, 0.8]", "diffuse = [0.7, 0.08, 0.06]");
+    let red_path = dir.path().join("presets/red.toml");
+    fs::write(&red_path, red).unwrap();
+    let mut bench = Bench::open(&red_path, |_| {});
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Two));
+    bench.settle();
+    assert_eq!(
+        bench.model().comparison.panes[1].label,
+        "Flat sphere · flat.frag"
+    );
+    let rgba = view_of(&mut bench, 128, 64);
+    let light = bench.workbench.renderer().light;
+    let to_light = light.to_light().normalize();
+    // Lambert: albedo × light colour × intensity × n·l, then sRGB.
+    let (n, _) = sphere_at(&bench, [64, 0, 64, 64], 96, 32);
+    let flat = diffuse * light.color * light.intensity * n.dot(to_light).max(0.0);
+    let got = pixel(&rgba, 128, 96, 32);
+    // Tolerance 3/255: 8-bit rounding and the tessellated sphere's normals.
+    assert!(
+        near(got, to_rgb8(flat), 3),
+        "flat pane {got:?}, expected {:?}",
+        to_rgb8(flat)
+    );
+
+    // The other way: a flat scene's albedo is the Blinn-Phong pane's diffuse.
+    drop(bench);
+    let dir = workspace_with(&["blinn_phong.toml"]);
+    let albedo = glam::Vec3::new(0.2, 0.5, 0.8);
+    let blue = flat_preset_text().replace("albedo = [0.8, 0.8, 0.8]", "albedo = [0.2, 0.5, 0.8]");
+    let flat_path = dir.path().join("presets/flat.toml");
+    fs::write(&flat_path, blue).unwrap();
+    let mut bench = Bench::open(&flat_path, |_| {});
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Two));
+    bench.settle();
+    let rgba = view_of(&mut bench, 128, 64);
+    let light = bench.workbench.renderer().light;
+    let l = light.to_light().normalize();
+    let (n, v) = sphere_at(&bench, [64, 0, 64, 64], 96, 32);
+    // blinn_phong.frag with the material defaults (ambient 0.05, specular
+    // 0.5, shininess 32), white maps (the ambient term is the ambient
+    // colour times the diffuse map, not the diffuse colour), no shadow pass.
+    let n_dot_l = n.dot(l).max(0.0);
+    let h = (l + v).normalize();
+    let spec = if n_dot_l > 0.0 {
+        n.dot(h).max(0.0).powf(32.0)
+    } else {
+        0.0
+    };
+    let blinn =
+        glam::Vec3::splat(0.05) + (albedo * n_dot_l + glam::Vec3::splat(0.5) * spec) * light.color;
+    let got = pixel(&rgba, 128, 96, 32);
+    assert!(
+        near(got, to_rgb8(blinn), 3),
+        "Blinn-Phong pane {got:?}, expected {:?}",
+        to_rgb8(blinn)
+    );
+}
+
+/// A preset of `flat.toml`'s scene whose shader paints every fragment one
+/// colour: which side of a wipe a pixel is on is plain to see.
+fn solid_preset(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let shader = dir.join(format!("shaders/{name}.frag"));
+    fs::write(
+        &shader,
+        format!("#version 330 core\nout vec4 fragColor;\nvoid main()\n{{\n{body}\n}}\n"),
+    )
+    .unwrap();
+    let path = dir.join(format!("presets/{name}.toml"));
+    fs::write(
+        &path,
+        flat_preset_text()
+            .replace("flat.frag", &format!("{name}.frag"))
+            .replace("Flat sphere", name),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn the_wipe_line_moves_which_model_a_pixel_shows_and_a_broken_pane_keeps_its_picture() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    solid_preset(
+        dir.path(),
+        "magenta",
+        "    fragColor = vec4(1.0, 0.0, 1.0, 1.0);",
+    );
+    // Listed after the others: no default pane picks it.
+    solid_preset(dir.path(), "zz_broken", "    fragColor = vec4(1.0;");
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Wipe));
+    bench.settle();
+    let magenta = [255, 0, 255, 255];
+    // On the sphere, 60 % across the view.
+    let (x, y) = (38, 32);
+    bench.workbench.apply(UiAction::SetWipeDivider(0.75));
+    let left = pixel(&view_of(&mut bench, 64, 64), 64, x, y);
+    assert!(greyish(left), "left of the line: flat, got {left:?}");
+    bench.workbench.apply(UiAction::SetWipeDivider(0.25));
+    let right = pixel(&view_of(&mut bench, 64, 64), 64, x, y);
+    assert!(
+        near(right, magenta, 0),
+        "right of the line: magenta, got {right:?}"
+    );
+    assert_eq!(bench.model().comparison.divider, 0.25);
+    // Both sides are the same framing: the sphere's edge, left and right.
+    let rgba = view_of(&mut bench, 64, 64);
+    assert!(near(pixel(&rgba, 64, 1, y), BACKGROUND, 1));
+    assert!(near(pixel(&rgba, 64, 62, y), BACKGROUND, 1));
+
+    // A pane switched to a preset whose shader does not build keeps the
+    // last good picture and lists why.
+    let index = bench
+        .model()
+        .comparison
+        .presets
+        .iter()
+        .position(|p| p == "zz_broken")
+        .expect("the broken preset listed");
+    bench.workbench.apply(UiAction::SetPanePreset {
+        pane: 1,
+        preset: index,
+    });
+    bench.until("the pane's error", |b| {
+        !b.rows(ProblemKind::SplitView).is_empty()
+    });
+    let row = &bench.rows(ProblemKind::SplitView)[0];
+    assert!(
+        row.diagnostic
+            .message
+            .starts_with("pane 2 (zz_broken.toml): "),
+        "{}",
+        row.diagnostic
+    );
+    let at = row.diagnostic.location.as_ref().expect("the error's line");
+    assert!(at.file.ends_with("shaders/zz_broken.frag"), "{at:?}");
+    assert_eq!(at.line, 5);
+    let kept = pixel(&view_of(&mut bench, 64, 64), 64, x, y);
+    assert!(near(kept, magenta, 0), "the last good pane: {kept:?}");
+}
+
+// ---- the view ----
+
+/// A preset of `flat.toml`'s scene with its own fragment shader.
+fn shader_preset(dir: &Path, name: &str, declarations: &str, body: &str) -> PathBuf {
+    fs::write(
+        dir.join(format!("shaders/{name}.frag")),
+        format!(
+            "#version 330 core\n{declarations}\nout vec4 fragColor;\nvoid main()\n{{\n    {body}\n}}\n"
+        ),
+    )
+    .unwrap();
+    let path = dir.join(format!("presets/{name}.toml"));
+    fs::write(
+        &path,
+        flat_preset_text().replace("flat.frag", &format!("{name}.frag")),
+    )
+    .unwrap();
+    path
+}
+
+#[test]
+fn pausing_freezes_time_and_frame_and_scrubbing_sets_time_in_the_shader() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = shader_preset(
+        dir.path(),
+        "clock",
+        "uniform float time;",
+        "fragColor = vec4(fract(time), 0.0, 0.0, 1.0);",
+    );
+    let mut bench = Bench::open(&preset, |_| {});
+    bench.workbench.apply(UiAction::SetTimePaused(true));
+    bench.workbench.apply(UiAction::ScrubTime(2.25));
+    // fract(2.25) = 0.25: 64/255 (± 1 for rounding).
+    let red = bench.centre()[0];
+    assert!(red.abs_diff(64) <= 1, "{red}");
+    let frame = bench.workbench.renderer().clock().1;
+    std::thread::sleep(Duration::from_millis(50));
+    let red = bench.centre()[0];
+    assert!(red.abs_diff(64) <= 1, "paused: {red}");
+    assert_eq!(bench.model().view.time, 2.25);
+    assert!(bench.model().view.paused);
+    assert_eq!(bench.workbench.renderer().clock(), (2.25, frame));
+    bench.workbench.apply(UiAction::SetTimePaused(false));
+    bench.frame();
+    std::thread::sleep(Duration::from_millis(50));
+    bench.frame();
+    let (time, running_frame) = bench.workbench.renderer().clock();
+    assert!(time >= 2.25 + 0.04, "{time}");
+    assert_eq!(running_frame, frame + 2);
+}
+
+#[test]
+fn the_mouse_uniform_is_the_pointer_in_the_view_y_up_with_its_buttons() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = shader_preset(
+        dir.path(),
+        "pointer",
+        "uniform vec4 mouse;",
+        "fragColor = vec4(mouse.x / 255.0, mouse.y / 255.0, mouse.z * 0.5 + mouse.w * 0.25, 1.0);",
+    );
+    let mut bench = Bench::open(&preset, |_| {});
+    // The view is the right 56 columns of the target, as beside a panel.
+    let view = [8, 0, 56, 64];
+    bench.workbench.render(Some(&bench.target), view);
+    bench.workbench.apply(UiAction::Pointer {
+        position: [28.0, 40.0],
+        left: true,
+        right: false,
+    });
+    bench.workbench.render(Some(&bench.target), view);
+    let rgba = bench.target.read_rgba8();
+    let got = pixel(&rgba, SIZE, 8 + 28, 32);
+    // x 28 - 8 = 20 in the view, y 40, left down: blue 0.5.
+    assert!(near(got, [20, 40, 128, 255], 1), "{got:?}");
+    bench.workbench.apply(UiAction::Pointer {
+        position: [28.0, 40.0],
+        left: false,
+        right: true,
+    });
+    bench.workbench.render(Some(&bench.target), view);
+    let got = pixel(&bench.target.read_rgba8(), SIZE, 8 + 28, 32);
+    assert!(near(got, [20, 40, 64, 255], 1), "{got:?}");
+}
+
+#[test]
+fn f12_saves_the_view_at_its_size_and_shift_f12_the_window_each_with_a_toast() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let shots = dir.path().join("shots");
+    fs::create_dir_all(&shots).unwrap();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |o| {
+        o.screenshot_dir = shots.clone();
+    });
+    // The view: 48×32 of the window, the rest is panels.
+    bench
+        .workbench
+        .render(Some(&bench.target), [16, 32, 48, 32]);
+    bench.workbench.apply(UiAction::Screenshot);
+    bench.until("the view's screenshot", |b| {
+        b.workbench.last_screenshot().is_some()
+    });
+    let path = bench.workbench.last_screenshot().unwrap().to_path_buf();
+    let name = path.file_name().unwrap().to_string_lossy().into_owned();
+    assert!(
+        name.starts_with("flat-sphere-")
+            && name.ends_with(".png")
+            && name.len() == "flat-sphere-20260101-000000.png".len(),
+        "{name}"
+    );
+    let image = image::open(&path).unwrap();
+    assert_eq!((image.width(), image.height()), (48, 32));
+    let toast = bench.model().view.toast.expect("a toast");
+    assert!(toast.contains(&path.display().to_string()), "{toast}");
+
+    // Shift+F12: the window is asked to read its framebuffer, once.
+    bench.workbench.apply(UiAction::ScreenshotWithUi);
+    let window_shot = bench
+        .workbench
+        .take_window_capture()
+        .expect("a capture asked for");
+    assert_eq!(bench.workbench.take_window_capture(), None);
+    assert!(window_shot.starts_with(&shots));
+    bench
+        .workbench
+        .save_window_capture(window_shot.clone(), vec![255; 8 * 4 * 4], 8, 4);
+    bench.until("the window's screenshot", |b| {
+        b.workbench.last_screenshot() == Some(window_shot.as_path())
+    });
+    assert_eq!(image::open(&window_shot).unwrap().width(), 8);
+
+    // Tab and F11 are state the window follows.
+    bench.workbench.apply(UiAction::ToggleUi);
+    bench.workbench.apply(UiAction::ToggleFullscreen);
+    let view = bench.model().view;
+    assert!(view.ui_hidden && view.fullscreen);
+    bench.workbench.apply(UiAction::ToggleUi);
+    assert!(!bench.model().view.ui_hidden);
 }

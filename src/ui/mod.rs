@@ -21,10 +21,10 @@ use crate::scene::TextureSlot;
 
 pub use controls::{ColorSpace, ControlKind, ControlSpec, Element, control_specs, values_to_save};
 pub use model::{
-    ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel, MaterialParam,
-    NodeModel, PassTiming, PassUniforms, PassVerdict, ProblemKind, ReloadTiming,
-    SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues,
-    ValueSource, WorkbenchModel,
+    ComparisonModel, ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel,
+    MaterialParam, NodeModel, PaneModel, PassTiming, PassUniforms, PassVerdict, ProblemKind,
+    ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel,
+    UniformValues, ValueSource, ViewModel, WorkbenchModel,
 };
 pub use panels::{
     error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel, workbench,
@@ -93,8 +93,31 @@ pub enum UiAction {
     DropFile(PathBuf),
     /// The texture slot a dropped image goes into.
     SelectDropSlot(TextureSlot),
-    /// Show one, two or three programs side by side.
+    /// One lighting model, 2 to 4 side by side, or a wipe between two.
     SetSplitView(SplitView),
-    /// Save a screenshot.
+    /// Show the lighting model (the passes and `[uniforms]`) of the preset
+    /// at this index of [`ComparisonModel::presets`] in a pane.
+    SetPanePreset { pane: usize, preset: usize },
+    /// Move the wipe's line (a fraction of the view's width, from its left).
+    SetWipeDivider(f32),
+    /// Save the view alone (no UI) as a PNG (F12).
     Screenshot,
+    /// Save the whole window, UI included (Shift+F12): the window reads its
+    /// framebuffer after painting (see `Workbench::take_window_capture`).
+    ScreenshotWithUi,
+    /// Hide or show the panels (Tab).
+    ToggleUi,
+    /// Fullscreen on or off (F11).
+    ToggleFullscreen,
+    /// Stop or restart the `time`/`frame` clock.
+    SetTimePaused(bool),
+    /// Set the clock to this many seconds.
+    ScrubTime(f32),
+    /// The pointer over the view: its position in the window's pixels from
+    /// the bottom-left (GL's y up), and the left and right buttons.
+    Pointer {
+        position: [f32; 2],
+        left: bool,
+        right: bool,
+    },
 }

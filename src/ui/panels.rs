@@ -20,9 +20,9 @@ use crate::scene::TextureSlot;
 use super::UiAction;
 use super::controls::{ControlKind, ControlSpec, Element, linear_to_srgb, srgb_hex};
 use super::model::{
-    ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel, SceneControlsModel,
-    ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues, ValueSource,
-    WorkbenchModel, display_path,
+    ComparisonModel, ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel,
+    SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues,
+    ValueSource, WorkbenchModel, display_path,
 };
 
 const ERROR_COLOR: Color32 = Color32::from_rgb(0xf0, 0x50, 0x50);
@@ -689,48 +689,161 @@ fn counted(errors: usize, warnings: usize) -> String {
 /// the right. Returns the actions and the rect left for the view, in points.
 pub fn workbench(ui: &mut Ui, model: &WorkbenchModel) -> (Vec<UiAction>, egui::Rect) {
     let mut actions = Vec::new();
-    egui::Panel::bottom("status").show(ui, |ui| actions.extend(status_bar(ui, &model.status)));
-    egui::Panel::right("workbench")
-        .default_size(340.0)
-        .show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                actions.extend(toolbar(ui, &model.toolbar));
-                ui.separator();
-                actions.extend(scene_controls(ui, &model.scene_controls));
-                if model.loading {
-                    ui.weak("Loading…");
-                }
-                ui.separator();
-                if !model.problems.entries.is_empty() || model.problems.stale {
-                    actions.extend(error_panel(ui, &model.problems));
+    if !model.view.ui_hidden {
+        egui::Panel::bottom("status").show(ui, |ui| actions.extend(status_bar(ui, &model.status)));
+        egui::Panel::right("workbench")
+            .resizable(true)
+            .default_size(340.0)
+            .size_range(220.0..=900.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    actions.extend(toolbar(ui, &model.toolbar));
+                    actions.extend(clock(ui, &model.view));
                     ui.separator();
-                }
-                for (i, pass) in model.uniforms.iter().enumerate() {
-                    if pass.specs.iter().any(|s| !s.hidden) {
-                        ui.push_id(i, |ui| {
-                            actions.extend(uniform_panel(ui, &pass.specs, &pass.values))
-                        });
+                    actions.extend(scene_controls(ui, &model.scene_controls));
+                    if model.loading {
+                        ui.weak("Loading…");
                     }
-                }
-                ui.separator();
-                CollapsingHeader::new("Scene")
-                    .show(ui, |ui| actions.extend(scene_panel(ui, &model.scene)));
+                    ui.separator();
+                    if !model.problems.entries.is_empty() || model.problems.stale {
+                        actions.extend(error_panel(ui, &model.problems));
+                        ui.separator();
+                    }
+                    for (i, pass) in model.uniforms.iter().enumerate() {
+                        if pass.specs.iter().any(|s| !s.hidden) {
+                            ui.push_id(i, |ui| {
+                                actions.extend(uniform_panel(ui, &pass.specs, &pass.values))
+                            });
+                        }
+                    }
+                    ui.separator();
+                    CollapsingHeader::new("Scene")
+                        .show(ui, |ui| actions.extend(scene_panel(ui, &model.scene)));
+                });
             });
-        });
-    (actions, ui.available_rect_before_wrap())
+    }
+    let view = ui.available_rect_before_wrap();
+    if !model.view.ui_hidden {
+        actions.extend(comparison_overlay(ui, view, &model.comparison));
+    }
+    if let Some(text) = &model.view.toast {
+        egui::Area::new(ui.scope_id().with("toast"))
+            .anchor(
+                egui::Align2::LEFT_BOTTOM,
+                egui::vec2(view.min.x + 8.0, -8.0),
+            )
+            .interactable(false)
+            .show(ui.ctx(), |ui| {
+                Frame::popup(ui.style()).show(ui, |ui| ui.label(text));
+            });
+    }
+    (actions, view)
+}
+
+/// The `time`/`frame` clock: pause and scrub.
+pub fn clock(ui: &mut Ui, model: &super::model::ViewModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    ui.horizontal(|ui| {
+        ui.label("Time:");
+        let text = if model.paused { "Play" } else { "Pause" };
+        if ui.button(text).clicked() {
+            actions.push(UiAction::SetTimePaused(!model.paused));
+        }
+        let mut time = model.time;
+        let scrub = ui.add(
+            DragValue::new(&mut time)
+                .speed(0.01)
+                .range(0.0..=f32::MAX)
+                .suffix(" s"),
+        );
+        if scrub.changed() {
+            actions.push(UiAction::ScrubTime(time));
+        }
+    });
+    ui.weak("Tab hides the UI · F11 fullscreen · F12 saves the view · Shift+F12 the window");
+    actions
+}
+
+// ---- comparison ----
+
+/// Over the view (`view`, in points): each pane's label, a picker of the
+/// preset whose lighting model it shows; in a wipe, the draggable line.
+pub fn comparison_overlay(ui: &mut Ui, view: egui::Rect, model: &ComparisonModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    if model.split == SplitView::Single {
+        return actions;
+    }
+    let wipe = model.split == SplitView::Wipe;
+    let line_x = view.min.x + view.width() * model.divider.clamp(0.0, 1.0);
+    let columns = model.split.pane_columns(view.min.x, view.width());
+    for (pane, (state, [left, _])) in model.panes.iter().zip(columns).enumerate() {
+        // A wipe's right-hand model is labelled right of the line.
+        let x = if wipe && pane == 1 { line_x } else { left };
+        egui::Area::new(ui.scope_id().with(("pane label", pane)))
+            .fixed_pos(egui::pos2(x + 6.0, view.min.y + 6.0))
+            .show(ui.ctx(), |ui| {
+                Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.horizontal(|ui| {
+                        ComboBox::from_id_salt(("pane preset", pane))
+                            .selected_text(RichText::new(&state.label).strong())
+                            .show_ui(ui, |ui| {
+                                for (index, name) in model.presets.iter().enumerate() {
+                                    let chosen = state.preset == Some(index);
+                                    if ui.selectable_label(chosen, name).clicked() && !chosen {
+                                        actions.push(UiAction::SetPanePreset {
+                                            pane,
+                                            preset: index,
+                                        });
+                                    }
+                                }
+                            });
+                        if state.loading {
+                            ui.weak("loading…");
+                        }
+                    });
+                });
+            });
+    }
+    if wipe {
+        // An area of its own, so that the window sees the pointer is egui's
+        // over the line and leaves the camera alone.
+        let handle = egui::vec2(10.0, view.height());
+        egui::Area::new(ui.scope_id().with("wipe line"))
+            .fixed_pos(egui::pos2(line_x - handle.x / 2.0, view.min.y))
+            .show(ui.ctx(), |ui| {
+                let (rect, response) = ui.allocate_exact_size(handle, Sense::drag());
+                let response = response.on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
+                if response.dragged()
+                    && let Some(pointer) = response.interact_pointer_pos()
+                    && view.width() > 0.0
+                {
+                    let fraction = ((pointer.x - view.min.x) / view.width()).clamp(0.0, 1.0);
+                    actions.push(UiAction::SetWipeDivider(fraction));
+                }
+                let x = rect.center().x;
+                ui.painter().line_segment(
+                    [egui::pos2(x, rect.min.y), egui::pos2(x, rect.max.y)],
+                    Stroke::new(2.0, Color32::WHITE),
+                );
+            });
+    }
+    actions
 }
 
 // ---- toolbar ----
 
-/// The split-view choice (one to three programs side by side) and the
+/// The view's choice (one lighting model, 2 to 4 panes, a wipe) and the
 /// screenshot button (F12 is the window's own shortcut).
 pub fn toolbar(ui: &mut Ui, model: &ToolbarModel) -> Vec<UiAction> {
     let mut actions = Vec::new();
     ui.horizontal(|ui| {
         ui.label("View:");
         for split in SplitView::ALL {
-            let text = format!("{}: {}", split.count(), split.label());
-            if ui.selectable_label(model.split == split, text).clicked() && model.split != split {
+            if ui
+                .selectable_label(model.split == split, split.label())
+                .clicked()
+                && model.split != split
+            {
                 actions.push(UiAction::SetSplitView(split));
             }
         }
@@ -1529,7 +1642,7 @@ mod tests {
         );
         assert_eq!(h.click("Screenshot"), vec![UiAction::Screenshot]);
         assert_eq!(
-            h.click("3: flat | Blinn-Phong | PBR"),
+            h.click("3 panes"),
             vec![UiAction::SetSplitView(SplitView::Three)]
         );
         // The texture picker: open it, pick a file.
