@@ -1311,3 +1311,77 @@ fn f12_saves_the_view_at_its_size_and_shift_f12_the_window_each_with_a_toast() {
     bench.workbench.apply(UiAction::ToggleUi);
     assert!(!bench.model().view.ui_hidden);
 }
+
+/// Where a node's centre is drawn in a view `[x, y, w, h]` (window pixels,
+/// y up), projected with the camera alone (not by the pick's ray casting).
+fn drawn_at(bench: &Bench, node: usize, view: [f32; 4]) -> [f32; 2] {
+    let renderer = bench.workbench.renderer();
+    let [x, y, w, h] = view;
+    let centre = renderer.scene().nodes[node].world.w_axis;
+    let clip = renderer.camera.view_projection(w / h) * centre;
+    [
+        x + (clip.x / clip.w * 0.5 + 0.5) * w,
+        y + (clip.y / clip.w * 0.5 + 0.5) * h,
+    ]
+}
+
+#[test]
+fn a_click_in_the_view_selects_the_sphere_drawn_there_in_every_pane() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    let whole = [0.0, 0.0, SIZE as f32, SIZE as f32];
+    bench.frame();
+    for name in ["grid[0][0]", "grid[3][3]", "grid[6][2]", "grid[1][6]"] {
+        let node = bench.node(name);
+        let at = drawn_at(&bench, node, whole);
+        bench.workbench.apply(UiAction::PickAt(at));
+        assert_eq!(bench.model().scene.selected, Some(node), "{name} at {at:?}");
+    }
+
+    // The sphere picked is the one drawn under the pointer: its material
+    // turned blue turns that pixel blue, and only that one.
+    let (picked, other) = (bench.node("grid[2][4]"), bench.node("grid[4][2]"));
+    let (before, beside) = (bench.pixel_of(picked), bench.pixel_of(other));
+    bench
+        .workbench
+        .apply(UiAction::PickAt(drawn_at(&bench, picked, whole)));
+    bench.workbench.apply(UiAction::SetUniform {
+        name: "albedo".into(),
+        value: vec![0.02, 0.1, 0.9],
+    });
+    let after = bench.pixel_of(picked);
+    assert!(after[2] > after[0] && after[2] > 2 * before[2], "{after:?}");
+    assert_eq!(bench.pixel_of(other), beside);
+
+    // Between the spheres and outside the view: all objects.
+    bench
+        .workbench
+        .apply(UiAction::PickAt([0.5, SIZE as f32 - 0.5]));
+    assert_eq!(bench.model().scene.selected, None);
+    bench
+        .workbench
+        .apply(UiAction::PickAt(drawn_at(&bench, picked, whole)));
+    bench
+        .workbench
+        .apply(UiAction::PickAt([SIZE as f32 + 10.0, 5.0]));
+    assert_eq!(bench.model().scene.selected, None);
+
+    // Side by side, each pane frames the scene for its own shape: a click
+    // in the right pane picks what that pane draws there.
+    bench
+        .workbench
+        .apply(UiAction::SetSplitView(SplitView::Two));
+    bench.settle();
+    let half = SIZE as f32 / 2.0;
+    let node = bench.node("grid[5][1]");
+    for pane in [
+        [0.0, 0.0, half, SIZE as f32],
+        [half, 0.0, half, SIZE as f32],
+    ] {
+        bench.workbench.apply(UiAction::SelectNode(None));
+        let at = drawn_at(&bench, node, pane);
+        bench.workbench.apply(UiAction::PickAt(at));
+        assert_eq!(bench.model().scene.selected, Some(node), "pane {pane:?}");
+    }
+}

@@ -283,6 +283,7 @@ impl Workbench {
             UiAction::DropFile(path) => self.open_dropped(path),
             UiAction::SelectDropSlot(slot) => self.drop_slot = slot,
             UiAction::SelectNode(node) => self.select_node(node),
+            UiAction::PickAt(position) => self.select_node(self.node_at(position)),
             UiAction::SetNodeTransform {
                 node,
                 position,

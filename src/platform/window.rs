@@ -98,7 +98,13 @@ struct Input {
     panning: bool,
     shift: bool,
     cursor: Option<(f64, f64)>,
+    /// Where the left button went down in the view, until the pointer
+    /// moves far enough to make it a drag: a release there is a click.
+    click_from: Option<(f64, f64)>,
 }
+
+/// How far (window pixels) a press may move and still be a click.
+const CLICK_SLOP: f64 = 4.0;
 
 impl ApplicationHandler<Wake> for App {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
@@ -166,7 +172,12 @@ impl ApplicationHandler<Wake> for App {
                 ..
             } => {
                 match button {
-                    MouseButton::Left => r.input.orbiting = false,
+                    MouseButton::Left => {
+                        r.input.orbiting = false;
+                        if r.input.click_from.take().is_some() {
+                            r.send_click();
+                        }
+                    }
                     MouseButton::Right | MouseButton::Middle => r.input.panning = false,
                     _ => {}
                 }
@@ -179,7 +190,10 @@ impl ApplicationHandler<Wake> for App {
             // Scroll and drag go to the panels or the view, never both.
             WindowEvent::MouseInput { button, .. } if !r.pointer_over_ui() => {
                 match button {
-                    MouseButton::Left => r.input.orbiting = true,
+                    MouseButton::Left => {
+                        r.input.orbiting = true;
+                        r.input.click_from = r.input.cursor;
+                    }
                     MouseButton::Right | MouseButton::Middle => r.input.panning = true,
                     _ => {}
                 }
@@ -196,6 +210,11 @@ impl ApplicationHandler<Wake> for App {
                     }
                 }
                 r.input.cursor = Some((position.x, position.y));
+                if let Some((x, y)) = r.input.click_from
+                    && (position.x - x).hypot(position.y - y) > CLICK_SLOP
+                {
+                    r.input.click_from = None;
+                }
                 if r.input.orbiting || r.input.panning || !r.pointer_over_ui() {
                     r.send_pointer();
                 }
@@ -367,14 +386,27 @@ impl Running {
         ctx.is_pointer_over_egui() || ctx.egui_wants_pointer_input()
     }
 
+    /// A click in the view selects what is under it.
+    fn send_click(&mut self) {
+        if let Some(position) = self.pointer_gl() {
+            self.workbench.apply(UiAction::PickAt(position));
+        }
+    }
+
+    /// The pointer in window pixels from the bottom-left (GL's y up).
+    fn pointer_gl(&self) -> Option<[f32; 2]> {
+        let (x, y) = self.input.cursor?;
+        let height = self.window.inner_size().height as f64;
+        Some([x as f32, (height - y) as f32])
+    }
+
     /// The pointer and buttons, for the `mouse` uniform (GL's y up).
     fn send_pointer(&mut self) {
-        let Some((x, y)) = self.input.cursor else {
+        let Some(position) = self.pointer_gl() else {
             return;
         };
-        let height = self.window.inner_size().height as f64;
         self.workbench.apply(UiAction::Pointer {
-            position: [x as f32, (height - y) as f32],
+            position,
             left: self.input.orbiting,
             right: self.input.panning,
         });

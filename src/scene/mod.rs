@@ -24,6 +24,7 @@ pub mod light;
 pub mod loader;
 pub mod material;
 pub mod mesh;
+pub mod pick;
 pub mod storage;
 
 pub use bounds::Aabb;

@@ -120,4 +120,8 @@ pub enum UiAction {
         left: bool,
         right: bool,
     },
+    /// A click in the view (no drag), at the window's pixels from the
+    /// bottom-left: select the object under it, or all objects where the
+    /// click hits none.
+    PickAt([f32; 2]),
 }

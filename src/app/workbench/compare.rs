@@ -291,6 +291,25 @@ impl Workbench {
     }
 
     /// Draws the comparison into `rect` of `target`: false for a single view.
+    /// The view (`[x, y, width, height]`, GL's y up) that shows the point
+    /// `at` of `rect`: its pane in a side-by-side split, else all of it.
+    pub(super) fn view_under(&self, rect: [i32; 4], at: [f32; 2]) -> Option<[f32; 4]> {
+        let [x, y, width, height] = rect.map(|v| v as f32);
+        let inside = |left: f32, span: f32| {
+            (left..left + span).contains(&at[0]) && (y..y + height).contains(&at[1])
+        };
+        let split = self.compare.split;
+        if split == SplitView::Single || self.compare.panes.is_empty() {
+            return inside(x, width).then_some([x, y, width, height]);
+        }
+        split
+            .pane_columns(x, width)
+            .into_iter()
+            .take(self.compare.panes.len())
+            .find(|&[left, span]| inside(left, span))
+            .map(|[left, span]| [left, y, span, height])
+    }
+
     pub(super) fn draw_comparison(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) -> bool {
         let split = self.compare.split;
         if split == SplitView::Single || self.compare.panes.is_empty() {

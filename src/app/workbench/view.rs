@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant, SystemTime};
 
 use crate::render::image_file::ImageTarget;
+use crate::scene::pick::{Ray, pick};
 use crate::ui;
 
 use super::super::capture::screenshot_name;
@@ -98,6 +99,23 @@ impl Workbench {
             }
             _ => {}
         }
+    }
+
+    /// The object drawn at `position` (window pixels, y up) of the last
+    /// frame's view: every pane shows the same scene through the same
+    /// camera, framed for the pane's own aspect.
+    pub(super) fn node_at(&self, position: [f32; 2]) -> Option<usize> {
+        let [x, y, width, height] = self.view_under(self.viewport, position)?;
+        if width < 1.0 || height < 1.0 {
+            return None;
+        }
+        let ndc = [
+            2.0 * (position[0] - x) / width - 1.0,
+            2.0 * (position[1] - y) / height - 1.0,
+        ];
+        let camera = &self.renderer.camera;
+        let ray = Ray::through_ndc(&camera.view_projection(width / height), ndc)?;
+        pick(self.renderer.scene(), ray)
     }
 
     /// `preset-YYYYmmdd-HHMMSS.png` in the screenshot folder; a second one
