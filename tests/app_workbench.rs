@@ -1385,3 +1385,32 @@ fn a_click_in_the_view_selects_the_sphere_drawn_there_in_every_pane() {
         assert_eq!(bench.model().scene.selected, Some(node), "pane {pane:?}");
     }
 }
+
+#[test]
+fn the_pickers_follow_files_added_to_and_removed_from_the_preset_folder() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    let models = |b: &Bench| b.model().scene.model_files;
+    let images = |b: &Bench| b.model().scene.image_files;
+    assert!(models(&bench).is_empty(), "{:?}", models(&bench));
+
+    let model = dir.path().join("presets/wave.obj");
+    fs::write(&model, "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    bench.until("the new model in the list", |b| {
+        models(b).iter().any(|m| m.ends_with("wave.obj"))
+    });
+    let image = dir.path().join("presets/checker.png");
+    fs::copy(root().join("tests/golden/flat.png"), &image).unwrap();
+    bench.until("the new image in the list", |b| {
+        images(b).iter().any(|m| m.ends_with("checker.png"))
+    });
+    // Renamed, then removed: gone from the lists.
+    fs::rename(&model, dir.path().join("presets/renamed.obj")).unwrap();
+    bench.until("the renamed model", |b| {
+        let m = models(b);
+        m.iter().any(|m| m.ends_with("renamed.obj")) && !m.iter().any(|m| m.ends_with("wave.obj"))
+    });
+    fs::remove_file(&image).unwrap();
+    bench.until("the image gone", |b| images(b).is_empty());
+}

@@ -28,6 +28,8 @@ pub enum JobKey {
     Environment,
     /// A comparison pane's preset and programs.
     Pane(usize),
+    /// The pickers' file lists, read again after a folder changed.
+    Folders,
 }
 
 /// A job's thread panicked: it has no result.

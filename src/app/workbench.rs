@@ -25,7 +25,7 @@ use crate::scene::loader::{DecodedImage, LoadError};
 use crate::ui::{self, ProblemKind, SplitView, UiAction};
 
 use super::editor::EditorCommand;
-use super::files::{FolderFiles, same_file};
+use super::files::{FolderFiles, FolderWatch, same_file};
 use super::jobs::{JobKey, JobPanicked, Jobs, Wake};
 use super::problems::{Problem, Problems};
 
@@ -64,7 +64,14 @@ impl WorkbenchOptions {
 
 /// A scene a loader thread prepared: the preset read (for a switch) and
 /// its CPU scene loaded, or why not.
-type SceneLoad = Result<(Box<Preset>, LoadedScene, FolderFiles), Box<Problem>>;
+type SceneLoad = Result<(Box<Preset>, LoadedScene, Listed), Box<Problem>>;
+
+/// The pickers' files with the watch that keeps them current, both made
+/// on the loader thread (listing and watching folders is file I/O).
+struct Listed {
+    files: FolderFiles,
+    watch: Option<FolderWatch>,
+}
 
 /// What a loader thread hands back to the frame thread.
 enum JobDone {
@@ -96,6 +103,8 @@ enum JobDone {
     },
     /// A comparison pane's preset read and its shaders judged (or not).
     Pane(compare::PaneLoad),
+    /// The pickers' files, listed again after a folder changed.
+    Files(FolderFiles),
 }
 
 /// The workbench's state and behaviour, with no window: GL through the
@@ -129,6 +138,8 @@ pub struct Workbench {
     environment: Option<(PathBuf, EnvImage)>,
     specs: Vec<Vec<ui::ControlSpec>>,
     files: FolderFiles,
+    /// Marks `files` stale when a folder they come from changes.
+    folder_watch: Option<FolderWatch>,
     /// File texts for the problems' excerpts, read off the frame thread.
     sources: HashMap<PathBuf, String>,
     problems: Problems,
@@ -186,6 +197,7 @@ impl Workbench {
             environment: None,
             // Before the first frame: the lists come with later loads.
             files: FolderFiles::beside(&options.preset),
+            folder_watch: FolderWatch::new(&FolderFiles::folders(&options.preset), wake.clone()),
             preset: options.preset,
             sources: HashMap::new(),
             problems,
@@ -312,6 +324,16 @@ impl Workbench {
     /// Takes in what the loader threads and the reload pipeline finished:
     /// call it whenever `wake` was called (it never blocks).
     pub fn poll(&mut self) {
+        if self
+            .folder_watch
+            .as_ref()
+            .is_some_and(FolderWatch::take_stale)
+        {
+            let folders = FolderFiles::folders(&self.preset);
+            self.spawn(Some(JobKey::Folders), move || {
+                JobDone::Files(FolderFiles::list(&folders))
+            });
+        }
         self.finish_jobs();
         self.apply_reloads();
     }
@@ -420,12 +442,13 @@ impl Workbench {
     fn open_preset_file(&mut self, path: PathBuf) {
         self.next_model_scene = Some(false);
         let include_roots = self.preset.extra_include_roots.clone();
+        let wake = self.wake.clone();
         self.spawn(Some(JobKey::Scene), move || {
             let preset =
                 Preset::load(&path).map_err(|e: PresetError| Box::new(Problem::preset(&e)));
             JobDone::Scene(preset.and_then(|mut preset| {
                 preset.extra_include_roots = include_roots;
-                load_scene(preset)
+                load_scene(preset, wake)
             }))
         });
     }
@@ -433,8 +456,9 @@ impl Workbench {
     /// Loads `preset`'s scene on a loader thread (a model was picked, or
     /// a model file changed).
     fn load_scene_async(&mut self, preset: Preset) {
+        let wake = self.wake.clone();
         self.spawn(Some(JobKey::Scene), move || {
-            JobDone::Scene(load_scene(preset))
+            JobDone::Scene(load_scene(preset, wake))
         });
     }
 
@@ -577,8 +601,8 @@ impl Workbench {
     fn finish_jobs(&mut self) {
         for done in self.jobs.finished() {
             match done {
-                Ok(JobDone::Scene(Ok((preset, loaded, files)))) => {
-                    self.swap_scene(*preset, loaded, files)
+                Ok(JobDone::Scene(Ok((preset, loaded, listed)))) => {
+                    self.swap_scene(*preset, loaded, listed)
                 }
                 Ok(JobDone::Scene(Err(problem))) => self.problems.report(*problem),
                 Ok(JobDone::Texture {
@@ -588,6 +612,7 @@ impl Workbench {
                     image,
                 }) => self.finish_texture(material, slot, &path, image),
                 Ok(JobDone::Sources(texts)) => self.sources.extend(texts),
+                Ok(JobDone::Files(files)) => self.files = files,
                 Ok(JobDone::Screenshot { path, written }) => match written {
                     Ok(()) => {
                         log::info!("screenshot written to {}", path.display());
@@ -633,7 +658,7 @@ impl Workbench {
 
     /// Stage two of a scene load: a new renderer, pipeline and split view
     /// in place of the old ones. Texture loads for the old scene are stale.
-    fn swap_scene(&mut self, preset: Preset, loaded: LoadedScene, files: FolderFiles) {
+    fn swap_scene(&mut self, preset: Preset, loaded: LoadedScene, listed: Listed) {
         let built = Renderer::with_scene_keeping_going(
             &self.gl,
             &preset,
@@ -669,8 +694,12 @@ impl Workbench {
             .selected
             .and_then(|n| self.renderer.scene().nodes.get(n))
             .map(|n| n.name.clone());
-        self.jobs
-            .supersede_where(|k| matches!(k, JobKey::Texture { .. } | JobKey::Sources));
+        self.jobs.supersede_where(|k| {
+            matches!(
+                k,
+                JobKey::Texture { .. } | JobKey::Sources | JobKey::Folders
+            )
+        });
         self.reload = None;
         self.renderer = renderer;
         if frame {
@@ -691,7 +720,8 @@ impl Workbench {
         mark_refused(&mut self.reload, &mut self.problems, refused);
         self.store.select(preset_key(&preset));
         self.preset = preset;
-        self.files = files;
+        self.files = listed.files;
+        self.folder_watch = listed.watch;
         self.sources.clear();
         self.apply_store();
         self.carry_scope(same_preset, selected_name);
@@ -931,11 +961,15 @@ impl Workbench {
 }
 
 /// Stage one of a scene load, with the folder lists (a loader thread's work).
-fn load_scene(preset: Preset) -> SceneLoad {
+fn load_scene(preset: Preset, wake: Wake) -> SceneLoad {
     match crate::render::assemble::load_scene(&preset) {
         Ok(loaded) => {
-            let files = FolderFiles::beside(&preset);
-            Ok((Box::new(preset), loaded, files))
+            let folders = FolderFiles::folders(&preset);
+            let listed = Listed {
+                watch: FolderWatch::new(&folders, wake),
+                files: FolderFiles::list(&folders),
+            };
+            Ok((Box::new(preset), loaded, listed))
         }
         Err(e) => {
             let kind = match e {
