@@ -8,11 +8,27 @@ use std::path::{Path, PathBuf};
 
 use crate::diag::{Diagnostic, Location, Origin, Severity};
 use crate::gl::DriverMessage;
-use crate::glsl::source::{self, Expanded, FsLoader, Rooted, SourceLoader};
+use crate::glsl::source::{
+    self, Expanded, FsLoader, IncludeError, Rooted, Searching, SourceLoader,
+};
 use crate::glsl::validate::{self, Verdict};
 use crate::platform::driver_sandbox::{self, Job, SandboxError};
 use crate::platform::headless::{self, HeadlessGl, Profile};
+use crate::prepend::{self, Prepend};
 use crate::stage::Stage;
+
+/// How files are checked beyond their own text: what the command line (or
+/// `shadelab.toml`) says to put before them and where includes come from.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Setup {
+    pub prepend: Prepend,
+    /// `-I` folders, searched after the including file's own.
+    pub search_dirs: Vec<PathBuf>,
+    /// More folders includes may come from, besides the checker's own.
+    pub include_roots: Vec<PathBuf>,
+    /// Warnings about the shader count as errors.
+    pub werror: bool,
+}
 
 /// What one file got from every judge.
 pub struct FileReport {
@@ -49,6 +65,7 @@ pub struct Checker {
     /// Whether the driver also sees what naga rejected (to compare judges).
     driver_after_naga_error: bool,
     include_roots: Vec<PathBuf>,
+    setup: Setup,
 }
 
 impl Checker {
@@ -58,7 +75,15 @@ impl Checker {
             contexts: Vec::new(),
             driver_after_naga_error: true,
             include_roots: Vec::new(),
+            setup: Setup::default(),
         }
+    }
+
+    /// What [`Checker::check_file`] and [`Checker::check_with`] put before
+    /// each file and where they look for includes.
+    pub fn with_setup(mut self, setup: Setup) -> Self {
+        self.setup = setup;
+        self
     }
 
     /// When the point is a verdict, the driver never sees a source naga
@@ -77,14 +102,25 @@ impl Checker {
 
     /// Checks a file from disk.
     pub fn check_file(&mut self, path: &Path, stage: Stage, link: bool) -> FileReport {
-        let roots = std::mem::take(&mut self.include_roots);
+        let setup = self.setup.clone();
+        self.check_file_in(path, stage, link, &setup)
+    }
+
+    /// Checks a file from disk with its own setup (one `shadelab.toml`'s).
+    pub fn check_file_in(
+        &mut self,
+        path: &Path,
+        stage: Stage,
+        link: bool,
+        setup: &Setup,
+    ) -> FileReport {
+        let mut roots = self.include_roots.clone();
+        roots.extend(setup.include_roots.iter().cloned());
         let mut loader = Rooted {
             loader: &mut FsLoader,
             roots: &roots,
         };
-        let report = self.check_with(path, stage, link, &mut loader);
-        self.include_roots = roots;
-        report
+        self.check_in(path, stage, link, &mut loader, setup)
     }
 
     /// Checks a file through any loader (memory in tests, the reload worker's cache).
@@ -95,21 +131,59 @@ impl Checker {
         link: bool,
         loader: &mut dyn SourceLoader,
     ) -> FileReport {
-        let expanded = match source::expand(path, loader) {
-            Ok(e) => e,
-            Err(e) => {
-                return FileReport {
-                    path: path.to_path_buf(),
-                    stage,
-                    verdict: Verdict::Error,
-                    naga_verdict: Verdict::Error,
-                    driver_ok: None,
-                    diagnostics: vec![e.diagnostic],
-                    expanded: None,
-                    io_error: e.io,
-                };
+        let setup = self.setup.clone();
+        self.check_in(path, stage, link, loader, &setup)
+    }
+
+    fn check_in(
+        &mut self,
+        path: &Path,
+        stage: Stage,
+        link: bool,
+        loader: &mut dyn SourceLoader,
+        setup: &Setup,
+    ) -> FileReport {
+        let mut loader = Searching::new(loader, setup.search_dirs.clone());
+        let (expanded, mut diagnostics, preamble_files) =
+            match expand_with_prepend(path, &mut loader, &setup.prepend) {
+                Ok(e) => e,
+                Err(e) => {
+                    return FileReport {
+                        path: path.to_path_buf(),
+                        stage,
+                        verdict: Verdict::Error,
+                        naga_verdict: Verdict::Error,
+                        driver_ok: None,
+                        diagnostics: vec![e.diagnostic],
+                        expanded: None,
+                        io_error: e.io,
+                    };
+                }
+            };
+        let mut report = self.judge(path, stage, link, expanded);
+        diagnostics.append(&mut report.diagnostics);
+        for d in &mut diagnostics {
+            prepend::mark_prepended(d, &preamble_files, path);
+            if setup.prepend.version.is_none() && d.message.starts_with("missing #version") {
+                d.notes.push(
+                    "for an engine that puts #version in at run time, give it with \
+                     --glsl-version (or `version` in shadelab.toml)"
+                        .into(),
+                );
             }
-        };
+        }
+        if setup.werror {
+            promote_warnings(&mut diagnostics);
+            if diagnostics.iter().any(Diagnostic::is_error) {
+                report.verdict = Verdict::Error;
+            }
+        }
+        report.diagnostics = diagnostics;
+        report
+    }
+
+    /// naga (bridge, lint, checker) and, when asked, the driver on one expanded source.
+    fn judge(&mut self, path: &Path, stage: Stage, link: bool, expanded: Expanded) -> FileReport {
         let validation = validate::validate(&expanded, stage);
         let mut diagnostics = validation.diagnostics;
         let naga_verdict = validation.verdict;
@@ -197,6 +271,42 @@ impl Checker {
     }
 }
 
+/// A file expanded with what `prepend` puts before it, the notes that says
+/// about the result, and the files that came from the preamble.
+fn expand_with_prepend(
+    path: &Path,
+    loader: &mut dyn SourceLoader,
+    prepend: &Prepend,
+) -> Result<(Expanded, Vec<Diagnostic>, Vec<PathBuf>), IncludeError> {
+    let user = source::expand(path, loader)?;
+    if prepend.is_empty() {
+        return Ok((user, Vec::new(), Vec::new()));
+    }
+    let preamble = match &prepend.preamble {
+        Some(p) => Some(source::expand(p, loader).map_err(|mut e| {
+            e.diagnostic.message = format!("{} (the preamble)", e.diagnostic.message);
+            e
+        })?),
+        None => None,
+    };
+    let preamble_files = preamble
+        .iter()
+        .flat_map(|p| p.files.iter().map(|f| f.path.clone()))
+        .collect();
+    let (expanded, notes) = prepend::apply(user, preamble, prepend);
+    Ok((expanded, notes, preamble_files))
+}
+
+/// `--werror`: every warning about the shader (one with a place in it) is an error.
+fn promote_warnings(diagnostics: &mut [Diagnostic]) {
+    for d in diagnostics {
+        if d.severity == Severity::Warning && d.location.is_some() {
+            d.severity = Severity::Error;
+            d.notes.push("a warning, made an error by --werror".into());
+        }
+    }
+}
+
 /// Driver messages as diagnostics at the user's lines, Mesa's overload
 /// candidates folded into notes of their error.
 pub fn driver_diagnostics(messages: &[DriverMessage], expanded: &Expanded) -> Vec<Diagnostic> {
@@ -255,6 +365,17 @@ pub fn collect_files(
     paths: &[PathBuf],
     stage_override: Option<Stage>,
 ) -> std::io::Result<Collected> {
+    collect_files_with(paths, stage_override, &Stage::from_path)
+}
+
+/// [`collect_files`] where `stage_of` says which files are shaders, and of
+/// what stage, when `stage_override` does not (a project's globs and stage
+/// comments, before the extension).
+pub fn collect_files_with(
+    paths: &[PathBuf],
+    stage_override: Option<Stage>,
+    stage_of: &dyn Fn(&Path) -> Option<Stage>,
+) -> std::io::Result<Collected> {
     let mut out = Collected::default();
     let mut seen = Seen::default();
     for path in paths {
@@ -267,16 +388,15 @@ pub fn collect_files(
             std::io::Error::new(e.kind(), format!("{}: {message}", path.display()))
         })?;
         if meta.is_dir() {
-            walk(path, &meta, stage_override, &mut seen, &mut out)?;
+            walk(path, &meta, stage_override, stage_of, &mut seen, &mut out)?;
         } else if meta.is_file() {
-            let stage = stage_override
-                .or_else(|| Stage::from_path(path))
-                .ok_or_else(|| {
-                    std::io::Error::other(format!(
-                        "{}: cannot tell the stage from the extension; use --stage vert|frag|geom",
-                        path.display()
-                    ))
-                })?;
+            let stage = stage_override.or_else(|| stage_of(path)).ok_or_else(|| {
+                std::io::Error::other(format!(
+                    "{}: cannot tell the stage from the extension; use --stage vert|frag|geom, \
+                     a `// shadelab: stage=vert` line or [stages] in shadelab.toml",
+                    path.display()
+                ))
+            })?;
             if seen.first_visit(&meta) {
                 out.files.push((path.clone(), stage));
             }
@@ -329,6 +449,7 @@ fn walk(
     root: &Path,
     root_meta: &std::fs::Metadata,
     stage_override: Option<Stage>,
+    stage_of: &dyn Fn(&Path) -> Option<Stage>,
     seen: &mut Seen,
     out: &mut Collected,
 ) -> std::io::Result<()> {
@@ -362,7 +483,7 @@ fn walk(
         entries.sort();
         let mut subdirs = Vec::new();
         for path in entries {
-            let shader = Stage::from_path(&path).is_some();
+            let shader = stage_of(&path).is_some();
             let meta = match source::metadata(&path) {
                 Ok(m) => m,
                 Err(e) => {
@@ -404,7 +525,7 @@ fn walk(
     files.sort();
     for (path, id) in files {
         if seen.0.insert(id)
-            && let Some(stage) = stage_override.or_else(|| Stage::from_path(&path))
+            && let Some(stage) = stage_override.or_else(|| stage_of(&path))
         {
             out.files.push((path, stage));
         }

@@ -40,6 +40,9 @@ pub enum Origin {
     Workbench,
     /// The renderer: values that set nothing, scene files it passed over.
     Render,
+    /// What `check` was told to put around a shader (`--glsl-version`,
+    /// `-D`, `--preamble`, `shadelab.toml`).
+    Options,
 }
 
 impl Origin {
@@ -53,6 +56,7 @@ impl Origin {
             Origin::Driver => "driver",
             Origin::Include => "include",
             Origin::Render => "render",
+            Origin::Options => "options",
         }
     }
 }

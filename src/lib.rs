@@ -5,6 +5,7 @@
 
 pub mod app;
 pub mod check;
+pub mod config;
 pub mod corpus;
 pub mod diag;
 pub mod fsutil;
@@ -12,6 +13,7 @@ pub mod gl;
 pub mod glsl;
 pub mod lab;
 pub mod platform;
+pub mod prepend;
 pub mod preset;
 pub mod render;
 pub mod report;

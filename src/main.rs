@@ -4,12 +4,14 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
-use shadelab::check::{self, Checker};
+use shadelab::check::{self, Checker, Setup};
+use shadelab::config::{self, Projects};
 use shadelab::corpus;
 use shadelab::glsl::validate::{self, Verdict};
 use shadelab::platform::driver_sandbox::{self, DriverSandbox};
+use shadelab::prepend::{Define, GlslVersion, Prepend, Profile};
 use shadelab::render::headless::HeadlessRenderError;
 use shadelab::render::image_file::ImageTarget;
 use shadelab::report::{self, Format};
@@ -62,8 +64,9 @@ enum Command {
         /// With --gl, compile what naga rejected too, to compare the judges.
         #[arg(long, requires = "gl")]
         gl_all: bool,
-        /// Output format: human, gcc or json.
-        #[arg(long, default_value = "human", value_parser = ["human", "gcc", "json"])]
+        /// Output format: human, gcc, json, or for CI: github (Actions
+        /// annotations), sarif (SARIF 2.1.0, code scanning), junit (JUnit XML).
+        #[arg(long, default_value = "human", value_parser = Format::NAMES)]
         format: String,
         /// The stage, for files whose extension does not say it.
         #[arg(long, value_parser = ["vert", "frag", "geom"])]
@@ -78,6 +81,38 @@ enum Command {
         /// and each file's own (repeatable).
         #[arg(long = "include-root", value_name = "DIR")]
         include_roots: Vec<PathBuf>,
+        /// Search this folder for includes that the including file's folder
+        /// lacks, in the order given (repeatable; each is an include root).
+        #[arg(short = 'I', long = "include-dir", value_name = "DIR")]
+        include_dirs: Vec<PathBuf>,
+        /// Define a macro before the source, as `#define NAME VALUE` (VALUE
+        /// defaults to 1); with -U, applied in the order given (repeatable).
+        #[arg(short = 'D', long = "define", value_name = "NAME[=VALUE]", value_parser = Define::parse_set)]
+        defines: Vec<Define>,
+        /// Undefine a macro before the source, as `#undef NAME` (repeatable).
+        #[arg(short = 'U', long = "undefine", value_name = "NAME", value_parser = Define::parse_unset)]
+        undefines: Vec<Define>,
+        /// The `#version` for files that have none (an engine that prepends
+        /// it); a file's own `#version` wins, with a note.
+        #[arg(long, value_name = "VERSION", value_parser = ["130", "140", "150", "330"])]
+        glsl_version: Option<String>,
+        /// The profile of --glsl-version (GLSL 1.50 and later).
+        #[arg(long, requires = "glsl_version", value_parser = ["core", "compatibility"])]
+        profile: Option<String>,
+        /// A file an engine puts before every shader (uniforms, helpers, a
+        /// `#version`); errors in it say "in the preamble".
+        #[arg(long, value_name = "FILE")]
+        preamble: Option<PathBuf>,
+        /// Warnings about a shader are errors (exit status 1).
+        #[arg(long)]
+        werror: bool,
+        /// Print errors only: no warnings, no notes, no per-file verdicts.
+        #[arg(short, long)]
+        quiet: bool,
+        /// Read no shadelab.toml (by default each file's nearest one applies,
+        /// under the command line's options).
+        #[arg(long)]
+        no_config: bool,
     },
     /// Render a preset headlessly to a PNG.
     Render {
@@ -147,7 +182,11 @@ fn parse_set(s: &str) -> Result<(String, Vec<f32>), String> {
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn,naga=off"))
         .init();
-    let cli = Cli::parse();
+    let matches = Cli::command().get_matches();
+    let cli = match Cli::from_arg_matches(&matches) {
+        Ok(cli) => cli,
+        Err(e) => e.exit(),
+    };
     let Some(command) = cli.command else {
         install_driver_sandbox();
         return run_window(
@@ -170,12 +209,55 @@ fn main() -> ExitCode {
             manifest,
             paths,
             include_roots,
+            include_dirs,
+            defines,
+            undefines,
+            glsl_version,
+            profile,
+            preamble,
+            werror,
+            quiet,
+            no_config,
         } => {
             let format = Format::parse(&format).unwrap_or(Format::Human);
             let stage = stage.as_deref().and_then(Stage::from_short);
+            let version = match glsl_version.map(|v| {
+                let number = v.parse().unwrap_or_default();
+                GlslVersion::new(number, profile.as_deref().and_then(Profile::parse))
+            }) {
+                Some(Err(e)) => {
+                    eprintln!("shadelab: --glsl-version: {e}");
+                    return ExitCode::from(2);
+                }
+                Some(Ok(v)) => Some(v),
+                None => None,
+            };
+            let check_matches = matches.subcommand_matches("check");
+            let setup = Setup {
+                prepend: Prepend {
+                    version,
+                    defines: in_command_line_order(check_matches, defines, undefines),
+                    preamble,
+                },
+                search_dirs: include_dirs,
+                include_roots: Vec::new(),
+                werror,
+            };
             match manifest {
                 Some(m) => run_manifest(&m, gl, format),
-                None => run_check(&paths, gl, gl_all, format, stage, include_roots),
+                None => run_check(
+                    &paths,
+                    CheckRun {
+                        gl,
+                        gl_all,
+                        format,
+                        stage,
+                        include_roots,
+                        setup,
+                        quiet,
+                        use_config: !no_config,
+                    },
+                ),
             }
         }
         Command::Render {
@@ -341,26 +423,80 @@ fn checker(gl: bool) -> Checker {
     Checker::new(gl)
 }
 
-fn run_check(
-    paths: &[PathBuf],
+/// `-D` and `-U` as one list in the order the command line gave them, as
+/// glslangValidator applies them (`-D A -U A` leaves A undefined).
+fn in_command_line_order(
+    matches: Option<&clap::ArgMatches>,
+    defines: Vec<Define>,
+    undefines: Vec<Define>,
+) -> Vec<Define> {
+    let indices = |id: &str| -> Vec<usize> {
+        matches
+            .and_then(|m| m.indices_of(id))
+            .map(Iterator::collect)
+            .unwrap_or_default()
+    };
+    let mut ordered: Vec<(usize, Define)> = indices("defines")
+        .into_iter()
+        .zip(defines)
+        .chain(indices("undefines").into_iter().zip(undefines))
+        .collect();
+    ordered.sort_by_key(|(index, _)| *index);
+    ordered.into_iter().map(|(_, d)| d).collect()
+}
+
+/// What `check` was asked to do with its files.
+struct CheckRun {
     gl: bool,
     gl_all: bool,
     format: Format,
     stage: Option<Stage>,
-    mut include_roots: Vec<PathBuf>,
-) -> ExitCode {
-    let files = match check::collect_files(paths, stage) {
-        Ok(c) => {
-            for w in &c.warnings {
+    include_roots: Vec<PathBuf>,
+    setup: Setup,
+    quiet: bool,
+    /// Read each file's shadelab.toml.
+    use_config: bool,
+}
+
+fn run_check(paths: &[PathBuf], run: CheckRun) -> ExitCode {
+    let CheckRun {
+        gl,
+        gl_all,
+        format,
+        stage,
+        mut include_roots,
+        setup,
+        quiet,
+        use_config,
+    } = run;
+    let mut projects = Projects::default();
+    let found = if use_config {
+        config::collect_files(paths, stage, &mut projects)
+    } else {
+        check::collect_files(paths, stage)
+            .map(|c| config::Found {
+                files: c.files.into_iter().map(|(p, s)| (p, s, None)).collect(),
+                warnings: c.warnings,
+                ignored: 0,
+            })
+            .map_err(Into::into)
+    };
+    let (files, ignored) = match found {
+        Ok(found) => {
+            for w in &found.warnings {
                 eprintln!("shadelab: warning: {w}");
             }
-            c.files
+            (found.files, found.ignored)
         }
         Err(e) => {
             eprintln!("shadelab: {e}");
             return ExitCode::from(2);
         }
     };
+    if files.is_empty() && ignored > 0 {
+        // Everything given is ignored by its shadelab.toml: nothing to do.
+        return ExitCode::SUCCESS;
+    }
     if files.is_empty() {
         eprintln!(
             "shadelab: no shader files (.vert .vs .frag .fs .geom .gs) under the given paths"
@@ -377,12 +513,24 @@ fn run_check(
         let mut checker = checker.with_include_roots(include_roots);
         files
             .iter()
-            .map(|(path, stage)| checker.check_file(path, *stage, false))
+            .map(|(path, stage, project)| {
+                let setup = match project {
+                    Some(p) => config::overlay(&setup, &p.setup),
+                    None => setup.clone(),
+                };
+                checker.check_file_in(path, *stage, false, &setup)
+            })
             .collect::<Vec<_>>()
     }) {
         Ok(r) => r,
         Err(code) => return code,
     };
+    let mut reports = reports;
+    if quiet {
+        for r in &mut reports {
+            r.diagnostics.retain(|d| d.is_error());
+        }
+    }
     let mut out = std::io::stdout().lock();
     match format {
         Format::Json => {
@@ -393,10 +541,23 @@ fn run_check(
                 let _ = write!(out, "{}", report::gcc(r));
             }
         }
+        Format::Github => {
+            for r in &reports {
+                let _ = write!(out, "{}", report::github(r));
+            }
+        }
+        Format::Sarif => {
+            let _ = writeln!(out, "{}", report::sarif(&reports));
+        }
+        Format::Junit => {
+            let _ = write!(out, "{}", report::junit(&reports));
+        }
         Format::Human => {
             for r in &reports {
                 let _ = write!(out, "{}", report::human(r));
-                let _ = writeln!(out, "{}: {}", r.path.display(), r.verdict.as_str());
+                if !quiet {
+                    let _ = writeln!(out, "{}: {}", r.path.display(), r.verdict.as_str());
+                }
             }
         }
     }

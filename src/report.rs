@@ -1,5 +1,7 @@
-//! Rendering diagnostics: `human` (codespan excerpts), `gcc` (one line each)
-//! and `json` (the contract other tools read).
+//! Rendering diagnostics: `human` (codespan excerpts), `gcc` (one line each),
+//! `json` (the contract other tools read), and what CI systems read:
+//! `github` (Actions workflow commands), `sarif` (SARIF 2.1.0, for code
+//! scanning) and `junit` (JUnit XML, one test case per file).
 
 use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity as CsSeverity};
 use codespan_reporting::files::SimpleFiles;
@@ -7,24 +9,90 @@ use codespan_reporting::term::{self, Config};
 use serde::Serialize;
 
 use crate::check::FileReport;
-use crate::diag::{Diagnostic, Severity};
+use crate::diag::{Diagnostic, Origin, Severity};
+use crate::glsl::validate::Verdict;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     Human,
     Gcc,
     Json,
+    Github,
+    Sarif,
+    Junit,
 }
 
 impl Format {
+    /// The names `--format` takes.
+    pub const NAMES: [&'static str; 6] = ["human", "gcc", "json", "github", "sarif", "junit"];
+
     pub fn parse(s: &str) -> Option<Format> {
         match s {
             "human" => Some(Format::Human),
             "gcc" => Some(Format::Gcc),
             "json" => Some(Format::Json),
+            "github" => Some(Format::Github),
+            "sarif" => Some(Format::Sarif),
+            "junit" => Some(Format::Junit),
             _ => None,
         }
     }
+}
+
+/// The file a diagnostic is about: its location's, else the checked file.
+fn file_of<'a>(report: &'a FileReport, d: &'a Diagnostic) -> &'a std::path::Path {
+    d.location.as_ref().map_or(&report.path, |l| &l.file)
+}
+
+/// The message with its notes, each on a line of its own.
+fn with_notes(d: &Diagnostic) -> String {
+    let mut text = d.message.clone();
+    for note in &d.notes {
+        text.push('\n');
+        text.push_str(note);
+    }
+    text
+}
+
+/// GitHub Actions workflow commands, one per diagnostic:
+/// `::error file=a.frag,line=3,col=5,title=shadelab naga::message`.
+/// Actions shows them as annotations on the lines of the pull request.
+pub fn github(report: &FileReport) -> String {
+    let mut out = String::new();
+    for d in &report.diagnostics {
+        let command = match d.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+            Severity::Note => "notice",
+        };
+        let mut properties = vec![format!(
+            "file={}",
+            github_property(&file_of(report, d).display().to_string())
+        )];
+        if let Some(l) = &d.location {
+            properties.push(format!("line={}", l.line));
+            properties.push(format!("col={}", l.column));
+        }
+        properties.push(format!("title=shadelab {}", d.origin.as_str()));
+        out.push_str(&format!(
+            "::{command} {}::{}\n",
+            properties.join(","),
+            github_data(&with_notes(d))
+        ));
+    }
+    out
+}
+
+/// A workflow command's message: `%`, CR and LF escaped, as the runner reads them.
+fn github_data(text: &str) -> String {
+    text.replace('%', "%25")
+        .replace('\r', "%0D")
+        .replace('\n', "%0A")
+}
+
+/// A workflow command's property value: the message escapes, and `:` and `,`.
+fn github_property(text: &str) -> String {
+    github_data(text).replace(':', "%3A").replace(',', "%2C")
 }
 
 /// `file:line:col: severity: message`, the form editors and CI logs parse.
@@ -211,6 +279,181 @@ pub fn json(reports: &[FileReport]) -> String {
         })
         .collect();
     serde_json::to_string(&JsonOutput { files }).unwrap_or_else(|_| "{\"files\":[]}".into())
+}
+
+/// What each judge is, as SARIF rule descriptions say it.
+fn origin_description(origin: Origin) -> &'static str {
+    match origin {
+        Origin::Naga => "naga's GLSL front end and validator, through the GL 3.3 bridge",
+        Origin::Lint => "GL 3.3 rules that naga does not check",
+        Origin::Check => "the typed checker: declarations, types and overloads",
+        Origin::Driver => "the GL driver's own compiler",
+        Origin::Include => "reading sources and expanding #include",
+        Origin::Options => "what the command line or shadelab.toml put before the shader",
+        Origin::Internal => "shadelab itself failed (a bug to report)",
+        Origin::Workbench => "the workbench",
+        Origin::Render => "the renderer",
+    }
+}
+
+/// A path as a SARIF artifact URI: relative paths stay relative (to the
+/// folder the check ran in, as code scanning expects), with `/` separators
+/// and the characters a URI cannot hold percent-encoded.
+fn artifact_uri(path: &std::path::Path) -> String {
+    let text = path.to_string_lossy().replace('\\', "/");
+    let mut uri = String::with_capacity(text.len());
+    if path.is_absolute() {
+        uri.push_str("file://");
+    }
+    for byte in text.bytes() {
+        let plain = byte.is_ascii_alphanumeric() || b"/-._~".contains(&byte);
+        if plain {
+            uri.push(byte as char);
+        } else {
+            uri.push_str(&format!("%{byte:02X}"));
+        }
+    }
+    uri
+}
+
+/// SARIF 2.1.0 for every file: one rule per judge that spoke, one result per
+/// diagnostic, with the line and column and the user's line as a snippet.
+pub fn sarif(reports: &[FileReport]) -> String {
+    use serde_sarif::sarif;
+    let mut origins: Vec<Origin> = Vec::new();
+    for d in reports.iter().flat_map(|r| &r.diagnostics) {
+        if !origins.contains(&d.origin) {
+            origins.push(d.origin);
+        }
+    }
+    let rules = origins
+        .iter()
+        .map(|o| {
+            sarif::ReportingDescriptor::builder()
+                .id(o.as_str())
+                .name(o.as_str())
+                .short_description(&origin_description(*o).to_string())
+                .build()
+        })
+        .collect::<Vec<_>>();
+    let mut results = Vec::new();
+    for r in reports {
+        for d in &r.diagnostics {
+            let level = match d.severity {
+                Severity::Error => sarif::ResultLevel::Error,
+                Severity::Warning => sarif::ResultLevel::Warning,
+                Severity::Note => sarif::ResultLevel::Note,
+            };
+            let file = file_of(r, d);
+            let mut region = None;
+            if let Some(l) = &d.location {
+                let snippet = r
+                    .expanded
+                    .as_ref()
+                    .and_then(|e| e.user_line(&l.file, l.line))
+                    .map(|line| sarif::ArtifactContent::builder().text(line).build());
+                region = Some(match snippet {
+                    Some(snippet) => sarif::Region::builder()
+                        .start_line(l.line as i64)
+                        .start_column(l.column as i64)
+                        .snippet(snippet)
+                        .build(),
+                    None => sarif::Region::builder()
+                        .start_line(l.line as i64)
+                        .start_column(l.column as i64)
+                        .build(),
+                });
+            }
+            let artifact = sarif::ArtifactLocation::builder()
+                .uri(artifact_uri(file))
+                .build();
+            let physical = match region {
+                Some(region) => sarif::PhysicalLocation::builder()
+                    .artifact_location(artifact)
+                    .region(region)
+                    .build(),
+                None => sarif::PhysicalLocation::builder()
+                    .artifact_location(artifact)
+                    .build(),
+            };
+            let rule_index = origins.iter().position(|o| *o == d.origin).unwrap_or(0);
+            results.push(
+                sarif::Result::builder()
+                    .rule_id(d.origin.as_str())
+                    .rule_index(rule_index as i64)
+                    .level(level)
+                    .message(&with_notes(d))
+                    .locations(vec![
+                        sarif::Location::builder()
+                            .physical_location(physical)
+                            .build(),
+                    ])
+                    .build(),
+            );
+        }
+    }
+    let driver = sarif::ToolComponent::builder()
+        .name("shadelab")
+        .version(env!("CARGO_PKG_VERSION"))
+        .rules(rules)
+        .build();
+    let log = sarif::Sarif::builder()
+        .version(sarif::Version::V2_1_0.to_string())
+        .schema(sarif::SCHEMA_URL)
+        .runs(vec![
+            sarif::Run::builder().tool(driver).results(results).build(),
+        ])
+        .build();
+    serde_json::to_string_pretty(&log).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+}
+
+/// JUnit XML: one test suite, one test case per file. A file naga (or the
+/// driver) rejected is a failure listing its diagnostics; one that could
+/// not be read is an error; one no judge could decide is skipped.
+pub fn junit(reports: &[FileReport]) -> String {
+    use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+    let mut suite = TestSuite::new("shadelab check");
+    for r in reports {
+        let listing: String = r
+            .diagnostics
+            .iter()
+            .map(|d| format!("{}\n", one_line(r, d)))
+            .collect();
+        let first_error = r.diagnostics.iter().find(|d| d.is_error());
+        let failed = r.io_error || r.verdict == Verdict::Error;
+        let status = if failed {
+            let kind = if r.io_error {
+                NonSuccessKind::Error
+            } else {
+                NonSuccessKind::Failure
+            };
+            let mut status = TestCaseStatus::non_success(kind);
+            if let Some(d) = first_error {
+                status.set_message(d.message.as_str());
+                status.set_type(d.origin.as_str());
+            }
+            status.set_description(listing.as_str());
+            status
+        } else if r.verdict == Verdict::Unchecked && r.driver_ok.is_none() {
+            let mut status = TestCaseStatus::skipped();
+            status.set_message("unchecked: naga cannot model this shader and no driver judged it");
+            status
+        } else {
+            TestCaseStatus::success()
+        };
+        let mut case = TestCase::new(r.path.display().to_string(), status);
+        case.set_classname(format!("shadelab.{}", r.stage.short()));
+        if !listing.is_empty() && !failed {
+            // Warnings and notes of a file that passed.
+            case.set_system_out(listing.as_str());
+        }
+        suite.add_test_case(case);
+    }
+    let mut report = Report::new("shadelab");
+    report.add_test_suite(suite);
+    report
+        .to_string()
+        .unwrap_or_else(|e| format!("<!-- shadelab: cannot write JUnit XML: {e} -->\n"))
 }
 
 #[cfg(test)]

@@ -49,6 +49,16 @@ impl SourceMap {
     pub fn line_count(&self) -> usize {
         self.lines.len()
     }
+
+    /// A map from the origin of each expanded line, in order.
+    pub fn from_origins(lines: Vec<LineOrigin>) -> Self {
+        SourceMap { lines }
+    }
+
+    /// The origin of every expanded line, in order.
+    pub fn origins(&self) -> &[LineOrigin] {
+        &self.lines
+    }
 }
 
 /// A shader after include expansion.
@@ -133,6 +143,12 @@ pub trait SourceLoader {
     fn include_roots(&self) -> &[PathBuf] {
         &[]
     }
+
+    /// Folders searched, in order, for an include that the including
+    /// file's own folder lacks (`-I DIR`).
+    fn search_dirs(&self) -> &[PathBuf] {
+        &[]
+    }
 }
 
 /// Reads files from disk (regular files only, up to [`MAX_FILE_BYTES`]).
@@ -158,6 +174,40 @@ impl SourceLoader for Rooted<'_> {
 
     fn include_roots(&self) -> &[PathBuf] {
         self.roots
+    }
+}
+
+/// Another loader, with folders searched for includes (`-I DIR`); each
+/// one is an include root too.
+pub struct Searching<'a> {
+    loader: &'a mut dyn SourceLoader,
+    roots: Vec<PathBuf>,
+    dirs: Vec<PathBuf>,
+}
+
+impl<'a> Searching<'a> {
+    pub fn new(loader: &'a mut dyn SourceLoader, dirs: Vec<PathBuf>) -> Self {
+        let mut roots = loader.include_roots().to_vec();
+        roots.extend(dirs.iter().cloned());
+        Searching {
+            loader,
+            roots,
+            dirs,
+        }
+    }
+}
+
+impl SourceLoader for Searching<'_> {
+    fn load(&mut self, path: &Path) -> std::io::Result<String> {
+        self.loader.load(path)
+    }
+
+    fn include_roots(&self) -> &[PathBuf] {
+        &self.roots
+    }
+
+    fn search_dirs(&self) -> &[PathBuf] {
+        &self.dirs
     }
 }
 
@@ -481,6 +531,14 @@ impl IncludeError {
     }
 }
 
+/// Why one candidate path of an include was not taken.
+enum Miss {
+    /// Not there (or outside the roots): the next candidate may have it.
+    Absent(IncludeError),
+    /// There but unusable: the include fails.
+    Fatal(IncludeError),
+}
+
 /// Reads `root` and expands its includes, depth first.
 ///
 /// An `#include` line is replaced by the included file's lines. A file that
@@ -532,8 +590,10 @@ pub fn expand_text(
             roots.push(r);
         }
     }
+    let search = loader.search_dirs().to_vec();
     let mut state = Expander {
         loader,
+        search,
         files: vec![SourceFile {
             path: root.to_path_buf(),
             text: clean(text),
@@ -574,6 +634,8 @@ pub fn expand_text(
 
 struct Expander<'a> {
     loader: &'a mut dyn SourceLoader,
+    /// `-I` folders, tried in order after the including file's own.
+    search: Vec<PathBuf>,
     files: Vec<SourceFile>,
     /// `info[i]` is about `files[i]`.
     info: Vec<FileInfo>,
@@ -734,6 +796,10 @@ impl Expander<'_> {
 
     /// The file `target` names from file `from`: found among those
     /// already read, or read now if it lies inside a root.
+    ///
+    /// The including file's folder is tried first, then each `-I` folder;
+    /// the first that holds it inside the roots wins. When none does, the
+    /// error is the one about the including file's folder.
     fn resolve(
         &mut self,
         from: FileId,
@@ -741,7 +807,40 @@ impl Expander<'_> {
         at: Location,
     ) -> Result<FileId, IncludeError> {
         let dir = self.files[from].path.parent().unwrap_or(Path::new(""));
-        let path = normalize(&dir.join(target));
+        let mut candidates = vec![normalize(&dir.join(target))];
+        for d in &self.search {
+            let path = normalize(&d.join(target));
+            if !candidates.contains(&path) {
+                candidates.push(path);
+            }
+        }
+        let searched = candidates.len() > 1;
+        let mut first_miss = None;
+        for path in candidates {
+            match self.resolve_at(path, target, at.clone()) {
+                Ok(id) => return Ok(id),
+                Err(Miss::Absent(e)) => {
+                    first_miss.get_or_insert(e);
+                }
+                Err(Miss::Fatal(e)) => return Err(e),
+            }
+        }
+        let mut e = first_miss.expect("at least one candidate was tried");
+        if searched {
+            let dirs: Vec<String> = self
+                .search
+                .iter()
+                .map(|d| d.display().to_string())
+                .collect();
+            e.diagnostic
+                .notes
+                .push(format!("also searched -I {}", dirs.join(", ")));
+        }
+        Err(e)
+    }
+
+    /// The include at `path` if it lies inside a root and exists.
+    fn resolve_at(&mut self, path: PathBuf, target: &str, at: Location) -> Result<FileId, Miss> {
         let key = absolute(&path);
         let error = |message: String| {
             IncludeError::new(Diagnostic::error(Origin::Include, message).at(at.clone()))
@@ -754,25 +853,32 @@ impl Expander<'_> {
             } else {
                 format!(" is {},", key.display())
             };
-            return Err(error(format!(
+            return Err(Miss::Absent(error(format!(
                 "#include \"{target}\"{leads} outside the include roots ({}); \
                  allow its folder with --include-root DIR",
                 roots.join(", ")
-            )));
+            ))));
         }
         if let Some(existing) = self.info.iter().position(|i| i.key == key) {
             return Ok(existing);
         }
         let text = match self.loader.load(&path) {
             Ok(t) => clean(t),
-            Err(e) => return Err(self.load_error(&e, target, &path, at)),
+            Err(e) => {
+                let error = self.load_error(&e, target, &path, at);
+                return Err(if e.kind() == std::io::ErrorKind::NotFound {
+                    Miss::Absent(error)
+                } else {
+                    Miss::Fatal(error)
+                });
+            }
         };
         if text.len() as u64 > MAX_FILE_BYTES {
-            return Err(error(format!(
+            return Err(Miss::Fatal(error(format!(
                 "cannot include \"{target}\" ({}): {}",
                 path.display(),
                 ReadError::TooLarge
-            )));
+            ))));
         }
         self.info.push(FileInfo::new(key, &text));
         self.files.push(SourceFile { path, text });
@@ -1008,6 +1114,34 @@ mod tests {
             .with("x.glsl", "/*\n#pragma once\n*/\n");
         let e = expand(Path::new("a.frag"), &mut loader).unwrap();
         assert_eq!(e.text, "/*\n#pragma once\n*/\n".repeat(2));
+    }
+
+    #[test]
+    fn search_dirs_come_after_the_including_files_folder() {
+        let mut memory = MemoryLoader::default()
+            .with(
+                "s/a.frag",
+                "#include \"common.glsl\"\n#include \"only_in_lib.glsl\"\n",
+            )
+            .with("s/common.glsl", "float own;\n")
+            .with("lib/common.glsl", "float lib;\n")
+            .with("other/only_in_lib.glsl", "float other;\n")
+            .with("lib/only_in_lib.glsl", "float lib2;\n");
+        let mut loader = Searching::new(&mut memory, vec!["lib".into(), "other".into()]);
+        let e = expand(Path::new("s/a.frag"), &mut loader).unwrap();
+        assert_eq!(e.text, "float own;\nfloat lib2;\n");
+        assert_eq!(e.files[2].path, Path::new("lib/only_in_lib.glsl"));
+
+        let mut memory = MemoryLoader::default().with("s/a.frag", "#include \"nope.glsl\"\n");
+        let mut loader = Searching::new(&mut memory, vec!["lib".into()]);
+        let err = expand(Path::new("s/a.frag"), &mut loader).unwrap_err();
+        assert!(
+            err.diagnostic.message.contains("s/nope.glsl"),
+            "{}",
+            err.diagnostic.message
+        );
+        assert_eq!(err.diagnostic.notes, ["also searched -I lib"]);
+        assert!(!err.io);
     }
 
     #[test]

@@ -226,7 +226,7 @@ impl Preset {
 }
 
 /// A serde error, at the key its span falls in.
-fn de_error(
+pub(crate) fn de_error(
     file: &Path,
     text: &str,
     tree: &toml::Spanned<DeTable<'_>>,

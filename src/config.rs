@@ -1,0 +1,532 @@
+//! `shadelab.toml`: a project's settings for `shadelab check`, found by
+//! walking up from each checked file (the nearest one wins), the way
+//! rustfmt.toml and .clang-format are. Paths in it are relative to its own
+//! folder. The command line wins over it. docs/CONFIG.md has the keys.
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use globset::{Glob, GlobBuilder, GlobMatcher, GlobSet, GlobSetBuilder};
+use serde::Deserialize;
+use toml::de::{DeTable, DeValue};
+
+use crate::check::{self, Setup};
+use crate::glsl::source;
+use crate::prepend::{Define, GlslVersion, Prepend, Profile};
+use crate::preset::error::{ErrorKind, Seg, line_col, locate_path, render_path};
+use crate::preset::{PresetError, de_error};
+use crate::stage::Stage;
+
+pub const FILE_NAME: &str = "shadelab.toml";
+
+/// A config error: one line with the file, line, column and key, as a
+/// preset's (`shadelab.toml:4:11: stages."*.glsl": …`).
+pub type ConfigError = PresetError;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields, expecting = "a table")]
+struct RawConfig {
+    version: Option<u32>,
+    profile: Option<String>,
+    preamble: Option<PathBuf>,
+    #[serde(default)]
+    include_dirs: Vec<PathBuf>,
+    #[serde(default)]
+    include_roots: Vec<PathBuf>,
+    #[serde(default)]
+    defines: Vec<String>,
+    #[serde(default)]
+    undefines: Vec<String>,
+    #[serde(default)]
+    ignore: Vec<String>,
+    #[serde(default)]
+    stages: BTreeMap<String, String>,
+    werror: Option<bool>,
+}
+
+/// One `shadelab.toml`, read.
+#[derive(Debug)]
+pub struct Project {
+    /// The file itself.
+    pub file: PathBuf,
+    /// Its folder (absolute): what its paths and globs are relative to.
+    pub dir: PathBuf,
+    pub setup: Setup,
+    /// `"glob" = "stage"` in the order written; the first match wins.
+    stages: Vec<(GlobMatcher, Stage)>,
+    ignore: GlobSet,
+}
+
+impl Project {
+    /// Reads and checks a `shadelab.toml`.
+    pub fn load(file: &Path) -> Result<Project, ConfigError> {
+        let text = source::read_source(file).map_err(|e| {
+            PresetError::new(
+                file,
+                String::new(),
+                (0, 0),
+                ErrorKind::Io,
+                format!("cannot read: {e}"),
+            )
+        })?;
+        let dir = std::path::absolute(file)
+            .ok()
+            .and_then(|f| f.parent().map(Path::to_path_buf))
+            .unwrap_or_default();
+        Project::parse(&text, file, &dir)
+    }
+
+    /// A `shadelab.toml`'s text, its paths taken relative to `dir`.
+    pub fn parse(text: &str, file: &Path, dir: &Path) -> Result<Project, ConfigError> {
+        let tree = DeTable::parse(text).map_err(|e| {
+            let at = e.span().map_or(0, |s| s.start);
+            PresetError::new(
+                file,
+                String::new(),
+                line_col(text, at),
+                ErrorKind::Syntax,
+                e.message(),
+            )
+        })?;
+        let raw = RawConfig::deserialize(toml::de::Deserializer::from(tree.clone()))
+            .map_err(|e| de_error(file, text, &tree, &e))?;
+        // A value of the right type that is not allowed, at its key.
+        let bad = |path: Vec<Seg>, message: String| {
+            let span = locate_path(&tree, &path);
+            PresetError::new(
+                file,
+                render_path(&path),
+                line_col(text, span.start),
+                ErrorKind::BadValue,
+                message,
+            )
+        };
+        let key = |k: &str| vec![Seg::Key(k.into())];
+        let at_index = |k: &str, i: usize| vec![Seg::Key(k.into()), Seg::Index(i)];
+
+        let profile = match raw.profile.as_deref() {
+            None => None,
+            Some(p) => Some(Profile::parse(p).ok_or_else(|| {
+                bad(
+                    key("profile"),
+                    format!("`{p}` is not a profile; expected \"core\" or \"compatibility\""),
+                )
+            })?),
+        };
+        let version = match raw.version {
+            None if profile.is_some() => {
+                return Err(bad(
+                    key("profile"),
+                    "a profile needs a `version` (150 or 330)".into(),
+                ));
+            }
+            None => None,
+            Some(n) => Some(GlslVersion::new(n, profile).map_err(|e| bad(key("version"), e))?),
+        };
+        let mut defines = Vec::new();
+        for (i, d) in raw.defines.iter().enumerate() {
+            defines.push(Define::parse_set(d).map_err(|e| bad(at_index("defines", i), e))?);
+        }
+        for (i, d) in raw.undefines.iter().enumerate() {
+            defines.push(Define::parse_unset(d).map_err(|e| bad(at_index("undefines", i), e))?);
+        }
+        let mut ignore = GlobSetBuilder::new();
+        for (i, pattern) in raw.ignore.iter().enumerate() {
+            ignore.add(glob(pattern).map_err(|e| bad(at_index("ignore", i), e))?);
+        }
+        let ignore = ignore
+            .build()
+            .map_err(|e| bad(key("ignore"), e.to_string()))?;
+        let mut stages = Vec::new();
+        for (pattern, word) in stages_in_written_order(&tree, &raw.stages) {
+            let at = vec![Seg::Key("stages".into()), Seg::Key(pattern.clone())];
+            let stage = Stage::from_short(&word).ok_or_else(|| {
+                bad(
+                    at.clone(),
+                    format!("`{word}` is not a stage; expected \"vert\", \"frag\" or \"geom\""),
+                )
+            })?;
+            let matcher = glob(&pattern).map_err(|e| bad(at, e))?.compile_matcher();
+            stages.push((matcher, stage));
+        }
+        let within = |p: &PathBuf| dir.join(p);
+        Ok(Project {
+            file: file.to_path_buf(),
+            dir: dir.to_path_buf(),
+            setup: Setup {
+                prepend: Prepend {
+                    version,
+                    defines,
+                    preamble: raw.preamble.as_ref().map(within),
+                },
+                search_dirs: raw.include_dirs.iter().map(within).collect(),
+                include_roots: raw.include_roots.iter().map(within).collect(),
+                werror: raw.werror.unwrap_or(false),
+            },
+            stages,
+            ignore,
+        })
+    }
+
+    /// `path` relative to this project's folder, when it lies inside it.
+    fn relative(&self, path: &Path) -> Option<PathBuf> {
+        let absolute = std::path::absolute(path).ok()?;
+        absolute.strip_prefix(&self.dir).ok().map(Path::to_path_buf)
+    }
+
+    pub fn ignores(&self, path: &Path) -> bool {
+        self.relative(path)
+            .is_some_and(|rel| self.ignore.is_match(&rel))
+    }
+
+    /// The stage a `stages` glob gives `path`.
+    pub fn stage_by_glob(&self, path: &Path) -> Option<Stage> {
+        let rel = self.relative(path)?;
+        self.stages
+            .iter()
+            .find(|(m, _)| m.is_match(&rel))
+            .map(|(_, s)| *s)
+    }
+}
+
+/// A glob as `ignore` and `stages` read it: without a `/` it matches a
+/// file name in any folder (as in .gitignore); with one, the path from the
+/// config's folder, where `*` stays within a folder and `**` spans them.
+fn glob(pattern: &str) -> Result<Glob, String> {
+    let anchored = if pattern.contains('/') {
+        pattern.trim_start_matches('/').to_string()
+    } else {
+        format!("**/{pattern}")
+    };
+    GlobBuilder::new(&anchored)
+        .literal_separator(true)
+        .build()
+        .map_err(|e| format!("`{pattern}` is not a glob: {}", e.kind()))
+}
+
+/// The `[stages]` entries in the order the file has them (serde's map is
+/// sorted; the tree keeps each key's place).
+fn stages_in_written_order(
+    tree: &toml::Spanned<DeTable<'_>>,
+    stages: &BTreeMap<String, String>,
+) -> Vec<(String, String)> {
+    let mut entries: Vec<(usize, String, String)> = stages
+        .iter()
+        .map(|(k, v)| (usize::MAX, k.clone(), v.clone()))
+        .collect();
+    if let Some(table) = tree.get_ref().get("stages")
+        && let DeValue::Table(table) = table.get_ref()
+    {
+        for (k, _) in table.iter() {
+            if let Some(e) = entries.iter_mut().find(|e| e.1 == k.get_ref().as_ref()) {
+                e.0 = k.span().start;
+            }
+        }
+    }
+    entries.sort_by_key(|e| e.0);
+    entries.into_iter().map(|(_, k, v)| (k, v)).collect()
+}
+
+/// The shader extensions whose files may say their stage in a comment.
+const GLSL_EXTENSIONS: [&str; 10] = [
+    "glsl", "vert", "frag", "geom", "vs", "fs", "gs", "vsh", "fsh", "gsh",
+];
+
+/// How many bytes of a file are read for a `// shadelab: stage=…` comment.
+const STAGE_COMMENT_BYTES: u64 = 4096;
+
+/// The stage a `// shadelab: stage=vert` line near the top of the file names.
+pub fn stage_comment(path: &Path) -> Option<Stage> {
+    let ext = path.extension()?.to_str()?;
+    if !GLSL_EXTENSIONS.contains(&ext) {
+        return None;
+    }
+    // Only a regular file is opened: a FIFO named x.glsl would never end.
+    source::source_metadata(path).ok()?;
+    let file = std::fs::File::open(path).ok()?;
+    if !file.metadata().ok()?.is_file() {
+        return None;
+    }
+    let mut head = Vec::new();
+    file.take(STAGE_COMMENT_BYTES).read_to_end(&mut head).ok()?;
+    let head = String::from_utf8_lossy(&head);
+    head.lines().find_map(|line| {
+        let rest = line.trim_start().strip_prefix("//")?.trim_start();
+        let word = rest.strip_prefix("shadelab:")?.trim_start();
+        Stage::from_short(word.strip_prefix("stage=")?.trim())
+    })
+}
+
+/// The `shadelab.toml`s of the files checked, each read once.
+#[derive(Default)]
+pub struct Projects {
+    /// Folder (absolute) → the nearest project at or above it.
+    by_dir: HashMap<PathBuf, Option<Arc<Project>>>,
+}
+
+impl Projects {
+    /// The project nearest above `file`, if any.
+    pub fn for_file(&mut self, file: &Path) -> Result<Option<Arc<Project>>, ConfigError> {
+        let Ok(absolute) = std::path::absolute(file) else {
+            return Ok(None);
+        };
+        match absolute.parent() {
+            Some(dir) => self.for_dir(dir),
+            None => Ok(None),
+        }
+    }
+
+    fn for_dir(&mut self, dir: &Path) -> Result<Option<Arc<Project>>, ConfigError> {
+        if let Some(found) = self.by_dir.get(dir) {
+            return Ok(found.clone());
+        }
+        let candidate = dir.join(FILE_NAME);
+        let found = if candidate.is_file() {
+            Some(Arc::new(Project::load(&candidate)?))
+        } else {
+            match dir.parent() {
+                Some(parent) => self.for_dir(parent)?,
+                None => None,
+            }
+        };
+        self.by_dir.insert(dir.to_path_buf(), found.clone());
+        Ok(found)
+    }
+}
+
+/// The files to check under `paths`, as [`check::collect_files`] finds
+/// them, with the project each belongs to: its `ignore` globs drop files
+/// (named ones too), and a stage comes from `stage_override`, else a
+/// `// shadelab: stage=` line, a `[stages]` glob, the extension.
+pub struct Found {
+    pub files: Vec<(PathBuf, Stage, Option<Arc<Project>>)>,
+    pub warnings: Vec<String>,
+    /// Files left out by `ignore` globs.
+    pub ignored: usize,
+}
+
+pub fn collect_files(
+    paths: &[PathBuf],
+    stage_override: Option<Stage>,
+    projects: &mut Projects,
+) -> anyhow::Result<Found> {
+    let projects = std::cell::RefCell::new(projects);
+    // The first config error met inside the walk, which cannot return one.
+    let config_error = std::cell::RefCell::new(None);
+    let project_of = |path: &Path| match projects.borrow_mut().for_file(path) {
+        Ok(p) => p,
+        Err(e) => {
+            config_error.borrow_mut().get_or_insert(e);
+            None
+        }
+    };
+    let ignored = std::cell::Cell::new(0usize);
+    let is_ignored = |path: &Path, project: &Option<Arc<Project>>| {
+        let yes = project.as_ref().is_some_and(|p| p.ignores(path));
+        if yes {
+            ignored.set(ignored.get() + 1);
+        }
+        yes
+    };
+    let stage_of = |path: &Path| {
+        let project = project_of(path);
+        if project.as_ref().is_some_and(|p| p.ignores(path)) {
+            return None;
+        }
+        stage_comment(path)
+            .or_else(|| project.as_ref().and_then(|p| p.stage_by_glob(path)))
+            .or_else(|| Stage::from_path(path))
+    };
+    // Named files that a project ignores are not checked either (a
+    // pre-commit hook passes every staged file).
+    let named: Vec<PathBuf> = paths
+        .iter()
+        .filter(|p| p.is_dir() || !is_ignored(p, &project_of(p)))
+        .cloned()
+        .collect();
+    let collected = check::collect_files_with(&named, stage_override, &stage_of)?;
+    if let Some(e) = config_error.borrow_mut().take() {
+        return Err(e.into());
+    }
+    let mut files = Vec::new();
+    for (path, stage) in collected.files {
+        let project = project_of(&path);
+        // A --stage run still honours `ignore`.
+        if !is_ignored(&path, &project) {
+            files.push((path, stage, project));
+        }
+    }
+    Ok(Found {
+        files,
+        warnings: collected.warnings,
+        ignored: ignored.get(),
+    })
+}
+
+/// The command line's setup over a project's: the command line's version,
+/// profile and preamble win; its `-D`/`-U` come after the project's, which
+/// lose any name the command line sets; its `-I` folders are searched first.
+pub fn overlay(command_line: &Setup, project: &Setup) -> Setup {
+    let named = |d: &Define| match d {
+        Define::Set { name, .. } | Define::Unset(name) => name.clone(),
+    };
+    let overridden: Vec<String> = command_line.prepend.defines.iter().map(named).collect();
+    let mut defines: Vec<Define> = project
+        .prepend
+        .defines
+        .iter()
+        .filter(|d| !overridden.contains(&named(d)))
+        .cloned()
+        .collect();
+    defines.extend(command_line.prepend.defines.iter().cloned());
+    Setup {
+        prepend: Prepend {
+            version: command_line.prepend.version.or(project.prepend.version),
+            defines,
+            preamble: command_line
+                .prepend
+                .preamble
+                .clone()
+                .or_else(|| project.prepend.preamble.clone()),
+        },
+        search_dirs: command_line
+            .search_dirs
+            .iter()
+            .chain(&project.search_dirs)
+            .cloned()
+            .collect(),
+        include_roots: command_line
+            .include_roots
+            .iter()
+            .chain(&project.include_roots)
+            .cloned()
+            .collect(),
+        werror: command_line.werror || project.werror,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Project, ConfigError> {
+        Project::parse(text, Path::new("shadelab.toml"), Path::new("/proj"))
+    }
+
+    #[test]
+    fn every_key_is_read_with_paths_from_the_configs_folder() {
+        let p = parse(
+            "version = 330\nprofile = \"core\"\npreamble = \"engine/pre.glsl\"\n\
+             include_dirs = [\"engine/include\"]\ninclude_roots = [\"../shared\"]\n\
+             defines = [\"SHADOWS\", \"TAPS=4\"]\nundefines = [\"DEBUG\"]\n\
+             ignore = [\"include/**\", \"*.inc.glsl\"]\nwerror = true\n\
+             [stages]\n\"shaders/*.glsl\" = \"vert\"\n\"*.glsl\" = \"frag\"\n",
+        )
+        .unwrap();
+        let s = &p.setup;
+        assert_eq!(
+            s.prepend.version,
+            Some(GlslVersion::new(330, Some(Profile::Core)).unwrap())
+        );
+        assert_eq!(
+            s.prepend.preamble.as_deref(),
+            Some(Path::new("/proj/engine/pre.glsl"))
+        );
+        assert_eq!(s.search_dirs, [PathBuf::from("/proj/engine/include")]);
+        assert_eq!(s.include_roots, [PathBuf::from("/proj/../shared")]);
+        assert_eq!(s.prepend.defines.len(), 3);
+        assert!(s.werror);
+        // Written order: the first glob that matches wins.
+        assert_eq!(
+            p.stage_by_glob(Path::new("/proj/shaders/a.glsl")),
+            Some(Stage::Vertex)
+        );
+        assert_eq!(
+            p.stage_by_glob(Path::new("/proj/shaders/deeper/a.glsl")),
+            Some(Stage::Fragment)
+        );
+        assert_eq!(p.stage_by_glob(Path::new("/proj/a.vert")), None);
+        assert!(p.ignores(Path::new("/proj/include/x.glsl")));
+        assert!(p.ignores(Path::new("/proj/deep/a.inc.glsl")));
+        assert!(!p.ignores(Path::new("/proj/shaders/include.glsl")));
+        assert!(!p.ignores(Path::new("/elsewhere/include/x.glsl")));
+    }
+
+    #[test]
+    fn mistakes_are_one_line_with_key_and_line() {
+        let err = |text: &str| parse(text).unwrap_err().to_string();
+        assert_eq!(
+            err("version = 330\n[stages]\n\"*.glsl\" = \"fragment shader\"\n"),
+            "shadelab.toml:3:12: stages.\"*.glsl\": `fragment shader` is not a stage; expected \"vert\", \"frag\" or \"geom\""
+        );
+        let e = err("\ndefines = [\"OK\", \"9BAD\"]\n");
+        assert!(e.starts_with("shadelab.toml:2:"), "{e}");
+        assert!(e.contains("defines[1]"), "{e}");
+        let e = err("version = 120\n");
+        assert!(e.starts_with("shadelab.toml:1:11: version:"), "{e}");
+        let e = err("versoin = 330\n");
+        assert!(e.contains("unknown key `versoin`"), "{e}");
+        assert!(e.starts_with("shadelab.toml:1:"), "{e}");
+        let e = err("include_dirs = \"engine\"\n");
+        assert!(e.contains("include_dirs"), "{e}");
+        let e = err("profile = \"core\"\n");
+        assert!(e.contains("profile: a profile needs a `version`"), "{e}");
+        let e = err("ignore = [\"a[\"]\n");
+        assert!(e.contains("ignore[0]"), "{e}");
+        for e in [
+            err("version = 330\n[stages]\n\"*.glsl\" = \"fragment shader\"\n"),
+            err("version = = 1"),
+        ] {
+            assert_eq!(e.lines().count(), 1, "{e}");
+        }
+    }
+
+    #[test]
+    fn the_command_line_wins() {
+        let project =
+            parse("version = 150\ndefines = [\"A=1\", \"B=2\"]\ninclude_dirs = [\"inc\"]\n")
+                .unwrap()
+                .setup;
+        let command_line = Setup {
+            prepend: Prepend {
+                version: Some(GlslVersion::new(330, None).unwrap()),
+                defines: vec![Define::parse_set("A=5").unwrap()],
+                preamble: None,
+            },
+            search_dirs: vec!["cli".into()],
+            ..Setup::default()
+        };
+        let s = overlay(&command_line, &project);
+        assert_eq!(s.prepend.version.map(|v| v.number), Some(330));
+        assert_eq!(
+            s.prepend.defines,
+            [
+                Define::parse_set("B=2").unwrap(),
+                Define::parse_set("A=5").unwrap()
+            ]
+        );
+        assert_eq!(
+            s.search_dirs,
+            [PathBuf::from("cli"), PathBuf::from("/proj/inc")]
+        );
+    }
+
+    #[test]
+    fn a_stage_comment_names_the_stage() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("sky.glsl");
+        std::fs::write(
+            &file,
+            "// Sky dome.\n// shadelab: stage=vert\nvoid main(){}\n",
+        )
+        .unwrap();
+        assert_eq!(stage_comment(&file), Some(Stage::Vertex));
+        std::fs::write(&file, "void main(){}\n").unwrap();
+        assert_eq!(stage_comment(&file), None);
+        let other = dir.path().join("notes.txt");
+        std::fs::write(&other, "// shadelab: stage=vert\n").unwrap();
+        assert_eq!(stage_comment(&other), None);
+    }
+}
