@@ -62,6 +62,7 @@ pub struct Project {
 impl Project {
     /// Reads and checks a `shadelab.toml`.
     pub fn load(file: &Path) -> Result<Project, ConfigError> {
+        let file = &near(file);
         let text = source::read_source(file).map_err(|e| {
             PresetError::new(
                 file,
@@ -151,9 +152,12 @@ impl Project {
             let matcher = glob(&pattern).map_err(|e| bad(at, e))?.compile_matcher();
             stages.push((matcher, stage));
         }
-        let within = |p: &PathBuf| dir.join(p);
+        // Paths it names are shown as the user gave the checked files:
+        // relative to the current folder when they lie inside it.
+        let base = near(dir);
+        let within = |p: &PathBuf| base.join(p);
         Ok(Project {
-            file: file.to_path_buf(),
+            file: near(file),
             dir: dir.to_path_buf(),
             setup: Setup {
                 prepend: Prepend {
@@ -189,6 +193,15 @@ impl Project {
             .find(|(m, _)| m.is_match(&rel))
             .map(|(_, s)| *s)
     }
+}
+
+/// `path` relative to the current folder when it lies inside it (what
+/// diagnostics, GitHub annotations and SARIF want), else as it is.
+fn near(path: &Path) -> PathBuf {
+    std::env::current_dir()
+        .ok()
+        .and_then(|cwd| path.strip_prefix(cwd).ok().map(Path::to_path_buf))
+        .unwrap_or_else(|| path.to_path_buf())
 }
 
 /// A glob as `ignore` and `stages` read it: without a `/` it matches a
@@ -346,10 +359,13 @@ pub fn collect_files(
         .filter(|p| p.is_dir() || !is_ignored(p, &project_of(p)))
         .cloned()
         .collect();
-    let collected = check::collect_files_with(&named, stage_override, &stage_of)?;
+    let collected = check::collect_files_with(&named, stage_override, &stage_of);
+    // A broken shadelab.toml is the error to report, even when it also
+    // left a file without a stage.
     if let Some(e) = config_error.borrow_mut().take() {
         return Err(e.into());
     }
+    let collected = collected?;
     let mut files = Vec::new();
     for (path, stage) in collected.files {
         let project = project_of(&path);
