@@ -39,9 +39,19 @@ impl Format {
     }
 }
 
-/// The file a diagnostic is about: its location's, else the checked file.
-fn file_of<'a>(report: &'a FileReport, d: &'a Diagnostic) -> &'a std::path::Path {
-    d.location.as_ref().map_or(&report.path, |l| &l.file)
+/// The file a diagnostic is about and the place in it, for formats whose
+/// readers open the file: its location's, else the checked file. A place
+/// in the `-D`/`-U` lines is in no file on disk: the checked file, no line.
+fn place<'a>(
+    report: &'a FileReport,
+    d: &'a Diagnostic,
+) -> (&'a std::path::Path, Option<&'a crate::diag::Location>) {
+    match &d.location {
+        Some(l) if l.file != std::path::Path::new(crate::prepend::COMMAND_LINE) => {
+            (&l.file, Some(l))
+        }
+        _ => (&report.path, None),
+    }
 }
 
 /// The message with its notes, each on a line of its own.
@@ -65,13 +75,17 @@ pub fn github(report: &FileReport) -> String {
             Severity::Warning => "warning",
             Severity::Note => "notice",
         };
+        let (file, at) = place(report, d);
         let mut properties = vec![format!(
             "file={}",
-            github_property(&file_of(report, d).display().to_string())
+            github_property(&file.display().to_string())
         )];
-        if let Some(l) = &d.location {
+        if let Some(l) = at {
             properties.push(format!("line={}", l.line));
             properties.push(format!("col={}", l.column));
+            if d.length > 0 {
+                properties.push(format!("endColumn={}", l.column + d.length));
+            }
         }
         properties.push(format!("title=shadelab {}", d.origin.as_str()));
         out.push_str(&format!(
@@ -302,11 +316,19 @@ fn origin_description(origin: Origin) -> &'static str {
 fn artifact_uri(path: &std::path::Path) -> String {
     let text = path.to_string_lossy().replace('\\', "/");
     let mut uri = String::with_capacity(text.len());
-    if path.is_absolute() {
-        uri.push_str("file://");
+    let absolute = path.is_absolute() || text.starts_with('/');
+    if absolute {
+        uri.push_str(if text.starts_with('/') {
+            "file://"
+        } else {
+            "file:///"
+        });
     }
     for byte in text.bytes() {
-        let plain = byte.is_ascii_alphanumeric() || b"/-._~".contains(&byte);
+        // A `:` of a relative path would read as a scheme; an absolute
+        // one's (a drive letter) stays.
+        let plain =
+            byte.is_ascii_alphanumeric() || b"/-._~".contains(&byte) || (absolute && byte == b':');
         if plain {
             uri.push(byte as char);
         } else {
@@ -314,6 +336,46 @@ fn artifact_uri(path: &std::path::Path) -> String {
         }
     }
     uri
+}
+
+/// The longest line given whole as a SARIF snippet.
+const SNIPPET_MAX_BYTES: usize = 1000;
+
+/// A SARIF region: the line, the columns in Unicode code points (the run's
+/// `columnKind`; ours count bytes), and the user's line as the snippet.
+fn sarif_region(
+    report: &FileReport,
+    d: &Diagnostic,
+    l: &crate::diag::Location,
+) -> serde_sarif::sarif::Region {
+    let text = report
+        .expanded
+        .as_ref()
+        .and_then(|e| e.user_line(&l.file, l.line));
+    // Bytes before `byte` (0-based) as code points; past the end or inside
+    // a character, the byte count stands.
+    let chars_before = |byte: usize| match text {
+        Some(t) if t.is_char_boundary(byte.min(t.len())) => {
+            t[..byte.min(t.len())].chars().count() + byte.saturating_sub(t.len())
+        }
+        _ => byte,
+    };
+    let start = l.column.max(1) as usize - 1;
+    let mut region = serde_sarif::sarif::Region::builder()
+        .start_line(i64::from(l.line.max(1)))
+        .start_column(chars_before(start) as i64 + 1)
+        .build();
+    if d.length > 0 {
+        region.end_column = Some(chars_before(start + d.length as usize) as i64 + 1);
+    }
+    if let Some(t) = text.filter(|t| t.len() <= SNIPPET_MAX_BYTES) {
+        region.snippet = Some(
+            serde_sarif::sarif::ArtifactContent::builder()
+                .text(t)
+                .build(),
+        );
+    }
+    region
 }
 
 /// SARIF 2.1.0 for every file: one rule per judge that spoke, one result per
@@ -344,38 +406,16 @@ pub fn sarif(reports: &[FileReport]) -> String {
                 Severity::Warning => sarif::ResultLevel::Warning,
                 Severity::Note => sarif::ResultLevel::Note,
             };
-            let file = file_of(r, d);
-            let mut region = None;
-            if let Some(l) = &d.location {
-                let snippet = r
-                    .expanded
-                    .as_ref()
-                    .and_then(|e| e.user_line(&l.file, l.line))
-                    .map(|line| sarif::ArtifactContent::builder().text(line).build());
-                region = Some(match snippet {
-                    Some(snippet) => sarif::Region::builder()
-                        .start_line(l.line as i64)
-                        .start_column(l.column as i64)
-                        .snippet(snippet)
-                        .build(),
-                    None => sarif::Region::builder()
-                        .start_line(l.line as i64)
-                        .start_column(l.column as i64)
-                        .build(),
-                });
-            }
+            let (file, at) = place(r, d);
             let artifact = sarif::ArtifactLocation::builder()
                 .uri(artifact_uri(file))
                 .build();
-            let physical = match region {
-                Some(region) => sarif::PhysicalLocation::builder()
-                    .artifact_location(artifact)
-                    .region(region)
-                    .build(),
-                None => sarif::PhysicalLocation::builder()
-                    .artifact_location(artifact)
-                    .build(),
-            };
+            let mut physical = sarif::PhysicalLocation::builder()
+                .artifact_location(artifact)
+                .build();
+            if let Some(l) = at {
+                physical.region = Some(sarif_region(r, d, l));
+            }
             let rule_index = origins.iter().position(|o| *o == d.origin).unwrap_or(0);
             results.push(
                 sarif::Result::builder()
@@ -397,12 +437,12 @@ pub fn sarif(reports: &[FileReport]) -> String {
         .version(env!("CARGO_PKG_VERSION"))
         .rules(rules)
         .build();
+    let mut run = sarif::Run::builder().tool(driver).results(results).build();
+    run.column_kind = Some(serde_json::Value::from("unicodeCodePoints"));
     let log = sarif::Sarif::builder()
         .version(sarif::Version::V2_1_0.to_string())
         .schema(sarif::SCHEMA_URL)
-        .runs(vec![
-            sarif::Run::builder().tool(driver).results(results).build(),
-        ])
+        .runs(vec![run])
         .build();
     serde_json::to_string_pretty(&log).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
 }
@@ -459,6 +499,26 @@ pub fn junit(reports: &[FileReport]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn workflow_commands_escape_what_the_runner_reads() {
+        assert_eq!(github_data("50% off\r\nnext"), "50%25 off%0D%0Anext");
+        assert_eq!(github_property("a,b:c%.frag"), "a%2Cb%3Ac%25.frag");
+    }
+
+    #[test]
+    fn artifact_uris_are_relative_unless_the_path_is_not() {
+        use std::path::Path;
+        assert_eq!(
+            artifact_uri(Path::new("shaders/a b.frag")),
+            "shaders/a%20b.frag"
+        );
+        assert_eq!(artifact_uri(Path::new("c:d.frag")), "c%3Ad.frag");
+        assert_eq!(
+            artifact_uri(Path::new("/work/a.frag")),
+            "file:///work/a.frag"
+        );
+    }
 
     #[test]
     fn a_long_line_is_cut_around_its_column() {
