@@ -189,7 +189,11 @@ fn sarif_columns_count_characters_and_command_line_places_have_no_region() {
         "#version 330 core\nout vec4 c;\nvoid main() {\n    /* é */ c = vec4(nope);\n}\n",
     );
     let gcc = shadelab(dir.path(), &["--format", "gcc", "accent.frag"]);
-    assert!(gcc.stdout.starts_with("accent.frag:4:23: error:"), "{}", gcc.stdout);
+    assert!(
+        gcc.stdout.starts_with("accent.frag:4:23: error:"),
+        "{}",
+        gcc.stdout
+    );
     let run = shadelab(dir.path(), &["--format", "sarif", "accent.frag"]);
     let log: serde_json::Value = serde_json::from_str(&run.stdout).unwrap();
     let region = &log["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["region"];
