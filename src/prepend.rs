@@ -35,6 +35,16 @@ impl Define {
         if value.as_deref().is_some_and(|v| v.contains(['\n', '\r'])) {
             return Err(format!("-D {name}: a value cannot span lines"));
         }
+        // A trailing `\` would join the next line to the definition and an
+        // open `/*` would comment out what follows: the user's own lines.
+        if value
+            .as_deref()
+            .is_some_and(|v| v.trim_end().ends_with('\\') || v.contains("/*"))
+        {
+            return Err(format!(
+                "-D {name}: a value cannot end in `\\` or open a `/*` comment"
+            ));
+        }
         Ok(Define::Set {
             name: name.to_string(),
             value,
@@ -471,6 +481,9 @@ mod tests {
         assert!(Define::parse_set("1X").is_err());
         assert!(Define::parse_set("=3").is_err());
         assert!(Define::parse_unset("A-B").is_err());
+        assert!(Define::parse_set("A=1 \\").is_err());
+        assert!(Define::parse_set("A=/* x").is_err());
+        assert!(Define::parse_set("A=x // y").is_ok());
         assert_eq!(
             Define::parse_set("A=").unwrap(),
             Define::Set {
