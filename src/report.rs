@@ -1,5 +1,7 @@
-//! Rendering diagnostics: `human` (codespan excerpts), `gcc` (one line each)
-//! and `json` (the contract other tools read).
+//! Rendering diagnostics: `human` (codespan excerpts), `gcc` (one line each),
+//! `json` (the contract other tools read), and what CI systems read:
+//! `github` (Actions workflow commands), `sarif` (SARIF 2.1.0, for code
+//! scanning) and `junit` (JUnit XML, one test case per file).
 
 use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity as CsSeverity};
 use codespan_reporting::files::SimpleFiles;
@@ -7,24 +9,104 @@ use codespan_reporting::term::{self, Config};
 use serde::Serialize;
 
 use crate::check::FileReport;
-use crate::diag::{Diagnostic, Severity};
+use crate::diag::{Diagnostic, Origin, Severity};
+use crate::glsl::validate::Verdict;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
     Human,
     Gcc,
     Json,
+    Github,
+    Sarif,
+    Junit,
 }
 
 impl Format {
+    /// The names `--format` takes.
+    pub const NAMES: [&'static str; 6] = ["human", "gcc", "json", "github", "sarif", "junit"];
+
     pub fn parse(s: &str) -> Option<Format> {
         match s {
             "human" => Some(Format::Human),
             "gcc" => Some(Format::Gcc),
             "json" => Some(Format::Json),
+            "github" => Some(Format::Github),
+            "sarif" => Some(Format::Sarif),
+            "junit" => Some(Format::Junit),
             _ => None,
         }
     }
+}
+
+/// The file a diagnostic is about and the place in it, for formats whose
+/// readers open the file: its location's, else the checked file. A place
+/// in the `-D`/`-U` lines is in no file on disk: the checked file, no line.
+fn place<'a>(
+    report: &'a FileReport,
+    d: &'a Diagnostic,
+) -> (&'a std::path::Path, Option<&'a crate::diag::Location>) {
+    match &d.location {
+        Some(l) if l.file != std::path::Path::new(crate::prepend::COMMAND_LINE) => {
+            (&l.file, Some(l))
+        }
+        _ => (&report.path, None),
+    }
+}
+
+/// The message with its notes, each on a line of its own.
+fn with_notes(d: &Diagnostic) -> String {
+    let mut text = d.message.clone();
+    for note in &d.notes {
+        text.push('\n');
+        text.push_str(note);
+    }
+    text
+}
+
+/// GitHub Actions workflow commands, one per diagnostic:
+/// `::error file=a.frag,line=3,col=5,title=shadelab naga::message`.
+/// Actions shows them as annotations on the lines of the pull request.
+pub fn github(report: &FileReport) -> String {
+    let mut out = String::new();
+    for d in &report.diagnostics {
+        let command = match d.severity {
+            Severity::Error => "error",
+            Severity::Warning => "warning",
+            Severity::Note => "notice",
+        };
+        let (file, at) = place(report, d);
+        let mut properties = vec![format!(
+            "file={}",
+            github_property(&file.display().to_string())
+        )];
+        if let Some(l) = at {
+            properties.push(format!("line={}", l.line));
+            properties.push(format!("col={}", l.column));
+            if d.length > 0 {
+                properties.push(format!("endColumn={}", l.column + d.length));
+            }
+        }
+        properties.push(format!("title=shadelab {}", d.origin.as_str()));
+        out.push_str(&format!(
+            "::{command} {}::{}\n",
+            properties.join(","),
+            github_data(&with_notes(d))
+        ));
+    }
+    out
+}
+
+/// A workflow command's message: `%`, CR and LF escaped, as the runner reads them.
+fn github_data(text: &str) -> String {
+    text.replace('%', "%25")
+        .replace('\r', "%0D")
+        .replace('\n', "%0A")
+}
+
+/// A workflow command's property value: the message escapes, and `:` and `,`.
+fn github_property(text: &str) -> String {
+    github_data(text).replace(':', "%3A").replace(',', "%2C")
 }
 
 /// `file:line:col: severity: message`, the form editors and CI logs parse.
@@ -213,9 +295,230 @@ pub fn json(reports: &[FileReport]) -> String {
     serde_json::to_string(&JsonOutput { files }).unwrap_or_else(|_| "{\"files\":[]}".into())
 }
 
+/// What each judge is, as SARIF rule descriptions say it.
+fn origin_description(origin: Origin) -> &'static str {
+    match origin {
+        Origin::Naga => "naga's GLSL front end and validator, through the GL 3.3 bridge",
+        Origin::Lint => "GL 3.3 rules that naga does not check",
+        Origin::Check => "the typed checker: declarations, types and overloads",
+        Origin::Driver => "the GL driver's own compiler",
+        Origin::Include => "reading sources and expanding #include",
+        Origin::Options => "what the command line or shadelab.toml put before the shader",
+        Origin::Internal => "shadelab itself failed (a bug to report)",
+        Origin::Workbench => "the workbench",
+        Origin::Render => "the renderer",
+    }
+}
+
+/// A path as a SARIF artifact URI: relative paths stay relative (to the
+/// folder the check ran in, as code scanning expects), with `/` separators
+/// and the characters a URI cannot hold percent-encoded.
+fn artifact_uri(path: &std::path::Path) -> String {
+    let text = path.to_string_lossy().replace('\\', "/");
+    let mut uri = String::with_capacity(text.len());
+    let absolute = path.is_absolute() || text.starts_with('/');
+    if absolute {
+        uri.push_str(if text.starts_with('/') {
+            "file://"
+        } else {
+            "file:///"
+        });
+    }
+    for byte in text.bytes() {
+        // A `:` of a relative path would read as a scheme; an absolute
+        // one's (a drive letter) stays.
+        let plain =
+            byte.is_ascii_alphanumeric() || b"/-._~".contains(&byte) || (absolute && byte == b':');
+        if plain {
+            uri.push(byte as char);
+        } else {
+            uri.push_str(&format!("%{byte:02X}"));
+        }
+    }
+    uri
+}
+
+/// The longest line given whole as a SARIF snippet.
+const SNIPPET_MAX_BYTES: usize = 1000;
+
+/// A SARIF region: the line, the columns in Unicode code points (the run's
+/// `columnKind`; ours count bytes), and the user's line as the snippet.
+fn sarif_region(
+    report: &FileReport,
+    d: &Diagnostic,
+    l: &crate::diag::Location,
+) -> serde_sarif::sarif::Region {
+    let text = report
+        .expanded
+        .as_ref()
+        .and_then(|e| e.user_line(&l.file, l.line));
+    // Bytes before `byte` (0-based) as code points; past the end or inside
+    // a character, the byte count stands.
+    let chars_before = |byte: usize| match text {
+        Some(t) if t.is_char_boundary(byte.min(t.len())) => {
+            t[..byte.min(t.len())].chars().count() + byte.saturating_sub(t.len())
+        }
+        _ => byte,
+    };
+    let start = l.column.max(1) as usize - 1;
+    let mut region = serde_sarif::sarif::Region::builder()
+        .start_line(i64::from(l.line.max(1)))
+        .start_column(chars_before(start) as i64 + 1)
+        .build();
+    if d.length > 0 {
+        region.end_column = Some(chars_before(start + d.length as usize) as i64 + 1);
+    }
+    if let Some(t) = text.filter(|t| t.len() <= SNIPPET_MAX_BYTES) {
+        region.snippet = Some(
+            serde_sarif::sarif::ArtifactContent::builder()
+                .text(t)
+                .build(),
+        );
+    }
+    region
+}
+
+/// SARIF 2.1.0 for every file: one rule per judge that spoke, one result per
+/// diagnostic, with the line and column and the user's line as a snippet.
+pub fn sarif(reports: &[FileReport]) -> String {
+    use serde_sarif::sarif;
+    let mut origins: Vec<Origin> = Vec::new();
+    for d in reports.iter().flat_map(|r| &r.diagnostics) {
+        if !origins.contains(&d.origin) {
+            origins.push(d.origin);
+        }
+    }
+    let rules = origins
+        .iter()
+        .map(|o| {
+            sarif::ReportingDescriptor::builder()
+                .id(o.as_str())
+                .name(o.as_str())
+                .short_description(&origin_description(*o).to_string())
+                .build()
+        })
+        .collect::<Vec<_>>();
+    let mut results = Vec::new();
+    for r in reports {
+        for d in &r.diagnostics {
+            let level = match d.severity {
+                Severity::Error => sarif::ResultLevel::Error,
+                Severity::Warning => sarif::ResultLevel::Warning,
+                Severity::Note => sarif::ResultLevel::Note,
+            };
+            let (file, at) = place(r, d);
+            let artifact = sarif::ArtifactLocation::builder()
+                .uri(artifact_uri(file))
+                .build();
+            let mut physical = sarif::PhysicalLocation::builder()
+                .artifact_location(artifact)
+                .build();
+            if let Some(l) = at {
+                physical.region = Some(sarif_region(r, d, l));
+            }
+            let rule_index = origins.iter().position(|o| *o == d.origin).unwrap_or(0);
+            results.push(
+                sarif::Result::builder()
+                    .rule_id(d.origin.as_str())
+                    .rule_index(rule_index as i64)
+                    .level(level)
+                    .message(&with_notes(d))
+                    .locations(vec![
+                        sarif::Location::builder()
+                            .physical_location(physical)
+                            .build(),
+                    ])
+                    .build(),
+            );
+        }
+    }
+    let driver = sarif::ToolComponent::builder()
+        .name("shadelab")
+        .version(env!("CARGO_PKG_VERSION"))
+        .rules(rules)
+        .build();
+    let mut run = sarif::Run::builder().tool(driver).results(results).build();
+    run.column_kind = Some(serde_json::Value::from("unicodeCodePoints"));
+    let log = sarif::Sarif::builder()
+        .version(sarif::Version::V2_1_0.to_string())
+        .schema(sarif::SCHEMA_URL)
+        .runs(vec![run])
+        .build();
+    serde_json::to_string_pretty(&log).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
+}
+
+/// JUnit XML: one test suite, one test case per file. A file naga (or the
+/// driver) rejected is a failure listing its diagnostics; one that could
+/// not be read is an error; one no judge could decide is skipped.
+pub fn junit(reports: &[FileReport]) -> String {
+    use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+    let mut suite = TestSuite::new("shadelab check");
+    for r in reports {
+        let listing: String = r
+            .diagnostics
+            .iter()
+            .map(|d| format!("{}\n", one_line(r, d)))
+            .collect();
+        let first_error = r.diagnostics.iter().find(|d| d.is_error());
+        let failed = r.io_error || r.verdict == Verdict::Error;
+        let status = if failed {
+            let kind = if r.io_error {
+                NonSuccessKind::Error
+            } else {
+                NonSuccessKind::Failure
+            };
+            let mut status = TestCaseStatus::non_success(kind);
+            if let Some(d) = first_error {
+                status.set_message(d.message.as_str());
+                status.set_type(d.origin.as_str());
+            }
+            status.set_description(listing.as_str());
+            status
+        } else if r.verdict == Verdict::Unchecked && r.driver_ok.is_none() {
+            let mut status = TestCaseStatus::skipped();
+            status.set_message("unchecked: naga cannot model this shader and no driver judged it");
+            status
+        } else {
+            TestCaseStatus::success()
+        };
+        let mut case = TestCase::new(r.path.display().to_string(), status);
+        case.set_classname(format!("shadelab.{}", r.stage.short()));
+        if !listing.is_empty() && !failed {
+            // Warnings and notes of a file that passed.
+            case.set_system_out(listing.as_str());
+        }
+        suite.add_test_case(case);
+    }
+    let mut report = Report::new("shadelab");
+    report.add_test_suite(suite);
+    report
+        .to_string()
+        .unwrap_or_else(|e| format!("<!-- shadelab: cannot write JUnit XML: {e} -->\n"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn workflow_commands_escape_what_the_runner_reads() {
+        assert_eq!(github_data("50% off\r\nnext"), "50%25 off%0D%0Anext");
+        assert_eq!(github_property("a,b:c%.frag"), "a%2Cb%3Ac%25.frag");
+    }
+
+    #[test]
+    fn artifact_uris_are_relative_unless_the_path_is_not() {
+        use std::path::Path;
+        assert_eq!(
+            artifact_uri(Path::new("shaders/a b.frag")),
+            "shaders/a%20b.frag"
+        );
+        assert_eq!(artifact_uri(Path::new("c:d.frag")), "c%3Ad.frag");
+        assert_eq!(
+            artifact_uri(Path::new("/work/a.frag")),
+            "file:///work/a.frag"
+        );
+    }
 
     #[test]
     fn a_long_line_is_cut_around_its_column() {
