@@ -160,17 +160,21 @@ impl Checker {
                     };
                 }
             };
-        let mut report = self.judge(path, stage, link, expanded);
+        let (mut report, versioned) = self.judge(path, stage, link, expanded);
         diagnostics.append(&mut report.diagnostics);
         for d in &mut diagnostics {
             prepend::mark_prepended(d, &preamble_files, path);
-            if setup.prepend.version.is_none() && d.message.starts_with("missing #version") {
-                d.notes.push(
+        }
+        if !versioned && setup.prepend.version.is_none() {
+            diagnostics.push(
+                Diagnostic::new(
+                    Severity::Note,
+                    Origin::Check,
                     "for an engine that puts #version in at run time, give it with \
-                     --glsl-version (or `version` in shadelab.toml)"
-                        .into(),
-                );
-            }
+                     --glsl-version (or `version` in shadelab.toml)",
+                )
+                .at(file_location(path)),
+            );
         }
         if setup.werror {
             promote_warnings(&mut diagnostics);
@@ -183,8 +187,16 @@ impl Checker {
     }
 
     /// naga (bridge, lint, checker) and, when asked, the driver on one expanded source.
-    fn judge(&mut self, path: &Path, stage: Stage, link: bool, expanded: Expanded) -> FileReport {
+    /// The file's report, and whether its source has a `#version`.
+    fn judge(
+        &mut self,
+        path: &Path,
+        stage: Stage,
+        link: bool,
+        expanded: Expanded,
+    ) -> (FileReport, bool) {
         let validation = validate::validate(&expanded, stage);
+        let versioned = validation.bridged.version.is_some();
         let mut diagnostics = validation.diagnostics;
         let naga_verdict = validation.verdict;
         let mut verdict = naga_verdict;
@@ -218,7 +230,7 @@ impl Checker {
                 )),
             }
         }
-        FileReport {
+        let report = FileReport {
             path: path.to_path_buf(),
             stage,
             verdict,
@@ -227,7 +239,8 @@ impl Checker {
             diagnostics,
             expanded: Some(expanded),
             io_error: false,
-        }
+        };
+        (report, versioned)
     }
 
     fn context(&mut self, profile: Profile) -> Result<&HeadlessGl, headless::HeadlessError> {

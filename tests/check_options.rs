@@ -64,6 +64,11 @@ fn glsl_version_stands_in_for_a_missing_version() {
     let bare = check(dir.path(), &["--format", "gcc", "a.frag"]);
     assert_eq!(bare.code, 1, "{}", bare.stdout);
     assert!(bare.stdout.contains("missing #version"), "{}", bare.stdout);
+    assert!(
+        bare.stdout.contains("give it with --glsl-version"),
+        "{}",
+        bare.stdout
+    );
     assert!(!bare.stdout.contains("<command line>"), "{}", bare.stdout);
 
     let given = check(dir.path(), &["--glsl-version", "330", "a.frag"]);
