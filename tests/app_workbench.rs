@@ -1414,3 +1414,41 @@ fn the_pickers_follow_files_added_to_and_removed_from_the_preset_folder() {
     fs::remove_file(&image).unwrap();
     bench.until("the image gone", |b| images(b).is_empty());
 }
+
+#[test]
+fn the_path_field_completes_from_the_preset_folder_and_opens_by_kind() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    fs::create_dir_all(dir.path().join("presets/models")).unwrap();
+    fs::write(
+        dir.path().join("presets/models/tri.obj"),
+        "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    let completions = |b: &Bench| b.model().scene.path_completions;
+    bench.workbench.apply(UiAction::CompletePath("mo".into()));
+    bench.until("completions of `mo`", |b| completions(b).typed == "mo");
+    assert_eq!(completions(&bench).candidates, ["models/"]);
+    bench
+        .workbench
+        .apply(UiAction::CompletePath("models/".into()));
+    bench.until("completions of `models/`", |b| {
+        completions(b).typed == "models/"
+    });
+    assert_eq!(completions(&bench).candidates, ["models/tri.obj"]);
+
+    bench
+        .workbench
+        .apply(UiAction::OpenPath("models/tri.obj".into()));
+    bench.until("the typed model loaded", |b| {
+        b.model().scene.nodes.iter().any(|n| n.name == "tri")
+    });
+    // A path to nothing is a problem row about that file.
+    bench.workbench.apply(UiAction::OpenPath("gone.obj".into()));
+    bench.until("the missing model's row", |b| {
+        b.rows(ProblemKind::Model)
+            .iter()
+            .any(|r| r.diagnostic.message.contains("gone.obj"))
+    });
+}

@@ -11,6 +11,7 @@ use notify::{Config, EventKind, EventKindMask, RecommendedWatcher, RecursiveMode
 
 use super::jobs::Wake;
 use crate::preset::Preset;
+use crate::ui::PathCompletions;
 
 /// Presets, models and images beside a preset, each list sorted.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -121,4 +122,135 @@ fn with_extensions(dirs: &[PathBuf], extensions: &[&str]) -> Vec<PathBuf> {
 /// Whether two paths name one file (the same path, or the same canonical one).
 pub fn same_file(a: &Path, b: &Path) -> bool {
     a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+}
+
+/// At most this many candidates are listed.
+const MAX_CANDIDATES: usize = 40;
+
+/// Where a typed path points: `~/` is the home folder, a relative path is
+/// relative to `base` (the preset's folder).
+pub fn resolve_typed(typed: &str, base: &Path) -> PathBuf {
+    let typed = typed.trim();
+    if let Some(rest) = typed.strip_prefix("~/")
+        && let Some(home) = std::env::var_os("HOME")
+    {
+        return PathBuf::from(home).join(rest);
+    }
+    base.join(typed)
+}
+
+/// The folders and openable files (models, images, `.hdr`) whose names
+/// start with what is typed after the last `/`, case-insensitively;
+/// hidden entries only when the typed name starts with a dot. Blocking:
+/// call it on a loader thread.
+pub fn complete(typed: &str, base: &Path) -> PathCompletions {
+    let (head, stem) = match typed.rfind('/') {
+        Some(slash) => typed.split_at(slash + 1),
+        None => ("", typed),
+    };
+    let folder = if head.is_empty() {
+        base.to_path_buf()
+    } else {
+        resolve_typed(head, base)
+    };
+    let wanted = stem.to_lowercase();
+    let mut found: Vec<(bool, String)> = std::fs::read_dir(&folder)
+        .into_iter()
+        .flatten()
+        .filter_map(|entry| {
+            let entry = entry.ok()?;
+            let name = entry.file_name().into_string().ok()?;
+            if !name.to_lowercase().starts_with(&wanted)
+                || (name.starts_with('.') && !stem.starts_with('.'))
+            {
+                return None;
+            }
+            // Follows links, as opening the file would.
+            let is_dir = entry.path().is_dir();
+            (is_dir || openable(Path::new(&name))).then_some((is_dir, name))
+        })
+        .collect();
+    found.sort_by(|a, b| b.0.cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
+    PathCompletions {
+        typed: typed.to_string(),
+        candidates: found
+            .into_iter()
+            .take(MAX_CANDIDATES)
+            .map(|(is_dir, name)| format!("{head}{name}{}", if is_dir { "/" } else { "" }))
+            .collect(),
+    }
+}
+
+/// Whether the workbench can open this file by its kind (see `DropFile`).
+pub fn openable(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .is_some_and(|e| {
+            MODEL_EXTENSIONS.contains(&e.as_str()) || IMAGE_EXTENSIONS.contains(&e.as_str())
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn folder() -> tempfile::TempDir {
+        let dir = tempfile::tempdir().unwrap();
+        for f in [
+            "Bunny.obj",
+            "bench.png",
+            "notes.txt",
+            "sky.hdr",
+            ".hidden.obj",
+        ] {
+            std::fs::write(dir.path().join(f), b"").unwrap();
+        }
+        std::fs::create_dir(dir.path().join("models")).unwrap();
+        std::fs::write(dir.path().join("models/wave.obj"), b"").unwrap();
+        dir
+    }
+
+    #[test]
+    fn completions_list_folders_first_then_openable_files_by_prefix() {
+        let dir = folder();
+        let all = complete("", dir.path());
+        assert_eq!(
+            all.candidates,
+            ["models/", "Bunny.obj", "bench.png", "sky.hdr"]
+        );
+        // Case-insensitive on the typed name; the typed folder is kept.
+        assert_eq!(
+            complete("b", dir.path()).candidates,
+            ["Bunny.obj", "bench.png"]
+        );
+        assert_eq!(
+            complete("models/w", dir.path()).candidates,
+            ["models/wave.obj"]
+        );
+        assert_eq!(complete(".h", dir.path()).candidates, [".hidden.obj"]);
+        assert!(complete("nothing/", dir.path()).candidates.is_empty());
+        // An absolute folder completes as typed.
+        let absolute = format!("{}/mo", dir.path().display());
+        assert_eq!(
+            complete(&absolute, Path::new("/")).candidates,
+            [format!("{}/models/", dir.path().display())]
+        );
+    }
+
+    #[test]
+    fn typed_paths_resolve_against_the_base_or_home() {
+        let base = Path::new("/presets");
+        assert_eq!(
+            resolve_typed("a/b.obj", base),
+            Path::new("/presets/a/b.obj")
+        );
+        assert_eq!(resolve_typed("/x.png", base), Path::new("/x.png"));
+        if let Some(home) = std::env::var_os("HOME") {
+            assert_eq!(
+                resolve_typed("~/m.obj", base),
+                Path::new(&home).join("m.obj")
+            );
+        }
+    }
 }

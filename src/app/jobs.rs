@@ -30,6 +30,8 @@ pub enum JobKey {
     Pane(usize),
     /// The pickers' file lists, read again after a folder changed.
     Folders,
+    /// The path field's completions (the latest text wins).
+    Completions,
 }
 
 /// A job's thread panicked: it has no result.

@@ -105,6 +105,8 @@ enum JobDone {
     Pane(compare::PaneLoad),
     /// The pickers' files, listed again after a folder changed.
     Files(FolderFiles),
+    /// What the path field's text may go on to.
+    Completions(ui::PathCompletions),
 }
 
 /// The workbench's state and behaviour, with no window: GL through the
@@ -140,6 +142,8 @@ pub struct Workbench {
     files: FolderFiles,
     /// Marks `files` stale when a folder they come from changes.
     folder_watch: Option<FolderWatch>,
+    /// The path field's latest completions.
+    completions: ui::PathCompletions,
     /// File texts for the problems' excerpts, read off the frame thread.
     sources: HashMap<PathBuf, String>,
     problems: Problems,
@@ -198,6 +202,7 @@ impl Workbench {
             // Before the first frame: the lists come with later loads.
             files: FolderFiles::beside(&options.preset),
             folder_watch: FolderWatch::new(&FolderFiles::folders(&options.preset), wake.clone()),
+            completions: ui::PathCompletions::default(),
             preset: options.preset,
             sources: HashMap::new(),
             problems,
@@ -293,6 +298,16 @@ impl Workbench {
             }
             UiAction::OpenModel(path) => self.open_model(path),
             UiAction::DropFile(path) => self.open_dropped(path),
+            UiAction::CompletePath(typed) => {
+                let base = self.typed_paths_base();
+                self.spawn(Some(JobKey::Completions), move || {
+                    JobDone::Completions(super::files::complete(&typed, &base))
+                });
+            }
+            UiAction::OpenPath(typed) => {
+                let path = super::files::resolve_typed(&typed, &self.typed_paths_base());
+                self.open_dropped(path);
+            }
             UiAction::SelectDropSlot(slot) => self.drop_slot = slot,
             UiAction::SelectNode(node) => self.select_node(node),
             UiAction::PickAt(position) => self.select_node(self.node_at(position)),
@@ -462,6 +477,16 @@ impl Workbench {
         });
     }
 
+    /// The folder a relative path in the path field starts from: the
+    /// preset's.
+    fn typed_paths_base(&self) -> PathBuf {
+        self.preset
+            .source
+            .as_ref()
+            .and_then(|p| p.parent())
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+    }
+
     /// Loads a model in place of the preset's objects.
     fn open_model(&mut self, path: PathBuf) {
         let mut preset = self.preset.clone();
@@ -613,6 +638,7 @@ impl Workbench {
                 }) => self.finish_texture(material, slot, &path, image),
                 Ok(JobDone::Sources(texts)) => self.sources.extend(texts),
                 Ok(JobDone::Files(files)) => self.files = files,
+                Ok(JobDone::Completions(found)) => self.completions = found,
                 Ok(JobDone::Screenshot { path, written }) => match written {
                     Ok(()) => {
                         log::info!("screenshot written to {}", path.display());

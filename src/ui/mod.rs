@@ -22,9 +22,9 @@ use crate::scene::TextureSlot;
 pub use controls::{ColorSpace, ControlKind, ControlSpec, Element, control_specs, values_to_save};
 pub use model::{
     ComparisonModel, ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel,
-    MaterialParam, NodeModel, PaneModel, PassTiming, PassUniforms, PassVerdict, ProblemKind,
-    ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel,
-    UniformValues, ValueSource, ViewModel, WorkbenchModel,
+    MaterialParam, NodeModel, PaneModel, PassTiming, PassUniforms, PassVerdict, PathCompletions,
+    ProblemKind, ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView, StatusModel,
+    ToolbarModel, UniformValues, ValueSource, ViewModel, WorkbenchModel,
 };
 pub use panels::{
     error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel, workbench,
@@ -120,6 +120,11 @@ pub enum UiAction {
         left: bool,
         right: bool,
     },
+    /// The path field's text changed: list what it may go on to.
+    CompletePath(String),
+    /// Open the file the path field names (relative to the preset's
+    /// folder), by its kind as a dropped file is.
+    OpenPath(String),
     /// A click in the view (no drag), at the window's pixels from the
     /// bottom-left: select the object under it, or all objects where the
     /// click hits none.

@@ -619,6 +619,16 @@ impl MaterialModel {
     }
 }
 
+/// The files a path typed in the path field may go on to: what the UI
+/// lists under the field, for the text it was asked for.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct PathCompletions {
+    /// The text these complete (the field may have moved on since).
+    pub typed: String,
+    /// The field's text for each candidate, folders first (ending in `/`).
+    pub candidates: Vec<String>,
+}
+
 /// The scene panel's model.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct ScenePanelModel {
@@ -635,6 +645,8 @@ pub struct ScenePanelModel {
     pub image_files: Vec<PathBuf>,
     /// Model files the browser lists.
     pub model_files: Vec<PathBuf>,
+    /// What the path field's text may go on to.
+    pub path_completions: PathCompletions,
     /// Shown paths are relative to this folder.
     pub root: Option<PathBuf>,
 }

@@ -21,8 +21,8 @@ use super::UiAction;
 use super::controls::{ControlKind, ControlSpec, Element, linear_to_srgb, srgb_hex};
 use super::model::{
     ComparisonModel, ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel,
-    SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel, UniformValues,
-    ValueSource, WorkbenchModel, display_path,
+    PathCompletions, SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel,
+    UniformValues, ValueSource, WorkbenchModel, display_path,
 };
 
 const ERROR_COLOR: Color32 = Color32::from_rgb(0xf0, 0x50, 0x50);
@@ -1077,6 +1077,8 @@ pub fn scene_panel(ui: &mut Ui, model: &ScenePanelModel) -> Vec<UiAction> {
             ui.ctx().data_mut(|d| d.insert_temp(mat_id, shown));
         }
         SceneTab::Models => {
+            path_field(ui, &model.path_completions, &mut actions);
+            ui.separator();
             if model.model_files.is_empty() {
                 ui.weak("No model files in the preset's folder.");
             }
@@ -1093,6 +1095,54 @@ pub fn scene_panel(ui: &mut Ui, model: &ScenePanelModel) -> Vec<UiAction> {
     }
     ui.ctx().data_mut(|d| d.insert_temp(tab_id, tab));
     actions
+}
+
+/// A path to open (a model, an image for the drop slot, an `.hdr`
+/// environment), relative to the preset's folder, with the folders and
+/// files it may go on to listed under it.
+fn path_field(ui: &mut Ui, completions: &PathCompletions, actions: &mut Vec<UiAction>) {
+    let id = ui.make_persistent_id("path_field");
+    let mut text: String = ui.ctx().data(|d| d.get_temp(id)).unwrap_or_default();
+    let mut open = false;
+    ui.horizontal(|ui| {
+        let field = ui.add(
+            egui::TextEdit::singleline(&mut text)
+                .hint_text("path to .obj, image or .hdr")
+                .desired_width(ui.available_width() - 50.0),
+        );
+        // Focus lists the folder afresh; each change lists it for the new text.
+        if field.changed() || field.gained_focus() {
+            actions.push(UiAction::CompletePath(text.clone()));
+        }
+        open |= field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+        open |= ui
+            .add_enabled(!text.trim().is_empty(), egui::Button::new("Open"))
+            .on_hover_text("Open it as a dropped file is opened, by its kind")
+            .clicked();
+    });
+    // Only the completions of the text shown: a late answer to older text
+    // is not listed.
+    if completions.typed == text && !completions.candidates.is_empty() {
+        egui::ScrollArea::vertical()
+            .id_salt("path_completions")
+            .max_height(120.0)
+            .show(ui, |ui| {
+                for candidate in &completions.candidates {
+                    if ui.selectable_label(false, candidate.as_str()).clicked() {
+                        text = candidate.clone();
+                        if candidate.ends_with('/') {
+                            actions.push(UiAction::CompletePath(text.clone()));
+                        } else {
+                            open = true;
+                        }
+                    }
+                }
+            });
+    }
+    if open && !text.trim().is_empty() {
+        actions.push(UiAction::OpenPath(text.clone()));
+    }
+    ui.ctx().data_mut(|d| d.insert_temp(id, text));
 }
 
 fn node_tree(ui: &mut Ui, model: &ScenePanelModel, index: usize, selected: &mut Option<usize>) {
@@ -1749,6 +1799,74 @@ mod tests {
         assert_eq!(
             h.click("models/bunny.obj"),
             vec![UiAction::OpenModel("/p/models/bunny.obj".into())]
+        );
+    }
+
+    #[test]
+    fn the_path_field_asks_for_completions_and_opens_what_is_picked_or_typed() {
+        let completions = std::cell::RefCell::new(PathCompletions::default());
+        let mut h = Harness::new(|ui| {
+            let mut actions = Vec::new();
+            path_field(ui, &completions.borrow(), &mut actions);
+            actions
+        });
+        // Focus asks for the empty text's completions; typing, for each text.
+        assert_eq!(
+            h.click("path to .obj, image or .hdr"),
+            vec![UiAction::CompletePath(String::new())]
+        );
+        assert_eq!(
+            h.step(vec![egui::Event::Text("mo".into())]),
+            vec![UiAction::CompletePath("mo".into())]
+        );
+        // A late answer for older text is not listed.
+        *completions.borrow_mut() = PathCompletions {
+            typed: "m".into(),
+            candidates: vec!["mine.obj".into()],
+        };
+        h.step(vec![]);
+        assert!(h.find("mine.obj").is_none());
+        *completions.borrow_mut() = PathCompletions {
+            typed: "mo".into(),
+            candidates: vec!["models/".into(), "moon.png".into()],
+        };
+        h.step(vec![]);
+        // A folder goes on completing; a file opens.
+        assert_eq!(
+            h.click("models/"),
+            vec![UiAction::CompletePath("models/".into())]
+        );
+        *completions.borrow_mut() = PathCompletions {
+            typed: "models/".into(),
+            candidates: vec!["models/wave.obj".into()],
+        };
+        h.step(vec![]);
+        assert_eq!(
+            h.click("models/wave.obj"),
+            vec![UiAction::OpenPath("models/wave.obj".into())]
+        );
+        // Enter in the field opens what is typed.
+        h.click("models/wave.obj");
+        let field = h.find("models/wave.obj").unwrap().center();
+        let press = |pressed| egui::Event::PointerButton {
+            pos: field,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        };
+        h.step(vec![egui::Event::PointerMoved(field), press(true)]);
+        h.step(vec![press(false)]);
+        let enter = |pressed| egui::Event::Key {
+            key: egui::Key::Enter,
+            physical_key: None,
+            pressed,
+            repeat: false,
+            modifiers: egui::Modifiers::NONE,
+        };
+        let actions = h.step(vec![enter(true), enter(false)]);
+        assert!(
+            actions.contains(&UiAction::OpenPath("models/wave.obj".into())),
+            "{actions:?}"
         );
     }
 }

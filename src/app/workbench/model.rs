@@ -64,6 +64,7 @@ impl Workbench {
         scene.environment = self.environment.as_ref().map(|(path, _)| path.clone());
         scene.image_files = self.files.images.clone();
         scene.model_files = self.files.models.clone();
+        scene.path_completions = self.completions.clone();
         ui::WorkbenchModel {
             title: format!("shadelab — {}", self.preset.name),
             toolbar: ui::ToolbarModel {
