@@ -221,14 +221,14 @@ fn render(headless: &HeadlessGl) -> Rendered {
         };
         let mut output = ctx.run_ui(input, |ui| {
             egui::CentralPanel::default_margins().show(ui, |ui| {
-                actions.extend(uniform_panel(ui, &specs, &values));
+                actions.extend(uniform_panel(ui, "forward", &specs, &values));
                 ui.separator();
                 ui.strong("Problems");
                 actions.extend(error_panel(ui, &errors));
             });
         });
         assert_eq!(output.pixels_per_point, 1.0);
-        labels = ["Uniforms", "Ambient occlusion", "error"]
+        labels = ["Uniforms · forward pass", "Ambient occlusion", "error"]
             .iter()
             .filter_map(|t| text_rect(&output.shapes, t).map(|r| (t.to_string(), r)))
             .collect();

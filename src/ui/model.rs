@@ -691,6 +691,8 @@ impl ScenePanelModel {
 /// One pass's uniform panel: its controls and their values.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PassUniforms {
+    /// The pass's kind (`sky`, `forward`, …), which names its panel.
+    pub pass: String,
     pub specs: Vec<super::ControlSpec>,
     pub values: UniformValues,
 }

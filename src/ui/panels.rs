@@ -35,11 +35,21 @@ const OK_COLOR: Color32 = Color32::from_rgb(0x60, 0xc0, 0x60);
 /// One control per visible spec with the value in effect for the objects
 /// in scope and where it comes from, a reset button for each editable one,
 /// engine-fed values read-only, `@hidden` ones in a collapsed section; on
-/// top, what the panel edits and a "Save to preset" button.
-pub fn uniform_panel(ui: &mut Ui, specs: &[ControlSpec], values: &UniformValues) -> Vec<UiAction> {
+/// top, the pass's name, what the panel edits and a "Save to preset"
+/// button.
+pub fn uniform_panel(
+    ui: &mut Ui,
+    pass: &str,
+    specs: &[ControlSpec],
+    values: &UniformValues,
+) -> Vec<UiAction> {
     let mut actions = Vec::new();
     ui.horizontal(|ui| {
-        ui.strong("Uniforms");
+        ui.strong(if pass.is_empty() {
+            "Uniforms".to_string()
+        } else {
+            format!("Uniforms · {pass} pass")
+        });
         let save = ui
             .add_enabled(values.can_save, Button::new("Save to preset"))
             .on_hover_text(
@@ -712,7 +722,12 @@ pub fn workbench(ui: &mut Ui, model: &WorkbenchModel) -> (Vec<UiAction>, egui::R
                     for (i, pass) in model.uniforms.iter().enumerate() {
                         if pass.specs.iter().any(|s| !s.hidden) {
                             ui.push_id(i, |ui| {
-                                actions.extend(uniform_panel(ui, &pass.specs, &pass.values))
+                                actions.extend(uniform_panel(
+                                    ui,
+                                    &pass.pass,
+                                    &pass.specs,
+                                    &pass.values,
+                                ))
                             });
                         }
                     }
@@ -1546,7 +1561,7 @@ mod tests {
         };
         let scene = ScenePanelModel::default();
         let mut h = Harness::new(|ui| {
-            let mut a = uniform_panel(ui, &specs, &values);
+            let mut a = uniform_panel(ui, "forward", &specs, &values);
             a.extend(error_panel(ui, &errors));
             a.extend(status_bar(ui, &status));
             a.extend(toolbar(ui, &ToolbarModel::default()));
@@ -1603,6 +1618,7 @@ mod tests {
                 ..Default::default()
             },
             uniforms: vec![crate::ui::PassUniforms {
+                pass: "forward".into(),
                 specs: sample_specs(),
                 values: UniformValues::default(),
             }],
@@ -1666,7 +1682,7 @@ mod tests {
             root: None,
         };
         let mut h = Harness::new(|ui| {
-            let mut a = uniform_panel(ui, &specs, &values);
+            let mut a = uniform_panel(ui, "forward", &specs, &values);
             a.extend(error_panel(ui, &errors));
             a.extend(toolbar(ui, &ToolbarModel::default()));
             a

@@ -24,7 +24,13 @@ impl Workbench {
         let uniforms = self
             .specs
             .iter()
-            .map(|specs| ui::PassUniforms {
+            .enumerate()
+            .map(|(pass, specs)| ui::PassUniforms {
+                pass: if pass < self.renderer.pass_count() {
+                    self.renderer.pass_info(pass).0.as_str().to_string()
+                } else {
+                    String::new()
+                },
                 specs: specs.clone(),
                 values: self.uniform_values(specs, root.clone()),
             })
