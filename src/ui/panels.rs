@@ -791,16 +791,26 @@ pub fn comparison_overlay(ui: &mut Ui, view: egui::Rect, model: &ComparisonModel
     let wipe = model.split == SplitView::Wipe;
     let line_x = view.min.x + view.width() * model.divider.clamp(0.0, 1.0);
     let columns = model.split.pane_columns(view.min.x, view.width());
-    for (pane, (state, [left, _])) in model.panes.iter().zip(columns).enumerate() {
+    for (pane, (state, [left, span])) in model.panes.iter().zip(columns).enumerate() {
         // A wipe's right-hand model is labelled right of the line.
-        let x = if wipe && pane == 1 { line_x } else { left };
+        let (x, room) = match (wipe, pane) {
+            (true, 0) => (left, line_x - left),
+            (true, _) => (line_x, view.max.x - line_x),
+            _ => (left, span),
+        };
+        // The label stays within its pane: a long name is cut short (the
+        // whole name is in the picker and on hover).
+        let label_width = (room - 40.0).max(40.0);
         egui::Area::new(ui.scope_id().with(("pane label", pane)))
             .fixed_pos(egui::pos2(x + 6.0, view.min.y + 6.0))
             .show(ui.ctx(), |ui| {
+                ui.set_max_width(label_width + 24.0);
                 Frame::popup(ui.style()).show(ui, |ui| {
                     ui.horizontal(|ui| {
                         ComboBox::from_id_salt(("pane preset", pane))
                             .selected_text(RichText::new(&state.label).strong())
+                            .width(label_width)
+                            .truncate()
                             .show_ui(ui, |ui| {
                                 for (index, name) in model.presets.iter().enumerate() {
                                     let chosen = state.preset == Some(index);
