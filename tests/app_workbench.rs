@@ -1452,3 +1452,26 @@ fn the_path_field_completes_from_the_preset_folder_and_opens_by_kind() {
             .any(|r| r.diagnostic.message.contains("gone.obj"))
     });
 }
+
+#[test]
+fn switching_vsync_says_so_and_a_refusal_says_why() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    let toast = |b: &Bench| b.model().view.toast.unwrap_or_default();
+    bench.workbench.apply(UiAction::VsyncSet {
+        on: false,
+        refused: None,
+    });
+    assert!(toast(&bench).starts_with("Vsync off"), "{}", toast(&bench));
+    bench.workbench.apply(UiAction::VsyncSet {
+        on: true,
+        refused: None,
+    });
+    assert!(toast(&bench).starts_with("Vsync on"), "{}", toast(&bench));
+    bench.workbench.apply(UiAction::VsyncSet {
+        on: true,
+        refused: Some("no swap control".into()),
+    });
+    assert!(toast(&bench).contains("no swap control"), "{}", toast(&bench));
+}

@@ -332,6 +332,7 @@ impl Workbench {
             | UiAction::ToggleFullscreen
             | UiAction::SetTimePaused(_)
             | UiAction::ScrubTime(_)
+            | UiAction::VsyncSet { .. }
             | UiAction::Pointer { .. }) => self.apply_view(action),
         }
     }

@@ -235,8 +235,11 @@ impl ApplicationHandler<Wake> for App {
                     // V toggles vsync (the window's own setting).
                     Key::Character(c) if c.as_str() == "v" => {
                         r.vsync = !r.vsync;
-                        set_vsync(&r.surface, &r.context, r.vsync);
-                        None
+                        let refused = set_vsync(&r.surface, &r.context, r.vsync).err();
+                        Some(UiAction::VsyncSet {
+                            on: r.vsync,
+                            refused,
+                        })
                     }
                     _ => None,
                 };
@@ -280,7 +283,10 @@ impl Running {
         // SAFETY: as above.
         let surface = unsafe { display.create_window_surface(&config, &surface_attributes)? };
         let context = context.make_current(&surface)?;
-        set_vsync(&surface, &context, options.vsync);
+        if let Err(e) = set_vsync(&surface, &context, options.vsync) {
+            // Before the workbench exists: the toggle (V) reports later refusals.
+            log::warn!("vsync setting refused: {e}");
+        }
         let loader = |s: &std::ffi::CStr| display.get_proc_address(s);
         // SAFETY: the context is current; both glow tables call into it.
         let gl = Rc::new(unsafe { glow::Context::from_loader_function_cstr(loader) });
@@ -419,15 +425,20 @@ impl Drop for Running {
     }
 }
 
-fn set_vsync(surface: &Surface<WindowSurface>, context: &PossiblyCurrentContext, on: bool) {
+/// Sets the swap interval; `Err` says why the driver refused.
+fn set_vsync(
+    surface: &Surface<WindowSurface>,
+    context: &PossiblyCurrentContext,
+    on: bool,
+) -> Result<(), String> {
     let interval = if on {
         SwapInterval::Wait(NonZeroU32::MIN)
     } else {
         SwapInterval::DontWait
     };
-    if let Err(e) = surface.set_swap_interval(context, interval) {
-        log::warn!("vsync setting refused: {e}");
-    }
+    surface
+        .set_swap_interval(context, interval)
+        .map_err(|e| e.to_string())
 }
 
 /// The config with the most samples among those with depth, as usual.

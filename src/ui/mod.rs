@@ -120,6 +120,8 @@ pub enum UiAction {
         left: bool,
         right: bool,
     },
+    /// The window switched vsync (V): on or off, or why the driver refused.
+    VsyncSet { on: bool, refused: Option<String> },
     /// The path field's text changed: list what it may go on to.
     CompletePath(String),
     /// Open the file the path field names (relative to the preset's

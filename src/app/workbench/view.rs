@@ -94,6 +94,11 @@ impl Workbench {
                     button(right),
                 ];
             }
+            ui::UiAction::VsyncSet { on, refused } => view.toast(match refused {
+                None if on => "Vsync on (V)".into(),
+                None => "Vsync off: frames as fast as they come (V)".into(),
+                Some(why) => format!("The driver refused to switch vsync: {why}"),
+            }),
             ui::UiAction::ScreenshotWithUi => {
                 self.view.window_capture = Some(self.next_screenshot_path())
             }
