@@ -1473,5 +1473,51 @@ fn switching_vsync_says_so_and_a_refusal_says_why() {
         on: true,
         refused: Some("no swap control".into()),
     });
-    assert!(toast(&bench).contains("no swap control"), "{}", toast(&bench));
+    assert!(
+        toast(&bench).contains("no swap control"),
+        "{}",
+        toast(&bench)
+    );
+}
+
+#[test]
+fn engine_fed_matrices_show_what_the_frame_was_given() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    bench.frame();
+    let close = |a: &[f32], b: &[f32]| {
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5)
+    };
+    // The camera's, for the square view the frame was drawn in.
+    let expected = bench
+        .workbench
+        .renderer()
+        .camera
+        .view_projection(1.0)
+        .to_cols_array();
+    let panel = bench.panel_of("viewProjTransform");
+    assert_eq!(panel.sources["viewProjTransform"], ValueSource::Engine);
+    assert!(
+        close(&panel.current["viewProjTransform"], &expected),
+        "{:?}",
+        panel.current["viewProjTransform"]
+    );
+    // Per object: none for all objects, the selected node's otherwise.
+    let all = bench.panel_of("worldTransform");
+    assert_eq!(all.sources["worldTransform"], ValueSource::Engine);
+    assert!(!all.current.contains_key("worldTransform"));
+    let node = bench.node("grid[2][5]");
+    bench.workbench.apply(UiAction::SelectNode(Some(node)));
+    let world = bench.workbench.renderer().scene().nodes[node]
+        .world
+        .to_cols_array();
+    let one = bench.panel_of("worldTransform");
+    assert!(close(&one.current["worldTransform"], &world));
+    assert!(
+        one.current["worldTransform"][12..15]
+            .iter()
+            .any(|t| t.abs() > 0.1),
+        "a grid sphere is away from the origin"
+    );
 }

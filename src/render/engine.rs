@@ -115,6 +115,8 @@ pub struct Renderer {
     pub clock: Option<(f32, u64)>,
     /// The `mouse` uniform's value (see [`Semantic::Mouse`]).
     pub mouse: [f32; 4],
+    /// The pass-wide values the last frame fed (for the uniform panel).
+    last_frame: Option<FrameValues>,
     /// Preset defaults and `--set` values, by uniform name.
     overrides: BTreeMap<String, Vec<f32>>,
     preset_uniforms: BTreeMap<String, Vec<f32>>,
@@ -338,6 +340,7 @@ impl Renderer {
             started: Instant::now(),
             clock: None,
             mouse: [0.0; 4],
+            last_frame: None,
             judged: JudgedValues {
                 file: preset
                     .source
@@ -787,6 +790,35 @@ impl Renderer {
         &self.overrides
     }
 
+    /// The value a semantic uniform was last given, as the shader reads
+    /// it (matrices column by column): the last frame's for the pass-wide
+    /// ones, `node`'s for the per-object ones; `None` before the first
+    /// frame, for a per-object one without a node, and for samplers.
+    pub fn fed_value(&self, semantic: Semantic, node: Option<usize>) -> Option<Vec<f32>> {
+        let world = || Some(self.loaded.scene.nodes.get(node?)?.world);
+        let f = self.last_frame.as_ref();
+        Some(match semantic {
+            Semantic::WorldTransform => world()?.to_cols_array().to_vec(),
+            Semantic::NormalMatrix => Mat3::from_mat4(world()?)
+                .inverse()
+                .transpose()
+                .to_cols_array()
+                .to_vec(),
+            Semantic::ShadowMap | Semantic::EnvMap => return None,
+            Semantic::ViewProjTransform => f?.view_proj.to_cols_array().to_vec(),
+            Semantic::InvViewProjTransform => f?.inv_view_proj.to_cols_array().to_vec(),
+            Semantic::LightCameraTransform => f?.light_camera.to_cols_array().to_vec(),
+            Semantic::EyePos => f?.eye.to_array().to_vec(),
+            Semantic::LightDir => f?.to_light.to_array().to_vec(),
+            Semantic::LightColor => f?.light_color.to_array().to_vec(),
+            Semantic::LightIntensity => vec![f?.light_intensity],
+            Semantic::Time => vec![f?.time],
+            Semantic::Resolution => f?.resolution.to_vec(),
+            Semantic::Frame => vec![f?.frame as f32],
+            Semantic::Mouse => f?.mouse.to_vec(),
+        })
+    }
+
     /// The scene's world-space bounds.
     pub fn bounds(&self) -> Aabb {
         self.bounds
@@ -829,6 +861,7 @@ impl Renderer {
             frame,
             mouse: self.mouse,
         };
+        self.last_frame = Some(frame_values);
 
         self.state.bind_framebuffer(target);
         self.state.viewport(x, y, width as i32, height as i32);
@@ -1065,6 +1098,7 @@ pub fn material_uniform(key: &str) -> Option<&'static str> {
         .find(|u| material_key(u) == Some(key))
 }
 
+#[derive(Debug, Clone, Copy)]
 struct FrameValues {
     view_proj: Mat4,
     inv_view_proj: Mat4,

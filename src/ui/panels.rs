@@ -148,12 +148,14 @@ fn uniform_rows(
         label_cell(ui, spec, &label);
         let slice = &value[element * per..(element + 1) * per];
         let source = values.sources.get(&spec.name);
-        let differs =
-            source == Some(&ValueSource::Materials) && !values.current.contains_key(&spec.name);
+        // Never a made-up zero: a value that differs per object (a
+        // material's, the world matrix) shows once an object is selected.
+        let differs = matches!(source, Some(ValueSource::Materials | ValueSource::Engine))
+            && !values.current.contains_key(&spec.name);
         ui.push_id((&spec.name, element), |ui| {
             if differs {
                 ui.weak("differs per object")
-                    .on_hover_text("Select a node to see and edit its material's value");
+                    .on_hover_text("Select an object to see the value it is drawn with");
             } else if let Some(new) = control_cell(ui, spec, slice, values, actions) {
                 let mut whole = value.clone();
                 whole[element * per..(element + 1) * per].copy_from_slice(&new);

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use crate::diag::{Diagnostic, Origin, Severity};
 use crate::glsl::validate::Verdict;
+use crate::render::semantic::Semantic;
 use crate::ui::{self, ProblemKind};
 
 use super::super::files::same_file;
@@ -149,28 +150,21 @@ impl Workbench {
         v.root = root;
         v.image_files = self.files.images.clone();
         v.can_save = self.preset.source.is_some();
-        // What the engine feeds, shown as it is fed.
-        for (name, value) in self.engine_values() {
-            if !v.overridden.contains(name) {
-                v.current.insert(name.to_string(), value);
-                v.sources.insert(name.to_string(), ui::ValueSource::Engine);
+        // What the engine feeds, shown as the last frame fed it; a
+        // per-object value (the world and normal matrices) is the selected
+        // node's, and differs per object when none is selected.
+        for semantic in Semantic::ALL {
+            let name = semantic.name();
+            if v.overridden.contains(name) || !specs.iter().any(|s| s.name == name) {
+                continue;
             }
+            v.sources.insert(name.to_string(), ui::ValueSource::Engine);
+            match self.renderer.fed_value(semantic, self.selected) {
+                Some(value) => v.current.insert(name.to_string(), value),
+                None => v.current.remove(name),
+            };
         }
         v
-    }
-
-    /// The values the engine feeds itself (semantic uniforms).
-    fn engine_values(&self) -> Vec<(&'static str, Vec<f32>)> {
-        let light = self.renderer.light;
-        let (time, frame) = self.renderer.clock();
-        vec![
-            ("lightDir", light.to_light().to_array().to_vec()),
-            ("lightColor", light.color.to_array().to_vec()),
-            ("lightIntensity", vec![light.intensity]),
-            ("eyePos", self.renderer.camera.eye().to_array().to_vec()),
-            ("time", vec![time]),
-            ("frame", vec![frame as f32]),
-        ]
     }
 
     /// naga's verdict per pass, of the latest build as the banner speaks
