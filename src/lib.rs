@@ -7,6 +7,7 @@ pub mod app;
 pub mod check;
 pub mod corpus;
 pub mod diag;
+pub mod export;
 pub mod fsutil;
 pub mod gl;
 pub mod glsl;

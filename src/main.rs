@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 use shadelab::check::{self, Checker};
 use shadelab::corpus;
+use shadelab::export;
 use shadelab::glsl::validate::{self, Verdict};
 use shadelab::platform::driver_sandbox::{self, DriverSandbox};
 use shadelab::render::headless::HeadlessRenderError;
@@ -81,6 +82,26 @@ enum Command {
         paths: Vec<PathBuf>,
         /// Let `#include` read from this folder too, besides the folders given
         /// and each file's own (repeatable).
+        #[arg(long = "include-root", value_name = "DIR")]
+        include_roots: Vec<PathBuf>,
+    },
+    /// Export checked shaders as WGSL, SPIR-V, GLSL ES 3.00, GLSL 330, MSL and
+    /// HLSL, each beside a JSON binding sidecar (docs/EXPORT.md).
+    Export {
+        /// The formats (repeatable or comma-separated); default: all of them.
+        #[arg(long = "to", value_delimiter = ',', value_parser = ["wgsl", "spv", "glsl-es", "glsl330", "msl", "hlsl"])]
+        to: Vec<String>,
+        /// The folder to write into: DIR/<name>.<stage>.<ext> and
+        /// DIR/<name>.<stage>.<format>.json (default: the current folder).
+        #[arg(short, long, value_name = "DIR", default_value = ".")]
+        output: PathBuf,
+        /// The stage, for files whose extension does not say it.
+        #[arg(long, value_parser = ["vert", "frag"])]
+        stage: Option<String>,
+        /// Shader files, folders of them, or presets (.toml: every program of every pass).
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+        /// Let `#include` read from this folder too (repeatable).
         #[arg(long = "include-root", value_name = "DIR")]
         include_roots: Vec<PathBuf>,
     },
@@ -194,6 +215,65 @@ fn main() -> ExitCode {
             set,
             include_roots,
         } => run_render(&preset, output, size, set, include_roots),
+        Command::Export {
+            to,
+            output,
+            stage,
+            paths,
+            include_roots,
+        } => run_export(&to, &output, stage.as_deref(), &paths, &include_roots),
+    }
+}
+
+fn run_export(
+    to: &[String],
+    out_dir: &std::path::Path,
+    stage: Option<&str>,
+    paths: &[PathBuf],
+    include_roots: &[PathBuf],
+) -> ExitCode {
+    let mut formats: Vec<export::Format> =
+        to.iter().filter_map(|f| export::Format::parse(f)).collect();
+    if formats.is_empty() {
+        formats = export::Format::ALL.to_vec();
+    }
+    formats.dedup();
+    let stage = stage.and_then(Stage::from_short);
+    let items = match export::job::collect(paths, stage, include_roots) {
+        Ok((items, warnings)) => {
+            for w in &warnings {
+                eprintln!("shadelab: warning: {w}");
+            }
+            items
+        }
+        Err(e) => {
+            eprintln!("shadelab: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if items.is_empty() {
+        eprintln!("shadelab: no shader files (.vert .vs .frag .fs) under the given paths");
+        return ExitCode::from(2);
+    }
+    let outcomes = match on_judge_stack(|| export::job::run(&items, &formats, out_dir)) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let mut out = std::io::stdout().lock();
+    for o in &outcomes {
+        for file in &o.written {
+            let _ = writeln!(out, "{}", file.display());
+        }
+        for e in &o.errors {
+            eprintln!("{}: not exported: {e}", o.path.display());
+        }
+    }
+    if outcomes.iter().any(|o| o.errors.iter().any(|e| e.is_io())) {
+        ExitCode::from(2)
+    } else if outcomes.iter().any(|o| !o.errors.is_empty()) {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
     }
 }
 

@@ -1,0 +1,505 @@
+//! Export's proof: every shipped shader exports to every format, and each
+//! output passes a judge of its own language: naga's WGSL front end and
+//! validator, `spirv-val`, a real GLES 3 compile (Mesa through EGL). The
+//! valid piglit cases (`SHADELAB_PIGLIT`) give the share that exports
+//! cleanly to each target.
+
+#[path = "support/gles.rs"]
+mod gles;
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::sync::Once;
+
+use shadelab::corpus;
+use shadelab::export::job::{self, Item};
+use shadelab::export::{self, ExportError, Exported, Format};
+use shadelab::glsl::source::MemoryLoader;
+use shadelab::glsl::source::expand_text;
+use shadelab::glsl::validate;
+use shadelab::stage::Stage;
+
+/// Prints past libtest's capture, so skips and figures show in CI logs.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn disable_mesa_cache() {
+    static ENV: Once = Once::new();
+    ENV.call_once(|| {
+        // SAFETY: runs once, before any GL or EGL call of this process.
+        unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    });
+}
+
+/// Every shipped shader: the shaders folder and every preset's programs.
+fn shipped() -> Vec<Item> {
+    let mut paths = vec![root().join("shaders")];
+    let mut presets: Vec<PathBuf> = std::fs::read_dir(root().join("presets"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    presets.sort();
+    assert_eq!(presets.len(), 5, "the five presets");
+    paths.extend(presets);
+    let (items, _) = job::collect(&paths, None, &[]).expect("the shipped shaders collect");
+    items
+}
+
+/// Every format of one shader, or the first refusal.
+fn export_all(path: &Path, stage: Stage, roots: &[PathBuf]) -> Result<Vec<Exported>, ExportError> {
+    let e = export::load(path, stage, roots)?;
+    Format::ALL.iter().map(|&f| e.write(f)).collect()
+}
+
+fn wgsl_validates(text: &str) -> Result<(), String> {
+    let module = naga::front::wgsl::parse_str(text).map_err(|e| e.emit_to_string(text))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .map_err(|e| e.emit_to_string(text))?;
+    Ok(())
+}
+
+fn spirv_val_available() -> bool {
+    Command::new("spirv-val").arg("--version").output().is_ok()
+}
+
+fn spirv_validates(bytes: &[u8], scratch: &Path, name: &str) -> Result<(), String> {
+    let file = scratch.join(format!("{name}.spv"));
+    std::fs::write(&file, bytes).map_err(|e| e.to_string())?;
+    let out = Command::new("spirv-val")
+        .args(["--target-env", "vulkan1.0"])
+        .arg(&file)
+        .output()
+        .map_err(|e| e.to_string())?;
+    if out.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        ))
+    }
+}
+
+fn gles_compiles(gles: &gles::Gles, stage: Stage, text: &str) -> Result<(), String> {
+    shadelab::gl::compile_shader(&gles.gl, stage, text)
+        .map(drop)
+        .map_err(|log| {
+            log.iter()
+                .map(|m| m.message.clone())
+                .collect::<Vec<_>>()
+                .join("\n")
+        })
+}
+
+#[test]
+fn every_shipped_shader_exports_to_every_format_and_each_output_passes_its_judge() {
+    disable_mesa_cache();
+    let items = shipped();
+    assert!(items.len() >= 9, "{items:?}");
+    let scratch = tempfile::tempdir().unwrap();
+    let check_spirv = spirv_val_available();
+    if !check_spirv {
+        say!("SKIPPED: spirv-val is not installed (apt spirv-tools; .ci/run installs it)");
+    }
+    let exported = validate::with_judge_stack(|| {
+        items
+            .iter()
+            .map(|i| {
+                let out = export_all(&i.path, i.stage, &i.include_roots)
+                    .unwrap_or_else(|e| panic!("{}: {e}", i.path.display()));
+                (i.clone(), out)
+            })
+            .collect::<Vec<_>>()
+    })
+    .unwrap();
+    let gles = gles::Gles::new().expect("a GLES 3 context (Mesa's EGL)");
+    say!("GLES: {}", gles.version());
+    let mut failures = Vec::new();
+    for (item, outputs) in &exported {
+        let name = item
+            .path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        for out in outputs {
+            let verdict = match out.format {
+                Format::Wgsl => wgsl_validates(out.text().unwrap()),
+                Format::Spv if check_spirv => spirv_validates(&out.bytes(), scratch.path(), &name),
+                Format::GlslEs => gles_compiles(&gles, item.stage, out.text().unwrap()),
+                _ => Ok(()),
+            };
+            if let Err(e) = verdict {
+                failures.push(format!("{name} as {}: {e}", out.format));
+            }
+            assert!(!out.bytes().is_empty());
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}
+
+/// The ES 3.00 programs of every preset link: the two stages' varyings meet.
+#[test]
+fn every_preset_program_links_in_gles_from_its_exported_stages() {
+    disable_mesa_cache();
+    let gles = gles::Gles::new().expect("a GLES 3 context");
+    for preset in ["blinn_phong", "flat", "pbr", "reflection", "shadow"] {
+        let path = root().join(format!("presets/{preset}.toml"));
+        let preset = shadelab::preset::Preset::load(&path).unwrap();
+        for pass in &preset.passes {
+            let roots = preset.include_roots();
+            let [vs, fs] = validate::with_judge_stack(|| {
+                [
+                    (&pass.vertex, Stage::Vertex),
+                    (&pass.fragment, Stage::Fragment),
+                ]
+                .map(|(p, s)| {
+                    export::load(p, s, &roots)
+                        .and_then(|e| e.write(Format::GlslEs))
+                        .unwrap()
+                })
+            })
+            .unwrap();
+            let compile = |stage, out: &Exported| {
+                shadelab::gl::compile_shader(&gles.gl, stage, out.text().unwrap())
+                    .unwrap_or_else(|e| panic!("{e:?}"))
+            };
+            let (v, f) = (compile(Stage::Vertex, &vs), compile(Stage::Fragment, &fs));
+            if let Err(log) = shadelab::gl::link_program(&gles.gl, &[&v.shader, &f.shader]) {
+                panic!("{}: {:?}", path.display(), log);
+            }
+        }
+    }
+}
+
+fn exportable_text(src: &str, stage: Stage) -> Result<export::Exportable, ExportError> {
+    let file = if stage == Stage::Vertex {
+        "t.vert"
+    } else {
+        "t.frag"
+    };
+    let expanded = expand_text(Path::new(file), src.into(), &mut MemoryLoader::default()).unwrap();
+    let v = validate::validate(&expanded, stage);
+    export::exportable(&v, stage, Path::new(file))
+}
+
+#[test]
+fn unchecked_and_error_shaders_are_refused_with_the_reason() {
+    let error = "#version 330 core\nout vec4 c;\nvoid main() { c = vec3(1.0); }\n";
+    match exportable_text(error, Stage::Fragment) {
+        Err(ExportError::Rejected(why)) => assert!(why.contains("line 3"), "{why}"),
+        other => panic!("{:?}", other.err()),
+    }
+    let unchecked = "#version 330 core\n#extension GL_ARB_gpu_shader5 : enable\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n";
+    match exportable_text(unchecked, Stage::Fragment) {
+        Err(e @ ExportError::Unchecked(_)) => {
+            assert!(e.to_string().contains("GL_ARB_gpu_shader5"), "{e}")
+        }
+        other => panic!("{:?}", other.err()),
+    }
+}
+
+#[test]
+fn the_loose_uniforms_are_one_block_with_std140_offsets_in_the_sidecar() {
+    let src = "#version 330 core
+uniform vec3 tint;
+uniform float gain;
+uniform mat4 m;
+uniform bool on;
+uniform vec2 pair[2];
+uniform sampler2D tex;
+uniform sampler2D maps[2];
+out vec4 c;
+void main() {
+    vec4 t = texture(tex, vec2(0.5)) + texture(maps[1], vec2(0.5));
+    c = on ? m * vec4(tint * gain, 1.0) + t : vec4(pair[1], 0.0, 1.0);
+}
+";
+    let e = validate::with_judge_stack(|| exportable_text(src, Stage::Fragment))
+        .unwrap()
+        .unwrap();
+    let out = e.write(Format::Wgsl).unwrap();
+    wgsl_validates(out.text().unwrap()).unwrap();
+    let block = out
+        .sidecar
+        .uniforms
+        .clone()
+        .expect("the loose uniforms' block");
+    assert_eq!((block.group, block.binding), (1, 0));
+    let members: Vec<(&str, &str, u32)> = block
+        .members
+        .iter()
+        .map(|m| (m.name.as_str(), m.glsl_type.as_str(), m.offset))
+        .collect();
+    assert_eq!(
+        members,
+        [
+            ("tint", "vec3", 0),
+            ("gain", "float", 12),
+            ("m", "mat4", 16),
+            ("on", "uint", 80),
+            ("pair", "vec4[2]", 96),
+        ]
+    );
+    assert_eq!(block.members[4].array_stride, Some(16));
+    assert!(block.members[3].carried_as.is_some());
+    assert!(block.members[4].carried_as.is_some());
+    assert!(block.members[1].carried_as.is_none());
+    assert_eq!(block.size, 128);
+    let textures: Vec<(&str, &str, u32, Option<u32>)> = out
+        .sidecar
+        .textures
+        .iter()
+        .map(|t| {
+            (
+                t.name.as_str(),
+                t.glsl_type.as_str(),
+                t.binding,
+                t.sampler_binding,
+            )
+        })
+        .collect();
+    // `maps[0]` is never read: dropped, as a driver drops it from the
+    // active uniforms.
+    assert_eq!(
+        textures,
+        [
+            ("tex", "sampler2D", 1, Some(2)),
+            ("maps[1]", "sampler2D", 3, Some(4)),
+        ]
+    );
+    let json = out.sidecar_json();
+    let back: export::sidecar::Sidecar = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, out.sidecar);
+    // GLSL names the block and each combined sampler.
+    let glsl = e.write(Format::Glsl330).unwrap();
+    let block = glsl.sidecar.uniforms.clone().unwrap();
+    let Some(export::sidecar::Target::Glsl { name }) = block.target else {
+        panic!("no GLSL block name");
+    };
+    assert!(glsl.text().unwrap().contains(&name), "{name}");
+}
+
+#[test]
+fn vertex_inputs_and_varyings_are_in_the_sidecar_at_their_locations() {
+    let items = shipped();
+    let vert = items
+        .iter()
+        .find(|i| i.path.ends_with("common.vert"))
+        .unwrap();
+    let e =
+        validate::with_judge_stack(|| export::load(&vert.path, vert.stage, &vert.include_roots))
+            .unwrap()
+            .unwrap();
+    let out = e.write(Format::Wgsl).unwrap();
+    let inputs: Vec<(&str, u32)> = out
+        .sidecar
+        .inputs
+        .iter()
+        .map(|v| (v.name.as_str(), v.location))
+        .collect();
+    assert_eq!(
+        inputs,
+        [
+            ("position", 0),
+            ("normal", 1),
+            ("tangent", 2),
+            ("bitangent", 3),
+            ("uv", 4)
+        ]
+    );
+    let outputs: Vec<&str> = out
+        .sidecar
+        .outputs
+        .iter()
+        .map(|v| v.name.as_str())
+        .collect();
+    for name in [
+        "worldPos",
+        "TBN[0]",
+        "TBN[1]",
+        "TBN[2]",
+        "texCoord",
+        "lightSpacePos",
+    ] {
+        assert!(outputs.contains(&name), "{name} in {outputs:?}");
+    }
+    let block = out.sidecar.uniforms.unwrap();
+    assert_eq!(block.group, 0);
+}
+
+#[test]
+fn the_cli_writes_every_output_and_sidecar_and_refuses_broken_shaders() {
+    let dir = tempfile::tempdir().unwrap();
+    let status = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .arg("export")
+        .arg("-o")
+        .arg(dir.path())
+        .arg(root().join("presets/flat.toml"))
+        .output()
+        .unwrap();
+    assert!(status.status.success(), "{status:?}");
+    for stage in ["vert", "frag"] {
+        let name = if stage == "vert" { "common" } else { "flat" };
+        for f in Format::ALL {
+            let (code, sidecar) = export::file_names(name, Stage::from_short(stage).unwrap(), f);
+            assert!(dir.path().join(&code).is_file(), "{code}");
+            assert!(dir.path().join(&sidecar).is_file(), "{sidecar}");
+        }
+    }
+    let broken = dir.path().join("broken.frag");
+    std::fs::write(
+        &broken,
+        "#version 330 core\nout vec4 c;\nvoid main() { c = 1; }\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(["export", "--to", "wgsl", "-o"])
+        .arg(dir.path())
+        .arg(&broken)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not exported"));
+    let missing = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        .args(["export", "-o"])
+        .arg(dir.path())
+        .arg(dir.path().join("nothing.frag"))
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(2), "{missing:?}");
+}
+
+#[test]
+fn piglit_valid_cases_export_share_per_target() {
+    let Some(dir) = std::env::var_os("SHADELAB_PIGLIT") else {
+        say!(
+            "SKIPPED: piglit export share: SHADELAB_PIGLIT is not set (.ci/run sets it to ../shared/corpus/piglit)"
+        );
+        return;
+    };
+    disable_mesa_cache();
+    let dir = PathBuf::from(dir);
+    let cases = corpus::read_manifest(&dir.join("manifest.tsv")).expect("the manifest reads");
+    let valid: Vec<_> = cases
+        .iter()
+        .filter(|c| c.expect_pass && c.stage != Stage::Geometry)
+        .collect();
+    let scratch = tempfile::tempdir().unwrap();
+    let check_spirv = spirv_val_available();
+    let gles = gles::Gles::new().ok();
+    let mut refused: BTreeMap<String, usize> = BTreeMap::new();
+    let mut clean: BTreeMap<Format, usize> = BTreeMap::new();
+    let mut proven: BTreeMap<Format, usize> = BTreeMap::new();
+    // Each target on its own: one back end's refusal is not another's.
+    let outputs = validate::with_judge_stack(|| {
+        valid
+            .iter()
+            .map(|c| {
+                export::load(&dir.join(&c.path), c.stage, &[])
+                    .map(|e| Format::ALL.map(|f| e.write(f)).to_vec())
+            })
+            .collect::<Vec<_>>()
+    })
+    .unwrap();
+    let mut failed: BTreeMap<Format, Vec<String>> = BTreeMap::new();
+    for (case, result) in valid.iter().zip(outputs) {
+        let outs = match result {
+            Ok(outs) => outs,
+            Err(e) => {
+                let kind = match e {
+                    ExportError::Unchecked(_) => "unchecked",
+                    ExportError::Rejected(_) => "rejected by naga's path",
+                    _ => {
+                        say!("  {}: {e}", case.path.display());
+                        "refused"
+                    }
+                };
+                *refused.entry(kind.into()).or_default() += 1;
+                continue;
+            }
+        };
+        for (f, out) in Format::ALL.into_iter().zip(outs) {
+            let out = match out {
+                Ok(out) => out,
+                Err(e) => {
+                    failed
+                        .entry(f)
+                        .or_default()
+                        .push(format!("{}: {e}", case.path.display()));
+                    continue;
+                }
+            };
+            *clean.entry(out.format).or_default() += 1;
+            let name = case
+                .path
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .into_owned();
+            let ok = match out.format {
+                Format::Wgsl => wgsl_validates(out.text().unwrap()).is_ok(),
+                Format::Spv => {
+                    check_spirv && spirv_validates(&out.bytes(), scratch.path(), &name).is_ok()
+                }
+                Format::GlslEs => gles
+                    .as_ref()
+                    .is_some_and(|g| gles_compiles(g, case.stage, out.text().unwrap()).is_ok()),
+                _ => false,
+            };
+            if ok {
+                *proven.entry(out.format).or_default() += 1;
+            }
+        }
+    }
+    let n = valid.len();
+    let pct = |k: usize| 100.0 * k as f64 / n as f64;
+    say!("piglit export share: {n} valid vertex and fragment cases");
+    for (kind, k) in &refused {
+        say!("  not exported ({kind}): {k}");
+    }
+    for f in Format::ALL {
+        let c = clean.get(&f).copied().unwrap_or(0);
+        let p = proven.get(&f).copied().unwrap_or(0);
+        let judge = match f {
+            Format::Wgsl => format!(", passes naga's wgsl-in {p} ({:.1}%)", pct(p)),
+            Format::Spv => format!(", passes spirv-val {p} ({:.1}%)", pct(p)),
+            Format::GlslEs => format!(", compiles in GLES 3 {p} ({:.1}%)", pct(p)),
+            _ => String::new(),
+        };
+        say!("  {f}: exported {c}/{n} ({:.1}%){judge}", pct(c));
+        for why in failed.get(&f).into_iter().flatten() {
+            say!("    not exported: {why}");
+        }
+    }
+    // Whatever exports must pass its judge.
+    for f in [Format::Wgsl, Format::Spv, Format::GlslEs] {
+        let judged = match f {
+            Format::Spv => check_spirv,
+            Format::GlslEs => gles.is_some(),
+            _ => true,
+        };
+        if judged {
+            assert_eq!(
+                proven.get(&f),
+                clean.get(&f),
+                "{f}: every export passes its judge"
+            );
+        }
+    }
+}
