@@ -503,3 +503,145 @@ fn piglit_valid_cases_export_share_per_target() {
         }
     }
 }
+
+/// The exported GLSL 330 stages of a program, linked by the GL driver,
+/// and each block member's offset as the driver lays it out (std140).
+fn driver_offsets(
+    gl: &std::rc::Rc<glow::Context>,
+    vs: &Exported,
+    fs: &Exported,
+) -> Vec<(String, String, u32, i32)> {
+    use glow::HasContext;
+    let compile = |stage, out: &Exported| {
+        shadelab::gl::compile_shader(gl, stage, out.text().unwrap())
+            .unwrap_or_else(|e| panic!("{e:?}\n{}", out.text().unwrap()))
+    };
+    let (v, f) = (compile(Stage::Vertex, vs), compile(Stage::Fragment, fs));
+    let linked =
+        shadelab::gl::link_program(gl, &[&v.shader, &f.shader]).unwrap_or_else(|e| panic!("{e:?}"));
+    let program = linked.program.raw();
+    let mut found = Vec::new();
+    for out in [vs, fs] {
+        let Some(block) = &out.sidecar.uniforms else {
+            continue;
+        };
+        let Some(export::sidecar::Target::Glsl { name }) = &block.target else {
+            panic!("no GLSL name for the block");
+        };
+        // naga: `uniform NAME { Uniforms INSTANCE; };`
+        let text = out.text().unwrap();
+        let decl = text
+            .lines()
+            .find(|l| l.contains(&format!("uniform {name} {{")))
+            .expect("the block's declaration");
+        let instance = decl
+            .split_once('{')
+            .and_then(|(_, body)| body.split(';').next())
+            .and_then(|member| member.split_whitespace().last())
+            .map(str::to_string)
+            .expect("the block's member");
+        // SAFETY: the context is current and the program linked.
+        unsafe {
+            let index = gl
+                .get_uniform_block_index(program, name)
+                .unwrap_or_else(|| panic!("block {name} is not active"));
+            let size = gl.get_active_uniform_block_parameter_i32(
+                program,
+                index,
+                glow::UNIFORM_BLOCK_DATA_SIZE,
+            );
+            assert!(size as u32 <= block.size, "{name}: {size} > {}", block.size);
+            for m in &block.members {
+                let gl_name = if m.array_stride.is_some() {
+                    format!("{instance}.{}[0]", m.name)
+                } else {
+                    format!("{instance}.{}", m.name)
+                };
+                let Some(Some(u)) = gl
+                    .get_uniform_indices(program, &[&gl_name])
+                    .first()
+                    .copied()
+                else {
+                    continue; // not active: the driver dropped it
+                };
+                let offset =
+                    gl.get_active_uniforms_parameter(program, &[u], glow::UNIFORM_OFFSET)[0];
+                found.push((name.clone(), m.name.clone(), m.offset, offset));
+            }
+        }
+    }
+    found
+}
+
+/// The GL driver lays out every exported block as the sidecar says: the
+/// offsets a user would write at are the driver's own (std140), for the
+/// presets' programs and for the types the export carries differently
+/// (bools, small arrays, `mat2`).
+#[test]
+fn the_driver_places_every_block_member_at_the_sidecars_offset() {
+    disable_mesa_cache();
+    let ctx =
+        shadelab::platform::headless::HeadlessGl::new(shadelab::platform::headless::Profile::Core)
+            .expect("a headless GL 3.3 context");
+    let gl = ctx.gl();
+    let mut programs: Vec<(Exported, Exported)> = Vec::new();
+    for preset in ["blinn_phong", "flat", "pbr", "reflection", "shadow"] {
+        let preset =
+            shadelab::preset::Preset::load(root().join(format!("presets/{preset}.toml"))).unwrap();
+        let roots = preset.include_roots();
+        for pass in &preset.passes {
+            let [vs, fs] = validate::with_judge_stack(|| {
+                [
+                    (&pass.vertex, Stage::Vertex),
+                    (&pass.fragment, Stage::Fragment),
+                ]
+                .map(|(p, s)| {
+                    export::load(p, s, &roots)
+                        .and_then(|e| e.write(Format::Glsl330))
+                        .unwrap()
+                })
+            })
+            .unwrap();
+            programs.push((vs, fs));
+        }
+    }
+    let vert = "#version 330 core\nlayout(location = 0) in vec2 p;\nuniform float scale;\nvoid main() { gl_Position = vec4(p * scale, 0.0, 1.0); }\n";
+    let frag = "#version 330 core
+uniform vec3 tint;
+uniform float weights[3];
+uniform mat2 rot;
+uniform bool on;
+uniform bvec2 flags;
+uniform vec2 offsets[2];
+uniform float gain;
+out vec4 c;
+void main() {
+    vec2 r = rot * offsets[1];
+    float w = weights[0] + weights[2];
+    c = (on && flags.y) ? vec4(tint * w * gain, r.x) : vec4(r, 0.0, 1.0);
+}
+";
+    let [vs, fs] = validate::with_judge_stack(|| {
+        [(vert, Stage::Vertex), (frag, Stage::Fragment)].map(|(src, s)| {
+            exportable_text(src, s)
+                .unwrap()
+                .write(Format::Glsl330)
+                .unwrap()
+        })
+    })
+    .unwrap();
+    programs.push((vs, fs));
+    let mut compared = 0;
+    let mut wrong = Vec::new();
+    for (vs, fs) in &programs {
+        for (block, member, ours, driver) in driver_offsets(gl, vs, fs) {
+            compared += 1;
+            if ours as i32 != driver {
+                wrong.push(format!("{block}.{member}: sidecar {ours}, driver {driver}"));
+            }
+        }
+    }
+    say!("block members compared with the driver's offsets: {compared}");
+    assert!(compared >= 30, "{compared}");
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
