@@ -645,3 +645,99 @@ void main() {
     assert!(compared >= 30, "{compared}");
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
+
+/// The strongest proof: the five presets drawn by the renderer with the
+/// exported GLSL 330 programs in place of the originals, the renderer
+/// feeding each exported block (per its sidecar) from the values it gives
+/// the loose uniforms, match the originals within 1/255 per channel.
+#[test]
+fn the_presets_render_the_same_from_their_exported_glsl_330_programs() {
+    use shadelab::gl::{Framebuffer, TextureFormat};
+    use shadelab::glsl::source::{FsLoader, Rooted};
+    use shadelab::render::Renderer;
+    use shadelab::render::program::{self, Prepared};
+    disable_mesa_cache();
+    let ctx =
+        shadelab::platform::headless::HeadlessGl::new(shadelab::platform::headless::Profile::Core)
+            .expect("a headless GL 3.3 context");
+    let gl = ctx.gl();
+    let (width, height) = (320, 180);
+    for name in ["blinn_phong", "flat", "pbr", "reflection", "shadow"] {
+        let preset =
+            shadelab::preset::Preset::load(root().join(format!("presets/{name}.toml"))).unwrap();
+        let roots = preset.include_roots();
+        let stages: Vec<(Prepared, Exported, Exported)> = validate::with_judge_stack(|| {
+            preset
+                .passes
+                .iter()
+                .map(|pass| {
+                    let mut loader = Rooted {
+                        loader: &mut FsLoader,
+                        roots: &roots,
+                    };
+                    let prepared = program::prepare(&pass.vertex, &pass.fragment, &mut loader)
+                        .unwrap_or_else(|e| panic!("{e}"));
+                    let [vs, fs] = [
+                        (&pass.vertex, Stage::Vertex),
+                        (&pass.fragment, Stage::Fragment),
+                    ]
+                    .map(|(p, s)| {
+                        export::load(p, s, &roots)
+                            .and_then(|e| e.write(Format::Glsl330))
+                            .unwrap()
+                    });
+                    (prepared, vs, fs)
+                })
+                .collect()
+        })
+        .unwrap();
+        let draw = |renderer: &mut Renderer| {
+            renderer.clock = Some((0.0, 0));
+            let target = Framebuffer::color_depth(gl, width, height, TextureFormat::Rgba8).unwrap();
+            renderer.render(Some(&target), width, height);
+            target.read_rgba8_top_down()
+        };
+        let mut original = Renderer::new(gl, &preset, Default::default(), &mut FsLoader).unwrap();
+        let before = draw(&mut original);
+        let programs = stages
+            .iter()
+            .map(|(prepared, vs, fs)| {
+                program::link_exported(gl, prepared, vs, fs).unwrap_or_else(|e| panic!("{e:?}"))
+            })
+            .collect::<Vec<_>>();
+        // The values really go through the blocks: every program has one,
+        // and the engine's semantic values are block members there.
+        for p in &programs {
+            assert!(!p.table.blocks.is_empty(), "{name}: no block to feed");
+            assert!(
+                p.table
+                    .semantic
+                    .iter()
+                    .any(|(_, slot, _)| matches!(slot, shadelab::render::semantic::Slot::Block(_))),
+                "{name}: no semantic value in a block"
+            );
+        }
+        let mut exported = Renderer::pane(&original, &preset, programs, None).unwrap();
+        let after = draw(&mut exported);
+        let worst = before
+            .iter()
+            .zip(&after)
+            .map(|(a, b)| a.abs_diff(*b))
+            .max()
+            .unwrap_or(0);
+        let differing = before
+            .iter()
+            .zip(&after)
+            .filter(|(a, b)| a.abs_diff(**b) > 1)
+            .count();
+        let lit = before.chunks(4).filter(|p| p[..3] != before[..3]).count();
+        say!(
+            "{name}: exported GLSL 330 vs original: worst channel difference {worst}/255, {differing} channels past 1/255, {lit} pixels differ from the corner"
+        );
+        assert!(lit > 100, "{name}: the picture is empty");
+        assert!(
+            worst <= 1,
+            "{name}: {differing} channels differ by more than 1/255 (worst {worst})"
+        );
+    }
+}

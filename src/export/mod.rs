@@ -556,10 +556,11 @@ impl Exportable {
                         .iter()
                         .enumerate()
                         .map(|(k, m)| {
-                            let carried = loose
-                                .then(|| p.members.get(k))
-                                .flatten()
-                                .and_then(|p| match p.carried {
+                            let planned = loose.then(|| p.members.get(k)).flatten();
+                            let declared_type = planned
+                                .filter(|p| p.carried != Carried::AsDeclared)
+                                .map(|p| p.declared.clone());
+                            let carried = planned.and_then(|p| match p.carried {
                                     Carried::BoolAsUint => Some(
                                         "bool as uint: 0 is false, anything else true".into(),
                                     ),
@@ -577,6 +578,7 @@ impl Exportable {
                                 array_stride,
                                 matrix_stride,
                                 carried_as: carried,
+                                declared_type,
                             }
                         })
                         .collect();

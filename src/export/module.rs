@@ -46,6 +46,8 @@ pub enum Carried {
 pub struct PlannedMember {
     pub name: String,
     pub carried: Carried,
+    /// The uniform's type as the source declares it (`bool`, `float[3]`).
+    pub declared: String,
 }
 
 /// The module after [`prepare`], with what the sidecar needs to know.
@@ -103,6 +105,7 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
         name: String,
         ty: Handle<Type>,
         carried: Carried,
+        declared: String,
     }
     let mut planned: Vec<Planned> = Vec::new();
     // (old block global, its member index) → merged member index: read in place.
@@ -139,6 +142,7 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
                 }
                 for (k, ((name, ty), padded)) in members.into_iter().zip(padded).enumerate() {
                     let index = planned.len() as u32;
+                    let declared = super::glsl_type(&module, ty);
                     let into = Into::Member(h, k as u32);
                     match padded {
                         Some((ty, count, width)) => {
@@ -153,6 +157,7 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
                                 name,
                                 ty,
                                 carried: Carried::Padded,
+                                declared,
                             });
                             continue;
                         }
@@ -167,6 +172,7 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
                         name,
                         ty,
                         carried: Carried::AsDeclared,
+                        declared,
                     });
                 }
             }
@@ -175,6 +181,7 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
                 let (name, ty) = (g.name.clone().unwrap_or_default(), g.ty);
                 let index = planned.len() as u32;
                 let into = Into::Global(h);
+                let declared = super::glsl_type(&module, ty);
                 let (ty, carried, copy) = match carrier(&mut module, ty, &name)? {
                     Carrier::Same => (
                         ty,
@@ -216,7 +223,12 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
                     ),
                 };
                 copies.push(copy);
-                planned.push(Planned { name, ty, carried });
+                planned.push(Planned {
+                    name,
+                    ty,
+                    carried,
+                    declared,
+                });
             }
         }
     }
@@ -353,6 +365,7 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
             .map(|p| PlannedMember {
                 name: p.name,
                 carried: p.carried,
+                declared: p.declared,
             })
             .collect(),
         group,

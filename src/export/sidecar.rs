@@ -65,10 +65,13 @@ pub struct Member {
     /// For matrices (and arrays of them): bytes from one column to the next.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub matrix_stride: Option<u32>,
-    /// When the member is not the uniform's own type: `bool as uint` (0 is
-    /// false, anything else true).
+    /// When the member is not the uniform's own type: how it is carried
+    /// (`bool as uint`: 0 is false, anything else true; elements in `vec4`s).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub carried_as: Option<String>,
+    /// Then, the uniform's type as the source declares it (`bool`, `float[3]`, `mat2`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub declared_type: Option<String>,
 }
 
 /// A `sampler*` uniform of the source.

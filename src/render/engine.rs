@@ -30,7 +30,7 @@ use crate::scene::mesh;
 
 use super::assemble::{self, GpuScene, LoadedScene};
 use super::program::{self, PassProgram, ProgramError};
-use super::semantic::Semantic;
+use super::semantic::{Semantic, Slot};
 use super::value::UniformValue;
 
 /// Why a renderer could not be made.
@@ -893,7 +893,19 @@ impl Renderer {
         let gl = self.gl.clone();
         let pass = &self.passes[index];
         self.state.use_program(Some(&pass.program.program));
-        for (semantic, location, unit) in &pass.program.table.semantic {
+        let blocks = &pass.program.table.blocks;
+        for (semantic, slot, unit) in &pass.program.table.semantic {
+            let location = match slot {
+                Slot::Location(location) => location,
+                Slot::Block(_) => {
+                    // An exported program's block: the same values, as bytes.
+                    if let Some((type_name, value)) = semantic_value(*semantic, f) {
+                        // SAFETY: the program is current.
+                        unsafe { value.apply(&gl, type_name, slot, blocks) };
+                    }
+                    continue;
+                }
+            };
             let loc = Some(location);
             // SAFETY: the program is current; values match the declared types.
             unsafe {
@@ -933,7 +945,7 @@ impl Renderer {
         for (u, source) in pass.program.table.user.iter().zip(&pass.sources) {
             match source {
                 // SAFETY: the program is current.
-                Source::Constant(v) => unsafe { v.apply(&gl, u.type_name, &u.location) },
+                Source::Constant(v) => unsafe { v.apply(&gl, u.type_name, &u.location, blocks) },
                 Source::Unset => {
                     if let Some(unit) = u.unit {
                         self.state.bind_texture(unit, &self.gpu.defaults.white);
@@ -942,6 +954,8 @@ impl Renderer {
                 Source::Material(_) | Source::Texture(_) => {}
             }
         }
+        // SAFETY: the context is current.
+        unsafe { pass.program.table.bind_blocks(&gl) };
     }
 
     fn draw_objects(&mut self, index: usize, f: &FrameValues) {
@@ -954,25 +968,26 @@ impl Renderer {
             .semantic
             .iter()
             .find(|s| s.0 == Semantic::WorldTransform)
-            .map(|s| s.1);
+            .map(|s| &s.1);
         let normal_loc = pass
             .program
             .table
             .semantic
             .iter()
             .find(|s| s.0 == Semantic::NormalMatrix)
-            .map(|s| s.1);
+            .map(|s| &s.1);
+        let blocks = &pass.program.table.blocks;
         let mut last_material = usize::MAX;
         for &(node, geometry, material) in &self.gpu.draws {
             let world = self.loaded.scene.nodes[node].world;
             // SAFETY: the program is current.
             unsafe {
-                if let Some(loc) = &world_loc {
-                    gl.uniform_matrix_4_f32_slice(Some(loc), false, &world.to_cols_array());
+                if let Some(slot) = world_loc {
+                    UniformValue::new(world.to_cols_array()).apply(&gl, "mat4", slot, blocks);
                 }
-                if let Some(loc) = &normal_loc {
+                if let Some(slot) = normal_loc {
                     let normal = Mat3::from_mat4(world).inverse().transpose();
-                    gl.uniform_matrix_3_f32_slice(Some(loc), false, &normal.to_cols_array());
+                    UniformValue::new(normal.to_cols_array()).apply(&gl, "mat3", slot, blocks);
                 }
             }
             if material != last_material {
@@ -984,7 +999,7 @@ impl Renderer {
                                 && let Ok(v) = UniformValue::for_type(u.type_name, u.size, values)
                             {
                                 // SAFETY: the program is current.
-                                unsafe { v.apply(&gl, u.type_name, &u.location) };
+                                unsafe { v.apply(&gl, u.type_name, &u.location, blocks) };
                             }
                         }
                         Source::Texture(slot) => {
@@ -1000,6 +1015,8 @@ impl Renderer {
                 }
                 last_material = material;
             }
+            // SAFETY: the context is current.
+            unsafe { pass.program.table.bind_blocks(&gl) };
             self.gpu.meshes[geometry].draw(&mut self.state);
         }
     }
@@ -1042,6 +1059,26 @@ pub const COLOUR_UNIFORMS: &[&str] = &["albedo", "diffuseColor"];
 
 /// The preset key (`[materials.NAME]`) of a material-fed uniform:
 /// `diffuseColor` is `diffuse`, `metallic` is `metallic`.
+/// A pass-wide semantic value as numbers, with the type it is declared as.
+fn semantic_value(s: Semantic, f: &FrameValues) -> Option<(&'static str, UniformValue)> {
+    let v = |type_name, c: &[f32]| Some((type_name, UniformValue::new(c.to_vec())));
+    match s {
+        Semantic::ViewProjTransform => v("mat4", &f.view_proj.to_cols_array()),
+        Semantic::InvViewProjTransform => v("mat4", &f.inv_view_proj.to_cols_array()),
+        Semantic::LightCameraTransform => v("mat4", &f.light_camera.to_cols_array()),
+        Semantic::EyePos => v("vec3", &f.eye.to_array()),
+        Semantic::LightDir => v("vec3", &f.to_light.to_array()),
+        Semantic::LightColor => v("vec3", &f.light_color.to_array()),
+        Semantic::LightIntensity => v("float", &[f.light_intensity]),
+        Semantic::Time => v("float", &[f.time]),
+        Semantic::Resolution => v("vec2", &f.resolution),
+        Semantic::Frame => v("int", &[f.frame as f32]),
+        Semantic::Mouse => v("vec4", &f.mouse),
+        Semantic::ShadowMap | Semantic::EnvMap => None,
+        Semantic::WorldTransform | Semantic::NormalMatrix => None,
+    }
+}
+
 pub fn material_key(uniform: &str) -> Option<&'static str> {
     Some(match uniform {
         "ambientColor" => "ambient",

@@ -324,9 +324,47 @@ pub fn link(gl: &Rc<glow::Context>, prepared: Prepared) -> Result<PassProgram, P
         }
     }
 
+    let (shader_defaults, reflected, warnings) = shader_defaults(&vs, &fs);
+    diagnostics.extend(warnings);
+    let table = UniformTable::new(gl, &linked.program);
+    for (name, expected) in &table.mismatched {
+        diagnostics.push(Diagnostic::warning(
+            Origin::Lint,
+            format!("`{name}` is a semantic uniform of type `{expected}`; declared otherwise, the engine does not feed it"),
+        ));
+    }
+    Ok(PassProgram {
+        program: linked.program,
+        table,
+        shader_defaults,
+        reflected,
+        diagnostics,
+        files,
+        verdicts: [vs.verdict, fs.verdict],
+        unchecked: vs
+            .validation
+            .unchecked
+            .iter()
+            .chain(&fs.validation.unchecked)
+            .cloned()
+            .collect(),
+    })
+}
+
+/// Each user uniform's default from the shaders (`@default`, else the
+/// GLSL initialiser), the reflected uniforms, and annotation warnings.
+fn shader_defaults(
+    vs: &StageSource,
+    fs: &StageSource,
+) -> (
+    HashMap<String, Vec<f32>>,
+    Vec<ReflectedUniform>,
+    Vec<Diagnostic>,
+) {
+    let mut diagnostics = Vec::new();
     let mut shader_defaults = HashMap::new();
     let mut reflected = Vec::new();
-    for src in [&vs, &fs] {
+    for src in [vs, fs] {
         let (uniforms, warnings) = reflect::reflect(&src.validation, &src.expanded);
         diagnostics.extend(warnings);
         for u in uniforms {
@@ -351,13 +389,41 @@ pub fn link(gl: &Rc<glow::Context>, prepared: Prepared) -> Result<PassProgram, P
             }
         }
     }
-    let table = UniformTable::new(gl, &linked.program);
-    for (name, expected) in &table.mismatched {
-        diagnostics.push(Diagnostic::warning(
-            Origin::Lint,
-            format!("`{name}` is a semantic uniform of type `{expected}`; declared otherwise, the engine does not feed it"),
-        ));
-    }
+    (shader_defaults, reflected, diagnostics)
+}
+
+/// A pass's program linked from the exported GLSL 330 of its two stages
+/// (`export`, docs/EXPORT.md) instead of the user's source, fed through
+/// the loose uniforms' blocks that the sidecars lay out, with the defaults
+/// and annotations of `prepared`, the source's own judgement. The
+/// renderer draws with it as with the original: the proof that an export
+/// means what its source means.
+pub fn link_exported(
+    gl: &Rc<glow::Context>,
+    prepared: &Prepared,
+    vertex: &crate::export::Exported,
+    fragment: &crate::export::Exported,
+) -> Result<PassProgram, ProgramError> {
+    let files = prepared.files();
+    let driver = |messages: Vec<crate::gl::DriverMessage>| ProgramError {
+        diagnostics: messages
+            .into_iter()
+            .map(|m| Diagnostic::new(m.severity, Origin::Driver, m.message))
+            .collect(),
+        files: files.clone(),
+    };
+    let text = |e: &crate::export::Exported| e.text().unwrap_or_default().to_string();
+    let vs = gl::compile_shader(gl, Stage::Vertex, &text(vertex)).map_err(driver)?;
+    let fs = gl::compile_shader(gl, Stage::Fragment, &text(fragment)).map_err(driver)?;
+    let linked = gl::link_program(gl, &[&vs.shader, &fs.shader]).map_err(driver)?;
+    let table =
+        UniformTable::for_export(gl, &linked.program, &[&vertex.sidecar, &fragment.sidecar])
+            .map_err(|e| ProgramError {
+                diagnostics: vec![Diagnostic::error(Origin::Internal, e)],
+                files: files.clone(),
+            })?;
+    let (shader_defaults, reflected, diagnostics) =
+        shader_defaults(&prepared.vertex, &prepared.fragment);
     Ok(PassProgram {
         program: linked.program,
         table,
@@ -365,13 +431,7 @@ pub fn link(gl: &Rc<glow::Context>, prepared: Prepared) -> Result<PassProgram, P
         reflected,
         diagnostics,
         files,
-        verdicts: [vs.verdict, fs.verdict],
-        unchecked: vs
-            .validation
-            .unchecked
-            .iter()
-            .chain(&fs.validation.unchecked)
-            .cloned()
-            .collect(),
+        verdicts: [prepared.vertex.verdict, prepared.fragment.verdict],
+        unchecked: Vec::new(),
     })
 }

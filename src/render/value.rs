@@ -6,6 +6,8 @@
 
 use glow::HasContext;
 
+use super::semantic::{BlockFeed, BlockSlot, Slot};
+
 /// A value for one uniform: its components, in GLSL order (column-major for matrices).
 #[derive(Debug, Clone, PartialEq)]
 pub struct UniformValue {
@@ -55,11 +57,67 @@ impl UniformValue {
         Ok(UniformValue { components })
     }
 
-    /// Sets the value on the current program.
+    /// Sets the value on the current program: through `glUniform*` at a
+    /// location, or into the bytes of an exported program's block.
     ///
     /// # Safety
     /// A GL context must be current with the uniform's program in use.
     pub unsafe fn apply(
+        &self,
+        gl: &glow::Context,
+        type_name: &str,
+        slot: &Slot,
+        blocks: &[std::rc::Rc<BlockFeed>],
+    ) {
+        match slot {
+            // SAFETY: as the caller guarantees.
+            Slot::Location(location) => unsafe { self.apply_at(gl, type_name, location) },
+            Slot::Block(slot) => {
+                if let Some(block) = blocks.get(slot.block) {
+                    self.write_block(block, type_name, slot);
+                }
+            }
+        }
+    }
+
+    /// Lays the components out as the block's member is laid out: element
+    /// by element, column by column, 4 bytes a component (`bool` as a `uint`).
+    fn write_block(&self, block: &BlockFeed, type_name: &str, slot: &BlockSlot) {
+        let Some(per_element) = component_count(type_name) else {
+            return;
+        };
+        let rows = match type_name.strip_prefix("mat") {
+            Some(shape) => match shape.split_once('x') {
+                Some((_, r)) => r.parse().unwrap_or(4),
+                None => shape.parse().unwrap_or(4),
+            },
+            None => per_element,
+        };
+        let word = |v: f32| -> [u8; 4] {
+            if slot.bool_as_uint {
+                u32::from(v != 0.0).to_le_bytes()
+            } else if type_name.starts_with('i') || type_name == "int" {
+                (v.round() as i32).to_le_bytes()
+            } else if type_name.starts_with('u') {
+                (v.max(0.0).round() as u32).to_le_bytes()
+            } else {
+                v.to_le_bytes()
+            }
+        };
+        for (k, &v) in self.components.iter().enumerate() {
+            let (element, within) = (k / per_element, k % per_element);
+            let (column, row) = (within / rows, within % rows);
+            let offset = slot.offset
+                + element as u32 * slot.array_stride
+                + column as u32 * slot.column_stride
+                + row as u32 * 4;
+            block.write(offset, &[word(v)]);
+        }
+    }
+
+    /// # Safety
+    /// A GL context must be current with the uniform's program in use.
+    unsafe fn apply_at(
         &self,
         gl: &glow::Context,
         type_name: &str,
