@@ -49,6 +49,8 @@ pub struct Checker {
     /// Whether the driver also sees what naga rejected (to compare judges).
     driver_after_naga_error: bool,
     include_roots: Vec<PathBuf>,
+    /// Also say what WebGPU, WebGL 2 and Vulkan 1.0 would lack (`--portable`).
+    portable: bool,
 }
 
 impl Checker {
@@ -58,7 +60,15 @@ impl Checker {
             contexts: Vec::new(),
             driver_after_naga_error: true,
             include_roots: Vec::new(),
+            portable: false,
         }
+    }
+
+    /// Adds `portable` warnings: what each target a shader may be exported
+    /// to lacks (`export::portable`). The verdict stays GL 3.3's.
+    pub fn portable(mut self, on: bool) -> Self {
+        self.portable = on;
+        self
     }
 
     /// When the point is a verdict, the driver never sees a source naga
@@ -111,7 +121,13 @@ impl Checker {
             }
         };
         let validation = validate::validate(&expanded, stage);
+        let portable = if self.portable {
+            crate::export::portable::warnings(&validation, &expanded, stage)
+        } else {
+            Vec::new()
+        };
         let mut diagnostics = validation.diagnostics;
+        diagnostics.extend(portable);
         let naga_verdict = validation.verdict;
         let mut verdict = naga_verdict;
         let mut driver_ok = None;

@@ -40,6 +40,8 @@ pub enum Origin {
     Workbench,
     /// The renderer: values that set nothing, scene files it passed over.
     Render,
+    /// `check --portable`: what a target (WebGPU, WebGL 2, Vulkan 1.0) lacks.
+    Portable,
 }
 
 impl Origin {
@@ -53,6 +55,7 @@ impl Origin {
             Origin::Driver => "driver",
             Origin::Include => "include",
             Origin::Render => "render",
+            Origin::Portable => "portable",
         }
     }
 }

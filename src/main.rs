@@ -68,6 +68,10 @@ enum Command {
         /// With --gl, compile what naga rejected too, to compare the judges.
         #[arg(long, requires = "gl")]
         gl_all: bool,
+        /// Also warn about what WebGPU, WebGL 2 (GLSL ES 3.00) and Vulkan 1.0
+        /// lack, as `export` would meet it (docs/EXPORT.md).
+        #[arg(long)]
+        portable: bool,
         /// Output format: human, gcc or json.
         #[arg(long, default_value = "human", value_parser = ["human", "gcc", "json"])]
         format: String,
@@ -195,6 +199,7 @@ fn main() -> ExitCode {
         Command::Check {
             gl,
             gl_all,
+            portable,
             format,
             stage,
             manifest,
@@ -205,7 +210,7 @@ fn main() -> ExitCode {
             let stage = stage.as_deref().and_then(Stage::from_short);
             match manifest {
                 Some(m) => run_manifest(&m, gl, format),
-                None => run_check(&paths, gl, gl_all, format, stage, include_roots),
+                None => run_check(&paths, gl, gl_all, portable, format, stage, include_roots),
             }
         }
         Command::Render {
@@ -237,7 +242,12 @@ fn run_export(
     if formats.is_empty() {
         formats = export::Format::ALL.to_vec();
     }
-    formats.dedup();
+    let mut seen = Vec::new();
+    formats.retain(|f| {
+        let first = !seen.contains(f);
+        seen.push(*f);
+        first
+    });
     let stage = stage.and_then(Stage::from_short);
     let items = match export::job::collect(paths, stage, include_roots) {
         Ok((items, warnings)) => {
@@ -434,6 +444,7 @@ fn run_check(
     paths: &[PathBuf],
     gl: bool,
     gl_all: bool,
+    portable: bool,
     format: Format,
     stage: Option<Stage>,
     mut include_roots: Vec<PathBuf>,
@@ -463,7 +474,7 @@ fn run_check(
         if !gl_all {
             checker = checker.verdicts_only();
         }
-        let mut checker = checker.with_include_roots(include_roots);
+        let mut checker = checker.with_include_roots(include_roots).portable(portable);
         files
             .iter()
             .map(|(path, stage)| checker.check_file(path, *stage, false))

@@ -741,3 +741,61 @@ fn the_presets_render_the_same_from_their_exported_glsl_330_programs() {
         );
     }
 }
+
+/// `check --portable`: the shipped shaders are portable to WebGPU, WebGL 2
+/// and Vulkan 1.0; `double` is beyond every baseline, at the user's line;
+/// a back end's refusal names its target alone.
+#[test]
+fn portable_warnings_name_the_target_and_the_shipped_shaders_have_none() {
+    use shadelab::check::Checker;
+    use shadelab::diag::Origin;
+    let portable = |checker: &mut Checker, path: &Path, stage| {
+        let r = checker.check_file(path, stage, false);
+        assert_eq!(r.verdict, validate::Verdict::Ok, "{}", path.display());
+        r.diagnostics
+            .into_iter()
+            .filter(|d| d.origin == Origin::Portable)
+            .collect::<Vec<_>>()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let double = dir.path().join("double.frag");
+    std::fs::write(
+        &double,
+        "#version 400 core\nuniform double d;\nout vec4 c;\nvoid main() { c = vec4(float(d)); }\n",
+    )
+    .unwrap();
+    let fallthrough = dir.path().join("fall.frag");
+    std::fs::write(
+        &fallthrough,
+        "#version 330 core\nout vec4 c;\nuniform int k;\nvoid main() {\n    switch (k) { case 0: c = vec4(1.0); case 1: c += vec4(0.5); break; default: c = vec4(0.0); }\n}\n",
+    )
+    .unwrap();
+    let items = shipped();
+    validate::with_judge_stack(|| {
+        let mut checker = Checker::new(false).portable(true);
+        for i in &items {
+            let mut checker = Checker::new(false)
+                .portable(true)
+                .with_include_roots(i.include_roots.clone());
+            let found = portable(&mut checker, &i.path, i.stage);
+            assert!(found.is_empty(), "{}: {found:#?}", i.path.display());
+        }
+        let d = portable(&mut checker, &double, Stage::Fragment);
+        let baseline = d
+            .iter()
+            .find(|d| d.message.contains("beyond the baseline"))
+            .unwrap_or_else(|| panic!("{d:#?}"));
+        assert_eq!(baseline.line(), Some(2), "{baseline:?}");
+        assert!(baseline.message.starts_with("WebGPU, WebGL 2, Vulkan 1.0:"));
+        assert!(
+            baseline.message.contains("`double`"),
+            "{}",
+            baseline.message
+        );
+        assert!(!baseline.message.contains("naga::"), "{}", baseline.message);
+        let f = portable(&mut checker, &fallthrough, Stage::Fragment);
+        assert_eq!(f.len(), 1, "{f:#?}");
+        assert!(f[0].message.starts_with("WebGPU:"), "{}", f[0].message);
+    })
+    .unwrap();
+}

@@ -11,6 +11,7 @@
 
 pub mod job;
 pub mod module;
+pub mod portable;
 pub mod sidecar;
 
 use std::collections::HashMap;
@@ -205,6 +206,8 @@ pub struct Exportable {
     user_names: HashMap<String, String>,
     /// The user's type of each `sampler*` uniform, by its user name.
     sampler_types: HashMap<String, String>,
+    /// What this shader loses in every target, beyond the format's notes.
+    losses: Vec<String>,
 }
 
 /// Refuses what cannot be exported; else the module, ready.
@@ -276,7 +279,20 @@ pub fn exportable(
             .filter(|u| u.carrier == UniformCarrier::Sampler)
             .map(|u| (u.name.clone(), u.glsl_type.clone()))
             .collect(),
+        losses: losses(&validation.bridged),
     })
+}
+
+/// What the bridge made of the shader that no export carries.
+fn losses(bridged: &Bridged) -> Vec<String> {
+    let mut out = Vec::new();
+    if bridged
+        .text
+        .contains(&format!("{}ClipDistance", crate::glsl::bridge::PREFIX))
+    {
+        out.push("`gl_ClipDistance` is written to a private array for naga (docs/VALIDATION.md): the export clips nothing".into());
+    }
+    out
 }
 
 /// `inverse` for the targets whose languages have none (WGSL, MSL, HLSL),
@@ -539,6 +555,7 @@ impl Exportable {
             outputs: Vec::new(),
             notes: notes(format),
         };
+        sidecar.notes.extend(self.losses.iter().cloned());
         let user = |name: &str| {
             self.user_names
                 .get(name)
@@ -911,7 +928,7 @@ fn notes(format: Format) -> Vec<String> {
         Format::GlslEs | Format::Glsl330 => {
             notes.push("GLSL 3.30 and ES 3.00 have no bindings: bind the uniform block and each combined sampler by the name given here; varyings between stages match by naga's names (`_vs2fs_locationN`)".into());
             if format == Format::GlslEs {
-                notes.push("ES 3.00 has no `sampler1D` and no `textureSize` without a level; floats are `highp`".into());
+                notes.push("ES 3.00 has no 1D textures: a `sampler1D` is a `sampler2D` one texel tall (bind a 2D texture); floats and ints are `highp`".into());
             }
         }
     }

@@ -982,12 +982,24 @@ impl Renderer {
             let world = self.loaded.scene.nodes[node].world;
             // SAFETY: the program is current.
             unsafe {
-                if let Some(slot) = world_loc {
-                    UniformValue::new(world.to_cols_array()).apply(&gl, "mat4", slot, blocks);
+                match world_loc {
+                    Some(Slot::Location(loc)) => {
+                        gl.uniform_matrix_4_f32_slice(Some(loc), false, &world.to_cols_array())
+                    }
+                    Some(slot) => {
+                        UniformValue::new(world.to_cols_array()).apply(&gl, "mat4", slot, blocks)
+                    }
+                    None => {}
                 }
                 if let Some(slot) = normal_loc {
                     let normal = Mat3::from_mat4(world).inverse().transpose();
-                    UniformValue::new(normal.to_cols_array()).apply(&gl, "mat3", slot, blocks);
+                    match slot {
+                        Slot::Location(loc) => {
+                            gl.uniform_matrix_3_f32_slice(Some(loc), false, &normal.to_cols_array())
+                        }
+                        _ => UniformValue::new(normal.to_cols_array())
+                            .apply(&gl, "mat3", slot, blocks),
+                    }
                 }
             }
             if material != last_material {
