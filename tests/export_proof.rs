@@ -557,16 +557,34 @@ fn driver_offsets(
                 } else {
                     format!("{instance}.{}", m.name)
                 };
-                let Some(Some(u)) = gl
-                    .get_uniform_indices(program, &[&gl_name])
-                    .first()
-                    .copied()
-                else {
-                    continue; // not active: the driver dropped it
-                };
-                let offset =
-                    gl.get_active_uniforms_parameter(program, &[u], glow::UNIFORM_OFFSET)[0];
-                found.push((name.clone(), m.name.clone(), m.offset, offset));
+                // A struct's fields, at the struct's offset plus theirs.
+                let mut names = vec![(gl_name.clone(), m.name.clone(), m.offset)];
+                for f in &m.fields {
+                    names.push((
+                        format!("{gl_name}.{}", f.name),
+                        format!("{}.{}", m.name, f.name),
+                        m.offset + f.offset,
+                    ));
+                    for g in &f.fields {
+                        names.push((
+                            format!("{gl_name}.{}.{}", f.name, g.name),
+                            format!("{}.{}.{}", m.name, f.name, g.name),
+                            m.offset + f.offset + g.offset,
+                        ));
+                    }
+                }
+                for (gl_name, ours, at) in names {
+                    let Some(Some(u)) = gl
+                        .get_uniform_indices(program, &[&gl_name])
+                        .first()
+                        .copied()
+                    else {
+                        continue; // not active (or a struct itself): nothing to compare
+                    };
+                    let offset =
+                        gl.get_active_uniforms_parameter(program, &[u], glow::UNIFORM_OFFSET)[0];
+                    found.push((name.clone(), ours, at, offset));
+                }
             }
         }
     }
@@ -607,6 +625,10 @@ fn the_driver_places_every_block_member_at_the_sidecars_offset() {
     }
     let vert = "#version 330 core\nlayout(location = 0) in vec2 p;\nuniform float scale;\nvoid main() { gl_Position = vec4(p * scale, 0.0, 1.0); }\n";
     let frag = "#version 330 core
+struct Falloff { float constant; float linear; float exponent; };
+struct Spot { vec3 position; vec3 direction; float cutOff; vec3 color; Falloff falloff; };
+uniform Spot spot;
+uniform Spot spots[2];
 uniform vec3 tint;
 uniform float weights[3];
 uniform mat2 rot;
@@ -618,15 +640,16 @@ out vec4 c;
 void main() {
     vec2 r = rot * offsets[1];
     float w = weights[0] + weights[2];
-    c = (on && flags.y) ? vec4(tint * w * gain, r.x) : vec4(r, 0.0, 1.0);
+    vec3 s = spot.color * spot.falloff.linear + spots[1].direction * spots[1].falloff.exponent;
+    c = (on && flags.y) ? vec4(tint * w * gain + s, r.x) : vec4(r, spot.cutOff, 1.0);
 }
 ";
     let [vs, fs] = validate::with_judge_stack(|| {
         [(vert, Stage::Vertex), (frag, Stage::Fragment)].map(|(src, s)| {
-            exportable_text(src, s)
-                .unwrap()
-                .write(Format::Glsl330)
-                .unwrap()
+            let e = exportable_text(src, s).unwrap();
+            // The struct copies are valid WGSL too.
+            wgsl_validates(e.write(Format::Wgsl).unwrap().text().unwrap()).unwrap();
+            e.write(Format::Glsl330).unwrap()
         })
     })
     .unwrap();
@@ -642,7 +665,15 @@ void main() {
         }
     }
     say!("block members compared with the driver's offsets: {compared}");
-    assert!(compared >= 30, "{compared}");
+    assert!(compared >= 40, "{compared}");
+    let struct_fields = programs.last().is_some_and(|(_, fs)| {
+        fs.sidecar.uniforms.as_ref().is_some_and(|b| {
+            b.members
+                .iter()
+                .any(|m| m.name == "spot" && !m.fields.is_empty())
+        })
+    });
+    assert!(struct_fields, "the struct's fields are in the sidecar");
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
 

@@ -184,6 +184,9 @@ impl Exported {
     }
 }
 
+/// The MSL versions tried, lowest first.
+const MSL_VERSIONS: [(u8, u8); 5] = [(2, 0), (2, 1), (2, 2), (2, 3), (2, 4)];
+
 /// The output's and the sidecar's file names: `<name>.<stage>.<ext>` and
 /// `<name>.<stage>.<format>.json`.
 pub fn file_names(name: &str, stage: Stage, format: Format) -> (String, String) {
@@ -480,19 +483,39 @@ impl Exportable {
             }
             Format::Msl => {
                 let (map, slots) = self.msl_map(p);
-                let options = back::msl::Options {
-                    lang_version: (2, 0),
-                    per_entry_point_map: [(self.entry_name(), map)].into_iter().collect(),
-                    fake_missing_bindings: false,
-                    ..Default::default()
-                };
                 let pipeline = back::msl::PipelineOptions {
                     entry_point: Some((self.naga_stage(), self.entry_name())),
                     ..Default::default()
                 };
-                let (text, translation) =
-                    back::msl::write_string(module, info, &options, &pipeline)
-                        .map_err(|e| fail(e.to_string()))?;
+                // The lowest MSL version that has what the shader uses
+                // (`[[primitive_id]]` 2.2, `[[invariant]]` 2.1, …).
+                let mut written = None;
+                for version in MSL_VERSIONS {
+                    let options = back::msl::Options {
+                        lang_version: version,
+                        per_entry_point_map: [(self.entry_name(), map.clone())]
+                            .into_iter()
+                            .collect(),
+                        fake_missing_bindings: false,
+                        ..Default::default()
+                    };
+                    match back::msl::write_string(module, info, &options, &pipeline) {
+                        Ok(out) => {
+                            written = Some((version, out));
+                            break;
+                        }
+                        Err(e)
+                            if e.to_string().contains("MSL")
+                                && version != MSL_VERSIONS[MSL_VERSIONS.len() - 1] => {}
+                        Err(e) => return Err(fail(e.to_string())),
+                    }
+                }
+                let Some(((major, minor), (text, translation))) = written else {
+                    return Err(fail("no MSL version to write".into()));
+                };
+                sidecar.notes.push(format!(
+                    "MSL {major}.{minor}: the lowest version with what the shader uses"
+                ));
                 if let Some(name) = translation.entry_point_names.into_iter().next() {
                     sidecar.entry_point = name.map_err(|e| fail(e.to_string()))?;
                 }
@@ -571,9 +594,11 @@ impl Exportable {
                     let loose = name == UNIFORMS_VAR;
                     let members = members
                         .iter()
-                        .enumerate()
-                        .map(|(k, m)| {
-                            let planned = loose.then(|| p.members.get(k)).flatten();
+                        .filter(|m| !is_padding(m))
+                        .map(|m| {
+                            let planned = loose
+                                .then(|| p.members.iter().find(|p| Some(&p.name) == m.name.as_ref()))
+                                .flatten();
                             let declared_type = planned
                                 .filter(|p| p.carried != Carried::AsDeclared)
                                 .map(|p| p.declared.clone());
@@ -583,6 +608,9 @@ impl Exportable {
                                     ),
                                     Carried::Padded => Some(
                                         "each element (or column) in the first components of a 16-byte vec4, as std140 lays it out".into(),
+                                    ),
+                                    Carried::Std140 => Some(
+                                        "the struct in a copy of its type laid out by std140; see `fields`".into(),
                                     ),
                                     Carried::AsDeclared => None,
                                 });
@@ -596,6 +624,7 @@ impl Exportable {
                                 matrix_stride,
                                 carried_as: carried,
                                 declared_type,
+                                fields: fields(module, &layouter, m.ty),
                             }
                         })
                         .collect();
@@ -810,6 +839,41 @@ fn varying_user_name(name: &str) -> String {
         return format!("{base}[{column}]");
     }
     name.to_string()
+}
+
+/// A member `module::prepare` added so that WGSL lays a struct out as std140.
+fn is_padding(m: &naga::StructMember) -> bool {
+    m.name.as_deref().is_some_and(|n| {
+        n.strip_prefix("_pad")
+            .is_some_and(|k| !k.is_empty() && k.chars().all(|c| c.is_ascii_digit()))
+    })
+}
+
+/// The members of a struct type (or of an array's struct elements), at
+/// offsets from the struct's start.
+fn fields(module: &naga::Module, layouter: &Layouter, ty: Handle<naga::Type>) -> Vec<Member> {
+    match module.types[ty].inner {
+        TypeInner::Array { base, .. } => fields(module, layouter, base),
+        TypeInner::Struct { ref members, .. } => members
+            .iter()
+            .filter(|m| !is_padding(m))
+            .map(|m| {
+                let (array_stride, matrix_stride) = strides(module, m.ty);
+                Member {
+                    name: m.name.clone().unwrap_or_default(),
+                    glsl_type: glsl_type(module, m.ty),
+                    offset: m.offset,
+                    size: layouter[m.ty].size,
+                    array_stride,
+                    matrix_stride,
+                    carried_as: None,
+                    declared_type: None,
+                    fields: fields(module, layouter, m.ty),
+                }
+            })
+            .collect(),
+        _ => Vec::new(),
+    }
 }
 
 /// naga's GLSL names for located varyings.

@@ -39,6 +39,8 @@ pub enum Carried {
     /// An array of scalars or `vec2`s (or a `matCx2`'s columns) as `vec4`
     /// elements: std140's 16 bytes each, the value in the first components.
     Padded,
+    /// A struct in a copy of its type laid out by std140 (`Light_std140`).
+    Std140,
 }
 
 /// One member of the loose uniforms' block, before layout names.
@@ -192,6 +194,15 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
                             to_bool: false,
                         },
                     ),
+                    Carrier::Mirror(mirror, paths) => (
+                        mirror,
+                        Carried::Std140,
+                        CopyIn::Fields {
+                            into,
+                            from: index,
+                            paths,
+                        },
+                    ),
                     Carrier::Uint(ty) => (
                         ty,
                         Carried::BoolAsUint,
@@ -269,6 +280,17 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
             }
         }
         let span = Alignment::MIN_UNIFORM.round_up(offset);
+        let (members, index_of) = with_padding(&mut module, members, span)?;
+        for (_, _, merged) in &mut block_members {
+            *merged = index_of[*merged as usize];
+        }
+        for copy in &mut copies {
+            match copy {
+                CopyIn::Whole { from, .. }
+                | CopyIn::Elements { from, .. }
+                | CopyIn::Fields { from, .. } => *from = index_of[*from as usize],
+            }
+        }
         let ty = module.types.insert(
             Type {
                 name: Some(UNIFORMS_TYPE.into()),
@@ -398,6 +420,13 @@ enum CopyIn {
         width: u32,
         to_bool: bool,
     },
+    /// `into.a.b[i] = uniforms.m.a.b[i]` for every path: a struct from its
+    /// std140 copy.
+    Fields {
+        into: Into,
+        from: u32,
+        paths: Vec<(Vec<u32>, Vec<u32>)>,
+    },
 }
 
 /// Appends the expressions and statements of one copy to an entry point.
@@ -409,8 +438,53 @@ fn copy_in(
 ) {
     let mut add = |e: Expression| f.expressions.append(e, Span::UNDEFINED);
     let (into, from) = match *copy {
-        CopyIn::Whole { into, from, .. } | CopyIn::Elements { into, from, .. } => (into, from),
+        CopyIn::Whole { into, from, .. }
+        | CopyIn::Elements { into, from, .. }
+        | CopyIn::Fields { into, from, .. } => (into, from),
     };
+    if let CopyIn::Fields { paths, .. } = copy {
+        let block = add(Expression::GlobalVariable(block));
+        let Into::Global(target_global) = into else {
+            return;
+        };
+        let target = add(Expression::GlobalVariable(target_global));
+        for (path, src_path) in paths {
+            let first = add(Expression::AccessIndex {
+                base: block,
+                index: from,
+            });
+            let mut src = first;
+            let mut dst = target;
+            for &i in src_path {
+                src = add(Expression::AccessIndex {
+                    base: src,
+                    index: i,
+                });
+            }
+            let value = add(Expression::Load { pointer: src });
+            for &i in path {
+                dst = add(Expression::AccessIndex {
+                    base: dst,
+                    index: i,
+                });
+            }
+            prologue.push(
+                Statement::Emit(naga::Range::new_from_bounds(
+                    first,
+                    if path.is_empty() { value } else { dst },
+                )),
+                Span::UNDEFINED,
+            );
+            prologue.push(
+                Statement::Store {
+                    pointer: dst,
+                    value,
+                },
+                Span::UNDEFINED,
+            );
+        }
+        return;
+    }
     let block = add(Expression::GlobalVariable(block));
     let (target_global, target_member) = match into {
         Into::Global(g) => (g, None),
@@ -439,6 +513,7 @@ fn copy_in(
         }
     };
     match *copy {
+        CopyIn::Fields { .. } => {}
         CopyIn::Whole { to_bool, .. } => {
             let value = add(Expression::Load { pointer: first });
             let value = cast(&mut add, value, to_bool);
@@ -519,6 +594,9 @@ fn copy_in(
 enum Carrier {
     /// As declared (a struct).
     Same,
+    /// A struct (or an array of them) in a copy of its type laid out by
+    /// std140, copied in field by field: `(the copy, the fields' paths)`.
+    Mirror(Handle<Type>, Vec<(Vec<u32>, Vec<u32>)>),
     /// `bool` → `uint`, `bvecN` → `uvecN`.
     Uint(Handle<Type>),
     /// Element by element (a `matCx2`'s columns, a `bool` array's elements),
@@ -644,12 +722,245 @@ fn carrier(module: &mut Module, ty: Handle<Type>, name: &str) -> Result<Carrier,
             _ if holds_bool(module, base) => {
                 Err(refuse("a struct with a `bool` member has no block layout"))
             }
-            _ => Ok(Carrier::Same),
+            _ => mirrored(module, ty, name),
         },
         TypeInner::Struct { .. } if holds_bool(module, ty) => {
             Err(refuse("a struct with a `bool` member has no block layout"))
         }
+        TypeInner::Struct { .. } => mirrored(module, ty, name),
         _ => Ok(Carrier::Same),
+    }
+}
+
+/// `members` at their std140 offsets, with `float` members (`_pad0`, …)
+/// wherever a member's natural offset (its type's own alignment, all WGSL
+/// can say) falls short of it, and at the end up to `span`: WGSL, whose
+/// struct members carry no offsets, then lays the struct out as GL's
+/// std140 does. Also each given member's new index.
+fn with_padding(
+    module: &mut Module,
+    members: Vec<StructMember>,
+    span: u32,
+) -> Result<(Vec<StructMember>, Vec<u32>), ExportError> {
+    let float = add_type(module, TypeInner::Scalar(Scalar::F32));
+    let mut layouter = Layouter::default();
+    layouter
+        .update(module.to_ctx())
+        .map_err(|e| ExportError::Invalid(format!("layout: {e}")))?;
+    let mut out = Vec::with_capacity(members.len());
+    let mut index_of = Vec::with_capacity(members.len());
+    let mut end = 0u32;
+    let mut pads = 0;
+    let mut pad_to = |out: &mut Vec<StructMember>, end: &mut u32, to: u32| {
+        while *end + 4 <= to {
+            out.push(StructMember {
+                name: Some(format!("_pad{pads}")),
+                ty: float,
+                binding: None,
+                offset: *end,
+            });
+            pads += 1;
+            *end += 4;
+        }
+    };
+    for m in members {
+        let layout = layouter[m.ty];
+        if layout.alignment.round_up(end) < m.offset {
+            pad_to(&mut out, &mut end, m.offset);
+        }
+        end = m.offset + layout.size;
+        index_of.push(out.len() as u32);
+        out.push(m);
+    }
+    // WGSL's size of the struct: its end rounded to its largest alignment.
+    let alignment = out
+        .iter()
+        .map(|m| layouter[m.ty].alignment)
+        .max()
+        .unwrap_or(Alignment::FOUR);
+    if alignment.round_up(end) < span {
+        pad_to(&mut out, &mut end, span);
+    }
+    Ok((out, index_of))
+}
+
+/// [`Carrier::Mirror`] when the type's own layout is not std140's.
+fn mirrored(module: &mut Module, ty: Handle<Type>, name: &str) -> Result<Carrier, ExportError> {
+    match std140_mirror(module, ty, name)? {
+        Some(mirror) => {
+            let mut paths = Vec::new();
+            leaf_paths(
+                module,
+                ty,
+                mirror,
+                &mut Vec::new(),
+                &mut Vec::new(),
+                &mut paths,
+            );
+            Ok(Carrier::Mirror(mirror, paths))
+        }
+        None => Ok(Carrier::Same),
+    }
+}
+
+/// A copy of a struct (or array) type laid out by std140's rules, when its
+/// own layout differs (naga lays out a loose struct for private use).
+fn std140_mirror(
+    module: &mut Module,
+    ty: Handle<Type>,
+    name: &str,
+) -> Result<Option<Handle<Type>>, ExportError> {
+    let refuse = |why: &str| ExportError::Uniform {
+        name: name.into(),
+        why: why.into(),
+    };
+    let layout_of = |module: &Module, ty: Handle<Type>| {
+        let mut layouter = Layouter::default();
+        layouter
+            .update(module.to_ctx())
+            .map(|()| layouter[ty])
+            .map_err(|e| ExportError::Invalid(format!("layout: {e}")))
+    };
+    match module.types[ty].inner.clone() {
+        TypeInner::Struct { members, span } => {
+            let mut changed = false;
+            let mut offset = 0u32;
+            let mut out = Vec::with_capacity(members.len());
+            for m in &members {
+                let mirror = std140_mirror(module, m.ty, name)?;
+                changed |= mirror.is_some();
+                let mty = mirror.unwrap_or(m.ty);
+                let layout = layout_of(module, mty)?;
+                let aggregate = matches!(
+                    module.types[mty].inner,
+                    TypeInner::Array { .. } | TypeInner::Struct { .. } | TypeInner::Matrix { .. }
+                );
+                let alignment = if aggregate {
+                    layout.alignment.max(Alignment::MIN_UNIFORM)
+                } else {
+                    layout.alignment
+                };
+                offset = alignment.round_up(offset);
+                changed |= offset != m.offset;
+                out.push(StructMember {
+                    name: m.name.clone(),
+                    ty: mty,
+                    binding: None,
+                    offset,
+                });
+                offset += layout.size;
+                if aggregate {
+                    offset = Alignment::MIN_UNIFORM.round_up(offset);
+                }
+            }
+            let new_span = Alignment::MIN_UNIFORM.round_up(offset);
+            if !changed && new_span == span {
+                return Ok(None);
+            }
+            let (out, _) = with_padding(module, out, new_span)?;
+            let type_name = module.types[ty]
+                .name
+                .as_ref()
+                .map(|n| format!("{n}_std140"));
+            Ok(Some(module.types.insert(
+                Type {
+                    name: type_name,
+                    inner: TypeInner::Struct {
+                        members: out,
+                        span: new_span,
+                    },
+                },
+                Span::UNDEFINED,
+            )))
+        }
+        TypeInner::Array {
+            base,
+            size: size @ ArraySize::Constant(_),
+            stride,
+        } => {
+            if matches!(
+                module.types[base].inner,
+                TypeInner::Scalar(_)
+                    | TypeInner::Vector {
+                        size: naga::VectorSize::Bi,
+                        ..
+                    }
+            ) {
+                return Err(refuse(
+                    "an array of scalars or `vec2`s inside a struct has no block layout here",
+                ));
+            }
+            let mirror = std140_mirror(module, base, name)?;
+            let b = mirror.unwrap_or(base);
+            let layout = layout_of(module, b)?;
+            let new_stride = Alignment::MIN_UNIFORM.round_up(layout.to_stride());
+            if mirror.is_none() && new_stride == stride {
+                return Ok(None);
+            }
+            Ok(Some(add_type(
+                module,
+                TypeInner::Array {
+                    base: b,
+                    size,
+                    stride: new_stride,
+                },
+            )))
+        }
+        TypeInner::Matrix {
+            rows: naga::VectorSize::Bi,
+            ..
+        } => Err(refuse(
+            "a `matCx2` inside a struct has no block layout here",
+        )),
+        _ => Ok(None),
+    }
+}
+
+/// The paths (member and element indices) at which `dst` and its std140
+/// copy `src` hold values of one type, for a copy field by field.
+fn leaf_paths(
+    module: &Module,
+    dst: Handle<Type>,
+    src: Handle<Type>,
+    path: &mut Vec<u32>,
+    src_path: &mut Vec<u32>,
+    out: &mut Vec<(Vec<u32>, Vec<u32>)>,
+) {
+    if dst == src {
+        out.push((path.clone(), src_path.clone()));
+        return;
+    }
+    match (&module.types[dst].inner, &module.types[src].inner) {
+        (TypeInner::Struct { members: d, .. }, TypeInner::Struct { members: s, .. }) => {
+            // The copy has padding members: fields meet by name.
+            for (i, dm) in d.iter().enumerate() {
+                let Some((k, sm)) = s.iter().enumerate().find(|(_, sm)| sm.name == dm.name) else {
+                    continue;
+                };
+                path.push(i as u32);
+                src_path.push(k as u32);
+                leaf_paths(module, dm.ty, sm.ty, path, src_path, out);
+                src_path.pop();
+                path.pop();
+            }
+        }
+        (
+            TypeInner::Array {
+                base: d,
+                size: ArraySize::Constant(n),
+                ..
+            },
+            TypeInner::Array { base: s, .. },
+        ) => {
+            for e in 0..n.get() {
+                path.push(e);
+                src_path.push(e);
+                leaf_paths(module, *d, *s, path, src_path, out);
+                src_path.pop();
+                path.pop();
+            }
+        }
+        _ => out.push((path.clone(), src_path.clone())),
     }
 }
 

@@ -72,6 +72,10 @@ pub struct Member {
     /// Then, the uniform's type as the source declares it (`bool`, `float[3]`, `mat2`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub declared_type: Option<String>,
+    /// For a struct (or an array of structs: one element's), its members,
+    /// at offsets from the struct's start.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fields: Vec<Member>,
 }
 
 /// A `sampler*` uniform of the source.
