@@ -830,3 +830,50 @@ fn portable_warnings_name_the_target_and_the_shipped_shaders_have_none() {
     })
     .unwrap();
 }
+
+/// The tutorial-style shaders (structs of lights, deferred lighting,
+/// particles, …): whatever exports passes its judge.
+#[test]
+fn every_tutorial_shader_export_passes_its_judge() {
+    disable_mesa_cache();
+    let (items, _) = job::collect(&[root().join("tests/shaders/tutorial")], None, &[]).unwrap();
+    assert!(items.len() >= 20, "{}", items.len());
+    let scratch = tempfile::tempdir().unwrap();
+    let check_spirv = spirv_val_available();
+    let outputs = validate::with_judge_stack(|| {
+        items
+            .iter()
+            .map(|i| {
+                let e = export::load(&i.path, i.stage, &i.include_roots)
+                    .unwrap_or_else(|e| panic!("{}: {e}", i.path.display()));
+                [Format::Wgsl, Format::Spv, Format::GlslEs].map(|f| e.write(f))
+            })
+            .collect::<Vec<_>>()
+    })
+    .unwrap();
+    let gles = gles::Gles::new().expect("a GLES 3 context");
+    let mut failures = Vec::new();
+    let mut judged = 0;
+    for (item, outs) in items.iter().zip(outputs) {
+        let name = item
+            .path
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        for out in outs.into_iter().flatten() {
+            let verdict = match out.format {
+                Format::Wgsl => wgsl_validates(out.text().unwrap()),
+                Format::Spv if check_spirv => spirv_validates(&out.bytes(), scratch.path(), &name),
+                Format::GlslEs => gles_compiles(&gles, item.stage, out.text().unwrap()),
+                _ => Ok(()),
+            };
+            judged += 1;
+            if let Err(e) = verdict {
+                failures.push(format!("{name} as {}: {e}", out.format));
+            }
+        }
+    }
+    say!("tutorial shaders: {judged} exports judged");
+    assert!(failures.is_empty(), "{}", failures.join("\n\n"));
+}

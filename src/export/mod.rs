@@ -309,6 +309,26 @@ const INVERSE_POLYFILL: &str = concat!(
     "#define inverse(m) _sl_inverse(m)\n",
 );
 
+/// Whether an entry point reads or writes the built-in.
+fn uses_builtin(module: &naga::Module, builtin: naga::BuiltIn) -> bool {
+    let is = |b: &Option<Binding>| matches!(b, Some(Binding::BuiltIn(x)) if *x == builtin);
+    let in_type = |ty: Handle<naga::Type>| match &module.types[ty].inner {
+        TypeInner::Struct { members, .. } => members.iter().any(|m| is(&m.binding)),
+        _ => false,
+    };
+    module.entry_points.iter().any(|ep| {
+        ep.function
+            .arguments
+            .iter()
+            .any(|a| is(&a.binding) || in_type(a.ty))
+            || ep
+                .function
+                .result
+                .as_ref()
+                .is_some_and(|r| is(&r.binding) || in_type(r.ty))
+    })
+}
+
 /// Whether any function of `module` calls `inverse`.
 fn uses_inverse(module: &naga::Module) -> bool {
     let calls = |f: &naga::Function| {
@@ -445,6 +465,10 @@ impl Exportable {
                     back::spv::write_vec(module, info, &options, Some(&pipeline))
                         .map_err(|e| fail(e.to_string()))?,
                 )
+            }
+            Format::GlslEs if uses_builtin(module, naga::BuiltIn::PrimitiveIndex) => {
+                // naga would write it with an extension ES 3.00 does not have.
+                return Err(fail("GLSL ES 3.00 has no `gl_PrimitiveID`".into()));
             }
             Format::GlslEs | Format::Glsl330 => {
                 let version = if format == Format::GlslEs {
