@@ -1311,3 +1311,42 @@ fn f12_saves_the_view_at_its_size_and_shift_f12_the_window_each_with_a_toast() {
     bench.workbench.apply(UiAction::ToggleUi);
     assert!(!bench.model().view.ui_hidden);
 }
+
+#[test]
+fn export_shaders_writes_every_pass_into_the_presets_export_folder_with_a_toast() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = dir.path().join("presets/flat.toml");
+    let mut bench = Bench::open(&preset, |_| {});
+    bench.workbench.apply(UiAction::ExportShaders);
+    bench.settle();
+    assert!(
+        bench.rows(ProblemKind::Export).is_empty(),
+        "{:#?}",
+        bench.model().problems
+    );
+    let out = dir.path().join("presets/export");
+    for file in [
+        "common.vert.wgsl",
+        "common.vert.wgsl.json",
+        "flat.frag.spv",
+        "flat.frag.es.glsl",
+        "flat.frag.330.glsl",
+        "flat.frag.metal",
+        "flat.frag.hlsl.json",
+    ] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    let toast = bench.model().view.toast.expect("a toast");
+    assert!(toast.starts_with("Exported 24 files to"), "{toast}");
+
+    // A broken shader is a row on its file; the last good outputs stay.
+    let frag = dir.path().join("shaders/flat.frag");
+    fs::write(&frag, "#version 330 core\nout vec4 c;\nvoid main() { c = 1; }\n").unwrap();
+    bench.workbench.apply(UiAction::ExportShaders);
+    bench.settle();
+    let rows = bench.rows(ProblemKind::Export);
+    assert_eq!(rows.len(), 1, "{rows:#?}");
+    assert!(rows[0].diagnostic.message.contains("errors"), "{:?}", rows[0]);
+    assert!(out.join("flat.frag.wgsl").is_file());
+}

@@ -80,6 +80,13 @@ enum JobDone {
         path: PathBuf,
         written: Result<(), ImageFileError>,
     },
+    /// Export shaders: the folder, how many files were written, and each
+    /// shader's refusals (`(file, reason)`).
+    Exported {
+        dir: PathBuf,
+        written: usize,
+        refused: Vec<(PathBuf, String)>,
+    },
     /// Save to preset: the preset file, rewritten with the user's values;
     /// `skipped`: what had no place in it.
     Saved {
@@ -299,6 +306,7 @@ impl Workbench {
                 value,
             } => self.set_material(material, name, value),
             UiAction::Screenshot => self.take_screenshot(),
+            UiAction::ExportShaders => self.export_shaders(),
             action @ (UiAction::ScreenshotWithUi
             | UiAction::ToggleUi
             | UiAction::ToggleFullscreen
@@ -598,6 +606,26 @@ impl Workbench {
                         .problems
                         .report(Problem::new(ProblemKind::Screenshot, e)),
                 },
+                Ok(JobDone::Exported {
+                    dir,
+                    written,
+                    refused,
+                }) => {
+                    self.problems.solved(ProblemKind::Export, "");
+                    for (file, why) in &refused {
+                        self.problems
+                            .report(Problem::new(ProblemKind::Export, why).in_file(file));
+                    }
+                    self.view.toast(format!(
+                        "Exported {written} files to {}{}",
+                        dir.display(),
+                        if refused.is_empty() {
+                            String::new()
+                        } else {
+                            format!("; {} not exported (see problems)", refused.len())
+                        }
+                    ));
+                }
                 Ok(JobDone::Saved {
                     path,
                     saved,
@@ -827,6 +855,51 @@ impl Workbench {
                 path,
                 saved,
                 skipped,
+            }
+        });
+    }
+
+    /// Exports every pass's shaders, every format, into the preset's
+    /// `export/` folder on a loader thread (`export::job`, on a judge stack).
+    fn export_shaders(&mut self) {
+        let roots = self.preset.include_roots();
+        let dir = self.preset.base_dir.join("export");
+        let mut items: Vec<crate::export::job::Item> = Vec::new();
+        for pass in &self.preset.passes {
+            for (path, stage) in [
+                (&pass.vertex, crate::stage::Stage::Vertex),
+                (&pass.fragment, crate::stage::Stage::Fragment),
+            ] {
+                if !items.iter().any(|i| &i.path == path) {
+                    items.push(crate::export::job::Item {
+                        path: path.clone(),
+                        stage,
+                        include_roots: roots.clone(),
+                    });
+                }
+            }
+        }
+        self.spawn(None, move || {
+            let outcomes = crate::glsl::validate::with_judge_stack(|| {
+                crate::export::job::run(&items, &crate::export::Format::ALL, &dir)
+            });
+            let (written, refused) = match outcomes {
+                Ok(outcomes) => (
+                    outcomes.iter().map(|o| o.written.len()).sum(),
+                    outcomes
+                        .iter()
+                        .flat_map(|o| o.errors.iter().map(|e| (o.path.clone(), e.to_string())))
+                        .collect(),
+                ),
+                Err(e) => (
+                    0,
+                    vec![(dir.clone(), format!("no thread to export on: {e}"))],
+                ),
+            };
+            JobDone::Exported {
+                dir,
+                written,
+                refused,
             }
         });
     }

@@ -102,6 +102,10 @@ pub enum UiAction {
     SetWipeDivider(f32),
     /// Save the view alone (no UI) as a PNG (F12).
     Screenshot,
+    /// Export every pass's shaders (WGSL, SPIR-V, GLSL ES 3.00, GLSL 330,
+    /// MSL, HLSL, each with its binding sidecar) into the preset's
+    /// `export/` folder (docs/EXPORT.md).
+    ExportShaders,
     /// Save the whole window, UI included (Shift+F12): the window reads its
     /// framebuffer after painting (see `Workbench::take_window_capture`).
     ScreenshotWithUi,

@@ -142,6 +142,8 @@ pub enum ProblemKind {
     Editor,
     /// A file dropped on the window that the workbench cannot open.
     DroppedFile,
+    /// Export shaders: a shader that was not exported, or a file not written.
+    Export,
 }
 
 impl ProblemKind {
@@ -158,6 +160,7 @@ impl ProblemKind {
             ProblemKind::HotReload => "hot reload is off",
             ProblemKind::Editor => "editor",
             ProblemKind::DroppedFile => "dropped file",
+            ProblemKind::Export => "export",
         }
     }
 }

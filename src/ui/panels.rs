@@ -855,6 +855,16 @@ pub fn toolbar(ui: &mut Ui, model: &ToolbarModel) -> Vec<UiAction> {
         {
             actions.push(UiAction::Screenshot);
         }
+        if ui
+            .button("Export shaders")
+            .on_hover_text(
+                "Write every pass's shaders as WGSL, SPIR-V, GLSL ES 3.00, GLSL 330, MSL \
+                 and HLSL, with binding sidecars, into the preset's export/ folder",
+            )
+            .clicked()
+        {
+            actions.push(UiAction::ExportShaders);
+        }
     });
     actions
 }
@@ -1641,6 +1651,7 @@ mod tests {
             }]
         );
         assert_eq!(h.click("Screenshot"), vec![UiAction::Screenshot]);
+        assert_eq!(h.click("Export shaders"), vec![UiAction::ExportShaders]);
         assert_eq!(
             h.click("3 panes"),
             vec![UiAction::SetSplitView(SplitView::Three)]
