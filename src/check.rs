@@ -66,6 +66,8 @@ pub struct Checker {
     driver_after_naga_error: bool,
     include_roots: Vec<PathBuf>,
     setup: Setup,
+    /// Also say what WebGPU, WebGL 2 and Vulkan 1.0 would lack (`--portable`).
+    portable: bool,
 }
 
 impl Checker {
@@ -76,6 +78,7 @@ impl Checker {
             driver_after_naga_error: true,
             include_roots: Vec::new(),
             setup: Setup::default(),
+            portable: false,
         }
     }
 
@@ -83,6 +86,13 @@ impl Checker {
     /// each file and where they look for includes.
     pub fn with_setup(mut self, setup: Setup) -> Self {
         self.setup = setup;
+        self
+    }
+
+    /// Adds `portable` warnings: what each target a shader may be exported
+    /// to lacks (`export::portable`). The verdict stays GL 3.3's.
+    pub fn portable(mut self, on: bool) -> Self {
+        self.portable = on;
         self
     }
 
@@ -197,7 +207,13 @@ impl Checker {
     ) -> (FileReport, bool) {
         let validation = validate::validate(&expanded, stage);
         let versioned = validation.bridged.version.is_some();
+        let portable = if self.portable {
+            crate::export::portable::warnings(&validation, &expanded, stage)
+        } else {
+            Vec::new()
+        };
         let mut diagnostics = validation.diagnostics;
+        diagnostics.extend(portable);
         let naga_verdict = validation.verdict;
         let mut verdict = naga_verdict;
         let mut driver_ok = None;

@@ -43,6 +43,8 @@ pub enum Origin {
     /// What `check` was told to put around a shader (`--glsl-version`,
     /// `-D`, `--preamble`, `shadelab.toml`).
     Options,
+    /// `check --portable`: what a target (WebGPU, WebGL 2, Vulkan 1.0) lacks.
+    Portable,
 }
 
 impl Origin {
@@ -57,6 +59,7 @@ impl Origin {
             Origin::Include => "include",
             Origin::Render => "render",
             Origin::Options => "options",
+            Origin::Portable => "portable",
         }
     }
 }

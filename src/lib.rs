@@ -8,6 +8,7 @@ pub mod check;
 pub mod config;
 pub mod corpus;
 pub mod diag;
+pub mod export;
 pub mod fsutil;
 pub mod gl;
 pub mod glsl;

@@ -9,6 +9,7 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use shadelab::check::{self, Checker, Setup};
 use shadelab::config::{self, Projects};
 use shadelab::corpus;
+use shadelab::export;
 use shadelab::glsl::validate::{self, Verdict};
 use shadelab::platform::driver_sandbox::{self, DriverSandbox};
 use shadelab::prepend::{Define, GlslVersion, Prepend, Profile};
@@ -69,6 +70,10 @@ enum Command {
         /// With --gl, compile what naga rejected too, to compare the judges.
         #[arg(long, requires = "gl")]
         gl_all: bool,
+        /// Also warn about what WebGPU, WebGL 2 (GLSL ES 3.00) and Vulkan 1.0
+        /// lack, as `export` would meet it (docs/EXPORT.md).
+        #[arg(long)]
+        portable: bool,
         /// Output format: human, gcc, json, or for CI: github (Actions
         /// annotations), sarif (SARIF 2.1.0, code scanning), junit (JUnit XML).
         #[arg(long, default_value = "human", value_parser = Format::NAMES)]
@@ -118,6 +123,26 @@ enum Command {
         /// under the command line's options).
         #[arg(long)]
         no_config: bool,
+    },
+    /// Export checked shaders as WGSL, SPIR-V, GLSL ES 3.00, GLSL 330, MSL and
+    /// HLSL, each beside a JSON binding sidecar (docs/EXPORT.md).
+    Export {
+        /// The formats (repeatable or comma-separated); default: all of them.
+        #[arg(long = "to", value_delimiter = ',', value_parser = ["wgsl", "spv", "glsl-es", "glsl330", "msl", "hlsl"])]
+        to: Vec<String>,
+        /// The folder to write into: DIR/<name>.<stage>.<ext> and
+        /// DIR/<name>.<stage>.<format>.json (default: the current folder).
+        #[arg(short, long, value_name = "DIR", default_value = ".")]
+        output: PathBuf,
+        /// The stage, for files whose extension does not say it.
+        #[arg(long, value_parser = ["vert", "frag"])]
+        stage: Option<String>,
+        /// Shader files, folders of them, or presets (.toml: every program of every pass).
+        #[arg(required = true)]
+        paths: Vec<PathBuf>,
+        /// Let `#include` read from this folder too (repeatable).
+        #[arg(long = "include-root", value_name = "DIR")]
+        include_roots: Vec<PathBuf>,
     },
     /// Render a preset headlessly to a PNG.
     Render {
@@ -213,6 +238,7 @@ fn main() -> ExitCode {
         Command::Check {
             gl,
             gl_all,
+            portable,
             format,
             stage,
             manifest,
@@ -259,6 +285,7 @@ fn main() -> ExitCode {
                     CheckRun {
                         gl,
                         gl_all,
+                        portable,
                         format,
                         stage,
                         include_roots,
@@ -276,6 +303,70 @@ fn main() -> ExitCode {
             set,
             include_roots,
         } => run_render(&preset, output, size, set, include_roots),
+        Command::Export {
+            to,
+            output,
+            stage,
+            paths,
+            include_roots,
+        } => run_export(&to, &output, stage.as_deref(), &paths, &include_roots),
+    }
+}
+
+fn run_export(
+    to: &[String],
+    out_dir: &std::path::Path,
+    stage: Option<&str>,
+    paths: &[PathBuf],
+    include_roots: &[PathBuf],
+) -> ExitCode {
+    let mut formats: Vec<export::Format> =
+        to.iter().filter_map(|f| export::Format::parse(f)).collect();
+    if formats.is_empty() {
+        formats = export::Format::ALL.to_vec();
+    }
+    let mut seen = Vec::new();
+    formats.retain(|f| {
+        let first = !seen.contains(f);
+        seen.push(*f);
+        first
+    });
+    let stage = stage.and_then(Stage::from_short);
+    let items = match export::job::collect(paths, stage, include_roots) {
+        Ok((items, warnings)) => {
+            for w in &warnings {
+                eprintln!("shadelab: warning: {w}");
+            }
+            items
+        }
+        Err(e) => {
+            eprintln!("shadelab: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if items.is_empty() {
+        eprintln!("shadelab: no shader files (.vert .vs .frag .fs) under the given paths");
+        return ExitCode::from(2);
+    }
+    let outcomes = match on_judge_stack(|| export::job::run(&items, &formats, out_dir)) {
+        Ok(o) => o,
+        Err(code) => return code,
+    };
+    let mut out = std::io::stdout().lock();
+    for o in &outcomes {
+        for file in &o.written {
+            let _ = writeln!(out, "{}", file.display());
+        }
+        for e in &o.errors {
+            eprintln!("{}: not exported: {e}", o.path.display());
+        }
+    }
+    if outcomes.iter().any(|o| o.errors.iter().any(|e| e.is_io())) {
+        ExitCode::from(2)
+    } else if outcomes.iter().any(|o| !o.errors.is_empty()) {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
     }
 }
 
@@ -458,6 +549,7 @@ fn in_command_line_order(
 struct CheckRun {
     gl: bool,
     gl_all: bool,
+    portable: bool,
     format: Format,
     stage: Option<Stage>,
     include_roots: Vec<PathBuf>,
@@ -471,6 +563,7 @@ fn run_check(paths: &[PathBuf], run: CheckRun) -> ExitCode {
     let CheckRun {
         gl,
         gl_all,
+        portable,
         format,
         stage,
         mut include_roots,
@@ -519,7 +612,7 @@ fn run_check(paths: &[PathBuf], run: CheckRun) -> ExitCode {
         if !gl_all {
             checker = checker.verdicts_only();
         }
-        let mut checker = checker.with_include_roots(include_roots);
+        let mut checker = checker.with_include_roots(include_roots).portable(portable);
         files
             .iter()
             .map(|(path, stage, project)| {

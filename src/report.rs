@@ -306,6 +306,7 @@ fn origin_description(origin: Origin) -> &'static str {
         Origin::Options => "what the command line or shadelab.toml put before the shader",
         Origin::Internal => "shadelab itself failed (a bug to report)",
         Origin::Workbench => "the workbench",
+        Origin::Portable => "what an export target (WebGPU, WebGL 2, Vulkan 1.0) lacks",
         Origin::Render => "the renderer",
     }
 }
