@@ -3,16 +3,23 @@
 //! A file is expanded (includes), bridged, linted and validated by naga; with
 //! `--gl` the driver compiles the expanded source too. naga never becomes the
 //! only judge: an `unchecked` shader is decided by the driver.
+//!
+//! The driver is there with the `gl` feature; without it a checker asked for
+//! it says so in a warning on each file and naga judges alone.
 
 use std::path::{Path, PathBuf};
 
 use crate::diag::{Diagnostic, Location, Origin, Severity};
+#[cfg(feature = "gl")]
 use crate::gl::DriverMessage;
+use crate::glsl::bridge::Version;
 use crate::glsl::source::{
     self, Expanded, FsLoader, IncludeError, Rooted, Searching, SourceLoader,
 };
 use crate::glsl::validate::{self, Verdict};
+#[cfg(feature = "gl")]
 use crate::platform::driver_sandbox::{self, Job, SandboxError};
+#[cfg(feature = "gl")]
 use crate::platform::headless::{self, HeadlessGl, Profile};
 use crate::prepend::{self, Prepend};
 use crate::stage::Stage;
@@ -31,6 +38,7 @@ pub struct Setup {
 }
 
 /// What one file got from every judge.
+#[derive(Debug)]
 pub struct FileReport {
     pub path: PathBuf,
     pub stage: Stage,
@@ -61,6 +69,7 @@ impl FileReport {
 /// does), else in headless GL contexts of this process, made on first use.
 pub struct Checker {
     use_gl: bool,
+    #[cfg(feature = "gl")]
     contexts: Vec<HeadlessGl>,
     /// Whether the driver also sees what naga rejected (to compare judges).
     driver_after_naga_error: bool,
@@ -72,6 +81,7 @@ impl Checker {
     pub fn new(use_gl: bool) -> Self {
         Checker {
             use_gl,
+            #[cfg(feature = "gl")]
             contexts: Vec::new(),
             driver_after_naga_error: true,
             include_roots: Vec::new(),
@@ -202,33 +212,13 @@ impl Checker {
         let mut verdict = naga_verdict;
         let mut driver_ok = None;
         if self.use_gl && (self.driver_after_naga_error || naga_verdict != Verdict::Error) {
-            let version = validation.bridged.version;
-            let profile = headless::for_glsl_version(
-                version.map_or(110, |v| v.number),
-                version.is_some_and(|v| v.compatibility),
-            );
-            match self.driver(profile, &expanded, stage, link) {
-                Ok(messages) => {
-                    let failed = messages.iter().any(|m| m.severity == Severity::Error);
-                    driver_ok = Some(!failed);
-                    diagnostics.extend(driver_diagnostics(&messages, &expanded));
-                    if failed {
-                        verdict = Verdict::Error;
-                    }
-                }
-                Err(e @ (SandboxError::Crashed(_) | SandboxError::TimedOut)) => {
-                    // The driver cannot run this shader: an error on it.
-                    driver_ok = Some(false);
-                    verdict = Verdict::Error;
-                    diagnostics.push(
-                        Diagnostic::error(Origin::Driver, e.to_string()).at(file_location(path)),
-                    );
-                }
-                Err(SandboxError::Unavailable(e)) => diagnostics.push(Diagnostic::warning(
-                    Origin::Driver,
-                    format!("no headless GL driver, so only naga judged this file: {e}"),
-                )),
+            let (ok, mut messages) =
+                self.driver_judges(path, stage, link, &expanded, validation.bridged.version);
+            driver_ok = ok;
+            if ok == Some(false) {
+                verdict = Verdict::Error;
             }
+            diagnostics.append(&mut messages);
         }
         let report = FileReport {
             path: path.to_path_buf(),
@@ -243,6 +233,62 @@ impl Checker {
         (report, versioned)
     }
 
+    /// The driver's judgement of one expanded source: whether it compiled
+    /// (`None` when no driver ran) and what it said, at the user's lines.
+    #[cfg(feature = "gl")]
+    fn driver_judges(
+        &mut self,
+        path: &Path,
+        stage: Stage,
+        link: bool,
+        expanded: &Expanded,
+        version: Option<Version>,
+    ) -> (Option<bool>, Vec<Diagnostic>) {
+        let profile = headless::for_glsl_version(
+            version.map_or(110, |v| v.number),
+            version.is_some_and(|v| v.compatibility),
+        );
+        match self.driver(profile, expanded, stage, link) {
+            Ok(messages) => {
+                let failed = messages.iter().any(|m| m.severity == Severity::Error);
+                (Some(!failed), driver_diagnostics(&messages, expanded))
+            }
+            // The driver cannot run this shader: an error on it.
+            Err(e @ (SandboxError::Crashed(_) | SandboxError::TimedOut)) => (
+                Some(false),
+                vec![Diagnostic::error(Origin::Driver, e.to_string()).at(file_location(path))],
+            ),
+            Err(SandboxError::Unavailable(e)) => (
+                None,
+                vec![Diagnostic::warning(
+                    Origin::Driver,
+                    format!("no headless GL driver, so only naga judged this file: {e}"),
+                )],
+            ),
+        }
+    }
+
+    /// Built without the `gl` feature there is no driver to ask.
+    #[cfg(not(feature = "gl"))]
+    fn driver_judges(
+        &mut self,
+        _path: &Path,
+        _stage: Stage,
+        _link: bool,
+        _expanded: &Expanded,
+        _version: Option<Version>,
+    ) -> (Option<bool>, Vec<Diagnostic>) {
+        (
+            None,
+            vec![Diagnostic::warning(
+                Origin::Driver,
+                "no GL driver: shadelab was built without its `gl` feature, \
+                 so only naga judged this file",
+            )],
+        )
+    }
+
+    #[cfg(feature = "gl")]
     fn context(&mut self, profile: Profile) -> Result<&HeadlessGl, headless::HeadlessError> {
         let index = match self.contexts.iter().position(|c| c.profile() == profile) {
             Some(i) => i,
@@ -259,6 +305,7 @@ impl Checker {
 
     /// Compiles (and links, if asked, or for a geometry shader) with the driver.
     /// Returns every message; an error among them means the driver rejected it.
+    #[cfg(feature = "gl")]
     fn driver(
         &mut self,
         profile: Profile,
@@ -322,10 +369,12 @@ fn promote_warnings(diagnostics: &mut [Diagnostic]) {
 
 /// Driver messages as diagnostics at the user's lines, Mesa's overload
 /// candidates folded into notes of their error.
+#[cfg(feature = "gl")]
 pub fn driver_diagnostics(messages: &[DriverMessage], expanded: &Expanded) -> Vec<Diagnostic> {
     fold_candidates(messages.iter().map(|m| driver_diagnostic(m, expanded)))
 }
 
+#[cfg(feature = "gl")]
 fn driver_diagnostic(m: &DriverMessage, expanded: &Expanded) -> Diagnostic {
     let mut d = Diagnostic::new(m.severity, Origin::Driver, m.message.clone());
     if let Some(line) = m.line {
@@ -340,6 +389,7 @@ fn driver_diagnostic(m: &DriverMessage, expanded: &Expanded) -> Diagnostic {
 
 /// Mesa lists overload candidates as one error line each, at the same place
 /// as the error itself; they read better as notes of that one error.
+#[cfg(feature = "gl")]
 fn fold_candidates(messages: impl Iterator<Item = Diagnostic>) -> Vec<Diagnostic> {
     let mut out: Vec<Diagnostic> = Vec::new();
     let mut folding = false;

@@ -1,4 +1,7 @@
 //! The shadelab command line: a thin layer over the library.
+//!
+//! Built without the `workbench` feature it is `shadelab check` alone (no
+//! window, no `render`); without `gl`, `check --gl` is refused.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -10,12 +13,16 @@ use shadelab::check::{self, Checker, Setup};
 use shadelab::config::{self, Projects};
 use shadelab::corpus;
 use shadelab::glsl::validate::{self, Verdict};
+#[cfg(feature = "gl")]
 use shadelab::platform::driver_sandbox::{self, DriverSandbox};
 use shadelab::prepend::{Define, GlslVersion, Prepend, Profile};
+#[cfg(feature = "workbench")]
 use shadelab::render::headless::HeadlessRenderError;
+#[cfg(feature = "workbench")]
 use shadelab::render::image_file::ImageTarget;
 use shadelab::report::{self, Format};
 use shadelab::stage::Stage;
+#[cfg(feature = "workbench")]
 use shadelab::ui::SplitView;
 
 #[derive(Parser)]
@@ -26,31 +33,43 @@ use shadelab::ui::SplitView;
     args_conflicts_with_subcommands = true
 )]
 struct Cli {
+    #[cfg(feature = "workbench")]
     #[command(subcommand)]
     command: Option<Command>,
+    #[cfg(not(feature = "workbench"))]
+    #[command(subcommand)]
+    command: Command,
     /// A preset (.toml) or a folder of .vert/.frag files; default: presets/pbr.toml.
+    #[cfg(feature = "workbench")]
     path: Option<PathBuf>,
     /// Exit after this many frames.
+    #[cfg(feature = "workbench")]
     #[arg(long)]
     exit_after_frames: Option<u64>,
     /// With --exit-after-frames: write the last frame to this PNG.
+    #[cfg(feature = "workbench")]
     #[arg(long, requires = "exit_after_frames")]
     screenshot: Option<PathBuf>,
     /// Present as fast as possible instead of at the display's rate.
+    #[cfg(feature = "workbench")]
     #[arg(long)]
     no_vsync: bool,
     /// Lighting models side by side, each the whole scene: 1 to 4 panes (the
     /// preset's own, then flat, Blinn-Phong, PBR; each pane's picker changes it).
+    #[cfg(feature = "workbench")]
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=4))]
     split: u32,
     /// One view split by a draggable line: the preset's lighting model left, flat right.
+    #[cfg(feature = "workbench")]
     #[arg(long, conflicts_with = "split")]
     wipe: bool,
     /// Let `#include` read from this folder too (repeatable).
+    #[cfg(feature = "workbench")]
     #[arg(long = "include-root", value_name = "DIR")]
     include_roots: Vec<PathBuf>,
     /// The problems panel's "open in editor" command, e.g. 'code -g {file}:{line}:{col}'
     /// (default: $SHADELAB_EDITOR, then $VISUAL or $EDITOR).
+    #[cfg(feature = "workbench")]
     #[arg(long, value_name = "TEMPLATE")]
     editor: Option<String>,
 }
@@ -58,6 +77,7 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// The child that compiles for the others (see platform::driver_sandbox).
+    #[cfg(feature = "gl")]
     #[command(name = "__driver-worker", hide = true)]
     DriverWorker,
     /// Check shaders with naga (through the GL 3.3 bridge) and, with --gl, the driver.
@@ -120,6 +140,7 @@ enum Command {
         no_config: bool,
     },
     /// Render a preset headlessly to a PNG.
+    #[cfg(feature = "workbench")]
     Render {
         /// The preset (TOML).
         preset: PathBuf,
@@ -139,6 +160,7 @@ enum Command {
     },
 }
 
+#[cfg(feature = "workbench")]
 fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let (w, h) = s
         .split_once(['x', 'X'])
@@ -157,6 +179,7 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
     Ok((w, h))
 }
 
+#[cfg(feature = "workbench")]
 fn parse_set(s: &str) -> Result<(String, Vec<f32>), String> {
     let (name, value) = s
         .split_once('=')
@@ -192,6 +215,9 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(e) => e.exit(),
     };
+    #[cfg(not(feature = "workbench"))]
+    let command = cli.command;
+    #[cfg(feature = "workbench")]
     let Some(command) = cli.command else {
         install_driver_sandbox();
         return run_window(
@@ -209,6 +235,7 @@ fn main() -> ExitCode {
         );
     };
     match command {
+        #[cfg(feature = "gl")]
         Command::DriverWorker => driver_sandbox::worker_main(),
         Command::Check {
             gl,
@@ -228,6 +255,14 @@ fn main() -> ExitCode {
             quiet,
             no_config,
         } => {
+            #[cfg(not(feature = "gl"))]
+            if gl {
+                eprintln!(
+                    "shadelab: --gl: this shadelab was built without its `gl` feature \
+                     (the GL driver); install it with the default features"
+                );
+                return ExitCode::from(2);
+            }
             let format = Format::parse(&format).unwrap_or(Format::Human);
             let stage = stage.as_deref().and_then(Stage::from_short);
             let version = match glsl_version.map(|v| {
@@ -269,6 +304,7 @@ fn main() -> ExitCode {
                 ),
             }
         }
+        #[cfg(feature = "workbench")]
         Command::Render {
             preset,
             output,
@@ -279,6 +315,7 @@ fn main() -> ExitCode {
     }
 }
 
+#[cfg(feature = "workbench")]
 fn run_window(
     path: Option<PathBuf>,
     exit_after_frames: Option<u64>,
@@ -327,6 +364,7 @@ fn run_window(
 }
 
 /// presets/pbr.toml in the current folder, else in the source tree.
+#[cfg(feature = "workbench")]
 fn default_preset() -> PathBuf {
     let here = PathBuf::from("presets/pbr.toml");
     if here.is_file() {
@@ -339,6 +377,7 @@ fn default_preset() -> PathBuf {
 /// Every program `render` and the window build, and every file `check --gl`
 /// judges, is compiled in a child process first, so that a driver crash
 /// never takes this one down.
+#[cfg(feature = "gl")]
 fn install_driver_sandbox() {
     match DriverSandbox::current_exe() {
         Ok(sandbox) => driver_sandbox::install(sandbox),
@@ -346,6 +385,7 @@ fn install_driver_sandbox() {
     }
 }
 
+#[cfg(feature = "workbench")]
 fn run_render(
     preset_path: &std::path::Path,
     output: Option<PathBuf>,
@@ -426,6 +466,7 @@ fn on_judge_stack<R: Send>(work: impl FnOnce() -> R + Send) -> Result<R, ExitCod
 
 /// A checker whose driver runs in a child process, when there is a driver to run.
 fn checker(gl: bool) -> Checker {
+    #[cfg(feature = "gl")]
     if gl {
         install_driver_sandbox();
     }

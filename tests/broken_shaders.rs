@@ -22,7 +22,6 @@
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 use shadelab::check::{Checker, FileReport};
 use shadelab::diag::{Diagnostic, Origin};
@@ -1458,6 +1457,7 @@ fn naga_problem(c: &Case, report: &FileReport) -> Option<String> {
     }
 }
 
+#[cfg(feature = "gl")]
 /// Why Mesa's judgement of a case differs from the table, or `None`.
 fn driver_problem(c: &Case, naga: &FileReport, report: &FileReport) -> Option<String> {
     if first_error(naga, false).is_some_and(|d| d.origin == Origin::Include) {
@@ -1521,10 +1521,11 @@ fn run_table(what: &str, skip_gaps: bool, mut judge: impl FnMut(&Case) -> Option
     );
 }
 
+#[cfg(feature = "gl")]
 /// Mesa's on-disk shader cache would hide compile work and write outside the
 /// build tree; turn it off before this process makes any GL call.
 fn disable_mesa_cache() {
-    static ENV: Once = Once::new();
+    static ENV: std::sync::Once = std::sync::Once::new();
     ENV.call_once(|| {
         // SAFETY: runs once, and every test that makes GL or EGL calls (the
         // only code here that reads the environment outside std, whose own
@@ -1578,6 +1579,7 @@ fn naga_path_rejects_each_case_at_its_line() {
 }
 
 #[test]
+#[cfg(feature = "gl")]
 fn mesa_rejects_each_case_at_the_same_line() {
     disable_mesa_cache();
     let mut naga = Checker::new(false);
@@ -1592,6 +1594,7 @@ fn mesa_rejects_each_case_at_the_same_line() {
 /// `cargo test --test broken_shaders dump_table -- --ignored --nocapture`.
 #[test]
 #[ignore = "prints the table's verdicts; run by hand"]
+#[cfg(feature = "gl")]
 fn dump_table() {
     disable_mesa_cache();
     let mut naga = Checker::new(false);

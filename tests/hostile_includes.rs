@@ -7,7 +7,7 @@
 //! The CLI runs under a watchdog: a regression fails the test instead of
 //! hanging CI or filling the machine's memory.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
@@ -375,6 +375,7 @@ fn an_unreadable_file_is_an_io_error() {
     expect(&run, 2, &["cannot read", "ok.frag: ok"]);
 }
 
+#[cfg(feature = "workbench")]
 /// A preset in a temporary folder whose fragment shader includes `include`.
 fn preset_with_include(include: &str) -> tempfile::TempDir {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -399,9 +400,10 @@ fn preset_with_include(include: &str) -> tempfile::TempDir {
 }
 
 #[test]
+#[cfg(feature = "workbench")]
 fn render_takes_include_root() {
     let dir = preset_with_include("../../lib/color.glsl");
-    let out: PathBuf = dir.path().join("out.png");
+    let out: std::path::PathBuf = dir.path().join("out.png");
     let args = ["render", "p/preset.toml", "--size", "32x32", "-o"];
     let mut plain = args.to_vec();
     plain.push(out.to_str().unwrap());

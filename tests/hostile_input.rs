@@ -5,8 +5,10 @@
 //! The sources are generated here, never stored.
 
 use std::path::Path;
+#[cfg(feature = "cli")]
 use std::time::Duration;
 
+#[cfg(feature = "cli")]
 mod watchdog;
 
 use shadelab::glsl::limits::{MAX_CHAIN, MAX_ELSE_CHAIN, MAX_NAGA_FUNCTION_TOKENS, MAX_NESTING};
@@ -193,6 +195,7 @@ fn a_function_too_long_for_naga_is_left_to_the_driver() {
     assert_eq!(warning.line(), Some(line), "{warning}");
 }
 
+#[cfg(feature = "cli")]
 /// Runs the binary with a deadline: its exit code and all it printed.
 fn shadelab_within(args: &[&str], deadline: Duration) -> (Option<i32>, String) {
     let mut command = watchdog::shadelab();
@@ -204,6 +207,7 @@ fn shadelab_within(args: &[&str], deadline: Duration) -> (Option<i32>, String) {
 }
 
 #[test]
+#[cfg(feature = "cli")]
 fn check_ends_every_hostile_file_with_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let mut paths = Vec::new();
@@ -229,9 +233,11 @@ fn check_ends_every_hostile_file_with_an_error() {
 
 /// Mesa dies with SIGFPE folding this (naga accepts it: the value is
 /// undefined in GLSL, not an error).
+#[cfg(all(feature = "gl", feature = "cli"))]
 const DRIVER_KILLER: &str = "#version 330 core\nout vec4 color;\nvoid main() {\n    int m = -2147483647 - 1;\n    int d = -1;\n    color = vec4(float(m / d));\n}\n";
 
 #[test]
+#[cfg(all(feature = "gl", feature = "cli"))]
 fn a_crashing_driver_is_a_diagnostic_and_the_next_job_gets_a_fresh_child() {
     use shadelab::platform::driver_sandbox::{DriverSandbox, Job, SandboxError};
     // A stand-in for a driver that dies on its first job, whatever the job.
@@ -265,6 +271,7 @@ fn a_crashing_driver_is_a_diagnostic_and_the_next_job_gets_a_fresh_child() {
 }
 
 #[test]
+#[cfg(all(feature = "gl", feature = "cli"))]
 fn check_gl_survives_the_driver_and_judges_the_other_files() {
     let dir = tempfile::tempdir().unwrap();
     let killer = dir.path().join("killer.frag");
@@ -306,6 +313,7 @@ fn check_gl_survives_the_driver_and_judges_the_other_files() {
 }
 
 #[test]
+#[cfg(all(feature = "workbench", feature = "cli"))]
 fn render_refuses_a_program_that_kills_the_driver_without_dying() {
     let dir = tempfile::tempdir().unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));

@@ -72,6 +72,7 @@ fn piglit_agreement_on_the_naga_path() {
 }
 
 #[test]
+#[cfg(feature = "gl")]
 fn piglit_with_the_driver_reports_line_agreement() {
     let Some(dir) = std::env::var_os("SHADELAB_PIGLIT") else {
         say!("SKIPPED: piglit --gl figures: SHADELAB_PIGLIT is not set");

@@ -4,7 +4,6 @@
 //! it names exists.
 
 use std::path::Path;
-use std::process::Command;
 
 const FIXTURE: &str = "tests/fixtures/engine";
 
@@ -22,6 +21,7 @@ fn readme_section() -> String {
     rest[..end].to_string()
 }
 
+#[cfg(feature = "cli")]
 /// The `shadelab check …` commands of the section's workflow, with
 /// `$SHADERS` as the fixture, as argument lists (without a redirection).
 fn commands(section: &str) -> Vec<Vec<String>> {
@@ -38,6 +38,7 @@ fn commands(section: &str) -> Vec<Vec<String>> {
 }
 
 #[test]
+#[cfg(feature = "cli")]
 fn the_workflows_commands_check_the_fixture() {
     let section = readme_section();
     assert!(
@@ -47,7 +48,7 @@ fn the_workflows_commands_check_the_fixture() {
     let commands = commands(&section);
     assert_eq!(commands.len(), 2, "{commands:?}");
     for args in commands {
-        let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_shadelab"))
             .arg("check")
             .args(&args)
             .current_dir(root())
@@ -77,44 +78,43 @@ fn the_workflows_commands_check_the_fixture() {
     }
 }
 
-/// The README's `#[test]`, on the fixture instead of `shaders`.
-fn readme_test_body(folder: &str) -> String {
-    use shadelab::check::Checker;
-    use shadelab::config::{self, Projects};
-
-    let found = config::collect_files(&[folder.into()], None, &mut Projects::default())
-        .expect("shader files and their shadelab.toml");
-    let mut checker = Checker::new(false);
-    let mut errors = String::new();
-    for (path, stage, project) in &found.files {
-        let setup = project
-            .as_ref()
-            .map(|p| p.setup.clone())
-            .unwrap_or_default();
-        let report = checker.check_file_in(path, *stage, false, &setup);
-        if report.diagnostics.iter().any(|d| d.is_error()) {
-            errors += &shadelab::report::gcc(&report);
-        }
-    }
-    errors
+/// The README's `#[test]`, on the fixture instead of `shaders`: its report.
+fn readme_test_body(folder: &str) -> shadelab::Report {
+    shadelab::Checker::new(shadelab::Options::new())
+        .check([folder])
+        .expect("shader files and their shadelab.toml")
 }
 
 #[test]
 fn the_readme_test_finds_the_fixtures_errors() {
     let section = readme_section();
     for line in [
-        "let report = checker.check_file_in(path, *stage, false, &setup);",
-        "errors += &shadelab::report::gcc(&report);",
+        "shadelab = { git = \"https://github.com/OWNER/shadelab\", default-features = false }",
+        "    let report = shadelab::Checker::new(shadelab::Options::new())",
+        "        .check([\"shaders\"])",
+        "        .expect(\"shader files and their shadelab.toml\");",
+        "    assert!(report.is_ok(), \"{report}\");",
     ] {
         assert!(section.contains(line), "README lost `{line}`");
     }
-    let errors = readme_test_body(&root().join(FIXTURE).display().to_string());
+    let report = readme_test_body(&root().join(FIXTURE).display().to_string());
+    assert!(!report.is_ok());
+    let errors = report.to_string();
     assert_eq!(
         errors.lines().filter(|l| l.contains(": error: ")).count(),
         3,
         "{errors}"
     );
     assert!(errors.contains("waves.glsl:3:22: error:"), "{errors}");
+    // The same errors as `shadelab check --format gcc` lists.
+    assert_eq!(report.errors().count(), 3, "{errors}");
+}
+
+/// The README's `#[test]` as written passes on this crate's own shaders.
+#[test]
+fn the_readme_test_passes_on_the_shipped_shaders() {
+    let report = readme_test_body(&root().join("shaders").display().to_string());
+    assert!(report.is_ok(), "{report}");
 }
 
 #[test]

@@ -70,6 +70,7 @@ fn every_tutorial_shader_is_fully_checked_by_naga() {
 }
 
 #[test]
+#[cfg(feature = "gl")]
 fn the_driver_compiles_every_tutorial_shader() {
     // SAFETY: set before any GL context exists in this test process.
     unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };

@@ -4,4 +4,5 @@
 
 pub mod driver_sandbox;
 pub mod headless;
+#[cfg(feature = "workbench")]
 pub mod window;

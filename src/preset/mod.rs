@@ -6,32 +6,54 @@
 //! referenced file exists (without reading it). Every mistake is a
 //! [`PresetError`] at the preset's file, key path, line and column; nothing
 //! here panics on user data.
+//!
+//! Without the `workbench` feature only [`PresetError`] is here: the errors
+//! of `shadelab.toml` (`crate::config`) are of the same kind.
 
+#[cfg(feature = "workbench")]
 mod build;
+// Some of its helpers serve only the preset format.
+#[cfg_attr(
+    not(feature = "workbench"),
+    allow(dead_code, unused_macros, unused_imports)
+)]
 pub(crate) mod error;
+#[cfg(feature = "workbench")]
 mod folder;
+#[cfg(feature = "workbench")]
 mod raw;
+#[cfg(feature = "workbench")]
 pub mod save;
+#[cfg(feature = "workbench")]
 mod types;
+#[cfg(feature = "workbench")]
 pub use folder::folder_preset;
 
+#[cfg(feature = "workbench")]
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+#[cfg(feature = "workbench")]
+use std::path::PathBuf;
 
+#[cfg(feature = "workbench")]
 use serde::Deserialize;
 use toml::de::DeTable;
 
 pub use error::{ErrorKind, PresetError};
+#[cfg(feature = "workbench")]
 pub use types::{
     Camera, Environment, EnvironmentSource, Grid, GridKind, Light, Material, Object, Pass,
     PassKind, Shadow, Shape, UniformValue, Uniforms, direction_from_angles,
 };
 
+#[cfg(feature = "workbench")]
 use build::{Ctx, FileRef, absolute_dir};
 use error::{Seg, describe_de_message, line_col, locate_span, render_path};
+#[cfg(feature = "workbench")]
 use raw::RawPreset;
 
 /// A parsed, validated preset. Paths are absolute; defaults are filled in.
+#[cfg(feature = "workbench")]
 #[derive(Debug, Clone, PartialEq)]
 pub struct Preset {
     pub name: String,
@@ -64,6 +86,7 @@ pub struct Preset {
     refs: Vec<FileRef>,
 }
 
+#[cfg(feature = "workbench")]
 impl Preset {
     /// Reads and validates a preset file, checking that every file it
     /// references exists. Relative paths in it start from its folder.
@@ -255,7 +278,7 @@ pub(crate) fn de_error(
     )
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "workbench"))]
 mod tests {
     use super::*;
 
