@@ -12,8 +12,23 @@
 //! saves, after it for the other half): the same content through `prepare`
 //! + `link` + one frame, with no watcher, no threads and no writer. Ratio goal: pipeline p50 ≤ floor p50 + 5 ms.
 //!
-//! Run: `cargo bench --bench reload` (`RELOAD_SAVES=n` for fewer saves).
-//! It prints Markdown tables; docs/BENCHMARKS.md quotes them.
+//! The reloads link on the linker's thread (a context shared with the
+//! frame thread's), as the workbench does.
+//!
+//! Then the frame loop during saves: for the PBR and Blinn-Phong presets
+//! at 640×360 and 1280×720, a loop that draws without pause (each
+//! iteration: `apply` what is ready, render, `glFinish`) while real writer
+//! processes save the forward pass's fragment shader, one save at a time
+//! (the next one two frames after the previous one reached the screen).
+//! Reported: the steady frame (no save in flight), the p50, p95 and worst
+//! iteration during the saves, and save → first new frame; once with the
+//! GL thread compiling and linking (as before the linker), once with the
+//! linker.
+//!
+//! Run: `cargo bench --bench reload` (`RELOAD_SAVES=n` for fewer saves,
+//! `FRAME_LOOP_SAVES=n` for the frame loop's, `RELOAD_ONLY=frame-loop` or
+//! `latency` for one half). It prints Markdown tables; docs/BENCHMARKS.md
+//! quotes them.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -25,7 +40,7 @@ use glow::HasContext;
 
 use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::glsl::source::{FsLoader, SourceLoader};
-use shadelab::lab::{Applied, ReloadOptions, ReloadPipeline, Timings, content_hash};
+use shadelab::lab::{Applied, Linker, ReloadOptions, ReloadPipeline, Timings, content_hash};
 use shadelab::platform::driver_sandbox::{DriverSandbox, Job};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
@@ -121,6 +136,16 @@ struct Sample {
 fn main() {
     // SAFETY: set before any context exists, on the only thread.
     unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let only = std::env::var("RELOAD_ONLY").unwrap_or_default();
+    if only != "frame-loop" {
+        latency();
+    }
+    if only != "latency" {
+        frame_loops();
+    }
+}
+
+fn latency() {
     let saves = support::env_count("RELOAD_SAVES", 200);
 
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -163,10 +188,12 @@ fn main() {
     };
     frame(&mut renderer);
 
-    let mut pipeline = ReloadPipeline::new(
+    let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
+    let mut pipeline = ReloadPipeline::new_linking(
         &renderer,
         &preset,
         ReloadOptions::default(),
+        Some(linker.handle()),
         Box::new(|| {}),
     )
     .unwrap();
@@ -272,8 +299,11 @@ fn main() {
         row("read (first event → bytes)", t(&|s| ms(s.timings.read()))),
         row("queue (→ worker)", t(&|s| ms(s.timings.to_worker()))),
         row("validate (prepare)", t(&|s| ms(s.timings.prepare()))),
+        row(
+            "compile + link (linker thread)",
+            t(&|s| ms(s.timings.link().unwrap())),
+        ),
         row("wait (→ GL thread)", t(&|s| ms(s.timings.to_gl().unwrap()))),
-        row("compile + link", t(&|s| ms(s.timings.link().unwrap()))),
         row(
             "first frame (render + glFinish)",
             t(&|s| ms(s.timings.frame().unwrap())),
@@ -380,4 +410,188 @@ fn expand(frag: &Path, text: &str) -> String {
     shadelab::glsl::source::expand(frag, &mut loader)
         .unwrap()
         .text
+}
+
+/// Frame-loop figures of one preset, size and way of linking.
+struct Loop {
+    steady: f64,
+    frames: Vec<f64>,
+    latency: Vec<f64>,
+    missed: usize,
+}
+
+fn frame_loops() {
+    let saves = support::env_count("FRAME_LOOP_SAVES", support::env_count("RELOAD_SAVES", 200));
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
+    println!(
+        "\n## The frame loop during {saves} saves, {} / {}\n",
+        gl.renderer(),
+        gl.version()
+    );
+    println!(
+        "| preset, size | compile + link on | steady frame | p50 frame | p95 frame | worst frame | worst / steady | save → first new frame p50 (p95) | missed |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    for (name, width, height) in [
+        ("pbr", 640, 360),
+        ("pbr", 1280, 720),
+        ("blinn_phong", 640, 360),
+        ("blinn_phong", 1280, 720),
+    ] {
+        for off_thread in [false, true] {
+            let handle = off_thread.then(|| linker.handle());
+            let l = frame_loop(&gl, root, name, width, height, saves, handle);
+            let mut frames = l.frames.clone();
+            frames.sort_by(f64::total_cmp);
+            let mut latency = l.latency.clone();
+            latency.sort_by(f64::total_cmp);
+            let worst = *frames.last().unwrap();
+            println!(
+                "| {name} {width}×{height} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2}× | {:.2} ({:.2}) | {} |",
+                if off_thread {
+                    "linker thread"
+                } else {
+                    "frame thread"
+                },
+                l.steady,
+                pct(&frames, 50.0),
+                pct(&frames, 95.0),
+                worst,
+                worst / l.steady,
+                pct(&latency, 50.0),
+                pct(&latency, 95.0),
+                l.missed
+            );
+        }
+    }
+    println!("\nms; every frame is apply + render + glFinish");
+}
+
+/// The forward pass's fragment shader with a constant before `main`.
+fn loop_variant(original: &str, k: &str) -> String {
+    let at = original.find("void main()").expect("a main function");
+    let mut text = original.to_string();
+    text.insert_str(
+        at,
+        &format!("// variant {k}\nconst float shadelabVariant = {k};\n"),
+    );
+    text
+}
+
+fn frame_loop(
+    gl: &HeadlessGl,
+    root: &Path,
+    name: &str,
+    width: u32,
+    height: u32,
+    saves: usize,
+    linker: Option<shadelab::lab::LinkerHandle>,
+) -> Loop {
+    let glc = gl.gl().clone();
+    let dir = tempfile::tempdir().unwrap();
+    support::copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
+    support::copy_dir(&root.join("presets"), &dir.path().join("presets"));
+    let preset = Preset::load(dir.path().join(format!("presets/{name}.toml"))).unwrap();
+    let mut renderer = Renderer::new(&glc, &preset, BTreeMap::new(), &mut FsLoader).unwrap();
+    let target = Framebuffer::color_depth(&glc, width, height, TextureFormat::Rgba8).unwrap();
+    let pass = (0..renderer.pass_count())
+        .find(|&i| renderer.pass_info(i).0 == shadelab::preset::PassKind::Forward)
+        .expect("a forward pass");
+    let frag = renderer.pass_info(pass).2.to_path_buf();
+    let tmp = frag.with_extension("frag.tmp");
+    let original = fs::read_to_string(&frag).unwrap();
+    let variants: Vec<(PathBuf, u64)> = ["1.0", "2.0"]
+        .iter()
+        .enumerate()
+        .map(|(i, k)| {
+            let text = loop_variant(&original, k);
+            let path = dir.path().join(format!("variant_{i}.frag"));
+            fs::write(&path, &text).unwrap();
+            (path, content_hash(text.as_bytes()))
+        })
+        .collect();
+    let frame = |renderer: &mut Renderer| {
+        renderer.render(Some(&target), width, height);
+        unsafe { glc.finish() };
+    };
+    for _ in 0..3 {
+        frame(&mut renderer);
+    }
+    let mut steady: Vec<f64> = (0..30)
+        .map(|_| {
+            let t = Instant::now();
+            frame(&mut renderer);
+            ms(t.elapsed())
+        })
+        .collect();
+    steady.sort_by(f64::total_cmp);
+    let mut pipeline = ReloadPipeline::new_linking(
+        &renderer,
+        &preset,
+        ReloadOptions::default(),
+        linker,
+        Box::new(|| {}),
+    )
+    .unwrap();
+
+    let (mut frames, mut latency) = (Vec::new(), Vec::new());
+    let mut missed = 0;
+    // Warm-up saves first, not counted.
+    let total = saves + WARM_UP;
+    let mut done = 0;
+    let mut in_flight: Option<(Instant, u64)> = None;
+    let mut since_swap = 2;
+    let mut exits = Vec::new();
+    while done < total || in_flight.is_some() || since_swap < 2 {
+        if in_flight.is_none() && since_swap >= 2 && done < total {
+            let (variant, hash) = &variants[done % 2];
+            let start = Instant::now();
+            let mut child = spawn_writer(done, variant, &tmp, &frag);
+            exits.push(std::thread::spawn(move || child.wait().unwrap()));
+            in_flight = Some((start, *hash));
+        }
+        let t = Instant::now();
+        let applied = pipeline.apply(&mut renderer, &glc);
+        frame(&mut renderer);
+        let end = Instant::now();
+        pipeline.mark_first_frame(end);
+        if done >= WARM_UP {
+            frames.push(ms(end - t));
+        }
+        since_swap += 1;
+        for a in &applied {
+            match a {
+                Applied::Swapped { hash, .. } => {
+                    let (start, expected) = in_flight.take().expect("a save in flight");
+                    assert_eq!(*hash, expected, "an unexpected content");
+                    if done >= WARM_UP {
+                        latency.push(ms(end - start));
+                    }
+                    done += 1;
+                    since_swap = 0;
+                }
+                Applied::Kept { diagnostics, .. } => panic!("a save refused: {diagnostics:?}"),
+                Applied::Resource { .. } => {}
+            }
+        }
+        if let Some((start, _)) = in_flight
+            && start.elapsed() > Duration::from_secs(10)
+        {
+            missed += 1;
+            in_flight = None;
+            done += 1;
+        }
+    }
+    for e in exits {
+        e.join().unwrap();
+    }
+    drop(pipeline);
+    Loop {
+        steady: pct(&steady, 50.0),
+        frames,
+        latency,
+        missed,
+    }
 }

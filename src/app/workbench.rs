@@ -12,6 +12,7 @@ use std::time::Instant;
 
 use crate::gl::{Framebuffer, TextureFormat};
 use crate::glsl::source::FsLoader;
+use crate::lab::linker::{Linker, LinkerHandle};
 use crate::lab::reload::{Applied, ReloadOptions, ReloadPipeline, ResourceKind};
 use crate::lab::uniforms::{UniformState, UniformStore, preset_key};
 use crate::preset::{Preset, PresetError};
@@ -104,6 +105,10 @@ pub struct Workbench {
     // Field order is drop order: the pipeline stops before the renderer it
     // watches, GL objects go before the context.
     reload: Option<ReloadPipeline>,
+    /// Compiles and links reloads off the frame thread, in a context
+    /// sharing the frame thread's objects (`None`: the frame thread links).
+    /// It outlives the pipelines that send it work.
+    linker: Option<Linker>,
     /// The comparison's panes (their renderers drop before the context).
     compare: compare::Comparison,
     renderer: Renderer,
@@ -157,11 +162,25 @@ impl Workbench {
         options: WorkbenchOptions,
         wake: impl Fn() + Send + Sync + 'static,
     ) -> anyhow::Result<Workbench> {
+        Self::with_linker(gl, options, None, wake)
+    }
+
+    /// [`Workbench::new`], with reloads compiled and linked by `linker`
+    /// (whose context shares `gl`'s objects) so that the frame thread
+    /// keeps drawing meanwhile.
+    pub fn with_linker(
+        gl: &Rc<glow::Context>,
+        options: WorkbenchOptions,
+        linker: Option<Linker>,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> anyhow::Result<Workbench> {
         let wake: Wake = Arc::new(wake);
+        let link = linker.as_ref().map(Linker::handle);
         let (mut renderer, refused) = build_renderer(gl, &options.preset)?;
         renderer.set_profiling(options.profiling);
         let mut problems = Problems::default();
-        let mut reload = match start_reload(&renderer, &options.preset, options.reload, &wake) {
+        let mut reload = match start_reload(&renderer, &options.preset, options.reload, link, &wake)
+        {
             Ok(r) => Some(r),
             Err(e) => {
                 problems.report(Problem::new(ProblemKind::HotReload, e));
@@ -172,6 +191,7 @@ impl Workbench {
         let pristine_materials = renderer.scene().materials.clone();
         let mut workbench = Workbench {
             reload,
+            linker,
             compare: compare::Comparison::new(),
             specs: specs_of(&renderer),
             renderer,
@@ -319,6 +339,11 @@ impl Workbench {
     /// (`[x, y, width, height]`, GL's y up) of `target`, the default
     /// framebuffer when `None`.
     pub fn render(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) {
+        // A program linked off the frame thread whose fence had not
+        // signalled at the last poll: take it in now if it has.
+        if self.reload.as_ref().is_some_and(ReloadPipeline::pending) {
+            self.apply_reloads();
+        }
         self.viewport = rect;
         self.feed_view();
         self.draw_views(target, rect);
@@ -676,7 +701,14 @@ impl Workbench {
             self.frame_scene();
         }
         self.specs = specs_of(&self.renderer);
-        self.reload = match start_reload(&self.renderer, &preset, self.reload_options, &self.wake) {
+        let link = self.linker.as_ref().map(Linker::handle);
+        self.reload = match start_reload(
+            &self.renderer,
+            &preset,
+            self.reload_options,
+            link,
+            &self.wake,
+        ) {
             Ok(r) => {
                 self.problems.solved(ProblemKind::HotReload, "");
                 Some(r)
@@ -972,10 +1004,11 @@ fn start_reload(
     renderer: &Renderer,
     preset: &Preset,
     options: ReloadOptions,
+    linker: Option<LinkerHandle>,
     wake: &Wake,
 ) -> Result<ReloadPipeline, crate::lab::watch::WatchError> {
     let wake = wake.clone();
-    ReloadPipeline::new(renderer, preset, options, Box::new(move || wake()))
+    ReloadPipeline::new_linking(renderer, preset, options, linker, Box::new(move || wake()))
 }
 
 /// Passes whose programs were refused at build: their errors show (and

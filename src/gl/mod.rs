@@ -4,6 +4,7 @@
 
 pub mod buffer;
 pub mod error;
+pub mod fence;
 pub mod framebuffer;
 pub mod info_log;
 pub mod program;
@@ -14,11 +15,12 @@ pub mod vertex_array;
 
 pub use buffer::{Buffer, BufferKind, Plain, Usage, as_bytes};
 pub use error::{GlError, framebuffer_status_name, gl_error_name};
+pub use fence::{Fence, FenceStatus};
 pub use framebuffer::Framebuffer;
 pub use info_log::{DriverMessage, parse_info_log};
 pub use program::{
-    ActiveUniform, CompiledShader, LinkedProgram, Program, Shader, compile_shader, glsl_type_name,
-    link_program, pass_through_vertex_for_geometry,
+    ActiveUniform, CompiledShader, LinkedProgram, Program, Shader, SharedProgram, compile_shader,
+    glsl_type_name, link_program, pass_through_vertex_for_geometry,
 };
 pub use state::{Face, StateCache, StateStats};
 pub use texture::{Filter, Texture, TextureData, TextureFormat, TextureOptions, Wrap};

@@ -65,6 +65,20 @@ impl Drop for Program {
     }
 }
 
+/// A program name on its way from one context to another that shares its
+/// objects: deleted by nobody until [`Program::adopt`] owns it again (a
+/// program dropped on the way is leaked, never deleted in the wrong place).
+#[derive(Debug)]
+pub struct SharedProgram {
+    raw: glow::Program,
+}
+
+impl SharedProgram {
+    pub fn raw(&self) -> glow::Program {
+        self.raw
+    }
+}
+
 /// A shader that compiled, with whatever the driver said about it (warnings).
 #[derive(Debug)]
 pub struct CompiledShader {
@@ -204,6 +218,25 @@ fn ensure_error(mut log: Vec<DriverMessage>, raw_log: &str, step: &str) -> Vec<D
 impl Program {
     pub fn raw(&self) -> glow::Program {
         self.raw
+    }
+
+    /// Lets go of the program without deleting it, for a context that
+    /// shares this one's objects (the reload worker's context hands its
+    /// programs to the frame thread's this way).
+    pub fn into_shared(self) -> SharedProgram {
+        let raw = self.raw;
+        std::mem::forget(self);
+        SharedProgram { raw }
+    }
+
+    /// Takes ownership, in `gl`'s context, of a program made in a context
+    /// that shares objects with it. The caller has waited for the other
+    /// context's work on it to complete ([`crate::gl::Fence`]).
+    pub fn adopt(gl: &Rc<glow::Context>, shared: SharedProgram) -> Program {
+        Program {
+            gl: Rc::clone(gl),
+            raw: shared.raw,
+        }
     }
 
     /// Every active uniform, with its location looked up once, here: callers

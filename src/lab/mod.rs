@@ -8,13 +8,15 @@
 //! - [`reload`]: the pipeline from a save to a swapped program, with timings.
 //! - [`uniforms`]: tweaked values per preset, by name and type.
 
+pub mod linker;
 pub mod reload;
 pub mod uniforms;
 pub mod watch;
 
+pub use linker::{LinkHook, Linker, LinkerHandle};
 pub use reload::{
-    Applied, PassStatus, ProgramSpec, ReloadOptions, ReloadPipeline, ReloadResult, ResourceKind,
-    Stats, Step, Timings,
+    Applied, Built, PassStatus, ProgramSpec, ReloadOptions, ReloadPipeline, ReloadResult,
+    ResourceKind, Stats, Step, Timings,
 };
 pub use uniforms::{
     DefaultSource, UniformControl, UniformKey, UniformReport, UniformState, UniformStore,

@@ -1,11 +1,17 @@
 //! The reload pipeline: a save on disk becomes a new program in a pass.
 //!
 //! ```text
-//!  watcher thread        worker thread                 GL thread (the window)
-//!  event → quiet → read → FileChange → prepare ──────→ apply: link, swap, drop old
-//!                         (includes, bridge, lint,      render, mark_first_frame
-//!                          naga; no GL)
+//!  watcher thread        worker thread                     GL thread (the window)
+//!  event → quiet → read → FileChange → prepare → link ───→ apply: fence? adopt, swap,
+//!                         (includes, bridge,   (linker       drop old; render,
+//!                          lint, naga; no GL)   thread)      mark_first_frame
 //! ```
+//!
+//! With a [`Linker`] (a GL context shared with the frame thread's, on a
+//! thread of its own) the driver's compile and link and the uniform table
+//! are done off the frame thread, which keeps drawing the running program
+//! and only adopts a finished one. Without one (no shared context could be
+//! made) the GL thread links in `apply`, as it always did.
 //!
 //! The worker keeps the latest contents of every file the watcher delivered
 //! and reads the others from disk. A change reloads every program whose
@@ -29,10 +35,13 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crate::diag::{Diagnostic, Origin};
+use crate::gl::{Fence, FenceStatus, Program};
 use crate::glsl::source::{self, Rooted, SourceLoader};
 use crate::preset::{PassKind, Preset};
 use crate::render::Renderer;
-use crate::render::program::{self, Prepared, ProgramError};
+use crate::render::program::{self, DetachedProgram, Prepared, ProgramError};
+
+use super::linker::{LinkFailed, LinkerHandle};
 
 use super::watch::{self, FileChange, WatchError, WatchHandle, WatchOptions, Watcher};
 
@@ -61,9 +70,13 @@ pub struct Timings {
     pub read_at: Instant,
     pub prepare_start: Instant,
     pub prepare_end: Instant,
-    /// The driver's compile and link, on the GL thread.
+    /// The driver's compile and link (on the linker's thread when
+    /// `linked_on_worker`, else on the GL thread).
     pub link_start: Option<Instant>,
     pub link_end: Option<Instant>,
+    pub linked_on_worker: bool,
+    /// The GL thread took the result in.
+    pub applied: Option<Instant>,
     /// Set by [`ReloadPipeline::mark_first_frame`].
     pub first_frame: Option<Instant>,
 }
@@ -84,9 +97,15 @@ impl Timings {
         self.prepare_end - self.prepare_start
     }
 
-    /// Worker done → the GL thread picking it up.
+    /// The worker done (validated, and linked when it links) → the GL
+    /// thread picking it up.
     pub fn to_gl(&self) -> Option<Duration> {
-        Some(self.link_start?.saturating_duration_since(self.prepare_end))
+        let done = if self.linked_on_worker {
+            self.link_end?
+        } else {
+            self.prepare_end
+        };
+        Some(self.applied?.saturating_duration_since(done))
     }
 
     /// The driver's compile and link.
@@ -94,9 +113,15 @@ impl Timings {
         Some(self.link_end? - self.link_start?)
     }
 
-    /// Linked → the first frame with the program done.
+    /// Linked and taken in by the GL thread → the first frame with the
+    /// program done.
     pub fn frame(&self) -> Option<Duration> {
-        Some(self.first_frame?.saturating_duration_since(self.link_end?))
+        let from = if self.linked_on_worker {
+            self.applied?
+        } else {
+            self.link_end?
+        };
+        Some(self.first_frame?.saturating_duration_since(from))
     }
 
     /// First event → first frame.
@@ -111,11 +136,28 @@ impl Timings {
             ("queue", self.to_worker()),
             ("validate", self.prepare()),
         ];
-        out.extend(self.to_gl().map(|d| ("wait", d)));
-        out.extend(self.link().map(|d| ("compile+link", d)));
+        let link = self.link().map(|d| ("compile+link", d));
+        let wait = self.to_gl().map(|d| ("wait", d));
+        if self.linked_on_worker {
+            out.extend(link.into_iter().chain(wait));
+        } else {
+            out.extend(wait.into_iter().chain(link));
+        }
         out.extend(self.frame().map(|d| ("frame", d)));
         out
     }
+}
+
+/// What the worker made of a save that passed its judges.
+pub enum Built {
+    /// Validated: the GL thread compiles and links it (no linker).
+    Prepared(Box<Prepared>),
+    /// Compiled and linked by the linker; the GL thread adopts the program
+    /// once `fence` has signalled.
+    Linked {
+        program: Box<DetachedProgram>,
+        fence: Fence,
+    },
 }
 
 /// The worker's verdict on one program, on its way to the GL thread.
@@ -124,7 +166,9 @@ pub struct ReloadResult {
     /// The file whose change caused it, and its hash.
     pub trigger: PathBuf,
     pub hash: u64,
-    pub outcome: Result<Prepared, ProgramError>,
+    /// `Err`: refused by `step`.
+    pub outcome: Result<Built, ProgramError>,
+    pub step: Step,
     pub timings: Timings,
 }
 
@@ -138,7 +182,7 @@ enum Update {
 pub enum Step {
     /// Includes, bridge, lint or naga (the worker).
     Validate,
-    /// The driver's compile or link (the GL thread).
+    /// The driver's compile or link (the linker's thread, else the GL thread).
     Link,
 }
 
@@ -263,6 +307,18 @@ impl ReloadPipeline {
         options: ReloadOptions,
         wake: Box<dyn Fn() + Send>,
     ) -> Result<ReloadPipeline, WatchError> {
+        Self::new_linking(renderer, preset, options, None, wake)
+    }
+
+    /// [`ReloadPipeline::new`], compiling and linking on `linker`'s thread
+    /// (when given) rather than on the GL thread.
+    pub fn new_linking(
+        renderer: &Renderer,
+        preset: &Preset,
+        options: ReloadOptions,
+        linker: Option<LinkerHandle>,
+        wake: Box<dyn Fn() + Send>,
+    ) -> Result<ReloadPipeline, WatchError> {
         let mut programs = Vec::new();
         let mut status = Vec::new();
         let mut shaders: HashSet<PathBuf> = HashSet::new();
@@ -302,7 +358,7 @@ impl ReloadPipeline {
                 (f, kind)
             })
             .collect();
-        Self::with_programs(programs, resources, status, options, wake)
+        Self::with_programs_linking(programs, resources, status, options, linker, wake)
     }
 
     /// [`ReloadPipeline::new`] from parts: the programs, the other files and
@@ -312,6 +368,18 @@ impl ReloadPipeline {
         resources: Vec<(PathBuf, ResourceKind)>,
         status: Vec<PassStatus>,
         options: ReloadOptions,
+        wake: Box<dyn Fn() + Send>,
+    ) -> Result<ReloadPipeline, WatchError> {
+        Self::with_programs_linking(programs, resources, status, options, None, wake)
+    }
+
+    /// [`ReloadPipeline::with_programs`] with an optional linker.
+    pub fn with_programs_linking(
+        programs: Vec<ProgramSpec>,
+        resources: Vec<(PathBuf, ResourceKind)>,
+        status: Vec<PassStatus>,
+        options: ReloadOptions,
+        linker: Option<LinkerHandle>,
         wake: Box<dyn Fn() + Send>,
     ) -> Result<ReloadPipeline, WatchError> {
         let mut files: Vec<PathBuf> = programs.iter().flat_map(|p| p.files.clone()).collect();
@@ -331,6 +399,7 @@ impl ReloadPipeline {
             out,
             wake,
             counters: counters.clone(),
+            linker,
         };
         let (ready_tx, ready_rx) = mpsc::channel();
         // Judges every save: naga runs in place on its stack.
@@ -369,10 +438,21 @@ impl ReloadPipeline {
         }
     }
 
-    /// On the GL thread, with the renderer's context current: links what
-    /// the worker validated and swaps it in, or keeps the running program
-    /// and records why. Of several results queued for one pass only the
-    /// newest is linked. Returns what happened, in order.
+    /// Something is queued that [`ReloadPipeline::apply`] could not take
+    /// in yet (a program whose fence has not signalled): call it again on
+    /// a later frame.
+    pub fn pending(&self) -> bool {
+        !self.queued.is_empty()
+    }
+
+    /// On the GL thread, with the renderer's context current: swaps in what
+    /// the worker built (adopting what the linker linked, once its fence
+    /// has signalled; linking here what it only validated), or keeps the
+    /// running program and records why. Of several results queued for one
+    /// pass only the newest is taken. Never blocks: a program whose fence
+    /// has not signalled stays queued, with everything after it, for a
+    /// later call ([`ReloadPipeline::pending`]). Returns what happened, in
+    /// order.
     pub fn apply(&mut self, renderer: &mut Renderer, gl: &Rc<glow::Context>) -> Vec<Applied> {
         self.queued.extend(self.results.try_iter());
         let updates: Vec<Update> = self.queued.drain(..).collect();
@@ -383,13 +463,25 @@ impl ReloadPipeline {
             }
         }
         let mut out = Vec::new();
+        let mut blocked = false;
         for (i, u) in updates.into_iter().enumerate() {
+            if blocked {
+                self.queued.push_back(u);
+                continue;
+            }
             match u {
                 Update::Resource(kind, change) => out.push(Applied::Resource { kind, change }),
                 Update::Program(r) if newest.get(&r.pass) != Some(&i) => {
                     bump(&self.counters.superseded);
+                    discard(*r, gl);
                 }
-                Update::Program(r) => out.extend(self.apply_program(renderer, gl, *r)),
+                Update::Program(r) => match self.apply_program(renderer, gl, *r) {
+                    Taken::Done(applied) => out.extend(applied),
+                    Taken::NotYet(r) => {
+                        self.queued.push_back(Update::Program(r));
+                        blocked = true;
+                    }
+                },
             }
         }
         out
@@ -399,18 +491,47 @@ impl ReloadPipeline {
         &mut self,
         renderer: &mut Renderer,
         gl: &Rc<glow::Context>,
-        r: ReloadResult,
-    ) -> Option<Applied> {
-        let status = self.status.get_mut(r.pass)?;
+        mut r: ReloadResult,
+    ) -> Taken {
+        if let Ok(Built::Linked { fence, .. }) = &r.outcome {
+            match fence.status(gl) {
+                FenceStatus::Signaled => {}
+                FenceStatus::Pending => return Taken::NotYet(Box::new(r)),
+                FenceStatus::Failed => {
+                    let files = match &r.outcome {
+                        Ok(Built::Linked { program, .. }) => program.files.clone(),
+                        _ => Vec::new(),
+                    };
+                    discard_built(std::mem::replace(&mut r.outcome, Err(ProgramError {
+                        diagnostics: vec![
+                            Diagnostic::error(
+                                Origin::Driver,
+                                "the driver lost the program linked off the frame thread; the last good program runs on",
+                            )
+                            .at(crate::check::file_location(&r.trigger)),
+                        ],
+                        files,
+                    })), gl);
+                    r.step = Step::Link;
+                }
+            }
+        }
+        let Some(status) = self.status.get_mut(r.pass) else {
+            discard(r, gl);
+            return Taken::Done(None);
+        };
         if r.pass >= renderer.pass_count() {
-            return None;
+            discard(r, gl);
+            return Taken::Done(None);
         }
         let (_, vertex, fragment) = renderer.pass_info(r.pass);
         if vertex != status.vertex || fragment != status.fragment {
             log::warn!("reload for pass {} does not match the renderer", r.pass);
-            return None;
+            discard(r, gl);
+            return Taken::Done(None);
         }
         let mut timings = r.timings;
+        timings.applied = Some(Instant::now());
         let refused = |status: &mut PassStatus, step, e: ProgramError| {
             status.current = false;
             status.diagnostics = e.diagnostics.clone();
@@ -422,19 +543,24 @@ impl ReloadPipeline {
                 diagnostics: e.diagnostics,
             }
         };
-        let prepared = match r.outcome {
-            Ok(p) => p,
-            Err(e) => return Some(refused(status, Step::Validate, e)),
-        };
-        timings.link_start = Some(Instant::now());
-        let linked = program::link(gl, prepared);
-        timings.link_end = Some(Instant::now());
-        bump(&self.counters.links);
-        let linked = match linked {
-            Ok(p) => p,
-            Err(e) => {
-                bump(&self.counters.link_errors);
-                return Some(refused(status, Step::Link, e));
+        let linked = match r.outcome {
+            Err(e) => return Taken::Done(Some(refused(status, r.step, e))),
+            Ok(Built::Linked { program, fence }) => {
+                fence.delete(gl);
+                program.attach(gl)
+            }
+            Ok(Built::Prepared(prepared)) => {
+                timings.link_start = timings.applied;
+                let linked = program::link(gl, *prepared);
+                timings.link_end = Some(Instant::now());
+                bump(&self.counters.links);
+                match linked {
+                    Ok(p) => p,
+                    Err(e) => {
+                        bump(&self.counters.link_errors);
+                        return Taken::Done(Some(refused(status, Step::Link, e)));
+                    }
+                }
             }
         };
         status.files = linked.files.clone();
@@ -446,12 +572,12 @@ impl ReloadPipeline {
         drop(renderer.swap_program(r.pass, linked));
         bump(&self.counters.swaps);
         self.awaiting_frame.push((r.pass, timings));
-        Some(Applied::Swapped {
+        Taken::Done(Some(Applied::Swapped {
             pass: r.pass,
             trigger: r.trigger,
             hash: r.hash,
             timings,
-        })
+        }))
     }
 
     /// Marks a pass whose program was refused before the pipeline started
@@ -529,6 +655,26 @@ impl Drop for ReloadPipeline {
     }
 }
 
+/// What [`ReloadPipeline::apply_program`] did with a result.
+enum Taken {
+    Done(Option<Applied>),
+    /// Its fence has not signalled: queued again.
+    NotYet(Box<ReloadResult>),
+}
+
+/// A result never swapped in: a program the linker made is deleted here
+/// (it belongs to the share group, so the GL thread's context may).
+fn discard(r: ReloadResult, gl: &Rc<glow::Context>) {
+    discard_built(r.outcome, gl);
+}
+
+fn discard_built(outcome: Result<Built, ProgramError>, gl: &Rc<glow::Context>) {
+    if let Ok(Built::Linked { program, fence }) = outcome {
+        fence.delete(gl);
+        drop(Program::adopt(gl, program.program));
+    }
+}
+
 struct Entry {
     pass: usize,
     vertex: PathBuf,
@@ -549,6 +695,7 @@ struct Worker {
     out: Sender<Update>,
     wake: Box<dyn Fn() + Send>,
     counters: Arc<Counters>,
+    linker: Option<LinkerHandle>,
 }
 
 fn canonical_cached(memo: &mut HashMap<PathBuf, PathBuf>, path: &Path) -> PathBuf {
@@ -692,22 +839,80 @@ impl Worker {
             let pass = entry.pass;
             // Watch what it read before the GL thread hears of it.
             self.update_watch();
+            let mut timings = Timings {
+                first_event: change.first_event,
+                read_at: change.read_at,
+                prepare_start,
+                prepare_end,
+                link_start: None,
+                link_end: None,
+                linked_on_worker: false,
+                applied: None,
+                first_frame: None,
+            };
+            let (outcome, step) = match outcome {
+                Ok(prepared) => self.link(prepared, &change.path, &mut timings),
+                Err(e) => (Err(e), Step::Validate),
+            };
             let result = ReloadResult {
                 pass,
                 trigger: change.path.clone(),
                 hash: change.hash,
                 outcome,
-                timings: Timings {
-                    first_event: change.first_event,
-                    read_at: change.read_at,
-                    prepare_start,
-                    prepare_end,
-                    link_start: None,
-                    link_end: None,
-                    first_frame: None,
-                },
+                step,
+                timings,
             };
             self.send(Update::Program(Box::new(result)));
+        }
+    }
+
+    /// The driver's compile and link on the linker's thread, when there is
+    /// one; else the program goes to the GL thread to be linked there.
+    fn link(
+        &self,
+        prepared: Prepared,
+        trigger: &Path,
+        timings: &mut Timings,
+    ) -> (Result<Built, ProgramError>, Step) {
+        let Some(linker) = &self.linker else {
+            return (Ok(Built::Prepared(Box::new(prepared))), Step::Link);
+        };
+        let files = prepared.files();
+        let reply = match linker.link(prepared) {
+            Ok(reply) => reply,
+            Err(LinkFailed::Stopped(prepared)) => {
+                return (Ok(Built::Prepared(prepared)), Step::Link);
+            }
+            Err(LinkFailed::Lost) => {
+                let e = ProgramError {
+                    diagnostics: vec![
+                        Diagnostic::error(
+                            Origin::Internal,
+                            "internal error: the link thread stopped while linking this save; the last good program runs on (please report it)",
+                        )
+                        .at(crate::check::file_location(trigger)),
+                    ],
+                    files,
+                };
+                return (Err(e), Step::Link);
+            }
+        };
+        bump(&self.counters.links);
+        timings.link_start = Some(reply.start);
+        timings.link_end = Some(reply.end);
+        timings.linked_on_worker = true;
+        match reply.outcome {
+            Ok((program, fence)) => (
+                Ok(Built::Linked {
+                    program: Box::new(program),
+                    fence,
+                }),
+                Step::Link,
+            ),
+            Err(e) => {
+                bump(&self.counters.link_errors);
+                (Err(e), Step::Link)
+            }
         }
     }
 

@@ -105,8 +105,9 @@ pub enum HeadlessError {
 pub struct HeadlessGl {
     gl: Rc<glow::Context>,
     context: PossiblyCurrentContext,
-    /// Only held so the display outlives the context.
-    _display: Display,
+    /// Held so the display outlives the context, and for shared contexts.
+    display: Display,
+    config: glutin::api::egl::config::Config,
     profile: Profile,
 }
 
@@ -208,7 +209,8 @@ impl HeadlessGl {
         Ok(HeadlessGl {
             gl: Rc::new(gl),
             context,
-            _display: display,
+            display,
+            config,
             profile,
         })
     }
@@ -222,6 +224,21 @@ impl HeadlessGl {
                 profile: self.profile,
                 source,
             })
+    }
+
+    /// A second context of the same profile that shares this one's objects,
+    /// to be made current on another thread (the reload worker's).
+    pub fn shared_context(&self) -> Result<super::shared::SharedContext, String> {
+        let profile = match self.profile {
+            Profile::Core => GlProfile::Core,
+            Profile::Compatibility => GlProfile::Compatibility,
+        };
+        super::shared::SharedContext::new(
+            &glutin::display::Display::Egl(self.display.clone()),
+            &glutin::config::Config::Egl(self.config.clone()),
+            &self.context,
+            profile,
+        )
     }
 
     /// The glow function table for the current context. Clones of the `Rc`

@@ -4,4 +4,5 @@
 
 pub mod driver_sandbox;
 pub mod headless;
+pub mod shared;
 pub mod window;

@@ -27,6 +27,8 @@ use winit::raw_window_handle::HasWindowHandle;
 use winit::window::{Window, WindowAttributes, WindowId};
 
 use crate::app::{Workbench, WorkbenchOptions, capture};
+use crate::lab::Linker;
+use crate::platform::shared::SharedContext;
 use crate::preset::Preset;
 use crate::render::image_file::ImageTarget;
 use crate::ui::{self, SplitView, UiAction};
@@ -268,8 +270,14 @@ impl Running {
         let mut workbench_options = WorkbenchOptions::new(options.preset.clone());
         workbench_options.split = options.split;
         workbench_options.editor = options.editor.clone();
+        // Reloads compile and link in a second context sharing this one's
+        // objects, so that the frame loop keeps drawing meanwhile.
+        let linker = SharedContext::new(&display, &config, &context, GlProfile::Core)
+            .and_then(Linker::new)
+            .map_err(|e| log::warn!("{e}; reloads compile and link on the frame thread"))
+            .ok();
         let proxy = proxy.clone();
-        let workbench = Workbench::new(&gl, workbench_options, move || {
+        let workbench = Workbench::with_linker(&gl, workbench_options, linker, move || {
             let _ = proxy.send_event(Wake);
         })?;
         // egui's painter must be destroyed by hand: made after the last `?`.

@@ -39,6 +39,61 @@ pub struct PassProgram {
     pub unchecked: Vec<validate::Unchecked>,
 }
 
+/// A [`PassProgram`] on its way from the context that linked it (the
+/// reload worker's) to one that shares its objects (the frame thread's):
+/// the program as a bare name, and everything else as plain data.
+pub struct DetachedProgram {
+    pub program: gl::SharedProgram,
+    pub table: UniformTable,
+    pub shader_defaults: HashMap<String, Vec<f32>>,
+    pub reflected: Vec<ReflectedUniform>,
+    pub diagnostics: Vec<Diagnostic>,
+    pub files: Vec<PathBuf>,
+    pub verdicts: [Verdict; 2],
+    pub unchecked: Vec<validate::Unchecked>,
+}
+
+// It crosses from the reload worker to the GL thread.
+const _: fn() = || {
+    fn assert_send<T: Send>() {}
+    assert_send::<DetachedProgram>();
+};
+
+impl PassProgram {
+    /// Lets go of the program object (see [`gl::Program::into_shared`]).
+    pub fn detach(self) -> DetachedProgram {
+        DetachedProgram {
+            program: self.program.into_shared(),
+            table: self.table,
+            shader_defaults: self.shader_defaults,
+            reflected: self.reflected,
+            diagnostics: self.diagnostics,
+            files: self.files,
+            verdicts: self.verdicts,
+            unchecked: self.unchecked,
+        }
+    }
+}
+
+impl DetachedProgram {
+    /// Owns the program again in `gl`'s context, which shares objects with
+    /// the one that linked it and has seen that context's work complete.
+    /// The uniform table (locations, sampler units) is the program's own
+    /// state and carries over as it is.
+    pub fn attach(self, gl: &Rc<glow::Context>) -> PassProgram {
+        PassProgram {
+            program: Program::adopt(gl, self.program),
+            table: self.table,
+            shader_defaults: self.shader_defaults,
+            reflected: self.reflected,
+            diagnostics: self.diagnostics,
+            files: self.files,
+            verdicts: self.verdicts,
+            unchecked: self.unchecked,
+        }
+    }
+}
+
 /// Why a program was not built: every diagnostic, errors first.
 #[derive(Debug, Clone)]
 pub struct ProgramError {
