@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 
 use shadelab::app::{Workbench, WorkbenchOptions};
 use shadelab::gl::{Framebuffer, TextureFormat};
+use shadelab::lab::Linker;
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::ui::{
@@ -78,7 +79,9 @@ impl Bench {
         options.profiling = false;
         configure(&mut options);
         let (wake, woken) = channel();
-        let workbench = Workbench::new(gl.gl(), options, move || {
+        // Reloads link off the frame thread, as in the window.
+        let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
+        let workbench = Workbench::with_linker(gl.gl(), options, Some(linker), move || {
             let _ = wake.send(());
         })
         .unwrap_or_else(|e| panic!("{e}"));

@@ -9,13 +9,14 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::glsl::source::FsLoader;
 use shadelab::lab::{
-    Applied, ReloadOptions, ReloadPipeline, Stats, Step, UniformState, UniformStore, WatchOptions,
-    content_hash, preset_key,
+    Applied, Linker, ReloadOptions, ReloadPipeline, Stats, Step, UniformState, UniformStore,
+    WatchOptions, content_hash, preset_key,
 };
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
@@ -57,6 +58,9 @@ const FLAT: &str = "[[pass]]\nkind = \"forward\"\nvertex = \"../shaders/common.v
 // Fields drop in order: GL objects before the context.
 struct Lab {
     pipeline: ReloadPipeline,
+    /// Links off the frame thread, as the workbench does (`None`: the
+    /// frame thread links). Held for the pipeline's sake.
+    _linker: Option<Linker>,
     renderer: Renderer,
     target: Framebuffer,
     preset: Preset,
@@ -64,16 +68,38 @@ struct Lab {
 }
 
 impl Lab {
+    /// Links on a linker thread, as the workbench does.
     fn new(preset_path: &Path, watch: WatchOptions) -> Lab {
         let gl = gl();
+        let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
+        Lab::with(gl, preset_path, watch, Some(linker))
+    }
+
+    /// Links on the frame thread (no shared context).
+    fn on_frame_thread(preset_path: &Path, watch: WatchOptions) -> Lab {
+        Lab::with(gl(), preset_path, watch, None)
+    }
+
+    fn with(
+        gl: HeadlessGl,
+        preset_path: &Path,
+        watch: WatchOptions,
+        linker: Option<Linker>,
+    ) -> Lab {
         let preset = Preset::load(preset_path).unwrap_or_else(|e| panic!("{e}"));
         let renderer = Renderer::new(gl.gl(), &preset, BTreeMap::new(), &mut FsLoader)
             .unwrap_or_else(|e| panic!("{e}"));
         let target = Framebuffer::color_depth(gl.gl(), SIZE, SIZE, TextureFormat::Rgba8).unwrap();
-        let pipeline =
-            ReloadPipeline::new(&renderer, &preset, ReloadOptions { watch }, Box::new(|| {}))
-                .unwrap();
+        let pipeline = ReloadPipeline::new_linking(
+            &renderer,
+            &preset,
+            ReloadOptions { watch },
+            linker.as_ref().map(Linker::handle),
+            Box::new(|| {}),
+        )
+        .unwrap();
         Lab {
+            _linker: linker,
             gl,
             renderer,
             target,
@@ -167,11 +193,20 @@ fn delta(after: Stats, before: Stats) -> [u64; 4] {
 
 #[test]
 fn edits_reach_the_picture_and_broken_saves_keep_it() {
+    edits_and_broken_saves(Lab::new);
+}
+
+#[test]
+fn edits_reach_the_picture_and_broken_saves_keep_it_linking_on_the_frame_thread() {
+    edits_and_broken_saves(Lab::on_frame_thread);
+}
+
+fn edits_and_broken_saves(lab: fn(&Path, WatchOptions) -> Lab) {
     let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     let dir = workspace();
     let preset = write_preset(dir.path(), "flat", FLAT);
     let frag = dir.path().join("shaders/flat.frag");
-    let mut lab = Lab::new(&preset, WatchOptions::default());
+    let mut lab = lab(&preset, WatchOptions::default());
     let lit = lab.centre();
     assert_ne!(lit, [51, 102, 153, 255]);
 
@@ -562,6 +597,7 @@ fn starting_on_a_broken_shader_shows_its_error_and_the_fix_reloads() {
     let target = Framebuffer::color_depth(gl.gl(), SIZE, SIZE, TextureFormat::Rgba8).unwrap();
     let mut lab = Lab {
         pipeline,
+        _linker: None,
         renderer,
         target,
         preset,
@@ -576,4 +612,111 @@ fn starting_on_a_broken_shader_shows_its_error_and_the_fix_reloads() {
     assert_eq!(lab.centre(), [51, 102, 153, 255]);
     let status = lab.pipeline.status(0);
     assert!(status.current && !status.placeholder);
+}
+
+#[test]
+fn the_old_program_keeps_drawing_while_a_slow_compile_is_in_flight() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = write_preset(dir.path(), "flat", FLAT);
+    let frag = dir.path().join("shaders/flat.frag");
+    let gl = gl();
+    // The linker stops before each compile until the test lets it go.
+    let (entered_tx, entered) = mpsc::channel();
+    let (release, released) = mpsc::channel::<()>();
+    let hook = Box::new(move || {
+        let _ = entered_tx.send(Instant::now());
+        let _ = released.recv_timeout(PATIENCE);
+    });
+    let linker = Linker::with_hook(gl.shared_context().unwrap(), hook).unwrap();
+    let mut lab = Lab::with(gl, &preset, WatchOptions::default(), Some(linker));
+    let lit = lab.centre();
+    assert_ne!(lit, [0, 0, 0, 0], "the sphere is drawn");
+
+    // A save, held in its compile.
+    let blue = constant([0.2, 0.4, 0.6], "blue");
+    fs::write(&frag, &blue).unwrap();
+    entered
+        .recv_timeout(PATIENCE)
+        .expect("the save reaches the linker");
+    // A second save while the first is in flight: it must come after it.
+    let orange = constant([0.6, 0.4, 0.2], "orange");
+    fs::write(&frag, &orange).unwrap();
+    let gl = lab.gl.gl().clone();
+    let mut frames = 0;
+    let start = Instant::now();
+    // The frame loop goes on, drawing the old program, for a while.
+    while start.elapsed() < Duration::from_millis(300) || frames < 5 {
+        let applied = lab.pipeline.apply(&mut lab.renderer, &gl);
+        assert!(applied.is_empty(), "nothing is ready: {applied:#?}");
+        assert_eq!(lab.centre(), lit, "frame {frames}: the old program draws");
+        frames += 1;
+    }
+    assert!(lab.pipeline.status(0).current);
+    assert_eq!(lab.pipeline.stats().swaps, 0);
+
+    // Let the first compile go, then the second.
+    release.send(()).unwrap();
+    release.send(()).unwrap();
+    let applied = lab.until(|a| swapped_with(a, content_hash(orange.as_bytes())));
+    assert_eq!(lab.centre(), [153, 102, 51, 255], "the last save shows");
+    // Blue either showed first or was superseded by orange: never after it.
+    let hashes: Vec<u64> = applied
+        .iter()
+        .filter_map(|a| match a {
+            Applied::Swapped { hash, .. } => Some(*hash),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        hashes
+            == [
+                content_hash(blue.as_bytes()),
+                content_hash(orange.as_bytes())
+            ]
+            || hashes == [content_hash(orange.as_bytes())],
+        "{applied:#?}"
+    );
+    let s = lab.pipeline.stats();
+    assert_eq!((s.changes, s.prepares, s.links), (2, 2, 2), "{s:?}");
+    assert_eq!(s.swaps + s.superseded, 2, "{s:?}");
+    let t = lab.pipeline.status(0).last.expect("timings");
+    assert!(t.linked_on_worker);
+    assert!(t.link().unwrap() >= Duration::from_millis(0));
+}
+
+#[test]
+fn a_link_error_off_the_frame_thread_is_at_the_users_line() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = write_preset(dir.path(), "flat", FLAT);
+    let frag = dir.path().join("shaders/flat.frag");
+    let mut lab = Lab::new(&preset, WatchOptions::default());
+    let lit = lab.centre();
+    // Valid alone (naga judges one stage), refused by the driver's link:
+    // the vertex shader writes `texCoord` as a vec2.
+    let broken = flat_with("    fragColor = vec4(texCoord, 0.0, 1.0);\n")
+        .replace("in vec2 texCoord;", "in vec3 texCoord;")
+        .replace("vec4(texCoord, 0.0, 1.0)", "vec4(texCoord, 1.0)");
+    let line = 1 + broken
+        .lines()
+        .position(|l| l.contains("in vec3 texCoord"))
+        .unwrap() as u32;
+    fs::write(&frag, &broken).unwrap();
+    let applied = lab.until(kept);
+    let Some(Applied::Kept {
+        step, diagnostics, ..
+    }) = applied.last()
+    else {
+        panic!("{applied:#?}")
+    };
+    assert_eq!(*step, Step::Link, "{diagnostics:#?}");
+    let error = diagnostics.iter().find(|d| d.is_error()).expect("an error");
+    let at = error.location.as_ref().expect("a location");
+    assert!(at.file.ends_with("shaders/flat.frag"), "{error}");
+    assert_eq!(at.line, line, "{error}");
+    assert!(!lab.pipeline.status(0).current);
+    assert_eq!(lab.centre(), lit, "the old program runs on");
+    let s = lab.pipeline.stats();
+    assert_eq!((s.links, s.link_errors, s.swaps), (1, 1, 0));
 }

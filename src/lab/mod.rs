@@ -1,11 +1,13 @@
 //! The live loop: files watched on a thread, programs validated on a
-//! worker, linked and swapped on the GL thread, and the user's uniform
+//! worker, compiled and linked on a link thread (a context sharing the GL
+//! thread's objects), swapped in on the GL thread, and the user's uniform
 //! values kept across all of it. No window code here: the window passes a
 //! wake callback (its event-loop proxy) and calls [`ReloadPipeline::apply`]
 //! and [`ReloadPipeline::mark_first_frame`] from its frame.
 //!
 //! - [`watch`]: folder watches, per-file coalescing, reads off the frame thread.
 //! - [`reload`]: the pipeline from a save to a swapped program, with timings.
+//! - [`linker`]: the driver's compile and link off the frame thread.
 //! - [`uniforms`]: tweaked values per preset, by name and type.
 
 pub mod linker;
