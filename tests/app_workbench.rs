@@ -1314,3 +1314,44 @@ fn f12_saves_the_view_at_its_size_and_shift_f12_the_window_each_with_a_toast() {
     bench.workbench.apply(UiAction::ToggleUi);
     assert!(!bench.model().view.ui_hidden);
 }
+
+#[test]
+fn a_saved_texture_is_uploaded_off_the_frame_thread_and_shows() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    fs::write(
+        dir.path().join("shaders/unlit_map.frag"),
+        "#version 330 core\n\
+         in vec2 texCoord;\n\
+         uniform sampler2D diffuseMap;\n\
+         out vec4 fragColor;\n\
+         void main() { fragColor = vec4(texture(diffuseMap, texCoord).rgb, 1.0); }\n",
+    )
+    .unwrap();
+    let png = dir.path().join("solid.png");
+    let solid = |rgb: [u8; 3], path: &Path| {
+        image::RgbaImage::from_pixel(4, 4, image::Rgba([rgb[0], rgb[1], rgb[2], 255]))
+            .save(path)
+            .unwrap();
+    };
+    solid([255, 0, 0], &png);
+    let preset = dir.path().join("presets/unlit.toml");
+    fs::write(
+        &preset,
+        "name = \"unlit\"\n\
+         [[pass]]\nkind = \"forward\"\nvertex = \"../shaders/common.vert\"\nfragment = \"../shaders/unlit_map.frag\"\n\
+         [camera]\ndistance = 4\n\
+         [materials.map]\ndiffuse_map = \"../solid.png\"\n\
+         [[object]]\nname = \"sphere\"\nshape = \"sphere\"\nmaterial = \"map\"\nradius = 1\n",
+    )
+    .unwrap();
+    let mut bench = Bench::open(&preset, |_| {});
+    assert_eq!(bench.centre(), [255, 0, 0, 255]);
+
+    // A save of the texture (written aside, renamed into place).
+    let aside = dir.path().join("solid.tmp.png");
+    solid([0, 255, 0], &aside);
+    fs::rename(&aside, &png).unwrap();
+    bench.until("the green texture", |b| b.centre() == [0, 255, 0, 255]);
+    assert!(bench.rows(ProblemKind::Texture).is_empty());
+}

@@ -10,7 +10,7 @@ use std::rc::Rc;
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::gl::{Framebuffer, TextureFormat};
+use crate::gl::{Fence, FenceStatus, Framebuffer, SharedTexture, Texture, TextureFormat};
 use crate::glsl::source::FsLoader;
 use crate::lab::linker::{Linker, LinkerHandle};
 use crate::lab::reload::{Applied, ReloadOptions, ReloadPipeline, ResourceKind};
@@ -74,7 +74,7 @@ enum JobDone {
         material: usize,
         slot: TextureSlot,
         path: PathBuf,
-        image: Result<DecodedImage, LoadError>,
+        image: Result<TextureReady, LoadError>,
     },
     Sources(Vec<(PathBuf, String)>),
     Screenshot {
@@ -97,6 +97,22 @@ enum JobDone {
     },
     /// A comparison pane's preset read and its shaders judged (or not).
     Pane(compare::PaneLoad),
+}
+
+/// A texture file decoded on a loader thread, and uploaded there through
+/// the link thread when the workbench has one.
+enum TextureReady {
+    /// To upload on the frame thread (no link thread).
+    Decoded(DecodedImage),
+    /// Uploaded in the link thread's context, which waited for `fence`:
+    /// adopt it once it says so here too.
+    Uploaded {
+        texture: SharedTexture,
+        fence: Fence,
+        srgb: bool,
+    },
+    /// The link thread could not upload it.
+    Failed(crate::gl::GlError),
 }
 
 /// The workbench's state and behaviour, with no window: GL through the
@@ -344,6 +360,7 @@ impl Workbench {
         if self.reload.as_ref().is_some_and(ReloadPipeline::pending) {
             self.apply_reloads();
         }
+
         self.viewport = rect;
         self.feed_view();
         self.draw_views(target, rect);
@@ -491,8 +508,27 @@ impl Workbench {
                 .solved(ProblemKind::Texture, &texture_subject(material, slot));
             return;
         };
+        let uploader = self.linker.as_ref().map(Linker::handle);
         self.spawn(Some(key), move || {
-            let image = crate::scene::loader::decode_image(&path, slot.is_srgb());
+            let image = crate::scene::loader::decode_image(&path, slot.is_srgb()).map(|image| {
+                let Some(uploader) = uploader else {
+                    return TextureReady::Decoded(image);
+                };
+                let srgb = image.srgb;
+                match uploader.upload(image) {
+                    Ok(Ok(up)) => TextureReady::Uploaded {
+                        texture: up.texture,
+                        fence: up.fence,
+                        srgb,
+                    },
+                    Ok(Err(e)) => TextureReady::Failed(e),
+                    Err(Some(image)) => TextureReady::Decoded(*image),
+                    Err(None) => TextureReady::Failed(crate::gl::GlError::Create {
+                        what: "texture",
+                        message: "the link thread stopped while uploading it".to_string(),
+                    }),
+                }
+            });
             JobDone::Texture {
                 material,
                 slot,
@@ -739,11 +775,44 @@ impl Workbench {
         material: usize,
         slot: TextureSlot,
         path: &Path,
-        image: Result<DecodedImage, LoadError>,
+        image: Result<TextureReady, LoadError>,
     ) {
         let subject = texture_subject(material, slot);
+        let report = |problems: &mut Problems, e: String| {
+            let problem = Problem::new(ProblemKind::Texture, format!("{}: {e}", path.display()))
+                .about(subject.clone())
+                .in_file(path);
+            problems.report(problem);
+        };
         let image = match image {
-            Ok(image) => image,
+            Ok(TextureReady::Decoded(image)) => image,
+            Ok(TextureReady::Uploaded {
+                texture,
+                fence,
+                srgb,
+            }) => {
+                // The link thread waited for the fence before replying.
+                let status = fence.status(&self.gl);
+                fence.delete(&self.gl);
+                let texture = Rc::new(Texture::adopt(&self.gl, texture));
+                if status != FenceStatus::Signaled {
+                    report(
+                        &mut self.problems,
+                        "the driver did not finish uploading it; the current texture stays"
+                            .to_string(),
+                    );
+                    return;
+                }
+                for r in self.renderers_mut() {
+                    r.put_material_texture(material, slot, path, srgb, texture.clone());
+                }
+                self.problems.solved(ProblemKind::Texture, &subject);
+                return;
+            }
+            Ok(TextureReady::Failed(e)) => {
+                report(&mut self.problems, e.to_string());
+                return;
+            }
             // A bad image keeps the current one.
             Err(e) => {
                 let problem = Problem::load(ProblemKind::Texture, &e).about(subject);
@@ -756,13 +825,7 @@ impl Workbench {
             .set_material_texture(material, slot, path, &image)
         {
             Ok(_) => self.problems.solved(ProblemKind::Texture, &subject),
-            Err(e) => {
-                let problem =
-                    Problem::new(ProblemKind::Texture, format!("{}: {e}", path.display()))
-                        .about(subject)
-                        .in_file(path);
-                self.problems.report(problem);
-            }
+            Err(e) => report(&mut self.problems, e.to_string()),
         }
         for pane in self.compare.renderers_mut() {
             // The main renderer's result is the one reported.

@@ -58,6 +58,18 @@ impl Fence {
         }
     }
 
+    /// Blocks up to `timeout` for the fence, flushing first. For the
+    /// thread that made it (the link thread), never the frame thread.
+    pub fn wait(&self, gl: &glow::Context, timeout: std::time::Duration) -> FenceStatus {
+        let nanos = i32::try_from(timeout.as_nanos()).unwrap_or(i32::MAX);
+        // SAFETY: `sync` is a live sync object of the current context.
+        match unsafe { gl.client_wait_sync(self.sync, glow::SYNC_FLUSH_COMMANDS_BIT, nanos) } {
+            glow::ALREADY_SIGNALED | glow::CONDITION_SATISFIED => FenceStatus::Signaled,
+            glow::TIMEOUT_EXPIRED => FenceStatus::Pending,
+            _ => FenceStatus::Failed,
+        }
+    }
+
     /// Deletes the sync object (in any context sharing it).
     pub fn delete(self, gl: &glow::Context) {
         // SAFETY: `sync` is live and deleted only here.

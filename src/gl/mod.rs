@@ -23,6 +23,8 @@ pub use program::{
     glsl_type_name, link_program, pass_through_vertex_for_geometry,
 };
 pub use state::{Face, StateCache, StateStats};
-pub use texture::{Filter, Texture, TextureData, TextureFormat, TextureOptions, Wrap};
+pub use texture::{
+    Filter, SharedTexture, Texture, TextureData, TextureFormat, TextureOptions, Wrap,
+};
 pub use timer::TimerQuery;
 pub use vertex_array::{AttributeKind, IndexType, VertexArray, VertexAttribute, VertexFormat};

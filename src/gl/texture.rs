@@ -160,6 +160,17 @@ impl Default for TextureOptions {
     }
 }
 
+/// A texture on its way between contexts that share objects: deleted by
+/// nobody until [`Texture::adopt`] owns it again.
+#[derive(Debug)]
+pub struct SharedTexture {
+    raw: glow::Texture,
+    width: u32,
+    height: u32,
+    format: TextureFormat,
+    options: TextureOptions,
+}
+
 /// A 2D texture, deleted on drop (the context must be current then).
 pub struct Texture {
     gl: Rc<glow::Context>,
@@ -327,6 +338,36 @@ impl Texture {
 
     pub(crate) fn object_id(&self) -> u64 {
         self.id
+    }
+
+    /// Lets go of the texture without deleting it, for a context that
+    /// shares this one's objects (the link thread uploads a reload's
+    /// textures and hands them to the frame thread this way).
+    pub fn into_shared(self) -> SharedTexture {
+        let shared = SharedTexture {
+            raw: self.raw,
+            width: self.width,
+            height: self.height,
+            format: self.format,
+            options: self.options,
+        };
+        std::mem::forget(self);
+        shared
+    }
+
+    /// Takes ownership, in `gl`'s context, of a texture made in a context
+    /// that shares objects with it, once that context's work on it is
+    /// complete ([`crate::gl::Fence`]).
+    pub fn adopt(gl: &Rc<glow::Context>, shared: SharedTexture) -> Texture {
+        Texture {
+            gl: Rc::clone(gl),
+            raw: shared.raw,
+            id: next_object_id(),
+            width: shared.width,
+            height: shared.height,
+            format: shared.format,
+            options: shared.options,
+        }
     }
 }
 

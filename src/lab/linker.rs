@@ -11,6 +11,9 @@
 //! not spare the frame thread's context its own, and it would cost a core
 //! (docs/BENCHMARKS.md, "Compiling off the frame thread").
 //!
+//! It also uploads the textures of a reload (a texture file saved, decoded
+//! on a loader thread), handed over the same way ([`LinkerHandle::upload`]).
+//!
 //! One linker serves every reload pipeline of a workbench, one job at a
 //! time, in the order they are sent.
 
@@ -19,9 +22,10 @@ use std::thread::JoinHandle;
 use std::time::Instant;
 
 use crate::diag::{Diagnostic, Origin};
-use crate::gl::Fence;
+use crate::gl::{Fence, GlError, SharedTexture};
 use crate::platform::shared::SharedContext;
 use crate::render::program::{self, DetachedProgram, Prepared, ProgramError};
+use crate::scene::loader::DecodedImage;
 
 /// Called on the linker's thread before each compile (tests hold a
 /// compile in flight with it).
@@ -34,9 +38,21 @@ pub struct LinkReply {
     pub end: Instant,
 }
 
-struct Job {
-    prepared: Prepared,
-    reply: Sender<LinkReply>,
+/// A texture uploaded in the linker's context, with mipmaps.
+pub struct Uploaded {
+    pub texture: SharedTexture,
+    pub fence: Fence,
+}
+
+enum Job {
+    Link {
+        prepared: Box<Prepared>,
+        reply: Sender<LinkReply>,
+    },
+    Upload {
+        image: DecodedImage,
+        reply: Sender<Result<Uploaded, GlError>>,
+    },
 }
 
 /// The linker's thread; dropping it stops the thread (its context goes
@@ -129,20 +145,60 @@ impl LinkerHandle {
     /// it (the reload worker keeps the order of saves that way).
     pub fn link(&self, prepared: Prepared) -> Result<LinkReply, LinkFailed> {
         let (reply, answer) = mpsc::channel();
-        if let Err(mpsc::SendError(job)) = self.jobs.send(Job { prepared, reply }) {
-            return Err(LinkFailed::Stopped(Box::new(job.prepared)));
+        let prepared = Box::new(prepared);
+        if let Err(mpsc::SendError(Job::Link { prepared, .. })) =
+            self.jobs.send(Job::Link { prepared, reply })
+        {
+            return Err(LinkFailed::Stopped(prepared));
         }
         answer.recv().map_err(|_| LinkFailed::Lost)
+    }
+
+    /// Uploads `image` as a texture (sRGB as it says, with mipmaps) on the
+    /// linker's thread and waits for it; a loader thread calls this, never
+    /// the frame thread. `Err(Some(image))`: the linker had stopped, upload
+    /// it elsewhere; `Err(None)`: it stopped with the job.
+    pub fn upload(
+        &self,
+        image: DecodedImage,
+    ) -> Result<Result<Uploaded, GlError>, Option<Box<DecodedImage>>> {
+        let (reply, answer) = mpsc::channel();
+        if let Err(mpsc::SendError(Job::Upload { image, .. })) =
+            self.jobs.send(Job::Upload { image, reply })
+        {
+            return Err(Some(Box::new(image)));
+        }
+        answer.recv().map_err(|_| None)
     }
 }
 
 fn serve(gl: &std::rc::Rc<glow::Context>, rx: &Receiver<Job>, hook: &LinkHook) {
     while let Ok(job) = rx.recv() {
-        hook();
+        match job {
+            Job::Link { prepared, reply } => {
+                hook();
+                let _ = reply.send(link(gl, *prepared));
+            }
+            Job::Upload { image, reply } => {
+                let uploaded = crate::render::assemble::upload_image(gl, &image).and_then(|t| {
+                    let fence = completed(gl)?;
+                    Ok(Uploaded {
+                        texture: t.into_shared(),
+                        fence,
+                    })
+                });
+                let _ = reply.send(uploaded);
+            }
+        }
+    }
+}
+
+fn link(gl: &std::rc::Rc<glow::Context>, prepared: Prepared) -> LinkReply {
+    {
         let start = Instant::now();
-        let files = job.prepared.files();
+        let files = prepared.files();
         let linked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            program::link(gl, job.prepared)
+            program::link(gl, prepared)
         }))
         .unwrap_or_else(|_| {
             Err(ProgramError {
@@ -154,20 +210,26 @@ fn serve(gl: &std::rc::Rc<glow::Context>, rx: &Receiver<Job>, hook: &LinkHook) {
             })
         });
         let outcome = linked.and_then(|p| {
-            // Complete before the frame thread is told: the fence is then
-            // signalled on arrival, and the frame thread never waits.
-            // SAFETY: the shared context is current on this thread.
-            unsafe { glow::HasContext::finish(&**gl) };
-            let fence = Fence::insert(gl).map_err(|e| ProgramError {
+            let fence = completed(gl).map_err(|e| ProgramError {
                 diagnostics: vec![Diagnostic::error(Origin::Driver, e.to_string())],
                 files: p.files.clone(),
             })?;
             Ok((p.detach(), fence))
         });
-        let _ = job.reply.send(LinkReply {
+        LinkReply {
             outcome,
             start,
             end: Instant::now(),
-        });
+        }
     }
+}
+
+/// A fence after everything issued so far, waited for here: the frame
+/// thread, told afterwards, finds it signalled and never waits. (A driver
+/// that takes longer leaves it pending: a program then waits in the
+/// pipeline's queue for later frames, a texture is refused with a row.)
+fn completed(gl: &glow::Context) -> Result<Fence, GlError> {
+    let fence = Fence::insert(gl)?;
+    fence.wait(gl, std::time::Duration::from_secs(2));
+    Ok(fence)
 }

@@ -685,10 +685,25 @@ impl Renderer {
         image: &crate::scene::loader::DecodedImage,
     ) -> Result<(), GlError> {
         let texture = Rc::new(assemble::upload_image(&self.gl, image)?);
+        self.put_material_texture(material, slot, path, image.srgb, texture);
+        Ok(())
+    }
+
+    /// Puts an uploaded texture (of this context, or adopted from one that
+    /// shares its objects) in a material's slot; `srgb`: how it was
+    /// uploaded. Renderers on one context may share it.
+    pub fn put_material_texture(
+        &mut self,
+        material: usize,
+        slot: crate::scene::material::TextureSlot,
+        path: &Path,
+        srgb: bool,
+        texture: Rc<crate::gl::Texture>,
+    ) {
         if let Some(m) = self.loaded.scene.materials.get_mut(material) {
             *m.textures.get_mut(slot) = Some(crate::scene::material::TextureRef {
                 path: path.to_path_buf(),
-                srgb: image.srgb,
+                srgb,
             });
         }
         if let Some(gm) = self.gpu.materials.get_mut(material) {
@@ -696,7 +711,6 @@ impl Renderer {
             gm.textures.push((slot, texture));
         }
         self.state.invalidate();
-        Ok(())
     }
 
     /// Empties a material's texture slot (its default texel stands in).
