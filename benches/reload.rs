@@ -18,12 +18,14 @@
 //! Then the frame loop during saves: for the PBR and Blinn-Phong presets
 //! at 640×360 and 1280×720, a loop that draws without pause (each
 //! iteration: `apply` what is ready, render, `glFinish`) while real writer
-//! processes save the forward pass's fragment shader, one save at a time
-//! (the next one two frames after the previous one reached the screen).
-//! Reported: the steady frame (no save in flight), the p50, p95 and worst
-//! iteration during the saves, and save → first new frame; once with the
-//! GL thread compiling and linking (as before the linker), once with the
-//! linker.
+//! processes save the forward pass's fragment shader, one save at a time.
+//! Two ways of linking take turns save by save (so that both see the same
+//! machine load), each with its own copy of the files, renderer and
+//! pipeline: the GL thread compiling and linking (as before the link
+//! thread), and the link thread. Reported per way: the steady frame (the
+//! one after each first new frame), the frames while a save is in flight,
+//! the frame that swaps the program in and draws it first, the worst
+//! frame, and save → first new frame.
 //!
 //! Run: `cargo bench --bench reload` (`RELOAD_SAVES=n` for fewer saves,
 //! `FRAME_LOOP_SAVES=n` for the frame loop's, `RELOAD_ONLY=frame-loop` or
@@ -412,10 +414,17 @@ fn expand(frag: &Path, text: &str) -> String {
         .text
 }
 
-/// Frame-loop figures of one preset, size and way of linking.
+/// Frame-loop figures of one way of linking, for one preset and size.
+#[derive(Default)]
 struct Loop {
-    steady: f64,
-    frames: Vec<f64>,
+    /// The frame after each first new frame (back to steady).
+    steady: Vec<f64>,
+    /// Frames while a save was in flight (writer spawned, not swapped yet).
+    in_flight: Vec<f64>,
+    /// The frame that swapped the new program in and drew it first.
+    swap: Vec<f64>,
+    /// Every frame of the run.
+    all: Vec<f64>,
     latency: Vec<f64>,
     missed: usize,
 }
@@ -426,12 +435,12 @@ fn frame_loops() {
     let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
     let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
     println!(
-        "\n## The frame loop during {saves} saves, {} / {}\n",
+        "\n## The frame loop during {saves} saves per way of linking, {} / {}\n",
         gl.renderer(),
         gl.version()
     );
     println!(
-        "| preset, size | compile + link on | steady frame | p50 frame | p95 frame | worst frame | worst / steady | save → first new frame p50 (p95) | missed |"
+        "| preset, size | compile + link on | steady frame | frames while a save is in flight: p50 / p95 / worst | the swap frame: p50 / p95 | all frames: p95 / worst | worst / steady | save → first new frame p50 (p95) | missed |"
     );
     println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
     for (name, width, height) in [
@@ -440,33 +449,40 @@ fn frame_loops() {
         ("blinn_phong", 640, 360),
         ("blinn_phong", 1280, 720),
     ] {
-        for off_thread in [false, true] {
-            let handle = off_thread.then(|| linker.handle());
-            let l = frame_loop(&gl, root, name, width, height, saves, handle);
-            let mut frames = l.frames.clone();
-            frames.sort_by(f64::total_cmp);
-            let mut latency = l.latency.clone();
-            latency.sort_by(f64::total_cmp);
-            let worst = *frames.last().unwrap();
+        let loops = frame_loop(&gl, root, name, width, height, saves, linker.handle());
+        for (l, on) in loops.iter().zip(["frame thread", "link thread"]) {
+            let sorted = |v: &[f64]| {
+                let mut v = v.to_vec();
+                v.sort_by(f64::total_cmp);
+                v
+            };
+            let (steady, in_flight, swap, all, latency) = (
+                sorted(&l.steady),
+                sorted(&l.in_flight),
+                sorted(&l.swap),
+                sorted(&l.all),
+                sorted(&l.latency),
+            );
+            let steady = pct(&steady, 50.0);
+            let worst = *all.last().unwrap();
             println!(
-                "| {name} {width}×{height} | {} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2}× | {:.2} ({:.2}) | {} |",
-                if off_thread {
-                    "linker thread"
-                } else {
-                    "frame thread"
-                },
-                l.steady,
-                pct(&frames, 50.0),
-                pct(&frames, 95.0),
-                worst,
-                worst / l.steady,
+                "| {name} {width}×{height} | {on} | {steady:.2} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {worst:.2} | {:.2}× | {:.2} ({:.2}) | {} |",
+                pct(&in_flight, 50.0),
+                pct(&in_flight, 95.0),
+                in_flight.last().unwrap(),
+                pct(&swap, 50.0),
+                pct(&swap, 95.0),
+                pct(&all, 95.0),
+                worst / steady,
                 pct(&latency, 50.0),
                 pct(&latency, 95.0),
                 l.missed
             );
         }
     }
-    println!("\nms; every frame is apply + render + glFinish");
+    println!(
+        "\nms; every frame is apply + render + glFinish; the two ways take turns save by save, so that both see the same load"
+    );
 }
 
 /// The forward pass's fragment shader with a constant before `main`.
@@ -480,29 +496,35 @@ fn loop_variant(original: &str, k: &str) -> String {
     text
 }
 
-fn frame_loop(
+/// One way of linking: its own copy of the files, renderer and pipeline.
+struct Way {
+    pipeline: ReloadPipeline,
+    renderer: Renderer,
+    frag: PathBuf,
+    tmp: PathBuf,
+    variants: Vec<(PathBuf, u64)>,
+    _dir: tempfile::TempDir,
+}
+
+fn way(
     gl: &HeadlessGl,
     root: &Path,
     name: &str,
-    width: u32,
-    height: u32,
-    saves: usize,
     linker: Option<shadelab::lab::LinkerHandle>,
-) -> Loop {
+) -> Way {
     let glc = gl.gl().clone();
     let dir = tempfile::tempdir().unwrap();
     support::copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
     support::copy_dir(&root.join("presets"), &dir.path().join("presets"));
     let preset = Preset::load(dir.path().join(format!("presets/{name}.toml"))).unwrap();
-    let mut renderer = Renderer::new(&glc, &preset, BTreeMap::new(), &mut FsLoader).unwrap();
-    let target = Framebuffer::color_depth(&glc, width, height, TextureFormat::Rgba8).unwrap();
+    let renderer = Renderer::new(&glc, &preset, BTreeMap::new(), &mut FsLoader).unwrap();
     let pass = (0..renderer.pass_count())
         .find(|&i| renderer.pass_info(i).0 == shadelab::preset::PassKind::Forward)
         .expect("a forward pass");
     let frag = renderer.pass_info(pass).2.to_path_buf();
     let tmp = frag.with_extension("frag.tmp");
     let original = fs::read_to_string(&frag).unwrap();
-    let variants: Vec<(PathBuf, u64)> = ["1.0", "2.0"]
+    let variants = ["1.0", "2.0"]
         .iter()
         .enumerate()
         .map(|(i, k)| {
@@ -512,22 +534,7 @@ fn frame_loop(
             (path, content_hash(text.as_bytes()))
         })
         .collect();
-    let frame = |renderer: &mut Renderer| {
-        renderer.render(Some(&target), width, height);
-        unsafe { glc.finish() };
-    };
-    for _ in 0..3 {
-        frame(&mut renderer);
-    }
-    let mut steady: Vec<f64> = (0..30)
-        .map(|_| {
-            let t = Instant::now();
-            frame(&mut renderer);
-            ms(t.elapsed())
-        })
-        .collect();
-    steady.sort_by(f64::total_cmp);
-    let mut pipeline = ReloadPipeline::new_linking(
+    let pipeline = ReloadPipeline::new_linking(
         &renderer,
         &preset,
         ReloadOptions::default(),
@@ -535,63 +542,94 @@ fn frame_loop(
         Box::new(|| {}),
     )
     .unwrap();
+    Way {
+        pipeline,
+        renderer,
+        frag,
+        tmp,
+        variants,
+        _dir: dir,
+    }
+}
 
-    let (mut frames, mut latency) = (Vec::new(), Vec::new());
-    let mut missed = 0;
-    // Warm-up saves first, not counted.
-    let total = saves + WARM_UP;
-    let mut done = 0;
-    let mut in_flight: Option<(Instant, u64)> = None;
-    let mut since_swap = 2;
+/// Saves `saves` times per way, the two ways taking turns: the frame
+/// thread linking (`[0]`), then the link thread (`[1]`).
+fn frame_loop(
+    gl: &HeadlessGl,
+    root: &Path,
+    name: &str,
+    width: u32,
+    height: u32,
+    saves: usize,
+    linker: shadelab::lab::LinkerHandle,
+) -> [Loop; 2] {
+    let glc = gl.gl().clone();
+    let target = Framebuffer::color_depth(&glc, width, height, TextureFormat::Rgba8).unwrap();
+    let mut ways = [way(gl, root, name, None), way(gl, root, name, Some(linker))];
+    let mut loops = [Loop::default(), Loop::default()];
     let mut exits = Vec::new();
-    while done < total || in_flight.is_some() || since_swap < 2 {
-        if in_flight.is_none() && since_swap >= 2 && done < total {
-            let (variant, hash) = &variants[done % 2];
-            let start = Instant::now();
-            let mut child = spawn_writer(done, variant, &tmp, &frag);
-            exits.push(std::thread::spawn(move || child.wait().unwrap()));
-            in_flight = Some((start, *hash));
+    for i in 0..2 * (saves + WARM_UP) {
+        let which = i % 2;
+        let w = &mut ways[which];
+        let counted = i >= 2 * WARM_UP;
+        let frame = |renderer: &mut Renderer| {
+            renderer.render(Some(&target), width, height);
+            unsafe { glc.finish() };
+        };
+        // Two frames first: the way's renderer is steady again.
+        for _ in 0..2 {
+            w.pipeline.apply(&mut w.renderer, &glc);
+            frame(&mut w.renderer);
         }
-        let t = Instant::now();
-        let applied = pipeline.apply(&mut renderer, &glc);
-        frame(&mut renderer);
-        let end = Instant::now();
-        pipeline.mark_first_frame(end);
-        if done >= WARM_UP {
-            frames.push(ms(end - t));
-        }
-        since_swap += 1;
-        for a in &applied {
-            match a {
-                Applied::Swapped { hash, .. } => {
-                    let (start, expected) = in_flight.take().expect("a save in flight");
-                    assert_eq!(*hash, expected, "an unexpected content");
-                    if done >= WARM_UP {
-                        latency.push(ms(end - start));
+        let (variant, hash) = &w.variants[(i / 2) % 2];
+        let start = Instant::now();
+        let mut child = spawn_writer(i / 2, variant, &w.tmp, &w.frag);
+        exits.push(std::thread::spawn(move || child.wait().unwrap()));
+        let l = &mut loops[which];
+        let mut swapped = false;
+        while !swapped {
+            let t = Instant::now();
+            let applied = w.pipeline.apply(&mut w.renderer, &glc);
+            frame(&mut w.renderer);
+            let end = Instant::now();
+            w.pipeline.mark_first_frame(end);
+            for a in &applied {
+                match a {
+                    Applied::Swapped { hash: h, .. } => {
+                        assert_eq!(h, hash, "an unexpected content");
+                        swapped = true;
                     }
-                    done += 1;
-                    since_swap = 0;
+                    Applied::Kept { diagnostics, .. } => {
+                        panic!("a save refused: {diagnostics:?}")
+                    }
+                    Applied::Resource { .. } => {}
                 }
-                Applied::Kept { diagnostics, .. } => panic!("a save refused: {diagnostics:?}"),
-                Applied::Resource { .. } => {}
+            }
+            if counted {
+                l.all.push(ms(end - t));
+                if swapped {
+                    l.swap.push(ms(end - t));
+                    l.latency.push(ms(end - start));
+                } else {
+                    l.in_flight.push(ms(end - t));
+                }
+            }
+            if !swapped && start.elapsed() > Duration::from_secs(10) {
+                l.missed += 1;
+                break;
             }
         }
-        if let Some((start, _)) = in_flight
-            && start.elapsed() > Duration::from_secs(10)
-        {
-            missed += 1;
-            in_flight = None;
-            done += 1;
+        // The frame after: steady again.
+        let t = Instant::now();
+        w.pipeline.apply(&mut w.renderer, &glc);
+        frame(&mut w.renderer);
+        if counted {
+            l.steady.push(ms(t.elapsed()));
+            l.all.push(ms(t.elapsed()));
         }
     }
     for e in exits {
         e.join().unwrap();
     }
-    drop(pipeline);
-    Loop {
-        steady: pct(&steady, 50.0),
-        frames,
-        latency,
-        missed,
-    }
+    loops
 }

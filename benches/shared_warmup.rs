@@ -37,6 +37,10 @@ fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1000.0
 }
 
+fn median_or_nan(v: Vec<f64>) -> f64 {
+    if v.is_empty() { f64::NAN } else { median(v) }
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
@@ -84,6 +88,9 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(6);
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    // `WARMUP_SKIP_WARMED=1`: only the cold and linked-elsewhere ways (the
+    // warm-up draw has crashed llvmpipe here, see docs/BENCHMARKS.md).
+    let skip_warmed = std::env::var_os("WARMUP_SKIP_WARMED").is_some();
     let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
     let glc = gl.gl().clone();
     let extensions: Vec<String> = glc
@@ -99,7 +106,7 @@ fn main() {
     );
     println!("parallel shader compile extensions: {extensions:?}\n");
     println!(
-        "| preset, size | steady | cold: first / second frame | linked elsewhere: first / second | warmed elsewhere: first / second | warm-up frames (other context): first / second | "
+        "| preset, size | steady | cold: first / second frame | linked elsewhere: first / second | warmed elsewhere: first / second | warm-up frames (other context): first / second |"
     );
     println!("| --- | --- | --- | --- | --- | --- |");
     let mut last = None;
@@ -185,6 +192,10 @@ fn main() {
         let mut warm_frames = Vec::new();
         let mut n = 0;
         for way in [Way::Cold, Way::Linked, Way::Warmed] {
+            if matches!(way, Way::Warmed) && skip_warmed {
+                cells.push("(skipped)".to_string());
+                continue;
+            }
             let (mut first, mut second) = (Vec::new(), Vec::new());
             for _ in 0..programs {
                 n += 1;
@@ -224,8 +235,8 @@ fn main() {
             cells[0],
             cells[1],
             cells[2],
-            median(warm_frames),
-            median(warm_second)
+            median_or_nan(warm_frames),
+            median_or_nan(warm_second)
         );
     }
     println!("\nmedians of {programs} programs per cell, ms, each frame closed by glFinish");
