@@ -17,7 +17,9 @@
 //! Also prints whether the driver offers `GL_KHR_parallel_shader_compile`
 //! or `GL_ARB_parallel_shader_compile`.
 //!
-//! Run: `cargo bench --bench shared_warmup` (`WARMUP_PROGRAMS=n`).
+//! Run: `cargo bench --bench shared_warmup` (`WARMUP_PROGRAMS=n`;
+//! `WARMUP_SKIP_WARMED=1` leaves the warm-up draw out, `WARMUP_SHADER_CACHE=1`
+//! turns Mesa's disk cache on, in a fresh folder; `WARMUP_PRESET=name`).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -81,8 +83,19 @@ enum Way {
 }
 
 fn main() {
+    // `WARMUP_SHADER_CACHE=1`: Mesa's disk cache on, in a fresh folder (does
+    // a warm-up elsewhere reach the frame thread's context through it?).
+    let cache = std::env::var_os("WARMUP_SHADER_CACHE").map(|_| tempfile::tempdir().unwrap());
     // SAFETY: set before any context exists, on the only thread.
-    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    unsafe {
+        match &cache {
+            Some(dir) => {
+                std::env::set_var("MESA_SHADER_CACHE_DISABLE", "false");
+                std::env::set_var("MESA_SHADER_CACHE_DIR", dir.path());
+            }
+            None => std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true"),
+        }
+    }
     let programs = std::env::var("WARMUP_PROGRAMS")
         .ok()
         .and_then(|s| s.parse().ok())
@@ -104,7 +117,15 @@ fn main() {
         gl.renderer(),
         gl.version()
     );
-    println!("parallel shader compile extensions: {extensions:?}\n");
+    println!("parallel shader compile extensions: {extensions:?}");
+    println!(
+        "Mesa's shader cache: {}\n",
+        if cache.is_some() {
+            "on (a fresh folder)"
+        } else {
+            "off"
+        }
+    );
     println!(
         "| preset, size | steady | cold: first / second frame | linked elsewhere: first / second | warmed elsewhere: first / second | warm-up frames (other context): first / second |"
     );
@@ -116,6 +137,10 @@ fn main() {
         ("blinn_phong", 640, 360),
         ("blinn_phong", 1280, 720),
     ] {
+        // `WARMUP_PRESET=name`: that preset only.
+        if std::env::var("WARMUP_PRESET").is_ok_and(|p| p != name) {
+            continue;
+        }
         let preset_path = root.join(format!("presets/{name}.toml"));
         let preset = Preset::load(&preset_path).unwrap();
         let mut renderer = Renderer::new(&glc, &preset, BTreeMap::new(), &mut FsLoader).unwrap();

@@ -210,7 +210,11 @@ fn link(gl: &std::rc::Rc<glow::Context>, prepared: Prepared) -> LinkReply {
             })
         });
         let outcome = linked.and_then(|p| {
-            let fence = completed(gl).map_err(|e| ProgramError {
+            // Not waited for here: llvmpipe's contexts share one
+            // rasterizer, so a wait here lasts until the frame thread's
+            // frame in flight is done (nearly a frame of latency); the
+            // frame thread polls it instead (docs/BENCHMARKS.md).
+            let fence = Fence::insert(gl).map_err(|e| ProgramError {
                 diagnostics: vec![Diagnostic::error(Origin::Driver, e.to_string())],
                 files: p.files.clone(),
             })?;
@@ -224,10 +228,10 @@ fn link(gl: &std::rc::Rc<glow::Context>, prepared: Prepared) -> LinkReply {
     }
 }
 
-/// A fence after everything issued so far, waited for here: the frame
-/// thread, told afterwards, finds it signalled and never waits. (A driver
-/// that takes longer leaves it pending: a program then waits in the
-/// pipeline's queue for later frames, a texture is refused with a row.)
+/// A fence after everything issued so far, waited for here (for textures:
+/// a loader thread waits for the reply anyway): the frame thread, told
+/// afterwards, finds it signalled and never waits. (A driver that takes
+/// longer leaves it pending, and the texture is refused with a row.)
 fn completed(gl: &glow::Context) -> Result<Fence, GlError> {
     let fence = Fence::insert(gl)?;
     fence.wait(gl, std::time::Duration::from_secs(2));
