@@ -12,8 +12,25 @@
 //! saves, after it for the other half): the same content through `prepare`
 //! + `link` + one frame, with no watcher, no threads and no writer. Ratio goal: pipeline p50 ≤ floor p50 + 5 ms.
 //!
-//! Run: `cargo bench --bench reload` (`RELOAD_SAVES=n` for fewer saves).
-//! It prints Markdown tables; docs/BENCHMARKS.md quotes them.
+//! The reloads link on the linker's thread (a context shared with the
+//! frame thread's), as the workbench does.
+//!
+//! Then the frame loop during saves: for the PBR and Blinn-Phong presets
+//! at 640×360 and 1280×720, a loop that draws without pause (each
+//! iteration: `apply` what is ready, render, `glFinish`) while real writer
+//! processes save the forward pass's fragment shader, one save at a time.
+//! Two ways of linking take turns save by save (so that both see the same
+//! machine load), each with its own copy of the files, renderer and
+//! pipeline: the GL thread compiling and linking (as before the link
+//! thread), and the link thread. Reported per way: the steady frame (the
+//! one after each first new frame), the frames while a save is in flight,
+//! the frame that swaps the program in and draws it first, the worst
+//! frame, and save → first new frame.
+//!
+//! Run: `cargo bench --bench reload` (`RELOAD_SAVES=n` for fewer saves,
+//! `FRAME_LOOP_SAVES=n` for the frame loop's, `RELOAD_ONLY=frame-loop` or
+//! `latency` for one half). It prints Markdown tables; docs/BENCHMARKS.md
+//! quotes them.
 
 use std::collections::BTreeMap;
 use std::fs;
@@ -25,7 +42,7 @@ use glow::HasContext;
 
 use shadelab::gl::{Framebuffer, TextureFormat};
 use shadelab::glsl::source::{FsLoader, SourceLoader};
-use shadelab::lab::{Applied, ReloadOptions, ReloadPipeline, Timings, content_hash};
+use shadelab::lab::{Applied, Linker, ReloadOptions, ReloadPipeline, Timings, content_hash};
 use shadelab::platform::driver_sandbox::{DriverSandbox, Job};
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
@@ -121,6 +138,16 @@ struct Sample {
 fn main() {
     // SAFETY: set before any context exists, on the only thread.
     unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let only = std::env::var("RELOAD_ONLY").unwrap_or_default();
+    if only != "frame-loop" {
+        latency();
+    }
+    if only != "latency" {
+        frame_loops();
+    }
+}
+
+fn latency() {
     let saves = support::env_count("RELOAD_SAVES", 200);
 
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -163,10 +190,12 @@ fn main() {
     };
     frame(&mut renderer);
 
-    let mut pipeline = ReloadPipeline::new(
+    let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
+    let mut pipeline = ReloadPipeline::new_linking(
         &renderer,
         &preset,
         ReloadOptions::default(),
+        Some(linker.handle()),
         Box::new(|| {}),
     )
     .unwrap();
@@ -272,8 +301,11 @@ fn main() {
         row("read (first event → bytes)", t(&|s| ms(s.timings.read()))),
         row("queue (→ worker)", t(&|s| ms(s.timings.to_worker()))),
         row("validate (prepare)", t(&|s| ms(s.timings.prepare()))),
+        row(
+            "compile + link (linker thread)",
+            t(&|s| ms(s.timings.link().unwrap())),
+        ),
         row("wait (→ GL thread)", t(&|s| ms(s.timings.to_gl().unwrap()))),
-        row("compile + link", t(&|s| ms(s.timings.link().unwrap()))),
         row(
             "first frame (render + glFinish)",
             t(&|s| ms(s.timings.frame().unwrap())),
@@ -380,4 +412,224 @@ fn expand(frag: &Path, text: &str) -> String {
     shadelab::glsl::source::expand(frag, &mut loader)
         .unwrap()
         .text
+}
+
+/// Frame-loop figures of one way of linking, for one preset and size.
+#[derive(Default)]
+struct Loop {
+    /// The frame after each first new frame (back to steady).
+    steady: Vec<f64>,
+    /// Frames while a save was in flight (writer spawned, not swapped yet).
+    in_flight: Vec<f64>,
+    /// The frame that swapped the new program in and drew it first.
+    swap: Vec<f64>,
+    /// Every frame of the run.
+    all: Vec<f64>,
+    latency: Vec<f64>,
+    missed: usize,
+}
+
+fn frame_loops() {
+    let saves = support::env_count("FRAME_LOOP_SAVES", support::env_count("RELOAD_SAVES", 200));
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
+    println!(
+        "\n## The frame loop during {saves} saves per way of linking, {} / {}\n",
+        gl.renderer(),
+        gl.version()
+    );
+    println!(
+        "| preset, size | compile + link on | steady frame | frames while a save is in flight: p50 / p95 / worst | the swap frame: p50 / p95 | all frames: p95 / worst | worst / steady | save → first new frame p50 (p95) | missed |"
+    );
+    println!("| --- | --- | --- | --- | --- | --- | --- | --- | --- |");
+    for (name, width, height) in [
+        ("pbr", 640, 360),
+        ("pbr", 1280, 720),
+        ("blinn_phong", 640, 360),
+        ("blinn_phong", 1280, 720),
+    ] {
+        let loops = frame_loop(&gl, root, name, width, height, saves, linker.handle());
+        for (l, on) in loops.iter().zip(["frame thread", "link thread"]) {
+            let sorted = |v: &[f64]| {
+                let mut v = v.to_vec();
+                v.sort_by(f64::total_cmp);
+                v
+            };
+            let (steady, in_flight, swap, all, latency) = (
+                sorted(&l.steady),
+                sorted(&l.in_flight),
+                sorted(&l.swap),
+                sorted(&l.all),
+                sorted(&l.latency),
+            );
+            let steady = pct(&steady, 50.0);
+            let worst = *all.last().unwrap();
+            println!(
+                "| {name} {width}×{height} | {on} | {steady:.2} | {:.2} / {:.2} / {:.2} | {:.2} / {:.2} | {:.2} / {worst:.2} | {:.2}× | {:.2} ({:.2}) | {} |",
+                pct(&in_flight, 50.0),
+                pct(&in_flight, 95.0),
+                in_flight.last().unwrap(),
+                pct(&swap, 50.0),
+                pct(&swap, 95.0),
+                pct(&all, 95.0),
+                worst / steady,
+                pct(&latency, 50.0),
+                pct(&latency, 95.0),
+                l.missed
+            );
+        }
+    }
+    println!(
+        "\nms; every frame is apply + render + glFinish; the two ways take turns save by save, so that both see the same load"
+    );
+}
+
+/// The forward pass's fragment shader with a constant before `main`.
+fn loop_variant(original: &str, k: &str) -> String {
+    let at = original.find("void main()").expect("a main function");
+    let mut text = original.to_string();
+    text.insert_str(
+        at,
+        &format!("// variant {k}\nconst float shadelabVariant = {k};\n"),
+    );
+    text
+}
+
+/// One way of linking: its own copy of the files, renderer and pipeline.
+struct Way {
+    pipeline: ReloadPipeline,
+    renderer: Renderer,
+    frag: PathBuf,
+    tmp: PathBuf,
+    variants: Vec<(PathBuf, u64)>,
+    _dir: tempfile::TempDir,
+}
+
+fn way(
+    gl: &HeadlessGl,
+    root: &Path,
+    name: &str,
+    linker: Option<shadelab::lab::LinkerHandle>,
+) -> Way {
+    let glc = gl.gl().clone();
+    let dir = tempfile::tempdir().unwrap();
+    support::copy_dir(&root.join("shaders"), &dir.path().join("shaders"));
+    support::copy_dir(&root.join("presets"), &dir.path().join("presets"));
+    let preset = Preset::load(dir.path().join(format!("presets/{name}.toml"))).unwrap();
+    let renderer = Renderer::new(&glc, &preset, BTreeMap::new(), &mut FsLoader).unwrap();
+    let pass = (0..renderer.pass_count())
+        .find(|&i| renderer.pass_info(i).0 == shadelab::preset::PassKind::Forward)
+        .expect("a forward pass");
+    let frag = renderer.pass_info(pass).2.to_path_buf();
+    let tmp = frag.with_extension("frag.tmp");
+    let original = fs::read_to_string(&frag).unwrap();
+    let variants = ["1.0", "2.0"]
+        .iter()
+        .enumerate()
+        .map(|(i, k)| {
+            let text = loop_variant(&original, k);
+            let path = dir.path().join(format!("variant_{i}.frag"));
+            fs::write(&path, &text).unwrap();
+            (path, content_hash(text.as_bytes()))
+        })
+        .collect();
+    let pipeline = ReloadPipeline::new_linking(
+        &renderer,
+        &preset,
+        ReloadOptions::default(),
+        linker,
+        Box::new(|| {}),
+    )
+    .unwrap();
+    Way {
+        pipeline,
+        renderer,
+        frag,
+        tmp,
+        variants,
+        _dir: dir,
+    }
+}
+
+/// Saves `saves` times per way, the two ways taking turns: the frame
+/// thread linking (`[0]`), then the link thread (`[1]`).
+fn frame_loop(
+    gl: &HeadlessGl,
+    root: &Path,
+    name: &str,
+    width: u32,
+    height: u32,
+    saves: usize,
+    linker: shadelab::lab::LinkerHandle,
+) -> [Loop; 2] {
+    let glc = gl.gl().clone();
+    let target = Framebuffer::color_depth(&glc, width, height, TextureFormat::Rgba8).unwrap();
+    let mut ways = [way(gl, root, name, None), way(gl, root, name, Some(linker))];
+    let mut loops = [Loop::default(), Loop::default()];
+    let mut exits = Vec::new();
+    for i in 0..2 * (saves + WARM_UP) {
+        let which = i % 2;
+        let w = &mut ways[which];
+        let counted = i >= 2 * WARM_UP;
+        let frame = |renderer: &mut Renderer| {
+            renderer.render(Some(&target), width, height);
+            unsafe { glc.finish() };
+        };
+        // Two frames first: the way's renderer is steady again.
+        for _ in 0..2 {
+            w.pipeline.apply(&mut w.renderer, &glc);
+            frame(&mut w.renderer);
+        }
+        let (variant, hash) = &w.variants[(i / 2) % 2];
+        let start = Instant::now();
+        let mut child = spawn_writer(i / 2, variant, &w.tmp, &w.frag);
+        exits.push(std::thread::spawn(move || child.wait().unwrap()));
+        let l = &mut loops[which];
+        let mut swapped = false;
+        while !swapped {
+            let t = Instant::now();
+            let applied = w.pipeline.apply(&mut w.renderer, &glc);
+            frame(&mut w.renderer);
+            let end = Instant::now();
+            w.pipeline.mark_first_frame(end);
+            for a in &applied {
+                match a {
+                    Applied::Swapped { hash: h, .. } => {
+                        assert_eq!(h, hash, "an unexpected content");
+                        swapped = true;
+                    }
+                    Applied::Kept { diagnostics, .. } => {
+                        panic!("a save refused: {diagnostics:?}")
+                    }
+                    Applied::Resource { .. } => {}
+                }
+            }
+            if counted {
+                l.all.push(ms(end - t));
+                if swapped {
+                    l.swap.push(ms(end - t));
+                    l.latency.push(ms(end - start));
+                } else {
+                    l.in_flight.push(ms(end - t));
+                }
+            }
+            if !swapped && start.elapsed() > Duration::from_secs(10) {
+                l.missed += 1;
+                break;
+            }
+        }
+        // The frame after: steady again.
+        let t = Instant::now();
+        w.pipeline.apply(&mut w.renderer, &glc);
+        frame(&mut w.renderer);
+        if counted {
+            l.steady.push(ms(t.elapsed()));
+            l.all.push(ms(t.elapsed()));
+        }
+    }
+    for e in exits {
+        e.join().unwrap();
+    }
+    loops
 }

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 
 use shadelab::app::{Workbench, WorkbenchOptions};
 use shadelab::gl::{Framebuffer, TextureFormat};
+use shadelab::lab::Linker;
 use shadelab::platform::headless::{HeadlessGl, Profile};
 use shadelab::preset::Preset;
 use shadelab::ui::{
@@ -78,7 +79,9 @@ impl Bench {
         options.profiling = false;
         configure(&mut options);
         let (wake, woken) = channel();
-        let workbench = Workbench::new(gl.gl(), options, move || {
+        // Reloads link off the frame thread, as in the window.
+        let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
+        let workbench = Workbench::with_linker(gl.gl(), options, Some(linker), move || {
             let _ = wake.send(());
         })
         .unwrap_or_else(|e| panic!("{e}"));
@@ -1567,4 +1570,45 @@ fn export_shaders_writes_every_pass_into_the_presets_export_folder_with_a_toast(
         rows[0]
     );
     assert!(out.join("flat.frag.wgsl").is_file());
+}
+
+#[test]
+fn a_saved_texture_is_uploaded_off_the_frame_thread_and_shows() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    fs::write(
+        dir.path().join("shaders/unlit_map.frag"),
+        "#version 330 core\n\
+         in vec2 texCoord;\n\
+         uniform sampler2D diffuseMap;\n\
+         out vec4 fragColor;\n\
+         void main() { fragColor = vec4(texture(diffuseMap, texCoord).rgb, 1.0); }\n",
+    )
+    .unwrap();
+    let png = dir.path().join("solid.png");
+    let solid = |rgb: [u8; 3], path: &Path| {
+        image::RgbaImage::from_pixel(4, 4, image::Rgba([rgb[0], rgb[1], rgb[2], 255]))
+            .save(path)
+            .unwrap();
+    };
+    solid([255, 0, 0], &png);
+    let preset = dir.path().join("presets/unlit.toml");
+    fs::write(
+        &preset,
+        "name = \"unlit\"\n\
+         [[pass]]\nkind = \"forward\"\nvertex = \"../shaders/common.vert\"\nfragment = \"../shaders/unlit_map.frag\"\n\
+         [camera]\ndistance = 4\n\
+         [materials.map]\ndiffuse_map = \"../solid.png\"\n\
+         [[object]]\nname = \"sphere\"\nshape = \"sphere\"\nmaterial = \"map\"\nradius = 1\n",
+    )
+    .unwrap();
+    let mut bench = Bench::open(&preset, |_| {});
+    assert_eq!(bench.centre(), [255, 0, 0, 255]);
+
+    // A save of the texture (written aside, renamed into place).
+    let aside = dir.path().join("solid.tmp.png");
+    solid([0, 255, 0], &aside);
+    fs::rename(&aside, &png).unwrap();
+    bench.until("the green texture", |b| b.centre() == [0, 255, 0, 255]);
+    assert!(bench.rows(ProblemKind::Texture).is_empty());
 }

@@ -739,7 +739,7 @@ fn the_presets_render_the_same_from_their_exported_glsl_330_programs() {
         // The values really go through the blocks: every program has one,
         // and the engine's semantic values are block members there.
         for p in &programs {
-            assert!(!p.table.blocks.is_empty(), "{name}: no block to feed");
+            assert!(!p.blocks.is_empty(), "{name}: no block to feed");
             assert!(
                 p.table
                     .semantic

@@ -10,8 +10,9 @@ use std::rc::Rc;
 use std::sync::Arc;
 use std::time::Instant;
 
-use crate::gl::{Framebuffer, TextureFormat};
+use crate::gl::{Fence, FenceStatus, Framebuffer, SharedTexture, Texture, TextureFormat};
 use crate::glsl::source::FsLoader;
+use crate::lab::linker::{Linker, LinkerHandle};
 use crate::lab::reload::{Applied, ReloadOptions, ReloadPipeline, ResourceKind};
 use crate::lab::uniforms::{UniformState, UniformStore, preset_key};
 use crate::preset::{Preset, PresetError};
@@ -80,7 +81,7 @@ enum JobDone {
         material: usize,
         slot: TextureSlot,
         path: PathBuf,
-        image: Result<DecodedImage, LoadError>,
+        image: Result<TextureReady, LoadError>,
     },
     Sources(Vec<(PathBuf, String)>),
     Screenshot {
@@ -116,12 +117,32 @@ enum JobDone {
     Completions(ui::PathCompletions),
 }
 
+/// A texture file decoded on a loader thread, and uploaded there through
+/// the link thread when the workbench has one.
+enum TextureReady {
+    /// To upload on the frame thread (no link thread).
+    Decoded(DecodedImage),
+    /// Uploaded in the link thread's context, which waited for `fence`:
+    /// adopt it once it says so here too.
+    Uploaded {
+        texture: SharedTexture,
+        fence: Fence,
+        srgb: bool,
+    },
+    /// The link thread could not upload it.
+    Failed(crate::gl::GlError),
+}
+
 /// The workbench's state and behaviour, with no window: GL through the
 /// context it is given, everything else through plain data.
 pub struct Workbench {
     // Field order is drop order: the pipeline stops before the renderer it
     // watches, GL objects go before the context.
     reload: Option<ReloadPipeline>,
+    /// Compiles and links reloads off the frame thread, in a context
+    /// sharing the frame thread's objects (`None`: the frame thread links).
+    /// It outlives the pipelines that send it work.
+    linker: Option<Linker>,
     /// The comparison's panes (their renderers drop before the context).
     compare: compare::Comparison,
     renderer: Renderer,
@@ -179,11 +200,25 @@ impl Workbench {
         options: WorkbenchOptions,
         wake: impl Fn() + Send + Sync + 'static,
     ) -> anyhow::Result<Workbench> {
+        Self::with_linker(gl, options, None, wake)
+    }
+
+    /// [`Workbench::new`], with reloads compiled and linked by `linker`
+    /// (whose context shares `gl`'s objects) so that the frame thread
+    /// keeps drawing meanwhile.
+    pub fn with_linker(
+        gl: &Rc<glow::Context>,
+        options: WorkbenchOptions,
+        linker: Option<Linker>,
+        wake: impl Fn() + Send + Sync + 'static,
+    ) -> anyhow::Result<Workbench> {
         let wake: Wake = Arc::new(wake);
+        let link = linker.as_ref().map(Linker::handle);
         let (mut renderer, refused) = build_renderer(gl, &options.preset)?;
         renderer.set_profiling(options.profiling);
         let mut problems = Problems::default();
-        let mut reload = match start_reload(&renderer, &options.preset, options.reload, &wake) {
+        let mut reload = match start_reload(&renderer, &options.preset, options.reload, link, &wake)
+        {
             Ok(r) => Some(r),
             Err(e) => {
                 problems.report(Problem::new(ProblemKind::HotReload, e));
@@ -194,6 +229,7 @@ impl Workbench {
         let pristine_materials = renderer.scene().materials.clone();
         let mut workbench = Workbench {
             reload,
+            linker,
             compare: compare::Comparison::new(),
             specs: specs_of(&renderer),
             renderer,
@@ -366,6 +402,12 @@ impl Workbench {
     /// (`[x, y, width, height]`, GL's y up) of `target`, the default
     /// framebuffer when `None`.
     pub fn render(&mut self, target: Option<&Framebuffer>, rect: [i32; 4]) {
+        // A program linked off the frame thread whose fence had not
+        // signalled at the last poll: take it in now if it has.
+        if self.reload.as_ref().is_some_and(ReloadPipeline::pending) {
+            self.apply_reloads();
+        }
+
         self.viewport = rect;
         self.feed_view();
         self.draw_views(target, rect);
@@ -525,8 +567,27 @@ impl Workbench {
                 .solved(ProblemKind::Texture, &texture_subject(material, slot));
             return;
         };
+        let uploader = self.linker.as_ref().map(Linker::handle);
         self.spawn(Some(key), move || {
-            let image = crate::scene::loader::decode_image(&path, slot.is_srgb());
+            let image = crate::scene::loader::decode_image(&path, slot.is_srgb()).map(|image| {
+                let Some(uploader) = uploader else {
+                    return TextureReady::Decoded(image);
+                };
+                let srgb = image.srgb;
+                match uploader.upload(image) {
+                    Ok(Ok(up)) => TextureReady::Uploaded {
+                        texture: up.texture,
+                        fence: up.fence,
+                        srgb,
+                    },
+                    Ok(Err(e)) => TextureReady::Failed(e),
+                    Err(Some(image)) => TextureReady::Decoded(*image),
+                    Err(None) => TextureReady::Failed(crate::gl::GlError::Create {
+                        what: "texture",
+                        message: "the link thread stopped while uploading it".to_string(),
+                    }),
+                }
+            });
             JobDone::Texture {
                 material,
                 slot,
@@ -761,7 +822,14 @@ impl Workbench {
             self.frame_scene();
         }
         self.specs = specs_of(&self.renderer);
-        self.reload = match start_reload(&self.renderer, &preset, self.reload_options, &self.wake) {
+        let link = self.linker.as_ref().map(Linker::handle);
+        self.reload = match start_reload(
+            &self.renderer,
+            &preset,
+            self.reload_options,
+            link,
+            &self.wake,
+        ) {
             Ok(r) => {
                 self.problems.solved(ProblemKind::HotReload, "");
                 Some(r)
@@ -793,11 +861,44 @@ impl Workbench {
         material: usize,
         slot: TextureSlot,
         path: &Path,
-        image: Result<DecodedImage, LoadError>,
+        image: Result<TextureReady, LoadError>,
     ) {
         let subject = texture_subject(material, slot);
+        let report = |problems: &mut Problems, e: String| {
+            let problem = Problem::new(ProblemKind::Texture, format!("{}: {e}", path.display()))
+                .about(subject.clone())
+                .in_file(path);
+            problems.report(problem);
+        };
         let image = match image {
-            Ok(image) => image,
+            Ok(TextureReady::Decoded(image)) => image,
+            Ok(TextureReady::Uploaded {
+                texture,
+                fence,
+                srgb,
+            }) => {
+                // The link thread waited for the fence before replying.
+                let status = fence.status(&self.gl);
+                fence.delete(&self.gl);
+                let texture = Rc::new(Texture::adopt(&self.gl, texture));
+                if status != FenceStatus::Signaled {
+                    report(
+                        &mut self.problems,
+                        "the driver did not finish uploading it; the current texture stays"
+                            .to_string(),
+                    );
+                    return;
+                }
+                for r in self.renderers_mut() {
+                    r.put_material_texture(material, slot, path, srgb, texture.clone());
+                }
+                self.problems.solved(ProblemKind::Texture, &subject);
+                return;
+            }
+            Ok(TextureReady::Failed(e)) => {
+                report(&mut self.problems, e.to_string());
+                return;
+            }
             // A bad image keeps the current one.
             Err(e) => {
                 let problem = Problem::load(ProblemKind::Texture, &e).about(subject);
@@ -810,13 +911,7 @@ impl Workbench {
             .set_material_texture(material, slot, path, &image)
         {
             Ok(_) => self.problems.solved(ProblemKind::Texture, &subject),
-            Err(e) => {
-                let problem =
-                    Problem::new(ProblemKind::Texture, format!("{}: {e}", path.display()))
-                        .about(subject)
-                        .in_file(path);
-                self.problems.report(problem);
-            }
+            Err(e) => report(&mut self.problems, e.to_string()),
         }
         for pane in self.compare.renderers_mut() {
             // The main renderer's result is the one reported.
@@ -1107,10 +1202,11 @@ fn start_reload(
     renderer: &Renderer,
     preset: &Preset,
     options: ReloadOptions,
+    linker: Option<LinkerHandle>,
     wake: &Wake,
 ) -> Result<ReloadPipeline, crate::lab::watch::WatchError> {
     let wake = wake.clone();
-    ReloadPipeline::new(renderer, preset, options, Box::new(move || wake()))
+    ReloadPipeline::new_linking(renderer, preset, options, linker, Box::new(move || wake()))
 }
 
 /// Passes whose programs were refused at build: their errors show (and

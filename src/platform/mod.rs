@@ -5,4 +5,6 @@
 pub mod driver_sandbox;
 pub mod headless;
 #[cfg(feature = "workbench")]
+pub mod shared;
+#[cfg(feature = "workbench")]
 pub mod window;

@@ -688,10 +688,25 @@ impl Renderer {
         image: &crate::scene::loader::DecodedImage,
     ) -> Result<(), GlError> {
         let texture = Rc::new(assemble::upload_image(&self.gl, image)?);
+        self.put_material_texture(material, slot, path, image.srgb, texture);
+        Ok(())
+    }
+
+    /// Puts an uploaded texture (of this context, or adopted from one that
+    /// shares its objects) in a material's slot; `srgb`: how it was
+    /// uploaded. Renderers on one context may share it.
+    pub fn put_material_texture(
+        &mut self,
+        material: usize,
+        slot: crate::scene::material::TextureSlot,
+        path: &Path,
+        srgb: bool,
+        texture: Rc<crate::gl::Texture>,
+    ) {
         if let Some(m) = self.loaded.scene.materials.get_mut(material) {
             *m.textures.get_mut(slot) = Some(crate::scene::material::TextureRef {
                 path: path.to_path_buf(),
-                srgb: image.srgb,
+                srgb,
             });
         }
         if let Some(gm) = self.gpu.materials.get_mut(material) {
@@ -699,7 +714,6 @@ impl Renderer {
             gm.textures.push((slot, texture));
         }
         self.state.invalidate();
-        Ok(())
     }
 
     /// Empties a material's texture slot (its default texel stands in).
@@ -926,7 +940,7 @@ impl Renderer {
         let gl = self.gl.clone();
         let pass = &self.passes[index];
         self.state.use_program(Some(&pass.program.program));
-        let blocks = &pass.program.table.blocks;
+        let blocks = &pass.program.blocks;
         for (semantic, slot, unit) in &pass.program.table.semantic {
             let location = match slot {
                 Slot::Location(location) => location,
@@ -988,7 +1002,7 @@ impl Renderer {
             }
         }
         // SAFETY: the context is current.
-        unsafe { pass.program.table.bind_blocks(&gl) };
+        unsafe { crate::render::semantic::bind_blocks(&pass.program.blocks, &gl) };
     }
 
     fn draw_objects(&mut self, index: usize, f: &FrameValues) {
@@ -1009,7 +1023,7 @@ impl Renderer {
             .iter()
             .find(|s| s.0 == Semantic::NormalMatrix)
             .map(|s| &s.1);
-        let blocks = &pass.program.table.blocks;
+        let blocks = &pass.program.blocks;
         let mut last_material = usize::MAX;
         for &(node, geometry, material) in &self.gpu.draws {
             let world = self.loaded.scene.nodes[node].world;
@@ -1061,7 +1075,7 @@ impl Renderer {
                 last_material = material;
             }
             // SAFETY: the context is current.
-            unsafe { pass.program.table.bind_blocks(&gl) };
+            unsafe { crate::render::semantic::bind_blocks(&pass.program.blocks, &gl) };
             self.gpu.meshes[geometry].draw(&mut self.state);
         }
     }

@@ -25,6 +25,8 @@ use super::semantic::UniformTable;
 pub struct PassProgram {
     pub program: Program,
     pub table: UniformTable,
+    /// An exported program's uniform blocks (empty for the others).
+    pub blocks: crate::render::semantic::BlockFeeds,
     /// Defaults from the shaders, by uniform name (annotation, else initialiser).
     pub shader_defaults: HashMap<String, Vec<f32>>,
     /// The uniforms as the shaders declare them (for the UI).
@@ -37,6 +39,62 @@ pub struct PassProgram {
     pub verdicts: [Verdict; 2],
     /// Why a stage is `unchecked`, both stages' reasons.
     pub unchecked: Vec<validate::Unchecked>,
+}
+
+/// A [`PassProgram`] on its way from the context that linked it (the
+/// reload worker's) to one that shares its objects (the frame thread's):
+/// the program as a bare name, and everything else as plain data.
+pub struct DetachedProgram {
+    pub program: gl::SharedProgram,
+    pub table: UniformTable,
+    pub shader_defaults: HashMap<String, Vec<f32>>,
+    pub reflected: Vec<ReflectedUniform>,
+    pub diagnostics: Vec<Diagnostic>,
+    pub files: Vec<PathBuf>,
+    pub verdicts: [Verdict; 2],
+    pub unchecked: Vec<validate::Unchecked>,
+}
+
+// It crosses from the reload worker to the GL thread.
+const _: fn() = || {
+    fn assert_send<T: Send>() {}
+    assert_send::<DetachedProgram>();
+};
+
+impl PassProgram {
+    /// Lets go of the program object (see [`gl::Program::into_shared`]).
+    pub fn detach(self) -> DetachedProgram {
+        DetachedProgram {
+            program: self.program.into_shared(),
+            table: self.table,
+            shader_defaults: self.shader_defaults,
+            reflected: self.reflected,
+            diagnostics: self.diagnostics,
+            files: self.files,
+            verdicts: self.verdicts,
+            unchecked: self.unchecked,
+        }
+    }
+}
+
+impl DetachedProgram {
+    /// Owns the program again in `gl`'s context, which shares objects with
+    /// the one that linked it and has seen that context's work complete.
+    /// The uniform table (locations, sampler units) is the program's own
+    /// state and carries over as it is.
+    pub fn attach(self, gl: &Rc<glow::Context>) -> PassProgram {
+        PassProgram {
+            program: Program::adopt(gl, self.program),
+            table: self.table,
+            blocks: Vec::new(),
+            shader_defaults: self.shader_defaults,
+            reflected: self.reflected,
+            diagnostics: self.diagnostics,
+            files: self.files,
+            verdicts: self.verdicts,
+            unchecked: self.unchecked,
+        }
+    }
 }
 
 /// Why a program was not built: every diagnostic, errors first.
@@ -336,6 +394,7 @@ pub fn link(gl: &Rc<glow::Context>, prepared: Prepared) -> Result<PassProgram, P
     Ok(PassProgram {
         program: linked.program,
         table,
+        blocks: Vec::new(),
         shader_defaults,
         reflected,
         diagnostics,
@@ -416,7 +475,7 @@ pub fn link_exported(
     let vs = gl::compile_shader(gl, Stage::Vertex, &text(vertex)).map_err(driver)?;
     let fs = gl::compile_shader(gl, Stage::Fragment, &text(fragment)).map_err(driver)?;
     let linked = gl::link_program(gl, &[&vs.shader, &fs.shader]).map_err(driver)?;
-    let table =
+    let (table, blocks) =
         UniformTable::for_export(gl, &linked.program, &[&vertex.sidecar, &fragment.sidecar])
             .map_err(|e| ProgramError {
                 diagnostics: vec![Diagnostic::error(Origin::Internal, e)],
@@ -427,6 +486,7 @@ pub fn link_exported(
     Ok(PassProgram {
         program: linked.program,
         table,
+        blocks,
         shader_defaults,
         reflected,
         diagnostics,

@@ -138,9 +138,23 @@ pub struct UniformTable {
     /// A semantic name declared with another type: it is left to the user,
     /// and the UI says why.
     pub mismatched: Vec<(String, &'static str)>,
-    /// The uniform blocks the values go to, for an exported program (its
-    /// loose uniforms gathered into one block per stage, docs/EXPORT.md).
-    pub blocks: Vec<std::rc::Rc<BlockFeed>>,
+}
+
+/// The uniform blocks an exported program's values go to (its loose
+/// uniforms gathered into one block per stage, docs/EXPORT.md), indexed by
+/// [`BlockSlot::block`]. Kept beside the [`UniformTable`], not in it: the
+/// table crosses from the link thread, the buffers belong to the GL thread.
+pub type BlockFeeds = Vec<std::rc::Rc<BlockFeed>>;
+
+/// Uploads and binds the blocks of an exported program (nothing for others).
+///
+/// # Safety
+/// A GL context must be current.
+pub unsafe fn bind_blocks(blocks: &[std::rc::Rc<BlockFeed>], gl: &glow::Context) {
+    for b in blocks {
+        // SAFETY: the caller guarantees a current context.
+        unsafe { b.bind(gl) };
+    }
 }
 
 /// Where a uniform's value goes.
@@ -292,9 +306,10 @@ impl UniformTable {
         gl: &std::rc::Rc<glow::Context>,
         program: &Program,
         sidecars: &[&Sidecar],
-    ) -> Result<UniformTable, String> {
+    ) -> Result<(UniformTable, BlockFeeds), String> {
         let raw = program.raw();
         let mut table = UniformTable::default();
+        let mut blocks = BlockFeeds::new();
         let mut next_unit = 0u32;
         let classify = |table: &mut UniformTable,
                         name: String,
@@ -363,8 +378,8 @@ impl UniformTable {
                 gl.bind_buffer(glow::UNIFORM_BUFFER, None);
                 buffer
             };
-            let index = table.blocks.len();
-            table.blocks.push(std::rc::Rc::new(BlockFeed {
+            let index = blocks.len();
+            blocks.push(std::rc::Rc::new(BlockFeed {
                 gl: gl.clone(),
                 buffer,
                 binding: binding as u32,
@@ -402,18 +417,7 @@ impl UniformTable {
                 );
             }
         }
-        Ok(table)
-    }
-
-    /// Uploads and binds the blocks of an exported program (nothing for others).
-    ///
-    /// # Safety
-    /// A GL context must be current.
-    pub unsafe fn bind_blocks(&self, gl: &glow::Context) {
-        for b in &self.blocks {
-            // SAFETY: the caller guarantees a current context.
-            unsafe { b.bind(gl) };
-        }
+        Ok((table, blocks))
     }
 
     pub fn has(&self, s: Semantic) -> bool {
