@@ -153,6 +153,9 @@ fn sources_at_the_limits_are_still_judged() {
         // checker as in naga: on a test thread's 2 MiB stack, the deepest
         // must still be judged.
         nested("x = abs(", "u", ")"),
+        // Past 4 KiB the lint and the checker run on a thread of their own,
+        // beside naga: it must hold them at the limit too.
+        nested("x = abs(", "u", ")") + &format!("// {}\n", "padding ".repeat(600)),
         nested("x = -(", "1.0", ")"),
         nested("if (u > 0.0) ", "x = 1.0", ""),
         nested("{ ", "x = 1.0; ", "}"),

@@ -42,6 +42,14 @@ pub const MAX_NAGA_FUNCTION_TOKENS: usize = 1 << 16;
 /// shader touches are ever committed.
 pub const JUDGE_STACK_BYTES: usize = 64 << 20;
 
+/// The stack of the thread that runs our lint and checker beside naga
+/// (naga itself stays on the judge stack). The deepest source within the
+/// limits needs about 2.2 MiB there in a debug build (11 KiB a level of
+/// nested calls); a stack this size is also one glibc keeps and reuses
+/// (its cache holds 40 MiB), where a 64 MiB one is mapped afresh for every
+/// check, which cost about 60 µs a check of `pbr.frag` (docs/BENCHMARKS.md).
+pub const CHECK_STACK_BYTES: usize = 16 << 20;
+
 /// Which limit a source crosses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Exceeded {

@@ -319,7 +319,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
             .then(|| {
                 std::thread::Builder::new()
                     .name("shadelab-check".into())
-                    .stack_size(limits::JUDGE_STACK_BYTES)
+                    .stack_size(limits::CHECK_STACK_BYTES)
                     .spawn_scoped(scope, ours)
                     .ok()
             })
