@@ -15,8 +15,8 @@ use toml::de::{DeTable, DeValue};
 use crate::check::{self, Setup};
 use crate::glsl::source;
 use crate::prepend::{Define, GlslVersion, Prepend, Profile};
+use crate::preset::PresetError;
 use crate::preset::error::{ErrorKind, Seg, line_col, locate_path, render_path};
-use crate::preset::{PresetError, de_error};
 use crate::stage::Stage;
 
 pub const FILE_NAME: &str = "shadelab.toml";
@@ -81,18 +81,7 @@ impl Project {
 
     /// A `shadelab.toml`'s text, its paths taken relative to `dir`.
     pub fn parse(text: &str, file: &Path, dir: &Path) -> Result<Project, ConfigError> {
-        let tree = DeTable::parse(text).map_err(|e| {
-            let at = e.span().map_or(0, |s| s.start);
-            PresetError::new(
-                file,
-                String::new(),
-                line_col(text, at),
-                ErrorKind::Syntax,
-                e.message(),
-            )
-        })?;
-        let raw = RawConfig::deserialize(toml::de::Deserializer::from(tree.clone()))
-            .map_err(|e| de_error(file, text, &tree, &e))?;
+        let (raw, tree) = crate::preset::parse_located::<RawConfig>(text, file)?;
         // A value of the right type that is not allowed, at its key.
         let bad = |path: Vec<Seg>, message: String| {
             let span = locate_path(&tree, &path);

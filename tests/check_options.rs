@@ -3,28 +3,10 @@
 //! Every diagnostic must still land on the line the user wrote.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn check(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_shadelab"))
-        .arg("check")
-        .args(args)
-        .current_dir(dir)
-        .env("MESA_SHADER_CACHE_DISABLE", "true")
-        .output()
-        .expect("run shadelab");
-    Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
+#[path = "support/check_cli.rs"]
+mod check_cli;
+use check_cli::check;
 
 fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
     let path = dir.join(name);

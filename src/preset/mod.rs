@@ -35,8 +35,6 @@ use std::path::Path;
 #[cfg(feature = "workbench")]
 use std::path::PathBuf;
 
-#[cfg(feature = "workbench")]
-use serde::Deserialize;
 use toml::de::DeTable;
 
 pub use error::{ErrorKind, PresetError};
@@ -142,18 +140,7 @@ impl Preset {
     ) -> Result<Preset, PresetError> {
         let file = file.as_ref();
         let base_dir = absolute_dir(base_dir.as_ref());
-        let tree = DeTable::parse(text).map_err(|e| {
-            let at = e.span().map_or(0, |s| s.start);
-            PresetError::new(
-                file,
-                String::new(),
-                line_col(text, at),
-                ErrorKind::Syntax,
-                e.message(),
-            )
-        })?;
-        let raw = RawPreset::deserialize(toml::de::Deserializer::from(tree.clone()))
-            .map_err(|e| de_error(file, text, &tree, &e))?;
+        let (raw, tree) = parse_located::<RawPreset>(text, file)?;
         let mut ctx = Ctx {
             file,
             text,
@@ -246,6 +233,28 @@ impl Preset {
     pub fn has_shadows(&self) -> bool {
         self.pass(PassKind::Shadow).is_some()
     }
+}
+
+/// A TOML text read into `T`, with the spanned tree its errors (and the
+/// caller's own checks) are located by: a syntax error at its line and
+/// column, a serde error at the key its span falls in.
+pub(crate) fn parse_located<'t, T: serde::de::DeserializeOwned>(
+    text: &'t str,
+    file: &Path,
+) -> Result<(T, toml::Spanned<DeTable<'t>>), PresetError> {
+    let tree = DeTable::parse(text).map_err(|e| {
+        let at = e.span().map_or(0, |s| s.start);
+        PresetError::new(
+            file,
+            String::new(),
+            line_col(text, at),
+            ErrorKind::Syntax,
+            e.message(),
+        )
+    })?;
+    let value = T::deserialize(toml::de::Deserializer::from(tree.clone()))
+        .map_err(|e| de_error(file, text, &tree, &e))?;
+    Ok((value, tree))
 }
 
 /// A serde error, at the key its span falls in.
