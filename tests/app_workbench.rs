@@ -1612,3 +1612,36 @@ fn a_saved_texture_is_uploaded_off_the_frame_thread_and_shows() {
     bench.until("the green texture", |b| b.centre() == [0, 255, 0, 255]);
     assert!(bench.rows(ProblemKind::Texture).is_empty());
 }
+
+#[test]
+fn every_frame_around_a_reload_draws_the_whole_grid_in_place() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    bench.frame();
+    let steady = bench.target.read_rgba8();
+    bench.frame();
+    assert_eq!(bench.target.read_rgba8(), steady, "a steady frame");
+    let before = format!("{:?}", bench.model().status.reload);
+
+    // A save that changes nothing the shader computes: every frame, while
+    // the new program is built and on the first one it draws, is the same
+    // picture (no sphere out of its column, none missing).
+    let frag = dir.path().join("shaders/pbr.frag");
+    let text = fs::read_to_string(&frag).unwrap();
+    fs::write(&frag, format!("{text}\n// saved again\n")).unwrap();
+    let mut frames = 0;
+    bench.until("the reloaded program", |b| {
+        frames += 1;
+        assert_eq!(
+            b.target.read_rgba8(),
+            steady,
+            "frame {frames} after the save differs"
+        );
+        format!("{:?}", b.model().status.reload) != before
+    });
+    // One more frame with the new program in place.
+    bench.frame();
+    assert_eq!(bench.target.read_rgba8(), steady);
+    assert!(bench.model().problems.entries.is_empty());
+}

@@ -11,6 +11,7 @@
 //! - [`model`]: the models the workbench fills.
 //! - [`panels`]: the egui drawing functions.
 
+pub mod color;
 pub mod controls;
 pub mod model;
 pub mod panels;

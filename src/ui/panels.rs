@@ -102,7 +102,15 @@ fn uniform_grid(
     values: &UniformValues,
     actions: &mut Vec<UiAction>,
 ) {
-    Grid::new(id)
+    // egui sizes a grid's columns from its previous frame, and lays out a
+    // grid it has not seen before in a hidden pass first. Rows that change
+    // (a reload adds a uniform) make a new grid, so the first frame shown
+    // is never drawn with the old widths.
+    let rows: Vec<(&str, &str)> = specs
+        .iter()
+        .map(|s| (s.name.as_str(), s.label.as_str()))
+        .collect();
+    Grid::new((id, rows))
         .num_columns(3)
         .striped(true)
         .spacing([8.0, 4.0])
@@ -150,7 +158,9 @@ fn uniform_rows(
         let source = values.sources.get(&spec.name);
         // Never a made-up zero: a value that differs per object (a
         // material's, the world matrix) shows once an object is selected.
-        let differs = matches!(source, Some(ValueSource::Materials | ValueSource::Engine))
+        // A sampler has no components: the engine binds one texture for all.
+        let differs = per > 0
+            && matches!(source, Some(ValueSource::Materials | ValueSource::Engine))
             && !values.current.contains_key(&spec.name);
         ui.push_id((&spec.name, element), |ui| {
             if differs {
@@ -352,19 +362,11 @@ fn vector_cell(
     changed.then_some(out)
 }
 
-/// egui's picker takes linear values (and shows them as sRGB).
 fn color_cell(ui: &mut Ui, value: &[f32], alpha: bool) -> Option<Vec<f32>> {
-    if alpha {
-        let mut c = [value[0], value[1], value[2], value[3]];
-        ui.color_edit_button_rgba_unmultiplied(&mut c)
-            .changed()
-            .then(|| c.to_vec())
-    } else {
-        let mut c = [value[0], value[1], value[2]];
-        ui.color_edit_button_rgb(&mut c)
-            .changed()
-            .then(|| c.to_vec())
-    }
+    let mut c: Vec<f32> = (0..if alpha { 4 } else { 3 })
+        .map(|i| value.get(i).copied().unwrap_or(1.0))
+        .collect();
+    super::color::color_edit(ui, &mut c).changed().then_some(c)
 }
 
 fn ui_hex(ui: &mut Ui, linear: &[f32]) {
@@ -967,7 +969,7 @@ pub fn scene_controls(ui: &mut Ui, model: &SceneControlsModel) -> Vec<UiAction> 
             ui.end_row();
             ui.label("Light colour");
             ui.horizontal(|ui| {
-                light_changed |= ui.color_edit_button_rgb(&mut light.color).changed();
+                light_changed |= super::color::color_edit(ui, &mut light.color).changed();
                 ui_hex(ui, &light.color);
             });
             ui.end_row();
@@ -1475,6 +1477,12 @@ mod tests {
                 .find(text)
                 .unwrap_or_else(|| panic!("`{text}` is not on screen"))
                 .center();
+            self.click_at(pos)
+        }
+
+        /// Presses and releases the primary button at `pos` (two frames),
+        /// then one more frame; returns the actions of the frames.
+        fn click_at(&mut self, pos: egui::Pos2) -> Vec<UiAction> {
             let button = |pressed| egui::Event::PointerButton {
                 pos,
                 button: egui::PointerButton::Primary,
@@ -1485,6 +1493,20 @@ mod tests {
             actions.extend(self.step(vec![button(false)]));
             actions.extend(self.step(vec![]));
             actions
+        }
+
+        /// The first shape (popups included) that `pick` finds a rect in.
+        fn rect_of(&self, pick: fn(&egui::Shape) -> Option<egui::Rect>) -> Option<egui::Rect> {
+            fn walk(
+                shape: &egui::Shape,
+                pick: fn(&egui::Shape) -> Option<egui::Rect>,
+            ) -> Option<egui::Rect> {
+                match shape {
+                    egui::Shape::Vec(v) => v.iter().find_map(|s| walk(s, pick)),
+                    other => pick(other),
+                }
+            }
+            self.shapes.iter().find_map(|c| walk(&c.shape, pick))
         }
     }
 
@@ -1743,6 +1765,128 @@ mod tests {
                 file: Some("/p/tex/b.png".into())
             }]
         );
+    }
+
+    /// Every character drawn, with its font, including popups.
+    fn drawn_chars(shapes: &[egui::epaint::ClippedShape]) -> Vec<(char, egui::FontId)> {
+        fn walk(shape: &egui::Shape, out: &mut Vec<(char, egui::FontId)>) {
+            match shape {
+                egui::Shape::Text(t) => {
+                    let job = &t.galley.job;
+                    for section in &job.sections {
+                        let range = &section.byte_range;
+                        let text = &job.text[range.start.0..range.end.0];
+                        out.extend(text.chars().map(|c| (c, section.format.font_id.clone())));
+                    }
+                }
+                egui::Shape::Vec(v) => v.iter().for_each(|s| walk(s, out)),
+                _ => {}
+            }
+        }
+        let mut out = Vec::new();
+        shapes.iter().for_each(|c| walk(&c.shape, &mut out));
+        out
+    }
+
+    #[test]
+    fn the_colour_picker_popup_draws_no_missing_glyph() {
+        let specs = vec![spec(
+            "tint",
+            ControlKind::Color {
+                alpha: false,
+                space: ColorSpace::Linear,
+            },
+        )];
+        let values = UniformValues {
+            current: BTreeMap::from([("tint".to_string(), vec![1.0, 0.0, 0.0])]),
+            ..Default::default()
+        };
+        let mut h = Harness::new(|ui| uniform_panel(ui, "forward", &specs, &values));
+        // The colour button is the swatch painted in the value's colour.
+        let swatch = h
+            .rect_of(|shape| match shape {
+                egui::Shape::Rect(r) if r.fill == egui::Color32::RED => Some(r.rect),
+                _ => None,
+            })
+            .expect("the colour button's swatch");
+        h.click_at(swatch.center());
+        let chars = drawn_chars(&h.shapes);
+        assert!(h.find("linear").is_some(), "the picker is not open");
+        let missing: Vec<char> = h.ctx.fonts_mut(|fonts| {
+            chars
+                .iter()
+                .filter(|(c, font)| !c.is_whitespace() && !fonts.has_glyph(font, *c))
+                .map(|(c, _)| *c)
+                .collect()
+        });
+        assert!(missing.is_empty(), "drawn without a glyph: {missing:?}");
+
+        // A click at the square's top left (no saturation, full value)
+        // picks white, as a linear value.
+        let square = h
+            .rect_of(|shape| match shape {
+                egui::Shape::Mesh(m) => Some(m.calc_bounds()),
+                _ => None,
+            })
+            .expect("the picker's square");
+        let actions = h.click_at(square.min + egui::vec2(0.5, 0.5));
+        let Some(UiAction::SetUniform { name, value }) = actions.first() else {
+            panic!("no new value: {actions:?}");
+        };
+        assert_eq!(name, "tint");
+        assert!(value.iter().all(|c| (c - 1.0).abs() < 1e-2), "{value:?}");
+    }
+
+    #[test]
+    fn a_grid_whose_rows_change_is_laid_out_anew_before_it_is_shown() {
+        // A reload that adds a uniform with a longer name: the first frame
+        // shown after it must not draw the old column widths.
+        let slider = ControlKind::Slider {
+            min: 0.0,
+            max: 1.0,
+            step: None,
+            log: false,
+        };
+        let before = vec![spec("k", slider.clone())];
+        let after = vec![
+            spec("k", slider.clone()),
+            spec("a_much_longer_uniform_name", slider),
+        ];
+        let values = UniformValues {
+            current: BTreeMap::from([
+                ("k".to_string(), vec![0.25]),
+                ("a_much_longer_uniform_name".to_string(), vec![0.75]),
+            ]),
+            ..Default::default()
+        };
+        let reloaded = std::cell::Cell::new(false);
+        let mut h = Harness::new(|ui| {
+            let specs = if reloaded.get() { &after } else { &before };
+            uniform_panel(ui, "forward", specs, &values)
+        });
+        reloaded.set(true);
+        h.step(vec![]);
+        let label = h.find("a_much_longer_uniform_name").expect("the new label");
+        let control = h.find("0.75").expect("the new slider's value");
+        assert!(
+            label.max.x <= control.min.x,
+            "the label {label:?} runs into its control {control:?}"
+        );
+    }
+
+    #[test]
+    fn an_engine_texture_names_its_unit_and_never_differs_per_object() {
+        let specs = vec![ControlSpec {
+            semantic: true,
+            ..spec("envMap", ControlKind::Texture { slot: Some(3) })
+        }];
+        let values = UniformValues {
+            sources: BTreeMap::from([("envMap".to_string(), ValueSource::Engine)]),
+            ..Default::default()
+        };
+        let h = Harness::new(|ui| uniform_panel(ui, "sky", &specs, &values));
+        assert!(h.find("unit 3").is_some());
+        assert!(h.find("differs per object").is_none());
     }
 
     #[test]
