@@ -402,7 +402,8 @@ impl Report {
     }
 
     /// The report as `shadelab check --format` writes it: `human`, `gcc`,
-    /// `json`, or for CI `github`, `sarif` (SARIF 2.1.0) and `junit`.
+    /// `json`, or for CI `github`, `sarif` (SARIF 2.1.0, with the `sarif`
+    /// feature) and `junit`.
     ///
     /// ```
     /// use shadelab::{Checker, Format, Options, Stage};
@@ -410,8 +411,11 @@ impl Report {
     /// let report = Checker::new(Options::new())
     ///     .check_source("a.vert", Stage::Vertex, "#version 330\nvoid main() { gl_Position = vec4(0.0); }\n")
     ///     .unwrap();
+    /// assert!(report.format(Format::Junit).contains("<testcase name=\"a.vert\""));
+    /// # #[cfg(feature = "sarif")] {
     /// let sarif: serde_json::Value = serde_json::from_str(&report.format(Format::Sarif)).unwrap();
     /// assert_eq!(sarif["version"], "2.1.0");
+    /// # }
     /// ```
     pub fn format(&self, format: Format) -> String {
         let each = |f: fn(&FileReport) -> String| self.files.iter().map(f).collect::<String>();
@@ -420,6 +424,7 @@ impl Report {
             Format::Gcc => each(report::gcc),
             Format::Github => each(report::github),
             Format::Json => report::json(&self.files),
+            #[cfg(feature = "sarif")]
             Format::Sarif => report::sarif(&self.files),
             Format::Junit => report::junit(&self.files),
         }

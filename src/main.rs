@@ -97,7 +97,7 @@ enum Command {
         portable: bool,
         /// Output format: human, gcc, json, or for CI: github (Actions
         /// annotations), sarif (SARIF 2.1.0, code scanning), junit (JUnit XML).
-        #[arg(long, default_value = "human", value_parser = Format::NAMES)]
+        #[arg(long, default_value = "human", value_parser = clap::builder::PossibleValuesParser::new(Format::NAMES.iter().copied()))]
         format: String,
         /// The stage, for files whose extension does not say it.
         #[arg(long, value_parser = ["vert", "frag", "geom"])]

@@ -9,7 +9,9 @@ use codespan_reporting::term::{self, Config};
 use serde::Serialize;
 
 use crate::check::FileReport;
-use crate::diag::{Diagnostic, Origin, Severity};
+#[cfg(feature = "sarif")]
+use crate::diag::Origin;
+use crate::diag::{Diagnostic, Severity};
 use crate::glsl::validate::Verdict;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -18,13 +20,19 @@ pub enum Format {
     Gcc,
     Json,
     Github,
+    /// With the `sarif` feature (the command always has it).
+    #[cfg(feature = "sarif")]
     Sarif,
     Junit,
 }
 
 impl Format {
     /// The names `--format` takes.
-    pub const NAMES: [&'static str; 6] = ["human", "gcc", "json", "github", "sarif", "junit"];
+    #[cfg(feature = "sarif")]
+    pub const NAMES: &'static [&'static str] =
+        &["human", "gcc", "json", "github", "sarif", "junit"];
+    #[cfg(not(feature = "sarif"))]
+    pub const NAMES: &'static [&'static str] = &["human", "gcc", "json", "github", "junit"];
 
     pub fn parse(s: &str) -> Option<Format> {
         match s {
@@ -32,6 +40,7 @@ impl Format {
             "gcc" => Some(Format::Gcc),
             "json" => Some(Format::Json),
             "github" => Some(Format::Github),
+            #[cfg(feature = "sarif")]
             "sarif" => Some(Format::Sarif),
             "junit" => Some(Format::Junit),
             _ => None,
@@ -296,6 +305,7 @@ pub fn json(reports: &[FileReport]) -> String {
 }
 
 /// What each judge is, as SARIF rule descriptions say it.
+#[cfg(feature = "sarif")]
 fn origin_description(origin: Origin) -> &'static str {
     match origin {
         Origin::Naga => "naga's GLSL front end and validator, through the GL 3.3 bridge",
@@ -314,6 +324,7 @@ fn origin_description(origin: Origin) -> &'static str {
 /// A path as a SARIF artifact URI: relative paths stay relative (to the
 /// folder the check ran in, as code scanning expects), with `/` separators
 /// and the characters a URI cannot hold percent-encoded.
+#[cfg(feature = "sarif")]
 fn artifact_uri(path: &std::path::Path) -> String {
     let text = path.to_string_lossy().replace('\\', "/");
     let mut uri = String::with_capacity(text.len());
@@ -340,10 +351,12 @@ fn artifact_uri(path: &std::path::Path) -> String {
 }
 
 /// The longest line given whole as a SARIF snippet.
+#[cfg(feature = "sarif")]
 const SNIPPET_MAX_BYTES: usize = 1000;
 
 /// A SARIF region: the line, the columns in Unicode code points (the run's
 /// `columnKind`; ours count bytes), and the user's line as the snippet.
+#[cfg(feature = "sarif")]
 fn sarif_region(
     report: &FileReport,
     d: &Diagnostic,
@@ -381,6 +394,7 @@ fn sarif_region(
 
 /// SARIF 2.1.0 for every file: one rule per judge that spoke, one result per
 /// diagnostic, with the line and column and the user's line as a snippet.
+#[cfg(feature = "sarif")]
 pub fn sarif(reports: &[FileReport]) -> String {
     use serde_sarif::sarif;
     let mut origins: Vec<Origin> = Vec::new();
@@ -508,6 +522,7 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "sarif")]
     fn artifact_uris_are_relative_unless_the_path_is_not() {
         use std::path::Path;
         assert_eq!(

@@ -265,11 +265,11 @@ fn two_quick_preset_switches_end_on_the_later_one() {
     bench.until("the red preset", |b| {
         b.workbench.preset().name == "Red sphere"
     });
-    assert_eq!(
-        bench.workbench.jobs_in_flight(),
-        1,
-        "the slow one still reads"
-    );
+    // The red preset's own follow-up jobs (sources, portability) come
+    // back; the slow one still reads.
+    bench.until("only the slow preset still reading", |b| {
+        b.workbench.jobs_in_flight() == 1
+    });
     // Now the earlier request finishes, a good preset, and is dropped.
     let slow_text = flat_preset_text().replace("name = \"Flat sphere\"", "name = \"Slow\"");
     fs::write(&slow, slow_text).unwrap();
@@ -1644,4 +1644,121 @@ fn every_frame_around_a_reload_draws_the_whole_grid_in_place() {
     bench.frame();
     assert_eq!(bench.target.read_rgba8(), steady);
     assert!(bench.model().problems.entries.is_empty());
+}
+
+#[test]
+fn a_pass_exports_alone_to_the_folder_or_one_stage_to_the_clipboard() {
+    use shadelab::export::Format;
+    use shadelab::stage::Stage;
+    use shadelab::ui::ExportTo;
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = pbr_workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/pbr.toml"), |_| {});
+    let model = bench.model();
+    let forward = model
+        .uniforms
+        .iter()
+        .position(|p| p.pass == "forward")
+        .expect("a forward pass");
+    assert_eq!(
+        model.uniforms[forward].shaders,
+        Some(["common.vert".to_string(), "pbr.frag".to_string()])
+    );
+
+    bench.workbench.apply(UiAction::ExportPass {
+        pass: forward,
+        to: ExportTo::Folder,
+    });
+    bench.settle();
+    let out = dir.path().join("presets/export");
+    assert!(out.join("pbr.frag.wgsl").is_file());
+    assert!(out.join("common.vert.hlsl.json").is_file());
+    let written: Vec<String> = fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        written
+            .iter()
+            .all(|f| f.starts_with("pbr.frag.") || f.starts_with("common.vert.")),
+        "only the forward pass's shaders: {written:?}"
+    );
+    assert_eq!(written.len(), 24, "{written:?}");
+
+    // One stage as text: nothing on the clipboard until the job is back.
+    bench.workbench.apply(UiAction::ExportPass {
+        pass: forward,
+        to: ExportTo::Clipboard {
+            stage: Stage::Fragment,
+            format: Format::Wgsl,
+        },
+    });
+    bench.settle();
+    let text = bench.workbench.take_clipboard().expect("text to copy");
+    assert!(text.contains("@fragment"), "{text}");
+    naga::front::wgsl::parse_str(&text).expect("WGSL that parses");
+    assert_eq!(bench.workbench.take_clipboard(), None, "taken once");
+    let toast = bench.model().view.toast.expect("a toast");
+    assert!(toast.starts_with("Copied pbr.frag as WGSL ("), "{toast}");
+
+    // A stage that does not export is a row, and nothing is copied.
+    fs::write(
+        dir.path().join("shaders/pbr.frag"),
+        "#version 330 core\nout vec4 c;\nvoid main() { c = 1; }\n",
+    )
+    .unwrap();
+    bench.workbench.apply(UiAction::ExportPass {
+        pass: forward,
+        to: ExportTo::Clipboard {
+            stage: Stage::Fragment,
+            format: Format::Msl,
+        },
+    });
+    bench.settle();
+    assert_eq!(bench.workbench.take_clipboard(), None);
+    let rows = bench.rows(ProblemKind::Export);
+    assert_eq!(rows.len(), 1, "{rows:#?}");
+}
+
+#[test]
+fn what_an_export_target_lacks_is_a_warning_row_naming_the_target_at_its_line() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = shader_preset(
+        dir.path(),
+        "primitive",
+        "",
+        "fragColor = vec4(0.5, 0.5, 0.5, 1.0);",
+    );
+    let mut bench = Bench::open(&preset, |_| {});
+    let portable = |b: &Bench| -> Vec<ErrorEntry> {
+        b.model()
+            .problems
+            .entries
+            .into_iter()
+            .filter(|e| e.diagnostic.origin == shadelab::diag::Origin::Portable)
+            .collect()
+    };
+    assert!(portable(&bench).is_empty(), "a plain shader ports anywhere");
+
+    // gl_PrimitiveID is GL 3.3's, beyond WebGPU's, WebGL 2's and Vulkan 1.0's
+    // baseline: a warning at its line, and the picture is drawn all the same.
+    let frag = dir.path().join("shaders/primitive.frag");
+    let text = "#version 330 core\nout vec4 fragColor;\nvoid main()\n{\n    \
+                float odd = float(gl_PrimitiveID % 2);\n    \
+                fragColor = vec4(odd, 0.5, 0.5, 1.0);\n}\n";
+    fs::write(&frag, text).unwrap();
+    bench.until("the portability warning", |b| !portable(b).is_empty());
+    let rows = portable(&bench);
+    let row = &rows[0];
+    assert!(!row.diagnostic.is_error());
+    let message = &row.diagnostic.message;
+    for target in ["WebGPU", "WebGL 2", "Vulkan 1.0"] {
+        assert!(message.contains(target), "{message}");
+    }
+    assert!(message.contains("gl_PrimitiveID"), "{message}");
+    let at = row.diagnostic.location.as_ref().expect("a place");
+    assert_eq!(at.file.file_name().unwrap(), "primitive.frag");
+    assert_eq!(at.line, 5, "{message}");
+    assert!(!bench.model().problems.stale, "the program was taken in");
 }

@@ -32,6 +32,8 @@ pub enum JobKey {
     Folders,
     /// The path field's completions (the latest text wins).
     Completions,
+    /// A pass's portability warnings (the latest program's win).
+    Portability(usize),
 }
 
 /// A job's thread panicked: it has no result.

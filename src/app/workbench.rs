@@ -95,6 +95,17 @@ enum JobDone {
         written: usize,
         refused: Vec<(PathBuf, String)>,
     },
+    /// A pass's `portable` warnings (both stages), read and judged again.
+    Portability {
+        pass: usize,
+        warnings: Vec<crate::diag::Diagnostic>,
+    },
+    /// One stage exported for the clipboard: its text, or why not.
+    Copied {
+        path: PathBuf,
+        format: crate::export::Format,
+        text: Result<String, String>,
+    },
     /// Save to preset: the preset file, rewritten with the user's values;
     /// `skipped`: what had no place in it.
     Saved {
@@ -167,6 +178,9 @@ pub struct Workbench {
     /// The environment map the user dropped: it outlives scene switches.
     environment: Option<(PathBuf, EnvImage)>,
     specs: Vec<Vec<ui::ControlSpec>>,
+    /// What the export targets lack in each pass's program (`portable`
+    /// warnings), judged on a loader thread after the program changed.
+    portable: Vec<Vec<crate::diag::Diagnostic>>,
     files: FolderFiles,
     /// Marks `files` stale when a folder they come from changes.
     folder_watch: Option<FolderWatch>,
@@ -232,6 +246,7 @@ impl Workbench {
             linker,
             compare: compare::Comparison::new(),
             specs: specs_of(&renderer),
+            portable: Vec::new(),
             renderer,
             gl: gl.clone(),
             store: UniformStore::new(preset_key(&options.preset)),
@@ -264,6 +279,7 @@ impl Workbench {
         };
         workbench.set_split(options.split);
         workbench.request_sources();
+        workbench.request_portability(None);
         Ok(workbench)
     }
 
@@ -370,7 +386,15 @@ impl Workbench {
                 value,
             } => self.set_material(material, name, value),
             UiAction::Screenshot => self.take_screenshot(),
-            UiAction::ExportShaders => self.export_shaders(),
+            UiAction::ExportShaders => self.export_shaders(|_| true),
+            UiAction::ExportPass {
+                pass,
+                to: ui::ExportTo::Folder,
+            } => self.export_shaders(|i| i == pass),
+            UiAction::ExportPass {
+                pass,
+                to: ui::ExportTo::Clipboard { stage, format },
+            } => self.export_to_clipboard(pass, stage, format),
             action @ (UiAction::ScreenshotWithUi
             | UiAction::ToggleUi
             | UiAction::ToggleFullscreen
@@ -677,6 +701,7 @@ impl Workbench {
             .statuses()
             .iter()
             .flat_map(|s| s.diagnostics.iter())
+            .chain(self.portable.iter().flatten())
             .filter_map(|d| d.location.as_ref().map(|l| l.file.clone()))
             .collect();
         if files.is_empty() {
@@ -690,6 +715,45 @@ impl Workbench {
                     .collect(),
             )
         });
+    }
+
+    /// Judges what the export targets lack in one pass's program (`None`:
+    /// every pass), on a loader thread: the same check as `check
+    /// --portable`, kept off the reload's path (it validates each module
+    /// again and runs three back ends, about 1.3 ms a stage in release).
+    fn request_portability(&mut self, pass: Option<usize>) {
+        let passes: Vec<usize> = match pass {
+            Some(p) => vec![p],
+            None => {
+                self.portable.clear();
+                (0..self.preset.passes.len()).collect()
+            }
+        };
+        for index in passes {
+            let Some(p) = self.preset.passes.get(index) else {
+                continue;
+            };
+            let stages = [
+                (p.vertex.clone(), crate::stage::Stage::Vertex),
+                (p.fragment.clone(), crate::stage::Stage::Fragment),
+            ];
+            let roots = self.preset.include_roots();
+            self.spawn(Some(JobKey::Portability(index)), move || {
+                let warnings = crate::glsl::validate::with_judge_stack(|| {
+                    stages
+                        .iter()
+                        .flat_map(|(path, stage)| {
+                            crate::export::portable::of_file(path, *stage, &roots)
+                        })
+                        .collect()
+                })
+                .unwrap_or_default();
+                JobDone::Portability {
+                    pass: index,
+                    warnings,
+                }
+            });
+        }
     }
 
     /// Finishes, on the GL thread, what the loader threads prepared.
@@ -707,6 +771,13 @@ impl Workbench {
                     image,
                 }) => self.finish_texture(material, slot, &path, image),
                 Ok(JobDone::Sources(texts)) => self.sources.extend(texts),
+                Ok(JobDone::Portability { pass, warnings }) => {
+                    if self.portable.len() <= pass {
+                        self.portable.resize(pass + 1, Vec::new());
+                    }
+                    self.portable[pass] = warnings;
+                    self.request_sources();
+                }
                 Ok(JobDone::Files(files)) => self.files = files,
                 Ok(JobDone::Completions(found)) => self.completions = found,
                 Ok(JobDone::Screenshot { path, written }) => match written {
@@ -739,6 +810,23 @@ impl Workbench {
                             format!("; {} not exported (see problems)", refused.len())
                         }
                     ));
+                }
+                Ok(JobDone::Copied { path, format, text }) => {
+                    let name = path.file_name().unwrap_or_default().to_string_lossy();
+                    match text {
+                        Ok(text) => {
+                            self.problems.solved(ProblemKind::Export, "");
+                            self.view.toast(format!(
+                                "Copied {name} as {} ({} lines)",
+                                format.title(),
+                                text.lines().count()
+                            ));
+                            self.view.clipboard = Some(text);
+                        }
+                        Err(why) => self
+                            .problems
+                            .report(Problem::new(ProblemKind::Export, why).in_file(&path)),
+                    }
                 }
                 Ok(JobDone::Saved {
                     path,
@@ -846,6 +934,7 @@ impl Workbench {
         self.files = listed.files;
         self.folder_watch = listed.watch;
         self.sources.clear();
+        self.request_portability(None);
         self.apply_store();
         self.carry_scope(same_preset, selected_name);
         self.rebuild_panes();
@@ -936,6 +1025,7 @@ impl Workbench {
                 Applied::Swapped { pass, .. } => {
                     self.specs[*pass] = ui::control_specs(self.renderer.program(*pass));
                     swapped = true;
+                    self.request_portability(Some(*pass));
                 }
                 Applied::Kept { diagnostics, .. } => {
                     for d in diagnostics.iter().filter(|d| d.is_error()) {
@@ -1014,11 +1104,19 @@ impl Workbench {
 
     /// Exports every pass's shaders, every format, into the preset's
     /// `export/` folder on a loader thread (`export::job`, on a judge stack).
-    fn export_shaders(&mut self) {
+    /// Exports the passes `passes` picks (all of them, or one) into the
+    /// preset's `export/` folder, on a loader thread.
+    fn export_shaders(&mut self, passes: impl Fn(usize) -> bool) {
         let roots = self.preset.include_roots();
         let dir = self.preset.base_dir.join("export");
         let mut items: Vec<crate::export::job::Item> = Vec::new();
-        for pass in &self.preset.passes {
+        for (_, pass) in self
+            .preset
+            .passes
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| passes(*i))
+        {
             for (path, stage) in [
                 (&pass.vertex, crate::stage::Stage::Vertex),
                 (&pass.fragment, crate::stage::Stage::Fragment),
@@ -1054,6 +1152,35 @@ impl Workbench {
                 written,
                 refused,
             }
+        });
+    }
+
+    /// One stage of a pass in one text format, for the clipboard: judged
+    /// and written on a loader thread, put on the clipboard when it comes
+    /// back (`take_clipboard`).
+    fn export_to_clipboard(
+        &mut self,
+        pass: usize,
+        stage: crate::stage::Stage,
+        format: crate::export::Format,
+    ) {
+        let Some(pass) = self.preset.passes.get(pass) else {
+            return;
+        };
+        let path = match stage {
+            crate::stage::Stage::Vertex => pass.vertex.clone(),
+            _ => pass.fragment.clone(),
+        };
+        let roots = self.preset.include_roots();
+        self.spawn(None, move || {
+            let text = crate::glsl::validate::with_judge_stack(|| {
+                crate::export::load(&path, stage, &roots)
+                    .and_then(|e| e.write(format))
+                    .map(|e| e.text().unwrap_or_default().to_string())
+                    .map_err(|e| e.to_string())
+            })
+            .unwrap_or_else(|e| Err(format!("no thread to export on: {e}")));
+            JobDone::Copied { path, format, text }
         });
     }
 

@@ -67,6 +67,18 @@ impl Format {
         Format::ALL.into_iter().find(|f| f.name() == s)
     }
 
+    /// The language's own name, for people.
+    pub fn title(self) -> &'static str {
+        match self {
+            Format::Wgsl => "WGSL",
+            Format::Spv => "SPIR-V",
+            Format::GlslEs => "GLSL ES 3.00",
+            Format::Glsl330 => "GLSL 330",
+            Format::Msl => "MSL",
+            Format::Hlsl => "HLSL",
+        }
+    }
+
     /// The output file's extension, after `<name>.<stage>.`.
     pub fn extension(self) -> &'static str {
         match self {

@@ -6,12 +6,14 @@
 //! `portable` warning naming the target, at the user's line when naga
 //! gives a place. The verdict does not change: GL 3.3 has it all.
 
+use std::path::{Path, PathBuf};
+
 use naga::valid::{Capabilities, ValidationFlags, Validator};
 
 use super::{Format, exportable};
 use crate::diag::{Diagnostic, Origin};
 use crate::glsl::naga_message;
-use crate::glsl::source::Expanded;
+use crate::glsl::source::{self, Expanded, FsLoader, Rooted};
 use crate::glsl::validate::{Validation, Verdict};
 use crate::stage::Stage;
 
@@ -70,10 +72,17 @@ pub fn warnings(validation: &Validation, expanded: &Expanded, stage: Stage) -> V
             .filter_map(|(s, _)| s.to_range())
             .last()
             .map(|r| r.start);
-        let message = validation
-            .bridged
-            .user_message(&naga_message::describe(e.as_inner(), module));
-        (span, in_glsl_words(&message))
+        // The capability naga names, as a value; its own message only when
+        // the error carries none.
+        let message = match missing_capabilities(e.as_inner()) {
+            Some(words) => format!("{words}, an optional feature"),
+            None => in_glsl_words(
+                &validation
+                    .bridged
+                    .user_message(&naga_message::describe(e.as_inner(), module)),
+            ),
+        };
+        (span, message)
     });
     let mut warn = |targets: &[Target], message: String, location| {
         let names: Vec<&str> = targets.iter().map(|t| t.name()).collect();
@@ -105,22 +114,101 @@ pub fn warnings(validation: &Validation, expanded: &Expanded, stage: Stage) -> V
     out
 }
 
+/// The `portable` warnings of a shader file read from disk (includes beside
+/// it or under `include_roots`); none when it cannot be read or is not
+/// `ok`: its build says why.
+pub fn of_file(path: &Path, stage: Stage, include_roots: &[PathBuf]) -> Vec<Diagnostic> {
+    let mut loader = Rooted {
+        loader: &mut FsLoader,
+        roots: include_roots,
+    };
+    let Ok(expanded) = source::expand(path, &mut loader) else {
+        return Vec::new();
+    };
+    let validation = crate::glsl::validate::validate(&expanded, stage);
+    warnings(&validation, &expanded, stage)
+}
+
+/// The capabilities a baseline validation found missing, in GLSL's words,
+/// read from the typed errors along the chain (`None` when no error on it
+/// names one).
+fn missing_capabilities(error: &(dyn std::error::Error + 'static)) -> Option<String> {
+    use naga::valid::{
+        EntryPointError, ExpressionError, FunctionError, GlobalVariableError, TypeError,
+        VaryingError, WidthError,
+    };
+    let mut at = Some(error);
+    while let Some(e) = at {
+        let caps = if let Some(e) = e.downcast_ref::<VaryingError>() {
+            match e {
+                VaryingError::UnsupportedCapability(c) => Some(*c),
+                _ => None,
+            }
+        } else if let Some(e) = e.downcast_ref::<EntryPointError>() {
+            match e {
+                EntryPointError::UnsupportedCapability(c) => Some(*c),
+                _ => None,
+            }
+        } else if let Some(e) = e.downcast_ref::<GlobalVariableError>() {
+            match e {
+                GlobalVariableError::UnsupportedCapability(c) => Some(*c),
+                _ => None,
+            }
+        } else if let Some(e) = e.downcast_ref::<ExpressionError>() {
+            match e {
+                ExpressionError::MissingCapabilities(c) => Some(*c),
+                _ => None,
+            }
+        } else if let Some(e) = e.downcast_ref::<FunctionError>() {
+            match e {
+                FunctionError::MissingCapability(c) => Some(*c),
+                _ => None,
+            }
+        } else if let Some(e) = e.downcast_ref::<TypeError>() {
+            match e {
+                TypeError::MissingCapability(c) => Some(*c),
+                _ => None,
+            }
+        } else if let Some(WidthError::MissingCapability { flag, .. }) =
+            e.downcast_ref::<WidthError>()
+        {
+            Capabilities::from_name(flag)
+        } else {
+            None
+        };
+        if let Some(caps) = caps {
+            let words: Vec<String> = caps
+                .iter_names()
+                .map(|(n, _)| capability_words(n))
+                .collect();
+            return (!words.is_empty()).then(|| words.join(", "));
+        }
+        at = e.source();
+    }
+    None
+}
+
+/// A naga capability as the GLSL a user wrote.
+fn capability_words(flag: &str) -> String {
+    match flag {
+        "FLOAT64" => "64-bit floats (`double`)".into(),
+        "CLIP_DISTANCES" => "`gl_ClipDistance`".into(),
+        "CULL_DISTANCE" => "`gl_CullDistance`".into(),
+        "PRIMITIVE_INDEX" => "`gl_PrimitiveID`".into(),
+        "MULTISAMPLED_SHADING" => "per-sample shading (`sample`)".into(),
+        "MULTIVIEW" => "multiview".into(),
+        other => other.to_ascii_lowercase().replace('_', " "),
+    }
+}
+
 /// naga's capability messages with GLSL's names (`Using \`f64\` values
 /// requires the \`naga::valid::Capabilities::FLOAT64\` flag`).
 fn in_glsl_words(message: &str) -> String {
-    const WORDS: &[(&str, &str)] = &[
-        ("FLOAT64", "64-bit floats (`double`)"),
-        ("CLIP_DISTANCES", "`gl_ClipDistance`"),
-        ("CULL_DISTANCE", "`gl_CullDistance`"),
-        ("PRIMITIVE_INDEX", "`gl_PrimitiveID`"),
-        ("MULTISAMPLED_SHADING", "per-sample shading (`sample`)"),
-        ("MULTIVIEW", "multiview"),
-    ];
     let mut out = message.replace("`f64`", "`double`");
-    for (flag, words) in WORDS {
+    for (flag, _) in Capabilities::all().iter_names() {
         out = out.replace(
             &format!("the `naga::valid::Capabilities::{flag}` flag"),
-            &format!("an optional feature: {words}"),
+            &format!("an optional feature: {}", capability_words(flag)),
         );
     }
     out.replace("naga::valid::Capabilities::", "")

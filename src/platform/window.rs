@@ -360,6 +360,9 @@ impl Running {
                 action => self.workbench.apply(action),
             }
         }
+        if let Some(text) = self.workbench.take_clipboard() {
+            self.egui.egui_ctx.copy_text(text);
+        }
         if model.title != self.title {
             self.window.set_title(&model.title);
             self.title = model.title;

@@ -107,6 +107,10 @@ pub enum UiAction {
     /// MSL, HLSL, each with its binding sidecar) into the preset's
     /// `export/` folder (docs/EXPORT.md).
     ExportShaders,
+    /// Export one pass (the index of [`WorkbenchModel::uniforms`]): into
+    /// the preset's `export/` folder, or one stage in one text format to
+    /// the clipboard.
+    ExportPass { pass: usize, to: ExportTo },
     /// Save the whole window, UI included (Shift+F12): the window reads its
     /// framebuffer after painting (see `Workbench::take_window_capture`).
     ScreenshotWithUi,
@@ -136,4 +140,17 @@ pub enum UiAction {
     /// bottom-left: select the object under it, or all objects where the
     /// click hits none.
     PickAt([f32; 2]),
+}
+
+/// Where [`UiAction::ExportPass`] puts its output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ExportTo {
+    /// Every format of both stages, with sidecars, into `export/`.
+    Folder,
+    /// One stage's text in one format, on the clipboard (SPIR-V is binary:
+    /// folder only).
+    Clipboard {
+        stage: crate::stage::Stage,
+        format: crate::export::Format,
+    },
 }

@@ -144,6 +144,9 @@ pub enum ProblemKind {
     DroppedFile,
     /// Export shaders: a shader that was not exported, or a file not written.
     Export,
+    /// What an export target (WebGPU, WebGL 2, Vulkan 1.0) lacks in a
+    /// program that GL 3.3 runs: warnings at the user's lines.
+    Portable,
 }
 
 impl ProblemKind {
@@ -161,6 +164,7 @@ impl ProblemKind {
             ProblemKind::Editor => "editor",
             ProblemKind::DroppedFile => "dropped file",
             ProblemKind::Export => "export",
+            ProblemKind::Portable => "portable",
         }
     }
 }
@@ -698,6 +702,9 @@ pub struct PassUniforms {
     pub pass: String,
     pub specs: Vec<super::ControlSpec>,
     pub values: UniformValues,
+    /// The file names of its vertex and fragment shaders, for its export
+    /// menu (`None`: nothing to export, as for a placeholder).
+    pub shaders: Option<[String; 2]>,
 }
 
 /// Everything the workbench's panels draw, filled by `app::Workbench::model`.

@@ -17,13 +17,13 @@ use crate::diag::Severity;
 use crate::glsl::validate::Verdict;
 use crate::scene::TextureSlot;
 
-use super::UiAction;
 use super::controls::{ControlKind, ControlSpec, Element, linear_to_srgb, srgb_hex};
 use super::model::{
     ComparisonModel, ErrorEntry, ErrorPanelModel, Health, LightModel, MaterialModel, NodeModel,
     PathCompletions, SceneControlsModel, ScenePanelModel, SplitView, StatusModel, ToolbarModel,
     UniformValues, ValueSource, WorkbenchModel, display_path,
 };
+use super::{ExportTo, UiAction};
 
 const ERROR_COLOR: Color32 = Color32::from_rgb(0xf0, 0x50, 0x50);
 const WARNING_COLOR: Color32 = Color32::from_rgb(0xe8, 0xb0, 0x30);
@@ -43,6 +43,18 @@ pub fn uniform_panel(
     specs: &[ControlSpec],
     values: &UniformValues,
 ) -> Vec<UiAction> {
+    pass_panel(ui, pass, None, specs, values)
+}
+
+/// The uniform panel of the pass at `index` of the model, with its export
+/// menu when it has `shaders` (their file names).
+fn pass_panel(
+    ui: &mut Ui,
+    pass: &str,
+    export: Option<(usize, &[String; 2])>,
+    specs: &[ControlSpec],
+    values: &UniformValues,
+) -> Vec<UiAction> {
     let mut actions = Vec::new();
     ui.horizontal(|ui| {
         ui.strong(if pass.is_empty() {
@@ -50,6 +62,9 @@ pub fn uniform_panel(
         } else {
             format!("Uniforms · {pass} pass")
         });
+        if let Some((index, shaders)) = export {
+            export_menu(ui, index, shaders, &mut actions);
+        }
         let save = ui
             .add_enabled(values.can_save, Button::new("Save to preset"))
             .on_hover_text(
@@ -93,6 +108,42 @@ pub fn uniform_panel(
             });
     }
     actions
+}
+
+/// A pass's Export menu: the whole pass into `export/`, or one stage in a
+/// text format to the clipboard.
+fn export_menu(ui: &mut Ui, pass: usize, shaders: &[String; 2], actions: &mut Vec<UiAction>) {
+    use crate::export::Format;
+    use crate::stage::Stage;
+    ui.menu_button("Export", |ui| {
+        if ui
+            .button("All formats to export/")
+            .on_hover_text(
+                "WGSL, SPIR-V, GLSL ES 3.00, GLSL 330, MSL and HLSL of both stages, \
+                 with binding sidecars, into the preset's export/ folder",
+            )
+            .clicked()
+        {
+            actions.push(UiAction::ExportPass {
+                pass,
+                to: ExportTo::Folder,
+            });
+            ui.close();
+        }
+        for (stage, file) in [Stage::Vertex, Stage::Fragment].into_iter().zip(shaders) {
+            ui.menu_button(format!("Copy {file} as"), |ui| {
+                for format in Format::ALL.into_iter().filter(|f| *f != Format::Spv) {
+                    if ui.button(format.title()).clicked() {
+                        actions.push(UiAction::ExportPass {
+                            pass,
+                            to: ExportTo::Clipboard { stage, format },
+                        });
+                        ui.close();
+                    }
+                }
+            });
+        }
+    });
 }
 
 fn uniform_grid(
@@ -726,9 +777,10 @@ pub fn workbench(ui: &mut Ui, model: &WorkbenchModel) -> (Vec<UiAction>, egui::R
                     for (i, pass) in model.uniforms.iter().enumerate() {
                         if pass.specs.iter().any(|s| !s.hidden) {
                             ui.push_id(i, |ui| {
-                                actions.extend(uniform_panel(
+                                actions.extend(pass_panel(
                                     ui,
                                     &pass.pass,
+                                    pass.shaders.as_ref().map(|s| (i, s)),
                                     &pass.specs,
                                     &pass.values,
                                 ))
@@ -1665,6 +1717,7 @@ mod tests {
                 pass: "forward".into(),
                 specs: sample_specs(),
                 values: UniformValues::default(),
+                shaders: Some(["common.vert".into(), "pbr.frag".into()]),
             }],
             loading: true,
             ..Default::default()
@@ -1887,6 +1940,43 @@ mod tests {
         let h = Harness::new(|ui| uniform_panel(ui, "sky", &specs, &values));
         assert!(h.find("unit 3").is_some());
         assert!(h.find("differs per object").is_none());
+    }
+
+    #[test]
+    fn a_pass_panels_export_menu_exports_the_pass_or_copies_a_stage() {
+        use crate::export::Format;
+        use crate::stage::Stage;
+        let specs = sample_specs();
+        let values = UniformValues::default();
+        let shaders = ["common.vert".to_string(), "pbr.frag".to_string()];
+        let mut h =
+            Harness::new(|ui| pass_panel(ui, "forward", Some((1, &shaders)), &specs, &values));
+        assert_eq!(h.click("Export"), vec![]);
+        assert_eq!(
+            h.click("All formats to export/"),
+            vec![UiAction::ExportPass {
+                pass: 1,
+                to: ExportTo::Folder
+            }]
+        );
+        h.click("Export");
+        let pointer = h
+            .find("Copy pbr.frag as")
+            .expect("the fragment's submenu")
+            .center();
+        h.step(vec![egui::Event::PointerMoved(pointer)]);
+        h.step(vec![]);
+        assert!(h.find("SPIR-V").is_none(), "binary: folder only");
+        assert_eq!(
+            h.click("GLSL ES 3.00"),
+            vec![UiAction::ExportPass {
+                pass: 1,
+                to: ExportTo::Clipboard {
+                    stage: Stage::Fragment,
+                    format: Format::GlslEs
+                }
+            }]
+        );
     }
 
     #[test]

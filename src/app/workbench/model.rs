@@ -34,6 +34,10 @@ impl Workbench {
                 },
                 specs: specs.clone(),
                 values: self.uniform_values(specs, root.clone()),
+                shaders: self.preset.passes.get(pass).map(|p| {
+                    [&p.vertex, &p.fragment]
+                        .map(|f| f.file_name().unwrap_or_default().to_string_lossy().into())
+                }),
             })
             .collect();
         let count = |s: Severity| {
@@ -113,6 +117,15 @@ impl Workbench {
                 ui::ErrorEntry::of_kind(p.kind, p.diagnostic.clone(), text.map(String::as_str));
             entry.file = p.file.clone();
             panel.entries.push(entry);
+        }
+        // What the export targets lack: warnings at the user's lines.
+        for d in self.portable.iter().flatten() {
+            let text = d.location.as_ref().and_then(|l| self.sources.get(&l.file));
+            panel.entries.push(ui::ErrorEntry::of_kind(
+                ProblemKind::Portable,
+                d.clone(),
+                text.map(String::as_str),
+            ));
         }
         if let Some(reload) = &self.reload {
             for status in reload.statuses() {

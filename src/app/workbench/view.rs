@@ -30,6 +30,8 @@ pub(super) struct ViewState {
     toast: Option<(String, Instant)>,
     /// Shift+F12 asked for the window: where its image goes.
     window_capture: Option<PathBuf>,
+    /// Text for the window's clipboard (an export copied).
+    pub(super) clipboard: Option<String>,
     /// The last screenshot's path and how many had it (within a second).
     last_name: Option<(PathBuf, u32)>,
 }
@@ -46,6 +48,7 @@ impl ViewState {
             mouse: [0.0; 4],
             toast: None,
             window_capture: None,
+            clipboard: None,
             last_name: None,
         }
     }
@@ -170,6 +173,12 @@ impl Workbench {
     /// hands the pixels to [`Workbench::save_window_capture`].
     pub fn take_window_capture(&mut self) -> Option<PathBuf> {
         self.view.window_capture.take()
+    }
+
+    /// Text the user asked to copy (an export to the clipboard), for the
+    /// window to put on its clipboard.
+    pub fn take_clipboard(&mut self) -> Option<String> {
+        self.view.clipboard.take()
     }
 
     /// Writes a window capture (top-down RGBA8) on a loader thread.
