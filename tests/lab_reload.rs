@@ -720,3 +720,47 @@ fn a_link_error_off_the_frame_thread_is_at_the_users_line() {
     let s = lab.pipeline.stats();
     assert_eq!((s.links, s.link_errors, s.swaps), (1, 1, 0));
 }
+
+/// GL program names in use, probed one by one (Mesa hands them out in
+/// order from 1).
+fn live_programs(gl: &glow::Context) -> usize {
+    use glow::HasContext;
+    (1..=256u32)
+        .filter(|&n| unsafe {
+            gl.is_program(glow::NativeProgram(std::num::NonZeroU32::new(n).unwrap()))
+        })
+        .count()
+}
+
+#[test]
+fn closing_a_pipeline_deletes_the_programs_it_linked_and_never_handed_over() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let preset = write_preset(dir.path(), "flat", FLAT);
+    let frag = dir.path().join("shaders/flat.frag");
+    let gl = gl();
+    let linker = Linker::new(gl.shared_context().unwrap()).unwrap();
+    let Lab {
+        mut pipeline,
+        renderer,
+        gl: context,
+        _linker: linker,
+        ..
+    } = Lab::with(gl, &preset, WatchOptions::default(), Some(linker));
+    let gl = context.gl().clone();
+    let before = live_programs(&gl);
+
+    // A save linked on the link thread and queued, never applied.
+    fs::write(&frag, constant([0.2, 0.4, 0.6], "blue")).unwrap();
+    let start = Instant::now();
+    while !pipeline.wait(Duration::from_millis(100)) {
+        assert!(start.elapsed() < PATIENCE, "the save is linked");
+    }
+    // Its fence: the link is done in the share group.
+    unsafe { glow::HasContext::finish(&*gl) };
+    assert_eq!(live_programs(&gl), before + 1, "the linked program exists");
+
+    pipeline.close(&gl);
+    assert_eq!(live_programs(&gl), before, "and is gone with the pipeline");
+    drop((renderer, linker));
+}

@@ -904,7 +904,10 @@ impl Workbench {
                 JobKey::Texture { .. } | JobKey::Sources | JobKey::Folders
             )
         });
-        self.reload = None;
+        // Programs linked for the old scene and never taken in go with it.
+        if let Some(old) = self.reload.take() {
+            old.close(&self.gl);
+        }
         self.renderer = renderer;
         if frame {
             self.frame_scene();

@@ -646,6 +646,25 @@ impl ReloadPipeline {
     }
 }
 
+impl ReloadPipeline {
+    /// Stops both threads, then deletes, with the GL thread's context
+    /// current, every program the linker made that was never taken in
+    /// (results still queued or on their way). Dropping the pipeline
+    /// instead stops the threads but cannot reach GL to delete them.
+    pub fn close(mut self, gl: &Rc<glow::Context>) {
+        drop(self.watcher.take());
+        if let Some(t) = self.worker.take() {
+            let _ = t.join();
+        }
+        self.queued.extend(self.results.try_iter());
+        for update in self.queued.drain(..) {
+            if let Update::Program(r) = update {
+                discard(*r, gl);
+            }
+        }
+    }
+}
+
 impl Drop for ReloadPipeline {
     fn drop(&mut self) {
         drop(self.watcher.take());
