@@ -58,6 +58,7 @@ pub mod lab;
 pub mod platform;
 pub mod prepend;
 pub mod preset;
+pub mod probe;
 #[cfg(feature = "workbench")]
 pub mod render;
 pub mod report;

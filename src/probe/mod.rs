@@ -1,0 +1,664 @@
+//! The pixel probe: a naga IR interpreter that recomputes, on the CPU, what
+//! a fragment shader computed at one pixel, line by line (docs/PROBE.md).
+//!
+//! It needs only naga's validated module (no GL): it lives in the
+//! validator build, so that `shadelab probe` and tests can use it without
+//! the workbench.
+//!
+//! The flow an integrator follows for one pixel: find the triangle under
+//! it, run [`run_vertex`] on its three vertices, interpolate each varying
+//! ([`value::interpolate`], with perspective-correct barycentrics unless
+//! the varying is `noperspective`, the provoking vertex's value if `flat`)
+//! at the pixel and at its three quad neighbours ([`Quad::around`]), then
+//! [`run_fragment`].
+//!
+//! **Uniforms** are given by the user's names, as reflection
+//! (`glsl::reflect`) names them: [`Uniforms::set`]. The bridge carries a
+//! loose `uniform vec3 x;` as a uniform block `_sl_u_x { vec3 x; }` (a
+//! member of a nameless global), a loose `bool`, `bvec`, `matCx2` or struct
+//! uniform as a private global of its own name (GL sets it; in the IR
+//! nothing does), a sampler as a texture global of its name plus a sampler
+//! global `_sl_s_<name>`, and leaves members of the user's own blocks in
+//! their blocks. [`Uniforms`] maps a name to whichever of these holds it.
+
+pub mod interp;
+pub mod math;
+pub mod texture;
+pub mod trace;
+pub mod value;
+
+use std::collections::HashMap;
+
+use naga::{AddressSpace, Binding, BuiltIn, Handle, Interpolation, Module, ShaderStage, TypeInner};
+
+pub use interp::{Derivatives, LANES, Stop, StopKind};
+pub use texture::Texture;
+pub use trace::{Flag, FlagKind, SpanMap, Trace, TraceEntry};
+pub use value::{Scalar, Value};
+
+use crate::glsl::bridge::PREFIX;
+use interp::{Machine, Setup};
+
+/// Why a probe could not start: the inputs do not fit the module.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum InputError {
+    #[error("the module has no {stage:?} entry point `{name}`")]
+    NoEntryPoint { name: String, stage: ShaderStage },
+    #[error("the shader has no uniform `{0}`")]
+    NoSuchUniform(String),
+    #[error("`{name}` is a {expected}; the value given does not fit it")]
+    WrongType { name: String, expected: String },
+    #[error("naga's validator rejected the module: {0}")]
+    Invalid(String),
+}
+
+/// naga's analysis of a module, which the probe takes beside it
+/// (`glsl::validate` keeps the module only).
+pub fn analyse(module: &Module) -> Result<naga::valid::ModuleInfo, InputError> {
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
+        .validate(module)
+        .map_err(|e| InputError::Invalid(e.as_inner().to_string()))
+}
+
+/// Where a uniform lives in the module.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Slot {
+    /// A member of a uniform block global.
+    Member(Handle<naga::GlobalVariable>, u32),
+    /// A whole global (a private one standing for a uniform, or a block).
+    Global(Handle<naga::GlobalVariable>),
+    /// A texture global.
+    Texture(Handle<naga::GlobalVariable>),
+}
+
+/// The uniform values and textures of one draw, by the user's names.
+#[derive(Debug, Clone)]
+pub struct Uniforms<'m> {
+    module: &'m Module,
+    slots: HashMap<String, Slot>,
+    values: HashMap<Handle<naga::GlobalVariable>, Value>,
+    textures: HashMap<Handle<naga::GlobalVariable>, Texture>,
+}
+
+impl<'m> Uniforms<'m> {
+    /// Every uniform of `module` at GL's initial value, zero. `renames` are
+    /// the bridge's `(bridged, user)` spellings (`Bridged::renames`), which
+    /// name split sampler arrays and struct members (`tex[1]`,
+    /// `material.diffuse`); pass `&[]` when there are none.
+    pub fn new(module: &'m Module, renames: &[(String, String)]) -> Uniforms<'m> {
+        let mut slots = HashMap::new();
+        let user = |name: &str| -> String {
+            renames
+                .iter()
+                .find(|(b, _)| b == name)
+                .map_or_else(|| name.to_string(), |(_, u)| u.clone())
+        };
+        for (h, g) in module.global_variables.iter() {
+            match g.space {
+                AddressSpace::Uniform => {
+                    if let TypeInner::Struct { members, .. } = &module.types[g.ty].inner {
+                        for (i, m) in members.iter().enumerate() {
+                            if let Some(name) = &m.name {
+                                slots.entry(name.clone()).or_insert(Slot::Member(h, i as u32));
+                            }
+                        }
+                    }
+                    if let Some(name) = &g.name {
+                        slots.insert(name.clone(), Slot::Global(h));
+                    }
+                }
+                AddressSpace::Private => {
+                    if let Some(name) = g.name.as_deref().filter(|n| !n.starts_with(PREFIX)) {
+                        slots.entry(name.to_string()).or_insert(Slot::Global(h));
+                    }
+                }
+                AddressSpace::Handle => {
+                    if let (Some(name), TypeInner::Image { .. }) = (&g.name, &module.types[g.ty].inner) {
+                        let name = user(name);
+                        // A sampler array's element 0 goes by the array's name too.
+                        if let Some(array) = name.strip_suffix("[0]") {
+                            slots.insert(array.to_string(), Slot::Texture(h));
+                        }
+                        slots.insert(name, Slot::Texture(h));
+                    }
+                }
+                _ => {}
+            }
+        }
+        Uniforms {
+            module,
+            slots,
+            values: HashMap::new(),
+            textures: HashMap::new(),
+        }
+    }
+
+    /// The names a value can be given for.
+    pub fn names(&self) -> impl Iterator<Item = &str> {
+        self.slots.keys().map(String::as_str)
+    }
+
+    fn type_of(&self, slot: Slot) -> Option<Handle<naga::Type>> {
+        let m = self.module;
+        Some(match slot {
+            Slot::Member(g, i) => match &m.types[m.global_variables[g].ty].inner {
+                TypeInner::Struct { members, .. } => members.get(i as usize)?.ty,
+                _ => return None,
+            },
+            Slot::Global(g) | Slot::Texture(g) => m.global_variables[g].ty,
+        })
+    }
+
+    /// How many floats [`Uniforms::set_f32s`] takes for `name`.
+    pub fn component_count(&self, name: &str) -> Option<usize> {
+        let slot = *self.slots.get(name)?;
+        match slot {
+            Slot::Texture(_) => None,
+            _ => Some(count_components(self.module, self.type_of(slot)?)),
+        }
+    }
+
+    /// Whether `name` is a sampler (set with [`Uniforms::set_texture`]).
+    pub fn is_texture(&self, name: &str) -> bool {
+        matches!(self.slots.get(name), Some(Slot::Texture(_)))
+    }
+
+    /// Whether the texture `name` is a depth texture (a shadow sampler in GLSL).
+    pub fn is_depth_texture(&self, name: &str) -> bool {
+        match self.slots.get(name) {
+            Some(Slot::Texture(g)) => matches!(
+                self.module.types[self.module.global_variables[*g].ty].inner,
+                TypeInner::Image {
+                    class: naga::ImageClass::Depth { .. },
+                    ..
+                }
+            ),
+            _ => false,
+        }
+    }
+
+    /// Sets a uniform to a value of its type.
+    pub fn set(&mut self, name: &str, value: Value) -> Result<(), InputError> {
+        let slot = *self
+            .slots
+            .get(name)
+            .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
+        let ty = self.type_of(slot).ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
+        let wrong = || InputError::WrongType {
+            name: name.to_string(),
+            expected: describe_type(self.module, ty),
+        };
+        let zero = Value::zero(self.module, ty).ok_or_else(wrong)?;
+        if !same_shape(&zero, &value) {
+            return Err(wrong());
+        }
+        match slot {
+            Slot::Member(g, i) => {
+                let block = match self.values.remove(&g) {
+                    Some(b) => b,
+                    None => Value::zero(self.module, self.module.global_variables[g].ty).ok_or_else(wrong)?,
+                };
+                let mut block = block;
+                let ok = block.set_path(&[i], value);
+                self.values.insert(g, block);
+                if !ok {
+                    return Err(wrong());
+                }
+            }
+            Slot::Global(g) => {
+                self.values.insert(g, value);
+            }
+            Slot::Texture(_) => return Err(wrong()),
+        }
+        Ok(())
+    }
+
+    /// Sets a uniform from its components as floats, in GLSL's order
+    /// (matrices column by column, arrays element by element, struct
+    /// members in order): bools are `!= 0`, integers are rounded. What the
+    /// workbench keeps for a control.
+    pub fn set_f32s(&mut self, name: &str, components: &[f32]) -> Result<(), InputError> {
+        let slot = *self
+            .slots
+            .get(name)
+            .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
+        let ty = self.type_of(slot).ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
+        let mut rest = components;
+        let value = from_f32s(self.module, ty, &mut rest).filter(|_| rest.is_empty());
+        match value {
+            Some(v) => self.set(name, v),
+            None => Err(InputError::WrongType {
+                name: name.to_string(),
+                expected: format!("{} ({} components)", describe_type(self.module, ty), count_components(self.module, ty)),
+            }),
+        }
+    }
+
+    /// Binds a texture (with its sampler state) to a sampler uniform.
+    pub fn set_texture(&mut self, name: &str, texture: Texture) -> Result<(), InputError> {
+        match self.slots.get(name) {
+            Some(Slot::Texture(g)) => {
+                self.textures.insert(*g, texture);
+                Ok(())
+            }
+            Some(_) => Err(InputError::WrongType {
+                name: name.to_string(),
+                expected: "value, not a sampler".into(),
+            }),
+            None => Err(InputError::NoSuchUniform(name.to_string())),
+        }
+    }
+}
+
+fn same_shape(a: &Value, b: &Value) -> bool {
+    match (a, b) {
+        (Value::Scalar(x), Value::Scalar(y)) => std::mem::discriminant(x) == std::mem::discriminant(y),
+        (Value::Vector(x), Value::Vector(y)) => {
+            x.len() == y.len() && std::mem::discriminant(&x.components()[0]) == std::mem::discriminant(&y.components()[0])
+        }
+        (Value::Matrix(x), Value::Matrix(y)) => x.columns == y.columns && x.rows == y.rows,
+        (Value::Composite(x), Value::Composite(y)) => x.len() == y.len() && x.iter().zip(y).all(|(p, q)| same_shape(p, q)),
+        _ => false,
+    }
+}
+
+fn describe_type(module: &Module, ty: Handle<naga::Type>) -> String {
+    match Value::zero(module, ty).as_ref().and_then(interp::type_name) {
+        Some(n) => n,
+        None => match &module.types[ty].inner {
+            TypeInner::Array { .. } => "array".into(),
+            TypeInner::Struct { .. } => module.types[ty].name.clone().unwrap_or_else(|| "struct".into()),
+            TypeInner::Image { .. } => "sampler".into(),
+            _ => "value the probe does not hold".into(),
+        },
+    }
+}
+
+fn count_components(module: &Module, ty: Handle<naga::Type>) -> usize {
+    Value::zero(module, ty).map_or(0, |z| flatten_count(&z))
+}
+
+fn flatten_count(v: &Value) -> usize {
+    match v {
+        Value::Scalar(_) => 1,
+        Value::Vector(x) => x.len(),
+        Value::Matrix(m) => m.cols() * m.rows(),
+        Value::Composite(items) => items.iter().map(flatten_count).sum(),
+        _ => 0,
+    }
+}
+
+/// A value of type `ty` from the front of `rest`, which it consumes.
+pub fn from_f32s(module: &Module, ty: Handle<naga::Type>, rest: &mut &[f32]) -> Option<Value> {
+    let zero = Value::zero(module, ty)?;
+    fill(&zero, rest)
+}
+
+fn fill(shape: &Value, rest: &mut &[f32]) -> Option<Value> {
+    let mut take = || -> Option<f32> {
+        let (first, tail) = rest.split_first()?;
+        *rest = tail;
+        Some(*first)
+    };
+    let scalar = |s: Scalar, x: f32| match s {
+        Scalar::F32(_) => Scalar::F32(x),
+        Scalar::I32(_) => Scalar::I32(x.round() as i32),
+        Scalar::U32(_) => Scalar::U32(x.round().max(0.0) as u32),
+        Scalar::Bool(_) => Scalar::Bool(x != 0.0),
+    };
+    Some(match shape {
+        Value::Scalar(s) => Value::Scalar(scalar(*s, take()?)),
+        Value::Vector(v) => {
+            let c: Option<Vec<Scalar>> = v.components().iter().map(|s| Some(scalar(*s, take()?))).collect();
+            Value::Vector(value::Vector::new(&c?)?)
+        }
+        Value::Matrix(m) => {
+            let mut out = *m;
+            for c in 0..m.cols() {
+                for r in 0..m.rows() {
+                    out.m[c][r] = take()?;
+                }
+            }
+            Value::Matrix(out)
+        }
+        Value::Composite(items) => Value::Composite(items.iter().map(|i| fill(i, rest)).collect::<Option<_>>()?),
+        _ => return None,
+    })
+}
+
+/// Settings of a run.
+#[derive(Debug, Clone, Copy)]
+pub struct Options<'s> {
+    /// Maps spans to the user's lines; without it, entries carry spans only.
+    pub spans: Option<&'s SpanMap>,
+    pub derivatives: Derivatives,
+    /// Loop iterations allowed in all, before the run stops ([`StopKind::Limit`]).
+    pub loop_budget: u64,
+}
+
+impl Default for Options<'_> {
+    fn default() -> Self {
+        Options {
+            spans: None,
+            derivatives: Derivatives::default(),
+            loop_budget: 100_000,
+        }
+    }
+}
+
+/// One invocation's fragment inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FragmentLane {
+    /// Varyings by the name the module gives the entry point's arguments
+    /// (the vertex stage's [`Varying::name`]). A `mat3 TBN` the bridge
+    /// split into `_sl_TBN_c0..2` may be given whole, as `TBN`.
+    pub varyings: HashMap<String, Value>,
+    /// `gl_FragCoord`: window x, y of the pixel centre (x + 0.5, y + 0.5,
+    /// y up from the bottom), depth, and 1/w_clip.
+    pub frag_coord: [f32; 4],
+    pub front_facing: bool,
+    pub primitive_id: u32,
+}
+
+impl FragmentLane {
+    pub fn at(x: u32, y: u32) -> FragmentLane {
+        FragmentLane {
+            varyings: HashMap::new(),
+            frag_coord: [x as f32 + 0.5, y as f32 + 0.5, 0.5, 1.0],
+            front_facing: true,
+            primitive_id: 0,
+        }
+    }
+}
+
+/// A 2×2 quad of fragments. Lane `i` is the pixel `(qx + (i & 1), qy + (i >> 1))`
+/// of the quad whose lower-left pixel `(qx, qy)` has even coordinates (GL
+/// window coordinates, y up), as a GPU groups them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Quad {
+    pub lanes: [FragmentLane; LANES],
+    /// The lane of the pixel asked about.
+    pub probed: usize,
+}
+
+impl Quad {
+    /// The quad holding pixel `(x, y)` (y up), each lane made by `lane`
+    /// from its pixel.
+    pub fn around(x: u32, y: u32, mut lane: impl FnMut(u32, u32) -> FragmentLane) -> Quad {
+        let (qx, qy) = (x & !1, y & !1);
+        Quad {
+            lanes: std::array::from_fn(|i| lane(qx + (i as u32 & 1), qy + (i as u32 >> 1))),
+            probed: ((x & 1) + 2 * (y & 1)) as usize,
+        }
+    }
+}
+
+/// One output of the entry point, at the probed lane.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Output {
+    /// The member's name in the module (`fragColor`, `_sl_TBN_c0`).
+    pub name: String,
+    pub location: Option<u32>,
+    pub builtin: Option<BuiltIn>,
+    pub interpolation: Option<Interpolation>,
+    pub value: Value,
+}
+
+/// What a fragment probe found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeResult {
+    /// The outputs at the probed lane; empty when the run stopped or the
+    /// fragment was discarded.
+    pub outputs: Vec<Output>,
+    /// The fragment was discarded at the probed lane.
+    pub discarded: bool,
+    pub trace: Trace,
+    pub flags: Vec<Flag>,
+    /// Why the run stopped, if it did (then `outputs` is empty and the
+    /// trace ends where it stopped).
+    pub not_modelled: Vec<Stop>,
+}
+
+impl ProbeResult {
+    /// The colour output at `location`, as RGBA (missing components 0, alpha 1).
+    pub fn color(&self, location: u32) -> Option<[f32; 4]> {
+        let o = self.outputs.iter().find(|o| o.location == Some(location))?;
+        let f = o.value.to_f32s()?;
+        let mut c = [0.0, 0.0, 0.0, 1.0];
+        for (slot, x) in c.iter_mut().zip(f) {
+            *slot = x;
+        }
+        Some(c)
+    }
+}
+
+fn entry_index(module: &Module, name: &str, stage: ShaderStage) -> Result<usize, InputError> {
+    module
+        .entry_points
+        .iter()
+        .position(|e| e.name == name && e.stage == stage)
+        .ok_or_else(|| InputError::NoEntryPoint {
+            name: name.to_string(),
+            stage,
+        })
+}
+
+/// An input argument's value from what the caller gave.
+fn argument(name: Option<&str>, given: &HashMap<String, Value>) -> Option<Value> {
+    let name = name?;
+    if let Some(v) = given.get(name) {
+        return Some(v.clone());
+    }
+    // `_sl_TBN_c1`: column 1 of the matrix varying `TBN`.
+    let rest = name.strip_prefix(PREFIX)?;
+    let (matrix, column) = rest.rsplit_once("_c")?;
+    given.get(matrix)?.component(column.parse().ok()?)
+}
+
+fn setup<'a>(
+    module: &'a Module,
+    info: &'a naga::valid::ModuleInfo,
+    stage: ShaderStage,
+    uniforms: &'a Uniforms<'_>,
+    options: &Options<'a>,
+    probed_lane: usize,
+    entry_index: usize,
+) -> Setup<'a> {
+    Setup {
+        module,
+        info,
+        stage,
+        textures: uniforms.textures.iter().map(|(h, t)| (*h, t)).collect(),
+        derivatives: options.derivatives,
+        probed_lane,
+        entry_index,
+        spans: options.spans,
+        loop_budget: options.loop_budget,
+    }
+}
+
+fn outputs(module: &Module, result: Option<&naga::FunctionResult>, value: Option<&Value>) -> Vec<Output> {
+    let (Some(result), Some(value)) = (result, value) else {
+        return Vec::new();
+    };
+    let describe = |binding: Option<&Binding>| match binding {
+        Some(Binding::Location {
+            location, interpolation, ..
+        }) => (Some(*location), None, *interpolation),
+        Some(Binding::BuiltIn(b)) => (None, Some(*b), None),
+        None => (None, None, None),
+    };
+    match &module.types[result.ty].inner {
+        TypeInner::Struct { members, .. } => members
+            .iter()
+            .enumerate()
+            .filter_map(|(i, m)| {
+                let (location, builtin, interpolation) = describe(m.binding.as_ref());
+                Some(Output {
+                    name: m.name.clone().unwrap_or_default(),
+                    location,
+                    builtin,
+                    interpolation,
+                    value: value.component(i)?,
+                })
+            })
+            .collect(),
+        _ => {
+            let (location, builtin, interpolation) = describe(result.binding.as_ref());
+            vec![Output {
+                name: String::new(),
+                location,
+                builtin,
+                interpolation,
+                value: value.clone(),
+            }]
+        }
+    }
+}
+
+/// Runs the fragment entry point `entry_point` on a quad and reports the
+/// probed lane. `info` must be naga's analysis of this very module
+/// ([`analyse`]), as naga's back ends require.
+pub fn run_fragment(
+    module: &Module,
+    info: &naga::valid::ModuleInfo,
+    entry_point: &str,
+    quad: &Quad,
+    uniforms: &Uniforms<'_>,
+    options: &Options<'_>,
+) -> Result<ProbeResult, InputError> {
+    let index = entry_index(module, entry_point, ShaderStage::Fragment)?;
+    let function = &module.entry_points[index].function;
+    let mut args = Vec::with_capacity(function.arguments.len());
+    for a in &function.arguments {
+        let mut per_lane: [Option<Value>; LANES] = Default::default();
+        for (lane, input) in quad.lanes.iter().enumerate() {
+            per_lane[lane] = match &a.binding {
+                Some(Binding::BuiltIn(BuiltIn::Position { .. })) => Some(Value::floats(&input.frag_coord)),
+                Some(Binding::BuiltIn(BuiltIn::FrontFacing)) => Some(Value::from(input.front_facing)),
+                Some(Binding::BuiltIn(BuiltIn::PrimitiveIndex)) => Some(Value::from(input.primitive_id)),
+                _ => argument(a.name.as_deref(), &input.varyings),
+            };
+        }
+        args.push(per_lane);
+    }
+    let probed = quad.probed.min(LANES - 1);
+    let s = setup(module, info, ShaderStage::Fragment, uniforms, options, probed, index);
+    Ok(finish(s, &uniforms.values, index, args, 0b1111, |result, killed| {
+        let discarded = killed & (1 << probed) != 0;
+        let outputs = if discarded {
+            Vec::new()
+        } else {
+            outputs(module, function.result.as_ref(), result[probed].as_ref())
+        };
+        (outputs, discarded)
+    }))
+}
+
+fn finish(
+    s: Setup<'_>,
+    values: &HashMap<Handle<naga::GlobalVariable>, Value>,
+    index: usize,
+    args: Vec<[Option<Value>; LANES]>,
+    mask: interp::Mask,
+    outputs: impl FnOnce(&[Option<Value>; LANES], interp::Mask) -> (Vec<Output>, bool),
+) -> ProbeResult {
+    let mut machine = match Machine::new(s, values) {
+        Ok(m) => m,
+        Err(stop) => {
+            return ProbeResult {
+                outputs: Vec::new(),
+                discarded: false,
+                trace: Trace::default(),
+                flags: Vec::new(),
+                not_modelled: vec![stop],
+            };
+        }
+    };
+    let run = machine.run_entry(index, args, mask);
+    let (outputs, discarded, stops) = match run {
+        Ok(done) => {
+            let (o, d) = outputs(&done.result, done.killed);
+            (o, d, Vec::new())
+        }
+        Err(stop) => (Vec::new(), false, vec![stop]),
+    };
+    ProbeResult {
+        outputs,
+        discarded,
+        trace: std::mem::take(&mut machine.trace),
+        flags: std::mem::take(&mut machine.flags),
+        not_modelled: stops,
+    }
+}
+
+/// One vertex's inputs.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct VertexInput {
+    /// Attributes by name (`position`, `normal`, …), as the module names
+    /// the entry point's arguments.
+    pub attributes: HashMap<String, Value>,
+    pub vertex_index: u32,
+    pub instance_index: u32,
+}
+
+/// A varying the vertex stage wrote, for interpolation.
+pub type Varying = Output;
+
+/// What a vertex probe found: [`ProbeResult`] with the outputs of lane 0,
+/// `gl_Position` among them ([`VertexResult::position`]).
+pub type VertexResult = ProbeResult;
+
+impl ProbeResult {
+    /// `gl_Position` of a vertex probe.
+    pub fn position(&self) -> Option<[f32; 4]> {
+        let o = self
+            .outputs
+            .iter()
+            .find(|o| matches!(o.builtin, Some(BuiltIn::Position { .. })))?;
+        match o.value.to_f32s()?.as_slice() {
+            [x, y, z, w] => Some([*x, *y, *z, *w]),
+            _ => None,
+        }
+    }
+
+    /// The fragment inputs these outputs give, by name (the varyings alone).
+    pub fn varyings(&self) -> HashMap<String, Value> {
+        self.outputs
+            .iter()
+            .filter(|o| o.location.is_some())
+            .map(|o| (o.name.clone(), o.value.clone()))
+            .collect()
+    }
+}
+
+/// Runs the vertex entry point `entry_point` on one vertex.
+pub fn run_vertex(
+    module: &Module,
+    info: &naga::valid::ModuleInfo,
+    entry_point: &str,
+    input: &VertexInput,
+    uniforms: &Uniforms<'_>,
+    options: &Options<'_>,
+) -> Result<VertexResult, InputError> {
+    let index = entry_index(module, entry_point, ShaderStage::Vertex)?;
+    let function = &module.entry_points[index].function;
+    let args = function
+        .arguments
+        .iter()
+        .map(|a| {
+            let v = match &a.binding {
+                Some(Binding::BuiltIn(BuiltIn::VertexIndex)) => Some(Value::from(input.vertex_index)),
+                Some(Binding::BuiltIn(BuiltIn::InstanceIndex)) => Some(Value::from(input.instance_index)),
+                _ => argument(a.name.as_deref(), &input.attributes),
+            };
+            let mut per_lane: [Option<Value>; LANES] = Default::default();
+            per_lane[0] = v;
+            per_lane
+        })
+        .collect();
+    let s = setup(module, info, ShaderStage::Vertex, uniforms, options, 0, index);
+    Ok(finish(s, &uniforms.values, index, args, 0b0001, |result, _| {
+        (outputs(module, function.result.as_ref(), result[0].as_ref()), false)
+    }))
+}
