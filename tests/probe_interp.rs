@@ -10,8 +10,8 @@ use shadelab::glsl::source::{self, Expanded, FsLoader, MemoryLoader};
 use shadelab::glsl::validate::{Validation, Verdict, validate};
 use shadelab::probe::texture::{Compare, Filter, Level, SamplerState, Texture, Wrap};
 use shadelab::probe::{
-    self, Derivatives, FlagKind, FragmentLane, Options, ProbeResult, Quad, SpanMap, StopKind, Uniforms, Value,
-    VertexInput,
+    self, Derivatives, FlagKind, FragmentLane, Options, ProbeResult, Quad, SpanMap, StopKind,
+    Uniforms, Value, VertexInput,
 };
 use shadelab::stage::Stage;
 
@@ -26,7 +26,12 @@ struct Compiled {
 
 fn judged(expanded: Expanded, stage: Stage) -> Compiled {
     let validation = validate(&expanded, stage);
-    assert_eq!(validation.verdict, Verdict::Ok, "{:#?}", validation.diagnostics);
+    assert_eq!(
+        validation.verdict,
+        Verdict::Ok,
+        "{:#?}",
+        validation.diagnostics
+    );
     let module = validation.module.clone().expect("a module");
     let info = probe::analyse(&module).expect("valid");
     Compiled {
@@ -40,15 +45,29 @@ fn judged(expanded: Expanded, stage: Stage) -> Compiled {
 }
 
 fn compile(src: &str, stage: Stage) -> Compiled {
-    let name = if stage == Stage::Vertex { "t.vert" } else { "t.frag" };
-    let e = source::expand_text(Path::new(name), src.into(), &mut MemoryLoader::default()).expect("expands");
+    let name = if stage == Stage::Vertex {
+        "t.vert"
+    } else {
+        "t.frag"
+    };
+    let e = source::expand_text(Path::new(name), src.into(), &mut MemoryLoader::default())
+        .expect("expands");
     judged(e, stage)
 }
 
 fn shipped(name: &str) -> Compiled {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("shaders").join(name);
-    let stage = if name.ends_with(".vert") { Stage::Vertex } else { Stage::Fragment };
-    judged(source::expand(&path, &mut FsLoader).expect("expands"), stage)
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("shaders")
+        .join(name);
+    let stage = if name.ends_with(".vert") {
+        Stage::Vertex
+    } else {
+        Stage::Fragment
+    };
+    judged(
+        source::expand(&path, &mut FsLoader).expect("expands"),
+        stage,
+    )
 }
 
 /// A quad at pixel (0, 0) whose lanes get `varyings(x, y)`.
@@ -56,7 +75,10 @@ fn quad_with(varyings: impl Fn(f32, f32) -> Vec<(&'static str, Value)>) -> Quad 
     Quad::around(0, 0, |x, y| {
         let mut lane = FragmentLane::at(x, y);
         let (fx, fy) = (lane.frag_coord[0], lane.frag_coord[1]);
-        lane.varyings = varyings(fx, fy).into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+        lane.varyings = varyings(fx, fy)
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
         lane
     })
 }
@@ -156,7 +178,11 @@ void main() {
         Stage::Fragment,
     );
     for (k, want) in [(1.0, 11.0), (2.0, 10.0), (3.0, 100.0), (7.0, -1.0)] {
-        assert_eq!(color(&run(&c, &[("k", &[k])], &plain_quad()))[0], want, "k = {k}");
+        assert_eq!(
+            color(&run(&c, &[("k", &[k])], &plain_quad()))[0],
+            want,
+            "k = {k}"
+        );
     }
 }
 
@@ -203,12 +229,20 @@ void main() {
     assert_eq!(color(&r), [0.15625, 0.0, 1024.0, 0.5]);
     let r = run(&c, &[("x", &[2.0, 0.5, 0.0, 0.0])], &plain_quad());
     assert_eq!(color(&r), [1.0, 0.5, 0.0, f32::INFINITY]);
-    assert!(r.flags.iter().any(|f| f.what == FlagKind::Inf), "{:#?}", r.flags);
+    assert!(
+        r.flags.iter().any(|f| f.what == FlagKind::Inf),
+        "{:#?}",
+        r.flags
+    );
 
     // pow of a negative base: undefined in GLSL, NaN on GPUs (exp2(y log2 x)).
     let r = run(&c, &[("x", &[0.0, 0.0, -2.0, 1.0])], &plain_quad());
     assert!(color(&r)[2].is_nan());
-    let undefined: Vec<_> = r.flags.iter().filter(|f| f.what == FlagKind::Undefined).collect();
+    let undefined: Vec<_> = r
+        .flags
+        .iter()
+        .filter(|f| f.what == FlagKind::Undefined)
+        .collect();
     assert_eq!(undefined.len(), 1, "{:#?}", r.flags);
     assert_eq!(undefined[0].location.as_ref().map(|l| l.line), Some(5));
 }
@@ -254,7 +288,7 @@ void main() {
     let r = run(&c, &[("one", &[0.0])], &plain_quad());
     assert_eq!(r.not_modelled.len(), 1);
     assert_eq!(r.not_modelled[0].kind, StopKind::Undefined);
-    assert_eq!(r.not_modelled[0].location.as_ref().map(|l| l.line), Some(6));
+    assert_eq!(r.not_modelled[0].location.as_ref().map(|l| l.line), Some(7));
 }
 
 #[test]
@@ -267,17 +301,21 @@ void main() {
     mat3 i = inverse(m);
     vec3 v = (i * m) * vec3(1.0, 2.0, 3.0);
     vec3 w = vec3(1.0, 0.0, 0.0) * transpose(m);
-    o = vec4(v.x + v.y + v.z, w.y, determinant(m), 1.0);
+    o = vec4(v.x + v.y + v.z, w.x + 10.0 * w.y, determinant(m), 1.0);
 }
 ",
         Stage::Fragment,
     );
     // Column-major: columns (2,0,0), (1,1,0), (0,0,4).
-    let r = run(&c, &[("m", &[2.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 4.0])], &plain_quad());
+    let r = run(
+        &c,
+        &[("m", &[2.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0, 4.0])],
+        &plain_quad(),
+    );
     let got = color(&r);
     assert!((got[0] - 6.0).abs() < 1e-6, "{got:?}");
-    // w = row 0 of m^T... i.e. (m^T)^T e0 = m's row 0 as columns: (2, 1, 0).
-    assert_eq!(got[1], 1.0);
+    // e0 · mᵀ = (m e0)ᵀ: m's column 0, (2, 0, 0).
+    assert_eq!(got[1], 2.0);
     assert_eq!(got[2], 8.0);
 }
 
@@ -324,7 +362,10 @@ void main() {
     let quad = Quad::around(1, 1, |x, y| {
         let mut lane = FragmentLane::at(x, y);
         let (fx, fy) = (lane.frag_coord[0], lane.frag_coord[1]);
-        lane.varyings = HashMap::from([("v".to_string(), Value::from(3.0 * fx + 5.0 * fy)), ("w".to_string(), Value::from(fx * fy))]);
+        lane.varyings = HashMap::from([
+            ("v".to_string(), Value::from(3.0 * fx + 5.0 * fy)),
+            ("w".to_string(), Value::from(fx * fy)),
+        ]);
         lane
     });
     assert_eq!(quad.probed, 3);
@@ -395,15 +436,45 @@ void main() {
     };
     let tex = || Texture::from_levels(vec![level(2, 2, &[0.0, 0.4, 0.8, 1.0])], sampler).unwrap();
     // u = 0.375·2 − 0.5 = 0.25, v = 0.625·2 − 0.5 = 0.75.
-    let r = run_with(&c, &[("at", &[0.375, 0.625])], vec![("t", tex())], &plain_quad(), Derivatives::Coarse);
+    let r = run_with(
+        &c,
+        &[("at", &[0.375, 0.625])],
+        vec![("t", tex())],
+        &plain_quad(),
+        Derivatives::Coarse,
+    );
     let want = 0.25 * 0.25 * 0.4 + 0.75 * 0.75 * 0.8 + 0.25 * 0.75 * 1.0;
-    assert!((color(&r)[0] - want).abs() < 1e-6, "{:?} vs {want}", color(&r));
+    assert!(
+        (color(&r)[0] - want).abs() < 1e-6,
+        "{:?} vs {want}",
+        color(&r)
+    );
     // Outside, clamped to the edge: texel (1, 1).
-    let r = run_with(&c, &[("at", &[3.0, 3.0])], vec![("t", tex())], &plain_quad(), Derivatives::Coarse);
+    let r = run_with(
+        &c,
+        &[("at", &[3.0, 3.0])],
+        vec![("t", tex())],
+        &plain_quad(),
+        Derivatives::Coarse,
+    );
     assert_eq!(color(&r)[0], 1.0);
-    // Repeat: s = 1.25 is s = 0.25, u = 0: between texel 1 (wrapped −1) and 0.
-    let repeat = Texture::from_levels(vec![level(2, 1, &[0.0, 1.0])], SamplerState { mipmap: None, ..SamplerState::default() }).unwrap();
-    let r = run_with(&c, &[("at", &[1.25, 0.5])], vec![("t", repeat)], &plain_quad(), Derivatives::Coarse);
+    // Repeat: s = 1.0 gives u = 1.5, halfway between texel 1 and texel 2,
+    // which wraps to texel 0.
+    let repeat = Texture::from_levels(
+        vec![level(2, 1, &[0.0, 1.0])],
+        SamplerState {
+            mipmap: None,
+            ..SamplerState::default()
+        },
+    )
+    .unwrap();
+    let r = run_with(
+        &c,
+        &[("at", &[1.0, 0.5])],
+        vec![("t", repeat)],
+        &plain_quad(),
+        Derivatives::Coarse,
+    );
     assert_eq!(color(&r)[0], 0.5);
 }
 
@@ -421,7 +492,11 @@ void main() {
         Stage::Fragment,
     );
     let tex = Texture::from_levels(
-        vec![level(4, 4, &[0.0; 16]), level(2, 2, &[1.0; 4]), level(1, 1, &[2.0])],
+        vec![
+            level(4, 4, &[0.0; 16]),
+            level(2, 2, &[1.0; 4]),
+            level(1, 1, &[2.0]),
+        ],
         SamplerState::default(),
     )
     .unwrap();
@@ -451,17 +526,38 @@ void main() {
     // Depths 0.2 on the left column, 0.8 on the right: a reference of 0.5
     // halfway between the columns is lit on the right only.
     let map = || Texture::depth(2, 2, &[0.2, 0.8, 0.2, 0.8], Compare::LessEqual).unwrap();
-    let r = run_with(&c, &[("p", &[0.5, 0.5, 0.5])], vec![("s", map())], &plain_quad(), Derivatives::Coarse);
+    let r = run_with(
+        &c,
+        &[("p", &[0.5, 0.5, 0.5])],
+        vec![("s", map())],
+        &plain_quad(),
+        Derivatives::Coarse,
+    );
     assert_eq!(color(&r)[0], 0.5);
-    let r = run_with(&c, &[("p", &[0.75, 0.5, 0.5])], vec![("s", map())], &plain_quad(), Derivatives::Coarse);
+    let r = run_with(
+        &c,
+        &[("p", &[0.75, 0.5, 0.5])],
+        vec![("s", map())],
+        &plain_quad(),
+        Derivatives::Coarse,
+    );
     assert_eq!(color(&r)[0], 1.0);
     let nearest = SamplerState {
         mag_filter: Filter::Nearest,
         min_filter: Filter::Nearest,
         ..map().sampler
     };
-    let t = Texture { sampler: nearest, ..map() };
-    let r = run_with(&c, &[("p", &[0.25, 0.5, 0.5])], vec![("s", t)], &plain_quad(), Derivatives::Coarse);
+    let t = Texture {
+        sampler: nearest,
+        ..map()
+    };
+    let r = run_with(
+        &c,
+        &[("p", &[0.25, 0.5, 0.5])],
+        vec![("s", t)],
+        &plain_quad(),
+        Derivatives::Coarse,
+    );
     assert_eq!(color(&r)[0], 0.0);
 }
 
@@ -515,9 +611,17 @@ void main() {
         Stage::Fragment,
     );
     let m = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0];
-    let r = run(&c, &[("on", &[1.0]), ("m", &m), ("w", &[0.0, 0.0, 7.0])], &plain_quad());
+    let r = run(
+        &c,
+        &[("on", &[1.0]), ("m", &m), ("w", &[0.0, 0.0, 7.0])],
+        &plain_quad(),
+    );
     assert_eq!(color(&r), [9.0, 12.0, 7.0, 1.0]);
-    let r = run(&c, &[("on", &[0.0]), ("m", &m), ("w", &[0.0, 0.0, 7.0])], &plain_quad());
+    let r = run(
+        &c,
+        &[("on", &[0.0]), ("m", &m), ("w", &[0.0, 0.0, 7.0])],
+        &plain_quad(),
+    );
     assert_eq!(color(&r), [-1.0, -1.0, 7.0, 1.0]);
 }
 
@@ -531,12 +635,20 @@ fn a_vertex_shader_runs_on_one_vertex() {
                 vertex_index: i,
                 ..VertexInput::default()
             };
-            let r = probe::run_vertex(&c.module, &c.info, "main", &input, &u, &Options::default()).unwrap();
+            let r = probe::run_vertex(&c.module, &c.info, "main", &input, &u, &Options::default())
+                .unwrap();
             assert!(r.not_modelled.is_empty(), "{:#?}", r.not_modelled);
             r.position().unwrap()
         })
         .collect();
-    assert_eq!(positions, vec![[-1.0, -1.0, 1.0, 1.0], [3.0, -1.0, 1.0, 1.0], [-1.0, 3.0, 1.0, 1.0]]);
+    assert_eq!(
+        positions,
+        vec![
+            [-1.0, -1.0, 1.0, 1.0],
+            [3.0, -1.0, 1.0, 1.0],
+            [-1.0, 3.0, 1.0, 1.0]
+        ]
+    );
 }
 
 /// Plausible values for every uniform reflection lists: a unit-ish light,
@@ -552,26 +664,40 @@ fn plausible_uniforms<'m>(c: &'m Compiled) -> Uniforms<'m> {
                 Texture::depth(4, 4, &[0.3; 16], Compare::LessEqual).unwrap()
             } else {
                 let rgba: Vec<u8> = (0..64).map(|i| (i * 4) as u8).collect();
-                Texture::from_rgba8(4, 4, &rgba, true, SamplerState::default()).unwrap().with_box_mipmaps()
+                Texture::from_rgba8(4, 4, &rgba, true, SamplerState::default())
+                    .unwrap()
+                    .with_box_mipmaps()
             };
             u.set_texture(name, t).unwrap_or_else(|e| panic!("{e}"));
             continue;
         }
-        let count = u.component_count(name).unwrap_or_else(|| panic!("no uniform {name}"));
+        let count = u
+            .component_count(name)
+            .unwrap_or_else(|| panic!("no uniform {name}"));
         let values: Vec<f32> = match (name, count) {
-            (_, 16) => vec![1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1.],
+            (_, 16) => vec![
+                1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1.,
+            ],
             ("eyePos", 3) => vec![0.0, 2.0, 3.0],
             ("lightDir", 3) => vec![0.3, 1.0, 0.5],
             _ => (0..count).map(|i| 0.5 + 0.1 * i as f32).collect(),
         };
-        u.set_f32s(name, &values).unwrap_or_else(|e| panic!("{name}: {e}"));
+        u.set_f32s(name, &values)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
     }
     u
 }
 
 #[test]
 fn every_shipped_shader_runs_without_anything_not_modelled() {
-    for name in ["flat.frag", "blinn_phong.frag", "pbr.frag", "reflection.frag", "sky.frag", "shadow_depth.frag"] {
+    for name in [
+        "flat.frag",
+        "blinn_phong.frag",
+        "pbr.frag",
+        "reflection.frag",
+        "sky.frag",
+        "shadow_depth.frag",
+    ] {
         let c = shipped(name);
         let u = plausible_uniforms(&c);
         let entry = &c.module.entry_points[0].function;
@@ -579,7 +705,17 @@ fn every_shipped_shader_runs_without_anything_not_modelled() {
             let mut lane = FragmentLane::at(x, y);
             for a in &entry.arguments {
                 let Some(arg) = a.name.clone() else { continue };
-                let mut rest: &[f32] = &[0.3 + 0.01 * x as f32, 0.8, 0.5 + 0.01 * y as f32, 0.9, 0.2, 0.1, 0.7, 0.4, 0.6];
+                let mut rest: &[f32] = &[
+                    0.3 + 0.01 * x as f32,
+                    0.8,
+                    0.5 + 0.01 * y as f32,
+                    0.9,
+                    0.2,
+                    0.1,
+                    0.7,
+                    0.4,
+                    0.6,
+                ];
                 if let Some(v) = probe::from_f32s(&c.module, a.ty, &mut rest) {
                     lane.varyings.insert(arg, v);
                 }
@@ -594,9 +730,16 @@ fn every_shipped_shader_runs_without_anything_not_modelled() {
         assert!(r.not_modelled.is_empty(), "{name}: {:#?}", r.not_modelled);
         if name != "shadow_depth.frag" {
             let rgba = r.color(0).unwrap_or_else(|| panic!("{name}: no colour"));
-            assert!(rgba.iter().all(|x| x.is_finite() && (0.0..=1.0).contains(x)), "{name}: {rgba:?}");
+            assert!(
+                rgba.iter()
+                    .all(|x| x.is_finite() && (0.0..=1.0).contains(x)),
+                "{name}: {rgba:?}"
+            );
             assert!(!r.trace.entries.is_empty(), "{name}: nothing traced");
-            assert!(r.trace.entries.iter().all(|e| e.location.is_some()), "{name}: an entry without a line");
+            assert!(
+                r.trace.entries.iter().all(|e| e.location.is_some()),
+                "{name}: an entry without a line"
+            );
         }
     }
     for name in ["common.vert", "shadow_depth.vert", "sky.vert"] {
@@ -611,9 +754,12 @@ fn every_shipped_shader_runs_without_anything_not_modelled() {
                 input.attributes.insert(arg, v);
             }
         }
-        let r = probe::run_vertex(&c.module, &c.info, "main", &input, &u, &Options::default()).unwrap();
+        let r =
+            probe::run_vertex(&c.module, &c.info, "main", &input, &u, &Options::default()).unwrap();
         assert!(r.not_modelled.is_empty(), "{name}: {:#?}", r.not_modelled);
-        let p = r.position().unwrap_or_else(|| panic!("{name}: no gl_Position"));
+        let p = r
+            .position()
+            .unwrap_or_else(|| panic!("{name}: no gl_Position"));
         assert!(p.iter().all(|x| x.is_finite()), "{name}: {p:?}");
     }
 }
@@ -624,12 +770,30 @@ fn a_vertex_feeds_the_fragment_stage_by_name() {
     let frag = shipped("flat.frag");
     let vu = plausible_uniforms(&vert);
     let mut input = VertexInput::default();
-    input.attributes.insert("position".into(), Value::floats(&[0.0, 1.0, 0.0]));
-    input.attributes.insert("normal".into(), Value::floats(&[0.0, 1.0, 0.0]));
-    input.attributes.insert("tangent".into(), Value::floats(&[1.0, 0.0, 0.0]));
-    input.attributes.insert("bitangent".into(), Value::floats(&[0.0, 0.0, -1.0]));
-    input.attributes.insert("uv".into(), Value::floats(&[0.5, 0.5]));
-    let v = probe::run_vertex(&vert.module, &vert.info, "main", &input, &vu, &Options::default()).unwrap();
+    input
+        .attributes
+        .insert("position".into(), Value::floats(&[0.0, 1.0, 0.0]));
+    input
+        .attributes
+        .insert("normal".into(), Value::floats(&[0.0, 1.0, 0.0]));
+    input
+        .attributes
+        .insert("tangent".into(), Value::floats(&[1.0, 0.0, 0.0]));
+    input
+        .attributes
+        .insert("bitangent".into(), Value::floats(&[0.0, 0.0, -1.0]));
+    input
+        .attributes
+        .insert("uv".into(), Value::floats(&[0.5, 0.5]));
+    let v = probe::run_vertex(
+        &vert.module,
+        &vert.info,
+        "main",
+        &input,
+        &vu,
+        &Options::default(),
+    )
+    .unwrap();
     assert!(v.not_modelled.is_empty(), "{:#?}", v.not_modelled);
     let varyings = v.varyings();
     assert!(varyings.contains_key("_sl_TBN_c2"), "{:?}", varyings.keys());
@@ -639,7 +803,12 @@ fn a_vertex_feeds_the_fragment_stage_by_name() {
     });
     let r = run(
         &frag,
-        &[("lightDir", &[0.0, 1.0, 0.0]), ("lightColor", &[1.0, 1.0, 1.0]), ("lightIntensity", &[1.0]), ("albedo", &[0.5, 0.5, 0.5])],
+        &[
+            ("lightDir", &[0.0, 1.0, 0.0]),
+            ("lightColor", &[1.0, 1.0, 1.0]),
+            ("lightIntensity", &[1.0]),
+            ("albedo", &[0.5, 0.5, 0.5]),
+        ],
         &quad,
     );
     // n = (0, 1, 0) faces the light: colour = albedo, sRGB-encoded.

@@ -20,8 +20,8 @@ use std::collections::HashMap;
 use std::rc::Rc;
 
 use naga::{
-    AddressSpace, Block, DerivativeAxis, DerivativeControl, Expression, Function, Handle, ImageQuery,
-    Literal, Module, SampleLevel, ShaderStage, Span, Statement, SwitchValue, TypeInner,
+    AddressSpace, Block, DerivativeAxis, DerivativeControl, Expression, Function, Handle,
+    ImageQuery, Literal, Module, SampleLevel, ShaderStage, Span, Statement, SwitchValue, TypeInner,
 };
 
 use super::math::{self, Fault, Notes};
@@ -136,6 +136,10 @@ pub(crate) struct Machine<'a> {
     frames: Vec<Frame<'a>>,
     emitted: HashMap<Option<Handle<Function>>, Rc<Vec<bool>>>,
     killed: Mask,
+    /// Lanes other than the probed one that stopped (a derivative they
+    /// could not take, a division by zero): they leave the quad, and only
+    /// a derivative that needs them stops the run.
+    lost: Mask,
     break_mask: Mask,
     continue_mask: Mask,
     iterations: Vec<u32>,
@@ -158,7 +162,10 @@ impl<'a> Machine<'a> {
     /// A machine whose globals hold `initial` (per global: uniforms,
     /// private values set by the caller) and zero or their initialiser
     /// otherwise.
-    pub fn new(s: Setup<'a>, initial: &HashMap<Handle<naga::GlobalVariable>, Value>) -> Run<Machine<'a>> {
+    pub fn new(
+        s: Setup<'a>,
+        initial: &HashMap<Handle<naga::GlobalVariable>, Value>,
+    ) -> Run<Machine<'a>> {
         let budget = s.loop_budget;
         let mut m = Machine {
             global_values: vec![None; s.module.global_expressions.len()],
@@ -167,6 +174,7 @@ impl<'a> Machine<'a> {
             frames: Vec::new(),
             emitted: HashMap::new(),
             killed: 0,
+            lost: 0,
             break_mask: 0,
             continue_mask: 0,
             iterations: Vec::new(),
@@ -195,7 +203,11 @@ impl<'a> Machine<'a> {
     }
 
     fn stop(&self, kind: StopKind, what: impl Into<String>, span: Span) -> Stop {
-        let span = if span.is_defined() { span } else { self.statement_span };
+        let span = if span.is_defined() {
+            span
+        } else {
+            self.statement_span
+        };
         Stop {
             kind,
             what: what.into(),
@@ -244,8 +256,12 @@ impl<'a> Machine<'a> {
                         walk(accept, out);
                         walk(reject, out);
                     }
-                    Statement::Switch { cases, .. } => cases.iter().for_each(|c| walk(&c.body, out)),
-                    Statement::Loop { body, continuing, .. } => {
+                    Statement::Switch { cases, .. } => {
+                        cases.iter().for_each(|c| walk(&c.body, out))
+                    }
+                    Statement::Loop {
+                        body, continuing, ..
+                    } => {
                         walk(body, out);
                         walk(continuing, out);
                     }
@@ -261,7 +277,12 @@ impl<'a> Machine<'a> {
     }
 
     /// Runs an entry point under `mask` with per-lane arguments.
-    pub fn run_entry(&mut self, index: usize, args: Vec<[Option<Value>; LANES]>, mask: Mask) -> Run<Finished> {
+    pub fn run_entry(
+        &mut self,
+        index: usize,
+        args: Vec<[Option<Value>; LANES]>,
+        mask: Mask,
+    ) -> Run<Finished> {
         let module = self.s.module;
         let ep = module
             .entry_points
@@ -285,7 +306,11 @@ impl<'a> Machine<'a> {
         mask: Mask,
     ) -> Run<Mask> {
         if self.frames.len() >= MAX_CALL_DEPTH {
-            return Err(self.stop(StopKind::Limit, format!("calls nested deeper than {MAX_CALL_DEPTH}"), Span::UNDEFINED));
+            return Err(self.stop(
+                StopKind::Limit,
+                format!("calls nested deeper than {MAX_CALL_DEPTH}"),
+                Span::UNDEFINED,
+            ));
         }
         let emitted = self.emitted_of(handle, f);
         let empty = || -> [Option<Value>; LANES] { Default::default() };
@@ -298,21 +323,35 @@ impl<'a> Machine<'a> {
             emitted,
             result: Default::default(),
         });
-        for (_, local) in f.local_variables.iter() {
+        for (local_handle, local) in f.local_variables.iter() {
             let value = match local.init {
-                Some(init) => self.value(Arena::Local, 0, init)?,
+                Some(init) => self.value_of(Arena::Local, 0, init, true)?,
                 None => Value::zero(self.s.module, local.ty).ok_or_else(|| {
-                    self.stop(StopKind::NotModelled, "a local variable of this type", Span::UNDEFINED)
+                    self.stop(
+                        StopKind::NotModelled,
+                        "a local variable of this type",
+                        Span::UNDEFINED,
+                    )
                 })?,
             };
-            self.frame_mut().locals.push(std::array::from_fn(|_| value.clone()));
+            if let (Some(init), Some(name), true) = (local.init, &local.name, self.probed(mask)) {
+                let span = f.local_variables.get_span(local_handle);
+                if span.is_defined() {
+                    let entry =
+                        self.entry(EntryKind::Store, name.clone(), value.clone(), init, span);
+                    self.push_entry(entry);
+                }
+            }
+            self.frame_mut()
+                .locals
+                .push(std::array::from_fn(|_| value.clone()));
         }
         let (saved_break, saved_continue) = (self.break_mask, self.continue_mask);
         let out = self.block(&f.body, mask);
         self.break_mask = saved_break;
         self.continue_mask = saved_continue;
         out?;
-        Ok(mask & !self.killed)
+        Ok(mask & !(self.killed | self.lost))
     }
 
     /// Runs a block for the lanes in `mask`; returns the lanes that reach
@@ -325,7 +364,7 @@ impl<'a> Machine<'a> {
             if span.is_defined() {
                 self.statement_span = *span;
             }
-            mask = self.statement(statement, *span, mask)?;
+            mask = self.statement(statement, *span, mask)? & !self.lost;
         }
         Ok(mask)
     }
@@ -386,7 +425,11 @@ impl<'a> Machine<'a> {
                     let p = self.value(Arena::Local, lane, *pointer)?;
                     let v = self.value(Arena::Local, lane, *value)?;
                     let Value::Pointer(p) = p else {
-                        return Err(self.stop(StopKind::NotModelled, "a store through a non-pointer", span));
+                        return Err(self.stop(
+                            StopKind::NotModelled,
+                            "a store through a non-pointer",
+                            span,
+                        ));
                     };
                     if lane == self.s.probed_lane {
                         self.record_store(&p, &v, *value, span);
@@ -401,10 +444,9 @@ impl<'a> Machine<'a> {
                 result,
             } => {
                 let module = self.s.module;
-                let callee = module
-                    .functions
-                    .try_get(*function)
-                    .map_err(|_| self.stop(StopKind::NotModelled, "a call to a missing function", span))?;
+                let callee = module.functions.try_get(*function).map_err(|_| {
+                    self.stop(StopKind::NotModelled, "a call to a missing function", span)
+                })?;
                 let mut args = Vec::with_capacity(arguments.len());
                 for a in arguments {
                     let mut per_lane: [Option<Value>; LANES] = Default::default();
@@ -418,7 +460,11 @@ impl<'a> Machine<'a> {
                 if let Some(r) = result {
                     for lane in lanes(out) {
                         let v = frame.result[lane].clone().ok_or_else(|| {
-                            self.stop(StopKind::NotModelled, "a function that ended without returning its value", span)
+                            self.stop(
+                                StopKind::NotModelled,
+                                "a function that ended without returning its value",
+                                span,
+                            )
                         })?;
                         self.frame_mut().values[r.index()][lane] = Some(v);
                     }
@@ -428,21 +474,38 @@ impl<'a> Machine<'a> {
             Statement::ControlBarrier(_) | Statement::MemoryBarrier(_) => {
                 Err(self.stop(StopKind::NotModelled, "barriers (compute shaders)", span))
             }
-            Statement::ImageStore { .. } | Statement::ImageAtomic { .. } | Statement::Atomic { .. } => {
+            Statement::ImageStore { .. }
+            | Statement::ImageAtomic { .. }
+            | Statement::Atomic { .. } => {
                 Err(self.stop(StopKind::NotModelled, "image stores and atomics", span))
             }
-            other => Err(self.stop(StopKind::NotModelled, format!("the statement {}", statement_name(other)), span)),
+            other => Err(self.stop(
+                StopKind::NotModelled,
+                format!("the statement {}", statement_name(other)),
+                span,
+            )),
         }
     }
 
-    fn switch(&mut self, selector: Handle<Expression>, cases: &'a [naga::SwitchCase], mask: Mask) -> Run<Mask> {
+    fn switch(
+        &mut self,
+        selector: Handle<Expression>,
+        cases: &'a [naga::SwitchCase],
+        mask: Mask,
+    ) -> Run<Mask> {
         let mut selected = [0i64; LANES];
         for lane in lanes(mask) {
             selected[lane] = self
                 .value(Arena::Local, lane, selector)?
                 .as_scalar()
                 .and_then(Scalar::as_index)
-                .ok_or_else(|| self.stop(StopKind::NotModelled, "a switch on a non-integer", Span::UNDEFINED))?;
+                .ok_or_else(|| {
+                    self.stop(
+                        StopKind::NotModelled,
+                        "a switch on a non-integer",
+                        Span::UNDEFINED,
+                    )
+                })?;
         }
         let matches = |value: &SwitchValue| -> Mask {
             lanes(mask)
@@ -503,7 +566,10 @@ impl<'a> Machine<'a> {
                 if self.iterations_left == 0 {
                     return Err(self.stop(
                         StopKind::Limit,
-                        format!("loops ran more than {} iterations in all", self.s.loop_budget),
+                        format!(
+                            "loops ran more than {} iterations in all",
+                            self.s.loop_budget
+                        ),
                         span,
                     ));
                 }
@@ -519,7 +585,7 @@ impl<'a> Machine<'a> {
                         }
                     }
                 }
-                active = next & !self.killed;
+                active = next & !(self.killed | self.lost);
                 if let Some(i) = self.iterations.last_mut() {
                     *i += 1;
                 }
@@ -530,14 +596,20 @@ impl<'a> Machine<'a> {
         let broke = std::mem::replace(&mut self.break_mask, saved_break);
         self.continue_mask = saved_continue;
         outcome?;
-        Ok((broke | left) & !self.killed)
+        Ok((broke | left) & !(self.killed | self.lost))
     }
 
     fn bool_of(&mut self, lane: usize, h: Handle<Expression>) -> Run<bool> {
         self.value(Arena::Local, lane, h)?
             .as_scalar()
             .and_then(Scalar::as_bool)
-            .ok_or_else(|| self.stop(StopKind::NotModelled, "a condition that is not a bool", Span::UNDEFINED))
+            .ok_or_else(|| {
+                self.stop(
+                    StopKind::NotModelled,
+                    "a condition that is not a bool",
+                    Span::UNDEFINED,
+                )
+            })
     }
 
     /// Evaluates `h` for every lane in `mask`; the other lanes forget
@@ -547,9 +619,17 @@ impl<'a> Machine<'a> {
         let expr = &f.expressions[h];
         let span = f.expressions.get_span(h);
         for lane in 0..LANES {
-            let v = if mask & (1 << lane) != 0 {
+            let v = if mask & !self.lost & (1 << lane) != 0 {
                 let mut notes = Notes::new();
-                let v = self.eval(Arena::Local, lane, expr, span, &mut notes)?;
+                let v = match self.eval(Arena::Local, lane, expr, span, &mut notes) {
+                    Ok(v) => v,
+                    Err(stop) if lane != self.s.probed_lane && stop.kind != StopKind::Input => {
+                        self.lost |= 1 << lane;
+                        self.frame_mut().values[h.index()][lane] = None;
+                        continue;
+                    }
+                    Err(stop) => return Err(stop),
+                };
                 if lane == self.s.probed_lane {
                     for n in notes {
                         self.flag(FlagKind::Undefined, n, span, Some(h));
@@ -588,7 +668,12 @@ impl<'a> Machine<'a> {
                 } else {
                     (FlagKind::Inf, "an infinity")
                 };
-                self.flag(kind, format!("{what} first appears here: {v}"), span, Some(h));
+                self.flag(
+                    kind,
+                    format!("{what} first appears here: {v}"),
+                    span,
+                    Some(h),
+                );
             }
         }
         if let Some(name) = self.frame().function.named_expressions.get(&h) {
@@ -597,8 +682,18 @@ impl<'a> Machine<'a> {
         }
     }
 
-    fn flag(&mut self, what: FlagKind, message: String, span: Span, expression: Option<Handle<Expression>>) {
-        let span = if span.is_defined() { span } else { self.statement_span };
+    fn flag(
+        &mut self,
+        what: FlagKind,
+        message: String,
+        span: Span,
+        expression: Option<Handle<Expression>>,
+    ) {
+        let span = if span.is_defined() {
+            span
+        } else {
+            self.statement_span
+        };
         if self.flags.iter().any(|f| f.what == what && f.span == span) || self.flags.len() >= 64 {
             return;
         }
@@ -612,8 +707,19 @@ impl<'a> Machine<'a> {
         });
     }
 
-    fn entry(&self, kind: EntryKind, name: String, value: Value, expression: Handle<Expression>, span: Span) -> TraceEntry {
-        let span = if span.is_defined() { span } else { self.statement_span };
+    fn entry(
+        &self,
+        kind: EntryKind,
+        name: String,
+        value: Value,
+        expression: Handle<Expression>,
+        span: Span,
+    ) -> TraceEntry {
+        let span = if span.is_defined() {
+            span
+        } else {
+            self.statement_span
+        };
         TraceEntry {
             kind,
             name,
@@ -637,15 +743,14 @@ impl<'a> Machine<'a> {
         };
         let module = self.s.module;
         match &info[expression].ty {
-            naga::proc::TypeResolution::Handle(h) => Some(
-                module.types[*h]
-                    .name
-                    .clone()
-                    .unwrap_or_else(|| match module.types[*h].inner {
+            naga::proc::TypeResolution::Handle(h) => {
+                Some(module.types[*h].name.clone().unwrap_or_else(
+                    || match module.types[*h].inner {
                         TypeInner::Array { .. } => "array".into(),
                         _ => "struct".into(),
-                    }),
-            ),
+                    },
+                ))
+            }
             naga::proc::TypeResolution::Value(_) => None,
         }
     }
@@ -705,7 +810,10 @@ impl<'a> Machine<'a> {
                     out.push_str(&format!("[{i}]"));
                     ty = module.types.get(&naga::Type {
                         name: None,
-                        inner: TypeInner::Vector { size: *rows, scalar: *scalar },
+                        inner: TypeInner::Vector {
+                            size: *rows,
+                            scalar: *scalar,
+                        },
                     })?;
                 }
                 TypeInner::Vector { .. } => {
@@ -721,16 +829,28 @@ impl<'a> Machine<'a> {
     /// The value of `h` for `lane`: cached when emitted, evaluated on first
     /// use when naga never emits it.
     fn value(&mut self, arena: Arena, lane: usize, h: Handle<Expression>) -> Run<Value> {
+        self.value_of(arena, lane, h, false)
+    }
+
+    /// [`Self::value`]; with `constant`, an expression is evaluated now even
+    /// where an `Emit` covers it too (a local's initialiser, which naga
+    /// requires to be constant, may sit in an emitted range).
+    fn value_of(
+        &mut self,
+        arena: Arena,
+        lane: usize,
+        h: Handle<Expression>,
+        constant: bool,
+    ) -> Run<Value> {
         match arena {
             Arena::Global => {
                 if let Some(Some(v)) = self.global_values.get(h.index()) {
                     return Ok(v.clone());
                 }
                 let module = self.s.module;
-                let expr = module
-                    .global_expressions
-                    .try_get(h)
-                    .map_err(|_| self.stop(StopKind::NotModelled, "a missing constant", Span::UNDEFINED))?;
+                let expr = module.global_expressions.try_get(h).map_err(|_| {
+                    self.stop(StopKind::NotModelled, "a missing constant", Span::UNDEFINED)
+                })?;
                 let v = self.nested(arena, lane, expr, Span::UNDEFINED)?;
                 self.global_values[h.index()] = Some(v.clone());
                 Ok(v)
@@ -740,7 +860,7 @@ impl<'a> Machine<'a> {
                 if let Some(v) = &frame.values[h.index()][lane] {
                     return Ok(v.clone());
                 }
-                if frame.emitted[h.index()] {
+                if frame.emitted[h.index()] && !constant {
                     return Err(self.stop(
                         StopKind::NotModelled,
                         "a value used where it was not computed (naga's IR out of order)",
@@ -756,7 +876,13 @@ impl<'a> Machine<'a> {
         }
     }
 
-    fn nested(&mut self, arena: Arena, lane: usize, expr: &'a Expression, span: Span) -> Run<Value> {
+    fn nested(
+        &mut self,
+        arena: Arena,
+        lane: usize,
+        expr: &'a Expression,
+        span: Span,
+    ) -> Run<Value> {
         if self.constant_depth >= MAX_CONSTANT_DEPTH {
             return Err(self.stop(StopKind::Limit, "constants nested too deeply", span));
         }
@@ -767,7 +893,14 @@ impl<'a> Machine<'a> {
         v
     }
 
-    fn eval(&mut self, arena: Arena, lane: usize, expr: &'a Expression, span: Span, notes: &mut Notes) -> Run<Value> {
+    fn eval(
+        &mut self,
+        arena: Arena,
+        lane: usize,
+        expr: &'a Expression,
+        span: Span,
+        notes: &mut Notes,
+    ) -> Run<Value> {
         let module = self.s.module;
         let nm = |what: &str| Fault::NotModelled(what.to_string());
         let faulted = |m: &Self, r: math::Outcome| r.map_err(|f| m.fault(f, span));
@@ -777,7 +910,13 @@ impl<'a> Machine<'a> {
                 Literal::I32(x) => Value::from(x),
                 Literal::U32(x) => Value::from(x),
                 Literal::Bool(x) => Value::from(x),
-                other => return Err(self.stop(StopKind::NotModelled, format!("the literal {other:?}"), span)),
+                other => {
+                    return Err(self.stop(
+                        StopKind::NotModelled,
+                        format!("the literal {other:?}"),
+                        span,
+                    ));
+                }
             },
             Expression::Constant(c) => {
                 let c = module
@@ -786,15 +925,20 @@ impl<'a> Machine<'a> {
                     .map_err(|_| self.stop(StopKind::NotModelled, "a missing constant", span))?;
                 self.value(Arena::Global, lane, c.init)?
             }
-            Expression::Override(_) => return Err(self.stop(StopKind::NotModelled, "pipeline overrides", span)),
-            Expression::ZeroValue(ty) => Value::zero(module, *ty)
-                .ok_or_else(|| self.stop(StopKind::NotModelled, "a zero value of this type", span))?,
+            Expression::Override(_) => {
+                return Err(self.stop(StopKind::NotModelled, "pipeline overrides", span));
+            }
+            Expression::ZeroValue(ty) => Value::zero(module, *ty).ok_or_else(|| {
+                self.stop(StopKind::NotModelled, "a zero value of this type", span)
+            })?,
             Expression::Compose { ty, components } => {
                 let mut parts = Vec::with_capacity(components.len());
                 for c in components {
                     parts.push(self.value(arena, lane, *c)?);
                 }
-                compose(module, *ty, parts).ok_or_else(|| self.stop(StopKind::NotModelled, "a constructor of this shape", span))?
+                compose(module, *ty, parts).ok_or_else(|| {
+                    self.stop(StopKind::NotModelled, "a constructor of this shape", span)
+                })?
             }
             Expression::Access { base, index } => {
                 let b = self.value(arena, lane, *base)?;
@@ -802,9 +946,20 @@ impl<'a> Machine<'a> {
                     .value(arena, lane, *index)?
                     .as_scalar()
                     .and_then(Scalar::as_index)
-                    .ok_or_else(|| self.stop(StopKind::NotModelled, "an index that is not an integer", span))?;
-                let i = u32::try_from(i)
-                    .map_err(|_| self.stop(StopKind::Undefined, format!("the index {i} is out of bounds"), span))?;
+                    .ok_or_else(|| {
+                        self.stop(
+                            StopKind::NotModelled,
+                            "an index that is not an integer",
+                            span,
+                        )
+                    })?;
+                let i = u32::try_from(i).map_err(|_| {
+                    self.stop(
+                        StopKind::Undefined,
+                        format!("the index {i} is out of bounds"),
+                        span,
+                    )
+                })?;
                 self.access(b, i, span)?
             }
             Expression::AccessIndex { base, index } => {
@@ -813,26 +968,39 @@ impl<'a> Machine<'a> {
             }
             Expression::Splat { size, value } => {
                 let v = self.value(arena, lane, *value)?;
-                let s = v
-                    .as_scalar()
-                    .ok_or_else(|| self.stop(StopKind::NotModelled, "a splat of a non-scalar", span))?;
+                let s = v.as_scalar().ok_or_else(|| {
+                    self.stop(StopKind::NotModelled, "a splat of a non-scalar", span)
+                })?;
                 Value::Vector(Vector::new(&vec![s; *size as usize]).expect("2 to 4 of one kind"))
             }
-            Expression::Swizzle { size, vector, pattern } => {
+            Expression::Swizzle {
+                size,
+                vector,
+                pattern,
+            } => {
                 let v = self.value(arena, lane, *vector)?;
-                let c = v
-                    .scalars()
-                    .ok_or_else(|| self.stop(StopKind::NotModelled, "a swizzle of a non-vector", span))?;
-                let picked: Option<Vec<Scalar>> = pattern[..*size as usize].iter().map(|p| c.get(*p as usize).copied()).collect();
-                let picked = picked.ok_or_else(|| self.stop(StopKind::NotModelled, "a swizzle past the vector", span))?;
-                Value::Vector(Vector::new(&picked).ok_or_else(|| self.stop(StopKind::NotModelled, "a swizzle of this size", span))?)
+                let c = v.scalars().ok_or_else(|| {
+                    self.stop(StopKind::NotModelled, "a swizzle of a non-vector", span)
+                })?;
+                let picked: Option<Vec<Scalar>> = pattern[..*size as usize]
+                    .iter()
+                    .map(|p| c.get(*p as usize).copied())
+                    .collect();
+                let picked = picked.ok_or_else(|| {
+                    self.stop(StopKind::NotModelled, "a swizzle past the vector", span)
+                })?;
+                Value::Vector(Vector::new(&picked).ok_or_else(|| {
+                    self.stop(StopKind::NotModelled, "a swizzle of this size", span)
+                })?)
             }
             Expression::FunctionArgument(i) => self
                 .frame()
                 .args
                 .get(*i as usize)
                 .and_then(|a| a[lane].clone())
-                .ok_or_else(|| self.stop(StopKind::Input, format!("argument {i} was not given"), span))?,
+                .ok_or_else(|| {
+                    self.stop(StopKind::Input, format!("argument {i} was not given"), span)
+                })?,
             Expression::GlobalVariable(g) => {
                 let var = module
                     .global_variables
@@ -858,7 +1026,13 @@ impl<'a> Machine<'a> {
                 let p = self.value(arena, lane, *pointer)?;
                 match p {
                     Value::Pointer(p) => self.read(lane, &p, span)?,
-                    _ => return Err(self.stop(StopKind::NotModelled, "a load through a non-pointer", span)),
+                    _ => {
+                        return Err(self.stop(
+                            StopKind::NotModelled,
+                            "a load through a non-pointer",
+                            span,
+                        ));
+                    }
                 }
             }
             Expression::Unary { op, expr } => {
@@ -866,19 +1040,37 @@ impl<'a> Machine<'a> {
                 faulted(self, math::unary(*op, &v))?
             }
             Expression::Binary { op, left, right } => {
-                let (a, b) = (self.value(arena, lane, *left)?, self.value(arena, lane, *right)?);
+                let (a, b) = (
+                    self.value(arena, lane, *left)?,
+                    self.value(arena, lane, *right)?,
+                );
                 faulted(self, math::binary(*op, &a, &b, notes))?
             }
-            Expression::Select { condition, accept, reject } => {
+            Expression::Select {
+                condition,
+                accept,
+                reject,
+            } => {
                 let c = self.value(arena, lane, *condition)?;
-                let (a, r) = (self.value(arena, lane, *accept)?, self.value(arena, lane, *reject)?);
-                select(&c, a, r).ok_or_else(|| self.stop(StopKind::NotModelled, "a select of these shapes", span))?
+                let (a, r) = (
+                    self.value(arena, lane, *accept)?,
+                    self.value(arena, lane, *reject)?,
+                );
+                select(&c, a, r).ok_or_else(|| {
+                    self.stop(StopKind::NotModelled, "a select of these shapes", span)
+                })?
             }
             Expression::Relational { fun, argument } => {
                 let v = self.value(arena, lane, *argument)?;
                 faulted(self, math::relational(*fun, &v))?
             }
-            Expression::Math { fun, arg, arg1, arg2, arg3 } => {
+            Expression::Math {
+                fun,
+                arg,
+                arg1,
+                arg2,
+                arg3,
+            } => {
                 let mut args = Vec::with_capacity(4);
                 for a in [Some(*arg), *arg1, *arg2, *arg3].into_iter().flatten() {
                     args.push(self.value(arena, lane, a)?);
@@ -897,7 +1089,9 @@ impl<'a> Machine<'a> {
                 };
                 faulted(self, math::bitcast(&v, target))?
             }
-            Expression::Derivative { axis, ctrl, expr } => self.derivative(*axis, *ctrl, *expr, lane, span)?,
+            Expression::Derivative { axis, ctrl, expr } => {
+                self.derivative(*axis, *ctrl, *expr, lane, span)?
+            }
             Expression::ImageSample {
                 image,
                 sampler,
@@ -910,7 +1104,11 @@ impl<'a> Machine<'a> {
                 clamp_to_edge,
             } => {
                 if gather.is_some() || array_index.is_some() || *clamp_to_edge {
-                    return Err(self.stop(StopKind::NotModelled, "textureGather, array textures and clamp-to-edge sampling", span));
+                    return Err(self.stop(
+                        StopKind::NotModelled,
+                        "textureGather, array textures and clamp-to-edge sampling",
+                        span,
+                    ));
                 }
                 let _ = sampler;
                 self.sample(lane, *image, *coordinate, *offset, *level, *depth_ref, span)?
@@ -923,24 +1121,49 @@ impl<'a> Machine<'a> {
                 level,
             } => {
                 if array_index.is_some() || sample.is_some() {
-                    return Err(self.stop(StopKind::NotModelled, "texelFetch of array or multisample textures", span));
+                    return Err(self.stop(
+                        StopKind::NotModelled,
+                        "texelFetch of array or multisample textures",
+                        span,
+                    ));
                 }
                 let t = self.texture_of(lane, *image, span)?;
                 let c = self.value(arena, lane, *coordinate)?;
                 let c: Vec<i64> = c
                     .scalars()
                     .and_then(|s| s.iter().map(|x| x.as_index()).collect())
-                    .ok_or_else(|| self.stop(StopKind::NotModelled, "texelFetch with these coordinates", span))?;
+                    .ok_or_else(|| {
+                        self.stop(
+                            StopKind::NotModelled,
+                            "texelFetch with these coordinates",
+                            span,
+                        )
+                    })?;
                 let lod = match level {
-                    Some(l) => self.value(arena, lane, *l)?.as_scalar().and_then(Scalar::as_index).unwrap_or(0),
+                    Some(l) => self
+                        .value(arena, lane, *l)?
+                        .as_scalar()
+                        .and_then(Scalar::as_index)
+                        .unwrap_or(0),
                     None => 0,
                 };
                 if c.len() != 2 {
-                    return Err(self.stop(StopKind::NotModelled, "texelFetch of a texture that is not 2D", span));
+                    return Err(self.stop(
+                        StopKind::NotModelled,
+                        "texelFetch of a texture that is not 2D",
+                        span,
+                    ));
                 }
-                let texel = t
-                    .fetch(c[0], c[1], lod)
-                    .ok_or_else(|| self.stop(StopKind::Undefined, format!("texelFetch at ({}, {}) level {lod} is outside the texture", c[0], c[1]), span))?;
+                let texel = t.fetch(c[0], c[1], lod).ok_or_else(|| {
+                    self.stop(
+                        StopKind::Undefined,
+                        format!(
+                            "texelFetch at ({}, {}) level {lod} is outside the texture",
+                            c[0], c[1]
+                        ),
+                        span,
+                    )
+                })?;
                 Value::floats(&texel)
             }
             Expression::ImageQuery { image, query } => {
@@ -948,22 +1171,42 @@ impl<'a> Machine<'a> {
                 match query {
                     ImageQuery::Size { level } => {
                         let lod = match level {
-                            Some(l) => self.value(arena, lane, *l)?.as_scalar().and_then(Scalar::as_index).unwrap_or(0),
+                            Some(l) => self
+                                .value(arena, lane, *l)?
+                                .as_scalar()
+                                .and_then(Scalar::as_index)
+                                .unwrap_or(0),
                             None => 0,
                         };
-                        let [w, h] = t
-                            .size(lod)
-                            .ok_or_else(|| self.stop(StopKind::Undefined, format!("textureSize of level {lod}, past the texture's levels"), span))?;
-                        Value::Vector(Vector::new(&[Scalar::U32(w), Scalar::U32(h)]).expect("two uints"))
+                        let [w, h] = t.size(lod).ok_or_else(|| {
+                            self.stop(
+                                StopKind::Undefined,
+                                format!("textureSize of level {lod}, past the texture's levels"),
+                                span,
+                            )
+                        })?;
+                        Value::Vector(
+                            Vector::new(&[Scalar::U32(w), Scalar::U32(h)]).expect("two uints"),
+                        )
                     }
                     ImageQuery::NumLevels => Value::from(t.level_count()),
                     _ => return Err(self.stop(StopKind::NotModelled, "this texture query", span)),
                 }
             }
             Expression::CallResult(_) => {
-                return Err(self.stop(StopKind::NotModelled, "a call's result before the call", span));
+                return Err(self.stop(
+                    StopKind::NotModelled,
+                    "a call's result before the call",
+                    span,
+                ));
             }
-            other => return Err(self.stop(StopKind::NotModelled, format!("the expression {}", expression_name(other)), span)),
+            other => {
+                return Err(self.stop(
+                    StopKind::NotModelled,
+                    format!("the expression {}", expression_name(other)),
+                    span,
+                ));
+            }
         })
     }
 
@@ -973,15 +1216,22 @@ impl<'a> Machine<'a> {
                 p.path.push(index);
                 Ok(Value::Pointer(p))
             }
-            other => other
-                .component(index as usize)
-                .ok_or_else(|| self.stop(StopKind::Undefined, format!("the index {index} is out of bounds"), span)),
+            other => other.component(index as usize).ok_or_else(|| {
+                self.stop(
+                    StopKind::Undefined,
+                    format!("the index {index} is out of bounds"),
+                    span,
+                )
+            }),
         }
     }
 
     fn read(&self, lane: usize, p: &Pointer, span: Span) -> Run<Value> {
         let root = match p.root {
-            Root::Local { frame, var } => self.frames.get(frame as usize).and_then(|f| f.locals.get(var.index())),
+            Root::Local { frame, var } => self
+                .frames
+                .get(frame as usize)
+                .and_then(|f| f.locals.get(var.index())),
             Root::Global(g) => self.globals.get(g.index()),
         };
         root.and_then(|r| r[lane].at_path(&p.path))
@@ -990,7 +1240,10 @@ impl<'a> Machine<'a> {
 
     fn write(&mut self, lane: usize, p: &Pointer, v: Value, span: Span) -> Run<()> {
         let root = match p.root {
-            Root::Local { frame, var } => self.frames.get_mut(frame as usize).and_then(|f| f.locals.get_mut(var.index())),
+            Root::Local { frame, var } => self
+                .frames
+                .get_mut(frame as usize)
+                .and_then(|f| f.locals.get_mut(var.index())),
             Root::Global(g) => self.globals.get_mut(g.index()),
         };
         if root.is_some_and(|r| r[lane].set_path(&p.path, v)) {
@@ -1019,7 +1272,14 @@ impl<'a> Machine<'a> {
     }
 
     /// dFdx/dFdy of `v` (given for all lanes) at `lane`, component-wise.
-    fn differences(&self, quad: &[Value; LANES], axis: DerivativeAxis, fine: bool, lane: usize, span: Span) -> Run<Value> {
+    fn differences(
+        &self,
+        quad: &[Value; LANES],
+        axis: DerivativeAxis,
+        fine: bool,
+        lane: usize,
+        span: Span,
+    ) -> Run<Value> {
         let pair = |step: usize| -> (usize, usize) {
             if fine {
                 (lane & !step, lane | step)
@@ -1030,8 +1290,14 @@ impl<'a> Machine<'a> {
         let diff = |(a, b): (usize, usize)| -> Run<Vec<f32>> {
             let (x, y) = (quad[a].to_f32s(), quad[b].to_f32s());
             match (x, y) {
-                (Some(x), Some(y)) if x.len() == y.len() => Ok(y.iter().zip(&x).map(|(q, p)| q - p).collect()),
-                _ => Err(self.stop(StopKind::NotModelled, "a derivative of a non-float value", span)),
+                (Some(x), Some(y)) if x.len() == y.len() => {
+                    Ok(y.iter().zip(&x).map(|(q, p)| q - p).collect())
+                }
+                _ => Err(self.stop(
+                    StopKind::NotModelled,
+                    "a derivative of a non-float value",
+                    span,
+                )),
             }
         };
         let d = match axis {
@@ -1048,7 +1314,14 @@ impl<'a> Machine<'a> {
         })
     }
 
-    fn derivative(&self, axis: DerivativeAxis, ctrl: DerivativeControl, h: Handle<Expression>, lane: usize, span: Span) -> Run<Value> {
+    fn derivative(
+        &self,
+        axis: DerivativeAxis,
+        ctrl: DerivativeControl,
+        h: Handle<Expression>,
+        lane: usize,
+        span: Span,
+    ) -> Run<Value> {
         let quad = self.quad_values(h, span)?;
         let fine = match ctrl {
             DerivativeControl::Fine => true,
@@ -1058,22 +1331,43 @@ impl<'a> Machine<'a> {
         self.differences(&quad, axis, fine, lane, span)
     }
 
-    fn texture_of(&mut self, lane: usize, image: Handle<Expression>, span: Span) -> Run<&'a Texture> {
+    fn texture_of(
+        &mut self,
+        lane: usize,
+        image: Handle<Expression>,
+        span: Span,
+    ) -> Run<&'a Texture> {
         let Value::Resource(g) = self.value(Arena::Local, lane, image)? else {
             return Err(self.stop(StopKind::NotModelled, "an image that is not a global", span));
         };
         let module = self.s.module;
-        match module.global_variables.try_get(g).map(|v| &module.types[v.ty].inner) {
+        match module
+            .global_variables
+            .try_get(g)
+            .map(|v| &module.types[v.ty].inner)
+        {
             Ok(TypeInner::Image {
                 dim: naga::ImageDimension::D2,
                 arrayed: false,
-                class: naga::ImageClass::Sampled { multi: false, .. } | naga::ImageClass::Depth { multi: false },
+                class:
+                    naga::ImageClass::Sampled { multi: false, .. }
+                    | naga::ImageClass::Depth { multi: false },
             }) => {}
-            _ => return Err(self.stop(StopKind::NotModelled, "textures other than 2D (cube, 3D, 1D, arrays, multisample)", span)),
+            _ => {
+                return Err(self.stop(
+                    StopKind::NotModelled,
+                    "textures other than 2D (cube, 3D, 1D, arrays, multisample)",
+                    span,
+                ));
+            }
         }
         self.s.textures.get(&g).copied().ok_or_else(|| {
             let name = module.global_variables[g].name.clone().unwrap_or_default();
-            self.stop(StopKind::Input, format!("no texture was given for `{name}`"), span)
+            self.stop(
+                StopKind::Input,
+                format!("no texture was given for `{name}`"),
+                span,
+            )
         })
     }
 
@@ -1092,7 +1386,11 @@ impl<'a> Machine<'a> {
         let st = |m: &Self, v: &Value| -> Run<[f32; 2]> {
             match v.to_f32s().as_deref() {
                 Some([s, t]) => Ok([*s, *t]),
-                _ => Err(m.stop(StopKind::NotModelled, "texture coordinates that are not a vec2", span)),
+                _ => Err(m.stop(
+                    StopKind::NotModelled,
+                    "texture coordinates that are not a vec2",
+                    span,
+                )),
             }
         };
         let coord = self.value(Arena::Local, lane, coordinate)?;
@@ -1100,9 +1398,18 @@ impl<'a> Machine<'a> {
         let offset = match offset {
             Some(o) => {
                 let o = self.value(Arena::Local, lane, o)?;
-                match o.scalars().map(|s| s.iter().map(|x| x.as_index()).collect::<Option<Vec<_>>>()) {
+                match o
+                    .scalars()
+                    .map(|s| s.iter().map(|x| x.as_index()).collect::<Option<Vec<_>>>())
+                {
                     Some(Some(v)) if v.len() == 2 => [v[0] as i32, v[1] as i32],
-                    _ => return Err(self.stop(StopKind::NotModelled, "a texture offset that is not an ivec2", span)),
+                    _ => {
+                        return Err(self.stop(
+                            StopKind::NotModelled,
+                            "a texture offset that is not an ivec2",
+                            span,
+                        ));
+                    }
                 }
             }
             None => [0, 0],
@@ -1110,13 +1417,23 @@ impl<'a> Machine<'a> {
         let reference = match depth_ref {
             Some(d) => {
                 if t.sampler.compare.is_none() {
-                    return Err(self.stop(StopKind::Undefined, "a shadow sampler on a texture without compare mode", span));
+                    return Err(self.stop(
+                        StopKind::Undefined,
+                        "a shadow sampler on a texture without compare mode",
+                        span,
+                    ));
                 }
                 Some(
                     self.value(Arena::Local, lane, d)?
                         .as_scalar()
                         .and_then(Scalar::as_f32)
-                        .ok_or_else(|| self.stop(StopKind::NotModelled, "a depth reference that is not a float", span))?,
+                        .ok_or_else(|| {
+                            self.stop(
+                                StopKind::NotModelled,
+                                "a depth reference that is not a float",
+                                span,
+                            )
+                        })?,
                 )
             }
             None => None,
@@ -1125,7 +1442,13 @@ impl<'a> Machine<'a> {
             m.value(Arena::Local, lane, h)?
                 .as_scalar()
                 .and_then(Scalar::as_f32)
-                .ok_or_else(|| m.stop(StopKind::NotModelled, "a level of detail that is not a float", span))
+                .ok_or_else(|| {
+                    m.stop(
+                        StopKind::NotModelled,
+                        "a level of detail that is not a float",
+                        span,
+                    )
+                })
         };
         let implicit = |m: &mut Self| -> Run<f32> {
             // Vertex shaders have no derivatives: GL takes level 0 there.
@@ -1134,7 +1457,9 @@ impl<'a> Machine<'a> {
             }
             let quad = m.quad_values(coordinate, span)?;
             let fine = m.s.derivatives == Derivatives::Fine;
-            let d = |m: &Self, axis| -> Run<[f32; 2]> { st(m, &m.differences(&quad, axis, fine, lane, span)?) };
+            let d = |m: &Self, axis| -> Run<[f32; 2]> {
+                st(m, &m.differences(&quad, axis, fine, lane, span)?)
+            };
             let (dx, dy) = (d(m, DerivativeAxis::X)?, d(m, DerivativeAxis::Y)?);
             Ok(t.lod_from_derivatives(dx, dy))
         };
@@ -1147,7 +1472,10 @@ impl<'a> Machine<'a> {
                 (implicit(self)?, b)
             }
             SampleLevel::Gradient { x, y } => {
-                let (gx, gy) = (self.value(Arena::Local, lane, x)?, self.value(Arena::Local, lane, y)?);
+                let (gx, gy) = (
+                    self.value(Arena::Local, lane, x)?,
+                    self.value(Arena::Local, lane, y)?,
+                );
                 (t.lod_from_derivatives(st(self, &gx)?, st(self, &gy)?), 0.0)
             }
         };
@@ -1229,8 +1557,19 @@ fn operands(e: &Expression) -> Vec<Handle<Expression>> {
         | Expression::As { expr, .. }
         | Expression::Bitcast { expr, .. }
         | Expression::Derivative { expr, .. } => vec![*expr],
-        Expression::Math { arg, arg1, arg2, arg3, .. } => [Some(*arg), *arg1, *arg2, *arg3].into_iter().flatten().collect(),
-        Expression::ImageSample { coordinate, .. } | Expression::ImageLoad { coordinate, .. } => vec![*coordinate],
+        Expression::Math {
+            arg,
+            arg1,
+            arg2,
+            arg3,
+            ..
+        } => [Some(*arg), *arg1, *arg2, *arg3]
+            .into_iter()
+            .flatten()
+            .collect(),
+        Expression::ImageSample { coordinate, .. } | Expression::ImageLoad { coordinate, .. } => {
+            vec![*coordinate]
+        }
         _ => Vec::new(),
     }
 }
@@ -1260,7 +1599,9 @@ pub fn type_name(v: &Value) -> Option<String> {
 fn statement_name(s: &Statement) -> &'static str {
     match s {
         Statement::WorkGroupUniformLoad { .. } => "workgroupUniformLoad",
-        Statement::RayQuery { .. } | Statement::RayPipelineFunction(_) | Statement::HitObject { .. } => "ray tracing",
+        Statement::RayQuery { .. }
+        | Statement::RayPipelineFunction(_)
+        | Statement::HitObject { .. } => "ray tracing",
         Statement::SubgroupBallot { .. }
         | Statement::SubgroupGather { .. }
         | Statement::SubgroupCollectiveOperation { .. }
@@ -1276,8 +1617,12 @@ fn expression_name(e: &Expression) -> &'static str {
         Expression::ArrayLength(_) => "the length of a runtime-sized array",
         Expression::AtomicResult { .. } => "atomics",
         Expression::WorkGroupUniformLoadResult { .. } => "workgroupUniformLoad",
-        Expression::SubgroupBallotResult | Expression::SubgroupOperationResult { .. } => "subgroup operations",
-        Expression::CooperativeLoad { .. } | Expression::CooperativeMultiplyAdd { .. } => "cooperative matrices",
+        Expression::SubgroupBallotResult | Expression::SubgroupOperationResult { .. } => {
+            "subgroup operations"
+        }
+        Expression::CooperativeLoad { .. } | Expression::CooperativeMultiplyAdd { .. } => {
+            "cooperative matrices"
+        }
         _ => "ray tracing",
     }
 }

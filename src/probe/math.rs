@@ -33,7 +33,9 @@ fn not_modelled(what: impl Into<String>) -> Fault {
 }
 
 fn shape_mismatch(what: &str) -> Fault {
-    not_modelled(format!("operands of {what} of shapes the probe does not combine"))
+    not_modelled(format!(
+        "operands of {what} of shapes the probe does not combine"
+    ))
 }
 
 /// Applies `f` to each component of a scalar or vector.
@@ -41,8 +43,14 @@ fn map1(v: &Value, f: &mut dyn FnMut(Scalar) -> Result<Scalar, Fault>) -> Outcom
     match v {
         Value::Scalar(s) => Ok(Value::Scalar(f(*s)?)),
         Value::Vector(vec) => {
-            let out: Vec<Scalar> = vec.components().iter().map(|&s| f(s)).collect::<Result<_, _>>()?;
-            Ok(Value::Vector(Vector::new(&out).ok_or_else(|| shape_mismatch("a function"))?))
+            let out: Vec<Scalar> = vec
+                .components()
+                .iter()
+                .map(|&s| f(s))
+                .collect::<Result<_, _>>()?;
+            Ok(Value::Vector(
+                Vector::new(&out).ok_or_else(|| shape_mismatch("a function"))?,
+            ))
         }
         Value::Matrix(m) => {
             let mut out = *m;
@@ -190,7 +198,12 @@ pub fn binary(op: BinaryOperator, a: &Value, b: &Value, notes: &mut Notes) -> Ou
     map_n(&[a, b], &mut |p| scalar_binary(op, p[0], p[1], notes))
 }
 
-fn scalar_binary(op: BinaryOperator, a: Scalar, b: Scalar, notes: &mut Notes) -> Result<Scalar, Fault> {
+fn scalar_binary(
+    op: BinaryOperator,
+    a: Scalar,
+    b: Scalar,
+    notes: &mut Notes,
+) -> Result<Scalar, Fault> {
     use BinaryOperator as B;
     use Scalar::{Bool, F32, I32, U32};
     let compare = |o: std::cmp::Ordering| -> Option<bool> {
@@ -238,7 +251,9 @@ fn scalar_binary(op: BinaryOperator, a: Scalar, b: Scalar, notes: &mut Notes) ->
             }
             B::Modulo => {
                 if x < 0 || y < 0 {
-                    notes.push("`%` with a negative operand (its sign is undefined in GLSL 3.30)".into());
+                    notes.push(
+                        "`%` with a negative operand (its sign is undefined in GLSL 3.30)".into(),
+                    );
                 }
                 I32(x.wrapping_rem(y))
             }
@@ -298,7 +313,8 @@ fn matrix_product(a: &Matrix, b: &Matrix) -> Outcome {
     if a.cols() != b.rows() {
         return Err(shape_mismatch("a matrix product"));
     }
-    let mut out = Matrix::new(b.cols(), a.rows()).ok_or_else(|| shape_mismatch("a matrix product"))?;
+    let mut out =
+        Matrix::new(b.cols(), a.rows()).ok_or_else(|| shape_mismatch("a matrix product"))?;
     for c in 0..b.cols() {
         for r in 0..a.rows() {
             let mut acc = 0.0f32;
@@ -327,7 +343,9 @@ fn vector_times_matrix(v: &Vector, m: &Matrix) -> Outcome {
     if x.len() != m.rows() {
         return Err(shape_mismatch("a vector-matrix product"));
     }
-    let out: Vec<f32> = (0..m.cols()).map(|c| dot(&x, &m.m[c][..m.rows()])).collect();
+    let out: Vec<f32> = (0..m.cols())
+        .map(|c| dot(&x, &m.m[c][..m.rows()]))
+        .collect();
     Ok(Value::floats(&out))
 }
 
@@ -338,7 +356,10 @@ pub fn relational(fun: RelationalFunction, v: &Value) -> Outcome {
                 .scalars()
                 .ok_or_else(|| shape_mismatch("all/any"))?
                 .iter()
-                .map(|s| s.as_bool().ok_or_else(|| not_modelled("all/any of non-bools")))
+                .map(|s| {
+                    s.as_bool()
+                        .ok_or_else(|| not_modelled("all/any of non-bools"))
+                })
                 .collect::<Result<_, _>>()?;
             Ok(Value::from(if fun == RelationalFunction::All {
                 bools.iter().all(|&b| b)
@@ -347,7 +368,9 @@ pub fn relational(fun: RelationalFunction, v: &Value) -> Outcome {
             }))
         }
         RelationalFunction::IsNan | RelationalFunction::IsInf => map1(v, &mut |s| {
-            let x = s.as_f32().ok_or_else(|| not_modelled("isnan/isinf of a non-float"))?;
+            let x = s
+                .as_f32()
+                .ok_or_else(|| not_modelled("isnan/isinf of a non-float"))?;
             Ok(Scalar::Bool(if fun == RelationalFunction::IsNan {
                 x.is_nan()
             } else {
@@ -394,7 +417,9 @@ pub fn math(fun: MathFunction, args: &[Value], notes: &mut Notes) -> Outcome {
             let (lo, hi) = (arg(1)?, arg(2)?);
             let mut undefined = false;
             let v = map_n(&[a, lo, hi], &mut |p| {
-                if scalar_binary(BinaryOperator::Greater, p[1], p[2], &mut Vec::new())? == Scalar::Bool(true) {
+                if scalar_binary(BinaryOperator::Greater, p[1], p[2], &mut Vec::new())?
+                    == Scalar::Bool(true)
+                {
                     undefined = true;
                 }
                 min_max(true, min_max(false, p[0], p[1])?, p[2])
@@ -468,7 +493,8 @@ pub fn math(fun: MathFunction, args: &[Value], notes: &mut Notes) -> Outcome {
         }
         M::Outer => {
             let (c, r) = (floats(a)?, floats(arg(1)?)?);
-            let mut m = Matrix::new(r.len(), c.len()).ok_or_else(|| shape_mismatch("outerProduct"))?;
+            let mut m =
+                Matrix::new(r.len(), c.len()).ok_or_else(|| shape_mismatch("outerProduct"))?;
             for (j, y) in r.iter().enumerate() {
                 for (i, x) in c.iter().enumerate() {
                     m.m[j][i] = x * y;
@@ -562,7 +588,9 @@ pub fn math(fun: MathFunction, args: &[Value], notes: &mut Notes) -> Outcome {
         M::Fma => map_f32(&[a, arg(1)?, arg(2)?], &mut |p| p[0].mul_add(p[1], p[2])),
         M::Mix => {
             // The specification's x·(1−a) + y·a.
-            map_f32(&[a, arg(1)?, arg(2)?], &mut |p| p[0] * (1.0 - p[2]) + p[1] * p[2])
+            map_f32(&[a, arg(1)?, arg(2)?], &mut |p| {
+                p[0] * (1.0 - p[2]) + p[1] * p[2]
+            })
         }
         M::Step => map_f32(&[a, arg(1)?], &mut |p| if p[1] < p[0] { 0.0 } else { 1.0 }),
         M::SmoothStep => {
@@ -582,7 +610,8 @@ pub fn math(fun: MathFunction, args: &[Value], notes: &mut Notes) -> Outcome {
         M::InverseSqrt => f1(|x| 1.0 / x.sqrt()),
         M::Transpose => match a {
             Value::Matrix(m) => {
-                let mut t = Matrix::new(m.rows(), m.cols()).ok_or_else(|| shape_mismatch("transpose"))?;
+                let mut t =
+                    Matrix::new(m.rows(), m.cols()).ok_or_else(|| shape_mismatch("transpose"))?;
                 for c in 0..m.cols() {
                     for r in 0..m.rows() {
                         t.m[r][c] = m.m[c][r];
@@ -611,11 +640,19 @@ pub fn math(fun: MathFunction, args: &[Value], notes: &mut Notes) -> Outcome {
         M::FirstTrailingBit => int_map(a, |x| if x == 0 { u32::MAX } else { x.trailing_zeros() }),
         M::FirstLeadingBit => map1(a, &mut |s| {
             Ok(match s {
-                Scalar::U32(x) => Scalar::U32(if x == 0 { u32::MAX } else { 31 - x.leading_zeros() }),
+                Scalar::U32(x) => Scalar::U32(if x == 0 {
+                    u32::MAX
+                } else {
+                    31 - x.leading_zeros()
+                }),
                 // findMSB of a signed value: the highest bit unlike the sign bit.
                 Scalar::I32(x) => {
                     let y = if x < 0 { !x } else { x } as u32;
-                    Scalar::I32(if y == 0 { -1 } else { 31 - y.leading_zeros() as i32 })
+                    Scalar::I32(if y == 0 {
+                        -1
+                    } else {
+                        31 - y.leading_zeros() as i32
+                    })
                 }
                 _ => return Err(not_modelled("findMSB of a non-integer")),
             })
@@ -647,10 +684,16 @@ pub fn math(fun: MathFunction, args: &[Value], notes: &mut Notes) -> Outcome {
             if offset.saturating_add(count) > 32 {
                 return Err(Fault::Undefined("bitfieldInsert past bit 31".into()));
             }
-            let mask = if count == 0 { 0 } else { (u32::MAX >> (32 - count)) << offset };
+            let mask = if count == 0 {
+                0
+            } else {
+                (u32::MAX >> (32 - count)) << offset
+            };
             map_n(&[a, insert], &mut |p| {
                 Ok(match (p[0], p[1]) {
-                    (Scalar::U32(x), Scalar::U32(y)) => Scalar::U32((x & !mask) | ((y << offset) & mask)),
+                    (Scalar::U32(x), Scalar::U32(y)) => {
+                        Scalar::U32((x & !mask) | ((y << offset) & mask))
+                    }
                     (Scalar::I32(x), Scalar::I32(y)) => {
                         let (x, y) = (x as u32, y as u32);
                         Scalar::I32(((x & !mask) | ((y << offset) & mask)) as i32)
@@ -711,7 +754,8 @@ fn determinant(m: &Matrix) -> f32 {
     match m.cols() {
         2 => a[0][0] * a[1][1] - a[1][0] * a[0][1],
         3 => {
-            a[0][0] * (a[1][1] * a[2][2] - a[2][1] * a[1][2]) - a[1][0] * (a[0][1] * a[2][2] - a[2][1] * a[0][2])
+            a[0][0] * (a[1][1] * a[2][2] - a[2][1] * a[1][2])
+                - a[1][0] * (a[0][1] * a[2][2] - a[2][1] * a[0][2])
                 + a[2][0] * (a[0][1] * a[1][2] - a[1][1] * a[0][2])
         }
         _ => (0..m.cols())

@@ -55,9 +55,12 @@ pub enum InputError {
 /// naga's analysis of a module, which the probe takes beside it
 /// (`glsl::validate` keeps the module only).
 pub fn analyse(module: &Module) -> Result<naga::valid::ModuleInfo, InputError> {
-    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::all())
-        .validate(module)
-        .map_err(|e| InputError::Invalid(e.as_inner().to_string()))
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(module)
+    .map_err(|e| InputError::Invalid(e.as_inner().to_string()))
 }
 
 /// Where a uniform lives in the module.
@@ -99,7 +102,9 @@ impl<'m> Uniforms<'m> {
                     if let TypeInner::Struct { members, .. } = &module.types[g.ty].inner {
                         for (i, m) in members.iter().enumerate() {
                             if let Some(name) = &m.name {
-                                slots.entry(name.clone()).or_insert(Slot::Member(h, i as u32));
+                                slots
+                                    .entry(name.clone())
+                                    .or_insert(Slot::Member(h, i as u32));
                             }
                         }
                     }
@@ -113,7 +118,9 @@ impl<'m> Uniforms<'m> {
                     }
                 }
                 AddressSpace::Handle => {
-                    if let (Some(name), TypeInner::Image { .. }) = (&g.name, &module.types[g.ty].inner) {
+                    if let (Some(name), TypeInner::Image { .. }) =
+                        (&g.name, &module.types[g.ty].inner)
+                    {
                         let name = user(name);
                         // A sampler array's element 0 goes by the array's name too.
                         if let Some(array) = name.strip_suffix("[0]") {
@@ -183,7 +190,9 @@ impl<'m> Uniforms<'m> {
             .slots
             .get(name)
             .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
-        let ty = self.type_of(slot).ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
+        let ty = self
+            .type_of(slot)
+            .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
         let wrong = || InputError::WrongType {
             name: name.to_string(),
             expected: describe_type(self.module, ty),
@@ -196,7 +205,8 @@ impl<'m> Uniforms<'m> {
             Slot::Member(g, i) => {
                 let block = match self.values.remove(&g) {
                     Some(b) => b,
-                    None => Value::zero(self.module, self.module.global_variables[g].ty).ok_or_else(wrong)?,
+                    None => Value::zero(self.module, self.module.global_variables[g].ty)
+                        .ok_or_else(wrong)?,
                 };
                 let mut block = block;
                 let ok = block.set_path(&[i], value);
@@ -222,14 +232,20 @@ impl<'m> Uniforms<'m> {
             .slots
             .get(name)
             .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
-        let ty = self.type_of(slot).ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
+        let ty = self
+            .type_of(slot)
+            .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
         let mut rest = components;
         let value = from_f32s(self.module, ty, &mut rest).filter(|_| rest.is_empty());
         match value {
             Some(v) => self.set(name, v),
             None => Err(InputError::WrongType {
                 name: name.to_string(),
-                expected: format!("{} ({} components)", describe_type(self.module, ty), count_components(self.module, ty)),
+                expected: format!(
+                    "{} ({} components)",
+                    describe_type(self.module, ty),
+                    count_components(self.module, ty)
+                ),
             }),
         }
     }
@@ -252,12 +268,18 @@ impl<'m> Uniforms<'m> {
 
 fn same_shape(a: &Value, b: &Value) -> bool {
     match (a, b) {
-        (Value::Scalar(x), Value::Scalar(y)) => std::mem::discriminant(x) == std::mem::discriminant(y),
+        (Value::Scalar(x), Value::Scalar(y)) => {
+            std::mem::discriminant(x) == std::mem::discriminant(y)
+        }
         (Value::Vector(x), Value::Vector(y)) => {
-            x.len() == y.len() && std::mem::discriminant(&x.components()[0]) == std::mem::discriminant(&y.components()[0])
+            x.len() == y.len()
+                && std::mem::discriminant(&x.components()[0])
+                    == std::mem::discriminant(&y.components()[0])
         }
         (Value::Matrix(x), Value::Matrix(y)) => x.columns == y.columns && x.rows == y.rows,
-        (Value::Composite(x), Value::Composite(y)) => x.len() == y.len() && x.iter().zip(y).all(|(p, q)| same_shape(p, q)),
+        (Value::Composite(x), Value::Composite(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(p, q)| same_shape(p, q))
+        }
         _ => false,
     }
 }
@@ -267,7 +289,10 @@ fn describe_type(module: &Module, ty: Handle<naga::Type>) -> String {
         Some(n) => n,
         None => match &module.types[ty].inner {
             TypeInner::Array { .. } => "array".into(),
-            TypeInner::Struct { .. } => module.types[ty].name.clone().unwrap_or_else(|| "struct".into()),
+            TypeInner::Struct { .. } => module.types[ty]
+                .name
+                .clone()
+                .unwrap_or_else(|| "struct".into()),
             TypeInner::Image { .. } => "sampler".into(),
             _ => "value the probe does not hold".into(),
         },
@@ -309,7 +334,11 @@ fn fill(shape: &Value, rest: &mut &[f32]) -> Option<Value> {
     Some(match shape {
         Value::Scalar(s) => Value::Scalar(scalar(*s, take()?)),
         Value::Vector(v) => {
-            let c: Option<Vec<Scalar>> = v.components().iter().map(|s| Some(scalar(*s, take()?))).collect();
+            let c: Option<Vec<Scalar>> = v
+                .components()
+                .iter()
+                .map(|s| Some(scalar(*s, take()?)))
+                .collect();
             Value::Vector(value::Vector::new(&c?)?)
         }
         Value::Matrix(m) => {
@@ -321,7 +350,9 @@ fn fill(shape: &Value, rest: &mut &[f32]) -> Option<Value> {
             }
             Value::Matrix(out)
         }
-        Value::Composite(items) => Value::Composite(items.iter().map(|i| fill(i, rest)).collect::<Option<_>>()?),
+        Value::Composite(items) => {
+            Value::Composite(items.iter().map(|i| fill(i, rest)).collect::<Option<_>>()?)
+        }
         _ => return None,
     })
 }
@@ -477,13 +508,19 @@ fn setup<'a>(
     }
 }
 
-fn outputs(module: &Module, result: Option<&naga::FunctionResult>, value: Option<&Value>) -> Vec<Output> {
+fn outputs(
+    module: &Module,
+    result: Option<&naga::FunctionResult>,
+    value: Option<&Value>,
+) -> Vec<Output> {
     let (Some(result), Some(value)) = (result, value) else {
         return Vec::new();
     };
     let describe = |binding: Option<&Binding>| match binding {
         Some(Binding::Location {
-            location, interpolation, ..
+            location,
+            interpolation,
+            ..
         }) => (Some(*location), None, *interpolation),
         Some(Binding::BuiltIn(b)) => (None, Some(*b), None),
         None => (None, None, None),
@@ -534,25 +571,46 @@ pub fn run_fragment(
         let mut per_lane: [Option<Value>; LANES] = Default::default();
         for (lane, input) in quad.lanes.iter().enumerate() {
             per_lane[lane] = match &a.binding {
-                Some(Binding::BuiltIn(BuiltIn::Position { .. })) => Some(Value::floats(&input.frag_coord)),
-                Some(Binding::BuiltIn(BuiltIn::FrontFacing)) => Some(Value::from(input.front_facing)),
-                Some(Binding::BuiltIn(BuiltIn::PrimitiveIndex)) => Some(Value::from(input.primitive_id)),
+                Some(Binding::BuiltIn(BuiltIn::Position { .. })) => {
+                    Some(Value::floats(&input.frag_coord))
+                }
+                Some(Binding::BuiltIn(BuiltIn::FrontFacing)) => {
+                    Some(Value::from(input.front_facing))
+                }
+                Some(Binding::BuiltIn(BuiltIn::PrimitiveIndex)) => {
+                    Some(Value::from(input.primitive_id))
+                }
                 _ => argument(a.name.as_deref(), &input.varyings),
             };
         }
         args.push(per_lane);
     }
     let probed = quad.probed.min(LANES - 1);
-    let s = setup(module, info, ShaderStage::Fragment, uniforms, options, probed, index);
-    Ok(finish(s, &uniforms.values, index, args, 0b1111, |result, killed| {
-        let discarded = killed & (1 << probed) != 0;
-        let outputs = if discarded {
-            Vec::new()
-        } else {
-            outputs(module, function.result.as_ref(), result[probed].as_ref())
-        };
-        (outputs, discarded)
-    }))
+    let s = setup(
+        module,
+        info,
+        ShaderStage::Fragment,
+        uniforms,
+        options,
+        probed,
+        index,
+    );
+    Ok(finish(
+        s,
+        &uniforms.values,
+        index,
+        args,
+        0b1111,
+        |result, killed| {
+            let discarded = killed & (1 << probed) != 0;
+            let outputs = if discarded {
+                Vec::new()
+            } else {
+                outputs(module, function.result.as_ref(), result[probed].as_ref())
+            };
+            (outputs, discarded)
+        },
+    ))
 }
 
 fn finish(
@@ -648,8 +706,12 @@ pub fn run_vertex(
         .iter()
         .map(|a| {
             let v = match &a.binding {
-                Some(Binding::BuiltIn(BuiltIn::VertexIndex)) => Some(Value::from(input.vertex_index)),
-                Some(Binding::BuiltIn(BuiltIn::InstanceIndex)) => Some(Value::from(input.instance_index)),
+                Some(Binding::BuiltIn(BuiltIn::VertexIndex)) => {
+                    Some(Value::from(input.vertex_index))
+                }
+                Some(Binding::BuiltIn(BuiltIn::InstanceIndex)) => {
+                    Some(Value::from(input.instance_index))
+                }
                 _ => argument(a.name.as_deref(), &input.attributes),
             };
             let mut per_lane: [Option<Value>; LANES] = Default::default();
@@ -657,8 +719,26 @@ pub fn run_vertex(
             per_lane
         })
         .collect();
-    let s = setup(module, info, ShaderStage::Vertex, uniforms, options, 0, index);
-    Ok(finish(s, &uniforms.values, index, args, 0b0001, |result, _| {
-        (outputs(module, function.result.as_ref(), result[0].as_ref()), false)
-    }))
+    let s = setup(
+        module,
+        info,
+        ShaderStage::Vertex,
+        uniforms,
+        options,
+        0,
+        index,
+    );
+    Ok(finish(
+        s,
+        &uniforms.values,
+        index,
+        args,
+        0b0001,
+        |result, _| {
+            (
+                outputs(module, function.result.as_ref(), result[0].as_ref()),
+                false,
+            )
+        },
+    ))
 }

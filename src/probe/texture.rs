@@ -196,10 +196,23 @@ impl Texture {
                 got: rgba.len(),
             });
         }
-        let decode = |c: u8| if srgb { srgb_to_linear(c) } else { f32::from(c) / 255.0 };
+        let decode = |c: u8| {
+            if srgb {
+                srgb_to_linear(c)
+            } else {
+                f32::from(c) / 255.0
+            }
+        };
         let texels = rgba
             .chunks_exact(4)
-            .map(|p| [decode(p[0]), decode(p[1]), decode(p[2]), f32::from(p[3]) / 255.0])
+            .map(|p| {
+                [
+                    decode(p[0]),
+                    decode(p[1]),
+                    decode(p[2]),
+                    f32::from(p[3]) / 255.0,
+                ]
+            })
             .collect();
         Texture::from_levels(
             vec![Level {
@@ -214,7 +227,12 @@ impl Texture {
     /// A depth texture (values in `[0, 1]`, bottom row first) compared
     /// with `compare`, filtered linearly without mipmaps, clamped to its
     /// edges: the shadow map's state.
-    pub fn depth(width: u32, height: u32, depth: &[f32], compare: Compare) -> Result<Texture, TextureError> {
+    pub fn depth(
+        width: u32,
+        height: u32,
+        depth: &[f32],
+        compare: Compare,
+    ) -> Result<Texture, TextureError> {
         let texels = depth.iter().map(|&d| [d, 0.0, 0.0, 1.0]).collect();
         Texture::from_levels(
             vec![Level {
@@ -245,8 +263,16 @@ impl Texture {
             for y in 0..h {
                 for x in 0..w {
                     let (x0, y0) = ((2 * x).min(last.width - 1), (2 * y).min(last.height - 1));
-                    let (x1, y1) = ((2 * x + 1).min(last.width - 1), (2 * y + 1).min(last.height - 1));
-                    let p = [last.texel(x0, y0), last.texel(x1, y0), last.texel(x0, y1), last.texel(x1, y1)];
+                    let (x1, y1) = (
+                        (2 * x + 1).min(last.width - 1),
+                        (2 * y + 1).min(last.height - 1),
+                    );
+                    let p = [
+                        last.texel(x0, y0),
+                        last.texel(x1, y0),
+                        last.texel(x0, y1),
+                        last.texel(x1, y1),
+                    ];
                     let mut out = [0.0; 4];
                     for (c, o) in out.iter_mut().enumerate() {
                         *o = (p[0][c] + p[1][c] + p[2][c] + p[3][c]) * 0.25;
@@ -314,13 +340,27 @@ impl Texture {
 
     /// One filtered lookup at (s, t), λ before the biases and clamps; with
     /// `reference`, the comparison result (0 or 1 per texel, then filtered).
-    pub fn sample(&self, st: [f32; 2], lambda_base: f32, shader_bias: f32, offset: [i32; 2], reference: Option<f32>) -> [f32; 4] {
+    pub fn sample(
+        &self,
+        st: [f32; 2],
+        lambda_base: f32,
+        shader_bias: f32,
+        offset: [i32; 2],
+        reference: Option<f32>,
+    ) -> [f32; 4] {
         let s = &self.sampler;
         let lambda = (lambda_base + s.lod_bias + shader_bias).clamp(s.min_lod, s.max_lod);
-        let lambda = if lambda.is_nan() { s.min_lod.max(0.0) } else { lambda };
+        let lambda = if lambda.is_nan() {
+            s.min_lod.max(0.0)
+        } else {
+            lambda
+        };
         // The switch-over point c: 0.5 only for a linear magnification with
         // a nearest-mipmapped minification (GL 4.6 §8.15).
-        let c = if s.mag_filter == Filter::Linear && s.mipmap == Some(Filter::Nearest) && s.min_filter == Filter::Nearest {
+        let c = if s.mag_filter == Filter::Linear
+            && s.mipmap == Some(Filter::Nearest)
+            && s.min_filter == Filter::Nearest
+        {
             0.5
         } else {
             0.0
@@ -355,15 +395,31 @@ impl Texture {
     }
 
     /// Within one level: nearest or bilinear.
-    fn filtered(&self, level: usize, filter: Filter, st: [f32; 2], offset: [i32; 2], reference: Option<f32>) -> [f32; 4] {
+    fn filtered(
+        &self,
+        level: usize,
+        filter: Filter,
+        st: [f32; 2],
+        offset: [i32; 2],
+        reference: Option<f32>,
+    ) -> [f32; 4] {
         let l = &self.levels[level];
         let (w, h) = (l.width as i64, l.height as i64);
         let u = st[0] * l.width as f32;
         let v = st[1] * l.height as f32;
-        let reference = reference.map(|r| if self.fixed_point_depth { r.clamp(0.0, 1.0) } else { r });
+        let reference = reference.map(|r| {
+            if self.fixed_point_depth {
+                r.clamp(0.0, 1.0)
+            } else {
+                r
+            }
+        });
         let texel = |i: i64, j: i64| -> [f32; 4] {
             let (i, j) = (i + i64::from(offset[0]), j + i64::from(offset[1]));
-            let wrapped = (wrap(self.sampler.wrap_s, i, w), wrap(self.sampler.wrap_t, j, h));
+            let wrapped = (
+                wrap(self.sampler.wrap_s, i, w),
+                wrap(self.sampler.wrap_t, j, h),
+            );
             let t = match wrapped {
                 (Some(x), Some(y)) => l.texel(x as u32, y as u32),
                 _ => self.sampler.border,
@@ -382,9 +438,17 @@ impl Texture {
                 let (x, y) = (u - 0.5, v - 0.5);
                 let (i0, j0) = (x.floor() as i64, y.floor() as i64);
                 let (a, b) = (x - x.floor(), y - y.floor());
-                let (t00, t10, t01, t11) = (texel(i0, j0), texel(i0 + 1, j0), texel(i0, j0 + 1), texel(i0 + 1, j0 + 1));
+                let (t00, t10, t01, t11) = (
+                    texel(i0, j0),
+                    texel(i0 + 1, j0),
+                    texel(i0, j0 + 1),
+                    texel(i0 + 1, j0 + 1),
+                );
                 std::array::from_fn(|c| {
-                    (1.0 - a) * (1.0 - b) * t00[c] + a * (1.0 - b) * t10[c] + (1.0 - a) * b * t01[c] + a * b * t11[c]
+                    (1.0 - a) * (1.0 - b) * t00[c]
+                        + a * (1.0 - b) * t10[c]
+                        + (1.0 - a) * b * t01[c]
+                        + a * b * t11[c]
                 })
             }
         }

@@ -141,7 +141,9 @@ impl Trace {
         for e in &self.entries {
             let key = e.location.as_ref().map(|l| (l.file.clone(), l.line));
             match rows.last_mut() {
-                Some((k, items)) if *k == key && items.last().is_some_and(|p| p.iterations == e.iterations) => {
+                Some((k, items))
+                    if *k == key && items.last().is_some_and(|p| p.iterations == e.iterations) =>
+                {
                     items.push(e)
                 }
                 _ => rows.push((key, vec![e])),

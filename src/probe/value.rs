@@ -156,9 +156,8 @@ impl Matrix {
     }
 
     pub fn column(&self, c: usize) -> Option<Vector> {
-        (c < self.columns as usize).then(|| {
-            Vector::of_f32(&self.m[c][..self.rows as usize]).expect("2 to 4 rows")
-        })
+        (c < self.columns as usize)
+            .then(|| Vector::of_f32(&self.m[c][..self.rows as usize]).expect("2 to 4 rows"))
     }
 
     pub fn cols(&self) -> usize {
@@ -299,7 +298,9 @@ impl Value {
         match self {
             Value::Scalar(s) => s.is_finite(),
             Value::Vector(v) => v.components().iter().all(|s| s.is_finite()),
-            Value::Matrix(m) => (0..m.cols()).all(|c| m.m[c][..m.rows()].iter().all(|x| x.is_finite())),
+            Value::Matrix(m) => {
+                (0..m.cols()).all(|c| m.m[c][..m.rows()].iter().all(|x| x.is_finite()))
+            }
             Value::Composite(items) => items.iter().all(Value::is_finite),
             Value::Pointer(_) | Value::Resource(_) => true,
         }
@@ -310,8 +311,13 @@ impl Value {
         match self {
             Value::Scalar(Scalar::F32(x)) => x.is_nan(),
             Value::Scalar(_) | Value::Pointer(_) | Value::Resource(_) => false,
-            Value::Vector(v) => v.components().iter().any(|s| matches!(s, Scalar::F32(x) if x.is_nan())),
-            Value::Matrix(m) => (0..m.cols()).any(|c| m.m[c][..m.rows()].iter().any(|x| x.is_nan())),
+            Value::Vector(v) => v
+                .components()
+                .iter()
+                .any(|s| matches!(s, Scalar::F32(x) if x.is_nan())),
+            Value::Matrix(m) => {
+                (0..m.cols()).any(|c| m.m[c][..m.rows()].iter().any(|x| x.is_nan()))
+            }
             Value::Composite(items) => items.iter().any(Value::has_nan),
         }
     }
@@ -459,15 +465,17 @@ impl fmt::Display for Value {
 pub fn interpolate(values: [&Value; 3], weights: [f32; 3]) -> Option<Value> {
     match values[0] {
         Value::Scalar(Scalar::F32(_)) | Value::Vector(_) | Value::Matrix(_) => {
-            let floats: Vec<Vec<f32>> = values
-                .iter()
-                .map(|v| v.to_f32s())
-                .collect::<Option<_>>()?;
+            let floats: Vec<Vec<f32>> =
+                values.iter().map(|v| v.to_f32s()).collect::<Option<_>>()?;
             if floats.iter().any(|f| f.len() != floats[0].len()) {
                 return None;
             }
             let mixed: Vec<f32> = (0..floats[0].len())
-                .map(|i| floats[0][i] * weights[0] + floats[1][i] * weights[1] + floats[2][i] * weights[2])
+                .map(|i| {
+                    floats[0][i] * weights[0]
+                        + floats[1][i] * weights[1]
+                        + floats[2][i] * weights[2]
+                })
                 .collect();
             match values[0] {
                 Value::Matrix(m) => {
