@@ -429,6 +429,8 @@ pub fn math(fun: MathFunction, args: &[Value], notes: &mut Notes) -> Outcome {
             }
             Ok(v)
         }
+        // max then min, as GPUs clamp: a NaN comes out 0 (`f32::clamp` keeps it).
+        #[allow(clippy::manual_clamp)]
         M::Saturate => map_f32(&[a], &mut |x| x[0].max(0.0).min(1.0)),
         M::Cos => f1(f32::cos),
         M::Cosh => f1(f32::cosh),
@@ -598,6 +600,7 @@ pub fn math(fun: MathFunction, args: &[Value], notes: &mut Notes) -> Outcome {
             let v = map_f32(&[a, arg(1)?, arg(2)?], &mut |p| {
                 let (e0, e1, x) = (p[0], p[1], p[2]);
                 undefined |= e0 >= e1;
+                #[allow(clippy::manual_clamp)]
                 let t = ((x - e0) / (e1 - e0)).max(0.0).min(1.0);
                 t * t * (3.0 - 2.0 * t)
             })?;
@@ -737,14 +740,10 @@ fn min_max(min: bool, a: Scalar, b: Scalar) -> Result<Scalar, Fault> {
 fn minor(m: &Matrix, skip_c: usize, skip_r: usize) -> Matrix {
     let n = m.cols();
     let mut out = Matrix::new(n - 1, n - 1).unwrap_or(*m);
-    let mut cc = 0;
-    for c in (0..n).filter(|&c| c != skip_c) {
-        let mut rr = 0;
-        for r in (0..n).filter(|&r| r != skip_r) {
+    for (cc, c) in (0..n).filter(|&c| c != skip_c).enumerate() {
+        for (rr, r) in (0..n).filter(|&r| r != skip_r).enumerate() {
             out.m[cc][rr] = m.m[c][r];
-            rr += 1;
         }
-        cc += 1;
     }
     out
 }

@@ -134,21 +134,36 @@ impl Trace {
     /// Enough for every line of a long loop; a UI cannot show more.
     pub const MAX_ENTRIES: usize = 20_000;
 
-    /// The lines that ran, in order, each once per visit: (file, line, its
-    /// entries). Consecutive entries on the same line and iteration share a row.
-    pub fn lines(&self) -> Vec<(Option<(PathBuf, u32)>, Vec<&TraceEntry>)> {
-        let mut rows: Vec<(Option<(PathBuf, u32)>, Vec<&TraceEntry>)> = Vec::new();
+    /// The lines that ran, in order, once per visit: consecutive entries
+    /// on the same line and in the same iteration share a row.
+    pub fn lines(&self) -> Vec<TraceLine<'_>> {
+        let mut rows: Vec<TraceLine<'_>> = Vec::new();
         for e in &self.entries {
-            let key = e.location.as_ref().map(|l| (l.file.clone(), l.line));
+            let at = e.location.as_ref().map(|l| (l.file.clone(), l.line));
             match rows.last_mut() {
-                Some((k, items))
-                    if *k == key && items.last().is_some_and(|p| p.iterations == e.iterations) =>
+                Some(row)
+                    if row.at == at
+                        && row
+                            .entries
+                            .last()
+                            .is_some_and(|p| p.iterations == e.iterations) =>
                 {
-                    items.push(e)
+                    row.entries.push(e)
                 }
-                _ => rows.push((key, vec![e])),
+                _ => rows.push(TraceLine {
+                    at,
+                    entries: vec![e],
+                }),
             }
         }
         rows
     }
+}
+
+/// One row of [`Trace::lines`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct TraceLine<'t> {
+    /// The file and line, when the entries have one.
+    pub at: Option<(PathBuf, u32)>,
+    pub entries: Vec<&'t TraceEntry>,
 }
