@@ -816,3 +816,66 @@ fn a_vertex_feeds_the_fragment_stage_by_name() {
     let got = color(&r);
     assert!((got[0] - want).abs() < 1e-5, "{got:?} vs {want}");
 }
+
+#[test]
+fn struct_and_array_uniforms_are_set_by_their_gl_names() {
+    let c = compile(
+        "#version 330 core
+struct Material { vec3 albedo; float gloss; };
+uniform Material material;
+uniform Material layers[2];
+uniform vec4 tints[3];
+in vec2 uv;
+out vec4 o;
+void main() {
+    o = vec4(material.albedo * material.gloss + layers[1].albedo, tints[2].w + uv.x);
+}
+",
+        Stage::Fragment,
+    );
+    let mut u = Uniforms::new(&c.module, &c.renames);
+    let mut names: Vec<&str> = u.names().collect();
+    names.sort();
+    assert!(
+        !names.contains(&"uv") && !names.contains(&"o"),
+        "the stage's interface is no uniform: {names:?}"
+    );
+    for (name, v) in [
+        ("material.albedo", &[1.0, 2.0, 3.0][..]),
+        ("material.gloss", &[0.5]),
+        ("layers[1].albedo", &[10.0, 20.0, 30.0]),
+        ("tints[2]", &[0.0, 0.0, 0.0, 4.0]),
+    ] {
+        u.set_f32s(name, v)
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    assert!(u.set_f32s("material.shine", &[1.0]).is_err());
+    assert!(u.set_f32s("layers[2].albedo", &[1.0, 1.0, 1.0]).is_err());
+    assert!(u.set_f32s("material.gloss", &[1.0, 1.0]).is_err());
+    let quad = quad_with(|_, _| vec![("uv", Value::floats(&[0.25, 0.0]))]);
+    let r =
+        probe::run_fragment(&c.module, &c.info, "main", &quad, &u, &Options::default()).unwrap();
+    assert_eq!(color(&r), [10.5, 21.0, 31.5, 4.25]);
+}
+
+#[test]
+fn more_built_ins_with_exact_values() {
+    let c = compile(
+        "#version 330 core
+uniform float one;
+out vec4 o;
+void main() {
+    vec3 r = refract(vec3(0.0, -1.0, 0.0), vec3(0.0, 1.0, 0.0), 0.5 * one);
+    vec3 f = faceforward(vec3(0.0, 0.0, 1.0), vec3(0.0, 0.0, 1.0), vec3(0.0, 0.0, 1.0));
+    int msb = findMSB(int(8.0 * one)) + findMSB(-1) * 10;
+    float t = trunc(-2.5 * one) + round(2.5 * one) * 10.0 + sign(-3.0 * one) * 100.0;
+    o = vec4(r.y + f.z, float(msb), t, floatBitsToUint(one) == 0x3f800000u ? 1.0 : 0.0);
+}
+",
+        Stage::Fragment,
+    );
+    let r = run(&c, &[("one", &[1.0])], &plain_quad());
+    // refract straight through: (0, −1, 0); faceforward flips: −1; findMSB(8) = 3, findMSB(−1) = −1;
+    // trunc(−2.5) = −2, round(2.5) = 2 (to even), sign(−3) = −1.
+    assert_eq!(color(&r), [-2.0, 3.0 - 10.0, -2.0 + 20.0 - 100.0, 1.0]);
+}

@@ -904,6 +904,13 @@ impl<'a> Machine<'a> {
         let module = self.s.module;
         let nm = |what: &str| Fault::NotModelled(what.to_string());
         let faulted = |m: &Self, r: math::Outcome| r.map_err(|f| m.fault(f, span));
+        if matches!(arena, Arena::Global) && !constant_kind(expr) {
+            return Err(self.stop(
+                StopKind::NotModelled,
+                "a constant expression of this kind",
+                span,
+            ));
+        }
         Ok(match expr {
             Expression::Literal(l) => match *l {
                 Literal::F32(x) => Value::from(x),
@@ -1531,6 +1538,27 @@ fn select(condition: &Value, accept: Value, reject: Value) -> Option<Value> {
         }
         _ => None,
     }
+}
+
+/// The kinds of expression a constant (the module's arena) may hold.
+fn constant_kind(e: &Expression) -> bool {
+    matches!(
+        e,
+        Expression::Literal(_)
+            | Expression::Constant(_)
+            | Expression::ZeroValue(_)
+            | Expression::Compose { .. }
+            | Expression::Splat { .. }
+            | Expression::Swizzle { .. }
+            | Expression::Access { .. }
+            | Expression::AccessIndex { .. }
+            | Expression::Unary { .. }
+            | Expression::Binary { .. }
+            | Expression::Select { .. }
+            | Expression::Relational { .. }
+            | Expression::Math { .. }
+            | Expression::As { .. }
+    )
 }
 
 /// Whether a NaN in this expression's value may start there (a load or a

@@ -96,6 +96,7 @@ impl<'m> Uniforms<'m> {
                 .find(|(b, _)| b == name)
                 .map_or_else(|| name.to_string(), |(_, u)| u.clone())
         };
+        let interface = interface_names(module);
         for (h, g) in module.global_variables.iter() {
             match g.space {
                 AddressSpace::Uniform => {
@@ -113,7 +114,10 @@ impl<'m> Uniforms<'m> {
                     }
                 }
                 AddressSpace::Private => {
-                    if let Some(name) = g.name.as_deref().filter(|n| !n.starts_with(PREFIX)) {
+                    // The stage's `in`s and `out`s are private globals too.
+                    if let Some(name) = g.name.as_deref().filter(|n| {
+                        !n.starts_with(PREFIX) && !n.starts_with("gl_") && !interface.contains(*n)
+                    }) {
                         slots.entry(name.to_string()).or_insert(Slot::Global(h));
                     }
                 }
@@ -158,10 +162,9 @@ impl<'m> Uniforms<'m> {
 
     /// How many floats [`Uniforms::set_f32s`] takes for `name`.
     pub fn component_count(&self, name: &str) -> Option<usize> {
-        let slot = *self.slots.get(name)?;
-        match slot {
-            Slot::Texture(_) => None,
-            _ => Some(count_components(self.module, self.type_of(slot)?)),
+        match self.resolve(name)? {
+            (Slot::Texture(_), ..) => None,
+            (_, _, ty) => Some(count_components(self.module, ty)),
         }
     }
 
@@ -184,14 +187,59 @@ impl<'m> Uniforms<'m> {
         }
     }
 
-    /// Sets a uniform to a value of its type.
+    /// The slot, path into it and type of a GL uniform name: a name
+    /// [`Uniforms::names`] lists, or a part of one as GL names it
+    /// (`material.albedo`, `lights[1].color`, `weights[2]`).
+    fn resolve(&self, name: &str) -> Option<(Slot, Vec<u32>, Handle<naga::Type>)> {
+        if let Some(slot) = self.slots.get(name) {
+            return Some((*slot, Vec::new(), self.type_of(*slot)?));
+        }
+        let cut = name.find(['.', '['])?;
+        let (root, mut rest) = name.split_at(cut);
+        let slot = *self.slots.get(root)?;
+        if matches!(slot, Slot::Texture(_)) {
+            return None;
+        }
+        let types = &self.module.types;
+        let mut ty = self.type_of(slot)?;
+        let mut path = Vec::new();
+        while !rest.is_empty() {
+            if let Some(r) = rest.strip_prefix('[') {
+                let close = r.find(']')?;
+                let i: u32 = r[..close].trim().parse().ok()?;
+                match types[ty].inner {
+                    TypeInner::Array {
+                        base,
+                        size: naga::ArraySize::Constant(n),
+                        ..
+                    } if i < n.get() => {
+                        path.push(i);
+                        ty = base;
+                    }
+                    _ => return None,
+                }
+                rest = &r[close + 1..];
+            } else {
+                let r = rest.strip_prefix('.')?;
+                let end = r.find(['.', '[']).unwrap_or(r.len());
+                let TypeInner::Struct { members, .. } = &types[ty].inner else {
+                    return None;
+                };
+                let i = members
+                    .iter()
+                    .position(|m| m.name.as_deref() == Some(&r[..end]))?;
+                path.push(i as u32);
+                ty = members[i].ty;
+                rest = &r[end..];
+            }
+        }
+        Some((slot, path, ty))
+    }
+
+    /// Sets a uniform (or a part of one, by its GL name) to a value of its type.
     pub fn set(&mut self, name: &str, value: Value) -> Result<(), InputError> {
-        let slot = *self
-            .slots
-            .get(name)
-            .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
-        let ty = self
-            .type_of(slot)
+        let (slot, path, ty) = self
+            .resolve(name)
             .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
         let wrong = || InputError::WrongType {
             name: name.to_string(),
@@ -201,26 +249,21 @@ impl<'m> Uniforms<'m> {
         if !same_shape(&zero, &value) {
             return Err(wrong());
         }
-        match slot {
-            Slot::Member(g, i) => {
-                let block = match self.values.remove(&g) {
-                    Some(b) => b,
-                    None => Value::zero(self.module, self.module.global_variables[g].ty)
-                        .ok_or_else(wrong)?,
-                };
-                let mut block = block;
-                let ok = block.set_path(&[i], value);
-                self.values.insert(g, block);
-                if !ok {
-                    return Err(wrong());
-                }
-            }
-            Slot::Global(g) => {
-                self.values.insert(g, value);
-            }
+        let (g, full_path) = match slot {
+            Slot::Member(g, i) => (g, std::iter::once(i).chain(path).collect::<Vec<u32>>()),
+            Slot::Global(g) => (g, path),
             Slot::Texture(_) => return Err(wrong()),
-        }
-        Ok(())
+        };
+        let mut whole = match self.values.remove(&g) {
+            Some(v) => v,
+            None => match Value::zero(self.module, self.module.global_variables[g].ty) {
+                Some(z) => z,
+                None => return Err(wrong()),
+            },
+        };
+        let ok = whole.set_path(&full_path, value);
+        self.values.insert(g, whole);
+        if ok { Ok(()) } else { Err(wrong()) }
     }
 
     /// Sets a uniform from its components as floats, in GLSL's order
@@ -228,12 +271,8 @@ impl<'m> Uniforms<'m> {
     /// members in order): bools are `!= 0`, integers are rounded. What the
     /// workbench keeps for a control.
     pub fn set_f32s(&mut self, name: &str, components: &[f32]) -> Result<(), InputError> {
-        let slot = *self
-            .slots
-            .get(name)
-            .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
-        let ty = self
-            .type_of(slot)
+        let (_, _, ty) = self
+            .resolve(name)
             .ok_or_else(|| InputError::NoSuchUniform(name.to_string()))?;
         let mut rest = components;
         let value = from_f32s(self.module, ty, &mut rest).filter(|_| rest.is_empty());
@@ -264,6 +303,27 @@ impl<'m> Uniforms<'m> {
             None => Err(InputError::NoSuchUniform(name.to_string())),
         }
     }
+}
+
+/// The names of every entry point's inputs and outputs (and of the
+/// matrices the bridge split into `_sl_<name>_c<i>` columns).
+fn interface_names(module: &Module) -> std::collections::HashSet<String> {
+    let mut names = std::collections::HashSet::new();
+    for ep in &module.entry_points {
+        let f = &ep.function;
+        names.extend(f.arguments.iter().filter_map(|a| a.name.clone()));
+        if let Some(r) = &f.result
+            && let TypeInner::Struct { members, .. } = &module.types[r.ty].inner
+        {
+            names.extend(members.iter().filter_map(|m| m.name.clone()));
+        }
+    }
+    let columns: Vec<String> = names
+        .iter()
+        .filter_map(|n| Some(n.strip_prefix(PREFIX)?.rsplit_once("_c")?.0.to_string()))
+        .collect();
+    names.extend(columns);
+    names
 }
 
 fn same_shape(a: &Value, b: &Value) -> bool {
@@ -418,7 +478,7 @@ impl Quad {
     pub fn around(x: u32, y: u32, mut lane: impl FnMut(u32, u32) -> FragmentLane) -> Quad {
         let (qx, qy) = (x & !1, y & !1);
         Quad {
-            lanes: std::array::from_fn(|i| lane(qx + (i as u32 & 1), qy + (i as u32 >> 1))),
+            lanes: std::array::from_fn(|i| lane(qx | (i as u32 & 1), qy | (i as u32 >> 1))),
             probed: ((x & 1) + 2 * (y & 1)) as usize,
         }
     }

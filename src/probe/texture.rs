@@ -290,20 +290,22 @@ impl Texture {
     }
 
     fn base(&self) -> usize {
-        (self.sampler.base_level as usize).min(self.levels.len() - 1)
+        (self.sampler.base_level as usize).min(self.levels.len().saturating_sub(1))
     }
 
     /// The last level sampling may reach (GL's q).
     fn last_level(&self) -> usize {
         (self.sampler.max_level as usize)
-            .min(self.levels.len() - 1)
+            .min(self.levels.len().saturating_sub(1))
             .max(self.base())
     }
 
     /// `textureSize(sampler, lod)`: the size of level base + lod; `None`
     /// past the levels (undefined in GL).
     pub fn size(&self, lod: i64) -> Option<[u32; 2]> {
-        let level = self.levels.get(usize::try_from(lod).ok()? + self.base())?;
+        let level = self
+            .levels
+            .get(usize::try_from(lod).ok()?.checked_add(self.base())?)?;
         Some([level.width, level.height])
     }
 
@@ -315,7 +317,9 @@ impl Texture {
     /// `texelFetch`: one texel of level base + lod, no filtering; `None`
     /// out of range (undefined in GL 3.3).
     pub fn fetch(&self, x: i64, y: i64, lod: i64) -> Option<[f32; 4]> {
-        let level = self.levels.get(usize::try_from(lod).ok()? + self.base())?;
+        let level = self
+            .levels
+            .get(usize::try_from(lod).ok()?.checked_add(self.base())?)?;
         let (x, y) = (u32::try_from(x).ok()?, u32::try_from(y).ok()?);
         (x < level.width && y < level.height).then(|| level.texel(x, y))
     }
@@ -331,7 +335,9 @@ impl Texture {
     /// λ from the derivatives of (s, t), in the base level's texels
     /// (GL's scale factor ρ, the larger of the two axes' lengths).
     pub fn lod_from_derivatives(&self, ddx: [f32; 2], ddy: [f32; 2]) -> f32 {
-        let base = &self.levels[self.base()];
+        let Some(base) = self.levels.get(self.base()) else {
+            return 0.0;
+        };
         let (w, h) = (base.width as f32, base.height as f32);
         let rx = (ddx[0] * w).hypot(ddx[1] * h);
         let ry = (ddy[0] * w).hypot(ddy[1] * h);
@@ -349,7 +355,11 @@ impl Texture {
         reference: Option<f32>,
     ) -> [f32; 4] {
         let s = &self.sampler;
-        let lambda = (lambda_base + s.lod_bias + shader_bias).clamp(s.min_lod, s.max_lod);
+        // max then min: no panic on a state with min_lod > max_lod.
+        #[allow(clippy::manual_clamp)]
+        let lambda = (lambda_base + s.lod_bias + shader_bias)
+            .max(s.min_lod)
+            .min(s.max_lod);
         let lambda = if lambda.is_nan() {
             s.min_lod.max(0.0)
         } else {
@@ -403,7 +413,13 @@ impl Texture {
         offset: [i32; 2],
         reference: Option<f32>,
     ) -> [f32; 4] {
-        let l = &self.levels[level];
+        let Some(l) = self
+            .levels
+            .get(level)
+            .filter(|l| l.width > 0 && l.height > 0)
+        else {
+            return [0.0; 4];
+        };
         let (w, h) = (l.width as i64, l.height as i64);
         let u = st[0] * l.width as f32;
         let v = st[1] * l.height as f32;

@@ -463,8 +463,8 @@ impl fmt::Display for Value {
 /// bools (always `flat` in GLSL) take the provoking vertex's value, which
 /// the caller passes first.
 pub fn interpolate(values: [&Value; 3], weights: [f32; 3]) -> Option<Value> {
-    match values[0] {
-        Value::Scalar(Scalar::F32(_)) | Value::Vector(_) | Value::Matrix(_) => {
+    match values[0].to_f32s() {
+        Some(_) => {
             let floats: Vec<Vec<f32>> =
                 values.iter().map(|v| v.to_f32s()).collect::<Option<_>>()?;
             if floats.iter().any(|f| f.len() != floats[0].len()) {
@@ -486,6 +486,6 @@ pub fn interpolate(values: [&Value; 3], weights: [f32; 3]) -> Option<Value> {
                 _ => Some(Value::floats(&mixed)),
             }
         }
-        other => Some(other.clone()),
+        None => Some(values[0].clone()),
     }
 }
