@@ -879,3 +879,65 @@ void main() {
     // trunc(−2.5) = −2, round(2.5) = 2 (to even), sign(−3) = −1.
     assert_eq!(color(&r), [-2.0, 3.0 - 10.0, -2.0 + 20.0 - 100.0, 1.0]);
 }
+
+#[test]
+fn a_traced_value_keeps_its_expression_tree() {
+    let c = shipped("flat.frag");
+    let mut u = plausible_uniforms(&c);
+    u.set_f32s("lightDir", &[0.0, 2.0, 0.0]).unwrap();
+    let tbn = Value::matrix(&[&[1.0, 0.0, 0.0], &[0.0, 0.0, -1.0], &[0.0, 1.0, 0.0]]).unwrap();
+    let quad = Quad::around(0, 0, |x, y| FragmentLane {
+        varyings: HashMap::from([
+            ("TBN".to_string(), tbn.clone()),
+            ("worldPos".to_string(), Value::floats(&[0.0, 1.0, 0.0])),
+            ("texCoord".to_string(), Value::floats(&[0.5, 0.5])),
+        ]),
+        ..FragmentLane::at(x, y)
+    });
+    let options = Options {
+        spans: Some(&c.spans),
+        ..Options::default()
+    };
+    let r = probe::run_fragment(&c.module, &c.info, "main", &quad, &u, &options).unwrap();
+    assert!(r.not_modelled.is_empty(), "{:#?}", r.not_modelled);
+    let e = r
+        .trace
+        .entries
+        .iter()
+        .find(|e| e.name == "nDotL")
+        .expect("nDotL traced");
+    assert_eq!(e.value, Value::from(1.0));
+    assert_eq!(e.type_name.as_deref(), Some("float"));
+    let at = e.location.as_ref().unwrap();
+    assert_eq!(
+        (at.file.file_name().unwrap().to_str(), at.line),
+        (Some("flat.frag"), 26)
+    );
+    let f = probe::function_of(&c.module, r.entry_point, e.function).unwrap();
+    assert_eq!(
+        probe::expression_text(&c.module, f, e.expression),
+        "max(dot(l, n), 0.0)"
+    );
+    let rows = r.trace.lines();
+    let lines: Vec<u32> = rows
+        .iter()
+        .filter_map(|row| row.at.as_ref().map(|a| a.1))
+        .collect();
+    assert!(lines.windows(2).any(|w| w == [24, 25]), "{lines:?}");
+    // A line of the include (`linearToSrgb`), inside the call.
+    let inner = r
+        .trace
+        .entries
+        .iter()
+        .find(|e| e.call_depth == 2)
+        .expect("the include's lines");
+    assert!(
+        inner
+            .location
+            .as_ref()
+            .unwrap()
+            .file
+            .ends_with("include/color.glsl"),
+        "{inner:#?}"
+    );
+}

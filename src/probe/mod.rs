@@ -23,6 +23,7 @@
 
 pub mod interp;
 pub mod math;
+pub mod text;
 pub mod texture;
 pub mod trace;
 pub mod value;
@@ -32,6 +33,7 @@ use std::collections::HashMap;
 use naga::{AddressSpace, Binding, BuiltIn, Handle, Interpolation, Module, ShaderStage, TypeInner};
 
 pub use interp::{Derivatives, LANES, Stop, StopKind};
+pub use text::{expression_text, function_of};
 pub use texture::Texture;
 pub use trace::{Flag, FlagKind, SpanMap, Trace, TraceEntry};
 pub use value::{Scalar, Value};
@@ -48,6 +50,8 @@ pub enum InputError {
     NoSuchUniform(String),
     #[error("`{name}` is a {expected}; the value given does not fit it")]
     WrongType { name: String, expected: String },
+    #[error("no value was given for the input `{0}` (lane {1})")]
+    MissingInput(String, usize),
     #[error("naga's validator rejected the module: {0}")]
     Invalid(String),
 }
@@ -498,6 +502,8 @@ pub struct Output {
 /// What a fragment probe found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ProbeResult {
+    /// The entry point's index in the module (for [`function_of`]).
+    pub entry_point: usize,
     /// The outputs at the probed lane; empty when the run stopped or the
     /// fragment was discarded.
     pub outputs: Vec<Output>,
@@ -685,6 +691,7 @@ fn finish(
         Ok(m) => m,
         Err(stop) => {
             return ProbeResult {
+                entry_point: index,
                 outputs: Vec::new(),
                 discarded: false,
                 trace: Trace::default(),
@@ -702,6 +709,7 @@ fn finish(
         Err(stop) => (Vec::new(), false, vec![stop]),
     };
     ProbeResult {
+        entry_point: index,
         outputs,
         discarded,
         trace: std::mem::take(&mut machine.trace),
