@@ -29,6 +29,7 @@ pub mod trace;
 pub mod value;
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use naga::{AddressSpace, Binding, BuiltIn, Handle, Interpolation, Module, ShaderStage, TypeInner};
 
@@ -84,7 +85,7 @@ pub struct Uniforms<'m> {
     module: &'m Module,
     slots: HashMap<String, Slot>,
     values: HashMap<Handle<naga::GlobalVariable>, Value>,
-    textures: HashMap<Handle<naga::GlobalVariable>, Texture>,
+    textures: HashMap<Handle<naga::GlobalVariable>, Arc<Texture>>,
 }
 
 impl<'m> Uniforms<'m> {
@@ -293,11 +294,16 @@ impl<'m> Uniforms<'m> {
         }
     }
 
-    /// Binds a texture (with its sampler state) to a sampler uniform.
-    pub fn set_texture(&mut self, name: &str, texture: Texture) -> Result<(), InputError> {
+    /// Binds a texture (with its sampler state) to a sampler uniform; an
+    /// `Arc` lets one decoded image serve every probe.
+    pub fn set_texture(
+        &mut self,
+        name: &str,
+        texture: impl Into<Arc<Texture>>,
+    ) -> Result<(), InputError> {
         match self.slots.get(name) {
             Some(Slot::Texture(g)) => {
-                self.textures.insert(*g, texture);
+                self.textures.insert(*g, texture.into());
                 Ok(())
             }
             Some(_) => Err(InputError::WrongType {
@@ -565,7 +571,11 @@ fn setup<'a>(
         module,
         info,
         stage,
-        textures: uniforms.textures.iter().map(|(h, t)| (*h, t)).collect(),
+        textures: uniforms
+            .textures
+            .iter()
+            .map(|(h, t)| (*h, t.as_ref()))
+            .collect(),
         derivatives: options.derivatives,
         probed_lane,
         entry_index,
