@@ -941,3 +941,41 @@ fn a_traced_value_keeps_its_expression_tree() {
         "{inner:#?}"
     );
 }
+
+#[test]
+fn texel_fetch_offsets_gradients_bias_and_projection() {
+    let c = compile(
+        "#version 330 core
+uniform sampler2D t;
+out vec4 o;
+void main() {
+    float fetched = texelFetch(t, ivec2(2, 1), 0).r;
+    float offset = textureOffset(t, vec2(0.125, 0.125), ivec2(1, 0)).r;
+    float grad = textureGrad(t, vec2(0.5), vec2(0.5, 0.0), vec2(0.0, 0.0)).r;
+    float proj = textureProj(t, vec3(0.25, 0.25, 2.0)).r;
+    o = vec4(fetched, offset, grad, proj);
+}
+",
+        Stage::Fragment,
+    );
+    // Level 0: 4×4, texel (x, y) = x + 4y; level 1 all 100; level 2 all 200.
+    let level0: Vec<f32> = (0..16).map(|i| i as f32).collect();
+    let t = Texture::from_levels(
+        vec![
+            level(4, 4, &level0),
+            level(2, 2, &[100.0; 4]),
+            level(1, 1, &[200.0]),
+        ],
+        SamplerState {
+            mag_filter: Filter::Nearest,
+            min_filter: Filter::Nearest,
+            mipmap: Some(Filter::Nearest),
+            ..SamplerState::default()
+        },
+    )
+    .unwrap();
+    let r = run_with(&c, &[], vec![("t", t)], &plain_quad(), Derivatives::Coarse);
+    // texelFetch (2, 1) = 6; (0.125, 0.125) is texel (0, 0), offset to (1, 0) = 1;
+    // a gradient of 0.5 is 2 texels: λ = 1, level 1; textureProj: (0.125, 0.125) → 0.
+    assert_eq!(color(&r), [6.0, 1.0, 100.0, 0.0]);
+}

@@ -488,3 +488,99 @@ fn wrap(mode: Wrap, i: i64, size: i64) -> Option<i64> {
         }
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(values: &[f32], sampler: SamplerState) -> Texture {
+        let texels = values.iter().map(|&v| [v, 0.0, 0.0, 1.0]).collect();
+        Texture::from_levels(
+            vec![Level {
+                width: values.len() as u32,
+                height: 1,
+                texels,
+            }],
+            sampler,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn wrap_modes_fold_indices_as_gl_says() {
+        assert_eq!(wrap(Wrap::Repeat, -1, 4), Some(3));
+        assert_eq!(wrap(Wrap::Repeat, 9, 4), Some(1));
+        assert_eq!(wrap(Wrap::ClampToEdge, -3, 4), Some(0));
+        assert_eq!(wrap(Wrap::ClampToEdge, 7, 4), Some(3));
+        assert_eq!(wrap(Wrap::ClampToBorder, 4, 4), None);
+        // Mirrored: 0 1 2 3 | 3 2 1 0 | 0 1 …
+        let mirrored: Vec<i64> = (-2..10)
+            .filter_map(|i| wrap(Wrap::MirroredRepeat, i, 4))
+            .collect();
+        assert_eq!(mirrored, vec![1, 0, 0, 1, 2, 3, 3, 2, 1, 0, 0, 1]);
+    }
+
+    #[test]
+    fn nearest_and_border_lookups() {
+        let nearest = SamplerState {
+            mag_filter: Filter::Nearest,
+            min_filter: Filter::Nearest,
+            mipmap: None,
+            wrap_s: Wrap::ClampToBorder,
+            border: [9.0, 9.0, 9.0, 9.0],
+            ..SamplerState::default()
+        };
+        let t = row(&[1.0, 2.0, 3.0, 4.0], nearest);
+        assert_eq!(t.sample([0.6, 0.5], 0.0, 0.0, [0, 0], None)[0], 3.0);
+        assert_eq!(t.sample([1.1, 0.5], 0.0, 0.0, [0, 0], None)[0], 9.0);
+        assert!(!t.needs_lod());
+    }
+
+    #[test]
+    fn levels_blend_linearly_between_mips_and_clamp_at_the_last() {
+        let t = Texture::from_levels(
+            vec![
+                Level {
+                    width: 2,
+                    height: 2,
+                    texels: vec![[0.0; 4]; 4],
+                },
+                Level {
+                    width: 1,
+                    height: 1,
+                    texels: vec![[1.0; 4]],
+                },
+            ],
+            SamplerState::default(),
+        )
+        .unwrap();
+        assert!(t.needs_lod());
+        assert_eq!(t.sample([0.5, 0.5], 0.25, 0.0, [0, 0], None)[0], 0.25);
+        assert_eq!(t.sample([0.5, 0.5], 5.0, 0.0, [0, 0], None)[0], 1.0);
+        assert_eq!(t.sample([0.5, 0.5], 0.0, 0.5, [0, 0], None)[0], 0.5);
+        assert_eq!(t.sample([0.5, 0.5], -3.0, 0.0, [0, 0], None)[0], 0.0);
+        // ρ = 2 texels across: λ = 1.
+        assert_eq!(t.lod_from_derivatives([1.0, 0.0], [0.0, 0.5]), 1.0);
+        let bad = SamplerState {
+            min_lod: 3.0,
+            max_lod: 1.0,
+            ..SamplerState::default()
+        };
+        let t = Texture { sampler: bad, ..t };
+        // min_lod > max_lod: no panic; λ = max_lod.
+        assert_eq!(t.sample([0.5, 0.5], 0.0, 0.0, [0, 0], None)[0], 1.0);
+    }
+
+    #[test]
+    fn box_mipmaps_average_down_to_one_texel() {
+        let t = row(&[0.0, 1.0, 2.0, 3.0], SamplerState::default()).with_box_mipmaps();
+        let sizes: Vec<(u32, u32)> = t.levels.iter().map(|l| (l.width, l.height)).collect();
+        assert_eq!(sizes, vec![(4, 1), (2, 1), (1, 1)]);
+        assert_eq!(t.levels[1].texels[1][0], 2.5);
+        assert_eq!(t.levels[2].texels[0][0], 1.5);
+        assert_eq!(t.size(1), Some([2, 1]));
+        assert_eq!(t.size(3), None);
+        assert_eq!(t.fetch(1, 0, 1).map(|x| x[0]), Some(2.5));
+        assert_eq!(t.fetch(-1, 0, 0), None);
+    }
+}
