@@ -979,3 +979,60 @@ void main() {
     // a gradient of 0.5 is 2 texels: λ = 1, level 1; textureProj: (0.125, 0.125) → 0.
     assert_eq!(color(&r), [6.0, 1.0, 100.0, 0.0]);
 }
+
+#[test]
+fn inputs_list_interpolation_qualifiers() {
+    let c = compile(
+        "#version 330 core
+flat in int id;
+noperspective in vec2 screen;
+smooth in vec3 normal;
+out vec4 o;
+void main() {
+    o = vec4(normal, float(id) + screen.x);
+}
+",
+        Stage::Fragment,
+    );
+    let inputs = probe::inputs(&c.module, "main", naga::ShaderStage::Fragment).unwrap();
+    let got: Vec<(&str, Option<naga::Interpolation>)> = inputs
+        .iter()
+        .map(|i| (i.name.as_str(), i.interpolation))
+        .collect();
+    use naga::Interpolation::*;
+    assert_eq!(
+        got,
+        vec![
+            ("id", Some(Flat)),
+            ("screen", Some(Linear)),
+            ("normal", Some(Perspective))
+        ]
+    );
+    // A derivative-free shader can run on one fragment repeated.
+    let lane = FragmentLane {
+        varyings: HashMap::from([
+            ("id".to_string(), Value::from(2)),
+            ("screen".to_string(), Value::floats(&[0.5, 0.0])),
+            ("normal".to_string(), Value::floats(&[0.0, 0.0, 1.0])),
+        ]),
+        ..FragmentLane::at(0, 0)
+    };
+    let r = run(&c, &[], &Quad::uniform(lane.clone()));
+    assert_eq!(color(&r), [0.0, 0.0, 1.0, 2.5]);
+    // A missing input is the caller's mistake, said before anything runs.
+    let mut partial = lane;
+    partial.varyings.remove("screen");
+    let u = Uniforms::new(&c.module, &c.renames);
+    let e = probe::run_fragment(
+        &c.module,
+        &c.info,
+        "main",
+        &Quad::uniform(partial),
+        &u,
+        &Options::default(),
+    );
+    assert!(
+        matches!(&e, Err(probe::InputError::MissingInput(name, 0)) if name == "screen"),
+        "{e:?}"
+    );
+}

@@ -458,15 +458,21 @@ impl<'a> Machine<'a> {
                 let out = self.call(callee, Some(*function), args, mask)?;
                 let frame = self.frames.pop().expect("the callee's frame");
                 if let Some(r) = result {
-                    for lane in lanes(out) {
-                        let v = frame.result[lane].clone().ok_or_else(|| {
-                            self.stop(
-                                StopKind::NotModelled,
-                                "a function that ended without returning its value",
-                                span,
-                            )
-                        })?;
-                        self.frame_mut().values[r.index()][lane] = Some(v);
+                    // Lanes that did not make this call forget an earlier
+                    // one's result (a derivative must not see it).
+                    for lane in 0..LANES {
+                        let v = if out & (1 << lane) != 0 {
+                            Some(frame.result[lane].clone().ok_or_else(|| {
+                                self.stop(
+                                    StopKind::NotModelled,
+                                    "a function that ended without returning its value",
+                                    span,
+                                )
+                            })?)
+                        } else {
+                            None
+                        };
+                        self.frame_mut().values[r.index()][lane] = v;
                     }
                 }
                 Ok(out)

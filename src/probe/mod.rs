@@ -494,6 +494,64 @@ impl Quad {
     }
 }
 
+impl Quad {
+    /// Four copies of one fragment: every derivative is zero, which is
+    /// right only where the shader takes none (or for a first look
+    /// without the neighbours' inputs).
+    pub fn uniform(lane: FragmentLane) -> Quad {
+        Quad {
+            lanes: std::array::from_fn(|_| lane.clone()),
+            probed: 0,
+        }
+    }
+}
+
+/// An input of a stage's entry point, as an integrator interpolates it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Input {
+    /// The argument's name in the module (`worldPos`, `_sl_TBN_c0`).
+    pub name: String,
+    pub location: Option<u32>,
+    pub builtin: Option<BuiltIn>,
+    /// `Flat`, `Linear` (`noperspective`) or `Perspective` (GLSL's default).
+    pub interpolation: Option<Interpolation>,
+    pub ty: Handle<naga::Type>,
+}
+
+/// The inputs of an entry point (a fragment shader's varyings, a vertex
+/// shader's attributes): what [`FragmentLane::varyings`] and
+/// [`VertexInput::attributes`] must hold.
+pub fn inputs(
+    module: &Module,
+    entry_point: &str,
+    stage: ShaderStage,
+) -> Result<Vec<Input>, InputError> {
+    let index = entry_index(module, entry_point, stage)?;
+    Ok(module.entry_points[index]
+        .function
+        .arguments
+        .iter()
+        .map(|a| {
+            let (location, builtin, interpolation) = match &a.binding {
+                Some(Binding::Location {
+                    location,
+                    interpolation,
+                    ..
+                }) => (Some(*location), None, *interpolation),
+                Some(Binding::BuiltIn(b)) => (None, Some(*b), None),
+                None => (None, None, None),
+            };
+            Input {
+                name: a.name.clone().unwrap_or_default(),
+                location,
+                builtin,
+                interpolation,
+                ty: a.ty,
+            }
+        })
+        .collect())
+}
+
 /// One output of the entry point, at the probed lane.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Output {
@@ -658,6 +716,10 @@ pub fn run_fragment(
                 }
                 _ => argument(a.name.as_deref(), &input.varyings),
             };
+            if per_lane[lane].is_none() {
+                let name = a.name.clone().unwrap_or_default();
+                return Err(InputError::MissingInput(name, lane));
+            }
         }
         args.push(per_lane);
     }
@@ -779,24 +841,23 @@ pub fn run_vertex(
 ) -> Result<VertexResult, InputError> {
     let index = entry_index(module, entry_point, ShaderStage::Vertex)?;
     let function = &module.entry_points[index].function;
-    let args = function
-        .arguments
-        .iter()
-        .map(|a| {
-            let v = match &a.binding {
-                Some(Binding::BuiltIn(BuiltIn::VertexIndex)) => {
-                    Some(Value::from(input.vertex_index))
-                }
-                Some(Binding::BuiltIn(BuiltIn::InstanceIndex)) => {
-                    Some(Value::from(input.instance_index))
-                }
-                _ => argument(a.name.as_deref(), &input.attributes),
-            };
-            let mut per_lane: [Option<Value>; LANES] = Default::default();
-            per_lane[0] = v;
-            per_lane
-        })
-        .collect();
+    let mut args = Vec::with_capacity(function.arguments.len());
+    for a in &function.arguments {
+        let v = match &a.binding {
+            Some(Binding::BuiltIn(BuiltIn::VertexIndex)) => Some(Value::from(input.vertex_index)),
+            Some(Binding::BuiltIn(BuiltIn::InstanceIndex)) => {
+                Some(Value::from(input.instance_index))
+            }
+            _ => argument(a.name.as_deref(), &input.attributes),
+        };
+        if v.is_none() {
+            let name = a.name.clone().unwrap_or_default();
+            return Err(InputError::MissingInput(name, 0));
+        }
+        let mut per_lane: [Option<Value>; LANES] = Default::default();
+        per_lane[0] = v;
+        args.push(per_lane);
+    }
     let s = setup(
         module,
         info,
