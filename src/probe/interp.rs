@@ -25,7 +25,7 @@ use naga::{
 };
 
 use super::math::{self, Fault, Notes};
-use super::texture::Texture;
+use super::texture::{LodFormula, Texture};
 use super::trace::{EntryKind, Flag, FlagKind, SpanMap, Trace, TraceEntry};
 use super::value::{Pointer, Root, Scalar, Value, Vector};
 
@@ -35,13 +35,13 @@ pub const LANES: usize = 4;
 /// A set of lanes, bit `i` for lane `i`.
 pub type Mask = u8;
 
-/// How `dFdx`/`dFdy` without a suffix (and implicit levels of detail) are
-/// taken. GL lets the implementation choose; Mesa's llvmpipe and most
-/// desktop GPUs take coarse ones for plain `dFdx`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// How derivatives are taken within the quad. GL lets the implementation
+/// choose, for `dFdx`/`dFdy` without a suffix and for implicit levels of
+/// detail separately. Mesa's llvmpipe (measured in tests/probe_gpu.rs)
+/// takes fine ones for `dFdx` and coarse ones for levels of detail.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Derivatives {
     /// One difference per quad: lane 1 − lane 0 across, lane 2 − lane 0 up.
-    #[default]
     Coarse,
     /// Per row and column of the quad.
     Fine,
@@ -103,6 +103,9 @@ pub(crate) struct Setup<'a> {
     pub stage: ShaderStage,
     pub textures: HashMap<Handle<naga::GlobalVariable>, &'a Texture>,
     pub derivatives: Derivatives,
+    /// The derivatives an implicit level of detail takes, and its formula.
+    pub lod_derivatives: Derivatives,
+    pub lod: LodFormula,
     pub probed_lane: usize,
     /// The entry point's index in the module.
     pub entry_index: usize,
@@ -1469,12 +1472,12 @@ impl<'a> Machine<'a> {
                 return Ok(0.0);
             }
             let quad = m.quad_values(coordinate, span)?;
-            let fine = m.s.derivatives == Derivatives::Fine;
+            let fine = m.s.lod_derivatives == Derivatives::Fine;
             let d = |m: &Self, axis| -> Run<[f32; 2]> {
                 st(m, &m.differences(&quad, axis, fine, lane, span)?)
             };
             let (dx, dy) = (d(m, DerivativeAxis::X)?, d(m, DerivativeAxis::Y)?);
-            Ok(t.lod_from_derivatives(dx, dy))
+            Ok(t.lod_from_derivatives(dx, dy, m.s.lod))
         };
         let (lambda, bias) = match level {
             SampleLevel::Auto => (implicit(self)?, 0.0),
@@ -1489,7 +1492,8 @@ impl<'a> Machine<'a> {
                     self.value(Arena::Local, lane, x)?,
                     self.value(Arena::Local, lane, y)?,
                 );
-                (t.lod_from_derivatives(st(self, &gx)?, st(self, &gy)?), 0.0)
+                let (gx, gy) = (st(self, &gx)?, st(self, &gy)?);
+                (t.lod_from_derivatives(gx, gy, self.s.lod), 0.0)
             }
         };
         let texel = t.sample(coord, lambda, bias, offset, reference);

@@ -433,16 +433,38 @@ pub struct Options<'s> {
     /// Maps spans to the user's lines; without it, entries carry spans only.
     pub spans: Option<&'s SpanMap>,
     pub derivatives: Derivatives,
+    /// The derivatives an implicit level of detail takes (GL lets them
+    /// differ from `dFdx`'s).
+    pub lod_derivatives: Derivatives,
+    /// How λ comes from them.
+    pub lod: texture::LodFormula,
     /// Loop iterations allowed in all, before the run stops ([`StopKind::Limit`]).
     pub loop_budget: u64,
 }
 
 impl Default for Options<'_> {
+    /// GL's formulas: fine `dFdx`, a level of detail per quad from coarse
+    /// derivatives with GL's exact λ.
     fn default() -> Self {
         Options {
             spans: None,
-            derivatives: Derivatives::default(),
+            derivatives: Derivatives::Fine,
+            lod_derivatives: Derivatives::Coarse,
+            lod: texture::LodFormula::Exact,
             loop_budget: 100_000,
+        }
+    }
+}
+
+impl<'s> Options<'s> {
+    /// What Mesa's llvmpipe does (tests/probe_gpu.rs reproduces its
+    /// derivatives exactly and its λ within 3·10⁻⁶): fine `dFdx`, coarse
+    /// derivatives for the level of detail, its approximate λ. For CI and
+    /// headless renders; pick by `GL_RENDERER`.
+    pub fn llvmpipe() -> Options<'s> {
+        Options {
+            lod: texture::LodFormula::Llvmpipe,
+            ..Options::default()
         }
     }
 }
@@ -635,6 +657,8 @@ fn setup<'a>(
             .map(|(h, t)| (*h, t.as_ref()))
             .collect(),
         derivatives: options.derivatives,
+        lod_derivatives: options.lod_derivatives,
+        lod: options.lod,
         probed_lane,
         entry_index,
         spans: options.spans,

@@ -334,14 +334,19 @@ impl Texture {
 
     /// λ from the derivatives of (s, t), in the base level's texels
     /// (GL's scale factor ρ, the larger of the two axes' lengths).
-    pub fn lod_from_derivatives(&self, ddx: [f32; 2], ddy: [f32; 2]) -> f32 {
+    pub fn lod_from_derivatives(&self, ddx: [f32; 2], ddy: [f32; 2], formula: LodFormula) -> f32 {
         let Some(base) = self.levels.get(self.base()) else {
             return 0.0;
         };
         let (w, h) = (base.width as f32, base.height as f32);
-        let rx = (ddx[0] * w).hypot(ddx[1] * h);
-        let ry = (ddy[0] * w).hypot(ddy[1] * h);
-        rx.max(ry).log2()
+        let (dx, dy) = ([ddx[0] * w, ddx[1] * h], [ddy[0] * w, ddy[1] * h]);
+        match formula {
+            LodFormula::Exact => dx[0].hypot(dx[1]).max(dy[0].hypot(dy[1])).log2(),
+            LodFormula::Llvmpipe => {
+                let rho2 = (dx[0] * dx[0] + dx[1] * dx[1]).max(dy[0] * dy[0] + dy[1] * dy[1]);
+                0.5 * fast_log2(rho2)
+            }
+        }
     }
 
     /// One filtered lookup at (s, t), λ before the biases and clamps; with
@@ -471,6 +476,35 @@ impl Texture {
     }
 }
 
+/// How λ comes from the derivatives. GL allows approximations of its
+/// formula; a probe matches a driver only with the driver's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LodFormula {
+    /// GL's: log2 of the larger of the two axes' Euclidean lengths.
+    #[default]
+    Exact,
+    /// Mesa's llvmpipe (measured, tests/probe_gpu.rs): ½·log2 of the larger
+    /// squared length, with log2 taken piecewise linearly between powers
+    /// of two (exponent + mantissa − 1). Up to 0.043 below `Exact`.
+    Llvmpipe,
+}
+
+/// log2 as exponent + (mantissa − 1): exact at powers of two, linear
+/// between them.
+fn fast_log2(x: f32) -> f32 {
+    if !(x > 0.0) || !x.is_finite() {
+        return x.log2();
+    }
+    let bits = x.to_bits();
+    let exponent = ((bits >> 23) & 0xff) as i32 - 127;
+    if exponent == -127 {
+        // Subnormal: far below any level's switch-over.
+        return x.log2();
+    }
+    let mantissa = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    exponent as f32 + mantissa - 1.0
+}
+
 /// An integer texel index brought into `0..size`; `None` for the border.
 fn wrap(mode: Wrap, i: i64, size: i64) -> Option<i64> {
     Some(match mode {
@@ -560,7 +594,17 @@ mod tests {
         assert_eq!(t.sample([0.5, 0.5], 0.0, 0.5, [0, 0], None)[0], 0.5);
         assert_eq!(t.sample([0.5, 0.5], -3.0, 0.0, [0, 0], None)[0], 0.0);
         // ρ = 2 texels across: λ = 1.
-        assert_eq!(t.lod_from_derivatives([1.0, 0.0], [0.0, 0.5]), 1.0);
+        assert_eq!(
+            t.lod_from_derivatives([1.0, 0.0], [0.0, 0.5], LodFormula::Exact),
+            1.0
+        );
+        assert_eq!(
+            t.lod_from_derivatives([1.0, 0.0], [0.0, 0.5], LodFormula::Llvmpipe),
+            1.0
+        );
+        // ρ = 1.344 texels: log2 gives 0.4265; llvmpipe ½·(1.806 − 1) = 0.4032.
+        let l = t.lod_from_derivatives([0.672, 0.0], [0.0, 0.0], LodFormula::Llvmpipe);
+        assert!((l - 0.403_17).abs() < 1e-4, "{l}");
         let bad = SamplerState {
             min_lod: 3.0,
             max_lod: 1.0,
