@@ -85,6 +85,16 @@ fn compile(gl: &glow::Context, kind: u32, src: &str) -> glow::Shader {
 
 /// The GPU's RGBA at every pixel, bottom row first.
 fn draw(headless: &HeadlessGl, fragment: &str) -> Vec<[f32; 4]> {
+    draw_with(headless, fragment, None)
+}
+
+/// An 8-bit 4×4 texture (sRGB or not), linear, no mipmaps.
+struct Bytes<'a> {
+    rgba: &'a [u8],
+    srgb: bool,
+}
+
+fn draw_with(headless: &HeadlessGl, fragment: &str, bytes: Option<Bytes<'_>>) -> Vec<[f32; 4]> {
     let gl = headless.gl();
     // SAFETY: the context is current on this thread; every object is made
     // and used here.
@@ -133,7 +143,26 @@ fn draw(headless: &HeadlessGl, fragment: &str) -> Vec<[f32; 4]> {
         let t = gl.create_texture().expect("a texture");
         gl.active_texture(glow::TEXTURE0);
         gl.bind_texture(glow::TEXTURE_2D, Some(t));
-        for (i, l) in levels().iter().enumerate() {
+        if let Some(b) = &bytes {
+            let format = if b.srgb {
+                glow::SRGB8_ALPHA8
+            } else {
+                glow::RGBA8
+            };
+            gl.tex_image_2d(
+                glow::TEXTURE_2D,
+                0,
+                format as i32,
+                4,
+                4,
+                0,
+                glow::RGBA,
+                glow::UNSIGNED_BYTE,
+                glow::PixelUnpackData::Slice(Some(b.rgba)),
+            );
+            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MAX_LEVEL, 0);
+        }
+        for (i, l) in levels().iter().enumerate().filter(|_| bytes.is_none()) {
             let bytes: Vec<u8> = l
                 .texels
                 .iter()
@@ -194,6 +223,14 @@ fn draw(headless: &HeadlessGl, fragment: &str) -> Vec<[f32; 4]> {
 
 /// The probe's RGBA at every pixel with `options`.
 fn probe_all(fragment: &str, options: &Options<'_>) -> Vec<[f32; 4]> {
+    probe_with(
+        fragment,
+        options,
+        Texture::from_levels(levels(), SamplerState::default()).unwrap(),
+    )
+}
+
+fn probe_with(fragment: &str, options: &Options<'_>, texture: Texture) -> Vec<[f32; 4]> {
     let e = source::expand_text(
         Path::new("gpu.frag"),
         fragment.into(),
@@ -205,12 +242,10 @@ fn probe_all(fragment: &str, options: &Options<'_>) -> Vec<[f32; 4]> {
     let module = v.module.expect("a module");
     let info = probe::analyse(&module).expect("valid");
     let mut u = Uniforms::new(&module, &v.bridged.renames);
-    u.set_f32s("k", &[1.0]).unwrap();
-    u.set_texture(
-        "t",
-        Texture::from_levels(levels(), SamplerState::default()).unwrap(),
-    )
-    .unwrap();
+    if u.component_count("k").is_some() {
+        u.set_f32s("k", &[1.0]).unwrap();
+    }
+    u.set_texture("t", texture).unwrap();
     (0..SIZE as u32 * SIZE as u32)
         .map(|i| {
             let (x, y) = (i % SIZE as u32, i / SIZE as u32);
@@ -315,4 +350,38 @@ fn llvmpipes_level_of_detail_is_reproduced() {
         best.0 < 1e-3,
         "no formula reproduces llvmpipe's level of detail: {best:?}"
     );
+}
+
+/// Bilinear lookups of 8-bit textures between texel centres.
+const BILINEAR: &str = "#version 330 core
+uniform sampler2D t;
+out vec4 o;
+void main() {
+    o = texture(t, gl_FragCoord.xy * vec2(0.0731, 0.0557) - 0.1);
+}
+";
+
+#[test]
+fn eight_bit_filtering_is_within_one_and_a_half_steps_of_llvmpipes() {
+    let headless = gl();
+    let rgba: Vec<u8> = (0u32..64).map(|i| ((i * 97 + 31) % 256) as u8).collect();
+    for srgb in [false, true] {
+        let gpu = draw_with(&headless, BILINEAR, Some(Bytes { rgba: &rgba, srgb }));
+        let sampler = SamplerState {
+            mipmap: None,
+            ..SamplerState::default()
+        };
+        let texture = Texture::from_rgba8(4, 4, &rgba, srgb, sampler).unwrap();
+        let p = probe_with(BILINEAR, &Options::llvmpipe(), texture);
+        let w = (0..4).map(|c| worst(&p, &gpu, c)).fold(0.0f32, f32::max);
+        eprintln!(
+            "{}: worst |probe - llvmpipe| {w:e} ({:.3} steps of 1/255)",
+            if srgb { "SRGB8_ALPHA8" } else { "RGBA8" },
+            w * 255.0
+        );
+        // llvmpipe filters 8-bit images in fixed point and returns 8-bit
+        // results; the probe's f32 weights are not that (docs/PROBE.md).
+        let steps = if srgb { 1.0 } else { 1.5 };
+        assert!(w < steps / 255.0, "{w}");
+    }
 }
