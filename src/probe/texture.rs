@@ -492,7 +492,7 @@ pub enum LodFormula {
 /// log2 as exponent + (mantissa − 1): exact at powers of two, linear
 /// between them.
 fn fast_log2(x: f32) -> f32 {
-    if !(x > 0.0) || !x.is_finite() {
+    if x.is_nan() || x <= 0.0 || x.is_infinite() {
         return x.log2();
     }
     let bits = x.to_bits();
