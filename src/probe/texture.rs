@@ -8,9 +8,9 @@
 //! leaves to the implementation, is the driver's. [`Texture::with_box_mipmaps`]
 //! builds a chain on the CPU for tests and for data without a GPU.
 //!
-//! Accuracy: GPUs filter with fixed-point weights (8 fractional bits is
-//! common, llvmpipe included), this module in f32; for 8-bit images the
-//! difference stays below 1/255 of the range between neighbouring texels.
+//! Accuracy: this module filters in f32, as GL's equations read. llvmpipe
+//! filters 8-bit images in fixed point with 8-bit results: up to 1.25/255
+//! apart on `RGBA8` (tests/probe_gpu.rs).
 
 /// How a texture coordinate outside `[0, 1]` is brought back (GL's `TEXTURE_WRAP_*`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
