@@ -1036,3 +1036,54 @@ void main() {
         "{e:?}"
     );
 }
+
+#[test]
+fn a_store_to_a_part_also_shows_the_whole_variable() {
+    let c = compile(
+        "#version 330 core
+out vec4 o;
+void main() {
+    vec3 c = vec3(1.0, 2.0, 3.0);
+    c.y = 5.0;
+    o = vec4(c, 1.0);
+}
+",
+        Stage::Fragment,
+    );
+    let r = run(&c, &[], &plain_quad());
+    let e = r
+        .trace
+        .entries
+        .iter()
+        .find(|e| e.name == "c.y")
+        .expect("c.y traced");
+    assert_eq!(e.value, Value::from(5.0));
+    assert_eq!(e.whole, Some(Value::floats(&[1.0, 5.0, 3.0])));
+}
+
+#[test]
+fn deep_nesting_runs_on_a_test_threads_stack() {
+    // 190 nested ifs (inside shadelab's limit of 200), on a test thread's
+    // 2 MiB stack.
+    let depth = 190;
+    let mut body = String::from("float x = 0.0;\n");
+    for _ in 0..depth {
+        body.push_str("if (u > 0.0) {\n");
+    }
+    body.push_str("x = 1.0;\n");
+    for _ in 0..depth {
+        body.push_str("}\n");
+    }
+    let src = format!(
+        "#version 330 core\nuniform float u;\nout vec4 o;\nvoid main() {{\n{body}o = vec4(x);\n}}\n"
+    );
+    // naga's validator (probe::analyse) needs a judge's stack at this depth.
+    let c = std::thread::Builder::new()
+        .stack_size(64 << 20)
+        .spawn(move || compile(&src, Stage::Fragment))
+        .unwrap()
+        .join()
+        .unwrap();
+    let r = run(&c, &[("u", &[1.0])], &plain_quad());
+    assert_eq!(color(&r)[0], 1.0);
+}

@@ -93,8 +93,13 @@ impl std::fmt::Display for Stop {
 /// Calls nested deeper than this stop the run (naga forbids recursion;
 /// this guards the interpreter's own stack all the same).
 const MAX_CALL_DEPTH: usize = 64;
+/// Blocks nested deeper than this (across calls) stop the run: the
+/// interpreter recurses once per block (about 5 KiB of stack a level in a
+/// debug build, so 256 levels fit a 2 MiB thread), and one function's
+/// nesting is held to 200 levels before naga sees it (`glsl::limits`).
+const MAX_NESTING: u32 = 256;
 /// Non-emitted expressions nested deeper than this stop the run.
-const MAX_CONSTANT_DEPTH: u32 = 256;
+const MAX_CONSTANT_DEPTH: u32 = 64;
 
 /// What a run needs besides the module.
 pub(crate) struct Setup<'a> {
@@ -149,6 +154,7 @@ pub(crate) struct Machine<'a> {
     iterations_left: u64,
     statement_span: Span,
     constant_depth: u32,
+    nesting: u32,
     pub trace: Trace,
     pub flags: Vec<Flag>,
 }
@@ -184,6 +190,7 @@ impl<'a> Machine<'a> {
             iterations_left: budget,
             statement_span: Span::UNDEFINED,
             constant_depth: 0,
+            nesting: 0,
             trace: Trace::default(),
             flags: Vec::new(),
         };
@@ -359,7 +366,21 @@ impl<'a> Machine<'a> {
 
     /// Runs a block for the lanes in `mask`; returns the lanes that reach
     /// its end (the others broke, continued, returned or were discarded).
-    fn block(&mut self, block: &'a Block, mut mask: Mask) -> Run<Mask> {
+    fn block(&mut self, block: &'a Block, mask: Mask) -> Run<Mask> {
+        if self.nesting >= MAX_NESTING {
+            return Err(self.stop(
+                StopKind::Limit,
+                format!("blocks nested deeper than {MAX_NESTING}"),
+                Span::UNDEFINED,
+            ));
+        }
+        self.nesting += 1;
+        let out = self.statements(block, mask);
+        self.nesting -= 1;
+        out
+    }
+
+    fn statements(&mut self, block: &'a Block, mut mask: Mask) -> Run<Mask> {
         for (statement, span) in block.span_iter() {
             if mask == 0 {
                 break;
@@ -374,12 +395,7 @@ impl<'a> Machine<'a> {
 
     fn statement(&mut self, statement: &'a Statement, span: Span, mask: Mask) -> Run<Mask> {
         match statement {
-            Statement::Emit(range) => {
-                for h in range.clone() {
-                    self.emit(h, mask)?;
-                }
-                Ok(mask)
-            }
+            Statement::Emit(range) => self.emit_range(range.clone(), mask),
             Statement::Block(b) => self.block(b, mask),
             Statement::If {
                 condition,
@@ -410,76 +426,17 @@ impl<'a> Machine<'a> {
                 self.continue_mask |= mask;
                 Ok(0)
             }
-            Statement::Return { value } => {
-                if let Some(v) = value {
-                    for lane in lanes(mask) {
-                        let r = self.value(Arena::Local, lane, *v)?;
-                        self.frame_mut().result[lane] = Some(r);
-                    }
-                }
-                Ok(0)
-            }
+            Statement::Return { value } => self.return_values(*value, mask),
             Statement::Kill => {
                 self.killed |= mask;
                 Ok(0)
             }
-            Statement::Store { pointer, value } => {
-                for lane in lanes(mask) {
-                    let p = self.value(Arena::Local, lane, *pointer)?;
-                    let v = self.value(Arena::Local, lane, *value)?;
-                    let Value::Pointer(p) = p else {
-                        return Err(self.stop(
-                            StopKind::NotModelled,
-                            "a store through a non-pointer",
-                            span,
-                        ));
-                    };
-                    if lane == self.s.probed_lane {
-                        self.record_store(&p, &v, *value, span);
-                    }
-                    self.write(lane, &p, v, span)?;
-                }
-                Ok(mask)
-            }
+            Statement::Store { pointer, value } => self.store(*pointer, *value, span, mask),
             Statement::Call {
                 function,
                 arguments,
                 result,
-            } => {
-                let module = self.s.module;
-                let callee = module.functions.try_get(*function).map_err(|_| {
-                    self.stop(StopKind::NotModelled, "a call to a missing function", span)
-                })?;
-                let mut args = Vec::with_capacity(arguments.len());
-                for a in arguments {
-                    let mut per_lane: [Option<Value>; LANES] = Default::default();
-                    for lane in lanes(mask) {
-                        per_lane[lane] = Some(self.value(Arena::Local, lane, *a)?);
-                    }
-                    args.push(per_lane);
-                }
-                let out = self.call(callee, Some(*function), args, mask)?;
-                let frame = self.frames.pop().expect("the callee's frame");
-                if let Some(r) = result {
-                    // Lanes that did not make this call forget an earlier
-                    // one's result (a derivative must not see it).
-                    for lane in 0..LANES {
-                        let v = if out & (1 << lane) != 0 {
-                            Some(frame.result[lane].clone().ok_or_else(|| {
-                                self.stop(
-                                    StopKind::NotModelled,
-                                    "a function that ended without returning its value",
-                                    span,
-                                )
-                            })?)
-                        } else {
-                            None
-                        };
-                        self.frame_mut().values[r.index()][lane] = v;
-                    }
-                }
-                Ok(out)
-            }
+            } => self.call_statement(*function, arguments, *result, span, mask),
             Statement::ControlBarrier(_) | Statement::MemoryBarrier(_) => {
                 Err(self.stop(StopKind::NotModelled, "barriers (compute shaders)", span))
             }
@@ -494,6 +451,105 @@ impl<'a> Machine<'a> {
                 span,
             )),
         }
+    }
+
+    // The statements' bodies live apart from `statement`, which recurses
+    // once per nested block: its frame stays small (debug builds do not
+    // share stack slots between match arms).
+
+    #[inline(never)]
+    fn emit_range(&mut self, range: naga::Range<Expression>, mask: Mask) -> Run<Mask> {
+        for h in range {
+            self.emit(h, mask)?;
+        }
+        Ok(mask)
+    }
+
+    #[inline(never)]
+    fn return_values(&mut self, value: Option<Handle<Expression>>, mask: Mask) -> Run<Mask> {
+        if let Some(v) = value {
+            for lane in lanes(mask) {
+                let r = self.value(Arena::Local, lane, v)?;
+                self.frame_mut().result[lane] = Some(r);
+            }
+        }
+        Ok(0)
+    }
+
+    #[inline(never)]
+    fn store(
+        &mut self,
+        pointer: Handle<Expression>,
+        value: Handle<Expression>,
+        span: Span,
+        mask: Mask,
+    ) -> Run<Mask> {
+        for lane in lanes(mask) {
+            let p = self.value(Arena::Local, lane, pointer)?;
+            let v = self.value(Arena::Local, lane, value)?;
+            let Value::Pointer(p) = p else {
+                return Err(self.stop(
+                    StopKind::NotModelled,
+                    "a store through a non-pointer",
+                    span,
+                ));
+            };
+            let probed = lane == self.s.probed_lane;
+            if probed {
+                self.record_store(&p, &v, value, span);
+            }
+            let partial = !p.path.is_empty();
+            self.write(lane, &p, v, span)?;
+            if probed && partial && span.is_defined() {
+                self.record_whole(lane, &p);
+            }
+        }
+        Ok(mask)
+    }
+
+    #[inline(never)]
+    fn call_statement(
+        &mut self,
+        function: Handle<Function>,
+        arguments: &[Handle<Expression>],
+        result: Option<Handle<Expression>>,
+        span: Span,
+        mask: Mask,
+    ) -> Run<Mask> {
+        let module = self.s.module;
+        let callee = module
+            .functions
+            .try_get(function)
+            .map_err(|_| self.stop(StopKind::NotModelled, "a call to a missing function", span))?;
+        let mut args = Vec::with_capacity(arguments.len());
+        for a in arguments {
+            let mut per_lane: [Option<Value>; LANES] = Default::default();
+            for lane in lanes(mask) {
+                per_lane[lane] = Some(self.value(Arena::Local, lane, *a)?);
+            }
+            args.push(per_lane);
+        }
+        let out = self.call(callee, Some(function), args, mask)?;
+        let frame = self.frames.pop().expect("the callee's frame");
+        if let Some(r) = result {
+            // Lanes that did not make this call forget an earlier one's
+            // result (a derivative must not see it).
+            for lane in 0..LANES {
+                let v = if out & (1 << lane) != 0 {
+                    Some(frame.result[lane].clone().ok_or_else(|| {
+                        self.stop(
+                            StopKind::NotModelled,
+                            "a function that ended without returning its value",
+                            span,
+                        )
+                    })?)
+                } else {
+                    None
+                };
+                self.frame_mut().values[r.index()][lane] = v;
+            }
+        }
+        Ok(out)
     }
 
     fn switch(
@@ -740,6 +796,7 @@ impl<'a> Machine<'a> {
             location: self.s.spans.and_then(|m| m.locate(span)),
             iterations: self.iterations.clone(),
             call_depth: self.frames.len().saturating_sub(1) as u32,
+            whole: None,
         }
     }
 
@@ -783,6 +840,21 @@ impl<'a> Machine<'a> {
         };
         let entry = self.entry(EntryKind::Store, name, v.clone(), value, span);
         self.push_entry(entry);
+    }
+
+    /// After a store to a part (`c.x = …`), the whole variable's value on
+    /// the entry just recorded.
+    fn record_whole(&mut self, lane: usize, p: &Pointer) {
+        let root = Pointer {
+            root: p.root,
+            path: Vec::new(),
+        };
+        let whole = self.read(lane, &root, Span::UNDEFINED).ok();
+        if let Some(e) = self.trace.entries.last_mut()
+            && e.kind == EntryKind::Store
+        {
+            e.whole = whole;
+        }
     }
 
     /// `color`, `m.albedo`, `lights[2].x`: a pointer as the user writes it.

@@ -87,6 +87,8 @@ pub struct TraceEntry {
     pub iterations: Vec<u32>,
     /// 0 in the entry point, 1 in `main`, 2 in what `main` calls, …
     pub call_depth: u32,
+    /// For a store to a part (`c.x = …`), the whole variable after it.
+    pub whole: Option<Value>,
 }
 
 /// Something suspicious at a line.
