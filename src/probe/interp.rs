@@ -94,10 +94,11 @@ impl std::fmt::Display for Stop {
 /// this guards the interpreter's own stack all the same).
 const MAX_CALL_DEPTH: usize = 64;
 /// Blocks nested deeper than this (across calls) stop the run: the
-/// interpreter recurses once per block (about 5 KiB of stack a level in a
-/// debug build, so 256 levels fit a 2 MiB thread), and one function's
-/// nesting is held to 200 levels before naga sees it (`glsl::limits`).
-const MAX_NESTING: u32 = 256;
+/// interpreter recurses once per block (about 2.5 KiB of stack a block in
+/// a debug build, so 512 fit a 2 MiB thread). One function's GLSL nesting
+/// is held to 200 levels before naga sees it (`glsl::limits`), two naga
+/// blocks a level (an `if` and its braces).
+const MAX_NESTING: u32 = 512;
 /// Non-emitted expressions nested deeper than this stop the run.
 const MAX_CONSTANT_DEPTH: u32 = 64;
 
