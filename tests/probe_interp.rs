@@ -1087,3 +1087,37 @@ fn deep_nesting_runs_on_a_test_threads_stack() {
     let r = run(&c, &[("u", &[1.0])], &plain_quad());
     assert_eq!(color(&r)[0], 1.0);
 }
+
+#[test]
+fn integer_and_depth_textures_read_in_their_own_types() {
+    let c = compile(
+        "#version 330 core
+uniform isampler2D ids;
+uniform sampler2D depth;
+out vec4 o;
+void main() {
+    ivec4 id = texelFetch(ids, ivec2(1, 0), 0);
+    o = vec4(float(id.x * 2), float(id.w), texelFetch(depth, ivec2(0, 0), 0).r, 1.0);
+}
+",
+        Stage::Fragment,
+    );
+    let ids = Texture::from_levels(
+        vec![Level {
+            width: 2,
+            height: 1,
+            texels: vec![[0.0, 0.0, 0.0, 0.0], [21.0, 0.0, 0.0, -3.0]],
+        }],
+        SamplerState::default(),
+    )
+    .unwrap();
+    let depth = Texture::from_levels(vec![level(1, 1, &[0.25])], SamplerState::default()).unwrap();
+    let r = run_with(
+        &c,
+        &[],
+        vec![("ids", ids), ("depth", depth)],
+        &plain_quad(),
+        Derivatives::Coarse,
+    );
+    assert_eq!(color(&r), [42.0, -3.0, 0.25, 1.0]);
+}

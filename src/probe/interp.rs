@@ -1216,7 +1216,7 @@ impl<'a> Machine<'a> {
                         span,
                     ));
                 }
-                let t = self.texture_of(lane, *image, span)?;
+                let (t, class) = self.texture_of(lane, *image, span)?;
                 let c = self.value(arena, lane, *coordinate)?;
                 let c: Vec<i64> = c
                     .scalars()
@@ -1253,10 +1253,10 @@ impl<'a> Machine<'a> {
                         span,
                     )
                 })?;
-                Value::floats(&texel)
+                texel_value(texel, class)
             }
             Expression::ImageQuery { image, query } => {
-                let t = self.texture_of(lane, *image, span)?;
+                let (t, _) = self.texture_of(lane, *image, span)?;
                 match query {
                     ImageQuery::Size { level } => {
                         let lod = match level {
@@ -1425,12 +1425,12 @@ impl<'a> Machine<'a> {
         lane: usize,
         image: Handle<Expression>,
         span: Span,
-    ) -> Run<&'a Texture> {
+    ) -> Run<(&'a Texture, naga::ImageClass)> {
         let Value::Resource(g) = self.value(Arena::Local, lane, image)? else {
             return Err(self.stop(StopKind::NotModelled, "an image that is not a global", span));
         };
         let module = self.s.module;
-        match module
+        let class = match module
             .global_variables
             .try_get(g)
             .map(|v| &module.types[v.ty].inner)
@@ -1439,9 +1439,9 @@ impl<'a> Machine<'a> {
                 dim: naga::ImageDimension::D2,
                 arrayed: false,
                 class:
-                    naga::ImageClass::Sampled { multi: false, .. }
-                    | naga::ImageClass::Depth { multi: false },
-            }) => {}
+                    class @ (naga::ImageClass::Sampled { multi: false, .. }
+                    | naga::ImageClass::Depth { multi: false }),
+            }) => *class,
             _ => {
                 return Err(self.stop(
                     StopKind::NotModelled,
@@ -1449,15 +1449,16 @@ impl<'a> Machine<'a> {
                     span,
                 ));
             }
-        }
-        self.s.textures.get(&g).copied().ok_or_else(|| {
+        };
+        let texture = self.s.textures.get(&g).copied().ok_or_else(|| {
             let name = module.global_variables[g].name.clone().unwrap_or_default();
             self.stop(
                 StopKind::Input,
                 format!("no texture was given for `{name}`"),
                 span,
             )
-        })
+        })?;
+        Ok((texture, class))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -1471,7 +1472,23 @@ impl<'a> Machine<'a> {
         depth_ref: Option<Handle<Expression>>,
         span: Span,
     ) -> Run<Value> {
-        let t = self.texture_of(lane, image, span)?;
+        let (t, class) = self.texture_of(lane, image, span)?;
+        if !matches!(
+            class,
+            naga::ImageClass::Depth { .. }
+                | naga::ImageClass::Sampled {
+                    kind: naga::ScalarKind::Float,
+                    ..
+                }
+        ) {
+            // GL requires nearest filtering of integer textures; texelFetch
+            // reads them.
+            return Err(self.stop(
+                StopKind::NotModelled,
+                "filtered lookups of integer textures (texelFetch reads them)",
+                span,
+            ));
+        }
         let st = |m: &Self, v: &Value| -> Run<[f32; 2]> {
             match v.to_f32s().as_deref() {
                 Some([s, t]) => Ok([*s, *t]),
@@ -1570,10 +1587,25 @@ impl<'a> Machine<'a> {
             }
         };
         let texel = t.sample(coord, lambda, bias, offset, reference);
-        Ok(match reference {
-            Some(_) => Value::from(texel[0]),
-            None => Value::floats(&texel),
-        })
+        Ok(texel_value(texel, class))
+    }
+}
+
+/// A texel as the IR types it: one float from a depth texture (compared
+/// or not), four components of the texture's kind otherwise (integer
+/// textures hold their integers as exact floats).
+fn texel_value(texel: [f32; 4], class: naga::ImageClass) -> Value {
+    match class {
+        naga::ImageClass::Depth { .. } => Value::from(texel[0]),
+        naga::ImageClass::Sampled {
+            kind: naga::ScalarKind::Sint,
+            ..
+        } => Value::Vector(Vector::new(&texel.map(|x| Scalar::I32(x as i32))).expect("four ints")),
+        naga::ImageClass::Sampled {
+            kind: naga::ScalarKind::Uint,
+            ..
+        } => Value::Vector(Vector::new(&texel.map(|x| Scalar::U32(x as u32))).expect("four uints")),
+        _ => Value::floats(&texel),
     }
 }
 
