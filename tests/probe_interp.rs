@@ -1121,3 +1121,84 @@ void main() {
     );
     assert_eq!(color(&r), [42.0, -3.0, 0.25, 1.0]);
 }
+
+#[test]
+fn cube_maps_pick_the_face_and_its_coordinates_as_gl_says() {
+    let c = compile(
+        "#version 330 core
+uniform samplerCube sky;
+uniform vec3 d;
+in vec3 dir;
+out vec4 o;
+void main() {
+    o = vec4(texture(sky, d).r, texture(sky, dir).g, 0.0, 1.0);
+}
+",
+        Stage::Fragment,
+    );
+    // Face f, level 0 (2×2): red = 10·f + texel index; green 0. Level 1
+    // (1×1): green 1. Nearest within a level, linear between levels.
+    let faces: Vec<Vec<Level>> = (0..6)
+        .map(|f| {
+            let l0 = Level {
+                width: 2,
+                height: 2,
+                texels: (0..4)
+                    .map(|i| [(10 * f + i) as f32, 0.0, 0.0, 1.0])
+                    .collect(),
+            };
+            let l1 = Level {
+                width: 1,
+                height: 1,
+                texels: vec![[0.0, 1.0, 0.0, 1.0]],
+            };
+            vec![l0, l1]
+        })
+        .collect();
+    let sampler = SamplerState {
+        wrap_s: Wrap::ClampToEdge,
+        wrap_t: Wrap::ClampToEdge,
+        mag_filter: Filter::Nearest,
+        min_filter: Filter::Nearest,
+        mipmap: Some(Filter::Linear),
+        ..SamplerState::default()
+    };
+    let sky = Texture::cube(faces, sampler).unwrap();
+    // On the lanes, dir = (1.5 x, 1.5 y, 1) in pixel units: on +Z,
+    // s = (1.5 x + 1) / 2, ds/dx = 0.75 of a face, ρ = 1.5 texels.
+    let quad = quad_with(|x, y| {
+        vec![(
+            "dir",
+            Value::floats(&[1.5 * (x - 0.5), 1.5 * (y - 0.5), 1.0]),
+        )]
+    });
+    for (d, red) in [
+        // +X: s = ½(−z/|x| + 1), t = ½(−y/|x| + 1): (1, −0.5, −0.5) → (0.75, 0.75), texel 3.
+        ([1.0, -0.5, -0.5], 3.0),
+        // −Y: s = ½(x + 1), t = ½(−z + 1): (−0.5, −1, −0.5) → (0.25, 0.75), texel 2.
+        ([-0.5, -1.0, -0.5], 32.0),
+        // −Z: s = ½(−x + 1), t = ½(−y + 1): (0.5, 0.5, −1) → (0.25, 0.25), texel 0.
+        ([0.5, 0.5, -1.0], 50.0),
+    ] {
+        let r = run_with(
+            &c,
+            &[("d", &d)],
+            vec![("sky", sky.clone())],
+            &quad,
+            Derivatives::Fine,
+        );
+        let got = color(&r);
+        assert_eq!(got[0], red, "{d:?}");
+        assert!((got[1] - 1.5f32.log2()).abs() < 1e-6, "{got:?}");
+    }
+    // A 2D texture on a cube sampler is the caller's mistake.
+    let flat = Texture::from_levels(vec![level(1, 1, &[0.0])], SamplerState::default()).unwrap();
+    let r = run_with(
+        &c,
+        &[("d", &[1.0, 0.0, 0.0])],
+        vec![("sky", flat)],
+        &quad,
+        Derivatives::Fine,
+    );
+    assert_eq!(r.not_modelled[0].kind, StopKind::Input);
+}

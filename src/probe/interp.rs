@@ -25,7 +25,7 @@ use naga::{
 };
 
 use super::math::{self, Fault, Notes};
-use super::texture::{LodFormula, Texture};
+use super::texture::{self, LodFormula, Texture};
 use super::trace::{EntryKind, Flag, FlagKind, SpanMap, Trace, TraceEntry};
 use super::value::{Pointer, Root, Scalar, Value, Vector};
 
@@ -1216,7 +1216,10 @@ impl<'a> Machine<'a> {
                         span,
                     ));
                 }
-                let (t, class) = self.texture_of(lane, *image, span)?;
+                let (t, class, dim) = self.texture_of(lane, *image, span)?;
+                if dim != naga::ImageDimension::D2 {
+                    return Err(self.stop(StopKind::NotModelled, "texelFetch of a cube map", span));
+                }
                 let c = self.value(arena, lane, *coordinate)?;
                 let c: Vec<i64> = c
                     .scalars()
@@ -1256,7 +1259,7 @@ impl<'a> Machine<'a> {
                 texel_value(texel, class)
             }
             Expression::ImageQuery { image, query } => {
-                let (t, _) = self.texture_of(lane, *image, span)?;
+                let (t, ..) = self.texture_of(lane, *image, span)?;
                 match query {
                     ImageQuery::Size { level } => {
                         let lod = match level {
@@ -1425,27 +1428,27 @@ impl<'a> Machine<'a> {
         lane: usize,
         image: Handle<Expression>,
         span: Span,
-    ) -> Run<(&'a Texture, naga::ImageClass)> {
+    ) -> Run<(&'a Texture, naga::ImageClass, naga::ImageDimension)> {
         let Value::Resource(g) = self.value(Arena::Local, lane, image)? else {
             return Err(self.stop(StopKind::NotModelled, "an image that is not a global", span));
         };
         let module = self.s.module;
-        let class = match module
+        let (class, dim) = match module
             .global_variables
             .try_get(g)
             .map(|v| &module.types[v.ty].inner)
         {
             Ok(TypeInner::Image {
-                dim: naga::ImageDimension::D2,
+                dim: dim @ (naga::ImageDimension::D2 | naga::ImageDimension::Cube),
                 arrayed: false,
                 class:
                     class @ (naga::ImageClass::Sampled { multi: false, .. }
                     | naga::ImageClass::Depth { multi: false }),
-            }) => *class,
+            }) => (*class, *dim),
             _ => {
                 return Err(self.stop(
                     StopKind::NotModelled,
-                    "textures other than 2D (cube, 3D, 1D, arrays, multisample)",
+                    "textures other than 2D and cube maps (3D, 1D, arrays, multisample)",
                     span,
                 ));
             }
@@ -1458,7 +1461,17 @@ impl<'a> Machine<'a> {
                 span,
             )
         })?;
-        Ok((texture, class))
+        let cube = dim == naga::ImageDimension::Cube;
+        if cube != !texture.faces.is_empty() {
+            let name = module.global_variables[g].name.clone().unwrap_or_default();
+            let what = if cube {
+                "a 2D texture bound to the cube sampler"
+            } else {
+                "a cube map bound to the 2D sampler"
+            };
+            return Err(self.stop(StopKind::Input, format!("{what} `{name}`"), span));
+        }
+        Ok((texture, class, dim))
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -1472,7 +1485,8 @@ impl<'a> Machine<'a> {
         depth_ref: Option<Handle<Expression>>,
         span: Span,
     ) -> Run<Value> {
-        let (t, class) = self.texture_of(lane, image, span)?;
+        let (t, class, dim) = self.texture_of(lane, image, span)?;
+        let cube = dim == naga::ImageDimension::Cube;
         if !matches!(
             class,
             naga::ImageClass::Depth { .. }
@@ -1499,8 +1513,33 @@ impl<'a> Machine<'a> {
                 )),
             }
         };
-        let coord = self.value(Arena::Local, lane, coordinate)?;
-        let coord = st(self, &coord)?;
+        let direction = |m: &Self, v: &Value| -> Run<[f32; 3]> {
+            match v.to_f32s().as_deref() {
+                Some([x, y, z]) => Ok([*x, *y, *z]),
+                _ => Err(m.stop(
+                    StopKind::NotModelled,
+                    "cube coordinates that are not a vec3",
+                    span,
+                )),
+            }
+        };
+        let raw = self.value(Arena::Local, lane, coordinate)?;
+        // A cube lookup works on the face the probed direction picks; its
+        // neighbours are projected on that face for the derivatives.
+        let (coord, face) = if cube {
+            let d = direction(self, &raw)?;
+            let (face, st) = texture::cube_face(d);
+            (st, Some((face, d)))
+        } else {
+            (st(self, &raw)?, None)
+        };
+        if cube && (offset.is_some() || matches!(level, SampleLevel::Gradient { .. })) {
+            return Err(self.stop(
+                StopKind::NotModelled,
+                "textureGrad and offsets on cube maps",
+                span,
+            ));
+        }
         let offset = match offset {
             Some(o) => {
                 let o = self.value(Arena::Local, lane, o)?;
@@ -1561,7 +1600,12 @@ impl<'a> Machine<'a> {
             if m.s.stage != ShaderStage::Fragment || !t.needs_lod() {
                 return Ok(0.0);
             }
-            let quad = m.quad_values(coordinate, span)?;
+            let mut quad = m.quad_values(coordinate, span)?;
+            if let Some((f, _)) = face {
+                for v in quad.iter_mut() {
+                    *v = Value::floats(&texture::on_face(f, direction(m, v)?));
+                }
+            }
             let fine = m.s.lod_derivatives == Derivatives::Fine;
             let d = |m: &Self, axis| -> Run<[f32; 2]> {
                 st(m, &m.differences(&quad, axis, fine, lane, span)?)
@@ -1586,7 +1630,10 @@ impl<'a> Machine<'a> {
                 (t.lod_from_derivatives(gx, gy, self.s.lod), 0.0)
             }
         };
-        let texel = t.sample(coord, lambda, bias, offset, reference);
+        let texel = match face {
+            Some((_, d)) => t.sample_cube(d, lambda, bias, reference),
+            None => t.sample(coord, lambda, bias, offset, reference),
+        };
         Ok(texel_value(texel, class))
     }
 }

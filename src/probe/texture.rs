@@ -116,10 +116,15 @@ impl Level {
     }
 }
 
-/// A 2D texture (colour or depth, in component 0) with its sampler state.
+/// A 2D or cube texture (colour or depth, in component 0) with its
+/// sampler state.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Texture {
+    /// A 2D texture's levels; a cube map's +X face (its sizes).
     pub levels: Vec<Level>,
+    /// A cube map's faces, +X −X +Y −Y +Z −Z, each with its levels; empty
+    /// for a 2D texture.
+    pub faces: Vec<Vec<Level>>,
     pub sampler: SamplerState,
     /// A fixed-point depth format (`DEPTH_COMPONENT24`): the reference
     /// is clamped to `[0, 1]` before the comparison, as GL says.
@@ -138,6 +143,43 @@ pub enum TextureError {
     },
     #[error("a texture needs at least one level of at least 1x1 texels")]
     Empty,
+    #[error(
+        "a cube map needs six faces of the same square sizes (got {0} faces, or sizes that differ)"
+    )]
+    Faces(usize),
+}
+
+/// A direction's cube face (0..6: +X −X +Y −Y +Z −Z) and its (s, t) there
+/// (GL 4.6 Table 8.19); ties go to X, then Y.
+pub fn cube_face(d: [f32; 3]) -> (usize, [f32; 2]) {
+    let [x, y, z] = d;
+    let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
+    let face = if ax >= ay && ax >= az {
+        if x >= 0.0 { 0 } else { 1 }
+    } else if ay >= az {
+        if y >= 0.0 { 2 } else { 3 }
+    } else if z >= 0.0 {
+        4
+    } else {
+        5
+    };
+    (face, on_face(face, d))
+}
+
+/// (s, t) of direction `d` projected on `face` (for the quad's
+/// neighbours, which must be differentiated on the same face).
+pub fn on_face(face: usize, d: [f32; 3]) -> [f32; 2] {
+    let [x, y, z] = d;
+    let (sc, tc, ma) = match face {
+        0 => (-z, -y, x),
+        1 => (z, -y, x),
+        2 => (x, z, y),
+        3 => (x, -z, y),
+        4 => (x, -y, z),
+        _ => (-x, -y, z),
+    };
+    let ma = ma.abs();
+    [0.5 * (sc / ma + 1.0), 0.5 * (tc / ma + 1.0)]
 }
 
 /// The sRGB decode of an 8-bit value (IEC 61966-2-1, as GL specifies it
@@ -173,9 +215,52 @@ impl Texture {
         }
         Ok(Texture {
             levels,
+            faces: Vec::new(),
             sampler,
             fixed_point_depth: true,
         })
+    }
+
+    /// A cube map from its six faces (+X −X +Y −Y +Z −Z, as GL numbers
+    /// `TEXTURE_CUBE_MAP_POSITIVE_X` on), each with the same square levels.
+    /// Sampled without `TEXTURE_CUBE_MAP_SEAMLESS` (GL 3.3's default):
+    /// each face alone, with the sampler's wrap modes.
+    pub fn cube(faces: Vec<Vec<Level>>, sampler: SamplerState) -> Result<Texture, TextureError> {
+        if faces.len() != 6 {
+            return Err(TextureError::Faces(faces.len()));
+        }
+        let first = Texture::from_levels(faces[0].clone(), sampler)?;
+        for face in &faces[1..] {
+            let t = Texture::from_levels(face.clone(), sampler)?;
+            let sizes = |levels: &[Level]| {
+                levels
+                    .iter()
+                    .map(|l| (l.width, l.height))
+                    .collect::<Vec<_>>()
+            };
+            if sizes(&t.levels) != sizes(&first.levels) {
+                return Err(TextureError::Faces(6));
+            }
+        }
+        Ok(Texture { faces, ..first })
+    }
+
+    /// A cube lookup in direction `d` (GL 4.6 §8.13): the face, then a 2D
+    /// lookup on it; λ as [`Texture::sample`] takes it.
+    pub fn sample_cube(
+        &self,
+        d: [f32; 3],
+        lambda_base: f32,
+        shader_bias: f32,
+        reference: Option<f32>,
+    ) -> [f32; 4] {
+        let (face, st) = cube_face(d);
+        match self.faces.get(face) {
+            Some(levels) => {
+                self.sample_levels(levels, st, lambda_base, shader_bias, [0, 0], reference)
+            }
+            None => [0.0; 4],
+        }
     }
 
     /// Level 0 from 8-bit RGBA (bottom row first), decoded from sRGB
@@ -359,6 +444,25 @@ impl Texture {
         offset: [i32; 2],
         reference: Option<f32>,
     ) -> [f32; 4] {
+        self.sample_levels(
+            &self.levels,
+            st,
+            lambda_base,
+            shader_bias,
+            offset,
+            reference,
+        )
+    }
+
+    fn sample_levels(
+        &self,
+        levels: &[Level],
+        st: [f32; 2],
+        lambda_base: f32,
+        shader_bias: f32,
+        offset: [i32; 2],
+        reference: Option<f32>,
+    ) -> [f32; 4] {
         let s = &self.sampler;
         // max then min: no panic on a state with min_lod > max_lod.
         #[allow(clippy::manual_clamp)]
@@ -382,28 +486,28 @@ impl Texture {
         };
         let (base, last) = (self.base(), self.last_level());
         if lambda <= c {
-            return self.filtered(base, s.mag_filter, st, offset, reference);
+            return self.filtered(levels, base, s.mag_filter, st, offset, reference);
         }
         match s.mipmap {
-            None => self.filtered(base, s.min_filter, st, offset, reference),
+            None => self.filtered(levels, base, s.min_filter, st, offset, reference),
             Some(Filter::Nearest) => {
                 let d = if lambda <= 0.5 {
                     base
                 } else {
                     (base as f32 + (lambda + 0.5).ceil() - 1.0).min(last as f32) as usize
                 };
-                self.filtered(d, s.min_filter, st, offset, reference)
+                self.filtered(levels, d, s.min_filter, st, offset, reference)
             }
             Some(Filter::Linear) => {
                 let q = last as f32;
                 if base as f32 + lambda >= q {
-                    return self.filtered(last, s.min_filter, st, offset, reference);
+                    return self.filtered(levels, last, s.min_filter, st, offset, reference);
                 }
                 let d1 = base + lambda.floor() as usize;
                 let d2 = (d1 + 1).min(last);
                 let f = lambda.fract();
-                let a = self.filtered(d1, s.min_filter, st, offset, reference);
-                let b = self.filtered(d2, s.min_filter, st, offset, reference);
+                let a = self.filtered(levels, d1, s.min_filter, st, offset, reference);
+                let b = self.filtered(levels, d2, s.min_filter, st, offset, reference);
                 std::array::from_fn(|i| (1.0 - f) * a[i] + f * b[i])
             }
         }
@@ -412,17 +516,14 @@ impl Texture {
     /// Within one level: nearest or bilinear.
     fn filtered(
         &self,
+        levels: &[Level],
         level: usize,
         filter: Filter,
         st: [f32; 2],
         offset: [i32; 2],
         reference: Option<f32>,
     ) -> [f32; 4] {
-        let Some(l) = self
-            .levels
-            .get(level)
-            .filter(|l| l.width > 0 && l.height > 0)
-        else {
+        let Some(l) = levels.get(level).filter(|l| l.width > 0 && l.height > 0) else {
             return [0.0; 4];
         };
         let (w, h) = (l.width as i64, l.height as i64);
