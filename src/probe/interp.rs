@@ -1462,7 +1462,7 @@ impl<'a> Machine<'a> {
             )
         })?;
         let cube = dim == naga::ImageDimension::Cube;
-        if cube != !texture.faces.is_empty() {
+        if cube == texture.faces.is_empty() {
             let name = module.global_variables[g].name.clone().unwrap_or_default();
             let what = if cube {
                 "a 2D texture bound to the cube sampler"
