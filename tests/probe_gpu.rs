@@ -95,6 +95,21 @@ struct Bytes<'a> {
 }
 
 fn draw_with(headless: &HeadlessGl, fragment: &str, bytes: Option<Bytes<'_>>) -> Vec<[f32; 4]> {
+    draw_any(headless, fragment, Upload::Flat(bytes))
+}
+
+enum Upload<'a> {
+    /// The float mip chain of [`levels`], or 8-bit level 0.
+    Flat(Option<Bytes<'a>>),
+    /// Six 2×2 float faces, nearest, no mipmaps.
+    Cube(&'a [Vec<[f32; 4]>]),
+}
+
+fn draw_any(headless: &HeadlessGl, fragment: &str, upload: Upload<'_>) -> Vec<[f32; 4]> {
+    let bytes = match &upload {
+        Upload::Flat(b) => b.as_ref(),
+        Upload::Cube(_) => None,
+    };
     let gl = headless.gl();
     // SAFETY: the context is current on this thread; every object is made
     // and used here.
@@ -142,7 +157,37 @@ fn draw_with(headless: &HeadlessGl, fragment: &str, bytes: Option<Bytes<'_>>) ->
 
         let t = gl.create_texture().expect("a texture");
         gl.active_texture(glow::TEXTURE0);
-        gl.bind_texture(glow::TEXTURE_2D, Some(t));
+        if let Upload::Cube(faces) = &upload {
+            gl.bind_texture(glow::TEXTURE_CUBE_MAP, Some(t));
+            for (f, texels) in faces.iter().enumerate() {
+                let data: Vec<u8> = texels
+                    .iter()
+                    .flatten()
+                    .flat_map(|x| x.to_ne_bytes())
+                    .collect();
+                gl.tex_image_2d(
+                    glow::TEXTURE_CUBE_MAP_POSITIVE_X + f as u32,
+                    0,
+                    glow::RGBA32F as i32,
+                    2,
+                    2,
+                    0,
+                    glow::RGBA,
+                    glow::FLOAT,
+                    glow::PixelUnpackData::Slice(Some(&data)),
+                );
+            }
+            for (k, v) in [
+                (glow::TEXTURE_MIN_FILTER, glow::NEAREST),
+                (glow::TEXTURE_MAG_FILTER, glow::NEAREST),
+                (glow::TEXTURE_WRAP_S, glow::CLAMP_TO_EDGE),
+                (glow::TEXTURE_WRAP_T, glow::CLAMP_TO_EDGE),
+            ] {
+                gl.tex_parameter_i32(glow::TEXTURE_CUBE_MAP, k, v as i32);
+            }
+        } else {
+            gl.bind_texture(glow::TEXTURE_2D, Some(t));
+        }
         if let Some(b) = &bytes {
             let format = if b.srgb {
                 glow::SRGB8_ALPHA8
@@ -162,7 +207,8 @@ fn draw_with(headless: &HeadlessGl, fragment: &str, bytes: Option<Bytes<'_>>) ->
             );
             gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MAX_LEVEL, 0);
         }
-        for (i, l) in levels().iter().enumerate().filter(|_| bytes.is_none()) {
+        let float_chain = matches!(upload, Upload::Flat(None));
+        for (i, l) in levels().iter().enumerate().filter(|_| float_chain) {
             let bytes: Vec<u8> = l
                 .texels
                 .iter()
@@ -181,11 +227,12 @@ fn draw_with(headless: &HeadlessGl, fragment: &str, bytes: Option<Bytes<'_>>) ->
                 glow::PixelUnpackData::Slice(Some(&bytes)),
             );
         }
-        gl.tex_parameter_i32(
-            glow::TEXTURE_2D,
-            glow::TEXTURE_MIN_FILTER,
-            glow::LINEAR_MIPMAP_LINEAR as i32,
-        );
+        let min = if float_chain {
+            glow::LINEAR_MIPMAP_LINEAR
+        } else {
+            glow::LINEAR
+        };
+        gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_MIN_FILTER, min as i32);
         gl.tex_parameter_i32(
             glow::TEXTURE_2D,
             glow::TEXTURE_MAG_FILTER,
@@ -384,4 +431,57 @@ fn eight_bit_filtering_is_within_one_and_a_half_steps_of_llvmpipes() {
         let steps = if srgb { 1.0 } else { 1.5 };
         assert!(w < steps / 255.0, "{w}");
     }
+}
+
+const CUBE: &str = "#version 330 core
+uniform samplerCube t;
+out vec4 o;
+void main() {
+    vec2 a = (gl_FragCoord.xy / 16.0 * 2.0 - 1.0) * vec2(3.14159265, 1.5707963);
+    o = texture(t, vec3(cos(a.x) * cos(a.y), sin(a.y), sin(a.x) * cos(a.y)));
+}
+";
+
+#[test]
+fn cube_faces_and_their_texels_are_llvmpipes() {
+    // Face f, texel i: 10·f + i in red.
+    let faces: Vec<Vec<[f32; 4]>> = (0..6)
+        .map(|f| {
+            (0..4)
+                .map(|i| [(10 * f + i) as f32, 0.0, 0.0, 1.0])
+                .collect()
+        })
+        .collect();
+    let gpu = draw_any(&gl(), CUBE, Upload::Cube(&faces));
+    let sampler = SamplerState {
+        wrap_s: shadelab::probe::texture::Wrap::ClampToEdge,
+        wrap_t: shadelab::probe::texture::Wrap::ClampToEdge,
+        mag_filter: shadelab::probe::texture::Filter::Nearest,
+        min_filter: shadelab::probe::texture::Filter::Nearest,
+        mipmap: None,
+        ..SamplerState::default()
+    };
+    let cube = Texture::cube(
+        faces
+            .iter()
+            .map(|texels| {
+                vec![Level {
+                    width: 2,
+                    height: 2,
+                    texels: texels.clone(),
+                }]
+            })
+            .collect(),
+        sampler,
+    )
+    .unwrap();
+    let p = probe_with(CUBE, &Options::llvmpipe(), cube);
+    let differing = p.iter().zip(&gpu).filter(|(a, b)| a[0] != b[0]).count();
+    let seen: std::collections::BTreeSet<i32> = gpu.iter().map(|g| g[0] as i32 / 10).collect();
+    eprintln!(
+        "cube: faces seen {seen:?}; {differing} of {} pixels differ",
+        gpu.len()
+    );
+    assert_eq!(seen.len(), 6, "every face is drawn");
+    assert_eq!(differing, 0);
 }
