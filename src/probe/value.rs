@@ -405,11 +405,6 @@ impl Value {
             }
         }
     }
-
-    /// A short GLSL-like rendering: `vec3(0.5, 1.0, 0.0)`.
-    pub fn glsl(&self) -> String {
-        self.to_string()
-    }
 }
 
 impl fmt::Display for Value {
