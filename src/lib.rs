@@ -58,6 +58,8 @@ pub mod lab;
 pub mod platform;
 pub mod prepend;
 pub mod preset;
+#[cfg(feature = "probe")]
+pub mod probe;
 #[cfg(feature = "workbench")]
 pub mod render;
 pub mod report;
