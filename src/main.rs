@@ -145,6 +145,26 @@ enum Command {
         #[arg(long)]
         no_config: bool,
     },
+    /// Recompute one pixel of a preset's frame on the CPU, line by line:
+    /// the object and triangle there, each source line that ran with the
+    /// values it assigned, and the colour beside the GPU's (docs/PROBE.md).
+    #[cfg(feature = "workbench")]
+    Probe {
+        /// The preset (TOML).
+        preset: PathBuf,
+        /// The pixel, X,Y from the top left of `shadelab render`'s image.
+        #[arg(long, value_parser = parse_pixel)]
+        pixel: (u32, u32),
+        /// Image size, WIDTHxHEIGHT (the same framing as `render --size`).
+        #[arg(long, default_value = "1280x720", value_parser = parse_size)]
+        size: (u32, u32),
+        /// human or json.
+        #[arg(long, default_value = "human", value_parser = ["human", "json"])]
+        format: String,
+        /// Set a uniform: name=1.5, name=1,0.5,0.2 or name=true. Repeatable.
+        #[arg(long = "set", value_parser = parse_set)]
+        set: Vec<(String, Vec<f32>)>,
+    },
     /// Export checked shaders as WGSL, SPIR-V, GLSL ES 3.00, GLSL 330, MSL and
     /// HLSL, each beside a JSON binding sidecar (docs/EXPORT.md).
     #[cfg(feature = "workbench")]
@@ -204,6 +224,19 @@ fn parse_size(s: &str) -> Result<(u32, u32), String> {
         return Err(format!("{w}x{h}: each side must be 1 to 16384"));
     }
     Ok((w, h))
+}
+
+#[cfg(feature = "workbench")]
+fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("`{s}`: expected X,Y, e.g. 640,360"))?;
+    let number = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .map_err(|_| format!("`{t}` is not a pixel coordinate"))
+    };
+    Ok((number(x)?, number(y)?))
 }
 
 #[cfg(feature = "workbench")]
@@ -342,6 +375,14 @@ fn main() -> ExitCode {
             include_roots,
         } => run_render(&preset, output, size, set, include_roots),
         #[cfg(feature = "workbench")]
+        Command::Probe {
+            preset,
+            pixel,
+            size,
+            format,
+            set,
+        } => run_probe(&preset, pixel, size, &format, set),
+        #[cfg(feature = "workbench")]
         Command::Export {
             to,
             output,
@@ -478,6 +519,58 @@ fn install_driver_sandbox() {
         Ok(sandbox) => driver_sandbox::install(sandbox),
         Err(e) => eprintln!("shadelab: warning: {e}; a driver crash would end shadelab"),
     }
+}
+
+#[cfg(feature = "workbench")]
+fn run_probe(
+    preset_path: &std::path::Path,
+    (x, y): (u32, u32),
+    (width, height): (u32, u32),
+    format: &str,
+    set: Vec<(String, Vec<f32>)>,
+) -> ExitCode {
+    install_driver_sandbox();
+    let preset = match shadelab::preset::Preset::load(preset_path) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("shadelab: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let probed = match on_judge_stack(|| {
+        shadelab::render::headless::probe_preset(
+            &preset,
+            width,
+            height,
+            set.into_iter().collect(),
+            [x, y],
+        )
+    }) {
+        Ok(r) => r,
+        Err(code) => return code,
+    };
+    let report = match probed {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("shadelab: {e}");
+            for d in e.diagnostics() {
+                eprintln!("{d}");
+            }
+            return ExitCode::from(1);
+        }
+    };
+    if format == "json" {
+        match serde_json::to_string(&report) {
+            Ok(text) => println!("{text}"),
+            Err(e) => {
+                eprintln!("shadelab: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        print!("{}", report.human());
+    }
+    ExitCode::SUCCESS
 }
 
 #[cfg(feature = "workbench")]

@@ -59,6 +59,13 @@ impl RenderError {
     }
 }
 
+/// What one draw was given: see [`Renderer::draw_inputs`].
+#[derive(Default)]
+pub struct DrawInputs<'a> {
+    pub values: Vec<(String, Vec<f32>)>,
+    pub textures: Vec<(String, &'a Texture)>,
+}
+
 /// Where a user uniform's value comes from, decided once per program.
 #[derive(Debug, Clone)]
 enum Source {
@@ -831,6 +838,65 @@ impl Renderer {
             Semantic::Frame => vec![f?.frame as f32],
             Semantic::Mouse => f?.mouse.to_vec(),
         })
+    }
+
+    /// What a draw of `node` in pass `index` was given in the last frame:
+    /// each numeric uniform by its GLSL name (semantic ones as fed, user
+    /// ones from their constant or the node's material) and each sampler's
+    /// texture. The pixel probe runs the shaders on these.
+    pub fn draw_inputs(&self, index: usize, node: usize) -> DrawInputs<'_> {
+        let mut out = DrawInputs::default();
+        let Some(pass) = self.passes.get(index) else {
+            return out;
+        };
+        let material = self
+            .gpu
+            .draws
+            .iter()
+            .find(|d| d.0 == node)
+            .and_then(|d| self.gpu.materials.get(d.2));
+        for (semantic, _, unit) in &pass.program.table.semantic {
+            let name = semantic.name().to_string();
+            if unit.is_some() {
+                let texture: &Texture = match semantic {
+                    Semantic::ShadowMap => match &self.shadow_map {
+                        Some(map) => map.depth_texture(),
+                        None => &self.gpu.defaults.lit_shadow,
+                    },
+                    _ => &self.env,
+                };
+                out.textures.push((name, texture));
+            } else if let Some(v) = self.fed_value(*semantic, Some(node)) {
+                out.values.push((name, v));
+            }
+        }
+        for (u, source) in pass.program.table.user.iter().zip(&pass.sources) {
+            match source {
+                Source::Constant(v) => out.values.push((u.name.clone(), v.components.clone())),
+                Source::Material(name) => {
+                    if let Some(v) = material.and_then(|m| m.value(name)) {
+                        out.values.push((u.name.clone(), v.to_vec()));
+                    }
+                }
+                Source::Texture(slot) => {
+                    let texture = material
+                        .and_then(|m| m.texture(*slot))
+                        .unwrap_or_else(|| self.gpu.defaults.for_slot(*slot));
+                    out.textures.push((u.name.clone(), texture));
+                }
+                Source::Unset => {
+                    if u.unit.is_some() {
+                        out.textures.push((u.name.clone(), &self.gpu.defaults.white));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// The index of the last pass that draws the scene's objects.
+    pub fn object_pass(&self) -> Option<usize> {
+        self.passes.iter().rposition(|p| p.kind == PassKind::Forward)
     }
 
     /// The scene's world-space bounds.

@@ -84,3 +84,26 @@ pub fn render_to_file(
     );
     Ok(warnings)
 }
+
+/// `shadelab probe`: one frame of `preset` at `width`×`height`, as
+/// `shadelab render` draws it, and the probe of pixel `(x, y)` (from the
+/// top left) on it.
+pub fn probe_preset(
+    preset: &Preset,
+    width: u32,
+    height: u32,
+    overrides: BTreeMap<String, Vec<f32>>,
+    pixel: [u32; 2],
+) -> Result<super::probe::PixelReport, HeadlessRenderError> {
+    let gl = HeadlessGl::new(Profile::Core)?;
+    let mut renderer = Renderer::new(gl.gl(), preset, overrides, &mut FsLoader)?;
+    let target = Framebuffer::color_depth(gl.gl(), width, height, TextureFormat::Rgba8)?;
+    let report = super::probe::probe_pixel(
+        &mut renderer,
+        gl.gl(),
+        &target,
+        pixel,
+        &preset.include_roots(),
+    );
+    Ok(report)
+}

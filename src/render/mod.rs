@@ -5,6 +5,7 @@ pub mod assemble;
 pub mod engine;
 pub mod headless;
 pub mod image_file;
+pub mod probe;
 pub mod program;
 pub mod semantic;
 pub mod value;

@@ -95,14 +95,26 @@ impl MeshData {
     pub fn interleaved(&self) -> Vec<f32> {
         let n = self.vertex_count();
         let mut out = Vec::with_capacity(n * Self::FLOATS_PER_VERTEX);
-        let get3 = |v: &[[f32; 3]], i: usize| v.get(i).copied().unwrap_or([0.0; 3]);
         for i in 0..n {
-            out.extend_from_slice(&self.positions[i]);
-            out.extend_from_slice(&get3(&self.normals, i));
-            out.extend_from_slice(&get3(&self.tangents, i));
-            out.extend_from_slice(&get3(&self.bitangents, i));
-            out.extend_from_slice(&self.uvs.get(i).copied().unwrap_or([0.0; 2]));
+            out.extend_from_slice(&self.interleaved_vertex(i));
         }
+        out
+    }
+
+    /// One vertex of [`MeshData::interleaved`] (zeros past the end).
+    pub fn interleaved_vertex(&self, i: usize) -> [f32; Self::FLOATS_PER_VERTEX] {
+        let get3 = |v: &[[f32; 3]]| v.get(i).copied().unwrap_or([0.0; 3]);
+        let mut out = [0.0; Self::FLOATS_PER_VERTEX];
+        let parts = [
+            get3(&self.positions),
+            get3(&self.normals),
+            get3(&self.tangents),
+            get3(&self.bitangents),
+        ];
+        for (k, part) in parts.iter().enumerate() {
+            out[k * 3..k * 3 + 3].copy_from_slice(part);
+        }
+        out[12..].copy_from_slice(&self.uvs.get(i).copied().unwrap_or([0.0; 2]));
         out
     }
 

@@ -67,14 +67,18 @@ impl Ray {
         Some(lo)
     }
 
-    /// The nearest triangle of `mesh` the ray crosses (either face), as a
-    /// parameter along it.
-    fn nearest_triangle(&self, mesh: &MeshData) -> Option<f32> {
+    /// The nearest triangle of `mesh` the ray crosses (either face): the
+    /// parameter along the ray, and the triangle's index.
+    fn nearest_triangle(&self, mesh: &MeshData) -> Option<(f32, usize)> {
         let vertex = |i: u32| mesh.positions.get(i as usize).map(|p| Vec3::from(*p));
         mesh.indices
             .chunks_exact(3)
-            .filter_map(|t| self.crosses(vertex(t[0])?, vertex(t[1])?, vertex(t[2])?))
-            .min_by(f32::total_cmp)
+            .enumerate()
+            .filter_map(|(i, t)| {
+                let at = self.crosses(vertex(t[0])?, vertex(t[1])?, vertex(t[2])?)?;
+                Some((at, i))
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
     }
 
     /// Möller–Trumbore: the parameter where the ray crosses triangle `abc`.
@@ -102,7 +106,20 @@ impl Ray {
 
 /// The node with geometry that `ray` hits first, if any.
 pub fn pick(scene: &SceneStorage, ray: Ray) -> Option<usize> {
-    let mut best: Option<(f32, usize)> = None;
+    hit(scene, ray).map(|h| h.node)
+}
+
+/// What a ray hits first: the node and which of its mesh's triangles (its
+/// index in the triangle list, as `gl_PrimitiveID` counts them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hit {
+    pub node: usize,
+    pub triangle: usize,
+}
+
+/// The node and triangle `ray` hits first, if any.
+pub fn hit(scene: &SceneStorage, ray: Ray) -> Option<Hit> {
+    let mut best: Option<(f32, Hit)> = None;
     for (index, node) in scene.nodes.iter().enumerate() {
         let Some(mesh) = node.geometry.and_then(|g| scene.geometries.get(g)) else {
             continue;
@@ -117,11 +134,17 @@ pub fn pick(scene: &SceneStorage, ray: Ray) -> Option<usize> {
         if !local.enters(&mesh.bounds()).is_some_and(nearer) {
             continue;
         }
-        if let Some(t) = local.nearest_triangle(mesh).filter(|&t| nearer(t)) {
-            best = Some((t, index));
+        if let Some((t, triangle)) = local.nearest_triangle(mesh).filter(|&(t, _)| nearer(t)) {
+            best = Some((
+                t,
+                Hit {
+                    node: index,
+                    triangle,
+                },
+            ));
         }
     }
-    best.map(|(_, index)| index)
+    best.map(|(_, hit)| hit)
 }
 
 #[cfg(test)]

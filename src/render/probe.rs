@@ -1,0 +1,595 @@
+//! The pixel probe on a rendered frame: which object and triangle a pixel
+//! shows, its inputs exactly as the frame gave them, and the naga IR
+//! interpreter (`crate::probe`) run on them (docs/PROBE.md).
+//!
+//! For one pixel: the ray through its centre finds the node and triangle
+//! the frame drew there (exact ray/triangle tests on the scene's meshes);
+//! the pass's shaders are read and judged again, for their naga modules;
+//! the vertex shader runs on the triangle's three vertices with the
+//! uniforms that draw had ([`Renderer::draw_inputs`]); the varyings are
+//! interpolated at the pixel and its quad's three neighbours from the
+//! vertices' clip positions, as the rasterizer does (perspective-correct,
+//! `noperspective` and `flat` honoured); the fragment shader runs on the
+//! quad with the textures read back from the GPU, level by level.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+use glow::HasContext;
+use serde::Serialize;
+
+use super::engine::Renderer;
+use crate::gl::{Filter as GlFilter, Framebuffer, Texture, TextureFormat, Wrap as GlWrap};
+use crate::glsl::source::{self, FsLoader, Rooted};
+use crate::glsl::validate::{self, Validation, Verdict};
+use crate::probe::texture::{Compare, Filter, Level, SamplerState, Texture as ProbeTexture, Wrap};
+use crate::probe::{
+    self, FragmentLane, Options, ProbeResult, Quad, SpanMap, Uniforms, Value, VertexInput,
+};
+use crate::scene::mesh::{MeshData, VERTEX_LAYOUT};
+use crate::scene::pick::{self, Ray};
+use crate::stage::Stage;
+
+/// What the probe found at one pixel, as `shadelab probe --format json`
+/// writes it.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct PixelReport {
+    /// From the top left of the rendered image, as in `shadelab render`'s PNG.
+    pub pixel: [u32; 2],
+    /// What the GPU wrote there; `None` where no object covers the pixel.
+    pub gpu_rgba8: Option<[u8; 4]>,
+    /// What the probe computed; `None` where no object covers the pixel or
+    /// the run stopped.
+    pub probe_rgba8: Option<[u8; 4]>,
+    pub object: Option<ProbedObject>,
+    /// Every source line that ran, in order, with what it assigned.
+    pub lines: Vec<ProbedLine>,
+    pub flags: Vec<ProbedFlag>,
+    pub not_modelled: Vec<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ProbedObject {
+    pub node: usize,
+    pub name: String,
+    pub triangle: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ProbedLine {
+    pub file: String,
+    pub line: u32,
+    pub values: Vec<ProbedValue>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ProbedValue {
+    pub name: String,
+    #[serde(rename = "type")]
+    pub type_name: String,
+    pub value: String,
+    /// The loop iterations it was assigned in, outermost first.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub iterations: Vec<u32>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct ProbedFlag {
+    pub file: String,
+    pub line: u32,
+    pub what: String,
+}
+
+impl PixelReport {
+    /// The report for a terminal: the colours, then each line with its
+    /// values, then flags and what was not modelled.
+    pub fn human(&self) -> String {
+        use std::fmt::Write;
+        let mut out = String::new();
+        let [x, y] = self.pixel;
+        let rgba = |c: Option<[u8; 4]>| match c {
+            Some([r, g, b, a]) => format!("{r} {g} {b} {a}"),
+            None => "-".into(),
+        };
+        let _ = writeln!(out, "pixel {x},{y}");
+        match &self.object {
+            Some(o) => {
+                let _ = writeln!(out, "object {} ({}), triangle {}", o.name, o.node, o.triangle);
+            }
+            None => {
+                let _ = writeln!(out, "no object covers this pixel");
+            }
+        }
+        let _ = writeln!(out, "gpu   rgba8 {}", rgba(self.gpu_rgba8));
+        let _ = writeln!(out, "probe rgba8 {}", rgba(self.probe_rgba8));
+        for line in &self.lines {
+            let values: Vec<String> = line
+                .values
+                .iter()
+                .map(|v| {
+                    let at = if v.iterations.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" (iteration {:?})", v.iterations)
+                    };
+                    format!("{} {} = {}{at}", v.type_name, v.name, v.value)
+                })
+                .collect();
+            let _ = writeln!(out, "{}:{}: {}", line.file, line.line, values.join("; "));
+        }
+        for f in &self.flags {
+            let _ = writeln!(out, "flag {}:{}: {}", f.file, f.line, f.what);
+        }
+        for n in &self.not_modelled {
+            let _ = writeln!(out, "not modelled: {n}");
+        }
+        out
+    }
+}
+
+/// One stage judged again for the probe.
+struct Judged {
+    validation: Validation,
+    info: naga::valid::ModuleInfo,
+    spans: SpanMap,
+}
+
+fn judge(path: &Path, stage: Stage, roots: &[PathBuf]) -> Result<Judged, String> {
+    let mut loader = Rooted {
+        loader: &mut FsLoader,
+        roots,
+    };
+    let expanded = source::expand(path, &mut loader).map_err(|e| e.diagnostic.to_string())?;
+    let validation = validate::validate(&expanded, stage);
+    if validation.verdict != Verdict::Ok {
+        return Err(format!(
+            "{}: naga's verdict is {:?}, so there is no module to run",
+            path.display(),
+            validation.verdict
+        ));
+    }
+    let module = validation
+        .module
+        .as_ref()
+        .ok_or_else(|| format!("{}: no module", path.display()))?;
+    let info = probe::analyse(module).map_err(|e| e.to_string())?;
+    let spans = SpanMap::new(&validation.bridged, &expanded);
+    Ok(Judged {
+        validation,
+        info,
+        spans,
+    })
+}
+
+/// Renders a `width`×`height` frame into `target`'s size and probes pixel
+/// `(x, y)` (from the top left). `roots` are the preset's include roots.
+pub fn probe_pixel(
+    renderer: &mut Renderer,
+    gl: &Rc<glow::Context>,
+    target: &Framebuffer,
+    [x, y]: [u32; 2],
+    roots: &[PathBuf],
+) -> PixelReport {
+    let (width, height) = (target.width(), target.height());
+    renderer.render(Some(target), width, height);
+    let rgba = target.read_rgba8();
+    let mut report = PixelReport {
+        pixel: [x, y],
+        ..PixelReport::default()
+    };
+    if x >= width || y >= height {
+        report
+            .not_modelled
+            .push(format!("pixel {x},{y} is outside the {width}x{height} frame"));
+        return report;
+    }
+    // GL's window coordinates: y up from the bottom row.
+    let gy = height - 1 - y;
+    let at = ((gy * width + x) * 4) as usize;
+    let gpu = [rgba[at], rgba[at + 1], rgba[at + 2], rgba[at + 3]];
+
+    let aspect = width as f32 / height as f32;
+    let view_projection = renderer.camera.view_projection(aspect);
+    let ndc = [
+        2.0 * (x as f32 + 0.5) / width as f32 - 1.0,
+        2.0 * (gy as f32 + 0.5) / height as f32 - 1.0,
+    ];
+    let Some(hit) = Ray::through_ndc(&view_projection, ndc).and_then(|r| pick::hit(renderer.scene(), r))
+    else {
+        return report;
+    };
+    let Some(pass) = renderer.object_pass() else {
+        return report;
+    };
+    report.gpu_rgba8 = Some(gpu);
+    let scene = renderer.scene();
+    let node = &scene.nodes[hit.node];
+    report.object = Some(ProbedObject {
+        node: hit.node,
+        name: node.name.clone(),
+        triangle: hit.triangle,
+    });
+    let Some(mesh) = node.geometry.and_then(|g| scene.geometries.get(g)) else {
+        return report;
+    };
+    let (_, vertex_path, fragment_path) = renderer.pass_info(pass);
+    let (vertex_path, fragment_path) = (vertex_path.to_path_buf(), fragment_path.to_path_buf());
+    let judged = validate::with_judge_stack(|| {
+        (
+            judge(&vertex_path, Stage::Vertex, roots),
+            judge(&fragment_path, Stage::Fragment, roots),
+        )
+    });
+    let (vertex, fragment) = match judged {
+        Ok((Ok(v), Ok(f))) => (v, f),
+        Ok((Err(e), _) | (_, Err(e))) => {
+            report.not_modelled.push(e);
+            return report;
+        }
+        Err(e) => {
+            report.not_modelled.push(format!("no thread to judge on: {e}"));
+            return report;
+        }
+    };
+    let inputs = renderer.draw_inputs(pass, hit.node);
+    let mut notes = Vec::new();
+    let textures: HashMap<String, ProbeTexture> = inputs
+        .textures
+        .iter()
+        .filter_map(|(name, t)| match read_back(gl, t) {
+            Ok(t) => Some((name.clone(), t)),
+            Err(e) => {
+                notes.push(format!("texture {name}: {e}"));
+                None
+            }
+        })
+        .collect();
+    let vertex_uniforms = uniforms_for(&vertex, &inputs.values, &textures, &mut notes);
+    let fragment_uniforms = uniforms_for(&fragment, &inputs.values, &textures, &mut notes);
+    let options = Options {
+        spans: Some(&fragment.spans),
+        ..Options::llvmpipe()
+    };
+    let vertex_options = Options {
+        spans: Some(&vertex.spans),
+        ..Options::llvmpipe()
+    };
+
+    // The triangle's three vertices through the vertex shader.
+    let vertex_module = vertex.validation.module.as_ref().expect("judged Ok");
+    let attributes = match probe::inputs(vertex_module, "main", naga::ShaderStage::Vertex) {
+        Ok(a) => a,
+        Err(e) => {
+            report.not_modelled.push(e.to_string());
+            return report;
+        }
+    };
+    let indices = &mesh.indices[hit.triangle * 3..hit.triangle * 3 + 3];
+    let mut ran = Vec::new();
+    for &index in indices {
+        let mut input = VertexInput {
+            vertex_index: index,
+            ..VertexInput::default()
+        };
+        for a in &attributes {
+            let Some(location) = a.location else { continue };
+            let floats = attribute(mesh, location, index as usize);
+            if let Some(v) = probe::from_f32s(vertex_module, a.ty, &mut floats.as_slice()) {
+                input.attributes.insert(a.name.clone(), v);
+            }
+        }
+        match probe::run_vertex(
+            vertex_module,
+            &vertex.info,
+            "main",
+            &input,
+            &vertex_uniforms,
+            &vertex_options,
+        ) {
+            Ok(r) if r.not_modelled.is_empty() => ran.push(r),
+            Ok(r) => {
+                report
+                    .not_modelled
+                    .extend(r.not_modelled.iter().map(|s| format!("vertex shader: {s}")));
+                return report;
+            }
+            Err(e) => {
+                report.not_modelled.push(format!("vertex shader: {e}"));
+                return report;
+            }
+        }
+    }
+    let Some(clip) = ran
+        .iter()
+        .map(|r| r.position())
+        .collect::<Option<Vec<[f32; 4]>>>()
+    else {
+        report.not_modelled.push("the vertex shader wrote no gl_Position".into());
+        return report;
+    };
+
+    // Window positions of the vertices; each lane's weights from them.
+    let window: Vec<[f32; 3]> = clip
+        .iter()
+        .map(|c| {
+            [
+                (c[0] / c[3] * 0.5 + 0.5) * width as f32,
+                (c[1] / c[3] * 0.5 + 0.5) * height as f32,
+                c[2] / c[3] * 0.5 + 0.5,
+            ]
+        })
+        .collect();
+    let area = edge(window[0], window[1], window[2]);
+    if area == 0.0 {
+        report.not_modelled.push("the triangle has no area on screen".into());
+        return report;
+    }
+    let fragment_module = fragment.validation.module.as_ref().expect("judged Ok");
+    let varyings_in = match probe::inputs(fragment_module, "main", naga::ShaderStage::Fragment) {
+        Ok(v) => v,
+        Err(e) => {
+            report.not_modelled.push(e.to_string());
+            return report;
+        }
+    };
+    let outputs: Vec<HashMap<String, Value>> = ran.iter().map(|r| r.varyings()).collect();
+    let lane = |px: u32, py: u32| {
+        let p = [px as f32 + 0.5, py as f32 + 0.5, 0.0];
+        // Screen-space weights (they go past 0..1 for a helper lane off the
+        // triangle, as the GPU's do).
+        let screen = [
+            edge(window[1], window[2], p) / area,
+            edge(window[2], window[0], p) / area,
+            edge(window[0], window[1], p) / area,
+        ];
+        let inv_w = [1.0 / clip[0][3], 1.0 / clip[1][3], 1.0 / clip[2][3]];
+        let sum: f32 = (0..3).map(|i| screen[i] * inv_w[i]).sum();
+        let perspective = [
+            screen[0] * inv_w[0] / sum,
+            screen[1] * inv_w[1] / sum,
+            screen[2] * inv_w[2] / sum,
+        ];
+        let depth: f32 = (0..3).map(|i| screen[i] * window[i][2]).sum();
+        let mut lane = FragmentLane {
+            frag_coord: [p[0], p[1], depth, sum],
+            front_facing: area > 0.0,
+            primitive_id: hit.triangle as u32,
+            ..FragmentLane::at(px, py)
+        };
+        for input in &varyings_in {
+            if input.builtin.is_some() {
+                continue;
+            }
+            let values: Option<Vec<&Value>> = outputs.iter().map(|o| o.get(&input.name)).collect();
+            let Some(values) = values else { continue };
+            let value = match input.interpolation {
+                // GL's provoking vertex is the last one.
+                Some(naga::Interpolation::Flat) => Some(values[2].clone()),
+                Some(naga::Interpolation::Linear) => {
+                    probe::value::interpolate([values[0], values[1], values[2]], screen)
+                }
+                _ => probe::value::interpolate([values[0], values[1], values[2]], perspective),
+            };
+            if let Some(v) = value {
+                lane.varyings.insert(input.name.clone(), v);
+            }
+        }
+        lane
+    };
+    let quad = Quad::around(x, gy, lane);
+    let result = match probe::run_fragment(
+        fragment_module,
+        &fragment.info,
+        "main",
+        &quad,
+        &fragment_uniforms,
+        &options,
+    ) {
+        Ok(r) => r,
+        Err(e) => {
+            report.not_modelled.push(format!("fragment shader: {e}"));
+            return report;
+        }
+    };
+    report.not_modelled.extend(notes);
+    fill(&mut report, &result);
+    report
+}
+
+/// A stage's uniforms, each given what the draw was given (numbers by
+/// name, textures read back); what cannot be set is a note.
+fn uniforms_for<'m>(
+    judged: &'m Judged,
+    values: &[(String, Vec<f32>)],
+    textures: &HashMap<String, ProbeTexture>,
+    notes: &mut Vec<String>,
+) -> Uniforms<'m> {
+    let module = judged.validation.module.as_ref().expect("judged Ok");
+    let mut u = Uniforms::new(module, &judged.validation.bridged.renames);
+    let wanted: Vec<String> = u.names().map(str::to_string).collect();
+    for name in wanted {
+        let result = if let Some((_, v)) = values.iter().find(|(n, _)| *n == name) {
+            u.set_f32s(&name, v)
+        } else if let Some(t) = textures.get(&name) {
+            u.set_texture(&name, t.clone())
+        } else {
+            continue;
+        };
+        if let Err(e) = result {
+            notes.push(format!("uniform {name}: {e}"));
+        }
+    }
+    u
+}
+
+/// The signed area (doubled) of `abc` on screen: positive counter-clockwise.
+fn edge(a: [f32; 3], b: [f32; 3], c: [f32; 3]) -> f32 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
+/// A vertex attribute as the vertex array feeds it: the mesh's components
+/// at `location`, completed with GL's (0, 0, 0, 1).
+fn attribute(mesh: &MeshData, location: u32, vertex: usize) -> Vec<f32> {
+    let data: Vec<f32> = match VERTEX_LAYOUT.iter().find(|a| a.location == location) {
+        Some(a) => {
+            let floats = mesh.interleaved_vertex(vertex);
+            let start = a.offset_floats as usize;
+            floats[start..start + a.components as usize].to_vec()
+        }
+        None => Vec::new(),
+    };
+    let mut out = [0.0, 0.0, 0.0, 1.0];
+    for (slot, v) in out.iter_mut().zip(&data) {
+        *slot = *v;
+    }
+    out.to_vec()
+}
+
+/// The report's colour, lines, flags and stops from a fragment run.
+fn fill(report: &mut PixelReport, result: &ProbeResult) {
+    report.probe_rgba8 = result
+        .color(0)
+        .map(|c| c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8));
+    if result.discarded {
+        report.probe_rgba8 = None;
+        report.not_modelled.push("the fragment was discarded".into());
+    }
+    for line in result.trace.lines() {
+        let Some((file, number)) = &line.at else {
+            continue;
+        };
+        report.lines.push(ProbedLine {
+            file: file.display().to_string(),
+            line: *number,
+            values: line
+                .entries
+                .iter()
+                .map(|e| ProbedValue {
+                    name: e.name.clone(),
+                    type_name: e.type_name.clone().unwrap_or_default(),
+                    value: e.value.to_string(),
+                    iterations: e.iterations.clone(),
+                })
+                .collect(),
+        });
+    }
+    for f in &result.flags {
+        if let Some(l) = &f.location {
+            report.flags.push(ProbedFlag {
+                file: l.file.display().to_string(),
+                line: l.line,
+                what: f.message.clone(),
+            });
+        }
+    }
+    report
+        .not_modelled
+        .extend(result.not_modelled.iter().map(ToString::to_string));
+}
+
+/// A texture read back from the GPU, every level, with its sampling state.
+fn read_back(gl: &glow::Context, t: &Texture) -> Result<ProbeTexture, String> {
+    let options = t.options();
+    let format = t.format();
+    let (w, h) = (t.width(), t.height());
+    // SAFETY: the context is current; the buffers hold what is asked for.
+    unsafe {
+        gl.bind_texture(glow::TEXTURE_2D, Some(t.raw()));
+        if format.is_depth() {
+            let mut bytes = vec![0u8; (w * h * 4) as usize];
+            gl.get_tex_image(
+                glow::TEXTURE_2D,
+                0,
+                glow::DEPTH_COMPONENT,
+                glow::FLOAT,
+                glow::PixelPackData::Slice(Some(&mut bytes)),
+            );
+            let depth: Vec<f32> = bytes
+                .chunks_exact(4)
+                .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
+                .collect();
+            let mut texture =
+                ProbeTexture::depth(w, h, &depth, Compare::LessEqual).map_err(|e| e.to_string())?;
+            texture.sampler.mag_filter = filter(options.filter);
+            texture.sampler.min_filter = filter(options.filter);
+            return Ok(texture);
+        }
+        let levels_count = if options.mipmaps {
+            32 - w.max(h).max(1).leading_zeros()
+        } else {
+            1
+        };
+        let mut levels = Vec::new();
+        for level in 0..levels_count {
+            let lw = (w >> level).max(1);
+            let lh = (h >> level).max(1);
+            let texels: Vec<[f32; 4]> = if matches!(
+                format,
+                TextureFormat::Rgba16F
+                    | TextureFormat::Rgb16F
+                    | TextureFormat::Rgb32F
+                    | TextureFormat::Rgba32F
+            ) {
+                let mut bytes = vec![0u8; (lw * lh * 16) as usize];
+                gl.get_tex_image(
+                    glow::TEXTURE_2D,
+                    level as i32,
+                    glow::RGBA,
+                    glow::FLOAT,
+                    glow::PixelPackData::Slice(Some(&mut bytes)),
+                );
+                bytes
+                    .chunks_exact(16)
+                    .map(|b| {
+                        let f = |i: usize| {
+                            f32::from_ne_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]])
+                        };
+                        [f(0), f(4), f(8), f(12)]
+                    })
+                    .collect()
+            } else {
+                // 8 bits a channel: the stored bytes, decoded as the
+                // sampler decodes them.
+                let mut bytes = vec![0u8; (lw * lh * 4) as usize];
+                gl.get_tex_image(
+                    glow::TEXTURE_2D,
+                    level as i32,
+                    glow::RGBA,
+                    glow::UNSIGNED_BYTE,
+                    glow::PixelPackData::Slice(Some(&mut bytes)),
+                );
+                let srgb = format.is_srgb();
+                let one = ProbeTexture::from_rgba8(lw, lh, &bytes, srgb, SamplerState::default())
+                    .map_err(|e| e.to_string())?;
+                one.levels.into_iter().next().map(|l| l.texels).unwrap_or_default()
+            };
+            levels.push(Level {
+                width: lw,
+                height: lh,
+                texels,
+            });
+        }
+        let wrap = match options.wrap {
+            GlWrap::Repeat => Wrap::Repeat,
+            GlWrap::ClampToEdge => Wrap::ClampToEdge,
+        };
+        let sampler = SamplerState {
+            wrap_s: wrap,
+            wrap_t: wrap,
+            mag_filter: filter(options.filter),
+            min_filter: filter(options.filter),
+            mipmap: options.mipmaps.then_some(filter(options.filter)),
+            max_level: levels_count.saturating_sub(1),
+            ..SamplerState::default()
+        };
+        ProbeTexture::from_levels(levels, sampler).map_err(|e| e.to_string())
+    }
+}
+
+fn filter(f: GlFilter) -> Filter {
+    match f {
+        GlFilter::Linear => Filter::Linear,
+        GlFilter::Nearest => Filter::Nearest,
+    }
+}
