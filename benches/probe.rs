@@ -53,28 +53,32 @@ fn bench(c: &mut Criterion) {
         .with_box_mipmaps();
     let (env, shadow, ao) = (Arc::new(env), Arc::new(shadow), Arc::new(ao));
 
-    let mut u = Uniforms::new(&module, &validation.bridged.renames);
-    for (name, v) in [
-        ("eyePos", &[0.0, 1.0, 4.0][..]),
-        ("lightDir", &[0.3, 1.0, 0.5]),
-        ("lightColor", &[1.0, 1.0, 1.0]),
-        ("lightIntensity", &[3.0]),
-        ("albedo", &[1.0, 0.5, 0.2]),
-        ("metallic", &[0.5]),
-        ("roughness", &[0.4]),
-        ("ao", &[1.0]),
-        ("ambientLevel", &[0.03]),
-        ("envIntensity", &[1.0]),
-        ("shadowBiasMin", &[0.001]),
-        ("shadowBiasMax", &[0.01]),
-        ("shadowPcf", &[1.0]),
-    ] {
-        u.set_f32s(name, v).expect("a uniform of pbr.frag");
-    }
-    u.set_texture("envMap", env.clone()).expect("envMap");
-    u.set_texture("shadowMap", shadow.clone())
-        .expect("shadowMap");
-    u.set_texture("aoMap", ao.clone()).expect("aoMap");
+    let uniforms = || {
+        let mut u = Uniforms::new(&module, &validation.bridged.renames);
+        for (name, v) in [
+            ("eyePos", &[0.0, 1.0, 4.0][..]),
+            ("lightDir", &[0.3, 1.0, 0.5]),
+            ("lightColor", &[1.0, 1.0, 1.0]),
+            ("lightIntensity", &[3.0]),
+            ("albedo", &[1.0, 0.5, 0.2]),
+            ("metallic", &[0.5]),
+            ("roughness", &[0.4]),
+            ("ao", &[1.0]),
+            ("ambientLevel", &[0.03]),
+            ("envIntensity", &[1.0]),
+            ("shadowBiasMin", &[0.001]),
+            ("shadowBiasMax", &[0.01]),
+            ("shadowPcf", &[1.0]),
+        ] {
+            u.set_f32s(name, v).expect("a uniform of pbr.frag");
+        }
+        u.set_texture("envMap", env.clone()).expect("envMap");
+        u.set_texture("shadowMap", shadow.clone())
+            .expect("shadowMap");
+        u.set_texture("aoMap", ao.clone()).expect("aoMap");
+        u
+    };
+    let u = uniforms();
 
     let quad = Quad::around(100, 101, |x, y| {
         let (fx, fy) = (x as f32 * 0.01, y as f32 * 0.01);
@@ -115,14 +119,11 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    // What a probe that follows the mouse pays: the uniform table built
+    // afresh (the textures shared), then the probe.
     c.bench_function("probe/pbr.frag uniforms and probe", |b| {
         b.iter(|| {
-            let mut u = Uniforms::new(&module, &validation.bridged.renames);
-            u.set_f32s("roughness", &[0.4]).expect("roughness");
-            u.set_texture("envMap", env.clone()).expect("envMap");
-            u.set_texture("shadowMap", shadow.clone())
-                .expect("shadowMap");
-            u.set_texture("aoMap", ao.clone()).expect("aoMap");
+            let u = uniforms();
             black_box(
                 probe::run_fragment(&module, &info, "main", &quad, &u, &options)
                     .expect("inputs fit"),
