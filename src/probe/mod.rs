@@ -1,9 +1,8 @@
 //! The pixel probe: a naga IR interpreter that recomputes, on the CPU, what
 //! a fragment shader computed at one pixel, line by line (docs/PROBE.md).
 //!
-//! It needs only naga's validated module (no GL): it lives in the
-//! validator build, so that `shadelab probe` and tests can use it without
-//! the workbench.
+//! It needs only naga's validated module (no GL): the `probe` feature,
+//! which the workbench enables, adds it to the validator alone.
 //!
 //! The flow an integrator follows for one pixel: find the triangle under
 //! it, run [`run_vertex`] on its three vertices, interpolate each varying
