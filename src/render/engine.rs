@@ -886,7 +886,8 @@ impl Renderer {
                 }
                 Source::Unset => {
                     if u.unit.is_some() {
-                        out.textures.push((u.name.clone(), &self.gpu.defaults.white));
+                        out.textures
+                            .push((u.name.clone(), &self.gpu.defaults.white));
                     }
                 }
             }
@@ -896,7 +897,9 @@ impl Renderer {
 
     /// The index of the last pass that draws the scene's objects.
     pub fn object_pass(&self) -> Option<usize> {
-        self.passes.iter().rposition(|p| p.kind == PassKind::Forward)
+        self.passes
+            .iter()
+            .rposition(|p| p.kind == PassKind::Forward)
     }
 
     /// The scene's world-space bounds.

@@ -20,7 +20,7 @@ use glow::HasContext;
 use serde::Serialize;
 
 use super::engine::Renderer;
-use crate::gl::{Filter as GlFilter, Framebuffer, Texture, TextureFormat, Wrap as GlWrap};
+use crate::gl::{Framebuffer, Texture, TextureFormat};
 use crate::glsl::source::{self, FsLoader, Rooted};
 use crate::glsl::validate::{self, Validation, Verdict};
 use crate::probe::texture::{Compare, Filter, Level, SamplerState, Texture as ProbeTexture, Wrap};
@@ -95,7 +95,11 @@ impl PixelReport {
         let _ = writeln!(out, "pixel {x},{y}");
         match &self.object {
             Some(o) => {
-                let _ = writeln!(out, "object {} ({}), triangle {}", o.name, o.node, o.triangle);
+                let _ = writeln!(
+                    out,
+                    "object {} ({}), triangle {}",
+                    o.name, o.node, o.triangle
+                );
             }
             None => {
                 let _ = writeln!(out, "no object covers this pixel");
@@ -162,239 +166,303 @@ fn judge(path: &Path, stage: Stage, roots: &[PathBuf]) -> Result<Judged, String>
     })
 }
 
-/// Renders a `width`×`height` frame into `target`'s size and probes pixel
-/// `(x, y)` (from the top left). `roots` are the preset's include roots.
+/// A rendered frame, ready to be probed at any of its pixels: the frame's
+/// pixels read back, the object pass's shaders judged again, and the
+/// textures read back from the GPU as draws need them.
+pub struct FrameProbe<'r> {
+    renderer: &'r Renderer,
+    gl: Rc<glow::Context>,
+    rgba: Vec<u8>,
+    width: u32,
+    height: u32,
+    pass: Option<usize>,
+    stages: Result<(Judged, Judged), String>,
+    textures: std::cell::RefCell<HashMap<glow::Texture, Result<ProbeTexture, String>>>,
+}
+
+/// Renders one frame into `target` and probes pixel `(x, y)` (from the top
+/// left). `roots` are the preset's include roots.
 pub fn probe_pixel(
     renderer: &mut Renderer,
     gl: &Rc<glow::Context>,
     target: &Framebuffer,
-    [x, y]: [u32; 2],
+    pixel: [u32; 2],
     roots: &[PathBuf],
 ) -> PixelReport {
-    let (width, height) = (target.width(), target.height());
-    renderer.render(Some(target), width, height);
-    let rgba = target.read_rgba8();
-    let mut report = PixelReport {
-        pixel: [x, y],
-        ..PixelReport::default()
-    };
-    if x >= width || y >= height {
-        report
-            .not_modelled
-            .push(format!("pixel {x},{y} is outside the {width}x{height} frame"));
-        return report;
-    }
-    // GL's window coordinates: y up from the bottom row.
-    let gy = height - 1 - y;
-    let at = ((gy * width + x) * 4) as usize;
-    let gpu = [rgba[at], rgba[at + 1], rgba[at + 2], rgba[at + 3]];
+    FrameProbe::new(renderer, gl, target, roots).at(pixel)
+}
 
-    let aspect = width as f32 / height as f32;
-    let view_projection = renderer.camera.view_projection(aspect);
-    let ndc = [
-        2.0 * (x as f32 + 0.5) / width as f32 - 1.0,
-        2.0 * (gy as f32 + 0.5) / height as f32 - 1.0,
-    ];
-    let Some(hit) = Ray::through_ndc(&view_projection, ndc).and_then(|r| pick::hit(renderer.scene(), r))
-    else {
-        return report;
-    };
-    let Some(pass) = renderer.object_pass() else {
-        return report;
-    };
-    report.gpu_rgba8 = Some(gpu);
-    let scene = renderer.scene();
-    let node = &scene.nodes[hit.node];
-    report.object = Some(ProbedObject {
-        node: hit.node,
-        name: node.name.clone(),
-        triangle: hit.triangle,
-    });
-    let Some(mesh) = node.geometry.and_then(|g| scene.geometries.get(g)) else {
-        return report;
-    };
-    let (_, vertex_path, fragment_path) = renderer.pass_info(pass);
-    let (vertex_path, fragment_path) = (vertex_path.to_path_buf(), fragment_path.to_path_buf());
-    let judged = validate::with_judge_stack(|| {
-        (
-            judge(&vertex_path, Stage::Vertex, roots),
-            judge(&fragment_path, Stage::Fragment, roots),
-        )
-    });
-    let (vertex, fragment) = match judged {
-        Ok((Ok(v), Ok(f))) => (v, f),
-        Ok((Err(e), _) | (_, Err(e))) => {
-            report.not_modelled.push(e);
-            return report;
-        }
-        Err(e) => {
-            report.not_modelled.push(format!("no thread to judge on: {e}"));
-            return report;
-        }
-    };
-    let inputs = renderer.draw_inputs(pass, hit.node);
-    let mut notes = Vec::new();
-    let textures: HashMap<String, ProbeTexture> = inputs
-        .textures
-        .iter()
-        .filter_map(|(name, t)| match read_back(gl, t) {
-            Ok(t) => Some((name.clone(), t)),
-            Err(e) => {
-                notes.push(format!("texture {name}: {e}"));
-                None
+impl<'r> FrameProbe<'r> {
+    /// Renders one frame into `target` (its size) and prepares to probe it.
+    pub fn new(
+        renderer: &'r mut Renderer,
+        gl: &Rc<glow::Context>,
+        target: &Framebuffer,
+        roots: &[PathBuf],
+    ) -> FrameProbe<'r> {
+        let (width, height) = (target.width(), target.height());
+        renderer.render(Some(target), width, height);
+        let rgba = target.read_rgba8();
+        let pass = renderer.object_pass();
+        let stages = match pass {
+            None => Err("no pass draws the scene's objects".to_string()),
+            Some(pass) => {
+                let (_, vertex, fragment) = renderer.pass_info(pass);
+                let (vertex, fragment) = (vertex.to_path_buf(), fragment.to_path_buf());
+                validate::with_judge_stack(|| {
+                    Ok((
+                        judge(&vertex, Stage::Vertex, roots)?,
+                        judge(&fragment, Stage::Fragment, roots)?,
+                    ))
+                })
+                .unwrap_or_else(|e| Err(format!("no thread to judge on: {e}")))
             }
-        })
-        .collect();
-    let vertex_uniforms = uniforms_for(&vertex, &inputs.values, &textures, &mut notes);
-    let fragment_uniforms = uniforms_for(&fragment, &inputs.values, &textures, &mut notes);
-    let options = Options {
-        spans: Some(&fragment.spans),
-        ..Options::llvmpipe()
-    };
-    let vertex_options = Options {
-        spans: Some(&vertex.spans),
-        ..Options::llvmpipe()
-    };
-
-    // The triangle's three vertices through the vertex shader.
-    let vertex_module = vertex.validation.module.as_ref().expect("judged Ok");
-    let attributes = match probe::inputs(vertex_module, "main", naga::ShaderStage::Vertex) {
-        Ok(a) => a,
-        Err(e) => {
-            report.not_modelled.push(e.to_string());
-            return report;
-        }
-    };
-    let indices = &mesh.indices[hit.triangle * 3..hit.triangle * 3 + 3];
-    let mut ran = Vec::new();
-    for &index in indices {
-        let mut input = VertexInput {
-            vertex_index: index,
-            ..VertexInput::default()
         };
-        for a in &attributes {
-            let Some(location) = a.location else { continue };
-            let floats = attribute(mesh, location, index as usize);
-            if let Some(v) = probe::from_f32s(vertex_module, a.ty, &mut floats.as_slice()) {
-                input.attributes.insert(a.name.clone(), v);
-            }
+        FrameProbe {
+            renderer,
+            gl: gl.clone(),
+            rgba,
+            width,
+            height,
+            pass,
+            stages,
+            textures: std::cell::RefCell::new(HashMap::new()),
         }
-        match probe::run_vertex(
-            vertex_module,
-            &vertex.info,
-            "main",
-            &input,
-            &vertex_uniforms,
-            &vertex_options,
-        ) {
-            Ok(r) if r.not_modelled.is_empty() => ran.push(r),
-            Ok(r) => {
-                report
-                    .not_modelled
-                    .extend(r.not_modelled.iter().map(|s| format!("vertex shader: {s}")));
+    }
+
+    /// The frame's pixel `(x, y)` from the top left, as the GPU wrote it.
+    pub fn gpu_rgba8(&self, [x, y]: [u32; 2]) -> Option<[u8; 4]> {
+        if x >= self.width || y >= self.height {
+            return None;
+        }
+        let at = (((self.height - 1 - y) * self.width + x) * 4) as usize;
+        self.rgba.get(at..at + 4).map(|p| [p[0], p[1], p[2], p[3]])
+    }
+
+    /// Probes pixel `(x, y)` (from the top left) of the frame.
+    pub fn at(&self, [x, y]: [u32; 2]) -> PixelReport {
+        let (width, height) = (self.width, self.height);
+        let renderer = self.renderer;
+        let gl = &self.gl;
+        let mut report = PixelReport {
+            pixel: [x, y],
+            ..PixelReport::default()
+        };
+        let Some(gpu) = self.gpu_rgba8([x, y]) else {
+            report.not_modelled.push(format!(
+                "pixel {x},{y} is outside the {width}x{height} frame"
+            ));
+            return report;
+        };
+        // GL's window coordinates: y up from the bottom row.
+        let gy = height - 1 - y;
+        let aspect = width as f32 / height as f32;
+        let view_projection = renderer.camera.view_projection(aspect);
+        let ndc = [
+            2.0 * (x as f32 + 0.5) / width as f32 - 1.0,
+            2.0 * (gy as f32 + 0.5) / height as f32 - 1.0,
+        ];
+        let Some(hit) =
+            Ray::through_ndc(&view_projection, ndc).and_then(|r| pick::hit(renderer.scene(), r))
+        else {
+            return report;
+        };
+        let Some(pass) = self.pass else {
+            return report;
+        };
+        report.gpu_rgba8 = Some(gpu);
+        let scene = renderer.scene();
+        let node = &scene.nodes[hit.node];
+        report.object = Some(ProbedObject {
+            node: hit.node,
+            name: node.name.clone(),
+            triangle: hit.triangle,
+        });
+        let Some(mesh) = node.geometry.and_then(|g| scene.geometries.get(g)) else {
+            return report;
+        };
+        let (vertex, fragment) = match &self.stages {
+            Ok((v, f)) => (v, f),
+            Err(e) => {
+                report.not_modelled.push(e.clone());
                 return report;
             }
-            Err(e) => {
-                report.not_modelled.push(format!("vertex shader: {e}"));
-                return report;
-            }
-        }
-    }
-    let Some(clip) = ran
-        .iter()
-        .map(|r| r.position())
-        .collect::<Option<Vec<[f32; 4]>>>()
-    else {
-        report.not_modelled.push("the vertex shader wrote no gl_Position".into());
-        return report;
-    };
-
-    // Window positions of the vertices; each lane's weights from them.
-    let window: Vec<[f32; 3]> = clip
-        .iter()
-        .map(|c| {
-            [
-                (c[0] / c[3] * 0.5 + 0.5) * width as f32,
-                (c[1] / c[3] * 0.5 + 0.5) * height as f32,
-                c[2] / c[3] * 0.5 + 0.5,
-            ]
-        })
-        .collect();
-    let area = edge(window[0], window[1], window[2]);
-    if area == 0.0 {
-        report.not_modelled.push("the triangle has no area on screen".into());
-        return report;
-    }
-    let fragment_module = fragment.validation.module.as_ref().expect("judged Ok");
-    let varyings_in = match probe::inputs(fragment_module, "main", naga::ShaderStage::Fragment) {
-        Ok(v) => v,
-        Err(e) => {
-            report.not_modelled.push(e.to_string());
-            return report;
-        }
-    };
-    let outputs: Vec<HashMap<String, Value>> = ran.iter().map(|r| r.varyings()).collect();
-    let lane = |px: u32, py: u32| {
-        let p = [px as f32 + 0.5, py as f32 + 0.5, 0.0];
-        // Screen-space weights (they go past 0..1 for a helper lane off the
-        // triangle, as the GPU's do).
-        let screen = [
-            edge(window[1], window[2], p) / area,
-            edge(window[2], window[0], p) / area,
-            edge(window[0], window[1], p) / area,
-        ];
-        let inv_w = [1.0 / clip[0][3], 1.0 / clip[1][3], 1.0 / clip[2][3]];
-        let sum: f32 = (0..3).map(|i| screen[i] * inv_w[i]).sum();
-        let perspective = [
-            screen[0] * inv_w[0] / sum,
-            screen[1] * inv_w[1] / sum,
-            screen[2] * inv_w[2] / sum,
-        ];
-        let depth: f32 = (0..3).map(|i| screen[i] * window[i][2]).sum();
-        let mut lane = FragmentLane {
-            frag_coord: [p[0], p[1], depth, sum],
-            front_facing: area > 0.0,
-            primitive_id: hit.triangle as u32,
-            ..FragmentLane::at(px, py)
         };
-        for input in &varyings_in {
-            if input.builtin.is_some() {
-                continue;
-            }
-            let values: Option<Vec<&Value>> = outputs.iter().map(|o| o.get(&input.name)).collect();
-            let Some(values) = values else { continue };
-            let value = match input.interpolation {
-                // GL's provoking vertex is the last one.
-                Some(naga::Interpolation::Flat) => Some(values[2].clone()),
-                Some(naga::Interpolation::Linear) => {
-                    probe::value::interpolate([values[0], values[1], values[2]], screen)
+        let inputs = renderer.draw_inputs(pass, hit.node);
+        let mut notes = Vec::new();
+        let mut cache = self.textures.borrow_mut();
+        let textures: HashMap<String, ProbeTexture> = inputs
+            .textures
+            .iter()
+            .filter_map(|(name, t)| {
+                let read = cache.entry(t.raw()).or_insert_with(|| read_back(gl, t));
+                match read {
+                    Ok(t) => Some((name.clone(), t.clone())),
+                    Err(e) => {
+                        notes.push(format!("texture {name}: {e}"));
+                        None
+                    }
                 }
-                _ => probe::value::interpolate([values[0], values[1], values[2]], perspective),
+            })
+            .collect();
+        drop(cache);
+        let vertex_uniforms = uniforms_for(&vertex, &inputs.values, &textures, &mut notes);
+        let fragment_uniforms = uniforms_for(&fragment, &inputs.values, &textures, &mut notes);
+        let options = Options {
+            spans: Some(&fragment.spans),
+            ..Options::llvmpipe()
+        };
+        let vertex_options = Options {
+            spans: Some(&vertex.spans),
+            ..Options::llvmpipe()
+        };
+
+        // The triangle's three vertices through the vertex shader.
+        let vertex_module = vertex.validation.module.as_ref().expect("judged Ok");
+        let attributes = match probe::inputs(vertex_module, "main", naga::ShaderStage::Vertex) {
+            Ok(a) => a,
+            Err(e) => {
+                report.not_modelled.push(e.to_string());
+                return report;
+            }
+        };
+        let indices = &mesh.indices[hit.triangle * 3..hit.triangle * 3 + 3];
+        let mut ran = Vec::new();
+        for &index in indices {
+            let mut input = VertexInput {
+                vertex_index: index,
+                ..VertexInput::default()
             };
-            if let Some(v) = value {
-                lane.varyings.insert(input.name.clone(), v);
+            for a in &attributes {
+                let Some(location) = a.location else { continue };
+                let floats = attribute(mesh, location, index as usize);
+                if let Some(v) = probe::from_f32s(vertex_module, a.ty, &mut floats.as_slice()) {
+                    input.attributes.insert(a.name.clone(), v);
+                }
+            }
+            match probe::run_vertex(
+                vertex_module,
+                &vertex.info,
+                "main",
+                &input,
+                &vertex_uniforms,
+                &vertex_options,
+            ) {
+                Ok(r) if r.not_modelled.is_empty() => ran.push(r),
+                Ok(r) => {
+                    report
+                        .not_modelled
+                        .extend(r.not_modelled.iter().map(|s| format!("vertex shader: {s}")));
+                    return report;
+                }
+                Err(e) => {
+                    report.not_modelled.push(format!("vertex shader: {e}"));
+                    return report;
+                }
             }
         }
-        lane
-    };
-    let quad = Quad::around(x, gy, lane);
-    let result = match probe::run_fragment(
-        fragment_module,
-        &fragment.info,
-        "main",
-        &quad,
-        &fragment_uniforms,
-        &options,
-    ) {
-        Ok(r) => r,
-        Err(e) => {
-            report.not_modelled.push(format!("fragment shader: {e}"));
+        let Some(clip) = ran
+            .iter()
+            .map(|r| r.position())
+            .collect::<Option<Vec<[f32; 4]>>>()
+        else {
+            report
+                .not_modelled
+                .push("the vertex shader wrote no gl_Position".into());
+            return report;
+        };
+
+        // Window positions of the vertices; each lane's weights from them.
+        let window: Vec<[f32; 3]> = clip
+            .iter()
+            .map(|c| {
+                [
+                    (c[0] / c[3] * 0.5 + 0.5) * width as f32,
+                    (c[1] / c[3] * 0.5 + 0.5) * height as f32,
+                    c[2] / c[3] * 0.5 + 0.5,
+                ]
+            })
+            .collect();
+        let area = edge(window[0], window[1], window[2]);
+        if area == 0.0 {
+            report
+                .not_modelled
+                .push("the triangle has no area on screen".into());
             return report;
         }
-    };
-    report.not_modelled.extend(notes);
-    fill(&mut report, &result);
-    report
+        let fragment_module = fragment.validation.module.as_ref().expect("judged Ok");
+        let varyings_in = match probe::inputs(fragment_module, "main", naga::ShaderStage::Fragment)
+        {
+            Ok(v) => v,
+            Err(e) => {
+                report.not_modelled.push(e.to_string());
+                return report;
+            }
+        };
+        let outputs: Vec<HashMap<String, Value>> = ran.iter().map(|r| r.varyings()).collect();
+        let lane = |px: u32, py: u32| {
+            let p = [px as f32 + 0.5, py as f32 + 0.5, 0.0];
+            // Screen-space weights (they go past 0..1 for a helper lane off the
+            // triangle, as the GPU's do).
+            let screen = [
+                edge(window[1], window[2], p) / area,
+                edge(window[2], window[0], p) / area,
+                edge(window[0], window[1], p) / area,
+            ];
+            let inv_w = [1.0 / clip[0][3], 1.0 / clip[1][3], 1.0 / clip[2][3]];
+            let sum: f32 = (0..3).map(|i| screen[i] * inv_w[i]).sum();
+            let perspective = [
+                screen[0] * inv_w[0] / sum,
+                screen[1] * inv_w[1] / sum,
+                screen[2] * inv_w[2] / sum,
+            ];
+            let depth: f32 = (0..3).map(|i| screen[i] * window[i][2]).sum();
+            let mut lane = FragmentLane {
+                frag_coord: [p[0], p[1], depth, sum],
+                front_facing: area > 0.0,
+                primitive_id: hit.triangle as u32,
+                ..FragmentLane::at(px, py)
+            };
+            for input in &varyings_in {
+                if input.builtin.is_some() {
+                    continue;
+                }
+                let values: Option<Vec<&Value>> =
+                    outputs.iter().map(|o| o.get(&input.name)).collect();
+                let Some(values) = values else { continue };
+                let value = match input.interpolation {
+                    // GL's provoking vertex is the last one.
+                    Some(naga::Interpolation::Flat) => Some(values[2].clone()),
+                    Some(naga::Interpolation::Linear) => {
+                        probe::value::interpolate([values[0], values[1], values[2]], screen)
+                    }
+                    _ => probe::value::interpolate([values[0], values[1], values[2]], perspective),
+                };
+                if let Some(v) = value {
+                    lane.varyings.insert(input.name.clone(), v);
+                }
+            }
+            lane
+        };
+        let quad = Quad::around(x, gy, lane);
+        let result = match probe::run_fragment(
+            fragment_module,
+            &fragment.info,
+            "main",
+            &quad,
+            &fragment_uniforms,
+            &options,
+        ) {
+            Ok(r) => r,
+            Err(e) => {
+                report.not_modelled.push(format!("fragment shader: {e}"));
+                return report;
+            }
+        };
+        report.not_modelled.extend(notes);
+        fill(&mut report, &result);
+        report
+    }
 }
 
 /// A stage's uniforms, each given what the draw was given (numbers by
@@ -453,7 +521,9 @@ fn fill(report: &mut PixelReport, result: &ProbeResult) {
         .map(|c| c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8));
     if result.discarded {
         report.probe_rgba8 = None;
-        report.not_modelled.push("the fragment was discarded".into());
+        report
+            .not_modelled
+            .push("the fragment was discarded".into());
     }
     for line in result.trace.lines() {
         let Some((file, number)) = &line.at else {
@@ -488,67 +558,74 @@ fn fill(report: &mut PixelReport, result: &ProbeResult) {
         .extend(result.not_modelled.iter().map(ToString::to_string));
 }
 
-/// A texture read back from the GPU, every level, with its sampling state.
+/// A texture read back from the GPU, every level, with the sampling state
+/// GL holds for it (queried, not assumed: the renderer may change a
+/// parameter after creating a texture, as the environment's `WRAP_T`).
 fn read_back(gl: &glow::Context, t: &Texture) -> Result<ProbeTexture, String> {
-    let options = t.options();
     let format = t.format();
     let (w, h) = (t.width(), t.height());
     // SAFETY: the context is current; the buffers hold what is asked for.
     unsafe {
         gl.bind_texture(glow::TEXTURE_2D, Some(t.raw()));
-        if format.is_depth() {
-            let mut bytes = vec![0u8; (w * h * 4) as usize];
-            gl.get_tex_image(
-                glow::TEXTURE_2D,
-                0,
-                glow::DEPTH_COMPONENT,
-                glow::FLOAT,
-                glow::PixelPackData::Slice(Some(&mut bytes)),
-            );
-            let depth: Vec<f32> = bytes
-                .chunks_exact(4)
-                .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
-                .collect();
-            let mut texture =
-                ProbeTexture::depth(w, h, &depth, Compare::LessEqual).map_err(|e| e.to_string())?;
-            texture.sampler.mag_filter = filter(options.filter);
-            texture.sampler.min_filter = filter(options.filter);
-            return Ok(texture);
-        }
-        let levels_count = if options.mipmaps {
-            32 - w.max(h).max(1).leading_zeros()
-        } else {
-            1
+        let parameter = |p: u32| gl.get_tex_parameter_i32(glow::TEXTURE_2D, p) as u32;
+        let wrap = |p: u32| match parameter(p) {
+            glow::CLAMP_TO_EDGE => Wrap::ClampToEdge,
+            glow::MIRRORED_REPEAT => Wrap::MirroredRepeat,
+            glow::CLAMP_TO_BORDER => Wrap::ClampToBorder,
+            _ => Wrap::Repeat,
         };
+        let (min_filter, mipmap) = match parameter(glow::TEXTURE_MIN_FILTER) {
+            glow::NEAREST => (Filter::Nearest, None),
+            glow::LINEAR => (Filter::Linear, None),
+            glow::NEAREST_MIPMAP_NEAREST => (Filter::Nearest, Some(Filter::Nearest)),
+            glow::LINEAR_MIPMAP_NEAREST => (Filter::Linear, Some(Filter::Nearest)),
+            glow::NEAREST_MIPMAP_LINEAR => (Filter::Nearest, Some(Filter::Linear)),
+            _ => (Filter::Linear, Some(Filter::Linear)),
+        };
+        let mag_filter = match parameter(glow::TEXTURE_MAG_FILTER) {
+            glow::NEAREST => Filter::Nearest,
+            _ => Filter::Linear,
+        };
+        let compare =
+            (parameter(glow::TEXTURE_COMPARE_MODE) == glow::COMPARE_REF_TO_TEXTURE).then(|| {
+                match parameter(glow::TEXTURE_COMPARE_FUNC) {
+                    glow::GEQUAL => Compare::GreaterEqual,
+                    glow::LESS => Compare::Less,
+                    glow::GREATER => Compare::Greater,
+                    glow::EQUAL => Compare::Equal,
+                    glow::NOTEQUAL => Compare::NotEqual,
+                    glow::ALWAYS => Compare::Always,
+                    glow::NEVER => Compare::Never,
+                    _ => Compare::LessEqual,
+                }
+            });
+        let full_chain = 32 - w.max(h).max(1).leading_zeros();
+        let max_level = parameter(glow::TEXTURE_MAX_LEVEL).min(full_chain - 1);
+        let levels_count = if mipmap.is_some() { max_level + 1 } else { 1 };
         let mut levels = Vec::new();
         for level in 0..levels_count {
             let lw = (w >> level).max(1);
             let lh = (h >> level).max(1);
-            let texels: Vec<[f32; 4]> = if matches!(
-                format,
-                TextureFormat::Rgba16F
-                    | TextureFormat::Rgb16F
-                    | TextureFormat::Rgb32F
-                    | TextureFormat::Rgba32F
-            ) {
-                let mut bytes = vec![0u8; (lw * lh * 16) as usize];
+            let floats = |format: u32, per: usize| {
+                let mut bytes = vec![0u8; lw as usize * lh as usize * per * 4];
                 gl.get_tex_image(
                     glow::TEXTURE_2D,
                     level as i32,
-                    glow::RGBA,
+                    format,
                     glow::FLOAT,
                     glow::PixelPackData::Slice(Some(&mut bytes)),
                 );
                 bytes
-                    .chunks_exact(16)
-                    .map(|b| {
-                        let f = |i: usize| {
-                            f32::from_ne_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]])
-                        };
-                        [f(0), f(4), f(8), f(12)]
-                    })
+                    .chunks_exact(4)
+                    .map(|b| f32::from_ne_bytes([b[0], b[1], b[2], b[3]]))
+                    .collect::<Vec<f32>>()
+            };
+            let texels: Vec<[f32; 4]> = if format.is_depth() {
+                floats(glow::DEPTH_COMPONENT, 1)
+                    .into_iter()
+                    .map(|d| [d, 0.0, 0.0, 1.0])
                     .collect()
-            } else {
+            } else if format.takes_u8() {
                 // 8 bits a channel: the stored bytes, decoded as the
                 // sampler decodes them.
                 let mut bytes = vec![0u8; (lw * lh * 4) as usize];
@@ -559,10 +636,24 @@ fn read_back(gl: &glow::Context, t: &Texture) -> Result<ProbeTexture, String> {
                     glow::UNSIGNED_BYTE,
                     glow::PixelPackData::Slice(Some(&mut bytes)),
                 );
-                let srgb = format.is_srgb();
-                let one = ProbeTexture::from_rgba8(lw, lh, &bytes, srgb, SamplerState::default())
-                    .map_err(|e| e.to_string())?;
-                one.levels.into_iter().next().map(|l| l.texels).unwrap_or_default()
+                let one = ProbeTexture::from_rgba8(
+                    lw,
+                    lh,
+                    &bytes,
+                    format.is_srgb(),
+                    SamplerState::default(),
+                )
+                .map_err(|e| e.to_string())?;
+                one.levels
+                    .into_iter()
+                    .next()
+                    .map(|l| l.texels)
+                    .unwrap_or_default()
+            } else {
+                floats(glow::RGBA, 4)
+                    .chunks_exact(4)
+                    .map(|c| [c[0], c[1], c[2], c[3]])
+                    .collect()
             };
             levels.push(Level {
                 width: lw,
@@ -570,26 +661,18 @@ fn read_back(gl: &glow::Context, t: &Texture) -> Result<ProbeTexture, String> {
                 texels,
             });
         }
-        let wrap = match options.wrap {
-            GlWrap::Repeat => Wrap::Repeat,
-            GlWrap::ClampToEdge => Wrap::ClampToEdge,
-        };
         let sampler = SamplerState {
-            wrap_s: wrap,
-            wrap_t: wrap,
-            mag_filter: filter(options.filter),
-            min_filter: filter(options.filter),
-            mipmap: options.mipmaps.then_some(filter(options.filter)),
-            max_level: levels_count.saturating_sub(1),
+            wrap_s: wrap(glow::TEXTURE_WRAP_S),
+            wrap_t: wrap(glow::TEXTURE_WRAP_T),
+            mag_filter,
+            min_filter,
+            mipmap,
+            max_level: levels_count - 1,
+            compare,
             ..SamplerState::default()
         };
-        ProbeTexture::from_levels(levels, sampler).map_err(|e| e.to_string())
-    }
-}
-
-fn filter(f: GlFilter) -> Filter {
-    match f {
-        GlFilter::Linear => Filter::Linear,
-        GlFilter::Nearest => Filter::Nearest,
+        let mut texture = ProbeTexture::from_levels(levels, sampler).map_err(|e| e.to_string())?;
+        texture.fixed_point_depth = format == TextureFormat::Depth24;
+        Ok(texture)
     }
 }

@@ -1,0 +1,87 @@
+//! The pixel probe against the GPU on the shipped presets: each preset is
+//! rendered headlessly (llvmpipe), and 200 pixels chosen at random over the
+//! pixels an object covers (fixed seed) are probed. The probe's colour must
+//! equal the GPU's within 1/255 for at least 99 % of them, and within
+//! 3/255 for all; nothing may be "not modelled".
+
+use std::path::Path;
+
+use shadelab::gl::{Framebuffer, TextureFormat};
+use shadelab::glsl::source::FsLoader;
+use shadelab::platform::headless::{HeadlessGl, Profile};
+use shadelab::preset::Preset;
+use shadelab::render::Renderer;
+use shadelab::render::probe::FrameProbe;
+
+const WIDTH: u32 = 160;
+const HEIGHT: u32 = 90;
+const PIXELS: usize = 200;
+
+/// A small deterministic generator (no dependency, fixed seed).
+struct Lcg(u64);
+
+impl Lcg {
+    fn below(&mut self, n: u32) -> u32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        ((self.0 >> 33) % u64::from(n)) as u32
+    }
+}
+
+/// (pixels probed, within 1/255, worst difference) for one preset.
+fn probe_preset(gl: &HeadlessGl, name: &str) -> (usize, usize, u8) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("presets/{name}.toml"));
+    let preset = Preset::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer = Renderer::new(gl.gl(), &preset, Default::default(), &mut FsLoader)
+        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    let target = Framebuffer::color_depth(gl.gl(), WIDTH, HEIGHT, TextureFormat::Rgba8).unwrap();
+    let roots = preset.include_roots();
+    let frame = FrameProbe::new(&mut renderer, gl.gl(), &target, &roots);
+    let mut random = Lcg(0x5eed_0000 + name.len() as u64);
+    let (mut probed, mut close, mut worst) = (0, 0, 0u8);
+    let mut tries = 0;
+    while probed < PIXELS {
+        tries += 1;
+        assert!(tries < 50_000, "{name}: too few covered pixels");
+        let pixel = [random.below(WIDTH), random.below(HEIGHT)];
+        let report = frame.at(pixel);
+        if report.object.is_none() {
+            continue;
+        }
+        assert!(
+            report.not_modelled.is_empty(),
+            "{name} {pixel:?}: {:?}",
+            report.not_modelled
+        );
+        let gpu = report.gpu_rgba8.expect("a covered pixel's colour");
+        let cpu = report
+            .probe_rgba8
+            .unwrap_or_else(|| panic!("{name} {pixel:?}: no colour: {report:?}"));
+        let diff = (0..4).map(|c| gpu[c].abs_diff(cpu[c])).max().unwrap_or(0);
+        assert!(diff <= 3, "{name} {pixel:?}: GPU {gpu:?}, probe {cpu:?}");
+        worst = worst.max(diff);
+        close += usize::from(diff <= 1);
+        probed += 1;
+    }
+    (probed, close, worst)
+}
+
+#[test]
+fn the_probe_computes_the_gpus_colour_on_every_preset() {
+    // SAFETY: set before any context exists; this binary has one test.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    for name in ["flat", "blinn_phong", "pbr", "shadow", "reflection"] {
+        let (probed, close, worst) = probe_preset(&gl, name);
+        println!(
+            "{name}: {close}/{probed} pixels within 1/255 ({:.1} %), worst {worst}/255",
+            100.0 * close as f64 / probed as f64
+        );
+        assert!(
+            close * 100 >= probed * 99,
+            "{name}: only {close}/{probed} within 1/255"
+        );
+    }
+}
