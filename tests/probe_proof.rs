@@ -85,3 +85,55 @@ fn the_probe_computes_the_gpus_colour_on_every_preset() {
         );
     }
 }
+
+#[test]
+fn a_nan_behind_a_uniform_is_flagged_at_its_line_through_the_whole_frame() {
+    // SAFETY: set before any context exists.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    let shaders = dir.path().join("shaders");
+    std::fs::create_dir_all(shaders.join("include")).unwrap();
+    for entry in std::fs::read_dir(root.join("shaders/include")).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), shaders.join("include").join(entry.file_name())).unwrap();
+    }
+    std::fs::copy(root.join("shaders/common.vert"), shaders.join("common.vert")).unwrap();
+    let flat = std::fs::read_to_string(root.join("shaders/flat.frag")).unwrap();
+    let seeded = flat
+        .replace(
+            "out vec4 fragColor;",
+            "uniform float k; // @default(1)\nout vec4 fragColor;",
+        )
+        .replace(
+            "    fragColor = vec4(linearToSrgb(color), 1.0);",
+            "    float s = sqrt(k);\n    fragColor = vec4(linearToSrgb(color) * s, 1.0);",
+        );
+    assert_ne!(seeded, flat);
+    std::fs::write(shaders.join("flat.frag"), &seeded).unwrap();
+    let line = seeded
+        .lines()
+        .position(|l| l.contains("sqrt(k)"))
+        .unwrap() as u32
+        + 1;
+    std::fs::create_dir_all(dir.path().join("presets")).unwrap();
+    let preset_path = dir.path().join("presets/flat.toml");
+    std::fs::copy(root.join("presets/flat.toml"), &preset_path).unwrap();
+    let preset = Preset::load(&preset_path).unwrap_or_else(|e| panic!("{e}"));
+
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    let overrides = [("k".to_string(), vec![-1.0])].into_iter().collect();
+    let mut renderer = Renderer::new(gl.gl(), &preset, overrides, &mut FsLoader)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let target = Framebuffer::color_depth(gl.gl(), WIDTH, HEIGHT, TextureFormat::Rgba8).unwrap();
+    let frame = FrameProbe::new(&mut renderer, gl.gl(), &target, &preset.include_roots());
+    let report = frame.at([WIDTH / 2, HEIGHT / 2]);
+    assert!(report.object.is_some(), "the sphere covers the centre");
+    let flag = report
+        .flags
+        .iter()
+        .find(|f| f.file.ends_with("flat.frag"))
+        .unwrap_or_else(|| panic!("no flag: {report:#?}"));
+    assert_eq!(flag.line, line, "{flag:?}");
+    assert!(flag.what.to_lowercase().contains("nan"), "{flag:?}");
+}

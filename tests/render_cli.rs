@@ -133,3 +133,67 @@ fn a_link_error_is_placed_at_the_declaration_it_names() {
     assert!(err.contains("mismatch.frag:4:9: error: link:"), "{err}");
     assert!(err.contains("worldPos"), "{err}");
 }
+
+/// `shadelab probe`'s JSON for one pixel.
+fn probe_json(preset: &Path, pixel: &str, size: &str) -> serde_json::Value {
+    let out = shadelab(&[
+        "probe",
+        preset.to_str().unwrap(),
+        "--pixel",
+        pixel,
+        "--size",
+        size,
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("one JSON object")
+}
+
+#[test]
+fn probe_reads_the_pixel_render_writes_and_says_what_each_line_computed() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = root().join("presets/pbr.toml");
+    let png = dir.path().join("pbr.png");
+    let out = shadelab(&[
+        "render",
+        preset.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "96x64",
+    ]);
+    assert!(out.status.success());
+    let image = image::open(&png).unwrap().to_rgba8();
+    // A sphere of the grid, by the same pixel (0,0 the top left).
+    let (x, y) = (30, 22);
+    let report = probe_json(&preset, &format!("{x},{y}"), "96x64");
+    assert_eq!(report["pixel"], serde_json::json!([x, y]));
+    let gpu: Vec<u8> = serde_json::from_value(report["gpu_rgba8"].clone()).expect("covered");
+    assert_eq!(gpu, image.get_pixel(x, y).0.to_vec(), "the PNG's pixel");
+    let probe: Vec<u8> = serde_json::from_value(report["probe_rgba8"].clone()).unwrap();
+    assert!(
+        gpu.iter().zip(&probe).all(|(a, b)| a.abs_diff(*b) <= 1),
+        "{gpu:?} {probe:?}"
+    );
+    assert!(report["object"]["name"].as_str().unwrap().starts_with("grid["));
+    let lines = report["lines"].as_array().unwrap();
+    let assigned = |name: &str| {
+        lines.iter().any(|l| {
+            l["file"].as_str().unwrap().ends_with("pbr.frag")
+                && l["values"].as_array().unwrap().iter().any(|v| v["name"] == name)
+        })
+    };
+    assert!(assigned("nDotL") && assigned("fragColor"), "{lines:#?}");
+    assert_eq!(report["not_modelled"], serde_json::json!([]));
+
+    // The background: no object, both colours null.
+    let sky = probe_json(&root().join("presets/flat.toml"), "1,1", "96x64");
+    assert_eq!(sky["object"], serde_json::Value::Null);
+    assert_eq!(sky["gpu_rgba8"], serde_json::Value::Null);
+    assert_eq!(sky["probe_rgba8"], serde_json::Value::Null);
+}
