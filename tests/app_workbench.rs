@@ -1762,3 +1762,69 @@ fn what_an_export_target_lacks_is_a_warning_row_naming_the_target_at_its_line() 
     assert_eq!(at.line, 5, "{message}");
     assert!(!bench.model().problems.stale, "the program was taken in");
 }
+
+#[test]
+fn ctrl_click_probes_the_pixel_and_the_probe_follows_tweaks_until_closed() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = workspace();
+    let mut bench = Bench::open(&dir.path().join("presets/flat.toml"), |_| {});
+    bench.frame();
+    let gpu_centre = bench.centre();
+    bench.workbench.apply(UiAction::ProbeAt([32.5, 32.5]));
+    assert!(bench.model().probe.expect("a panel").pending);
+    bench.until("the probe's report", |b| {
+        b.model().probe.is_some_and(|p| p.report.is_some())
+    });
+    let probe = bench.model().probe.unwrap();
+    // From the top left of the 64×64 view: row 64 − 1 − 32.
+    assert_eq!(probe.pixel, [32, 31]);
+    let report = probe.report.unwrap();
+    assert_eq!(
+        report.object.as_ref().map(|o| o.name.as_str()),
+        Some("sphere")
+    );
+    let (gpu, cpu) = (report.gpu_rgba8.unwrap(), report.probe_rgba8.unwrap());
+    assert!(
+        (0..4).all(|c| gpu[c].abs_diff(cpu[c]) <= 1),
+        "{gpu:?} {cpu:?}"
+    );
+    assert!(near(gpu, gpu_centre, 3), "{gpu:?} {gpu_centre:?}");
+    assert!(
+        report.lines.iter().any(|l| l
+            .values
+            .iter()
+            .any(|v| v.name == "fragColor" && !v.expression.is_empty())),
+        "{:#?}",
+        report.lines
+    );
+
+    // A tweak: the probe runs again and sees the new colour.
+    bench.workbench.apply(UiAction::SetUniform {
+        name: "albedo".into(),
+        value: vec![1.0, 0.0, 0.0],
+    });
+    let red = bench.model().probe.unwrap().report.unwrap();
+    let [r, g, b, _] = red.probe_rgba8.unwrap();
+    assert!(r > 100 && g == 0 && b == 0, "{:?}", red.probe_rgba8);
+    assert_eq!(red.gpu_rgba8, red.probe_rgba8);
+
+    // A save: judged again, and the probe shows the new shader's colour.
+    let frag = dir.path().join("shaders/flat.frag");
+    let text = fs::read_to_string(&frag).unwrap();
+    fs::write(
+        &frag,
+        text.replace(
+            "fragColor = vec4(linearToSrgb(color), 1.0);",
+            "fragColor = vec4(0.2, 0.4, 0.6, 1.0);",
+        ),
+    )
+    .unwrap();
+    bench.until("the probe of the saved shader", |b| {
+        b.model()
+            .probe
+            .and_then(|p| p.report)
+            .is_some_and(|r| r.probe_rgba8 == Some([51, 102, 153, 255]))
+    });
+    bench.workbench.apply(UiAction::CloseProbe);
+    assert!(bench.model().probe.is_none());
+}

@@ -96,9 +96,17 @@ fn a_nan_behind_a_uniform_is_flagged_at_its_line_through_the_whole_frame() {
     std::fs::create_dir_all(shaders.join("include")).unwrap();
     for entry in std::fs::read_dir(root.join("shaders/include")).unwrap() {
         let entry = entry.unwrap();
-        std::fs::copy(entry.path(), shaders.join("include").join(entry.file_name())).unwrap();
+        std::fs::copy(
+            entry.path(),
+            shaders.join("include").join(entry.file_name()),
+        )
+        .unwrap();
     }
-    std::fs::copy(root.join("shaders/common.vert"), shaders.join("common.vert")).unwrap();
+    std::fs::copy(
+        root.join("shaders/common.vert"),
+        shaders.join("common.vert"),
+    )
+    .unwrap();
     let flat = std::fs::read_to_string(root.join("shaders/flat.frag")).unwrap();
     let seeded = flat
         .replace(
@@ -111,11 +119,7 @@ fn a_nan_behind_a_uniform_is_flagged_at_its_line_through_the_whole_frame() {
         );
     assert_ne!(seeded, flat);
     std::fs::write(shaders.join("flat.frag"), &seeded).unwrap();
-    let line = seeded
-        .lines()
-        .position(|l| l.contains("sqrt(k)"))
-        .unwrap() as u32
-        + 1;
+    let line = seeded.lines().position(|l| l.contains("sqrt(k)")).unwrap() as u32 + 1;
     std::fs::create_dir_all(dir.path().join("presets")).unwrap();
     let preset_path = dir.path().join("presets/flat.toml");
     std::fs::copy(root.join("presets/flat.toml"), &preset_path).unwrap();
@@ -123,8 +127,8 @@ fn a_nan_behind_a_uniform_is_flagged_at_its_line_through_the_whole_frame() {
 
     let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
     let overrides = [("k".to_string(), vec![-1.0])].into_iter().collect();
-    let mut renderer = Renderer::new(gl.gl(), &preset, overrides, &mut FsLoader)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let mut renderer =
+        Renderer::new(gl.gl(), &preset, overrides, &mut FsLoader).unwrap_or_else(|e| panic!("{e}"));
     let target = Framebuffer::color_depth(gl.gl(), WIDTH, HEIGHT, TextureFormat::Rgba8).unwrap();
     let frame = FrameProbe::new(&mut renderer, gl.gl(), &target, &preset.include_roots());
     let report = frame.at([WIDTH / 2, HEIGHT / 2]);

@@ -180,12 +180,21 @@ fn probe_reads_the_pixel_render_writes_and_says_what_each_line_computed() {
         gpu.iter().zip(&probe).all(|(a, b)| a.abs_diff(*b) <= 1),
         "{gpu:?} {probe:?}"
     );
-    assert!(report["object"]["name"].as_str().unwrap().starts_with("grid["));
+    assert!(
+        report["object"]["name"]
+            .as_str()
+            .unwrap()
+            .starts_with("grid[")
+    );
     let lines = report["lines"].as_array().unwrap();
     let assigned = |name: &str| {
         lines.iter().any(|l| {
             l["file"].as_str().unwrap().ends_with("pbr.frag")
-                && l["values"].as_array().unwrap().iter().any(|v| v["name"] == name)
+                && l["values"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|v| v["name"] == name)
         })
     };
     assert!(assigned("nDotL") && assigned("fragColor"), "{lines:#?}");

@@ -34,6 +34,8 @@ pub enum JobKey {
     Completions,
     /// A pass's portability warnings (the latest program's win).
     Portability(usize),
+    /// The probe's shaders (the latest save's win).
+    Probe,
 }
 
 /// A job's thread panicked: it has no result.

@@ -32,6 +32,7 @@ use super::problems::{Problem, Problems};
 
 mod compare;
 mod model;
+mod probing;
 mod scope;
 mod view;
 
@@ -95,6 +96,8 @@ enum JobDone {
         written: usize,
         refused: Vec<(PathBuf, String)>,
     },
+    /// The probe's shaders, judged on a loader thread.
+    ProbeStages(Result<std::sync::Arc<crate::render::probe::ProbeStages>, String>),
     /// A pass's `portable` warnings (both stages), read and judged again.
     Portability {
         pass: usize,
@@ -181,6 +184,8 @@ pub struct Workbench {
     /// What the export targets lack in each pass's program (`portable`
     /// warnings), judged on a loader thread after the program changed.
     portable: Vec<Vec<crate::diag::Diagnostic>>,
+    /// The pixel probe, while its panel is open.
+    probe: Option<probing::Probing>,
     files: FolderFiles,
     /// Marks `files` stale when a folder they come from changes.
     folder_watch: Option<FolderWatch>,
@@ -247,6 +252,7 @@ impl Workbench {
             compare: compare::Comparison::new(),
             specs: specs_of(&renderer),
             portable: Vec::new(),
+            probe: None,
             renderer,
             gl: gl.clone(),
             store: UniformStore::new(preset_key(&options.preset)),
@@ -288,6 +294,22 @@ impl Workbench {
     /// Does what the user asked. `CopyLocation` is the window's (its
     /// clipboard) and does nothing here.
     pub fn apply(&mut self, action: UiAction) {
+        // A tweak the probed pixel depends on runs the probe again.
+        let rerun = self.probe.is_some()
+            && matches!(
+                action,
+                UiAction::SetUniform { .. }
+                    | UiAction::ResetUniform { .. }
+                    | UiAction::SetLight(_)
+                    | UiAction::ResetCamera
+            );
+        self.apply_now(action);
+        if rerun {
+            self.rerun_probe();
+        }
+    }
+
+    fn apply_now(&mut self, action: UiAction) {
         match action {
             UiAction::SetUniform { name, value } if self.edits_materials(&name) => {
                 self.set_scope_materials(&name, &value)
@@ -370,6 +392,8 @@ impl Workbench {
             UiAction::SelectDropSlot(slot) => self.drop_slot = slot,
             UiAction::SelectNode(node) => self.select_node(node),
             UiAction::PickAt(position) => self.select_node(self.node_at(position)),
+            UiAction::ProbeAt(position) => self.probe_at(position),
+            UiAction::CloseProbe => self.probe = None,
             UiAction::SetNodeTransform {
                 node,
                 position,
@@ -771,6 +795,7 @@ impl Workbench {
                     image,
                 }) => self.finish_texture(material, slot, &path, image),
                 Ok(JobDone::Sources(texts)) => self.sources.extend(texts),
+                Ok(JobDone::ProbeStages(stages)) => self.probe_stages_judged(stages),
                 Ok(JobDone::Portability { pass, warnings }) => {
                     if self.portable.len() <= pass {
                         self.portable.resize(pass + 1, Vec::new());
@@ -1029,6 +1054,7 @@ impl Workbench {
                     self.specs[*pass] = ui::control_specs(self.renderer.program(*pass));
                     swapped = true;
                     self.request_portability(Some(*pass));
+                    self.request_probe_stages();
                 }
                 Applied::Kept { diagnostics, .. } => {
                     for d in diagnostics.iter().filter(|d| d.is_error()) {

@@ -99,6 +99,7 @@ struct Input {
     orbiting: bool,
     panning: bool,
     shift: bool,
+    control: bool,
     cursor: Option<(f64, f64)>,
     /// Where the left button went down in the view, until the pointer
     /// moves far enough to make it a drag: a release there is a click.
@@ -187,6 +188,7 @@ impl ApplicationHandler<Wake> for App {
             }
             WindowEvent::ModifiersChanged(modifiers) => {
                 r.input.shift = modifiers.state().shift_key();
+                r.input.control = modifiers.state().control_key();
             }
             _ if response.consumed => {}
             // Scroll and drag go to the panels or the view, never both.
@@ -403,10 +405,15 @@ impl Running {
         ctx.is_pointer_over_egui() || ctx.egui_wants_pointer_input()
     }
 
-    /// A click in the view selects what is under it.
+    /// A click in the view selects what is under it; Ctrl+click probes
+    /// the pixel.
     fn send_click(&mut self) {
         if let Some(position) = self.pointer_gl() {
-            self.workbench.apply(UiAction::PickAt(position));
+            self.workbench.apply(if self.input.control {
+                UiAction::ProbeAt(position)
+            } else {
+                UiAction::PickAt(position)
+            });
         }
     }
 

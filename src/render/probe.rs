@@ -15,6 +15,7 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
+use std::sync::Arc;
 
 use glow::HasContext;
 use serde::Serialize;
@@ -33,7 +34,7 @@ use crate::stage::Stage;
 
 /// What the probe found at one pixel, as `shadelab probe --format json`
 /// writes it.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct PixelReport {
     /// From the top left of the rendered image, as in `shadelab render`'s PNG.
     pub pixel: [u32; 2],
@@ -49,21 +50,21 @@ pub struct PixelReport {
     pub not_modelled: Vec<String>,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProbedObject {
     pub node: usize,
     pub name: String,
     pub triangle: usize,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProbedLine {
     pub file: String,
     pub line: u32,
     pub values: Vec<ProbedValue>,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProbedValue {
     pub name: String,
     #[serde(rename = "type")]
@@ -72,9 +73,12 @@ pub struct ProbedValue {
     /// The loop iterations it was assigned in, outermost first.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub iterations: Vec<u32>,
+    /// The expression it was computed by, as GLSL text (the tree under
+    /// the value, for the panel).
+    pub expression: String,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ProbedFlag {
     pub file: String,
     pub line: u32,
@@ -132,8 +136,32 @@ impl PixelReport {
     }
 }
 
+/// The object pass's two stages, judged again for the probe: their naga
+/// modules, analyses and maps back to the user's lines.
+pub struct ProbeStages {
+    vertex: Judged,
+    fragment: Judged,
+}
+
+/// Reads and judges a pass's shaders for the probe (no GL: any thread).
+pub fn judge_stages(
+    vertex: &Path,
+    fragment: &Path,
+    roots: &[PathBuf],
+) -> Result<ProbeStages, String> {
+    validate::with_judge_stack(|| {
+        Ok(ProbeStages {
+            vertex: judge(vertex, Stage::Vertex, roots)?,
+            fragment: judge(fragment, Stage::Fragment, roots)?,
+        })
+    })
+    .unwrap_or_else(|e| Err(format!("no thread to judge on: {e}")))
+}
+
 /// One stage judged again for the probe.
 struct Judged {
+    /// Taken out of `validation`, which keeps the bridge's renames.
+    module: naga::Module,
     validation: Validation,
     info: naga::valid::ModuleInfo,
     spans: SpanMap,
@@ -145,7 +173,7 @@ fn judge(path: &Path, stage: Stage, roots: &[PathBuf]) -> Result<Judged, String>
         roots,
     };
     let expanded = source::expand(path, &mut loader).map_err(|e| e.diagnostic.to_string())?;
-    let validation = validate::validate(&expanded, stage);
+    let mut validation = validate::validate(&expanded, stage);
     if validation.verdict != Verdict::Ok {
         return Err(format!(
             "{}: naga's verdict is {:?}, so there is no module to run",
@@ -155,11 +183,12 @@ fn judge(path: &Path, stage: Stage, roots: &[PathBuf]) -> Result<Judged, String>
     }
     let module = validation
         .module
-        .as_ref()
+        .take()
         .ok_or_else(|| format!("{}: no module", path.display()))?;
-    let info = probe::analyse(module).map_err(|e| e.to_string())?;
+    let info = probe::analyse(&module).map_err(|e| e.to_string())?;
     let spans = SpanMap::new(&validation.bridged, &expanded);
     Ok(Judged {
+        module,
         validation,
         info,
         spans,
@@ -176,7 +205,7 @@ pub struct FrameProbe<'r> {
     width: u32,
     height: u32,
     pass: Option<usize>,
-    stages: Result<(Judged, Judged), String>,
+    stages: Result<Arc<ProbeStages>, String>,
     textures: std::cell::RefCell<HashMap<glow::Texture, Result<ProbeTexture, String>>>,
 }
 
@@ -193,31 +222,36 @@ pub fn probe_pixel(
 }
 
 impl<'r> FrameProbe<'r> {
-    /// Renders one frame into `target` (its size) and prepares to probe it.
+    /// Renders one frame into `target` (its size) and prepares to probe it,
+    /// judging the object pass's shaders (they are read from disk).
     pub fn new(
         renderer: &'r mut Renderer,
         gl: &Rc<glow::Context>,
         target: &Framebuffer,
         roots: &[PathBuf],
     ) -> FrameProbe<'r> {
+        let stages = match renderer.object_pass() {
+            None => Err("no pass draws the scene's objects".to_string()),
+            Some(pass) => {
+                let (_, vertex, fragment) = renderer.pass_info(pass);
+                judge_stages(vertex, fragment, roots).map(Arc::new)
+            }
+        };
+        FrameProbe::with_stages(renderer, gl, target, stages)
+    }
+
+    /// [`FrameProbe::new`] with the object pass's shaders judged already
+    /// ([`judge_stages`], on another thread).
+    pub fn with_stages(
+        renderer: &'r mut Renderer,
+        gl: &Rc<glow::Context>,
+        target: &Framebuffer,
+        stages: Result<Arc<ProbeStages>, String>,
+    ) -> FrameProbe<'r> {
         let (width, height) = (target.width(), target.height());
         renderer.render(Some(target), width, height);
         let rgba = target.read_rgba8();
         let pass = renderer.object_pass();
-        let stages = match pass {
-            None => Err("no pass draws the scene's objects".to_string()),
-            Some(pass) => {
-                let (_, vertex, fragment) = renderer.pass_info(pass);
-                let (vertex, fragment) = (vertex.to_path_buf(), fragment.to_path_buf());
-                validate::with_judge_stack(|| {
-                    Ok((
-                        judge(&vertex, Stage::Vertex, roots)?,
-                        judge(&fragment, Stage::Fragment, roots)?,
-                    ))
-                })
-                .unwrap_or_else(|e| Err(format!("no thread to judge on: {e}")))
-            }
-        };
         FrameProbe {
             renderer,
             gl: gl.clone(),
@@ -282,7 +316,7 @@ impl<'r> FrameProbe<'r> {
             return report;
         };
         let (vertex, fragment) = match &self.stages {
-            Ok((v, f)) => (v, f),
+            Ok(s) => (&s.vertex, &s.fragment),
             Err(e) => {
                 report.not_modelled.push(e.clone());
                 return report;
@@ -306,8 +340,8 @@ impl<'r> FrameProbe<'r> {
             })
             .collect();
         drop(cache);
-        let vertex_uniforms = uniforms_for(&vertex, &inputs.values, &textures, &mut notes);
-        let fragment_uniforms = uniforms_for(&fragment, &inputs.values, &textures, &mut notes);
+        let vertex_uniforms = uniforms_for(vertex, &inputs.values, &textures, &mut notes);
+        let fragment_uniforms = uniforms_for(fragment, &inputs.values, &textures, &mut notes);
         let options = Options {
             spans: Some(&fragment.spans),
             ..Options::llvmpipe()
@@ -318,7 +352,7 @@ impl<'r> FrameProbe<'r> {
         };
 
         // The triangle's three vertices through the vertex shader.
-        let vertex_module = vertex.validation.module.as_ref().expect("judged Ok");
+        let vertex_module = &vertex.module;
         let attributes = match probe::inputs(vertex_module, "main", naga::ShaderStage::Vertex) {
             Ok(a) => a,
             Err(e) => {
@@ -390,7 +424,7 @@ impl<'r> FrameProbe<'r> {
                 .push("the triangle has no area on screen".into());
             return report;
         }
-        let fragment_module = fragment.validation.module.as_ref().expect("judged Ok");
+        let fragment_module = &fragment.module;
         let varyings_in = match probe::inputs(fragment_module, "main", naga::ShaderStage::Fragment)
         {
             Ok(v) => v,
@@ -460,7 +494,7 @@ impl<'r> FrameProbe<'r> {
             }
         };
         report.not_modelled.extend(notes);
-        fill(&mut report, &result);
+        fill(&mut report, &result, fragment_module);
         report
     }
 }
@@ -473,7 +507,7 @@ fn uniforms_for<'m>(
     textures: &HashMap<String, ProbeTexture>,
     notes: &mut Vec<String>,
 ) -> Uniforms<'m> {
-    let module = judged.validation.module.as_ref().expect("judged Ok");
+    let module = &judged.module;
     let mut u = Uniforms::new(module, &judged.validation.bridged.renames);
     let wanted: Vec<String> = u.names().map(str::to_string).collect();
     for name in wanted {
@@ -515,7 +549,7 @@ fn attribute(mesh: &MeshData, location: u32, vertex: usize) -> Vec<f32> {
 }
 
 /// The report's colour, lines, flags and stops from a fragment run.
-fn fill(report: &mut PixelReport, result: &ProbeResult) {
+fn fill(report: &mut PixelReport, result: &ProbeResult, module: &naga::Module) {
     report.probe_rgba8 = result
         .color(0)
         .map(|c| c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8));
@@ -540,6 +574,9 @@ fn fill(report: &mut PixelReport, result: &ProbeResult) {
                     type_name: e.type_name.clone().unwrap_or_default(),
                     value: e.value.to_string(),
                     iterations: e.iterations.clone(),
+                    expression: probe::function_of(module, result.entry_point, e.function)
+                        .map(|f| probe::expression_text(module, f, e.expression))
+                        .unwrap_or_default(),
                 })
                 .collect(),
         });

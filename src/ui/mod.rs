@@ -24,8 +24,8 @@ pub use controls::{ColorSpace, ControlKind, ControlSpec, Element, control_specs,
 pub use model::{
     ComparisonModel, ErrorEntry, ErrorPanelModel, GeometryInfo, Health, LightModel, MaterialModel,
     MaterialParam, NodeModel, PaneModel, PassTiming, PassUniforms, PassVerdict, PathCompletions,
-    ProblemKind, ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView, StatusModel,
-    ToolbarModel, UniformValues, ValueSource, ViewModel, WorkbenchModel,
+    ProbePanelModel, ProblemKind, ReloadTiming, SceneControlsModel, ScenePanelModel, SplitView,
+    StatusModel, ToolbarModel, UniformValues, ValueSource, ViewModel, WorkbenchModel,
 };
 pub use panels::{
     error_panel, scene_controls, scene_panel, status_bar, toolbar, uniform_panel, workbench,
@@ -140,6 +140,12 @@ pub enum UiAction {
     /// bottom-left: select the object under it, or all objects where the
     /// click hits none.
     PickAt([f32; 2]),
+    /// Ctrl+click in the view, at the window's pixels from the bottom-left:
+    /// probe the pixel there (what its fragment shader computed, line by
+    /// line); it reruns on reloads and tweaks until closed.
+    ProbeAt([f32; 2]),
+    /// Close the probe panel.
+    CloseProbe,
 }
 
 /// Where [`UiAction::ExportPass`] puts its output.

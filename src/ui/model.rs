@@ -707,6 +707,18 @@ pub struct PassUniforms {
     pub shaders: Option<[String; 2]>,
 }
 
+/// The probe panel: the pixel asked about and what was found there.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ProbePanelModel {
+    /// From the top left of the view.
+    pub pixel: [u32; 2],
+    /// Being judged or run: nothing to show yet.
+    pub pending: bool,
+    pub report: Option<crate::render::probe::PixelReport>,
+    /// Why there is no report (the shaders did not judge, …).
+    pub error: Option<String>,
+}
+
 /// Everything the workbench's panels draw, filled by `app::Workbench::model`.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct WorkbenchModel {
@@ -722,6 +734,8 @@ pub struct WorkbenchModel {
     pub uniforms: Vec<PassUniforms>,
     pub scene: ScenePanelModel,
     pub status: StatusModel,
+    /// The probe panel, while one is open (Ctrl+click in the view).
+    pub probe: Option<ProbePanelModel>,
     /// A loader job (preset, model, texture) is still running.
     pub loading: bool,
 }

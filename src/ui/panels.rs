@@ -146,6 +146,115 @@ fn export_menu(ui: &mut Ui, pass: usize, shaders: &[String; 2], actions: &mut Ve
     });
 }
 
+/// The pixel probe: the colours the GPU and the probe found, then every
+/// line that ran with what it assigned; a click on a value shows the
+/// expression it was computed by.
+pub fn probe_panel(ui: &mut Ui, model: &super::ProbePanelModel) -> Vec<UiAction> {
+    let mut actions = Vec::new();
+    let [x, y] = model.pixel;
+    ui.horizontal(|ui| {
+        ui.strong(format!("Probe · pixel {x},{y}"));
+        if ui
+            .small_button("close")
+            .on_hover_text("Ctrl+click in the view probes another pixel")
+            .clicked()
+        {
+            actions.push(UiAction::CloseProbe);
+        }
+    });
+    if let Some(e) = &model.error {
+        ui.colored_label(Color32::from_rgb(230, 90, 80), e);
+        return actions;
+    }
+    let Some(report) = &model.report else {
+        ui.weak("Probing…");
+        return actions;
+    };
+    let Some(object) = &report.object else {
+        ui.weak("No object covers this pixel (the background)");
+        return actions;
+    };
+    ui.label(format!("{} · triangle {}", object.name, object.triangle));
+    let colour_row = |ui: &mut Ui, label: &str, rgba: Option<[u8; 4]>| {
+        ui.horizontal(|ui| {
+            ui.label(label);
+            match rgba {
+                Some([r, g, b, a]) => {
+                    let (rect, _) = ui.allocate_exact_size(egui::vec2(24.0, 14.0), Sense::hover());
+                    ui.painter().rect_filled(
+                        rect,
+                        2.0,
+                        Color32::from_rgba_unmultiplied(r, g, b, a),
+                    );
+                    ui.monospace(format!("{r} {g} {b} {a}"));
+                }
+                None => {
+                    ui.weak("-");
+                }
+            }
+        });
+    };
+    colour_row(ui, "GPU  ", report.gpu_rgba8);
+    colour_row(ui, "probe", report.probe_rgba8);
+    for f in &report.flags {
+        ui.colored_label(
+            Color32::from_rgb(230, 160, 60),
+            format!("{}:{}: {}", file_name(&f.file), f.line, f.what),
+        );
+    }
+    for n in &report.not_modelled {
+        ui.weak(format!("not modelled: {n}"));
+    }
+    let open_id = egui::Id::unique("probe-open-value");
+    let mut open: Option<(usize, usize)> = ui.data(|d| d.get_temp(open_id));
+    egui::ScrollArea::vertical()
+        .id_salt("probe-lines")
+        .max_height(320.0)
+        .show(ui, |ui| {
+            for (i, line) in report.lines.iter().enumerate() {
+                ui.monospace(format!("{}:{}", file_name(&line.file), line.line));
+                for (j, v) in line.values.iter().enumerate() {
+                    let at = if v.iterations.is_empty() {
+                        String::new()
+                    } else {
+                        format!("  [{}]", join(&v.iterations))
+                    };
+                    let text = format!("  {} {} = {}{at}", v.type_name, v.name, v.value);
+                    let selected = open == Some((i, j));
+                    if ui
+                        .selectable_label(selected, RichText::new(text).monospace())
+                        .on_hover_text("Show the expression it was computed by")
+                        .clicked()
+                    {
+                        open = if selected { None } else { Some((i, j)) };
+                    }
+                    if open == Some((i, j)) {
+                        ui.weak(format!("      = {}", v.expression));
+                    }
+                }
+            }
+        });
+    ui.data_mut(|d| match open {
+        Some(at) => {
+            d.insert_temp(open_id, at);
+        }
+        None => d.remove::<(usize, usize)>(open_id),
+    });
+    actions
+}
+
+fn file_name(path: &str) -> &str {
+    path.rsplit(['/', '\\']).next().unwrap_or(path)
+}
+
+fn join(iterations: &[u32]) -> String {
+    iterations
+        .iter()
+        .map(u32::to_string)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn uniform_grid(
     ui: &mut Ui,
     id: &str,
@@ -770,6 +879,10 @@ pub fn workbench(ui: &mut Ui, model: &WorkbenchModel) -> (Vec<UiAction>, egui::R
                         ui.weak("Loading…");
                     }
                     ui.separator();
+                    if let Some(probe) = &model.probe {
+                        actions.extend(probe_panel(ui, probe));
+                        ui.separator();
+                    }
                     if !model.problems.entries.is_empty() || model.problems.stale {
                         actions.extend(error_panel(ui, &model.problems));
                         ui.separator();
@@ -1977,6 +2090,61 @@ mod tests {
                 }
             }]
         );
+    }
+
+    #[test]
+    fn the_probe_panel_shows_both_colours_and_a_values_expression_on_click() {
+        use crate::render::probe::{PixelReport, ProbedLine, ProbedObject, ProbedValue};
+        let model = crate::ui::ProbePanelModel {
+            pixel: [3, 4],
+            pending: false,
+            report: Some(PixelReport {
+                pixel: [3, 4],
+                gpu_rgba8: Some([10, 20, 30, 255]),
+                probe_rgba8: Some([10, 20, 31, 255]),
+                object: Some(ProbedObject {
+                    node: 0,
+                    name: "sphere".into(),
+                    triangle: 7,
+                }),
+                lines: vec![ProbedLine {
+                    file: "/p/shaders/flat.frag".into(),
+                    line: 24,
+                    values: vec![ProbedValue {
+                        name: "n".into(),
+                        type_name: "vec3".into(),
+                        value: "vec3(0.0, 0.0, 1.0)".into(),
+                        iterations: Vec::new(),
+                        expression: "normalize(TBN[2])".into(),
+                    }],
+                }],
+                ..PixelReport::default()
+            }),
+            error: None,
+        };
+        let mut h = Harness::new(|ui| probe_panel(ui, &model));
+        for text in [
+            "Probe · pixel 3,4",
+            "sphere · triangle 7",
+            "10 20 30 255",
+            "10 20 31 255",
+            "flat.frag:24",
+        ] {
+            assert!(h.find(text).is_some(), "`{text}` not drawn");
+        }
+        let value = "  vec3 n = vec3(0.0, 0.0, 1.0)";
+        assert!(h.find("      = normalize(TBN[2])").is_none());
+        h.click(value);
+        assert!(
+            h.find("      = normalize(TBN[2])").is_some(),
+            "the expression"
+        );
+        h.click(value);
+        assert!(
+            h.find("      = normalize(TBN[2])").is_none(),
+            "folded again"
+        );
+        assert_eq!(h.click("close"), vec![UiAction::CloseProbe]);
     }
 
     #[test]

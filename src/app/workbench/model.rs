@@ -88,7 +88,12 @@ impl Workbench {
             uniforms,
             scene,
             status,
-            loading: self.jobs.pending(|k| *k != JobKey::Sources),
+            probe: self.probe_model(),
+            // What the scene waits for; not the problems' texts, the
+            // portability rows or the probe (they have their own places).
+            loading: self.jobs.pending(|k| {
+                !matches!(k, JobKey::Sources | JobKey::Portability(_) | JobKey::Probe)
+            }),
         }
     }
 
