@@ -93,20 +93,7 @@ fn a_nan_behind_a_uniform_is_flagged_at_its_line_through_the_whole_frame() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
     let shaders = dir.path().join("shaders");
-    std::fs::create_dir_all(shaders.join("include")).unwrap();
-    for entry in std::fs::read_dir(root.join("shaders/include")).unwrap() {
-        let entry = entry.unwrap();
-        std::fs::copy(
-            entry.path(),
-            shaders.join("include").join(entry.file_name()),
-        )
-        .unwrap();
-    }
-    std::fs::copy(
-        root.join("shaders/common.vert"),
-        shaders.join("common.vert"),
-    )
-    .unwrap();
+    copy_tree(&root.join("shaders"), &shaders);
     let flat = std::fs::read_to_string(root.join("shaders/flat.frag")).unwrap();
     let seeded = flat
         .replace(
@@ -140,4 +127,80 @@ fn a_nan_behind_a_uniform_is_flagged_at_its_line_through_the_whole_frame() {
         .unwrap_or_else(|| panic!("no flag: {report:#?}"));
     assert_eq!(flag.line, line, "{flag:?}");
     assert!(flag.what.to_lowercase().contains("nan"), "{flag:?}");
+}
+
+#[test]
+fn the_id_pass_follows_a_vertex_shader_that_moves_the_geometry() {
+    // SAFETY: set before any context exists.
+    unsafe { std::env::set_var("MESA_SHADER_CACHE_DISABLE", "true") };
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = tempfile::tempdir().unwrap();
+    copy_tree(&root.join("shaders"), &dir.path().join("shaders"));
+    let vert = dir.path().join("shaders/common.vert");
+    let text = std::fs::read_to_string(&vert).unwrap();
+    let moved = text
+        .replace(
+            "uniform vec3 eyePos;",
+            "uniform vec3 shift; // @default(0, 0, 0)\nuniform vec3 eyePos;",
+        )
+        .replace(
+            "    vec4 world = worldTransform * vec4(position, 1.0);",
+            "    vec4 world = worldTransform * vec4(position, 1.0);\n    world.xyz += shift;",
+        );
+    assert_ne!(moved, text);
+    std::fs::write(&vert, moved).unwrap();
+    std::fs::create_dir_all(dir.path().join("presets")).unwrap();
+    let preset_path = dir.path().join("presets/flat.toml");
+    std::fs::copy(root.join("presets/flat.toml"), &preset_path).unwrap();
+    let preset = Preset::load(&preset_path).unwrap_or_else(|e| panic!("{e}"));
+    let gl = HeadlessGl::new(Profile::Core).expect("a headless GL context");
+    let overrides = [("shift".to_string(), vec![0.9, 0.0, 0.0])]
+        .into_iter()
+        .collect();
+    let mut renderer =
+        Renderer::new(gl.gl(), &preset, overrides, &mut FsLoader).unwrap_or_else(|e| panic!("{e}"));
+    let target = Framebuffer::color_depth(gl.gl(), WIDTH, HEIGHT, TextureFormat::Rgba8).unwrap();
+    let frame = FrameProbe::new(&mut renderer, gl.gl(), &target, &preset.include_roots());
+    // Along the middle row: the sphere's rightmost covered pixel, where
+    // the mesh as loaded (unmoved) is not.
+    let row = HEIGHT / 2;
+    let covered: Vec<_> = (0..WIDTH)
+        .map(|x| frame.at([x, row]))
+        .filter(|r| r.object.is_some())
+        .collect();
+    assert!(!covered.is_empty(), "the moved sphere is on the row");
+    let right = covered.last().unwrap();
+    assert!(right.not_modelled.is_empty(), "{:?}", right.not_modelled);
+    let (gpu, cpu) = (right.gpu_rgba8.unwrap(), right.probe_rgba8.unwrap());
+    assert!(
+        (0..4).all(|c| gpu[c].abs_diff(cpu[c]) <= 1),
+        "{gpu:?} {cpu:?}"
+    );
+    let unmoved_right = {
+        let mut renderer = Renderer::new(gl.gl(), &preset, Default::default(), &mut FsLoader)
+            .unwrap_or_else(|e| panic!("{e}"));
+        let frame = FrameProbe::new(&mut renderer, gl.gl(), &target, &preset.include_roots());
+        (0..WIDTH)
+            .filter(|&x| frame.at([x, row]).object.is_some())
+            .max()
+            .unwrap()
+    };
+    assert!(
+        right.pixel[0] > unmoved_right + 5,
+        "moved {:?}, unmoved right edge {unmoved_right}",
+        right.pixel
+    );
+}
+
+fn copy_tree(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let path = entry.path();
+        if path.is_dir() {
+            copy_tree(&path, &to.join(entry.file_name()));
+        } else {
+            std::fs::copy(&path, to.join(entry.file_name())).unwrap();
+        }
+    }
 }

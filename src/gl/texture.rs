@@ -42,6 +42,9 @@ pub enum TextureFormat {
     Depth24,
     /// Float depth. `F32` data in `[0, 1]`.
     Depth32F,
+    /// Two 32-bit unsigned integers (the probe's id pass renders into it;
+    /// no client data).
+    Rg32Ui,
 }
 
 impl TextureFormat {
@@ -52,6 +55,7 @@ impl TextureFormat {
             Rgba8Srgb | Rgba8 | Rgba16F | Rgba32F => 4,
             Rgb8Srgb | Rgb8 | Rgb16F | Rgb32F => 3,
             R8 | Depth24 | Depth32F => 1,
+            Rg32Ui => 2,
         }
     }
 
@@ -86,6 +90,7 @@ impl TextureFormat {
             Rgba32F => "GL_RGBA32F",
             Depth24 => "GL_DEPTH_COMPONENT24",
             Depth32F => "GL_DEPTH_COMPONENT32F",
+            Rg32Ui => "GL_RG32UI",
         }
     }
 
@@ -104,6 +109,7 @@ impl TextureFormat {
             Rgba32F => (glow::RGBA32F, glow::RGBA, glow::FLOAT),
             Depth24 => (glow::DEPTH_COMPONENT24, glow::DEPTH_COMPONENT, glow::FLOAT),
             Depth32F => (glow::DEPTH_COMPONENT32F, glow::DEPTH_COMPONENT, glow::FLOAT),
+            Rg32Ui => (glow::RG32UI, glow::RG_INTEGER, glow::UNSIGNED_INT),
         }
     }
 }

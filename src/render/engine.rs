@@ -895,6 +895,36 @@ impl Renderer {
         out
     }
 
+    /// Draws every object once with `program` (already current) into
+    /// `target`, with the forward pass's state (depth test, back faces
+    /// culled) and a cleared target; `before_draw` sets what a draw of a
+    /// node needs (the probe's id pass sets its uniforms there).
+    pub fn draw_objects_with(
+        &mut self,
+        target: &Framebuffer,
+        mut before_draw: impl FnMut(&Renderer, usize),
+    ) {
+        self.state.bind_framebuffer(Some(target));
+        self.state
+            .viewport(0, 0, target.width() as i32, target.height() as i32);
+        self.state.set_scissor(None);
+        self.state.set_depth_test(true);
+        self.state.set_depth_write(true);
+        self.state.set_cull(Some(Face::Back));
+        self.state.clear_color(0.0, 0.0, 0.0, 0.0);
+        self.state.clear(true, true);
+        // Whatever program the state cache believes current is not.
+        self.state.invalidate();
+        let draws = self.gpu.draws.clone();
+        for (node, geometry, _) in draws {
+            before_draw(self, node);
+            if let Some(mesh) = self.gpu.meshes.get(geometry) {
+                mesh.draw(&mut self.state);
+            }
+        }
+        self.state.invalidate();
+    }
+
     /// The index of the last pass that draws the scene's objects.
     pub fn object_pass(&self) -> Option<usize> {
         self.passes

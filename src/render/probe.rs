@@ -162,6 +162,8 @@ pub fn judge_stages(
 struct Judged {
     /// Taken out of `validation`, which keeps the bridge's renames.
     module: naga::Module,
+    /// The expanded source (includes in place), for the id pass's compile.
+    text: String,
     validation: Validation,
     info: naga::valid::ModuleInfo,
     spans: SpanMap,
@@ -189,6 +191,7 @@ fn judge(path: &Path, stage: Stage, roots: &[PathBuf]) -> Result<Judged, String>
     let spans = SpanMap::new(&validation.bridged, &expanded);
     Ok(Judged {
         module,
+        text: expanded.text.clone(),
         validation,
         info,
         spans,
@@ -206,6 +209,9 @@ pub struct FrameProbe<'r> {
     height: u32,
     pass: Option<usize>,
     stages: Result<Arc<ProbeStages>, String>,
+    /// The id pass: per pixel (bottom row first) the node + 1 (0: none)
+    /// and the triangle the GPU drew there.
+    ids: Result<Vec<[u32; 2]>, String>,
     textures: std::cell::RefCell<HashMap<glow::Texture, Result<ProbeTexture, String>>>,
 }
 
@@ -252,7 +258,13 @@ impl<'r> FrameProbe<'r> {
         renderer.render(Some(target), width, height);
         let rgba = target.read_rgba8();
         let pass = renderer.object_pass();
+        let ids = match (&stages, pass) {
+            (Ok(s), Some(pass)) => id_pass(renderer, gl, [width, height], pass, &s.vertex.text),
+            (Err(e), _) => Err(e.clone()),
+            (_, None) => Err("no pass draws the scene's objects".into()),
+        };
         FrameProbe {
+            ids,
             renderer,
             gl: gl.clone(),
             rgba,
@@ -296,9 +308,22 @@ impl<'r> FrameProbe<'r> {
             2.0 * (x as f32 + 0.5) / width as f32 - 1.0,
             2.0 * (gy as f32 + 0.5) / height as f32 - 1.0,
         ];
-        let Some(hit) =
-            Ray::through_ndc(&view_projection, ndc).and_then(|r| pick::hit(renderer.scene(), r))
-        else {
+        // What the GPU drew there (the id pass); the ray through the
+        // pixel's centre only where the id pass could not be drawn.
+        let hit = match &self.ids {
+            Ok(ids) => match ids.get((gy * width + x) as usize) {
+                Some(&[node, triangle]) if node > 0 => Some(pick::Hit {
+                    node: node as usize - 1,
+                    triangle: triangle as usize,
+                }),
+                _ => None,
+            },
+            Err(e) => {
+                report.not_modelled.push(format!("no id pass ({e}): the object is the one the ray through the pixel's centre hits"));
+                Ray::through_ndc(&view_projection, ndc).and_then(|r| pick::hit(renderer.scene(), r))
+            }
+        };
+        let Some(hit) = hit else {
             return report;
         };
         let Some(pass) = self.pass else {
@@ -496,6 +521,133 @@ impl<'r> FrameProbe<'r> {
         report.not_modelled.extend(notes);
         fill(&mut report, &result, fragment_module);
         report
+    }
+}
+
+/// The id pass's fragment shader: which draw (its node + 1) and which
+/// triangle of it covers each pixel.
+const ID_FRAGMENT: &str = "#version 330 core
+uniform uint shadelabDrawId;
+out uvec2 shadelabId;
+void main() { shadelabId = uvec2(shadelabDrawId, uint(gl_PrimitiveID)); }
+";
+
+/// Draws the id pass: the object pass's own vertex shader (so that a
+/// shader moving vertices is followed) with [`ID_FRAGMENT`], every draw
+/// with the uniforms it had, into an `RG32UI` target; returns its pixels.
+fn id_pass(
+    renderer: &mut Renderer,
+    gl: &Rc<glow::Context>,
+    [width, height]: [u32; 2],
+    pass: usize,
+    vertex: &str,
+) -> Result<Vec<[u32; 2]>, String> {
+    let target = Framebuffer::color_depth(gl, width, height, TextureFormat::Rg32Ui)
+        .map_err(|e| e.to_string())?;
+    // SAFETY: the context is current; every object made here is deleted here.
+    unsafe {
+        let compile = |kind: u32, text: &str| -> Result<glow::Shader, String> {
+            let shader = gl.create_shader(kind)?;
+            gl.shader_source(shader, text);
+            gl.compile_shader(shader);
+            if gl.get_shader_compile_status(shader) {
+                Ok(shader)
+            } else {
+                let log = gl.get_shader_info_log(shader);
+                gl.delete_shader(shader);
+                Err(log)
+            }
+        };
+        let vs = compile(glow::VERTEX_SHADER, vertex)?;
+        let fs = match compile(glow::FRAGMENT_SHADER, ID_FRAGMENT) {
+            Ok(fs) => fs,
+            Err(e) => {
+                gl.delete_shader(vs);
+                return Err(e);
+            }
+        };
+        let program = gl.create_program()?;
+        gl.attach_shader(program, vs);
+        gl.attach_shader(program, fs);
+        gl.link_program(program);
+        gl.delete_shader(vs);
+        gl.delete_shader(fs);
+        if !gl.get_program_link_status(program) {
+            let log = gl.get_program_info_log(program);
+            gl.delete_program(program);
+            return Err(log);
+        }
+        let count = gl
+            .get_program_parameter_i32(program, glow::ACTIVE_UNIFORMS)
+            .max(0) as u32;
+        let actives: Vec<(String, u32, glow::UniformLocation)> = (0..count)
+            .filter_map(|i| {
+                let u = gl.get_active_uniform(program, i)?;
+                let location = gl.get_uniform_location(program, &u.name)?;
+                Some((u.name, u.utype, location))
+            })
+            .collect();
+        let draw_id = gl.get_uniform_location(program, "shadelabDrawId");
+        gl.use_program(Some(program));
+        renderer.draw_objects_with(&target, |r, node| {
+            let inputs = r.draw_inputs(pass, node);
+            for (name, utype, location) in &actives {
+                if let Some((_, v)) = inputs.values.iter().find(|(n, _)| n == name) {
+                    set_uniform(gl, *utype, location, v);
+                }
+            }
+            gl.uniform_1_u32(draw_id.as_ref(), node as u32 + 1);
+        });
+        let mut bytes = vec![0u8; width as usize * height as usize * 8];
+        gl.read_pixels(
+            0,
+            0,
+            width as i32,
+            height as i32,
+            glow::RG_INTEGER,
+            glow::UNSIGNED_INT,
+            glow::PixelPackData::Slice(Some(&mut bytes)),
+        );
+        gl.use_program(None);
+        gl.delete_program(program);
+        Ok(bytes
+            .chunks_exact(8)
+            .map(|b| {
+                [
+                    u32::from_ne_bytes([b[0], b[1], b[2], b[3]]),
+                    u32::from_ne_bytes([b[4], b[5], b[6], b[7]]),
+                ]
+            })
+            .collect())
+    }
+}
+
+/// Sets a numeric uniform of the type GL reports (samplers and types the
+/// id pass's vertex shaders do not use are left at GL's zero).
+///
+/// # Safety
+/// The program holding `location` is current.
+unsafe fn set_uniform(gl: &glow::Context, utype: u32, location: &glow::UniformLocation, v: &[f32]) {
+    let l = Some(location);
+    let ints: Vec<i32> = v.iter().map(|x| *x as i32).collect();
+    let uints: Vec<u32> = v.iter().map(|x| *x as u32).collect();
+    // SAFETY: the caller made the program current.
+    unsafe {
+        match utype {
+            glow::FLOAT => gl.uniform_1_f32_slice(l, v),
+            glow::FLOAT_VEC2 => gl.uniform_2_f32_slice(l, v),
+            glow::FLOAT_VEC3 => gl.uniform_3_f32_slice(l, v),
+            glow::FLOAT_VEC4 => gl.uniform_4_f32_slice(l, v),
+            glow::FLOAT_MAT2 => gl.uniform_matrix_2_f32_slice(l, false, v),
+            glow::FLOAT_MAT3 => gl.uniform_matrix_3_f32_slice(l, false, v),
+            glow::FLOAT_MAT4 => gl.uniform_matrix_4_f32_slice(l, false, v),
+            glow::INT | glow::BOOL => gl.uniform_1_i32_slice(l, &ints),
+            glow::INT_VEC2 | glow::BOOL_VEC2 => gl.uniform_2_i32_slice(l, &ints),
+            glow::INT_VEC3 | glow::BOOL_VEC3 => gl.uniform_3_i32_slice(l, &ints),
+            glow::INT_VEC4 | glow::BOOL_VEC4 => gl.uniform_4_i32_slice(l, &ints),
+            glow::UNSIGNED_INT => gl.uniform_1_u32_slice(l, &uints),
+            _ => {}
+        }
     }
 }
 
