@@ -212,7 +212,7 @@ pub struct FrameProbe<'r> {
     /// The id pass: per pixel (bottom row first) the node + 1 (0: none)
     /// and the triangle the GPU drew there.
     ids: Result<Vec<[u32; 2]>, String>,
-    textures: std::cell::RefCell<HashMap<glow::Texture, Result<ProbeTexture, String>>>,
+    textures: std::cell::RefCell<HashMap<glow::Texture, Result<Arc<ProbeTexture>, String>>>,
 }
 
 /// Renders one frame into `target` and probes pixel `(x, y)` (from the top
@@ -350,11 +350,14 @@ impl<'r> FrameProbe<'r> {
         let inputs = renderer.draw_inputs(pass, hit.node);
         let mut notes = Vec::new();
         let mut cache = self.textures.borrow_mut();
-        let textures: HashMap<String, ProbeTexture> = inputs
+        let textures: HashMap<String, Arc<ProbeTexture>> = inputs
             .textures
             .iter()
             .filter_map(|(name, t)| {
-                let read = cache.entry(t.raw()).or_insert_with(|| read_back(gl, t));
+                // Shared, not copied: a shadow map is 16 MiB of texels.
+                let read = cache
+                    .entry(t.raw())
+                    .or_insert_with(|| read_back(gl, t).map(Arc::new));
                 match read {
                     Ok(t) => Some((name.clone(), t.clone())),
                     Err(e) => {
@@ -656,7 +659,7 @@ unsafe fn set_uniform(gl: &glow::Context, utype: u32, location: &glow::UniformLo
 fn uniforms_for<'m>(
     judged: &'m Judged,
     values: &[(String, Vec<f32>)],
-    textures: &HashMap<String, ProbeTexture>,
+    textures: &HashMap<String, Arc<ProbeTexture>>,
     notes: &mut Vec<String>,
 ) -> Uniforms<'m> {
     let module = &judged.module;
