@@ -76,6 +76,10 @@ pub struct ProbedValue {
     /// The expression it was computed by, as GLSL text (the tree under
     /// the value, for the panel).
     pub expression: String,
+    /// A `vec3`/`vec4`'s first three components, for a swatch (as stored:
+    /// the panel shows them as the colour they would encode).
+    #[serde(skip)]
+    pub rgb: Option<[f32; 3]>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -729,6 +733,10 @@ fn fill(report: &mut PixelReport, result: &ProbeResult, module: &naga::Module) {
                     type_name: e.type_name.clone().unwrap_or_default(),
                     value: e.value.to_string(),
                     iterations: e.iterations.clone(),
+                    rgb: matches!(e.type_name.as_deref(), Some("vec3" | "vec4"))
+                        .then(|| e.value.to_f32s())
+                        .flatten()
+                        .map(|f| [f[0], f[1], f[2]]),
                     expression: probe::function_of(module, result.entry_point, e.function)
                         .map(|f| probe::expression_text(module, f, e.expression))
                         .unwrap_or_default(),

@@ -221,13 +221,27 @@ pub fn probe_panel(ui: &mut Ui, model: &super::ProbePanelModel) -> Vec<UiAction>
                     };
                     let text = format!("  {} {} = {}{at}", v.type_name, v.name, v.value);
                     let selected = open == Some((i, j));
-                    if ui
-                        .selectable_label(selected, RichText::new(text).monospace())
-                        .on_hover_text("Show the expression it was computed by")
-                        .clicked()
-                    {
-                        open = if selected { None } else { Some((i, j)) };
-                    }
+                    ui.horizontal(|ui| {
+                        if ui
+                            .selectable_label(selected, RichText::new(text).monospace())
+                            .on_hover_text("Show the expression it was computed by")
+                            .clicked()
+                        {
+                            open = if selected { None } else { Some((i, j)) };
+                        }
+                        if let Some(rgb) = v.rgb {
+                            // The stored components as 8-bit colour (a
+                            // value past 0..1 shows clamped).
+                            let byte = |c: f32| (c.clamp(0.0, 1.0) * 255.0).round() as u8;
+                            let (rect, _) =
+                                ui.allocate_exact_size(egui::vec2(14.0, 14.0), Sense::hover());
+                            ui.painter().rect_filled(
+                                rect,
+                                2.0,
+                                Color32::from_rgb(byte(rgb[0]), byte(rgb[1]), byte(rgb[2])),
+                            );
+                        }
+                    });
                     if open == Some((i, j)) {
                         ui.weak(format!("      = {}", v.expression));
                     }
@@ -2116,6 +2130,7 @@ mod tests {
                         value: "vec3(0.0, 0.0, 1.0)".into(),
                         iterations: Vec::new(),
                         expression: "normalize(TBN[2])".into(),
+                        rgb: Some([0.0, 0.0, 1.0]),
                     }],
                 }],
                 ..PixelReport::default()
@@ -2132,6 +2147,11 @@ mod tests {
         ] {
             assert!(h.find(text).is_some(), "`{text}` not drawn");
         }
+        let swatch = h.rect_of(|shape| match shape {
+            egui::Shape::Rect(r) if r.fill == egui::Color32::from_rgb(0, 0, 255) => Some(r.rect),
+            _ => None,
+        });
+        assert!(swatch.is_some(), "a vec3's swatch");
         let value = "  vec3 n = vec3(0.0, 0.0, 1.0)";
         assert!(h.find("      = normalize(TBN[2])").is_none());
         h.click(value);
