@@ -877,3 +877,37 @@ fn every_tutorial_shader_export_passes_its_judge() {
     say!("tutorial shaders: {judged} exports judged");
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
+
+/// What a target's back end refuses is placed where the shader first uses
+/// it, from the typed refusal (a missing GLSL ES feature, a built-in ES
+/// lacks), not at the top of the file.
+#[test]
+fn a_back_ends_refusal_is_at_the_users_line() {
+    for (src, line) in [
+        (
+            "#version 330 core\nnoperspective in vec2 uv;\nout vec4 c;\nvoid main()\n{\n    c = vec4(uv, 0.0, 1.0);\n}\n",
+            2,
+        ),
+        (
+            "#version 330 core\nout vec4 c;\nvoid main()\n{\n    float odd = float(gl_PrimitiveID % 2);\n    c = vec4(odd);\n}\n",
+            5,
+        ),
+    ] {
+        let expanded = expand_text(
+            Path::new("t.frag"),
+            src.into(),
+            &mut MemoryLoader::default(),
+        )
+        .unwrap();
+        let warnings = validate::with_judge_stack(|| {
+            let v = validate::validate(&expanded, Stage::Fragment);
+            export::portable::warnings(&v, &expanded, Stage::Fragment)
+        })
+        .unwrap();
+        let es = warnings
+            .iter()
+            .find(|d| d.message.starts_with("WebGL 2: naga's glsl-es back end"))
+            .unwrap_or_else(|| panic!("{warnings:#?}"));
+        assert_eq!(es.line(), Some(line), "{es:?}");
+    }
+}

@@ -119,9 +119,15 @@ pub enum ExportError {
     /// The module made for export did not validate (a bug of ours).
     #[error("internal error: the module made for export does not validate: {0}")]
     Invalid(String),
-    /// A back end refused the module, or panicked on it.
+    /// A back end refused the module, or panicked on it. `at`: where the
+    /// shader first uses what the target lacks, when that is known (a
+    /// byte offset in the bridged text naga read).
     #[error("naga's {format} back end: {message}")]
-    Backend { format: Format, message: String },
+    Backend {
+        format: Format,
+        message: String,
+        at: Option<usize>,
+    },
     /// The file or one of its includes could not be read or expanded.
     #[error("{message}")]
     Read {
@@ -341,6 +347,43 @@ fn uses_builtin(module: &naga::Module, builtin: naga::BuiltIn) -> bool {
     })
 }
 
+/// Where the shader first reads an entry point input whose binding `is`
+/// picks: the GLSL front end gives each input a private global of its name,
+/// and the earliest expression naming that global is the user's first use.
+fn first_use_of_input(
+    module: &naga::Module,
+    is: impl Fn(&Option<Binding>) -> bool,
+) -> Option<usize> {
+    let names: Vec<&str> = module
+        .entry_points
+        .iter()
+        .flat_map(|ep| &ep.function.arguments)
+        .filter(|a| is(&a.binding))
+        .filter_map(|a| a.name.as_deref())
+        .collect();
+    let globals: Vec<Handle<naga::GlobalVariable>> = module
+        .global_variables
+        .iter()
+        .filter(|(_, g)| g.name.as_deref().is_some_and(|n| names.contains(&n)))
+        .map(|(h, _)| h)
+        .collect();
+    let functions = module
+        .functions
+        .iter()
+        .map(|(_, f)| f)
+        .chain(module.entry_points.iter().map(|ep| &ep.function));
+    functions
+        .flat_map(|f| {
+            f.expressions.iter().filter_map(|(h, e)| match e {
+                naga::Expression::GlobalVariable(g) if globals.contains(g) => {
+                    f.expressions.get_span(h).to_range().map(|r| r.start)
+                }
+                _ => None,
+            })
+        })
+        .min()
+}
+
 /// Whether any function of `module` calls `inverse`.
 fn uses_inverse(module: &naga::Module) -> bool {
     let calls = |f: &naga::Function| {
@@ -403,6 +446,7 @@ fn guarded<R>(
                 Some(format) => ExportError::Backend {
                     format,
                     message: format!("panicked: {what}"),
+                    at: None,
                 },
                 None => ExportError::Invalid(format!("panicked: {what}")),
             })
@@ -455,7 +499,11 @@ impl Exportable {
         let p = self.prepared_for(format)?;
         let module = &p.module;
         let info = &p.info;
-        let fail = |message: String| ExportError::Backend { format, message };
+        let fail = |message: String| ExportError::Backend {
+            format,
+            message,
+            at: None,
+        };
         let mut sidecar = self.sidecar(p, format);
         let code = match format {
             Format::Wgsl => Code::Text(
@@ -480,7 +528,13 @@ impl Exportable {
             }
             Format::GlslEs if uses_builtin(module, naga::BuiltIn::PrimitiveIndex) => {
                 // naga would write it with an extension ES 3.00 does not have.
-                return Err(fail("GLSL ES 3.00 has no `gl_PrimitiveID`".into()));
+                return Err(ExportError::Backend {
+                    format,
+                    message: "GLSL ES 3.00 has no `gl_PrimitiveID`".into(),
+                    at: first_use_of_input(module, |b| {
+                        matches!(b, Some(Binding::BuiltIn(naga::BuiltIn::PrimitiveIndex)))
+                    }),
+                });
             }
             Format::GlslEs | Format::Glsl330 => {
                 let version = if format == Format::GlslEs {
@@ -513,7 +567,30 @@ impl Exportable {
                     naga::proc::BoundsCheckPolicies::default(),
                 )
                 .and_then(|mut w| w.write())
-                .map_err(|e| fail(e.to_string()))?;
+                .map_err(|e| {
+                    // What the version lacks, typed: placed at its first use.
+                    let at = match &e {
+                        back::glsl::Error::MissingFeatures(f, _)
+                            if f.contains(back::glsl::Features::NOPERSPECTIVE_QUALIFIER) =>
+                        {
+                            first_use_of_input(module, |b| {
+                                matches!(
+                                    b,
+                                    Some(Binding::Location {
+                                        interpolation: Some(naga::Interpolation::Linear),
+                                        ..
+                                    })
+                                )
+                            })
+                        }
+                        _ => None,
+                    };
+                    ExportError::Backend {
+                        format,
+                        message: e.to_string(),
+                        at,
+                    }
+                })?;
                 self.glsl_targets(p, &mut sidecar, &reflection);
                 Code::Text(text)
             }

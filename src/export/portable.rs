@@ -108,7 +108,13 @@ pub fn warnings(validation: &Validation, expanded: &Expanded, stage: Stage) -> V
             Err(why) => Some(why.clone()),
         };
         if let Some(why) = refused {
-            warn(&[target], why.to_string(), at_file());
+            let location = match &why {
+                super::ExportError::Backend {
+                    at: Some(offset), ..
+                } => user_place(validation, expanded, *offset),
+                _ => None,
+            };
+            warn(&[target], why.to_string(), location.unwrap_or_else(at_file));
         }
     }
     out
