@@ -24,7 +24,6 @@ use naga::proc::Layouter;
 use naga::{AddressSpace, Binding, Handle, ImageClass, ImageDimension, ScalarKind, TypeInner};
 
 use crate::glsl::bridge::{Bridged, UniformCarrier};
-use crate::glsl::source::{self, FsLoader, Rooted};
 use crate::glsl::validate::{self, Validation, Verdict};
 use crate::stage::Stage;
 use module::{Carried, UNIFORMS_VAR};
@@ -152,15 +151,11 @@ pub fn load(
     stage: Stage,
     include_roots: &[PathBuf],
 ) -> Result<Exportable, ExportError> {
-    let mut loader = Rooted {
-        loader: &mut FsLoader,
-        roots: include_roots,
-    };
-    let expanded = source::expand(path, &mut loader).map_err(|e| ExportError::Read {
-        message: e.diagnostic.to_string(),
-        io: e.io,
-    })?;
-    let validation = validate::validate(&expanded, stage);
+    let (_, validation) =
+        validate::validate_file(path, stage, include_roots).map_err(|e| ExportError::Read {
+            message: e.diagnostic.to_string(),
+            io: e.io,
+        })?;
     exportable(&validation, stage, path)
 }
 

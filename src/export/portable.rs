@@ -13,7 +13,7 @@ use naga::valid::{Capabilities, ValidationFlags, Validator};
 use super::{Format, exportable};
 use crate::diag::{Diagnostic, Origin};
 use crate::glsl::naga_message;
-use crate::glsl::source::{self, Expanded, FsLoader, Rooted};
+use crate::glsl::source::Expanded;
 use crate::glsl::validate::{Validation, Verdict};
 use crate::stage::Stage;
 
@@ -124,15 +124,10 @@ pub fn warnings(validation: &Validation, expanded: &Expanded, stage: Stage) -> V
 /// it or under `include_roots`); none when it cannot be read or is not
 /// `ok`: its build says why.
 pub fn of_file(path: &Path, stage: Stage, include_roots: &[PathBuf]) -> Vec<Diagnostic> {
-    let mut loader = Rooted {
-        loader: &mut FsLoader,
-        roots: include_roots,
-    };
-    let Ok(expanded) = source::expand(path, &mut loader) else {
-        return Vec::new();
-    };
-    let validation = crate::glsl::validate::validate(&expanded, stage);
-    warnings(&validation, &expanded, stage)
+    match crate::glsl::validate::validate_file(path, stage, include_roots) {
+        Ok((expanded, validation)) => warnings(&validation, &expanded, stage),
+        Err(_) => Vec::new(),
+    }
 }
 
 /// The capabilities a baseline validation found missing, in GLSL's words,

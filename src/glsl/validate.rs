@@ -124,6 +124,23 @@ fn judged_here(expanded: &Expanded, stage: Stage) -> Validation {
         .unwrap_or_else(|_| internal_error(expanded, stage, "a judge panicked on this shader"))
 }
 
+/// Reads a shader file from disk (its includes beside it or under
+/// `include_roots`), expands it and judges it: what `export`, the
+/// portability rows and the probe each need from a file.
+pub fn validate_file(
+    path: &std::path::Path,
+    stage: Stage,
+    include_roots: &[std::path::PathBuf],
+) -> Result<(Expanded, Validation), super::source::IncludeError> {
+    let mut loader = super::source::Rooted {
+        loader: &mut super::source::FsLoader,
+        roots: include_roots,
+    };
+    let expanded = super::source::expand(path, &mut loader)?;
+    let validation = validate(&expanded, stage);
+    Ok((expanded, validation))
+}
+
 /// The size of expanded source from which, on a judge stack, the lint and
 /// the checker run on a second thread beside naga (measured: the thread
 /// pays off on the 5 and 9 KiB shipped shaders, not on the 1–2 KiB ones).

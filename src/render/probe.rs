@@ -21,8 +21,9 @@ use glow::HasContext;
 use serde::Serialize;
 
 use super::engine::Renderer;
+use super::semantic::Slot;
+use super::value::UniformValue;
 use crate::gl::{Framebuffer, Texture, TextureFormat};
-use crate::glsl::source::{self, FsLoader, Rooted};
 use crate::glsl::validate::{self, Validation, Verdict};
 use crate::probe::texture::{Compare, Filter, Level, SamplerState, Texture as ProbeTexture, Wrap};
 use crate::probe::{
@@ -174,12 +175,8 @@ struct Judged {
 }
 
 fn judge(path: &Path, stage: Stage, roots: &[PathBuf]) -> Result<Judged, String> {
-    let mut loader = Rooted {
-        loader: &mut FsLoader,
-        roots,
-    };
-    let expanded = source::expand(path, &mut loader).map_err(|e| e.diagnostic.to_string())?;
-    let mut validation = validate::validate(&expanded, stage);
+    let (expanded, mut validation) =
+        validate::validate_file(path, stage, roots).map_err(|e| e.diagnostic.to_string())?;
     if validation.verdict != Verdict::Ok {
         return Err(format!(
             "{}: naga's verdict is {:?}, so there is no module to run",
@@ -549,61 +546,43 @@ fn id_pass(
     pass: usize,
     vertex: &str,
 ) -> Result<Vec<[u32; 2]>, String> {
+    use crate::gl::program::{compile_shader, link_program};
     let target = Framebuffer::color_depth(gl, width, height, TextureFormat::Rg32Ui)
         .map_err(|e| e.to_string())?;
-    // SAFETY: the context is current; every object made here is deleted here.
+    let driver = |log: Vec<crate::gl::DriverMessage>| {
+        log.iter()
+            .map(|m| m.message.clone())
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+    let vs = compile_shader(gl, Stage::Vertex, vertex).map_err(driver)?;
+    let fs = compile_shader(gl, Stage::Fragment, ID_FRAGMENT).map_err(driver)?;
+    let program = link_program(gl, &[&vs.shader, &fs.shader])
+        .map_err(driver)?
+        .program;
+    // Looked up once for the pass, as a program's table is at link time.
+    let uniforms: Vec<(String, &'static str, Slot)> = program
+        .active_uniforms()
+        .into_iter()
+        .filter_map(|u| Some((u.name, u.type_name, Slot::Location(u.location?))))
+        .collect();
+    let draw_id = uniforms
+        .iter()
+        .find(|(name, ..)| name == "shadelabDrawId")
+        .map(|(_, _, slot)| slot.clone());
+    // SAFETY: the context is current; the program is in use while drawing.
     unsafe {
-        let compile = |kind: u32, text: &str| -> Result<glow::Shader, String> {
-            let shader = gl.create_shader(kind)?;
-            gl.shader_source(shader, text);
-            gl.compile_shader(shader);
-            if gl.get_shader_compile_status(shader) {
-                Ok(shader)
-            } else {
-                let log = gl.get_shader_info_log(shader);
-                gl.delete_shader(shader);
-                Err(log)
-            }
-        };
-        let vs = compile(glow::VERTEX_SHADER, vertex)?;
-        let fs = match compile(glow::FRAGMENT_SHADER, ID_FRAGMENT) {
-            Ok(fs) => fs,
-            Err(e) => {
-                gl.delete_shader(vs);
-                return Err(e);
-            }
-        };
-        let program = gl.create_program()?;
-        gl.attach_shader(program, vs);
-        gl.attach_shader(program, fs);
-        gl.link_program(program);
-        gl.delete_shader(vs);
-        gl.delete_shader(fs);
-        if !gl.get_program_link_status(program) {
-            let log = gl.get_program_info_log(program);
-            gl.delete_program(program);
-            return Err(log);
-        }
-        let count = gl
-            .get_program_parameter_i32(program, glow::ACTIVE_UNIFORMS)
-            .max(0) as u32;
-        let actives: Vec<(String, u32, glow::UniformLocation)> = (0..count)
-            .filter_map(|i| {
-                let u = gl.get_active_uniform(program, i)?;
-                let location = gl.get_uniform_location(program, &u.name)?;
-                Some((u.name, u.utype, location))
-            })
-            .collect();
-        let draw_id = gl.get_uniform_location(program, "shadelabDrawId");
-        gl.use_program(Some(program));
+        gl.use_program(Some(program.raw()));
         renderer.draw_objects_with(&target, |r, node| {
             let inputs = r.draw_inputs(pass, node);
-            for (name, utype, location) in &actives {
+            for (name, type_name, slot) in &uniforms {
                 if let Some((_, v)) = inputs.values.iter().find(|(n, _)| n == name) {
-                    set_uniform(gl, *utype, location, v);
+                    UniformValue::new(v.clone()).apply(gl, type_name, slot, &[]);
                 }
             }
-            gl.uniform_1_u32(draw_id.as_ref(), node as u32 + 1);
+            if let Some(slot) = &draw_id {
+                UniformValue::new([node as f32 + 1.0]).apply(gl, "uint", slot, &[]);
+            }
         });
         let mut bytes = vec![0u8; width as usize * height as usize * 8];
         gl.read_pixels(
@@ -616,7 +595,6 @@ fn id_pass(
             glow::PixelPackData::Slice(Some(&mut bytes)),
         );
         gl.use_program(None);
-        gl.delete_program(program);
         Ok(bytes
             .chunks_exact(8)
             .map(|b| {
@@ -626,35 +604,6 @@ fn id_pass(
                 ]
             })
             .collect())
-    }
-}
-
-/// Sets a numeric uniform of the type GL reports (samplers and types the
-/// id pass's vertex shaders do not use are left at GL's zero).
-///
-/// # Safety
-/// The program holding `location` is current.
-unsafe fn set_uniform(gl: &glow::Context, utype: u32, location: &glow::UniformLocation, v: &[f32]) {
-    let l = Some(location);
-    let ints: Vec<i32> = v.iter().map(|x| *x as i32).collect();
-    let uints: Vec<u32> = v.iter().map(|x| *x as u32).collect();
-    // SAFETY: the caller made the program current.
-    unsafe {
-        match utype {
-            glow::FLOAT => gl.uniform_1_f32_slice(l, v),
-            glow::FLOAT_VEC2 => gl.uniform_2_f32_slice(l, v),
-            glow::FLOAT_VEC3 => gl.uniform_3_f32_slice(l, v),
-            glow::FLOAT_VEC4 => gl.uniform_4_f32_slice(l, v),
-            glow::FLOAT_MAT2 => gl.uniform_matrix_2_f32_slice(l, false, v),
-            glow::FLOAT_MAT3 => gl.uniform_matrix_3_f32_slice(l, false, v),
-            glow::FLOAT_MAT4 => gl.uniform_matrix_4_f32_slice(l, false, v),
-            glow::INT | glow::BOOL => gl.uniform_1_i32_slice(l, &ints),
-            glow::INT_VEC2 | glow::BOOL_VEC2 => gl.uniform_2_i32_slice(l, &ints),
-            glow::INT_VEC3 | glow::BOOL_VEC3 => gl.uniform_3_i32_slice(l, &ints),
-            glow::INT_VEC4 | glow::BOOL_VEC4 => gl.uniform_4_i32_slice(l, &ints),
-            glow::UNSIGNED_INT => gl.uniform_1_u32_slice(l, &uints),
-            _ => {}
-        }
     }
 }
 

@@ -10,6 +10,8 @@
 //! colour as sRGB bytes, as linear floats and as hex.
 
 use egui::ecolor::{HsvaGamma, Rgba};
+
+use super::controls::srgb_hex;
 use egui::{
     Color32, DragValue, Id, Mesh, Popup, PopupCloseBehavior, Pos2, Rect, Response, Sense, Shape,
     Stroke, StrokeKind, Ui, Vec2,
@@ -188,7 +190,7 @@ fn dragged_bytes(ui: &mut Ui, linear: &mut [f32]) {
 /// `#rrggbb` (sRGB) to read and to type; applied on Enter or when left.
 fn hex_field(ui: &mut Ui, id: Id, linear: &mut [f32]) {
     let text_id = id.with("hex");
-    let shown = hex_of(linear);
+    let shown = srgb_hex(linear);
     let mut text: String = ui.data(|d| d.get_temp(text_id)).unwrap_or(shown.clone());
     let response = ui.add(egui::TextEdit::singleline(&mut text).desired_width(70.0));
     if response.has_focus() {
@@ -263,11 +265,6 @@ fn opaque(linear: &[f32]) -> Color32 {
     Color32::from_rgb(ecolor_byte(r), ecolor_byte(g), ecolor_byte(b))
 }
 
-fn hex_of(linear: &[f32]) -> String {
-    let [r, g, b] = clamped_rgb(linear).map(ecolor_byte);
-    format!("#{r:02x}{g:02x}{b:02x}")
-}
-
 /// `#rrggbb` or `rrggbb`, as sRGB, to linear.
 fn parse_hex(text: &str) -> Option<[f32; 3]> {
     let digits = text.trim().trim_start_matches('#');
@@ -289,7 +286,7 @@ mod tests {
     #[test]
     fn hex_round_trips_through_linear() {
         let linear = parse_hex("#ffbc7c").expect("valid hex");
-        assert_eq!(hex_of(&linear), "#ffbc7c");
+        assert_eq!(srgb_hex(&linear), "#ffbc7c");
         assert_eq!(parse_hex("ffbc7c"), Some(linear));
         for bad in ["#ffbc7", "#ffbc7cc", "#gg0000", "#ééé"] {
             assert_eq!(parse_hex(bad), None, "{bad}");
@@ -299,6 +296,6 @@ mod tests {
     #[test]
     fn the_swatch_of_an_hdr_value_is_its_clamped_colour() {
         assert_eq!(opaque(&[4.0, 0.0, 0.0]), Color32::RED);
-        assert_eq!(hex_of(&[4.0, 1.0, -1.0]), "#ffff00");
+        assert_eq!(srgb_hex(&[4.0, 1.0, -1.0]), "#ffff00");
     }
 }
