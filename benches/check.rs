@@ -64,8 +64,9 @@ fn bench(c: &mut Criterion) {
                     &bridged.defines,
                 )
                 .ok();
+                let parsed = pp.as_deref().map(shadelab::glsl::syntax::parse_recovering);
                 black_box(
-                    shadelab::glsl::check::diagnostics(&expanded, pp.as_deref(), &bridged, stage)
+                    shadelab::glsl::check::diagnostics(&expanded, parsed.as_ref(), &bridged, stage)
                         .errors
                         .len(),
                 )

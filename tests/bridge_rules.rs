@@ -1072,3 +1072,105 @@ fn pack420_vector_length_and_scalar_swizzles_are_said_again_for_naga() {
         v.unchecked_reasons()
     );
 }
+
+#[test]
+fn a_struct_specified_in_a_uniform_declaration_is_a_struct_and_its_uniform() {
+    // Panda3D's style: the struct, named or not, in the declaration itself,
+    // with a sampler member and an array of it.
+    let src = "#version 150
+uniform struct
+  { vec4 diffuse
+  ;
+  } p3d_Material;
+#define LIGHTS 2
+uniform struct Light
+  { vec3 color
+  ; sampler2DShadow shadowMap
+  ;
+  } p3d_LightSource[LIGHTS];
+in vec3 uvw;
+out vec4 fragColor;
+void main() {
+    struct { float k; } local = struct_placeholder;
+    float lit = texture(p3d_LightSource[1].shadowMap, uvw);
+    fragColor = p3d_Material.diffuse * lit * vec4(p3d_LightSource[0].color, local.k);
+}
+";
+    // An unnamed local struct too (its constructor is unnamed, so it is
+    // initialised from an ordinary value here).
+    let src = src.replace(
+        "    struct { float k; } local = struct_placeholder;",
+        "    struct { float k; } local; local.k = 1.0;",
+    );
+    let out = accepts(&src, Stage::Fragment);
+    // The unnamed ones get a name on their own line; the uniforms lose `uniform`.
+    assert!(
+        out.lines().nth(1).unwrap().contains("struct _sl_struct_"),
+        "{out}"
+    );
+    assert!(!out.lines().nth(1).unwrap().contains("uniform"), "{out}");
+    assert!(out.contains("_sl_p3d_LightSource_1_shadowMap"), "{out}");
+    let uniforms = reflected(&src);
+    let names: Vec<&str> = uniforms.iter().map(|u| u.name.as_str()).collect();
+    for want in [
+        "p3d_Material",
+        "p3d_LightSource[0].shadowMap",
+        "p3d_LightSource[1].shadowMap",
+    ] {
+        assert!(names.contains(&want), "{want} not in {names:?}");
+    }
+    // No lint mistakes it for an interface block, and a mistake in a use
+    // is at the user's line, in the user's words (no `_sl_struct_`).
+    let d = first_error(
+        &src.replace("p3d_Material.diffuse *", "p3d_Material.difuse *"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(17), "{d}");
+    assert!(!d.message.contains("_sl_"), "{d}");
+}
+
+#[test]
+fn array_sizes_are_folded_from_constant_expressions() {
+    // `const int` arithmetic and macros: the sampler array splits per
+    // element, and the varying array takes one location per element.
+    let src = "#version 330 core
+const int CASCADES = 2;
+#define PER_CASCADE 2
+uniform sampler2D shadowMaps[CASCADES * PER_CASCADE];
+in float weights[CASCADES + 1];
+in vec2 uv;
+out vec4 color;
+void main() {
+    color = texture(shadowMaps[3], uv) * (weights[0] + weights[2]);
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(out.contains("_sl_shadowMaps_3"), "{out}");
+    // 0, 1, 2 for the weights, so 3 for the next input.
+    assert!(out.lines().nth(5).unwrap().contains("location=3"), "{out}");
+}
+
+#[test]
+fn declarations_in_branches_the_preprocessor_drops_are_left_alone() {
+    // The bridge reads the preprocessed tree: a uniform in a dropped
+    // branch is not given a block (naga skips it, as the driver does).
+    let src = "#version 330 core
+#define HQ 1
+#if HQ
+uniform vec3 tint;
+#else
+uniform vec3 tint;
+uniform sampler2D extra;
+#endif
+out vec4 color;
+void main() { color = vec4(tint, 1.0); }
+";
+    let out = accepts(src, Stage::Fragment);
+    assert!(out.lines().nth(3).unwrap().contains("_sl_u_tint"), "{out}");
+    assert_eq!(
+        out.lines().nth(5).unwrap().trim(),
+        "uniform vec3 tint;",
+        "{out}"
+    );
+    assert!(!out.contains("_sl_s_extra"), "{out}");
+}

@@ -10,7 +10,10 @@ use std::sync::LazyLock;
 
 use naga::{FastHashMap, FastHashSet};
 
+use super::constant;
 use super::edit::{self, ColumnMap, Edit};
+use super::preprocess::{self, PpToken};
+use super::syntax::{self, External, Parsed, Stmt, Tok, TypeKind};
 use super::token::{self, Kind, Token};
 use crate::stage::Stage;
 
@@ -422,14 +425,24 @@ const STORAGE_QUALIFIERS: &[&str] = &[
     "sample",
 ];
 
-/// Runs the bridge over expanded source.
+/// Runs the bridge over expanded source: tokens, the preprocessor and the
+/// syntax tree made here (validation makes them once and shares them:
+/// [`bridge_tokens`]).
 pub fn bridge(src: &str, stage: Stage) -> Bridged {
-    bridge_tokens(src, &token::tokenize(src), stage)
+    let tokens = token::tokenize(src);
+    let predefined = predefined_macros(find_version(src, &tokens));
+    let pp = match preprocess::preprocess(src, &tokens, &predefined) {
+        Ok(pp) => pp,
+        Err(_) => preprocess::verbatim(src, &tokens),
+    };
+    bridge_tokens(src, &tokens, stage, &syntax::parse_recovering(&pp))
 }
 
-/// [`bridge`] for source already tokenized (validation shares the tokens with the lint).
-pub fn bridge_tokens(src: &str, tokens: &[Token], stage: Stage) -> Bridged {
-    let mut b = Bridge::new(src, tokens, stage);
+/// [`bridge`] for source already tokenized and parsed (`parsed` over the
+/// preprocessed tokens, or [`preprocess::verbatim`] ones where the
+/// preprocessor gave up): validation shares both with the checker and the lint.
+pub fn bridge_tokens(src: &str, tokens: &[Token], stage: Stage, parsed: &Parsed) -> Bridged {
+    let mut b = Bridge::new(src, tokens, stage, parsed);
     b.run();
     b.finish(Vec::new())
 }
@@ -441,9 +454,10 @@ pub fn bridge_tokens_with(
     src: &str,
     tokens: &[Token],
     stage: Stage,
+    parsed: &Parsed,
     extra: Vec<Edit>,
 ) -> Option<Bridged> {
-    let mut b = Bridge::new(src, tokens, stage);
+    let mut b = Bridge::new(src, tokens, stage, parsed);
     b.run();
     let collides = |e: &Edit, o: &Edit| {
         let inside = |x: usize, r: &Edit| r.start < x && x < r.end;
@@ -455,6 +469,55 @@ pub fn bridge_tokens_with(
         return None;
     }
     Some(b.finish(extra))
+}
+
+/// The user's `#version` (the first one), read from the tokens.
+pub fn find_version(src: &str, tokens: &[Token]) -> Option<Version> {
+    (0..tokens.len()).find_map(|i| {
+        let (words, _) = directive_at(src, tokens, i)?;
+        let text = |n: usize| words.get(n).map(|&w| tokens[w].text(src));
+        (text(0) == Some("version")).then(|| Version {
+            number: text(1).and_then(|n| n.parse::<u32>().ok()).unwrap_or(0),
+            compatibility: text(2) == Some("compatibility"),
+            line: tokens[i].line,
+        })
+    })
+}
+
+/// The words of the directive whose `#` is token `i` (no trivia), and the
+/// index one past its last token; `None` when `i` is no directive's `#`.
+fn directive_at(src: &str, tokens: &[Token], i: usize) -> Option<(Vec<usize>, usize)> {
+    let t = tokens[i];
+    if !(t.directive && t.kind == Kind::Punct && t.text(src) == "#") {
+        return None;
+    }
+    let mut j = i + 1;
+    let mut words = Vec::new();
+    while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
+        if !tokens[j].is_trivia() {
+            words.push(j);
+        }
+        j += 1;
+    }
+    Some((words, j))
+}
+
+/// The macros GL predefines for the user's version. naga's preprocessor
+/// does not define `__VERSION__`; the user's value is what counts.
+pub fn predefined_macros(version: Option<Version>) -> Vec<(String, String)> {
+    let number = version.map_or(110, |v| v.number);
+    let compatibility = version.is_some_and(|v| v.compatibility);
+    let mut defines = vec![("__VERSION__".to_string(), number.to_string())];
+    if number >= 150 && !compatibility {
+        defines.push(("GL_core_profile".into(), "1".into()));
+    }
+    if compatibility {
+        defines.push(("GL_compatibility_profile".into(), "1".into()));
+    }
+    if number >= 130 {
+        defines.push(("GL_FRAGMENT_PRECISION_HIGH".into(), "1".into()));
+    }
+    defines
 }
 
 impl Bridge<'_> {
@@ -538,10 +601,18 @@ struct Bridge<'a> {
     lod_calls: HashMap<usize, &'static str>,
     /// The code range of a blanked `out gl_PerVertex { … };`.
     per_vertex: Option<(usize, usize)>,
+    /// The top-level items, from the syntax tree.
+    items: Vec<Item>,
+    /// Every declaration of the tree (global, struct or block member,
+    /// local), by the code position of its first token.
+    decls: HashMap<usize, Decl>,
+    /// Array sizes the tree's constant expressions give, by the code
+    /// position of the `[`.
+    sizes: HashMap<usize, u32>,
 }
 
 impl<'a> Bridge<'a> {
-    fn new(src: &'a str, toks: &'a [Token], stage: Stage) -> Self {
+    fn new(src: &'a str, toks: &'a [Token], stage: Stage, parsed: &Parsed) -> Self {
         let code: Vec<usize> = toks
             .iter()
             .enumerate()
@@ -549,7 +620,7 @@ impl<'a> Bridge<'a> {
             .map(|(i, _)| i)
             .collect();
         let brackets = token::Brackets::new(code.iter().map(|&i| toks[i].text(src)));
-        Bridge {
+        let mut b = Bridge {
             src,
             toks,
             code,
@@ -576,7 +647,251 @@ impl<'a> Bridge<'a> {
             globals_needed: Vec::new(),
             lod_calls: HashMap::new(),
             per_vertex: None,
+            items: Vec::new(),
+            decls: HashMap::new(),
+            sizes: HashMap::new(),
+        };
+        b.read_tree(parsed);
+        b
+    }
+
+    // ---- the syntax tree, read once ----
+
+    /// Maps the tree onto the code stream: the top-level items, every
+    /// declaration (with its array sizes folded) and the structs.
+    fn read_tree(&mut self, parsed: &Parsed) {
+        let reader = TreeReader {
+            pp: parsed.tokens,
+            code_of: self.code_positions(parsed.tokens),
+        };
+        let mut found = Found::default();
+        for item in &parsed.unit.items {
+            if let Some(it) = self.item_of(&reader, item) {
+                found.items.push(it);
+            }
+            match item {
+                External::Declaration(d) => self.register(&reader, d, &mut found),
+                External::Block(b) => {
+                    for m in &b.members {
+                        self.register(&reader, m, &mut found);
+                    }
+                    if let Some(instance) = &b.instance {
+                        self.register_sizes(&reader, &instance.array, &mut found);
+                    }
+                }
+                External::Function(f) => {
+                    for s in f.body.iter().flatten() {
+                        self.register_statement(&reader, s, &mut found);
+                    }
+                }
+                External::Other(_) | External::Broken(_) => {}
+            }
         }
+        // naga reads no unnamed struct: it gets a name, and messages say "struct".
+        for (keyword, name) in &found.unnamed_structs {
+            self.insert(self.end(*keyword), format!(" {name}"));
+            self.renames.insert(name.clone(), "struct".into());
+        }
+        self.items = found.items;
+        self.decls = found.decls;
+        self.sizes = found.sizes;
+        self.structs = found.structs;
+    }
+
+    /// The code position of each preprocessed token the user wrote, and of
+    /// each that a macro use expanded to alone (`uniform COLOR tint;`: the
+    /// bridge edits the use); `None` for the tokens of longer expansions.
+    fn code_positions(&self, pp: &[PpToken]) -> Vec<Option<usize>> {
+        let mut expanded_at: HashMap<usize, u32> = HashMap::new();
+        for t in pp.iter().filter(|t| t.from_macro) {
+            *expanded_at.entry(t.offset).or_default() += 1;
+        }
+        pp.iter()
+            .map(|t| {
+                if t.from_macro && expanded_at.get(&t.offset) != Some(&1) {
+                    return None;
+                }
+                self.code
+                    .binary_search_by_key(&t.offset, |&i| self.toks[i].start)
+                    .ok()
+            })
+            .collect()
+    }
+
+    fn item_of(&self, r: &TreeReader, item: &External) -> Option<Item> {
+        match item {
+            External::Declaration(d) => {
+                let from = r.at(d.span.lo)?;
+                if let TypeKind::Struct(def) = &d.ty.kind {
+                    let open = def.name.map_or(def.span.lo + 1, |(_, at)| at + 1);
+                    return Some(Item::Block {
+                        from,
+                        open: r.at(open)?,
+                        close: r.at(def.span.hi - 1)?,
+                    });
+                }
+                Some(Item::Declaration {
+                    from,
+                    to: r.at(d.span.hi - 1)?,
+                })
+            }
+            External::Block(b) => {
+                let close = b.instance.as_ref().map_or(b.span.hi - 2, |i| i.at - 1);
+                Some(Item::Block {
+                    from: r.at(b.span.lo)?,
+                    open: r.at(b.name.1 + 1)?,
+                    close: r.at(close)?,
+                })
+            }
+            External::Function(f) => {
+                let from = r.at(f.span.lo)?;
+                let last = r.at(f.span.hi - 1)?;
+                if f.body.is_none() {
+                    return Some(Item::Declaration { from, to: last });
+                }
+                let open_paren = r.at(f.at + 1)?;
+                let close_paren = self.matching(open_paren)?;
+                (self.t(close_paren + 1) == "{").then_some(Item::Function {
+                    open_paren,
+                    close_paren,
+                    body: (close_paren + 1, last),
+                })
+            }
+            External::Other(span) => Some(Item::Declaration {
+                from: r.at(span.lo)?,
+                to: r.at(span.hi - 1)?,
+            }),
+            External::Broken(span) => self.broken_item(r.at(span.lo)?, r.at(span.hi - 1)?),
+        }
+    }
+
+    /// What tokens the parser could not read are, by their brackets alone:
+    /// a function (`) {`), a struct or block, or a declaration. The bridge
+    /// still rewrites what it can in them, so that naga's first error is
+    /// the user's mistake and not a construct the bridge left alone.
+    fn broken_item(&self, from: usize, last: usize) -> Option<Item> {
+        let mut depth = 0i32;
+        for k in from..=last {
+            match self.t(k) {
+                "(" | "[" => depth += 1,
+                ")" | "]" => depth -= 1,
+                "{" if depth <= 0 => {
+                    let close = self.matching(k).unwrap_or(last);
+                    let open_paren = (from..k).find(|&q| self.t(q) == "(").unwrap_or(from);
+                    let function = k > from
+                        && self.t(k - 1) == ")"
+                        && (open_paren == 0 || self.t(open_paren - 1) != "layout");
+                    return Some(if function {
+                        Item::Function {
+                            open_paren,
+                            close_paren: k - 1,
+                            body: (k, close),
+                        }
+                    } else {
+                        Item::Block {
+                            from,
+                            open: k,
+                            close,
+                        }
+                    });
+                }
+                _ => {}
+            }
+        }
+        Some(Item::Declaration { from, to: last })
+    }
+
+    fn register(&self, r: &TreeReader, d: &syntax::Declaration, found: &mut Found) {
+        if let TypeKind::Struct(def) = &d.ty.kind {
+            let open = def.name.map_or(def.span.lo + 1, |(_, at)| at + 1);
+            if let (Some(keyword), Some(open), Some(close)) =
+                (r.at(def.span.lo), r.at(open), r.at(def.span.hi - 1))
+            {
+                let name = struct_name(def.name.map(|n| n.0), keyword);
+                if def.name.is_none() {
+                    found.unnamed_structs.push((keyword, name.clone()));
+                }
+                found.structs.entry(name).or_insert((open + 1, close));
+            }
+            for m in &def.members {
+                self.register(r, m, found);
+            }
+        }
+        self.register_sizes(r, &d.ty.array, found);
+        for x in &d.declarators {
+            self.register_sizes(r, &x.array, found);
+        }
+        let integer_type = matches!(d.ty.kind, TypeKind::Named("int" | "uint"));
+        if d.qualifiers.has("const") && integer_type && d.ty.array.is_empty() {
+            for x in d.declarators.iter().filter(|x| x.array.is_empty()) {
+                let value = x.init.as_ref().and_then(|e| self.integer(e, found));
+                if let Some(v) = value {
+                    found.consts.insert(x.name.to_string(), v);
+                }
+            }
+        }
+        if let Some(decl) = r.decl(d) {
+            found.decls.insert(decl.from, decl);
+        }
+    }
+
+    fn register_sizes(&self, r: &TreeReader, arrays: &[syntax::ArraySize], found: &mut Found) {
+        for a in arrays {
+            let value = a.size.as_ref().and_then(|e| self.integer(e, found));
+            if let (Some(open), Some(v)) = (r.at(a.span.lo), value)
+                && let Ok(v) = u32::try_from(v)
+            {
+                found.sizes.insert(open, v);
+            }
+        }
+    }
+
+    fn register_statement(&self, r: &TreeReader, s: &Stmt, found: &mut Found) {
+        match s {
+            Stmt::Declaration(d) => self.register(r, d, found),
+            Stmt::Block(body) | Stmt::Switch { body, .. } => {
+                for s in body {
+                    self.register_statement(r, s, found);
+                }
+            }
+            Stmt::If {
+                then, otherwise, ..
+            } => {
+                self.register_statement(r, then, found);
+                if let Some(o) = otherwise {
+                    self.register_statement(r, o, found);
+                }
+            }
+            Stmt::For { init, body, .. } => {
+                if let Some(i) = init {
+                    self.register_statement(r, i, found);
+                }
+                self.register_statement(r, body, found);
+            }
+            Stmt::While { body, .. } | Stmt::DoWhile { body, .. } => {
+                self.register_statement(r, body, found)
+            }
+            _ => {}
+        }
+    }
+
+    /// An integer constant of the tree: a `const int` seen so far, a GL
+    /// limit, or (for tokens the preprocessor did not expand) a `#define`.
+    fn integer(&self, e: &syntax::Expr, found: &Found) -> Option<u64> {
+        let lookup = |name: &str| {
+            found
+                .consts
+                .get(name)
+                .copied()
+                .or_else(|| {
+                    GL_MAX_CONSTANTS
+                        .iter()
+                        .find(|(n, _)| *n == name)
+                        .map(|(_, v)| u64::from(*v))
+                })
+                .or_else(|| self.constant_word(name).map(u64::from))
+        };
+        constant::integer(e, &lookup)
     }
 
     // ---- token helpers over the code stream ----
@@ -781,35 +1096,15 @@ impl<'a> Bridge<'a> {
     fn directives(&mut self) {
         let mut i = 0;
         while i < self.toks.len() {
-            let t = self.toks[i];
-            if !(t.directive && t.kind == Kind::Punct && t.text(self.src) == "#") {
+            let Some((words, j)) = directive_at(self.src, self.toks, i) else {
                 i += 1;
                 continue;
-            }
-            // Gather this directive's tokens.
-            let mut j = i + 1;
-            let mut words = Vec::new();
-            while j < self.toks.len()
-                && self.toks[j].directive
-                && self.toks[j].kind != Kind::Newline
-            {
-                if !self.toks[j].is_trivia() {
-                    words.push(j);
-                }
-                j += 1;
-            }
+            };
+            let t = self.toks[i];
             let name = words.first().map(|&w| self.toks[w].text(self.src));
             if name == Some("version") && self.version.is_none() {
-                let number = words
-                    .get(1)
-                    .and_then(|&w| self.toks[w].text(self.src).parse::<u32>().ok())
-                    .unwrap_or(0);
-                let profile = words.get(2).map(|&w| self.toks[w].text(self.src));
-                self.version = Some(Version {
-                    number,
-                    compatibility: profile == Some("compatibility"),
-                    line: t.line,
-                });
+                self.version =
+                    find_version(self.src, &self.toks[i..j]).map(|v| Version { line: t.line, ..v });
                 let last = *words.last().unwrap_or(&i);
                 self.replace_keep_lines(t.start, self.toks[last].end, "#version 450 core".into());
             } else if name == Some("extension") {
@@ -841,21 +1136,7 @@ impl<'a> Bridge<'a> {
             }
             i = j;
         }
-        let version = self.user_version();
-        // naga's preprocessor does not define __VERSION__; the user's value is what counts.
-        self.defines
-            .push(("__VERSION__".into(), version.to_string()));
-        if version >= 150 && !self.version.is_some_and(|v| v.compatibility) {
-            self.defines.push(("GL_core_profile".into(), "1".into()));
-        }
-        if self.version.is_some_and(|v| v.compatibility) {
-            self.defines
-                .push(("GL_compatibility_profile".into(), "1".into()));
-        }
-        if version >= 130 {
-            self.defines
-                .push(("GL_FRAGMENT_PRECISION_HIGH".into(), "1".into()));
-        }
+        self.defines = predefined_macros(self.version);
     }
 
     /// Finds user functions and which of their parameters are samplers.
@@ -951,57 +1232,7 @@ impl<'a> Bridge<'a> {
     }
 
     fn top_level_items(&self) -> Vec<Item> {
-        let mut items = Vec::new();
-        let mut k = 0;
-        while k < self.code.len() {
-            let from = k;
-            let mut depth = 0i32;
-            let mut j = k;
-            let mut item = None;
-            while j < self.code.len() {
-                match self.t(j) {
-                    "(" | "[" => depth += 1,
-                    ")" | "]" => depth -= 1,
-                    ";" if depth == 0 => {
-                        item = Some(Item::Declaration { from, to: j });
-                        break;
-                    }
-                    "{" if depth == 0 => {
-                        let close = self.matching(j).unwrap_or(self.code.len() - 1);
-                        if j > from && self.t(j - 1) == ")" {
-                            let open_paren = (from..j).find(|&q| self.t(q) == "(").unwrap_or(from);
-                            item = Some(Item::Function {
-                                open_paren,
-                                close_paren: j - 1,
-                                body: (j, close),
-                            });
-                            j = close;
-                        } else {
-                            // Struct or interface block: run on to its ';'.
-                            let mut end = close + 1;
-                            while end < self.code.len() && self.t(end) != ";" {
-                                end += 1;
-                            }
-                            item = Some(Item::Block {
-                                from,
-                                open: j,
-                                close,
-                            });
-                            j = end;
-                        }
-                        break;
-                    }
-                    _ => {}
-                }
-                j += 1;
-            }
-            match item {
-                Some(it) => items.push(it),
-                None => break,
-            }
-            k = j + 1;
-        }
-        items
+        self.items.clone()
     }
 
     /// `layout(location = 0, index = 0) out vec4 c;` alone is plain output 0
@@ -1083,98 +1314,25 @@ impl<'a> Bridge<'a> {
         Some((dir, n))
     }
 
-    /// Splits a declaration into qualifiers, type and declarators.
+    /// The tree's declaration that runs from code position `from` to its
+    /// `;` at `to`, split into qualifiers, type and declarators; `None` for
+    /// a prototype, a precision statement, a struct definition, tokens the
+    /// parser could not read, or one whose tokens a macro made.
     fn parse_declaration(&self, from: usize, to: usize) -> Option<Decl> {
-        let mut k = from;
-        let mut quals = Vec::new();
-        let mut layout = None;
-        while k < to {
-            let t = self.t(k);
-            if t == "layout" && self.t(k + 1) == "(" {
-                let close = self.matching(k + 1)?;
-                layout = Some((k, close));
-                k = close + 1;
-                continue;
-            }
-            if STORAGE_QUALIFIERS.contains(&t) {
-                quals.push(k);
-                k += 1;
-                continue;
-            }
-            break;
-        }
-        if k >= to || self.kind(k) != Some(Kind::Ident) {
-            return None;
-        }
-        let ty = k;
-        k += 1;
-        let mut type_array = None;
-        if self.t(k) == "[" {
-            let close = self.matching(k)?;
-            type_array = Some((k, close));
-            k = close + 1;
-        }
-        let mut declarators = Vec::new();
-        while k < to {
-            if self.kind(k) != Some(Kind::Ident) {
-                return None;
-            }
-            let name = k;
-            k += 1;
-            let mut array = None;
-            if self.t(k) == "[" {
-                let close = self.matching(k)?;
-                array = Some((k, close));
-                k = close + 1;
-            }
-            let mut init = None;
-            if self.t(k) == "=" {
-                let start = k;
-                let mut depth = 0;
-                while k < to {
-                    match self.t(k) {
-                        "(" | "[" => depth += 1,
-                        ")" | "]" => depth -= 1,
-                        "," if depth == 0 => break,
-                        _ => {}
-                    }
-                    k += 1;
-                }
-                init = Some((start, k - 1));
-            }
-            declarators.push(Declarator { name, array, init });
-            if self.t(k) == "," {
-                k += 1;
-            } else {
-                break;
-            }
-        }
-        if k != to {
-            // Something else: a prototype, a precision statement.
-            return None;
-        }
-        Some(Decl {
-            from,
-            to,
-            layout,
-            quals,
-            ty,
-            type_array,
-            declarators,
-        })
+        self.decls.get(&from).filter(|d| d.to == to).cloned()
     }
 
     /// How many locations an array declarator takes (1 when not an array or not a literal).
     fn array_len(&self, range: Option<(usize, usize)>) -> u32 {
         match range {
-            Some((o, c)) => self.constant_value(o + 1, c).unwrap_or(1),
+            Some((open, _)) => self.declared_size(open).unwrap_or(1),
             _ => 1,
         }
     }
 
     /// Locations a whole in/out declaration takes.
     fn location_count(&self, d: &Decl) -> u32 {
-        let columns = matrix_columns(self.t(d.ty)).map_or(1, |m| m.1);
+        let columns = matrix_columns(d.ty_name.as_str()).map_or(1, |m| m.1);
         d.declarators
             .iter()
             .map(|x| self.array_len(x.array.or(d.type_array)) * columns)
@@ -1238,7 +1396,7 @@ impl<'a> Bridge<'a> {
     }
 
     fn uniform(&mut self, d: &Decl) {
-        let ty = self.t(d.ty).to_string();
+        let ty = d.ty_name.clone();
         let uniform_tok = *d.quals.iter().find(|&&k| self.t(k) == "uniform").unwrap();
         for dec in &d.declarators {
             let t = self.tok(dec.name);
@@ -1270,8 +1428,8 @@ impl<'a> Bridge<'a> {
                 // An array of a known size: a pair per element (`_sl_t_1`), as
                 // naga's GLSL front end has no binding arrays; uses must index
                 // it with constants (the GLSL 3.30 rule).
-                if let Some((o, c)) = dec.array.or(d.type_array) {
-                    let Some(len) = self.constant_value(o + 1, c) else {
+                if let Some((o, _)) = dec.array.or(d.type_array) {
+                    let Some(len) = self.declared_size(o) else {
                         self.unsupported(d.ty, "an array of samplers whose size is not a literal");
                         continue;
                     };
@@ -1358,7 +1516,7 @@ impl<'a> Bridge<'a> {
             let name = self.t(dec.name).to_string();
             let len = match dec.array.or(d.type_array) {
                 None => None,
-                Some((o, c)) => match self.constant_value(o + 1, c) {
+                Some((open, _)) => match self.declared_size(open) {
                     Some(n) => Some(n),
                     None => {
                         self.unsupported(
@@ -1401,6 +1559,12 @@ impl<'a> Bridge<'a> {
             }
         }
         self.insert(self.end(d.to), text);
+    }
+
+    /// The size of a declared array whose `[` is at code position `open`,
+    /// folded from the tree's constant expression.
+    fn declared_size(&self, open: usize) -> Option<u32> {
+        self.sizes.get(&open).copied()
     }
 
     /// The value of a constant integer between code positions `from..to`:
@@ -1457,16 +1621,7 @@ impl<'a> Bridge<'a> {
 
     /// Every `struct NAME { … }` body, found once.
     fn find_structs(&mut self) {
-        for k in 1..self.code.len() {
-            if self.t(k - 1) == "struct"
-                && self.t(k + 1) == "{"
-                && !self.structs.contains_key(self.t(k))
-                && let Some(close) = self.matching(k + 1)
-            {
-                self.structs.insert(self.t(k).to_string(), (k + 2, close));
-            }
-        }
-        // Sampler members, which the bridge splits out of the struct.
+        // The structs themselves come from the tree (`read_tree`); their sampler members, which the bridge splits out of the struct.
         let mut names: Vec<(String, (usize, usize))> =
             self.structs.iter().map(|(n, &b)| (n.clone(), b)).collect();
         names.sort_by_key(|(_, b)| b.0);
@@ -1476,7 +1631,7 @@ impl<'a> Bridge<'a> {
                 let Some(d) = self.parse_declaration(from, to) else {
                     continue;
                 };
-                let ty = self.t(d.ty);
+                let ty = d.ty_name.as_str();
                 if !SAMPLER_TYPES.contains_key(ty) {
                     continue;
                 }
@@ -1489,7 +1644,7 @@ impl<'a> Bridge<'a> {
                         None => members.push((member.to_string(), ty.to_string())),
                         // `sampler2D maps[2];`: a member per element,
                         // `maps[0]`, `maps[1]`, as the driver names them.
-                        Some((open, close)) => match self.constant_value(open + 1, close) {
+                        Some((open, _)) => match self.declared_size(open) {
                             Some(n) => members
                                 .extend((0..n).map(|e| (format!("{member}[{e}]"), ty.to_string()))),
                             None => self.unsupported(
@@ -1526,7 +1681,7 @@ impl<'a> Bridge<'a> {
         used_in: &HashSet<u32>,
         used_out: &HashSet<u32>,
     ) {
-        let ty = self.t(d.ty).to_string();
+        let ty = d.ty_name.clone();
         let old_qual = d
             .quals
             .iter()
@@ -1716,6 +1871,17 @@ impl<'a> Bridge<'a> {
 
     /// Interface blocks: uniform blocks get a binding; in/out blocks naga cannot model.
     fn block(&mut self, from: usize, open: usize, close: usize) {
+        if (from..open).any(|k| self.t(k) == "struct") {
+            // A struct, and maybe its variables: `uniform struct S { … } s;`.
+            self.struct_definition(open, close);
+            // Inputs and outputs of a struct type naga reads as they are.
+            if let Some(d) = self.decls.get(&from).cloned()
+                && self.has_qual(&d, "uniform")
+            {
+                self.uniform(&d);
+            }
+            return;
+        }
         let kind = (from..open).map(|k| self.t(k)).find(|t| {
             matches!(
                 *t,
@@ -1788,7 +1954,7 @@ impl<'a> Bridge<'a> {
                             let t = self.tok(dec.name);
                             self.uniforms.push(UniformDecl {
                                 name: self.t(dec.name).to_string(),
-                                glsl_type: self.t(d.ty).to_string(),
+                                glsl_type: d.ty_name.clone(),
                                 array: self.array_text(dec.array.or(d.type_array)),
                                 line: t.line,
                                 column: t.column,
@@ -1801,11 +1967,7 @@ impl<'a> Bridge<'a> {
             }
             Some("in" | "out") => {} // flattened in `globals`
             Some(_) => self.unsupported(open, "an interface block for stage inputs or outputs"),
-            None => {
-                if (from..open).any(|k| self.t(k) == "struct") {
-                    self.struct_definition(open, close);
-                }
-            }
+            None => {}
         }
     }
 
@@ -1880,8 +2042,7 @@ impl<'a> Bridge<'a> {
             .then(|| self.t(close + 1).to_string());
         let mut instances = None;
         if instance.is_some() && self.t(close + 2) == "[" {
-            let end = self.matching(close + 2).unwrap_or(close + 2);
-            match self.constant_value(close + 3, end) {
+            match self.declared_size(close + 2) {
                 Some(n) if n > 0 => instances = Some(n),
                 _ => {
                     self.unsupported(
@@ -1906,7 +2067,7 @@ impl<'a> Bridge<'a> {
                 );
                 return;
             };
-            let ty = self.t(d.ty);
+            let ty = d.ty_name.as_str();
             if self.struct_body(ty).is_some() {
                 self.unsupported(d.ty, "a struct used as a stage input or output");
                 return;
@@ -1931,7 +2092,7 @@ impl<'a> Bridge<'a> {
                 .iter()
                 .filter_map(|x| x.array)
                 .chain(d.type_array)
-                .any(|(o, c)| self.constant_value(o + 1, c).is_none());
+                .any(|(open, _)| self.declared_size(open).is_none());
             if unsized_member {
                 self.unsupported(
                     d.ty,
@@ -1955,7 +2116,7 @@ impl<'a> Bridge<'a> {
         let mut flat_names = HashMap::new();
         let array_suffix = instances.map_or(String::new(), |n| format!("[{n}]"));
         for d in &members {
-            let ty = self.t(d.ty).to_string();
+            let ty = d.ty_name.clone();
             let mut quals: Vec<&str> = block_quals.clone();
             quals.extend(d.quals.iter().map(|&k| self.t(k)).filter(|q| {
                 !matches!(
@@ -2116,7 +2277,7 @@ impl<'a> Bridge<'a> {
             let Some(d) = self.parse_declaration(from, to) else {
                 continue;
             };
-            let ty = self.t(d.ty);
+            let ty = d.ty_name.as_str();
             if UNMODELLED_SAMPLER_SET.contains(ty) {
                 self.unsupported(d.ty, format!("`{ty}` (naga has no such texture type)"));
             } else if SAMPLER_TYPES.contains_key(ty) {
@@ -2792,7 +2953,7 @@ impl<'a> Bridge<'a> {
                     .quals
                     .iter()
                     .any(|&q| matches!(self.t(q), "in" | "out" | "inout" | "attribute" | "varying"))
-                && !is_sampler_type(self.t(d.ty))
+                && !is_sampler_type(d.ty_name.as_str())
             {
                 let mut ty: Vec<&str> = d
                     .quals
@@ -2800,7 +2961,7 @@ impl<'a> Bridge<'a> {
                     .map(|&q| self.t(q))
                     .filter(|q| !matches!(*q, "uniform" | "highp" | "mediump" | "lowp"))
                     .collect();
-                ty.push(self.t(d.ty));
+                ty.push(d.ty_name.as_str());
                 let mut ty = ty.join(" ");
                 if let Some((o, c)) = d.type_array {
                     ty.push_str(&(o..=c).map(|q| self.t(q)).collect::<String>());
@@ -3279,6 +3440,105 @@ impl CodePos {
     }
 }
 
+/// The syntax tree's tokens and where each is in the code stream.
+struct TreeReader<'p, 't> {
+    pp: &'p [PpToken<'t>],
+    code_of: Vec<Option<usize>>,
+}
+
+impl TreeReader<'_, '_> {
+    /// The code position of tree token `t`; `None` when a macro made it.
+    fn at(&self, t: Tok) -> Option<usize> {
+        self.code_of.get(t as usize).copied().flatten()
+    }
+
+    fn text(&self, t: Tok) -> &str {
+        self.pp.get(t as usize).map_or("", |t| t.text.as_ref())
+    }
+
+    /// A declaration's tokens as code positions (one array size per type
+    /// and declarator, as naga reads them); `None` for a struct
+    /// definition, or where a macro made a token the bridge would edit.
+    fn decl(&self, d: &syntax::Declaration) -> Option<Decl> {
+        let (ty, ty_name) = match &d.ty.kind {
+            TypeKind::Named(name) => (self.at(d.ty.span.lo)?, name.to_string()),
+            TypeKind::Unknown(name, at) => (self.at(*at)?, name.to_string()),
+            // `uniform struct S { … } s;`: the struct's variables.
+            TypeKind::Struct(def) if !d.declarators.is_empty() => {
+                let at = self.at(def.span.lo)?;
+                (at, struct_name(def.name.map(|n| n.0), at))
+            }
+            TypeKind::Struct(_) => return None,
+        };
+        let last = d.span.hi.checked_sub(1)?;
+        let semi = match (self.text(last), self.text(d.span.hi)) {
+            (";", _) => last,
+            (_, ";") => d.span.hi,
+            _ => return None,
+        };
+        let layout = match d.qualifiers.layout_spans.last() {
+            Some(l) => Some((self.at(l.lo)?, self.at(l.hi - 1)?)),
+            None => None,
+        };
+        let quals = d
+            .qualifiers
+            .words
+            .iter()
+            .map(|&(_, at)| self.at(at))
+            .collect::<Option<Vec<_>>>()?;
+        let mut declarators = Vec::new();
+        for (n, x) in d.declarators.iter().enumerate() {
+            // The initialiser from its `=` to the token before the next
+            // declarator's `,` (or the `;`).
+            let init = match &x.init {
+                None => None,
+                Some(_) => {
+                    let eq = x.array.last().map_or(x.at + 1, |a| a.span.hi);
+                    let end = d.declarators.get(n + 1).map_or(semi, |next| next.at - 1);
+                    Some((self.at(eq)?, self.at(end.checked_sub(1)?)?))
+                }
+            };
+            declarators.push(Declarator {
+                name: self.at(x.at)?,
+                array: self.one_array(&x.array)?,
+                init,
+            });
+        }
+        Some(Decl {
+            from: self.at(d.span.lo)?,
+            to: self.at(semi)?,
+            layout,
+            quals,
+            ty,
+            ty_name,
+            type_array: self.one_array(&d.ty.array)?,
+            declarators,
+        })
+    }
+
+    /// The `[`…`]` of a single array size; `None` for more than one.
+    fn one_array(&self, sizes: &[syntax::ArraySize]) -> Option<Option<(usize, usize)>> {
+        match sizes {
+            [] => Some(None),
+            [a] => Some(Some((self.at(a.span.lo)?, self.at(a.span.hi - 1)?))),
+            _ => None,
+        }
+    }
+}
+
+/// What [`Bridge::read_tree`] gathers.
+#[derive(Default)]
+struct Found {
+    items: Vec<Item>,
+    decls: HashMap<usize, Decl>,
+    sizes: HashMap<usize, u32>,
+    structs: HashMap<String, (usize, usize)>,
+    /// `const int`/`const uint` values so far, for later sizes.
+    consts: HashMap<String, u64>,
+    /// The `struct` of each unnamed struct, and the name it gets.
+    unnamed_structs: Vec<(usize, String)>,
+}
+
 #[derive(Debug, Clone, Copy)]
 enum Item {
     Declaration {
@@ -3304,7 +3564,10 @@ struct Decl {
     to: usize,
     layout: Option<(usize, usize)>,
     quals: Vec<usize>,
+    /// The type's token (a struct specifier's `struct`) and its name (the
+    /// bridge's for an unnamed struct).
     ty: usize,
+    ty_name: String,
     type_array: Option<(usize, usize)>,
     declarators: Vec<Declarator>,
 }
@@ -3314,6 +3577,15 @@ struct Declarator {
     name: usize,
     array: Option<(usize, usize)>,
     init: Option<(usize, usize)>,
+}
+
+/// A struct's name: its own, or for an unnamed one (`uniform struct { … } m;`,
+/// which naga cannot read) the bridge's, from the code position of `struct`.
+fn struct_name(name: Option<&str>, at: usize) -> String {
+    match name {
+        Some(n) => n.to_string(),
+        None => format!("{PREFIX}struct_{at}"),
+    }
 }
 
 /// FNV-1a: a hash that is the same in every build, for block locations.

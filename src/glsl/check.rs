@@ -362,7 +362,7 @@ pub struct DeclaredUniform {
 /// preprocessor gave up: the checker then stays silent).
 pub fn diagnostics(
     expanded: &Expanded,
-    pp: Option<&[PpToken]>,
+    parsed: Option<&syntax::Parsed>,
     bridged: &Bridged,
     stage: Stage,
 ) -> Checked {
@@ -374,22 +374,21 @@ pub fn diagnostics(
     if stage == Stage::Geometry {
         return out;
     }
-    let Some(pp) = pp else {
+    let Some(parsed) = parsed else {
         return out;
     };
-    let unit = match syntax::parse(pp) {
-        Ok(unit) => unit,
-        Err(stop) => {
-            out.missing_semicolon = missing_semicolon(expanded, pp, stop);
-            out.wanted_token_at = stop
-                .expected
-                .and_then(|_| pp.get(stop.at as usize))
-                .filter(|t| !t.from_macro)
-                .map(|t| user_location(expanded, t.line, t.column));
-            return out;
-        }
-    };
-    let report = check_unit(&unit, stage, dialect);
+    let pp = parsed.tokens;
+    if let Some(stop) = parsed.stop {
+        out.missing_semicolon = missing_semicolon(expanded, pp, stop);
+        out.wanted_token_at = stop
+            .expected
+            .and_then(|_| pp.get(stop.at as usize))
+            .filter(|t| !t.from_macro)
+            .map(|t| user_location(expanded, t.line, t.column));
+        return out;
+    }
+    let unit = &parsed.unit;
+    let report = check_unit(unit, stage, dialect);
     out.uniforms = Some(
         report
             .uniforms
@@ -662,7 +661,7 @@ pub fn check_unit<'t>(unit: &Unit<'t>, stage: Stage, dialect: impl Into<Dialect>
                     }
                 }
             }
-            External::Other(_) => {}
+            External::Other(_) | External::Broken(_) => {}
         }
     }
     c.fragment_outputs();
@@ -884,27 +883,14 @@ impl<'t> Checker<'t> {
 
     /// An integer constant expression's value, for array sizes.
     fn const_int(&self, e: &Expr<'t>) -> Option<u64> {
-        match &e.kind {
-            ExprKind::Int(v) | ExprKind::Uint(v) => Some(*v),
-            ExprKind::Ident(name) => match self.lookup(name) {
-                Some(v) => v.value,
-                None => super::bridge::GL_MAX_CONSTANTS
-                    .iter()
-                    .find(|(n, _)| n == name)
-                    .map(|(_, v)| u64::from(*v)),
-            },
-            ExprKind::Binary(op, a, b) => {
-                let (a, b) = (self.const_int(a)?, self.const_int(b)?);
-                match op {
-                    BinOp::Add => a.checked_add(b),
-                    BinOp::Sub => a.checked_sub(b),
-                    BinOp::Mul => a.checked_mul(b),
-                    BinOp::Div => a.checked_div(b),
-                    _ => None,
-                }
-            }
-            _ => None,
-        }
+        let lookup = |name: &str| match self.lookup(name) {
+            Some(v) => v.value,
+            None => super::bridge::GL_MAX_CONSTANTS
+                .iter()
+                .find(|(n, _)| *n == name)
+                .map(|(_, v)| u64::from(*v)),
+        };
+        constant::integer(e, &lookup)
     }
 
     fn arrayed(&self, mut ty: Ty<'t>, sizes: &[ArraySize<'t>]) -> Ty<'t> {

@@ -7,7 +7,7 @@
 //! naga gives the uniform. One reading of the source, shared: there is no
 //! second expression parser for initialisers.
 
-use super::syntax::{Callee, Expr, ExprKind, TypeKind, UnOp};
+use super::syntax::{BinOp, Callee, Expr, ExprKind, TypeKind, UnOp};
 // The front end's one scalar kind.
 pub use super::check::Scalar;
 
@@ -313,6 +313,27 @@ pub fn evaluate(e: &Expr) -> Option<Value> {
                 })
                 .collect::<Option<Vec<_>>>()?;
             Some(Value::Array { element, elements })
+        }
+        _ => None,
+    }
+}
+
+/// The value of an integer constant expression (an array size, a `const
+/// int`'s initialiser): literals, names `lookup` knows, `+ - * /` and
+/// parentheses. `None` for anything else, or on overflow or division by zero.
+pub fn integer(e: &Expr, lookup: &dyn Fn(&str) -> Option<u64>) -> Option<u64> {
+    match &e.kind {
+        ExprKind::Int(v) | ExprKind::Uint(v) => Some(*v),
+        ExprKind::Ident(name) => lookup(name),
+        ExprKind::Binary(op, a, b) => {
+            let (a, b) = (integer(a, lookup)?, integer(b, lookup)?);
+            match op {
+                BinOp::Add => a.checked_add(b),
+                BinOp::Sub => a.checked_sub(b),
+                BinOp::Mul => a.checked_mul(b),
+                BinOp::Div => a.checked_div(b),
+                _ => None,
+            }
         }
         _ => None,
     }

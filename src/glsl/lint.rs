@@ -6,27 +6,28 @@
 //! checked on the user's tokens (not the bridged text), so every diagnostic
 //! lands on the user's own line. Rules are listed in docs/VALIDATION.md.
 
-use std::collections::{HashMap, HashSet};
+use std::collections::HashSet;
 use std::sync::LazyLock;
 
 use naga::{FastHashMap, FastHashSet};
 
 use super::bridge::{self, Bridged};
 use super::check::{Dialect, PACK420};
+use super::preprocess::PpToken;
 use super::source::Expanded;
+use super::syntax::{External, Parsed, Tok, TypeKind};
 use super::token::{self, Kind, Token};
 use super::validate::user_location;
 use crate::diag::{Diagnostic, Origin};
 use crate::stage::Stage;
 
-pub fn lint(expanded: &Expanded, bridged: &Bridged, stage: Stage) -> Vec<Diagnostic> {
-    lint_tokens(expanded, &token::tokenize(&expanded.text), bridged, stage)
-}
-
-/// [`lint`] for source already tokenized.
-pub fn lint_tokens(
+/// The lint of a tokenized shader. `parsed` is the syntax tree of its
+/// preprocessed tokens (`None` where the preprocessor gave up): the rules
+/// about declarations read it.
+pub fn lint(
     expanded: &Expanded,
     tokens: &[Token],
+    parsed: Option<&Parsed>,
     bridged: &Bridged,
     stage: Stage,
 ) -> Vec<Diagnostic> {
@@ -54,7 +55,9 @@ pub fn lint_tokens(
     l.builtins();
     l.qualifiers();
     l.stage_interface();
-    l.interface_blocks();
+    if let Some(parsed) = parsed {
+        l.interface_blocks(parsed);
+    }
     l.literals();
     l.frag_coord_layouts();
     l.comments();
@@ -821,101 +824,123 @@ impl<'a> Linter<'a> {
     }
 
     /// Interface blocks (1.40 uniform blocks, 1.50 in/out blocks).
-    fn interface_blocks(&mut self) {
-        let mut depth = 0i32;
-        let mut seen: HashMap<(String, String), usize> = HashMap::new();
-        let mut k = 0;
-        while k < self.code.len() {
-            match self.t(k) {
-                "{" => depth += 1,
-                "}" => depth -= 1,
-                _ => {}
-            }
-            let storage = self.t(k);
-            let is_block = depth == 0
-                && matches!(storage, "uniform" | "in" | "out")
-                && self.code.get(k + 1).is_some_and(|t| t.kind == Kind::Ident)
-                && self.t(k + 2) == "{";
-            if !is_block {
-                k += 1;
+    /// Rules of GLSL 1.30–3.30 for interface blocks, on the tree's blocks.
+    fn interface_blocks(&mut self, parsed: &Parsed) {
+        let mut seen: HashSet<(&str, &str)> = HashSet::new();
+        for item in &parsed.unit.items {
+            let External::Block(b) = item else {
                 continue;
-            }
-            let storage = storage.to_string();
-            let name = self.t(k + 1).to_string();
-            let open = k + 2;
-            let Some(close) = self.matching(open) else {
-                return;
             };
+            let Some(&(storage, storage_at)) = b
+                .qualifiers
+                .words
+                .iter()
+                .find(|(w, _)| matches!(*w, "uniform" | "in" | "out"))
+            else {
+                continue;
+            };
+            let at = |t: Tok| &parsed.tokens[t as usize];
+            let (name, name_at) = b.name;
             if storage != "uniform" && self.version < 150 {
-                self.error_at(k, format!("`{storage}` interface blocks need GLSL 1.50"));
+                self.error_pp(
+                    at(storage_at),
+                    format!("`{storage}` interface blocks need GLSL 1.50"),
+                );
             }
             if storage == "uniform" && self.version < 140 {
-                self.error_at(k, "uniform blocks need GLSL 1.40".to_string());
+                self.error_pp(at(storage_at), "uniform blocks need GLSL 1.40");
             }
             if (storage == "in" && self.stage == Stage::Vertex)
                 || (storage == "out" && self.stage == Stage::Fragment)
             {
-                self.error_at(
-                    k,
+                self.error_pp(
+                    at(storage_at),
                     format!(
                         "`{storage}` interface blocks are not allowed in a {} shader",
                         stage_word(self.stage)
                     ),
                 );
             }
-            if name.starts_with("gl_") && name != "gl_PerVertex" {
-                // Reported by the built-ins rule.
+            if !seen.insert((storage, name)) {
+                self.error_pp(
+                    at(name_at),
+                    format!("interface block `{name}` is declared twice"),
+                );
             }
-            if let Some(_prev) = seen.insert((storage.clone(), name.clone()), k) {
-                self.error_at(k + 1, format!("interface block `{name}` is declared twice"));
+            for m in &b.members {
+                for &(word, word_at) in &m.qualifiers.words {
+                    if matches!(word, "attribute" | "varying") {
+                        self.error_pp(
+                            at(word_at),
+                            format!("`{word}` cannot be used on an interface block member"),
+                        );
+                    }
+                    if matches!(word, "in" | "out" | "uniform") && word != storage {
+                        self.error_pp(
+                            at(word_at),
+                            format!(
+                                "member qualifier `{word}` does not match the `{storage}` block"
+                            ),
+                        );
+                    }
+                }
+                let ty_at = at(m.ty.span.lo);
+                match &m.ty.kind {
+                    TypeKind::Struct(_) => {
+                        self.error_pp(ty_at, "structs cannot be defined inside an interface block")
+                    }
+                    TypeKind::Named(t) if storage == "uniform" && bridge::is_sampler_type(t) => {
+                        self.error_pp(
+                            ty_at,
+                            format!("uniform blocks cannot hold samplers (`{t}`)"),
+                        )
+                    }
+                    TypeKind::Named(t)
+                        if (t.starts_with("bool") || t.starts_with("bvec"))
+                            && storage != "uniform" =>
+                    {
+                        self.error_pp(
+                            ty_at,
+                            format!("shader inputs and outputs cannot be of type `{t}`"),
+                        )
+                    }
+                    _ => {}
+                }
             }
-            // Members.
-            let mut j = open + 1;
-            while j < close {
-                let t = self.t(j).to_string();
-                if t == "struct" {
-                    self.error_at(j, "structs cannot be defined inside an interface block");
+            // Where the block's `{` and `}` are among the lint's tokens.
+            let close_tok = b.instance.as_ref().map_or(b.span.hi - 2, |i| i.at - 1);
+            let (Some(open), Some(close)) = (
+                self.code_index(at(name_at + 1)),
+                self.code_index(at(close_tok)),
+            ) else {
+                continue;
+            };
+            match &b.instance {
+                Some(inst) => self.block_instance_uses(inst.name, !inst.array.is_empty(), close),
+                None => {
+                    let block_at = self.code_index(at(b.span.lo)).unwrap_or(open);
+                    self.unnamed_block_members(open, close, block_at)
                 }
-                if matches!(t.as_str(), "attribute" | "varying") {
-                    self.error_at(
-                        j,
-                        format!("`{t}` cannot be used on an interface block member"),
-                    );
-                }
-                if matches!(t.as_str(), "in" | "out" | "uniform") && t != storage {
-                    self.error_at(
-                        j,
-                        format!("member qualifier `{t}` does not match the `{storage}` block"),
-                    );
-                }
-                if storage == "uniform" && bridge::is_sampler_type(&t) {
-                    self.error_at(j, format!("uniform blocks cannot hold samplers (`{t}`)"));
-                }
-                if (t.starts_with("bool") || t.starts_with("bvec")) && storage != "uniform" {
-                    self.error_at(
-                        j,
-                        format!("shader inputs and outputs cannot be of type `{t}`"),
-                    );
-                }
-                j += 1;
             }
-            // Instance name and array.
-            let mut after = close + 1;
-            let instance = self
-                .code
-                .get(after)
-                .filter(|t| t.kind == Kind::Ident)
-                .map(|t| t.text(self.src).to_string());
-            if instance.is_some() {
-                after += 1;
-            }
-            let arrayed = self.t(after) == "[";
-            match instance {
-                Some(inst) => self.block_instance_uses(&inst, arrayed, close),
-                None => self.unnamed_block_members(open, close, k),
-            }
-            k = close + 1;
         }
+    }
+
+    /// The position among the lint's tokens of a preprocessed token the
+    /// user wrote.
+    fn code_index(&self, t: &PpToken) -> Option<usize> {
+        if t.from_macro {
+            return None;
+        }
+        self.code.binary_search_by_key(&t.offset, |c| c.start).ok()
+    }
+
+    fn error_pp(&mut self, t: &PpToken, message: impl Into<String>) {
+        let loc = user_location(self.expanded, t.line, t.column);
+        self.out.push(
+            Diagnostic::error(Origin::Lint, message)
+                .at(loc)
+                .with_length(t.text.len() as u32),
+        );
     }
 
     fn block_instance_uses(&mut self, inst: &str, arrayed: bool, after: usize) {

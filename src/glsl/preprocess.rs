@@ -93,6 +93,17 @@ fn paste<'a>(
     Ok(out)
 }
 
+/// The code tokens as written, no directive obeyed and no macro expanded:
+/// what the bridge reads when the preprocessor gives up ([`GiveUp`]), so
+/// that it still sees every declaration (each branch of an `#if` too).
+pub fn verbatim<'a>(src: &'a str, tokens: &[Token]) -> Vec<PpToken<'a>> {
+    tokens
+        .iter()
+        .filter(|t| !t.is_trivia() && !t.directive)
+        .map(|&t| PpToken::of(src, t))
+        .collect()
+}
+
 /// Preprocesses `tokens` of `src`. `predefined` are the version's macros
 /// (`__VERSION__`, `GL_core_profile`, …).
 pub fn preprocess<'a>(

@@ -35,12 +35,18 @@ pub enum External<'t> {
     Block(InterfaceBlock<'t>),
     /// Precision statements, `invariant gl_Position;`, `layout(…) in;`, a stray `;`.
     Other(Span),
+    /// Tokens the parser could not read (a mistake, or a construct it does
+    /// not model), up to the end of the declaration or function they start:
+    /// the parse goes on after them (see [`parse_recovering`]).
+    Broken(Span),
 }
 
 #[derive(Debug, Default)]
 pub struct Qualifiers<'t> {
     pub words: Vec<(&'t str, Tok)>,
     pub layout: Vec<LayoutItem<'t>>,
+    /// Each `layout(…)`, from the keyword to its `)`.
+    pub layout_spans: Vec<Span>,
 }
 
 impl Qualifiers<'_> {
@@ -421,6 +427,38 @@ pub struct Stop {
 /// Parses preprocessed tokens; `Err` when the parser meets a mistake or
 /// anything it does not model.
 pub fn parse<'t>(tokens: &'t [PpToken<'t>]) -> Result<Unit<'t>, Stop> {
+    let parsed = parse_recovering(tokens);
+    match parsed.stop {
+        Some(stop) => Err(stop),
+        None => Ok(parsed.unit),
+    }
+}
+
+/// The one parse of a shader, shared by the bridge and the checker.
+#[derive(Debug)]
+pub struct Parsed<'t> {
+    pub tokens: &'t [PpToken<'t>],
+    pub unit: Unit<'t>,
+    /// Where the parser first stopped; the externals it could not read are
+    /// [`External::Broken`] and the rest of the unit is still parsed.
+    pub stop: Option<Stop>,
+}
+
+impl Parsed<'_> {
+    /// No tokens, no tree: for text that is judged without one.
+    pub fn empty() -> Parsed<'static> {
+        Parsed {
+            tokens: &[],
+            unit: Unit { items: Vec::new() },
+            stop: None,
+        }
+    }
+}
+
+/// Parses preprocessed tokens, going on past what it cannot read: such an
+/// external declaration becomes [`External::Broken`], up to its `;` (or a
+/// function's closing `}`) outside brackets, and the first stop is kept.
+pub fn parse_recovering<'t>(tokens: &'t [PpToken<'t>]) -> Parsed<'t> {
     let mut p = Parser {
         toks: tokens,
         pos: 0,
@@ -429,18 +467,80 @@ pub fn parse<'t>(tokens: &'t [PpToken<'t>]) -> Result<Unit<'t>, Stop> {
         expected: None,
     };
     let mut items = Vec::new();
+    let mut stop = None;
     while p.pos < tokens.len() {
+        let lo = p.pos;
         match p.external() {
             Some(item) => items.push(item),
             None => {
-                return Err(p.expected.unwrap_or(Stop {
+                let here = p.expected.take().unwrap_or(Stop {
                     at: p.pos as Tok,
                     expected: None,
+                });
+                stop.get_or_insert(here);
+                p.depth = 0;
+                p.scopes.truncate(1);
+                p.pos = external_end(tokens, lo);
+                items.push(External::Broken(Span {
+                    lo: lo as Tok,
+                    hi: p.pos as Tok,
                 }));
             }
         }
     }
-    Ok(Unit { items })
+    Parsed {
+        tokens,
+        unit: Unit { items },
+        stop,
+    }
+}
+
+/// One past the last token of the external declaration that starts at
+/// `lo`, read by brackets alone: its `;` outside brackets, or the `}`
+/// closing a function body (`) {`). Always past `lo`.
+fn external_end(tokens: &[PpToken], lo: usize) -> usize {
+    let text = |k: usize| tokens.get(k).map_or("", |t| t.text.as_ref());
+    let mut depth = 0i64;
+    // The last `(` opened outside brackets: a parameter list's, or a layout's.
+    let mut outer_paren = lo;
+    let mut k = lo;
+    while k < tokens.len() {
+        match text(k) {
+            "(" | "[" => {
+                if depth == 0 {
+                    outer_paren = k;
+                }
+                depth += 1
+            }
+            ")" | "]" => depth -= 1,
+            ";" if depth <= 0 => return k + 1,
+            "{" if depth <= 0 => {
+                let function = k > lo
+                    && text(k - 1) == ")"
+                    && (outer_paren == 0 || text(outer_paren - 1) != "layout");
+                let mut braces = 0i64;
+                while k < tokens.len() {
+                    match text(k) {
+                        "{" => braces += 1,
+                        "}" => {
+                            braces -= 1;
+                            if braces == 0 {
+                                break;
+                            }
+                        }
+                        _ => {}
+                    }
+                    k += 1;
+                }
+                if function {
+                    return (k + 1).min(tokens.len());
+                }
+            }
+            _ => {}
+        }
+        k += 1;
+    }
+    tokens.len().max(lo + 1)
 }
 
 struct Parser<'t> {
@@ -547,6 +647,7 @@ impl<'t> Parser<'t> {
         loop {
             let t = self.peek();
             if t == "layout" {
+                let lo = self.at();
                 self.pos += 1;
                 self.expect("(")?;
                 loop {
@@ -568,6 +669,7 @@ impl<'t> Parser<'t> {
                     }
                 }
                 self.expect(")")?;
+                q.layout_spans.push(self.span_from(lo));
             } else if is_qualifier(t) {
                 let at = self.at();
                 q.words.push((self.bump(), at));
@@ -759,7 +861,12 @@ impl<'t> Parser<'t> {
             let mlo = self.at();
             let q = self.qualifiers()?;
             let ty = self.type_spec()?;
-            let declarators = self.declarators(false)?;
+            // A struct defined in a block (the lint reports it) names nothing.
+            let declarators = if matches!(ty.kind, TypeKind::Struct(_)) && self.peek() == ";" {
+                Vec::new()
+            } else {
+                self.declarators(false)?
+            };
             self.expect(";")?;
             members.push(Declaration {
                 qualifiers: q,
@@ -1427,6 +1534,46 @@ mod tests {
     fn parsed(src: &str) -> Option<usize> {
         let toks = preprocess(src, &tokenize(src), &[]).ok()?;
         parse(&toks).ok().map(|u| u.items.len())
+    }
+
+    #[test]
+    fn parsing_goes_on_past_what_it_cannot_read() {
+        // A dropped `;` in the first function, and a `{` no struct or
+        // block opens: each is one broken external, up to its end, and
+        // the declarations after each are read as ever.
+        let src = "uniform vec3 a;
+void f() { float x = 1.0 float y; }
+uniform vec3 b;
+layout(std140) { float z; } q;
+void main() { }
+";
+        let toks = preprocess(src, &tokenize(src), &[]).unwrap();
+        let p = parse_recovering(&toks);
+        let kinds: Vec<&str> = p
+            .unit
+            .items
+            .iter()
+            .map(|i| match i {
+                External::Declaration(_) => "declaration",
+                External::Function(_) => "function",
+                External::Block(_) => "block",
+                External::Other(_) => "other",
+                External::Broken(_) => "broken",
+            })
+            .collect();
+        assert_eq!(
+            kinds,
+            ["declaration", "broken", "declaration", "broken", "function"]
+        );
+        let stop = p.stop.expect("a stop");
+        assert_eq!(toks[stop.at as usize].text, "float");
+        assert_eq!(stop.expected, Some(";"));
+        let External::Broken(span) = &p.unit.items[1] else {
+            unreachable!()
+        };
+        assert_eq!(toks[span.hi as usize - 1].text, "}");
+        // The strict parse still refuses it, at the same place.
+        assert_eq!(parse(&toks).err(), Some(stop));
     }
 
     #[test]

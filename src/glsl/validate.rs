@@ -18,6 +18,7 @@ use super::lint;
 use super::naga_message::{self, Class};
 use super::preprocess::{self, GiveUp};
 use super::source::Expanded;
+use super::syntax;
 use super::token;
 use crate::diag::{Diagnostic, Location, Origin, Severity};
 use crate::stage::Stage;
@@ -256,7 +257,7 @@ fn past_the_limits(
     Validation {
         verdict: Verdict::Error,
         diagnostics: vec![d],
-        bridged: bridge::bridge_tokens(&expanded.text, &[], stage),
+        bridged: bridge::bridge_tokens(&expanded.text, &[], stage, &syntax::Parsed::empty()),
         tokens,
         module: None,
         unchecked: Vec::new(),
@@ -267,7 +268,7 @@ fn past_the_limits(
 /// A shader no judge could finish: an error, so that nothing runs unjudged.
 fn internal_error(expanded: &Expanded, stage: Stage, why: &str) -> Validation {
     let tokens = token::tokenize(&expanded.text);
-    let bridged = bridge::bridge_tokens(&expanded.text, &[], stage);
+    let bridged = bridge::bridge_tokens(&expanded.text, &[], stage, &syntax::Parsed::empty());
     let d = Diagnostic::error(
         Origin::Internal,
         format!("internal error: {why}; please report it"),
@@ -297,10 +298,10 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     if let Some(b) = raw.filter(limits::Breach::is_error) {
         return past_the_limits(expanded, stage, tokens, b);
     }
-    let bridged = bridge::bridge_tokens(&expanded.text, &tokens, stage);
-    // One preprocessing, read by the limits (what macros expand to) and
-    // the checker.
-    let pp = preprocess::preprocess(&expanded.text, &tokens, &bridged.defines);
+    // One preprocessing, read by the limits (what macros expand to), and
+    // one syntax tree of it, read by the bridge and the checker.
+    let predefined = bridge::predefined_macros(bridge::find_version(&expanded.text, &tokens));
+    let pp = preprocess::preprocess(&expanded.text, &tokens, &predefined);
     let breach = match &pp {
         Ok(pp) => limits::measure(pp.iter().map(|t| (t.text.as_ref(), t.line, t.column))),
         Err(GiveUp::Budget { line, column }) => Some(limits::Breach {
@@ -316,7 +317,12 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
         return past_the_limits(expanded, stage, tokens, b);
     }
     let too_long_for_naga = breach;
-    let pp = pp.ok();
+    // Where the preprocessor gave up, the bridge reads the tokens as
+    // written (both sides of an `#if`) and the checker stays silent.
+    let expanded_ok = pp.is_ok();
+    let pp = pp.unwrap_or_else(|_| preprocess::verbatim(&expanded.text, &tokens));
+    let parsed = syntax::parse_recovering(&pp);
+    let bridged = bridge::bridge_tokens(&expanded.text, &tokens, stage, &parsed);
     let can_parse =
         bridged.version.is_some() && stage != Stage::Geometry && too_long_for_naga.is_none();
     // naga's parse and validation (over half of a check) and our own judges
@@ -324,8 +330,14 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     // a save is judged in the time of the longer one.
     let ours = || {
         (
-            lint::lint_tokens(expanded, &tokens, &bridged, stage),
-            check::diagnostics(expanded, pp.as_deref(), &bridged, stage),
+            lint::lint(
+                expanded,
+                &tokens,
+                expanded_ok.then_some(&parsed),
+                &bridged,
+                stage,
+            ),
+            check::diagnostics(expanded, expanded_ok.then_some(&parsed), &bridged, stage),
         )
     };
     // naga here, where its front end and the allocator are warm; ours
@@ -401,7 +413,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     // Valid constructs the checker typed but naga's front end cannot read:
     // said again in words naga reads, and judged by naga once more; where
     // that cannot be done, the driver decides.
-    let rebridged = rewritten(expanded, &tokens, stage, &typed.beyond_naga);
+    let rebridged = rewritten(expanded, &tokens, &parsed, stage, &typed.beyond_naga);
     let (bridged, naga_outcome, beyond_naga) = match rebridged {
         Some(rebridged) => {
             let outcome = can_parse.then(|| run_naga(&rebridged, stage));
@@ -783,6 +795,7 @@ fn quietly<R>(f: impl FnOnce() -> R) -> R {
 fn rewritten(
     expanded: &Expanded,
     tokens: &[token::Token],
+    parsed: &syntax::Parsed,
     stage: Stage,
     rewrites: &[check::NagaRewrite],
 ) -> Option<Bridged> {
@@ -793,7 +806,7 @@ fn rewritten(
     for r in rewrites {
         extra.extend(r.edits.clone()?);
     }
-    bridge::bridge_tokens_with(&expanded.text, tokens, stage, extra)
+    bridge::bridge_tokens_with(&expanded.text, tokens, stage, parsed, extra)
 }
 
 /// Extensions whose features the bridge, the lint and the checker model:
