@@ -1174,3 +1174,60 @@ void main() { color = vec4(tint, 1.0); }
     );
     assert!(!out.contains("_sl_s_extra"), "{out}");
 }
+
+#[test]
+fn a_size_given_by_another_arrays_length_is_written_as_its_value() {
+    // naga folds no `length()` of a local in an array size; the driver does.
+    let src = "#version 150
+#define KERNEL 4
+out vec4 color;
+void main() {
+    vec4 colors[KERNEL * 2];
+    int bins[colors.length()];
+    bins[7] = 1;
+    colors[0] = vec4(float(bins[7]));
+    color = colors[0];
+}
+";
+    let out = accepts(src, Stage::Fragment);
+    assert_eq!(out.lines().nth(5).unwrap().trim(), "int bins[8];", "{out}");
+    // Past its end is still an error, at the user's line.
+    let d = first_error(
+        &src.replace("bins[7] = 1;", "bins[8] = 1;"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(7), "{d}");
+}
+
+#[test]
+fn a_sampler_in_a_struct_array_indexed_by_a_variable_is_checked_with_a_stand_in() {
+    // GL allows `lights[i].shadowMap`; the split globals cannot be indexed,
+    // so element 0's stand in: naga checks the use's types, and the
+    // shader is `ok`, but it is not exported (it would read element 0).
+    let src = "#version 330 core
+struct Light { vec3 color; sampler2DShadow shadowMap; };
+#define LIGHTS 3
+uniform Light lights[LIGHTS];
+in vec3 uvw;
+out vec4 fragColor;
+void main() {
+    float lit = 0.0;
+    for (int i = 0; i < LIGHTS; ++i)
+        lit += texture(lights[i].shadowMap, uvw) * lights[i].color.r;
+    fragColor = vec4(lit);
+}
+";
+    accepts(src, Stage::Fragment);
+    let v = judged(src, Stage::Fragment);
+    assert_eq!(v.bridged.stand_ins.len(), 1, "{:?}", v.bridged.stand_ins);
+    assert_eq!(v.bridged.stand_ins[0].line, 10);
+    // (tests/export_proof.rs: such a shader is not exported.)
+    // The use's types are checked: a 2D lookup on the shadow sampler fails there.
+    broken_use_is_reported_at(
+        src,
+        "texture(lights[i].shadowMap, uvw)",
+        "texture(lights[i].shadowMap, uvw.xy)",
+        Stage::Fragment,
+        10,
+    );
+}

@@ -212,6 +212,19 @@ fn unchecked_and_error_shaders_are_refused_with_the_reason() {
         }
         other => panic!("{:?}", other.err()),
     }
+    // `ok`, but checked with element 0 standing for `lights[i]`: the module
+    // would read element 0 for every light, so it is not exported.
+    let stand_in = "#version 330 core
+struct Light { sampler2D map; };
+uniform Light lights[2];
+uniform int which;
+out vec4 c;
+void main() { c = texture(lights[which].map, vec2(0.5)); }
+";
+    match exportable_text(stand_in, Stage::Fragment) {
+        Err(e @ ExportError::StandIn(_)) => assert!(e.to_string().contains("line 6"), "{e}"),
+        other => panic!("{:?}", other.err()),
+    }
 }
 
 #[test]
@@ -840,17 +853,30 @@ fn every_tutorial_shader_export_passes_its_judge() {
     assert!(items.len() >= 20, "{}", items.len());
     let scratch = tempfile::tempdir().unwrap();
     let check_spirv = spirv_val_available();
+    // A shader checked with a stand-in element is refused (its module would
+    // not mean the source); any other refusal is a failure.
+    let mut stand_ins = 0;
     let outputs = validate::with_judge_stack(|| {
         items
             .iter()
-            .map(|i| {
-                let e = export::load(&i.path, i.stage, &i.include_roots)
-                    .unwrap_or_else(|e| panic!("{}: {e}", i.path.display()));
-                [Format::Wgsl, Format::Spv, Format::GlslEs].map(|f| e.write(f))
+            .map(|i| match export::load(&i.path, i.stage, &i.include_roots) {
+                Ok(e) => [Format::Wgsl, Format::Spv, Format::GlslEs]
+                    .map(|f| e.write(f))
+                    .to_vec(),
+                Err(ExportError::StandIn(_)) => {
+                    stand_ins += 1;
+                    Vec::new()
+                }
+                Err(e) => panic!("{}: {e}", i.path.display()),
             })
             .collect::<Vec<_>>()
     })
     .unwrap();
+    assert!(
+        stand_ins * 4 < items.len(),
+        "{stand_ins} of {}",
+        items.len()
+    );
     let gles = gles::Gles::new().expect("a GLES 3 context");
     let mut failures = Vec::new();
     let mut judged = 0;
@@ -874,7 +900,9 @@ fn every_tutorial_shader_export_passes_its_judge() {
             }
         }
     }
-    say!("tutorial shaders: {judged} exports judged");
+    say!(
+        "tutorial shaders: {judged} exports judged, {stand_ins} not exported (a stand-in element)"
+    );
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
 }
 

@@ -110,6 +110,12 @@ pub enum ExportError {
     /// naga could not model it; the driver alone judged it.
     #[error("the shader is unchecked ({0}): naga cannot model it, so there is no module to export")]
     Unchecked(String),
+    /// naga checked it with element 0 standing for an element it cannot
+    /// know ([`crate::glsl::bridge::Bridged::stand_ins`]).
+    #[error(
+        "naga checked the types of {0} with element 0 standing in; the module reads element 0 there, so it is not exported"
+    )]
+    StandIn(String),
     #[error("geometry shaders cannot be exported: naga has no geometry stage")]
     Geometry,
     /// A loose uniform that no block can hold as the source declares it.
@@ -258,6 +264,12 @@ pub fn exportable(
             return Err(ExportError::Unchecked(why));
         }
         Verdict::Ok => {}
+    }
+    if let Some(s) = validation.bridged.stand_ins.first() {
+        return Err(ExportError::StandIn(format!(
+            "{} (line {})",
+            s.construct, s.line
+        )));
     }
     let Some(module) = &validation.module else {
         return Err(ExportError::Invalid(

@@ -67,6 +67,11 @@ pub struct Bridged {
     pub columns: ColumnMap,
     pub version: Option<Version>,
     pub unsupported: Vec<Unsupported>,
+    /// Uses naga checks with element 0 standing for an element it cannot
+    /// know (`lights[i].shadowMap`: the globals of `lights[0]`): every
+    /// element has the same type, so the types are checked, but the
+    /// module reads element 0 there, so it is not exported.
+    pub stand_ins: Vec<Unsupported>,
     pub uniforms: Vec<UniformDecl>,
     /// Defines to give naga's preprocessor, as the user's version would have them.
     pub defines: Vec<(String, String)>,
@@ -533,6 +538,7 @@ impl Bridge<'_> {
             columns,
             version: self.version,
             unsupported: self.unsupported,
+            stand_ins: self.stand_ins,
             uniforms: self.uniforms,
             defines: self.defines,
             extensions: self.extensions,
@@ -571,6 +577,7 @@ struct Bridge<'a> {
     edits: Vec<Edit>,
     version: Option<Version>,
     unsupported: Vec<Unsupported>,
+    stand_ins: Vec<Unsupported>,
     uniforms: Vec<UniformDecl>,
     defines: Vec<(String, String)>,
     renames: HashMap<String, String>,
@@ -629,6 +636,7 @@ impl<'a> Bridge<'a> {
             edits: Vec::new(),
             version: None,
             unsupported: Vec::new(),
+            stand_ins: Vec::new(),
             uniforms: Vec::new(),
             defines: Vec::new(),
             renames: HashMap::new(),
@@ -691,6 +699,9 @@ impl<'a> Bridge<'a> {
         for (keyword, name) in &found.unnamed_structs {
             self.insert(self.end(*keyword), format!(" {name}"));
             self.renames.insert(name.clone(), "struct".into());
+        }
+        for &(lo, hi, value) in &found.written_sizes {
+            self.replace_range_keep_lines(lo, hi, value.to_string());
         }
         self.items = found.items;
         self.decls = found.decls;
@@ -821,6 +832,7 @@ impl<'a> Bridge<'a> {
         for x in &d.declarators {
             self.register_sizes(r, &x.array, found);
         }
+        self.register_lengths(d, found);
         let integer_type = matches!(d.ty.kind, TypeKind::Named("int" | "uint"));
         if d.qualifiers.has("const") && integer_type && d.ty.array.is_empty() {
             for x in d.declarators.iter().filter(|x| x.array.is_empty()) {
@@ -835,13 +847,36 @@ impl<'a> Bridge<'a> {
         }
     }
 
+    /// Folds array sizes. A size naga cannot fold (`int bins[colors.length()];`:
+    /// naga reads no `length()` of a local there) is written as its value.
     fn register_sizes(&self, r: &TreeReader, arrays: &[syntax::ArraySize], found: &mut Found) {
         for a in arrays {
-            let value = a.size.as_ref().and_then(|e| self.integer(e, found));
+            let Some(size) = &a.size else {
+                continue;
+            };
+            let value = self.integer(size, found);
             if let (Some(open), Some(v)) = (r.at(a.span.lo), value)
                 && let Ok(v) = u32::try_from(v)
             {
                 found.sizes.insert(open, v);
+                if constant::uses_length(size)
+                    && let (Some(lo), Some(hi)) = (r.at(size.span.lo), r.at(size.span.hi - 1))
+                {
+                    found.written_sizes.push((lo, hi, v));
+                }
+            }
+        }
+    }
+
+    /// Records the declared length of each array a declaration names, for `length()`.
+    fn register_lengths(&self, d: &syntax::Declaration, found: &mut Found) {
+        for x in &d.declarators {
+            let size = match (x.array.as_slice(), d.ty.array.as_slice()) {
+                ([a], []) | ([], [a]) => a.size.as_ref(),
+                _ => None,
+            };
+            if let Some(n) = size.and_then(|e| self.integer(e, found)) {
+                found.lengths.insert(x.name.to_string(), n);
             }
         }
     }
@@ -878,8 +913,8 @@ impl<'a> Bridge<'a> {
     /// An integer constant of the tree: a `const int` seen so far, a GL
     /// limit, or (for tokens the preprocessor did not expand) a `#define`.
     fn integer(&self, e: &syntax::Expr, found: &Found) -> Option<u64> {
-        let lookup = |name: &str| {
-            found
+        let lookup = |named: constant::Named| match named {
+            constant::Named::Constant(name) => found
                 .consts
                 .get(name)
                 .copied()
@@ -889,7 +924,8 @@ impl<'a> Bridge<'a> {
                         .find(|(n, _)| *n == name)
                         .map(|(_, v)| u64::from(*v))
                 })
-                .or_else(|| self.constant_word(name).map(u64::from))
+                .or_else(|| self.constant_word(name).map(u64::from)),
+            constant::Named::LengthOf(name) => found.lengths.get(name).copied(),
         };
         constant::integer(e, &lookup)
     }
@@ -980,6 +1016,16 @@ impl<'a> Bridge<'a> {
                 }
             }
         }
+    }
+
+    /// See [`Bridged::stand_ins`].
+    fn stand_in(&mut self, k: usize, construct: impl Into<String>) {
+        let t = self.tok(k);
+        self.stand_ins.push(Unsupported {
+            construct: construct.into(),
+            line: t.line,
+            column: t.column,
+        });
     }
 
     fn unsupported(&mut self, k: usize, construct: impl Into<String>) {
@@ -2833,11 +2879,14 @@ impl<'a> Bridge<'a> {
             .1
             .clone();
         if len.is_some() && element.is_none() {
-            self.unsupported(
+            // `lights[i].shadowMap` (GL allows it; the split globals cannot
+            // be indexed): element 0's globals stand in, so naga checks the
+            // types of the use. The checker typed the index.
+            self.stand_in(
                 k,
                 "a sampler in an array of structs indexed by a non-constant",
             );
-            return None;
+            element = Some(0);
         }
         let (texture, sampler_name) = struct_sampler_names(name, element, &member);
         let integer = combined.starts_with('i') || combined.starts_with('u');
@@ -3064,6 +3113,13 @@ impl<'a> Bridge<'a> {
                 } else if let (Some((combined, len)), Some(close)) =
                     (self.sampler_arrays.get(t), index_end)
                 {
+                    if index.is_none() {
+                        self.stand_ins.push(Unsupported {
+                            construct: "an array of samplers indexed by a macro parameter".into(),
+                            line: words[k].line,
+                            column: words[k].column,
+                        });
+                    }
                     let element = index.filter(|e| e < len).unwrap_or(0);
                     let (texture, sampler_name) = sampler_element_names(t, element);
                     let integer = combined.starts_with('i') || combined.starts_with('u');
@@ -3093,6 +3149,13 @@ impl<'a> Bridge<'a> {
                         .map(|(_, c)| c.clone());
                     match combined {
                         Some(combined) if text(dot) == "." => {
+                            if len.is_some() && index.is_none() {
+                                self.stand_ins.push(Unsupported {
+                                    construct: "a sampler in an array of structs indexed by a macro parameter or a non-constant".into(),
+                                    line: words[k].line,
+                                    column: words[k].column,
+                                });
+                            }
                             let element = len.map(|n| index.filter(|&e| e < n).unwrap_or(0));
                             let (texture, sampler_name) = struct_sampler_names(t, element, member);
                             let integer = combined.starts_with('i') || combined.starts_with('u');
@@ -3537,6 +3600,10 @@ struct Found {
     consts: HashMap<String, u64>,
     /// The `struct` of each unnamed struct, and the name it gets.
     unnamed_structs: Vec<(usize, String)>,
+    /// Declared array lengths by name, for `length()` in later sizes.
+    lengths: HashMap<String, u64>,
+    /// Sizes to write as their value: code range of the expression, value.
+    written_sizes: Vec<(usize, usize, u32)>,
 }
 
 #[derive(Debug, Clone, Copy)]

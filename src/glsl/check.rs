@@ -883,12 +883,18 @@ impl<'t> Checker<'t> {
 
     /// An integer constant expression's value, for array sizes.
     fn const_int(&self, e: &Expr<'t>) -> Option<u64> {
-        let lookup = |name: &str| match self.lookup(name) {
-            Some(v) => v.value,
-            None => super::bridge::GL_MAX_CONSTANTS
-                .iter()
-                .find(|(n, _)| *n == name)
-                .map(|(_, v)| u64::from(*v)),
+        let lookup = |named: constant::Named| match named {
+            constant::Named::Constant(name) => match self.lookup(name) {
+                Some(v) => v.value,
+                None => super::bridge::GL_MAX_CONSTANTS
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .map(|(_, v)| u64::from(*v)),
+            },
+            constant::Named::LengthOf(name) => match self.lookup(name).map(|v| &v.ty) {
+                Some(Ty::Array(_, n)) => *n,
+                _ => None,
+            },
         };
         constant::integer(e, &lookup)
     }

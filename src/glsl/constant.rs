@@ -318,13 +318,27 @@ pub fn evaluate(e: &Expr) -> Option<Value> {
     }
 }
 
+/// What [`integer`] asks its caller about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Named<'a> {
+    /// A constant's value (`const int N = 4;`, a GL limit).
+    Constant(&'a str),
+    /// `name.length()`: an array's declared size.
+    LengthOf(&'a str),
+}
+
 /// The value of an integer constant expression (an array size, a `const
-/// int`'s initialiser): literals, names `lookup` knows, `+ - * /` and
-/// parentheses. `None` for anything else, or on overflow or division by zero.
-pub fn integer(e: &Expr, lookup: &dyn Fn(&str) -> Option<u64>) -> Option<u64> {
+/// int`'s initialiser): literals, names and array lengths `lookup` knows,
+/// `+ - * /` and parentheses. `None` for anything else, or on overflow or
+/// division by zero.
+pub fn integer(e: &Expr, lookup: &dyn Fn(Named) -> Option<u64>) -> Option<u64> {
     match &e.kind {
         ExprKind::Int(v) | ExprKind::Uint(v) => Some(*v),
-        ExprKind::Ident(name) => lookup(name),
+        ExprKind::Ident(name) => lookup(Named::Constant(name)),
+        ExprKind::Length(array) => match &array.kind {
+            ExprKind::Ident(name) => lookup(Named::LengthOf(name)),
+            _ => None,
+        },
         ExprKind::Binary(op, a, b) => {
             let (a, b) = (integer(a, lookup)?, integer(b, lookup)?);
             match op {
@@ -336,6 +350,16 @@ pub fn integer(e: &Expr, lookup: &dyn Fn(&str) -> Option<u64>) -> Option<u64> {
             }
         }
         _ => None,
+    }
+}
+
+/// Whether `e` asks for an array's `length()` anywhere.
+pub fn uses_length(e: &Expr) -> bool {
+    match &e.kind {
+        ExprKind::Length(_) => true,
+        ExprKind::Binary(_, a, b) => uses_length(a) || uses_length(b),
+        ExprKind::Unary(_, a) => uses_length(a),
+        _ => false,
     }
 }
 

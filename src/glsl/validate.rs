@@ -402,6 +402,19 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
     }
     let lint_failed = diagnostics.iter().any(Diagnostic::is_error);
 
+    for s in &bridged.stand_ins {
+        diagnostics.push(
+            Diagnostic::new(
+                Severity::Note,
+                Origin::Naga,
+                format!(
+                    "naga checks {} with element 0 standing in: the types of the use, not which element it reads (the driver judges that; `export` refuses this shader)",
+                    s.construct
+                ),
+            )
+            .at(locate(expanded, s.line, s.column)),
+        );
+    }
     for u in &bridged.unsupported {
         cannot_check(
             &mut diagnostics,
