@@ -5,10 +5,13 @@
 //! line, so naga's line numbers are the user's. Each rewrite is documented in
 //! docs/VALIDATION.md; the column map lets columns map back too.
 
-use std::collections::{HashMap, HashSet};
 use std::sync::LazyLock;
 
 use naga::{FastHashMap, FastHashSet};
+
+// Fx hashing: the bridge looks names up per token, where SipHash shows.
+type HashMap<K, V> = FastHashMap<K, V>;
+type HashSet<T> = FastHashSet<T>;
 
 use super::constant;
 use super::edit::{self, ColumnMap, Edit};
@@ -571,6 +574,8 @@ struct Bridge<'a> {
     toks: &'a [Token],
     /// Indices into `toks` of code tokens (not trivia, not preprocessor lines).
     code: Vec<usize>,
+    /// The text of each code token (read per token by every pass).
+    texts: Vec<&'a str>,
     /// Matching brackets of `code`.
     brackets: token::Brackets,
     stage: Stage,
@@ -626,8 +631,10 @@ impl<'a> Bridge<'a> {
             .filter(|(_, t)| !t.is_trivia() && !t.directive)
             .map(|(i, _)| i)
             .collect();
-        let brackets = token::Brackets::new(code.iter().map(|&i| toks[i].text(src)));
+        let texts: Vec<&str> = code.iter().map(|&i| toks[i].text(src)).collect();
+        let brackets = token::Brackets::new(texts.iter().copied());
         let mut b = Bridge {
+            texts,
             src,
             toks,
             code,
@@ -639,25 +646,25 @@ impl<'a> Bridge<'a> {
             stand_ins: Vec::new(),
             uniforms: Vec::new(),
             defines: Vec::new(),
-            renames: HashMap::new(),
+            renames: HashMap::default(),
             extensions: Vec::new(),
             next_binding: 0,
-            global_samplers: HashMap::new(),
-            structs: HashMap::new(),
-            struct_samplers: HashMap::new(),
-            sampler_struct_uniforms: HashMap::new(),
-            sampler_arrays: HashMap::new(),
+            global_samplers: HashMap::default(),
+            structs: HashMap::default(),
+            struct_samplers: HashMap::default(),
+            sampler_struct_uniforms: HashMap::default(),
+            sampler_arrays: HashMap::default(),
             clip_distance_sized: false,
             io_blocks: Vec::new(),
-            sampler_params: HashMap::new(),
+            sampler_params: HashMap::default(),
             main_prologue: Vec::new(),
             main_epilogue: Vec::new(),
             globals_needed: Vec::new(),
-            lod_calls: HashMap::new(),
+            lod_calls: HashMap::default(),
             per_vertex: None,
             items: Vec::new(),
-            decls: HashMap::new(),
-            sizes: HashMap::new(),
+            decls: HashMap::default(),
+            sizes: HashMap::default(),
         };
         b.read_tree(parsed);
         b
@@ -713,18 +720,29 @@ impl<'a> Bridge<'a> {
     /// each that a macro use expanded to alone (`uniform COLOR tint;`: the
     /// bridge edits the use); `None` for the tokens of longer expansions.
     fn code_positions(&self, pp: &[PpToken]) -> Vec<Option<usize>> {
-        let mut expanded_at: HashMap<usize, u32> = HashMap::new();
+        let mut expanded_at: HashMap<usize, u32> = HashMap::default();
         for t in pp.iter().filter(|t| t.from_macro) {
             *expanded_at.entry(t.offset).or_default() += 1;
         }
+        // Both streams run in source order: one walk, not a search per token.
+        let mut k = 0;
         pp.iter()
             .map(|t| {
                 if t.from_macro && expanded_at.get(&t.offset) != Some(&1) {
                     return None;
                 }
-                self.code
-                    .binary_search_by_key(&t.offset, |&i| self.toks[i].start)
-                    .ok()
+                let start = |k: usize| self.code.get(k).map(|&i| self.toks[i].start);
+                if start(k).is_some_and(|s| s > t.offset) {
+                    // Out of order (never from our preprocessor): search.
+                    return self
+                        .code
+                        .binary_search_by_key(&t.offset, |&i| self.toks[i].start)
+                        .ok();
+                }
+                while start(k).is_some_and(|s| s < t.offset) {
+                    k += 1;
+                }
+                (start(k) == Some(t.offset)).then_some(k)
             })
             .collect()
     }
@@ -933,10 +951,7 @@ impl<'a> Bridge<'a> {
     // ---- token helpers over the code stream ----
 
     fn t(&self, k: usize) -> &'a str {
-        match self.code.get(k) {
-            Some(&i) => self.toks[i].text(self.src),
-            None => "",
-        }
+        self.texts.get(k).copied().unwrap_or("")
     }
 
     /// The code token at `k`, clamped to the last one: malformed input can
@@ -1224,8 +1239,8 @@ impl<'a> Bridge<'a> {
     /// Walks the top-level items: declarations, blocks and functions.
     fn globals(&mut self) {
         // Explicit locations first, so automatic ones skip them.
-        let mut used_in: HashSet<u32> = HashSet::new();
-        let mut used_out: HashSet<u32> = HashSet::new();
+        let mut used_in: HashSet<u32> = HashSet::default();
+        let mut used_out: HashSet<u32> = HashSet::default();
         let items = self.top_level_items();
         for item in &items {
             if let Item::Declaration { from, to } = *item
@@ -2159,7 +2174,7 @@ impl<'a> Bridge<'a> {
         }
         used.extend(location..location + total);
 
-        let mut flat_names = HashMap::new();
+        let mut flat_names = HashMap::default();
         let array_suffix = instances.map_or(String::new(), |n| format!("[{n}]"));
         for d in &members {
             let ty = d.ty_name.clone();
@@ -2361,7 +2376,7 @@ impl<'a> Bridge<'a> {
     /// parameters become a texture plus a sampler. Returns the sampler
     /// parameters declared (for the body's scope).
     fn parameters(&mut self, open: usize, close: usize) -> HashMap<String, SamplerVar> {
-        let mut scope = HashMap::new();
+        let mut scope = HashMap::default();
         let params = self.split_params(open + 1, close);
         for (index, p) in params.iter().enumerate() {
             let words: Vec<usize> = p.clone();

@@ -92,6 +92,11 @@ pub fn apply(src: &str, mut edits: Vec<Edit>) -> (String, ColumnMap) {
     let mut line_starts = vec![0usize];
     line_starts.extend(src.match_indices('\n').map(|(i, _)| i + 1));
     let line_of = |offset: usize| line_starts.partition_point(|&s| s <= offset) - 1;
+    // Only lines an edit touches get anchors; the rest map as they are.
+    let mut touched = vec![false; line_count];
+    for e in &kept {
+        touched[line_of(e.start)] = true;
+    }
 
     let mut pos = 0usize;
     let mut out_line_start = 0usize;
@@ -104,27 +109,19 @@ pub fn apply(src: &str, mut edits: Vec<Edit>) -> (String, ColumnMap) {
         let mut seg_start = from;
         for (i, _) in src[from..to].match_indices('\n') {
             let nl = from + i;
-            push_copied(
-                map,
-                out,
-                &line_starts,
-                line_of(seg_start),
-                seg_start,
-                *out_line_start,
-            );
+            let line = line_of(seg_start);
+            if touched[line] {
+                push_copied(map, out, &line_starts, line, seg_start, *out_line_start);
+            }
             out.push_str(&src[seg_start..=nl]);
             *out_line_start = out.len();
             seg_start = nl + 1;
         }
         if seg_start < to {
-            push_copied(
-                map,
-                out,
-                &line_starts,
-                line_of(seg_start),
-                seg_start,
-                *out_line_start,
-            );
+            let line = line_of(seg_start);
+            if touched[line] {
+                push_copied(map, out, &line_starts, line, seg_start, *out_line_start);
+            }
             out.push_str(&src[seg_start..to]);
         }
     };
@@ -142,16 +139,6 @@ pub fn apply(src: &str, mut edits: Vec<Edit>) -> (String, ColumnMap) {
         pos = e.end;
     }
     copy(&mut out, &mut map, pos, src.len(), &mut out_line_start);
-    // Lines no edit touched need no anchors: drop the ones that are identity.
-    let mut touched = vec![false; line_count];
-    for e in &kept {
-        touched[line_of(e.start)] = true;
-    }
-    for (anchors, touched) in map.lines.iter_mut().zip(touched) {
-        if !touched {
-            anchors.clear();
-        }
-    }
     (out, map)
 }
 
