@@ -8,11 +8,11 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use globset::{Glob, GlobBuilder, GlobMatcher, GlobSet, GlobSetBuilder};
 use serde::Deserialize;
 use toml::de::{DeTable, DeValue};
 
 use crate::check::{self, Setup};
+use crate::glob::Glob;
 use crate::glsl::source;
 use crate::prepend::{Define, GlslVersion, Prepend, Profile};
 use crate::preset::PresetError;
@@ -55,8 +55,8 @@ pub struct Project {
     pub dir: PathBuf,
     pub setup: Setup,
     /// `"glob" = "stage"` in the order written; the first match wins.
-    stages: Vec<(GlobMatcher, Stage)>,
-    ignore: GlobSet,
+    stages: Vec<(Glob, Stage)>,
+    ignore: Vec<Glob>,
 }
 
 impl Project {
@@ -122,13 +122,10 @@ impl Project {
         for (i, d) in raw.undefines.iter().enumerate() {
             defines.push(Define::parse_unset(d).map_err(|e| bad(at_index("undefines", i), e))?);
         }
-        let mut ignore = GlobSetBuilder::new();
+        let mut ignore = Vec::new();
         for (i, pattern) in raw.ignore.iter().enumerate() {
-            ignore.add(glob(pattern).map_err(|e| bad(at_index("ignore", i), e))?);
+            ignore.push(glob(pattern).map_err(|e| bad(at_index("ignore", i), e))?);
         }
-        let ignore = ignore
-            .build()
-            .map_err(|e| bad(key("ignore"), e.to_string()))?;
         let mut stages = Vec::new();
         for (pattern, word) in stages_in_written_order(&tree, &raw.stages) {
             let at = vec![Seg::Key("stages".into()), Seg::Key(pattern.clone())];
@@ -138,7 +135,7 @@ impl Project {
                     format!("`{word}` is not a stage; expected \"vert\", \"frag\" or \"geom\""),
                 )
             })?;
-            let matcher = glob(&pattern).map_err(|e| bad(at, e))?.compile_matcher();
+            let matcher = glob(&pattern).map_err(|e| bad(at, e))?;
             stages.push((matcher, stage));
         }
         // Paths it names are shown as the user gave the checked files:
@@ -171,7 +168,7 @@ impl Project {
 
     pub fn ignores(&self, path: &Path) -> bool {
         self.relative(path)
-            .is_some_and(|rel| self.ignore.is_match(&rel))
+            .is_some_and(|rel| self.ignore.iter().any(|g| g.is_match(&rel)))
     }
 
     /// The stage a `stages` glob gives `path`.
@@ -202,10 +199,7 @@ fn glob(pattern: &str) -> Result<Glob, String> {
     } else {
         format!("**/{pattern}")
     };
-    GlobBuilder::new(&anchored)
-        .literal_separator(true)
-        .build()
-        .map_err(|e| format!("`{pattern}` is not a glob: {}", e.kind()))
+    Glob::new(&anchored).map_err(|e| format!("`{pattern}` is not a glob: {e}"))
 }
 
 /// The `[stages]` entries in the order the file has them (serde's map is

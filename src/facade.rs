@@ -403,7 +403,7 @@ impl Report {
 
     /// The report as `shadelab check --format` writes it: `human`, `gcc`,
     /// `json`, or for CI `github`, `sarif` (SARIF 2.1.0, with the `sarif`
-    /// feature) and `junit`.
+    /// feature) and `junit` (JUnit XML, with the `junit` feature).
     ///
     /// ```
     /// use shadelab::{Checker, Format, Options, Stage};
@@ -411,6 +411,8 @@ impl Report {
     /// let report = Checker::new(Options::new())
     ///     .check_source("a.vert", Stage::Vertex, "#version 330\nvoid main() { gl_Position = vec4(0.0); }\n")
     ///     .unwrap();
+    /// assert!(report.format(Format::Github).is_empty());
+    /// # #[cfg(feature = "junit")]
     /// assert!(report.format(Format::Junit).contains("<testcase name=\"a.vert\""));
     /// # #[cfg(feature = "sarif")] {
     /// let sarif: serde_json::Value = serde_json::from_str(&report.format(Format::Sarif)).unwrap();
@@ -426,6 +428,7 @@ impl Report {
             Format::Json => report::json(&self.files),
             #[cfg(feature = "sarif")]
             Format::Sarif => report::sarif(&self.files),
+            #[cfg(feature = "junit")]
             Format::Junit => report::junit(&self.files),
         }
     }

@@ -49,6 +49,7 @@ pub mod diag;
 pub mod export;
 #[cfg(feature = "workbench")]
 pub mod fsutil;
+pub mod glob;
 #[cfg(feature = "gl")]
 pub mod gl;
 pub mod glsl;

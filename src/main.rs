@@ -97,7 +97,7 @@ enum Command {
         portable: bool,
         /// Output format: human, gcc, json, or for CI: github (Actions
         /// annotations), sarif (SARIF 2.1.0, code scanning), junit (JUnit XML).
-        #[arg(long, default_value = "human", value_parser = clap::builder::PossibleValuesParser::new(Format::NAMES.iter().copied()))]
+        #[arg(long, default_value = "human", value_parser = clap::builder::PossibleValuesParser::new(Format::names()))]
         format: String,
         /// The stage, for files whose extension does not say it.
         #[arg(long, value_parser = ["vert", "frag", "geom"])]
@@ -789,6 +789,7 @@ fn run_check(paths: &[PathBuf], run: CheckRun) -> ExitCode {
         Format::Sarif => {
             let _ = writeln!(out, "{}", report::sarif(&reports));
         }
+        #[cfg(feature = "junit")]
         Format::Junit => {
             let _ = write!(out, "{}", report::junit(&reports));
         }

@@ -12,6 +12,7 @@ use crate::check::FileReport;
 #[cfg(feature = "sarif")]
 use crate::diag::Origin;
 use crate::diag::{Diagnostic, Severity};
+#[cfg(feature = "junit")]
 use crate::glsl::validate::Verdict;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -23,28 +24,31 @@ pub enum Format {
     /// With the `sarif` feature (the command always has it).
     #[cfg(feature = "sarif")]
     Sarif,
+    /// With the `junit` feature (the command always has it).
+    #[cfg(feature = "junit")]
     Junit,
 }
 
 impl Format {
+    /// Every format this build has, by the name `--format` takes.
+    pub const ALL: &'static [(&'static str, Format)] = &[
+        ("human", Format::Human),
+        ("gcc", Format::Gcc),
+        ("json", Format::Json),
+        ("github", Format::Github),
+        #[cfg(feature = "sarif")]
+        ("sarif", Format::Sarif),
+        #[cfg(feature = "junit")]
+        ("junit", Format::Junit),
+    ];
+
     /// The names `--format` takes.
-    #[cfg(feature = "sarif")]
-    pub const NAMES: &'static [&'static str] =
-        &["human", "gcc", "json", "github", "sarif", "junit"];
-    #[cfg(not(feature = "sarif"))]
-    pub const NAMES: &'static [&'static str] = &["human", "gcc", "json", "github", "junit"];
+    pub fn names() -> impl Iterator<Item = &'static str> {
+        Self::ALL.iter().map(|(name, _)| *name)
+    }
 
     pub fn parse(s: &str) -> Option<Format> {
-        match s {
-            "human" => Some(Format::Human),
-            "gcc" => Some(Format::Gcc),
-            "json" => Some(Format::Json),
-            "github" => Some(Format::Github),
-            #[cfg(feature = "sarif")]
-            "sarif" => Some(Format::Sarif),
-            "junit" => Some(Format::Junit),
-            _ => None,
-        }
+        Self::ALL.iter().find(|(name, _)| *name == s).map(|(_, f)| *f)
     }
 }
 
@@ -462,6 +466,7 @@ pub fn sarif(reports: &[FileReport]) -> String {
     serde_json::to_string_pretty(&log).unwrap_or_else(|e| format!("{{\"error\":\"{e}\"}}"))
 }
 
+#[cfg(feature = "junit")]
 /// JUnit XML: one test suite, one test case per file. A file naga (or the
 /// driver) rejected is a failure listing its diagnostics; one that could
 /// not be read is an error; one no judge could decide is skipped.
