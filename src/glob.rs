@@ -79,7 +79,9 @@ impl Glob {
             for j in (0..=n).rev() {
                 at[i][j] = match &self.segments[i] {
                     Segment::AnyDepth => at[i + 1][j] || (j < n && at[i][j + 1]),
-                    Segment::Name(pieces) => j < n && name_matches(pieces, &names[j]) && at[i + 1][j + 1],
+                    Segment::Name(pieces) => {
+                        j < n && name_matches(pieces, &names[j]) && at[i + 1][j + 1]
+                    }
                 };
             }
         }
@@ -138,7 +140,10 @@ fn name_matches(pieces: &[Piece], name: &[char]) -> bool {
             Some(Piece::Char(c)) => *c == name[n],
             Some(Piece::One) => true,
             Some(Piece::Class { negated, ranges }) => {
-                ranges.iter().any(|&(lo, hi)| lo <= name[n] && name[n] <= hi) != *negated
+                ranges
+                    .iter()
+                    .any(|&(lo, hi)| lo <= name[n] && name[n] <= hi)
+                    != *negated
             }
             Some(Piece::Any) => {
                 star = Some((p, n));

@@ -49,9 +49,9 @@ pub mod diag;
 pub mod export;
 #[cfg(feature = "workbench")]
 pub mod fsutil;
-pub mod glob;
 #[cfg(feature = "gl")]
 pub mod gl;
+pub mod glob;
 pub mod glsl;
 #[cfg(feature = "workbench")]
 pub mod lab;

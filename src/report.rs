@@ -48,7 +48,10 @@ impl Format {
     }
 
     pub fn parse(s: &str) -> Option<Format> {
-        Self::ALL.iter().find(|(name, _)| *name == s).map(|(_, f)| *f)
+        Self::ALL
+            .iter()
+            .find(|(name, _)| *name == s)
+            .map(|(_, f)| *f)
     }
 }
 

@@ -1231,3 +1231,26 @@ void main() {
         10,
     );
 }
+
+#[test]
+fn the_lint_skips_the_branches_the_preprocessor_skips() {
+    // One `#if` evaluation for the lint and the checker: a 4.x-only branch
+    // (`#if __VERSION__ >= 400`, an expression the lint once read as
+    // active) is skipped, and a reserved word in it is no error.
+    let src = "#version 330 core
+out vec4 color;
+#if __VERSION__ >= 400
+int goto = 1;
+#else
+const int level = 1;
+#endif
+void main() { color = vec4(float(level)); }
+";
+    accepts(src, Stage::Fragment);
+    // In the live branch the same word is an error, at its line.
+    let d = first_error(
+        &src.replace("const int level = 1;", "int goto = 1;"),
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(6), "{d}");
+}

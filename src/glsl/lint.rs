@@ -13,7 +13,7 @@ use naga::{FastHashMap, FastHashSet};
 
 use super::bridge::{self, Bridged};
 use super::check::{Dialect, PACK420};
-use super::preprocess::PpToken;
+use super::preprocess::{self, PpToken};
 use super::source::Expanded;
 use super::syntax::{External, Parsed, Tok, TypeKind};
 use super::token::{self, Kind, Token};
@@ -1236,81 +1236,15 @@ impl<'a> Linter<'a> {
 /// The code tokens the preprocessor keeps, as far as a simple evaluator can
 /// tell: `#ifdef`/`#ifndef`/`#if defined`/`#if 0|1` on macros the shader or
 /// its version defines. Other conditions count as true, so a doubtful branch is linted.
+/// The code tokens the preprocessor does not surely skip.
 fn active_code(src: &str, tokens: &[Token], bridged: &Bridged) -> Vec<Token> {
-    let mut defined: HashSet<String> = bridged.defines.iter().map(|(k, _)| k.clone()).collect();
-    // (this branch active, some branch of this #if taken, parent active)
-    let mut stack: Vec<(bool, bool, bool)> = Vec::new();
-    let active = |stack: &Vec<(bool, bool, bool)>| stack.last().is_none_or(|s| s.0 && s.2);
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < tokens.len() {
-        let t = tokens[i];
-        if t.directive && t.text(src) == "#" {
-            let mut words = Vec::new();
-            let mut j = i + 1;
-            while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
-                if !tokens[j].is_trivia() {
-                    words.push(tokens[j].text(src));
-                }
-                j += 1;
-            }
-            let parent = active(&stack);
-            let cond = |words: &[&str], defined: &HashSet<String>| -> bool {
-                match words {
-                    ["ifdef", m, ..] => defined.contains(*m),
-                    ["ifndef", m, ..] => !defined.contains(*m),
-                    ["if", "defined", m] | ["if", "defined", "(", m, ")"] => defined.contains(*m),
-                    ["if", "!", "defined", m] | ["if", "!", "defined", "(", m, ")"] => {
-                        !defined.contains(*m)
-                    }
-                    ["if", "0"] => false,
-                    _ => true,
-                }
-            };
-            match words.first().copied() {
-                Some("ifdef" | "ifndef" | "if") => {
-                    let c = cond(&words, &defined);
-                    stack.push((c, c, parent));
-                }
-                Some("elif") => {
-                    if let Some(top) = stack.last_mut() {
-                        let mut w = words.clone();
-                        w[0] = "if";
-                        let c = !top.1 && cond(&w, &defined);
-                        top.0 = c;
-                        top.1 |= c;
-                    }
-                }
-                Some("else") => {
-                    if let Some(top) = stack.last_mut() {
-                        top.0 = !top.1;
-                        top.1 = true;
-                    }
-                }
-                Some("endif") => {
-                    stack.pop();
-                }
-                Some("define") if parent => {
-                    if let Some(m) = words.get(1) {
-                        defined.insert(m.to_string());
-                    }
-                }
-                Some("undef") if parent => {
-                    if let Some(m) = words.get(1) {
-                        defined.remove(*m);
-                    }
-                }
-                _ => {}
-            }
-            i = j;
-            continue;
-        }
-        if !t.is_trivia() && !t.directive && active(&stack) {
-            out.push(t);
-        }
-        i += 1;
-    }
-    out
+    let skipped = preprocess::surely_skipped(src, tokens, &bridged.defines);
+    tokens
+        .iter()
+        .zip(skipped)
+        .filter(|(t, skipped)| !t.is_trivia() && !t.directive && !skipped)
+        .map(|(t, _)| *t)
+        .collect()
 }
 
 fn stage_word(stage: Stage) -> &'static str {

@@ -104,6 +104,35 @@ pub fn verbatim<'a>(src: &'a str, tokens: &[Token]) -> Vec<PpToken<'a>> {
         .collect()
 }
 
+/// Which of `tokens` lie in a branch the preprocessor surely skips, read
+/// with the directives alone and leniently, as the include expander reads
+/// them (an `#if` it cannot read keeps its branches, and it never gives
+/// up): the lint's active code, from the same `#if` evaluation as ours.
+pub fn surely_skipped(src: &str, tokens: &[Token], predefined: &[(String, String)]) -> Vec<bool> {
+    let mut p = Preprocessor::with(predefined, 0);
+    let mut branches: Vec<Branch> = Vec::new();
+    let mut skipped = vec![false; tokens.len()];
+    let mut i = 0;
+    while i < tokens.len() {
+        if tokens[i].directive {
+            let mut j = i;
+            let mut words: Vec<PpToken> = Vec::new();
+            while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
+                if !tokens[j].is_trivia() {
+                    words.push(PpToken::of(src, tokens[j]));
+                }
+                j += 1;
+            }
+            let _ = p.directive(&mut branches, words.get(1..).unwrap_or(&[]), false);
+            i = j + 1;
+            continue;
+        }
+        skipped[i] = active(&branches) == Some(false);
+        i += 1;
+    }
+    skipped
+}
+
 /// Preprocesses `tokens` of `src`. `predefined` are the version's macros
 /// (`__VERSION__`, `GL_core_profile`, …).
 pub fn preprocess<'a>(
@@ -111,29 +140,7 @@ pub fn preprocess<'a>(
     tokens: &[Token],
     predefined: &'a [(String, String)],
 ) -> Result<Vec<PpToken<'a>>, GiveUp> {
-    let mut p = Preprocessor {
-        macros: HashMap::default(),
-        out: Vec::with_capacity(tokens.len() / 2),
-        produced: 0,
-        site: (0, 0),
-        uncertain: false,
-    };
-    for (name, value) in predefined {
-        let body = super::token::tokenize(value)
-            .into_iter()
-            .filter(|t| !t.is_trivia())
-            .map(|t| PpToken {
-                text: Cow::Borrowed(t.text(value)),
-                kind: t.kind,
-                offset: 0,
-                line: 0,
-                column: 0,
-                from_macro: true,
-            })
-            .collect();
-        p.macros
-            .insert(Cow::Borrowed(name.as_str()), Macro { params: None, body });
-    }
+    let mut p = Preprocessor::with(predefined, tokens.len() / 2);
     let mut branches: Vec<Branch> = Vec::new();
     let mut pending: Vec<PpToken<'a>> = Vec::new();
     let mut i = 0;
@@ -176,6 +183,34 @@ struct Preprocessor<'a> {
 }
 
 impl<'a> Preprocessor<'a> {
+    /// A preprocessor that knows the version's macros.
+    fn with(predefined: &'a [(String, String)], capacity: usize) -> Self {
+        let mut p = Preprocessor {
+            macros: HashMap::default(),
+            out: Vec::with_capacity(capacity),
+            produced: 0,
+            site: (0, 0),
+            uncertain: false,
+        };
+        for (name, value) in predefined {
+            let body = super::token::tokenize(value)
+                .into_iter()
+                .filter(|t| !t.is_trivia())
+                .map(|t| PpToken {
+                    text: Cow::Borrowed(t.text(value)),
+                    kind: t.kind,
+                    offset: 0,
+                    line: 0,
+                    column: 0,
+                    from_macro: true,
+                })
+                .collect();
+            p.macros
+                .insert(Cow::Borrowed(name.as_str()), Macro { params: None, body });
+        }
+        p
+    }
+
     fn flush(&mut self, pending: &mut Vec<PpToken<'a>>) -> Result<(), GiveUp> {
         if pending.is_empty() {
             return Ok(());
