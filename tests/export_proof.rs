@@ -938,4 +938,22 @@ fn a_back_ends_refusal_is_at_the_users_line() {
             .unwrap_or_else(|| panic!("{warnings:#?}"));
         assert_eq!(es.line(), Some(line), "{es:?}");
     }
+    // WGSL's refusal of a fall-through case, found in the IR, at the `switch`.
+    let src = "#version 330 core\nuniform int mode;\nout vec4 c;\nvoid main()\n{\n    c = vec4(0.0);\n    switch (mode) {\n    case 0:\n        c.r = 1.0;\n    case 1:\n        c.g = 1.0;\n        break;\n    default:\n        break;\n    }\n}\n";
+    let expanded = expand_text(
+        Path::new("t.frag"),
+        src.into(),
+        &mut MemoryLoader::default(),
+    )
+    .unwrap();
+    let warnings = validate::with_judge_stack(|| {
+        let v = validate::validate(&expanded, Stage::Fragment);
+        export::portable::warnings(&v, &expanded, Stage::Fragment)
+    })
+    .unwrap();
+    let wgsl = warnings
+        .iter()
+        .find(|d| d.message.contains("fall-through"))
+        .unwrap_or_else(|| panic!("{warnings:#?}"));
+    assert_eq!(wgsl.line(), Some(7), "{wgsl:?}");
 }

@@ -391,6 +391,50 @@ fn first_use_of_input(
         .min()
 }
 
+/// Where the first `switch` is (a byte offset in the bridged text) that
+/// has a case with statements falling through into the next: the case
+/// naga's WGSL writer cannot write, found in the IR as the writer finds it.
+fn fall_through_switch(module: &naga::Module) -> Option<usize> {
+    fn in_block(block: &naga::Block, first: &mut Option<usize>) {
+        for (statement, span) in block.span_iter() {
+            match statement {
+                naga::Statement::Switch { cases, .. } => {
+                    if cases.iter().any(|c| c.fall_through && !c.body.is_empty())
+                        && let Some(r) = span.to_range()
+                    {
+                        *first = Some(first.map_or(r.start, |f| f.min(r.start)));
+                    }
+                    for c in cases {
+                        in_block(&c.body, first);
+                    }
+                }
+                naga::Statement::Block(b) => in_block(b, first),
+                naga::Statement::If { accept, reject, .. } => {
+                    in_block(accept, first);
+                    in_block(reject, first);
+                }
+                naga::Statement::Loop {
+                    body, continuing, ..
+                } => {
+                    in_block(body, first);
+                    in_block(continuing, first);
+                }
+                _ => {}
+            }
+        }
+    }
+    let mut first = None;
+    for f in module
+        .functions
+        .iter()
+        .map(|(_, f)| f)
+        .chain(module.entry_points.iter().map(|ep| &ep.function))
+    {
+        in_block(&f.body, &mut first);
+    }
+    first
+}
+
 /// Whether any function of `module` calls `inverse`.
 fn uses_inverse(module: &naga::Module) -> bool {
     let calls = |f: &naga::Function| {
@@ -513,6 +557,14 @@ impl Exportable {
         };
         let mut sidecar = self.sidecar(p, format);
         let code = match format {
+            Format::Wgsl if let Some(at) = fall_through_switch(module) => {
+                // naga's WGSL writer refuses it too, untyped and unplaced.
+                return Err(ExportError::Backend {
+                    format,
+                    message: "WGSL has no fall-through from one `switch` case into the next (a case with statements and no `break`)".into(),
+                    at: Some(at),
+                });
+            }
             Format::Wgsl => Code::Text(
                 back::wgsl::write_string(module, info, back::wgsl::WriterFlags::empty())
                     .map_err(|e| fail(e.to_string()))?,

@@ -52,7 +52,10 @@ const PUNCTS: &[&str] = &[
 
 pub fn tokenize(src: &str) -> Vec<Token> {
     let bytes = src.as_bytes();
-    let mut tokens = Vec::new();
+    // About one token (trivia included) per two or three bytes of GLSL:
+    // sized once for a shader of usual size, not grown through copies
+    // (capped, so a huge hostile source does not reserve ahead).
+    let mut tokens = Vec::with_capacity((src.len() / 2).min(1 << 16) + 16);
     let mut pos = 0;
     let mut line = 1u32;
     let mut line_start = 0usize;
