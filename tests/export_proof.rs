@@ -911,14 +911,24 @@ fn every_tutorial_shader_export_passes_its_judge() {
 /// lacks), not at the top of the file.
 #[test]
 fn a_back_ends_refusal_is_at_the_users_line() {
-    for (src, line) in [
+    // (source, the warning's words, its line)
+    let es = "WebGL 2: naga's glsl-es back end";
+    for (src, words, line) in [
         (
             "#version 330 core\nnoperspective in vec2 uv;\nout vec4 c;\nvoid main()\n{\n    c = vec4(uv, 0.0, 1.0);\n}\n",
+            es,
             2,
         ),
         (
             "#version 330 core\nout vec4 c;\nvoid main()\n{\n    float odd = float(gl_PrimitiveID % 2);\n    c = vec4(odd);\n}\n",
+            es,
             5,
+        ),
+        // WGSL's refusal of a fall-through case, found in the IR, at the `switch`.
+        (
+            "#version 330 core\nuniform int mode;\nout vec4 c;\nvoid main()\n{\n    c = vec4(0.0);\n    switch (mode) {\n    case 0:\n        c.r = 1.0;\n    case 1:\n        c.g = 1.0;\n        break;\n    default:\n        break;\n    }\n}\n",
+            "fall-through",
+            7,
         ),
     ] {
         let expanded = expand_text(
@@ -932,28 +942,10 @@ fn a_back_ends_refusal_is_at_the_users_line() {
             export::portable::warnings(&v, &expanded, Stage::Fragment)
         })
         .unwrap();
-        let es = warnings
+        let found = warnings
             .iter()
-            .find(|d| d.message.starts_with("WebGL 2: naga's glsl-es back end"))
+            .find(|d| d.message.contains(words))
             .unwrap_or_else(|| panic!("{warnings:#?}"));
-        assert_eq!(es.line(), Some(line), "{es:?}");
+        assert_eq!(found.line(), Some(line), "{found:?}");
     }
-    // WGSL's refusal of a fall-through case, found in the IR, at the `switch`.
-    let src = "#version 330 core\nuniform int mode;\nout vec4 c;\nvoid main()\n{\n    c = vec4(0.0);\n    switch (mode) {\n    case 0:\n        c.r = 1.0;\n    case 1:\n        c.g = 1.0;\n        break;\n    default:\n        break;\n    }\n}\n";
-    let expanded = expand_text(
-        Path::new("t.frag"),
-        src.into(),
-        &mut MemoryLoader::default(),
-    )
-    .unwrap();
-    let warnings = validate::with_judge_stack(|| {
-        let v = validate::validate(&expanded, Stage::Fragment);
-        export::portable::warnings(&v, &expanded, Stage::Fragment)
-    })
-    .unwrap();
-    let wgsl = warnings
-        .iter()
-        .find(|d| d.message.contains("fall-through"))
-        .unwrap_or_else(|| panic!("{warnings:#?}"));
-    assert_eq!(wgsl.line(), Some(7), "{wgsl:?}");
 }
