@@ -911,35 +911,43 @@ fn every_tutorial_shader_export_passes_its_judge() {
 /// lacks), not at the top of the file.
 #[test]
 fn a_back_ends_refusal_is_at_the_users_line() {
-    // (source, the warning's words, its line)
+    // (source, stage, the warning's words, its line)
     let es = "WebGL 2: naga's glsl-es back end";
-    for (src, words, line) in [
+    let (v, f) = (Stage::Vertex, Stage::Fragment);
+    for (src, stage, words, line) in [
         (
             "#version 330 core\nnoperspective in vec2 uv;\nout vec4 c;\nvoid main()\n{\n    c = vec4(uv, 0.0, 1.0);\n}\n",
+            f,
             es,
             2,
         ),
         (
             "#version 330 core\nout vec4 c;\nvoid main()\n{\n    float odd = float(gl_PrimitiveID % 2);\n    c = vec4(odd);\n}\n",
+            f,
             es,
             5,
         ),
         // WGSL's refusal of a fall-through case, found in the IR, at the `switch`.
         (
             "#version 330 core\nuniform int mode;\nout vec4 c;\nvoid main()\n{\n    c = vec4(0.0);\n    switch (mode) {\n    case 0:\n        c.r = 1.0;\n    case 1:\n        c.g = 1.0;\n        break;\n    default:\n        break;\n    }\n}\n",
+            f,
             "fall-through",
             7,
         ),
+        // WGSL's refusal of `gl_PointSize`, at the shader's write of it.
+        (
+            "#version 330 core\nin vec3 p;\nvoid main()\n{\n    gl_Position = vec4(p, 1.0);\n    gl_PointSize = 4.0;\n}\n",
+            v,
+            "gl_PointSize",
+            6,
+        ),
     ] {
-        let expanded = expand_text(
-            Path::new("t.frag"),
-            src.into(),
-            &mut MemoryLoader::default(),
-        )
-        .unwrap();
+        let file = if stage == v { "t.vert" } else { "t.frag" };
+        let expanded =
+            expand_text(Path::new(file), src.into(), &mut MemoryLoader::default()).unwrap();
         let warnings = validate::with_judge_stack(|| {
-            let v = validate::validate(&expanded, Stage::Fragment);
-            export::portable::warnings(&v, &expanded, Stage::Fragment)
+            let judged = validate::validate(&expanded, stage);
+            export::portable::warnings(&judged, &expanded, stage)
         })
         .unwrap();
         let found = warnings

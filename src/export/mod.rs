@@ -368,6 +368,31 @@ fn first_use_of_input(
         .filter(|a| is(&a.binding))
         .filter_map(|a| a.name.as_deref())
         .collect();
+    first_use_of_globals(module, &names)
+}
+
+/// [`first_use_of_input`] for an output: the entry point's result members
+/// are named after the private globals the shader writes.
+fn first_use_of_output(
+    module: &naga::Module,
+    is: impl Fn(&Option<Binding>) -> bool,
+) -> Option<usize> {
+    let names: Vec<&str> = module
+        .entry_points
+        .iter()
+        .filter_map(|ep| ep.function.result.as_ref())
+        .flat_map(|r| match &module.types[r.ty].inner {
+            TypeInner::Struct { members, .. } => members.as_slice(),
+            _ => &[],
+        })
+        .filter(|m| is(&m.binding))
+        .filter_map(|m| m.name.as_deref())
+        .collect();
+    first_use_of_globals(module, &names)
+}
+
+/// The earliest expression that names one of the globals `names`.
+fn first_use_of_globals(module: &naga::Module, names: &[&str]) -> Option<usize> {
     let globals: Vec<Handle<naga::GlobalVariable>> = module
         .global_variables
         .iter()
@@ -563,6 +588,17 @@ impl Exportable {
                     format,
                     message: "WGSL has no fall-through from one `switch` case into the next (a case with statements and no `break`)".into(),
                     at: Some(at),
+                });
+            }
+            Format::Wgsl if uses_builtin(module, naga::BuiltIn::PointSize) => {
+                // naga's WGSL writer refuses it with no place.
+                return Err(ExportError::Backend {
+                    format,
+                    message: "WGSL has no `gl_PointSize` (WebGPU draws points one pixel wide)"
+                        .into(),
+                    at: first_use_of_output(module, |b| {
+                        matches!(b, Some(Binding::BuiltIn(naga::BuiltIn::PointSize)))
+                    }),
                 });
             }
             Format::Wgsl => Code::Text(
