@@ -63,14 +63,13 @@ impl Glob {
 
     /// Whether `path` (relative, its folders in order) matches.
     pub fn is_match(&self, path: &Path) -> bool {
-        let names: Vec<String> = path
+        let names: Vec<Vec<char>> = path
             .components()
             .filter_map(|c| match c {
-                Component::Normal(n) => Some(n.to_string_lossy().into_owned()),
+                Component::Normal(n) => Some(n.to_string_lossy().chars().collect()),
                 _ => None,
             })
             .collect();
-        let names: Vec<Vec<char>> = names.iter().map(|n| n.chars().collect()).collect();
         // `at[i][j]`: segments from `i` match names from `j` (filled from the end).
         let (p, n) = (self.segments.len(), names.len());
         let mut at = vec![vec![false; n + 1]; p + 1];

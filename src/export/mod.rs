@@ -354,30 +354,21 @@ fn uses_builtin(module: &naga::Module, builtin: naga::BuiltIn) -> bool {
     })
 }
 
-/// Where the shader first reads an entry point input whose binding `is`
-/// picks: the GLSL front end gives each input a private global of its name,
-/// and the earliest expression naming that global is the user's first use.
-fn first_use_of_input(
+/// Where the shader first uses an entry point input or output whose
+/// binding `is` picks: the GLSL front end gives each a private global of
+/// its name (the argument's, or the result member's), and the earliest
+/// expression naming that global is the user's first read or write.
+fn first_use_of_binding(
     module: &naga::Module,
     is: impl Fn(&Option<Binding>) -> bool,
 ) -> Option<usize> {
-    let names: Vec<&str> = module
+    let arguments = module
         .entry_points
         .iter()
         .flat_map(|ep| &ep.function.arguments)
         .filter(|a| is(&a.binding))
-        .filter_map(|a| a.name.as_deref())
-        .collect();
-    first_use_of_globals(module, &names)
-}
-
-/// [`first_use_of_input`] for an output: the entry point's result members
-/// are named after the private globals the shader writes.
-fn first_use_of_output(
-    module: &naga::Module,
-    is: impl Fn(&Option<Binding>) -> bool,
-) -> Option<usize> {
-    let names: Vec<&str> = module
+        .filter_map(|a| a.name.as_deref());
+    let results = module
         .entry_points
         .iter()
         .filter_map(|ep| ep.function.result.as_ref())
@@ -386,8 +377,8 @@ fn first_use_of_output(
             _ => &[],
         })
         .filter(|m| is(&m.binding))
-        .filter_map(|m| m.name.as_deref())
-        .collect();
+        .filter_map(|m| m.name.as_deref());
+    let names: Vec<&str> = arguments.chain(results).collect();
     first_use_of_globals(module, &names)
 }
 
@@ -596,7 +587,7 @@ impl Exportable {
                     format,
                     message: "WGSL has no `gl_PointSize` (WebGPU draws points one pixel wide)"
                         .into(),
-                    at: first_use_of_output(module, |b| {
+                    at: first_use_of_binding(module, |b| {
                         matches!(b, Some(Binding::BuiltIn(naga::BuiltIn::PointSize)))
                     }),
                 });
@@ -626,7 +617,7 @@ impl Exportable {
                 return Err(ExportError::Backend {
                     format,
                     message: "GLSL ES 3.00 has no `gl_PrimitiveID`".into(),
-                    at: first_use_of_input(module, |b| {
+                    at: first_use_of_binding(module, |b| {
                         matches!(b, Some(Binding::BuiltIn(naga::BuiltIn::PrimitiveIndex)))
                     }),
                 });
@@ -668,7 +659,7 @@ impl Exportable {
                         back::glsl::Error::MissingFeatures(f, _)
                             if f.contains(back::glsl::Features::NOPERSPECTIVE_QUALIFIER) =>
                         {
-                            first_use_of_input(module, |b| {
+                            first_use_of_binding(module, |b| {
                                 matches!(
                                     b,
                                     Some(Binding::Location {

@@ -499,15 +499,9 @@ fn directive_at(src: &str, tokens: &[Token], i: usize) -> Option<(Vec<usize>, us
     if !(t.directive && t.kind == Kind::Punct && t.text(src) == "#") {
         return None;
     }
-    let mut j = i + 1;
-    let mut words = Vec::new();
-    while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
-        if !tokens[j].is_trivia() {
-            words.push(j);
-        }
-        j += 1;
-    }
-    Some((words, j))
+    let (mut words, end) = token::directive_tokens(tokens, i);
+    words.remove(0);
+    Some((words, end))
 }
 
 /// The macros GL predefines for the user's version. naga's preprocessor
@@ -732,13 +726,6 @@ impl<'a> Bridge<'a> {
                     return None;
                 }
                 let start = |k: usize| self.code.get(k).map(|&i| self.toks[i].start);
-                if start(k).is_some_and(|s| s > t.offset) {
-                    // Out of order (never from our preprocessor): search.
-                    return self
-                        .code
-                        .binary_search_by_key(&t.offset, |&i| self.toks[i].start)
-                        .ok();
-                }
                 while start(k).is_some_and(|s| s < t.offset) {
                     k += 1;
                 }

@@ -382,11 +382,15 @@ impl<'a> Linter<'a> {
     }
 
     fn error_tok(&mut self, tok: Token, message: impl Into<String>) {
-        let loc = user_location(self.expanded, tok.line, tok.column);
+        self.error_place(tok.line, tok.column, tok.end - tok.start, message);
+    }
+
+    fn error_place(&mut self, line: u32, column: u32, length: usize, message: impl Into<String>) {
+        let loc = user_location(self.expanded, line, column);
         self.out.push(
             Diagnostic::error(Origin::Lint, message)
                 .at(loc)
-                .with_length((tok.end - tok.start) as u32),
+                .with_length(length as u32),
         );
     }
 
@@ -935,12 +939,7 @@ impl<'a> Linter<'a> {
     }
 
     fn error_pp(&mut self, t: &PpToken, message: impl Into<String>) {
-        let loc = user_location(self.expanded, t.line, t.column);
-        self.out.push(
-            Diagnostic::error(Origin::Lint, message)
-                .at(loc)
-                .with_length(t.text.len() as u32),
-        );
+        self.error_place(t.line, t.column, t.text.len(), message);
     }
 
     fn block_instance_uses(&mut self, inst: &str, arrayed: bool, after: usize) {

@@ -104,6 +104,18 @@ pub fn verbatim<'a>(src: &'a str, tokens: &[Token]) -> Vec<PpToken<'a>> {
         .collect()
 }
 
+/// The words after the `#` of the preprocessor line at token `i`, and the
+/// index of its newline.
+fn directive_words<'a>(src: &'a str, tokens: &[Token], i: usize) -> (Vec<PpToken<'a>>, usize) {
+    let (words, end) = super::token::directive_tokens(tokens, i);
+    let words = words
+        .iter()
+        .skip(1)
+        .map(|&w| PpToken::of(src, tokens[w]))
+        .collect();
+    (words, end)
+}
+
 /// Which of `tokens` lie in a branch the preprocessor surely skips, read
 /// with the directives alone and leniently, as the include expander reads
 /// them (an `#if` it cannot read keeps its branches, and it never gives
@@ -115,16 +127,9 @@ pub fn surely_skipped(src: &str, tokens: &[Token], predefined: &[(String, String
     let mut i = 0;
     while i < tokens.len() {
         if tokens[i].directive {
-            let mut j = i;
-            let mut words: Vec<PpToken> = Vec::new();
-            while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
-                if !tokens[j].is_trivia() {
-                    words.push(PpToken::of(src, tokens[j]));
-                }
-                j += 1;
-            }
-            let _ = p.directive(&mut branches, words.get(1..).unwrap_or(&[]), false);
-            i = j + 1;
+            let (words, end) = directive_words(src, tokens, i);
+            let _ = p.directive(&mut branches, &words, false);
+            i = end + 1;
             continue;
         }
         skipped[i] = active(&branches) == Some(false);
@@ -147,19 +152,12 @@ pub fn preprocess<'a>(
     while i < tokens.len() {
         let t = tokens[i];
         if t.directive {
-            let mut j = i;
-            let mut words: Vec<PpToken<'a>> = Vec::new();
-            while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
-                if !tokens[j].is_trivia() {
-                    words.push(PpToken::of(src, tokens[j]));
-                }
-                j += 1;
-            }
+            let (words, end) = directive_words(src, tokens, i);
             // Code before a directive is expanded with the macros defined so far.
             p.flush(&mut pending)?;
-            p.directive(&mut branches, words.get(1..).unwrap_or(&[]), true)?;
+            p.directive(&mut branches, &words, true)?;
             // Past the directive's newline (it belongs to the directive).
-            i = j + 1;
+            i = end + 1;
             continue;
         }
         if !t.is_trivia() && active(&branches) == Some(true) {

@@ -172,6 +172,20 @@ pub fn directive_names(src: &str, tokens: &[Token], word: &str) -> bool {
     tokens.iter().any(|t| t.directive && t.text(src) == word)
 }
 
+/// The non-trivia tokens of the preprocessor line that starts at token `i`
+/// (its `#` first), and the index of the newline that ends it (or the end).
+pub fn directive_tokens(tokens: &[Token], i: usize) -> (Vec<usize>, usize) {
+    let mut j = i;
+    let mut words = Vec::new();
+    while j < tokens.len() && tokens[j].directive && tokens[j].kind != Kind::Newline {
+        if !tokens[j].is_trivia() {
+            words.push(j);
+        }
+        j += 1;
+    }
+    (words, j)
+}
+
 /// The bracket that closes the one opening at `open`, searched before
 /// `end`, for a single lookup where a [`Brackets`] table is not at hand
 /// (a macro body's words). `text(k)` is token `k`'s text.

@@ -553,15 +553,7 @@ pub fn inputs(
         .arguments
         .iter()
         .map(|a| {
-            let (location, builtin, interpolation) = match &a.binding {
-                Some(Binding::Location {
-                    location,
-                    interpolation,
-                    ..
-                }) => (Some(*location), None, *interpolation),
-                Some(Binding::BuiltIn(b)) => (None, Some(*b), None),
-                None => (None, None, None),
-            };
+            let (location, builtin, interpolation) = binding_parts(a.binding.as_ref());
             Input {
                 name: a.name.clone().unwrap_or_default(),
                 location,
@@ -665,6 +657,22 @@ fn setup<'a>(
     }
 }
 
+/// A binding's location, built-in and interpolation (what [`Input`] and
+/// [`Output`] show of it).
+fn binding_parts(
+    binding: Option<&Binding>,
+) -> (Option<u32>, Option<BuiltIn>, Option<Interpolation>) {
+    match binding {
+        Some(Binding::Location {
+            location,
+            interpolation,
+            ..
+        }) => (Some(*location), None, *interpolation),
+        Some(Binding::BuiltIn(b)) => (None, Some(*b), None),
+        None => (None, None, None),
+    }
+}
+
 fn outputs(
     module: &Module,
     result: Option<&naga::FunctionResult>,
@@ -673,21 +681,12 @@ fn outputs(
     let (Some(result), Some(value)) = (result, value) else {
         return Vec::new();
     };
-    let describe = |binding: Option<&Binding>| match binding {
-        Some(Binding::Location {
-            location,
-            interpolation,
-            ..
-        }) => (Some(*location), None, *interpolation),
-        Some(Binding::BuiltIn(b)) => (None, Some(*b), None),
-        None => (None, None, None),
-    };
     match &module.types[result.ty].inner {
         TypeInner::Struct { members, .. } => members
             .iter()
             .enumerate()
             .filter_map(|(i, m)| {
-                let (location, builtin, interpolation) = describe(m.binding.as_ref());
+                let (location, builtin, interpolation) = binding_parts(m.binding.as_ref());
                 Some(Output {
                     name: m.name.clone().unwrap_or_default(),
                     location,
@@ -698,7 +697,7 @@ fn outputs(
             })
             .collect(),
         _ => {
-            let (location, builtin, interpolation) = describe(result.binding.as_ref());
+            let (location, builtin, interpolation) = binding_parts(result.binding.as_ref());
             vec![Output {
                 name: String::new(),
                 location,
