@@ -2,7 +2,9 @@
 //! syntax tree and typed checker + bridge + lint + naga parse + validate),
 //! side by side with a Mesa compile of the same
 //! expanded source in a headless context and, when installed, one
-//! `glslangValidator` process per check.
+//! `glslangValidator` process per check. Last, an interleaved table: the
+//! check and Mesa's compile of each shader one after the other in every
+//! round (`SHADELAB_BENCH_NO_INTERLEAVED=1` leaves it out).
 //!
 //! Run: `cargo bench --bench check`. Figures go to docs/BENCHMARKS.md.
 
@@ -16,6 +18,11 @@ use shadelab::glsl::source::{self, FsLoader};
 use shadelab::glsl::validate;
 use shadelab::platform::headless::{self, HeadlessGl};
 use shadelab::stage::Stage;
+
+/// The allocator the `shadelab` command runs with (src/main.rs), so that the
+/// check is measured as a user's `check` and workbench run it.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn shipped_shaders() -> Vec<(PathBuf, Stage)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
@@ -107,11 +114,55 @@ fn bench(c: &mut Criterion) {
 
 criterion_group!(benches, bench);
 
+/// The full check and Mesa's compile of each shipped shader, one after the
+/// other in every round, timed per call: a slow spell of this shared VM
+/// then slows both sides alike, where criterion's groups (seconds apart)
+/// can differ by ±10 % from run to run. Prints the medians and their ratio.
+fn interleaved() {
+    const ROUNDS: usize = 600;
+    let Ok(gl) = HeadlessGl::new(headless::Profile::Core) else {
+        println!("interleaved: no GL context, skipped");
+        return;
+    };
+    println!("interleaved, {ROUNDS} rounds: shader, full check median, Mesa compile median, ratio");
+    for (path, stage) in shipped_shaders() {
+        let Ok(expanded) = source::expand(&path, &mut FsLoader) else {
+            continue;
+        };
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let (mut ours, mut mesa) = (Vec::new(), Vec::new());
+        for round in 0..ROUNDS + 20 {
+            let t0 = std::time::Instant::now();
+            black_box(validate::validate(black_box(&expanded), stage).verdict);
+            let t1 = std::time::Instant::now();
+            black_box(shadelab::gl::compile_shader(gl.gl(), stage, &expanded.text).is_ok());
+            let t2 = std::time::Instant::now();
+            // The first rounds warm both up.
+            if round >= 20 {
+                ours.push((t1 - t0).as_secs_f64() * 1e3);
+                mesa.push((t2 - t1).as_secs_f64() * 1e3);
+            }
+        }
+        let (a, b) = (median(&mut ours), median(&mut mesa));
+        println!(
+            "  {:<20} {a:.3} ms  {b:.3} ms  {:.3}",
+            path.file_name().unwrap().to_string_lossy(),
+            a / b
+        );
+    }
+}
+
 // On a judge stack, as `check`, `render` and the reload worker judge.
 fn main() {
     validate::with_judge_stack(|| {
         benches();
         Criterion::default().configure_from_args().final_summary();
+        if std::env::var_os("SHADELAB_BENCH_NO_INTERLEAVED").is_none() {
+            interleaved();
+        }
     })
     .expect("a judge thread");
 }

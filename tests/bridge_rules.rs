@@ -1254,3 +1254,35 @@ void main() { color = vec4(float(level)); }
     );
     assert_eq!(d.line(), Some(6), "{d}");
 }
+
+#[test]
+fn comments_are_left_out_of_what_naga_reads_with_lines_and_columns_kept() {
+    let src = "#version 330 core\n\
+               // a line comment\n\
+               uniform float gain; // @range(0, 2)\n\
+               /* a block\n   comment */ out vec4 color;\n\
+               #define K /* inline */ 2.0 // trailing\n\
+               // spliced \\\nstill the comment\n\
+               void main() { color = vec4(gain */**/K); }\n";
+    let text = accepts(src, Stage::Fragment);
+    for gone in ["a line comment", "@range", "a block", "comment */", "inline", "trailing"] {
+        assert!(!text.contains(gone), "`{gone}` still in:\n{text}");
+    }
+    // A line splice continues a comment onto the next line: left as written.
+    assert!(text.contains("// spliced \\\nstill the comment"), "{text}");
+    // Between two tokens a comment becomes a space: `gain * K` stays three tokens.
+    assert!(text.contains("vec4(gain * K)"), "{text}");
+    // Tokens after a deleted comment map back to the user's columns.
+    let v = judged(src, Stage::Fragment);
+    let column_in = |text: &str, line: usize, word: &str| {
+        text.lines().nth(line - 1).and_then(|l| l.find(word)).unwrap() as u32 + 1
+    };
+    for (line, word) in [(5, "out"), (9, "K)")] {
+        let bridged = column_in(&v.bridged.text, line, word);
+        assert_eq!(
+            v.bridged.columns.to_input(line as u32, bridged),
+            column_in(src, line, word),
+            "line {line}, `{word}`"
+        );
+    }
+}

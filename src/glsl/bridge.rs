@@ -526,6 +526,7 @@ impl Bridge<'_> {
     fn finish(self, extra: Vec<Edit>) -> Bridged {
         let mut edits = self.edits;
         edits.extend(extra);
+        edits.extend(comment_deletions(self.src, self.toks));
         let (text, columns) = edit::apply(self.src, edits);
         // Longest first: `_sl_s_x_y` must not be rewritten through `_sl_s_x`.
         let mut renames: Vec<(String, String)> = self.renames.into_iter().collect();
@@ -542,6 +543,46 @@ impl Bridge<'_> {
             renames,
         }
     }
+}
+
+/// The user's comments, deleted from what naga reads: naga's preprocessor
+/// reads every character through four iterator layers, and comments are
+/// half of a documented shader's text (46 % of `pbr.frag` with its
+/// includes). Deleted line by line, never a newline, so lines stay and
+/// the column map keeps every column after a deletion; a comment between
+/// tokens on one line becomes one space, so tokens never join. Left as
+/// written: a comment with a backslash (a line splice continues it) and a
+/// multi-line one in a directive (the directive would end at its newline).
+fn comment_deletions<'s>(src: &'s str, toks: &'s [Token]) -> impl Iterator<Item = Edit> + 's {
+    toks.iter()
+        .filter(|t| matches!(t.kind, Kind::LineComment | Kind::BlockComment))
+        .filter(|t| {
+            let text = t.text(src);
+            let spliced = text.contains('\\');
+            let ends_directive = t.directive && text.contains('\n');
+            !spliced && !ends_directive
+        })
+        .flat_map(move |t| {
+            let mut from = t.start;
+            std::iter::from_fn(move || {
+                if from >= t.end {
+                    return None;
+                }
+                let to = src[from..t.end].find('\n').map_or(t.end, |i| from + i);
+                let start = from;
+                from = to + 1;
+                // The rest of the line is the comment's own, or nothing.
+                let ends_line =
+                    to < t.end || matches!(src.as_bytes().get(to), None | Some(b'\n' | b'\r'));
+                Some(Edit {
+                    start,
+                    end: to,
+                    text: if ends_line { String::new() } else { " ".into() },
+                    early: false,
+                })
+            })
+        })
+        .filter(|e| e.start < e.end)
 }
 
 /// A stage input/output block, flattened into located globals.

@@ -121,8 +121,10 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
                 too_long = Some(at(Exceeded::NagaFunctionTokens));
             }
         }
-        match text {
-            "(" | "[" | "{" => {
+        // On bytes: slice patterns compare inline, `str` patterns call memcmp
+        // (this runs for every token of every check).
+        match text.as_bytes() {
+            [b'(' | b'[' | b'{'] => {
                 if open.len() >= MAX_NESTING {
                     return Some(at(Exceeded::Nesting));
                 }
@@ -135,7 +137,7 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
                     }
                 }
             }
-            ")" | "]" | "}" => {
+            [b')' | b']' | b'}'] => {
                 // The inner level's `else` chain ends with its block.
                 elses_total = elses_total.saturating_sub(elses_here);
                 elses_here = open.pop().map_or(0, |o| o.0);
@@ -147,7 +149,7 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
                     }
                 }
             }
-            ";" => {
+            [b';'] => {
                 chain = 0;
                 if next != "else" {
                     elses_total = elses_total.saturating_sub(elses_here);
@@ -156,8 +158,8 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
             }
             // Each argument (or array element) is a tree of its own: a
             // table of 10 000 negative numbers nests no deeper than one.
-            "," => chain = open.last().map_or(0, |o| o.1),
-            "else" => {
+            [b','] => chain = open.last().map_or(0, |o| o.1),
+            b"else" => {
                 elses_here += 1;
                 elses_total += 1;
                 if elses_total > MAX_ELSE_CHAIN {
@@ -178,8 +180,12 @@ pub fn measure<'a>(tokens: impl IntoIterator<Item = Spot<'a>>) -> Option<Breach>
 
 /// Tokens that deepen naga's tree within a statement.
 fn counts_in_chain(text: &str) -> bool {
-    matches!(text, "if" | "for" | "while" | "do" | "switch" | "." | "?")
-        || (!text.is_empty() && text.bytes().all(|b| b"+-*/%<>=!&|^~".contains(&b)))
+    let operator = |b: &u8| b"+-*/%<>=!&|^~".contains(b);
+    match text.as_bytes() {
+        b"if" | b"for" | b"while" | b"do" | b"switch" | b"." | b"?" => true,
+        [first, rest @ ..] => operator(first) && rest.iter().all(operator),
+        [] => false,
+    }
 }
 
 #[cfg(test)]

@@ -50,6 +50,35 @@ const PUNCTS: &[&str] = &[
     "%=", "&=", "|=", "^=", "<<", ">>", "##",
 ];
 
+/// The length of the operator at the start of `rest` (which starts with
+/// punctuation): the longest of [`PUNCTS`] that matches, else 1. Only the
+/// operators that start with `rest[0]` are tried (this runs per token).
+fn punct_len(rest: &[u8]) -> usize {
+    if !matches!(
+        rest.first(),
+        Some(
+            b'<' | b'>'
+                | b'+'
+                | b'-'
+                | b'&'
+                | b'|'
+                | b'^'
+                | b'='
+                | b'!'
+                | b'*'
+                | b'/'
+                | b'%'
+                | b'#'
+        )
+    ) {
+        return 1;
+    }
+    PUNCTS
+        .iter()
+        .find(|p| rest.starts_with(p.as_bytes()))
+        .map_or(1, |p| p.len())
+}
+
 pub fn tokenize(src: &str) -> Vec<Token> {
     let bytes = src.as_bytes();
     // About one token (trivia included) per two or three bytes of GLSL:
@@ -117,12 +146,7 @@ pub fn tokenize(src: &str) -> Vec<Token> {
             }
             Kind::Number
         } else if c.is_ascii_punctuation() {
-            let rest = &src[pos..];
-            let len = PUNCTS
-                .iter()
-                .find(|p| rest.starts_with(**p))
-                .map_or(1, |p| p.len());
-            pos += len;
+            pos += punct_len(&bytes[pos..]);
             Kind::Punct
         } else {
             // One whole UTF-8 character.
@@ -142,11 +166,17 @@ pub fn tokenize(src: &str) -> Vec<Token> {
             column,
             directive,
         });
-        // Advance the line counter over every newline the token holds.
-        for (i, b) in bytes[start..pos].iter().enumerate() {
-            if *b == b'\n' {
-                line += 1;
-                line_start = start + i + 1;
+        // Advance the line counter over every newline the token holds (only
+        // a newline, a comment or a line continuation can hold one).
+        if kind == Kind::Newline {
+            line += 1;
+            line_start = pos;
+        } else if matches!(kind, Kind::Space | Kind::LineComment | Kind::BlockComment) {
+            for (i, b) in bytes[start..pos].iter().enumerate() {
+                if *b == b'\n' {
+                    line += 1;
+                    line_start = start + i + 1;
+                }
             }
         }
         match kind {
