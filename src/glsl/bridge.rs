@@ -1185,7 +1185,12 @@ impl<'a> Bridge<'a> {
     fn directives(&mut self) {
         let mut i = 0;
         while i < self.toks.len() {
-            let Some((words, j)) = directive_at(self.src, self.toks, i) else {
+            // Most tokens are no directive's `#`: passed over here, inline.
+            let is_hash = self.toks[i].directive && self.toks[i].kind == Kind::Punct;
+            let Some((words, j)) = is_hash
+                .then(|| directive_at(self.src, self.toks, i))
+                .flatten()
+            else {
                 i += 1;
                 continue;
             };
