@@ -1265,7 +1265,14 @@ fn comments_are_left_out_of_what_naga_reads_with_lines_and_columns_kept() {
                // spliced \\\nstill the comment\n\
                void main() { color = vec4(gain */**/K); }\n";
     let text = accepts(src, Stage::Fragment);
-    for gone in ["a line comment", "@range", "a block", "comment */", "inline", "trailing"] {
+    for gone in [
+        "a line comment",
+        "@range",
+        "a block",
+        "comment */",
+        "inline",
+        "trailing",
+    ] {
         assert!(!text.contains(gone), "`{gone}` still in:\n{text}");
     }
     // A line splice continues a comment onto the next line: left as written.
@@ -1275,7 +1282,11 @@ fn comments_are_left_out_of_what_naga_reads_with_lines_and_columns_kept() {
     // Tokens after a deleted comment map back to the user's columns.
     let v = judged(src, Stage::Fragment);
     let column_in = |text: &str, line: usize, word: &str| {
-        text.lines().nth(line - 1).and_then(|l| l.find(word)).unwrap() as u32 + 1
+        text.lines()
+            .nth(line - 1)
+            .and_then(|l| l.find(word))
+            .unwrap() as u32
+            + 1
     };
     for (line, word) in [(5, "out"), (9, "K)")] {
         let bridged = column_in(&v.bridged.text, line, word);
