@@ -3,20 +3,19 @@
 //! rustfmt.toml and .clang-format are. Paths in it are relative to its own
 //! folder. The command line wins over it. docs/CONFIG.md has the keys.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::HashMap;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use serde::Deserialize;
-use toml::de::{DeTable, DeValue};
+use toml::de::{DeString, DeTable, DeValue};
 
 use crate::check::{self, Setup};
 use crate::glob::Glob;
 use crate::glsl::source;
 use crate::prepend::{Define, GlslVersion, Prepend, Profile};
 use crate::preset::PresetError;
-use crate::preset::error::{ErrorKind, Seg, line_col, locate_path, render_path};
+use crate::preset::error::{ErrorKind, Seg, line_col, locate_path, render_path, with_article};
 use crate::stage::Stage;
 
 pub const FILE_NAME: &str = "shadelab.toml";
@@ -25,25 +24,164 @@ pub const FILE_NAME: &str = "shadelab.toml";
 /// preset's (`shadelab.toml:4:11: stages."*.glsl": …`).
 pub type ConfigError = PresetError;
 
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields, expecting = "a table")]
+/// `shadelab.toml`'s keys as written, before their values are checked.
+#[derive(Default)]
 struct RawConfig {
     version: Option<u32>,
     profile: Option<String>,
     preamble: Option<PathBuf>,
-    #[serde(default)]
     include_dirs: Vec<PathBuf>,
-    #[serde(default)]
     include_roots: Vec<PathBuf>,
-    #[serde(default)]
     defines: Vec<String>,
-    #[serde(default)]
     undefines: Vec<String>,
-    #[serde(default)]
     ignore: Vec<String>,
-    #[serde(default)]
-    stages: BTreeMap<String, String>,
+    /// `[stages]`, `"glob" = "stage"` in the order written.
+    stages: Vec<(String, String)>,
     werror: Option<bool>,
+}
+
+/// The keys of a `shadelab.toml`, as an unknown key's message lists them.
+const KEYS: [&str; 10] = [
+    "version",
+    "profile",
+    "preamble",
+    "include_dirs",
+    "include_roots",
+    "defines",
+    "undefines",
+    "ignore",
+    "stages",
+    "werror",
+];
+
+type Entry<'a, 't> = (
+    &'a toml::Spanned<DeString<'t>>,
+    &'a toml::Spanned<DeValue<'t>>,
+);
+
+/// A table's entries in the order the file has them (the map is sorted).
+fn written_order<'a, 't>(table: &'a DeTable<'t>) -> Vec<Entry<'a, 't>> {
+    let mut entries: Vec<Entry<'a, 't>> = table.iter().collect();
+    entries.sort_by_key(|(k, _)| k.span().start);
+    entries
+}
+
+impl RawConfig {
+    /// Reads the keys from toml's spanned tree by hand rather than through
+    /// serde's derive, which the validator would otherwise build for this
+    /// one struct (docs/BENCHMARKS.md, cold build). Each mistake is one
+    /// error at its key (a wrong type at the value).
+    fn read<'t>(
+        text: &'t str,
+        file: &Path,
+    ) -> Result<(RawConfig, toml::Spanned<DeTable<'t>>), ConfigError> {
+        let tree = DeTable::parse(text).map_err(|e| {
+            let at = e.span().map_or(0, |s| s.start);
+            PresetError::new(
+                file,
+                String::new(),
+                line_col(text, at),
+                ErrorKind::Syntax,
+                e.message(),
+            )
+        })?;
+        let raw = RawConfig::from_table(tree.get_ref(), text, file)?;
+        Ok((raw, tree))
+    }
+
+    fn from_table(table: &DeTable<'_>, text: &str, file: &Path) -> Result<RawConfig, ConfigError> {
+        let error = |path: &[Seg], at: usize, kind: ErrorKind, message: String| {
+            PresetError::new(file, render_path(path), line_col(text, at), kind, message)
+        };
+        let wrong = |path: &[Seg], value: &toml::Spanned<DeValue<'_>>, expected: &str| {
+            error(
+                path,
+                value.span().start,
+                ErrorKind::WrongType,
+                format!(
+                    "expected {expected}, found {}",
+                    with_article(value.get_ref().type_str())
+                ),
+            )
+        };
+        let string = |path: &[Seg], value: &toml::Spanned<DeValue<'_>>| match value.get_ref() {
+            DeValue::String(s) => Ok(s.to_string()),
+            _ => Err(wrong(path, value, "a string")),
+        };
+        let strings = |name: &str, value: &toml::Spanned<DeValue<'_>>| {
+            let DeValue::Array(items) = value.get_ref() else {
+                return Err(wrong(
+                    &[Seg::Key(name.into())],
+                    value,
+                    "an array of strings",
+                ));
+            };
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, item)| string(&[Seg::Key(name.into()), Seg::Index(i)], item))
+                .collect::<Result<Vec<String>, ConfigError>>()
+        };
+        let paths = |name: &str, value| {
+            strings(name, value).map(|v| v.into_iter().map(PathBuf::from).collect())
+        };
+        let mut raw = RawConfig::default();
+        for (key, value) in written_order(table) {
+            let name: &str = key.get_ref();
+            let at = [Seg::Key(name.into())];
+            match name {
+                "version" => {
+                    let DeValue::Integer(n) = value.get_ref() else {
+                        return Err(wrong(&at, value, "an integer"));
+                    };
+                    let n = u32::from_str_radix(n.as_str(), n.radix()).map_err(|_| {
+                        error(
+                            &at,
+                            value.span().start,
+                            ErrorKind::BadValue,
+                            format!("`{}` is no GLSL version", n.as_str()),
+                        )
+                    })?;
+                    raw.version = Some(n);
+                }
+                "profile" => raw.profile = Some(string(&at, value)?),
+                "preamble" => raw.preamble = Some(string(&at, value)?.into()),
+                "include_dirs" => raw.include_dirs = paths(name, value)?,
+                "include_roots" => raw.include_roots = paths(name, value)?,
+                "defines" => raw.defines = strings(name, value)?,
+                "undefines" => raw.undefines = strings(name, value)?,
+                "ignore" => raw.ignore = strings(name, value)?,
+                "stages" => {
+                    let DeValue::Table(stages) = value.get_ref() else {
+                        return Err(wrong(&at, value, "a table of \"glob\" = \"stage\""));
+                    };
+                    for (glob, stage) in written_order(stages) {
+                        let glob = glob.get_ref().to_string();
+                        let at = [Seg::Key(name.into()), Seg::Key(glob.clone())];
+                        raw.stages.push((glob, string(&at, stage)?));
+                    }
+                }
+                "werror" => {
+                    let DeValue::Boolean(b) = value.get_ref() else {
+                        return Err(wrong(&at, value, "a boolean"));
+                    };
+                    raw.werror = Some(*b);
+                }
+                other => {
+                    return Err(error(
+                        &at,
+                        key.span().start,
+                        ErrorKind::UnknownKey,
+                        format!(
+                            "unknown key `{other}`, expected one of {}",
+                            KEYS.map(|k| format!("`{k}`")).join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(raw)
+    }
 }
 
 /// One `shadelab.toml`, read.
@@ -81,7 +219,7 @@ impl Project {
 
     /// A `shadelab.toml`'s text, its paths taken relative to `dir`.
     pub fn parse(text: &str, file: &Path, dir: &Path) -> Result<Project, ConfigError> {
-        let (raw, tree) = crate::preset::parse_located::<RawConfig>(text, file)?;
+        let (raw, tree) = RawConfig::read(text, file)?;
         // A value of the right type that is not allowed, at its key.
         let bad = |path: Vec<Seg>, message: String| {
             let span = locate_path(&tree, &path);
@@ -127,15 +265,15 @@ impl Project {
             ignore.push(glob(pattern).map_err(|e| bad(at_index("ignore", i), e))?);
         }
         let mut stages = Vec::new();
-        for (pattern, word) in stages_in_written_order(&tree, &raw.stages) {
+        for (pattern, word) in &raw.stages {
             let at = vec![Seg::Key("stages".into()), Seg::Key(pattern.clone())];
-            let stage = Stage::from_short(&word).ok_or_else(|| {
+            let stage = Stage::from_short(word).ok_or_else(|| {
                 bad(
                     at.clone(),
                     format!("`{word}` is not a stage; expected \"vert\", \"frag\" or \"geom\""),
                 )
             })?;
-            let matcher = glob(&pattern).map_err(|e| bad(at, e))?;
+            let matcher = glob(pattern).map_err(|e| bad(at, e))?;
             stages.push((matcher, stage));
         }
         // Paths it names are shown as the user gave the checked files:
@@ -200,29 +338,6 @@ fn glob(pattern: &str) -> Result<Glob, String> {
         format!("**/{pattern}")
     };
     Glob::new(&anchored).map_err(|e| format!("`{pattern}` is not a glob: {e}"))
-}
-
-/// The `[stages]` entries in the order the file has them (serde's map is
-/// sorted; the tree keeps each key's place).
-fn stages_in_written_order(
-    tree: &toml::Spanned<DeTable<'_>>,
-    stages: &BTreeMap<String, String>,
-) -> Vec<(String, String)> {
-    let mut entries: Vec<(usize, String, String)> = stages
-        .iter()
-        .map(|(k, v)| (usize::MAX, k.clone(), v.clone()))
-        .collect();
-    if let Some(table) = tree.get_ref().get("stages")
-        && let DeValue::Table(table) = table.get_ref()
-    {
-        for (k, _) in table.iter() {
-            if let Some(e) = entries.iter_mut().find(|e| e.1 == k.get_ref().as_ref()) {
-                e.0 = k.span().start;
-            }
-        }
-    }
-    entries.sort_by_key(|e| e.0);
-    entries.into_iter().map(|(_, k, v)| (k, v)).collect()
 }
 
 /// The shader extensions whose files may say their stage in a comment.
@@ -474,6 +589,22 @@ mod tests {
         assert!(e.contains("profile: a profile needs a `version`"), "{e}");
         let e = err("ignore = [\"a[\"]\n");
         assert!(e.contains("ignore[0]"), "{e}");
+        // Wrong types, at the value, in TOML's words.
+        assert_eq!(
+            err("werror = \"yes\"\n"),
+            "shadelab.toml:1:10: werror: expected a boolean, found a string"
+        );
+        assert_eq!(
+            err("\ndefines = [\"A\", 2]\n"),
+            "shadelab.toml:2:17: defines[1]: expected a string, found an integer"
+        );
+        let e = err("stages = \"frag\"\n");
+        assert!(
+            e.starts_with("shadelab.toml:1:10: stages: expected a table"),
+            "{e}"
+        );
+        let e = err("version = -330\n");
+        assert!(e.starts_with("shadelab.toml:1:11: version:"), "{e}");
         for e in [
             err("version = 330\n[stages]\n\"*.glsl\" = \"fragment shader\"\n"),
             err("version = = 1"),

@@ -3,8 +3,6 @@
 
 use std::path::{Path, PathBuf};
 
-use serde::Serialize;
-
 use crate::check::Checker;
 use crate::glsl::validate::Verdict;
 use crate::stage::Stage;
@@ -144,14 +142,14 @@ fn readable_file(path: &Path) -> Result<(), String> {
         .map_err(|e| e.to_string())
 }
 
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default)]
 pub struct LineMatch {
     pub compared: usize,
     pub same_line: usize,
 }
 
 /// The figures `check --manifest --format json` prints.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default)]
 pub struct CorpusReport {
     pub cases: usize,
     pub agreement: f64,
@@ -163,6 +161,48 @@ pub struct CorpusReport {
     pub false_rejects: Vec<String>,
     pub false_accepts: Vec<String>,
     pub line_match: LineMatch,
+}
+
+impl CorpusReport {
+    /// The figures as one JSON object, its keys the fields' names
+    /// (`check --manifest --format json`).
+    pub fn to_json(&self) -> String {
+        let mut out = crate::report::Json::default();
+        out.open('{');
+        for (key, n) in [
+            ("cases", self.cases),
+            ("pass_total", self.pass_total),
+            ("pass_accepted", self.pass_accepted),
+            ("fail_total", self.fail_total),
+            ("fail_rejected", self.fail_rejected),
+            ("unchecked", self.unchecked),
+        ] {
+            out.key(key);
+            out.number(n as f64);
+        }
+        out.key("agreement");
+        out.number(self.agreement);
+        for (key, list) in [
+            ("false_rejects", &self.false_rejects),
+            ("false_accepts", &self.false_accepts),
+        ] {
+            out.key(key);
+            out.open('[');
+            for path in list {
+                out.string(path);
+            }
+            out.close(']');
+        }
+        out.key("line_match");
+        out.open('{');
+        out.key("compared");
+        out.number(self.line_match.compared as f64);
+        out.key("same_line");
+        out.number(self.line_match.same_line as f64);
+        out.close('}');
+        out.close('}');
+        out.finish()
+    }
 }
 
 impl CorpusReport {

@@ -6,9 +6,10 @@ use std::fmt;
 use std::path::PathBuf;
 
 /// How bad a diagnostic is.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize, serde::Deserialize,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+// serde only for the driver sandbox's messages (`gl`): the validator alone
+// builds without it.
+#[cfg_attr(feature = "gl", derive(serde::Serialize, serde::Deserialize))]
 pub enum Severity {
     Error,
     Warning,

@@ -833,7 +833,7 @@ fn run_manifest(manifest: &std::path::Path, gl: bool, format: Format) -> ExitCod
         Err(code) => return code,
     };
     match format {
-        Format::Json => println!("{}", serde_json::to_string(&r).unwrap_or_default()),
+        Format::Json => println!("{}", r.to_json()),
         _ => {
             println!(
                 "{} cases: agreement {:.1}%, pass accepted {}/{}, fail rejected {}/{}, unchecked {}, false rejects {:.1}%",

@@ -6,7 +6,6 @@
 use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity as CsSeverity};
 use codespan_reporting::files::SimpleFiles;
 use codespan_reporting::term::{self, Config};
-use serde::Serialize;
 
 use crate::check::FileReport;
 #[cfg(feature = "sarif")]
@@ -260,55 +259,132 @@ fn byte_range(text: &str, line: u32, column: u32, length: u32) -> Option<std::op
     Some(start + col..end.max(start + col))
 }
 
-#[derive(Serialize)]
-struct JsonDiagnostic<'a> {
-    severity: &'a str,
-    file: String,
-    line: u32,
-    column: u32,
-    message: &'a str,
-    source: &'a str,
-}
-
-#[derive(Serialize)]
-struct JsonFile<'a> {
-    path: String,
-    stage: &'a str,
-    verdict: &'a str,
-    diagnostics: Vec<JsonDiagnostic<'a>>,
-}
-
-#[derive(Serialize)]
-struct JsonOutput<'a> {
-    files: Vec<JsonFile<'a>>,
-}
-
 /// `{"files":[{"path","stage","verdict","diagnostics":[…]}]}`.
 pub fn json(reports: &[FileReport]) -> String {
-    let files = reports
-        .iter()
-        .map(|r| JsonFile {
-            path: r.path.display().to_string(),
-            stage: r.stage.short(),
-            verdict: r.verdict.as_str(),
-            diagnostics: r
-                .diagnostics
-                .iter()
-                .map(|d| JsonDiagnostic {
-                    severity: d.severity.as_str(),
-                    file: d.location.as_ref().map_or_else(
-                        || r.path.display().to_string(),
-                        |l| l.file.display().to_string(),
-                    ),
-                    line: d.location.as_ref().map_or(0, |l| l.line),
-                    column: d.location.as_ref().map_or(0, |l| l.column),
-                    message: &d.message,
-                    source: d.origin.as_str(),
-                })
-                .collect(),
-        })
-        .collect();
-    serde_json::to_string(&JsonOutput { files }).unwrap_or_else(|_| "{\"files\":[]}".into())
+    let mut out = Json::default();
+    out.open('{');
+    out.key("files");
+    out.open('[');
+    for r in reports {
+        let path = r.path.display().to_string();
+        out.open('{');
+        out.key("path");
+        out.string(&path);
+        out.key("stage");
+        out.string(r.stage.short());
+        out.key("verdict");
+        out.string(r.verdict.as_str());
+        out.key("diagnostics");
+        out.open('[');
+        for d in &r.diagnostics {
+            out.open('{');
+            out.key("severity");
+            out.string(d.severity.as_str());
+            out.key("file");
+            match &d.location {
+                Some(l) => out.string(&l.file.display().to_string()),
+                None => out.string(&path),
+            }
+            out.key("line");
+            out.number(d.location.as_ref().map_or(0, |l| l.line).into());
+            out.key("column");
+            out.number(d.location.as_ref().map_or(0, |l| l.column).into());
+            out.key("message");
+            out.string(&d.message);
+            out.key("source");
+            out.string(d.origin.as_str());
+            out.close('}');
+        }
+        out.close(']');
+        out.close('}');
+    }
+    out.close(']');
+    out.close('}');
+    out.finish()
+}
+
+/// A compact JSON writer for the reports the validator prints: objects,
+/// arrays, strings and numbers, in the order written. Written by hand, not
+/// derived, so that the validator builds without serde (its cold build,
+/// docs/BENCHMARKS.md).
+#[derive(Default)]
+pub(crate) struct Json {
+    text: String,
+    /// Whether the object or array being written has an element already.
+    started: Vec<bool>,
+}
+
+impl Json {
+    /// Before a value or key: a comma after the previous element.
+    fn element(&mut self) {
+        if let Some(started) = self.started.last_mut() {
+            if *started {
+                self.text.push(',');
+            }
+            *started = true;
+        }
+    }
+
+    pub(crate) fn open(&mut self, bracket: char) {
+        self.element();
+        self.text.push(bracket);
+        self.started.push(false);
+    }
+
+    pub(crate) fn close(&mut self, bracket: char) {
+        self.started.pop();
+        self.text.push(bracket);
+    }
+
+    /// An object's key; its value comes next.
+    pub(crate) fn key(&mut self, key: &str) {
+        self.element();
+        self.quoted(key);
+        self.text.push(':');
+        // The value belongs to this key: no comma before it.
+        if let Some(started) = self.started.last_mut() {
+            *started = false;
+        }
+    }
+
+    pub(crate) fn string(&mut self, s: &str) {
+        self.element();
+        self.quoted(s);
+    }
+
+    pub(crate) fn number(&mut self, n: f64) {
+        self.element();
+        if n.is_finite() {
+            // Integers as integers (`3`, not `3.0`), as serde_json writes them.
+            if n.fract() == 0.0 && n.abs() < 1e15 {
+                self.text.push_str(&format!("{}", n as i64));
+            } else {
+                self.text.push_str(&format!("{n}"));
+            }
+        } else {
+            self.text.push_str("null");
+        }
+    }
+
+    fn quoted(&mut self, s: &str) {
+        self.text.push('"');
+        for c in s.chars() {
+            match c {
+                '"' => self.text.push_str("\\\""),
+                '\\' => self.text.push_str("\\\\"),
+                '\n' => self.text.push_str("\\n"),
+                '\r' => self.text.push_str("\\r"),
+                '\t' => self.text.push_str("\\t"),
+                c if (c as u32) < 0x20 => self.text.push_str(&format!("\\u{:04x}", c as u32)),
+                c => self.text.push(c),
+            }
+        }
+        self.text.push('"');
+    }
+
+    pub(crate) fn finish(self) -> String {
+        self.text
+    }
 }
 
 /// What each judge is, as SARIF rule descriptions say it.
@@ -522,6 +598,32 @@ pub fn junit(reports: &[FileReport]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn json_strings_escape_what_a_parser_reads_back() {
+        let tricky = "say \"hi\" \\ tab\there\nline\r\u{1}é";
+        let mut out = Json::default();
+        out.open('{');
+        out.key("s");
+        out.string(tricky);
+        out.key("list");
+        out.open('[');
+        out.number(3.0);
+        out.number(98.5);
+        out.number(f64::NAN);
+        out.open('{');
+        out.close('}');
+        out.close(']');
+        out.close('}');
+        let text = out.finish();
+        let back: serde_json::Value = serde_json::from_str(&text).expect(&text);
+        assert_eq!(back["s"], tricky, "{text}");
+        assert_eq!(
+            back["list"],
+            serde_json::json!([3, 98.5, null, {}]),
+            "{text}"
+        );
+    }
 
     #[test]
     fn workflow_commands_escape_what_the_runner_reads() {

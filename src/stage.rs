@@ -3,7 +3,10 @@
 use std::fmt;
 use std::path::Path;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+// serde only for the driver sandbox's jobs (`gl`): the validator alone
+// builds without it.
+#[cfg_attr(feature = "gl", derive(serde::Serialize, serde::Deserialize))]
 pub enum Stage {
     Vertex,
     Fragment,

@@ -261,7 +261,7 @@ pub(crate) fn locate_path(root: &Spanned<DeTable<'_>>, path: &[Seg]) -> Range<us
 }
 
 /// `a string`, `an integer`... for a TOML type name.
-fn with_article(type_name: &str) -> String {
+pub(crate) fn with_article(type_name: &str) -> String {
     let starts_with_vowel = type_name.starts_with(['a', 'e', 'i', 'o', 'u']);
     format!("{} {type_name}", if starts_with_vowel { "an" } else { "a" })
 }

@@ -31,10 +31,10 @@ pub use folder::folder_preset;
 
 #[cfg(feature = "workbench")]
 use std::collections::BTreeMap;
-use std::path::Path;
 #[cfg(feature = "workbench")]
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
+#[cfg(feature = "workbench")]
 use toml::de::DeTable;
 
 pub use error::{ErrorKind, PresetError};
@@ -46,6 +46,7 @@ pub use types::{
 
 #[cfg(feature = "workbench")]
 use build::{Ctx, FileRef, absolute_dir};
+#[cfg(feature = "workbench")]
 use error::{Seg, describe_de_message, line_col, locate_span, render_path};
 #[cfg(feature = "workbench")]
 use raw::RawPreset;
@@ -238,6 +239,7 @@ impl Preset {
 /// A TOML text read into `T`, with the spanned tree its errors (and the
 /// caller's own checks) are located by: a syntax error at its line and
 /// column, a serde error at the key its span falls in.
+#[cfg(feature = "workbench")]
 pub(crate) fn parse_located<'t, T: serde::de::DeserializeOwned>(
     text: &'t str,
     file: &Path,
@@ -258,6 +260,7 @@ pub(crate) fn parse_located<'t, T: serde::de::DeserializeOwned>(
 }
 
 /// A serde error, at the key its span falls in.
+#[cfg(feature = "workbench")]
 pub(crate) fn de_error(
     file: &Path,
     text: &str,
