@@ -75,16 +75,7 @@ impl RawConfig {
         text: &'t str,
         file: &Path,
     ) -> Result<(RawConfig, toml::Spanned<DeTable<'t>>), ConfigError> {
-        let tree = DeTable::parse(text).map_err(|e| {
-            let at = e.span().map_or(0, |s| s.start);
-            PresetError::new(
-                file,
-                String::new(),
-                line_col(text, at),
-                ErrorKind::Syntax,
-                e.message(),
-            )
-        })?;
+        let tree = crate::preset::error::parse_tree(text, file)?;
         let raw = RawConfig::from_table(tree.get_ref(), text, file)?;
         Ok((raw, tree))
     }

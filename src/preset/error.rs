@@ -377,6 +377,24 @@ pub(crate) fn describe_de_message(
     (ErrorKind::BadValue, message.to_string(), None)
 }
 
+/// A TOML text's spanned tree, or its syntax error at line and column: the
+/// first step of reading a preset and a `shadelab.toml`.
+pub(crate) fn parse_tree<'t>(
+    text: &'t str,
+    file: &Path,
+) -> Result<Spanned<DeTable<'t>>, PresetError> {
+    DeTable::parse(text).map_err(|e| {
+        let at = e.span().map_or(0, |s| s.start);
+        PresetError::new(
+            file,
+            String::new(),
+            line_col(text, at),
+            ErrorKind::Syntax,
+            e.message(),
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -244,16 +244,7 @@ pub(crate) fn parse_located<'t, T: serde::de::DeserializeOwned>(
     text: &'t str,
     file: &Path,
 ) -> Result<(T, toml::Spanned<DeTable<'t>>), PresetError> {
-    let tree = DeTable::parse(text).map_err(|e| {
-        let at = e.span().map_or(0, |s| s.start);
-        PresetError::new(
-            file,
-            String::new(),
-            line_col(text, at),
-            ErrorKind::Syntax,
-            e.message(),
-        )
-    })?;
+    let tree = error::parse_tree(text, file)?;
     let value = T::deserialize(toml::de::Deserializer::from(tree.clone()))
         .map_err(|e| de_error(file, text, &tree, &e))?;
     Ok((value, tree))
