@@ -203,9 +203,7 @@ impl CorpusReport {
         out.close('}');
         out.finish()
     }
-}
 
-impl CorpusReport {
     pub fn false_reject_rate(&self) -> f64 {
         if self.pass_total == 0 {
             0.0

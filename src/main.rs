@@ -30,7 +30,7 @@ use shadelab::ui::SplitView;
 /// mimalloc, not glibc's malloc: a check makes thousands of small
 /// allocations (naga's arenas, names, our tree), and glibc's malloc and
 /// free took a sixth of it; with mimalloc the check of `pbr.frag` runs in
-/// about 12 % fewer instructions (docs/BENCHMARKS.md). The library leaves
+/// about 13 % fewer instructions (docs/BENCHMARKS.md). The library leaves
 /// the allocator to its user.
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;

@@ -355,7 +355,7 @@ impl Json {
     pub(crate) fn number(&mut self, n: f64) {
         self.element();
         if n.is_finite() {
-            // Integers as integers (`3`, not `3.0`), as serde_json writes them.
+            // Counts come out as integers (`3`, not `3.0`).
             if n.fract() == 0.0 && n.abs() < 1e15 {
                 self.text.push_str(&format!("{}", n as i64));
             } else {

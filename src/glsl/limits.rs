@@ -183,8 +183,7 @@ fn counts_in_chain(text: &str) -> bool {
     let operator = |b: &u8| b"+-*/%<>=!&|^~".contains(b);
     match text.as_bytes() {
         b"if" | b"for" | b"while" | b"do" | b"switch" | b"." | b"?" => true,
-        [first, rest @ ..] => operator(first) && rest.iter().all(operator),
-        [] => false,
+        bytes => !bytes.is_empty() && bytes.iter().all(operator),
     }
 }
 

@@ -50,27 +50,22 @@ const PUNCTS: &[&str] = &[
     "%=", "&=", "|=", "^=", "<<", ">>", "##",
 ];
 
+/// Which bytes start one of [`PUNCTS`], derived from it at compile time.
+const PUNCT_STARTS: [bool; 256] = {
+    let mut starts = [false; 256];
+    let mut i = 0;
+    while i < PUNCTS.len() {
+        starts[PUNCTS[i].as_bytes()[0] as usize] = true;
+        i += 1;
+    }
+    starts
+};
+
 /// The length of the operator at the start of `rest` (which starts with
-/// punctuation): the longest of [`PUNCTS`] that matches, else 1. Only the
-/// operators that start with `rest[0]` are tried (this runs per token).
+/// punctuation): the longest of [`PUNCTS`] that matches, else 1. The list
+/// is searched only when the first byte can start one (this runs per token).
 fn punct_len(rest: &[u8]) -> usize {
-    if !matches!(
-        rest.first(),
-        Some(
-            b'<' | b'>'
-                | b'+'
-                | b'-'
-                | b'&'
-                | b'|'
-                | b'^'
-                | b'='
-                | b'!'
-                | b'*'
-                | b'/'
-                | b'%'
-                | b'#'
-        )
-    ) {
+    if !rest.first().is_some_and(|&b| PUNCT_STARTS[b as usize]) {
         return 1;
     }
     PUNCTS
