@@ -840,6 +840,20 @@ fn portable_warnings_name_the_target_and_the_shipped_shaders_have_none() {
         let f = portable(&mut checker, &fallthrough, Stage::Fragment);
         assert_eq!(f.len(), 1, "{f:#?}");
         assert!(f[0].message.starts_with("WebGPU:"), "{}", f[0].message);
+        // Clip distances are exported as the built-in, beyond every
+        // baseline: named in GLSL's words at the user's first write.
+        let clip = root().join("tests/shaders/tutorial/27_clip_plane.vert");
+        let c = portable(&mut checker, &clip, Stage::Vertex);
+        let baseline = c
+            .iter()
+            .find(|d| d.message.contains("beyond the baseline"))
+            .unwrap_or_else(|| panic!("{c:#?}"));
+        assert!(
+            baseline.message.contains("`gl_ClipDistance`"),
+            "{}",
+            baseline.message
+        );
+        assert_eq!(baseline.line(), Some(17), "{baseline:?}");
     })
     .unwrap();
 }
@@ -867,6 +881,8 @@ fn every_tutorial_shader_export_passes_its_judge() {
                     stand_ins += 1;
                     Vec::new()
                 }
+                // naga has no geometry stage: refused, as `export` says.
+                Err(ExportError::Geometry) if i.stage == Stage::Geometry => Vec::new(),
                 Err(e) => panic!("{}: {e}", i.path.display()),
             })
             .collect::<Vec<_>>()
@@ -956,4 +972,157 @@ fn a_back_ends_refusal_is_at_the_users_line() {
             .unwrap_or_else(|| panic!("{warnings:#?}"));
         assert_eq!(found.line(), Some(line), "{found:?}");
     }
+}
+
+/// `gl_ClipDistance` is a private array in naga's module (the bridge's
+/// rule); the export makes it the clip-distance built-in again. Proof by
+/// rendering: with GL_CLIP_DISTANCE0 and 1 enabled, the exported GLSL 330
+/// program clips exactly the pixels the original does, and it does clip:
+/// the pixels where either plane is negative keep the clear colour.
+#[test]
+fn exported_clip_distances_clip_the_pixels_the_original_clips() {
+    use glow::HasContext;
+    use shadelab::gl::{Framebuffer, TextureFormat, compile_shader, link_program};
+    use shadelab::platform::headless::{HeadlessGl, Profile};
+    disable_mesa_cache();
+    let vertex = "#version 330 core
+layout(location = 0) in vec2 position;
+uniform vec4 plane;
+out vec2 uv;
+out float gl_ClipDistance[2];
+void main() {
+    uv = position * 0.5 + 0.5;
+    gl_Position = vec4(position, 0.0, 1.0);
+    gl_ClipDistance[0] = dot(vec4(position, 0.0, 1.0), plane);
+    gl_ClipDistance[1] = position.y + 0.5;
+}
+";
+    let fragment = "#version 330 core
+in vec2 uv;
+uniform vec3 tint;
+out vec4 colour;
+void main() { colour = vec4(uv * tint.xy, tint.z, 1.0); }
+";
+    let export = |src: &str, stage: Stage| {
+        validate::with_judge_stack(|| {
+            exportable_text(src, stage)
+                .and_then(|e| e.write(Format::Glsl330))
+                .unwrap_or_else(|e| panic!("{e}"))
+        })
+        .unwrap()
+    };
+    let (vs, fs) = (
+        export(vertex, Stage::Vertex),
+        export(fragment, Stage::Fragment),
+    );
+    assert!(
+        !vs.sidecar
+            .notes
+            .iter()
+            .any(|n| n.contains("gl_ClipDistance")),
+        "{:?}",
+        vs.sidecar.notes
+    );
+    let Ok(ctx) = HeadlessGl::new(Profile::Core) else {
+        say!("SKIPPED: clip distances in the export: no headless GL");
+        return;
+    };
+    let gl = ctx.gl();
+    let program = |v: &str, f: &str| {
+        let v = compile_shader(gl, Stage::Vertex, v).expect("the vertex stage compiles");
+        let f = compile_shader(gl, Stage::Fragment, f).expect("the fragment stage compiles");
+        link_program(gl, &[&v.shader, &f.shader])
+            .expect("the program links")
+            .program
+    };
+    let (plane, tint) = ([1.0f32, 0.0, 0.0, 0.25], [1.0f32, 0.5, 0.25]);
+    let original = program(vertex, fragment);
+    let exported = program(vs.text().unwrap(), fs.text().unwrap());
+    let (width, height) = (64u32, 64u32);
+    // SAFETY: plain GL calls on the current context, on objects made here.
+    let draw = |p: &shadelab::gl::Program, blocks: &[(&Exported, &[f32])]| unsafe {
+        let target = Framebuffer::color_depth(gl, width, height, TextureFormat::Rgba8).unwrap();
+        gl.bind_framebuffer(glow::FRAMEBUFFER, Some(target.raw()));
+        gl.viewport(0, 0, width as i32, height as i32);
+        gl.clear_color(0.0, 0.0, 0.0, 1.0);
+        gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
+        gl.enable(glow::CLIP_DISTANCE0);
+        gl.enable(glow::CLIP_DISTANCE0 + 1);
+        gl.use_program(Some(p.raw()));
+        let mut buffers = Vec::new();
+        if blocks.is_empty() {
+            let at = |n: &str| gl.get_uniform_location(p.raw(), n);
+            gl.uniform_4_f32_slice(at("plane").as_ref(), &plane);
+            gl.uniform_3_f32_slice(at("tint").as_ref(), &tint);
+        }
+        for (point, (out, values)) in blocks.iter().enumerate() {
+            let block = out.sidecar.uniforms.as_ref().expect("a uniforms block");
+            let Some(shadelab::export::sidecar::Target::Glsl { name }) = &block.target else {
+                panic!("no GLSL block name: {block:?}");
+            };
+            let index = gl
+                .get_uniform_block_index(p.raw(), name)
+                .expect("the block is in the program");
+            let mut bytes = vec![0u8; block.size as usize];
+            let offset = block.members[0].offset as usize;
+            for (k, v) in values.iter().enumerate() {
+                bytes[offset + 4 * k..offset + 4 * k + 4].copy_from_slice(&v.to_le_bytes());
+            }
+            let buffer = gl.create_buffer().unwrap();
+            gl.bind_buffer(glow::UNIFORM_BUFFER, Some(buffer));
+            gl.buffer_data_u8_slice(glow::UNIFORM_BUFFER, &bytes, glow::STATIC_DRAW);
+            gl.uniform_block_binding(p.raw(), index, point as u32);
+            gl.bind_buffer_base(glow::UNIFORM_BUFFER, point as u32, Some(buffer));
+            buffers.push(buffer);
+        }
+        let quad: [f32; 12] = [
+            -1.0, -1.0, 1.0, -1.0, 1.0, 1.0, -1.0, -1.0, 1.0, 1.0, -1.0, 1.0,
+        ];
+        let vao = gl.create_vertex_array().unwrap();
+        let vbo = gl.create_buffer().unwrap();
+        gl.bind_vertex_array(Some(vao));
+        gl.bind_buffer(glow::ARRAY_BUFFER, Some(vbo));
+        let bytes: Vec<u8> = quad.iter().flat_map(|v| v.to_le_bytes()).collect();
+        gl.buffer_data_u8_slice(glow::ARRAY_BUFFER, &bytes, glow::STATIC_DRAW);
+        gl.enable_vertex_attrib_array(0);
+        gl.vertex_attrib_pointer_f32(0, 2, glow::FLOAT, false, 8, 0);
+        gl.draw_arrays(glow::TRIANGLES, 0, 6);
+        let pixels = target.read_rgba8();
+        gl.delete_vertex_array(vao);
+        gl.delete_buffer(vbo);
+        for b in buffers {
+            gl.delete_buffer(b);
+        }
+        gl.disable(glow::CLIP_DISTANCE0);
+        gl.disable(glow::CLIP_DISTANCE0 + 1);
+        pixels
+    };
+    let before = draw(&original, &[]);
+    let after = draw(&exported, &[(&vs, &plane), (&fs, &tint)]);
+    // Pixel centres in normalised device coordinates: a plane is negative
+    // left of x = -0.25 or below y = -0.5, where nothing may be drawn.
+    let mut clipped = 0;
+    let mut drawn = 0;
+    for y in 0..height {
+        for x in 0..width {
+            let i = 4 * (y * width + x) as usize;
+            let ndc = |c: u32, n: u32| (c as f32 + 0.5) / n as f32 * 2.0 - 1.0;
+            let (px, py) = (ndc(x, width), ndc(y, height));
+            let inside = px + 0.25 > 0.0 && py + 0.5 > 0.0;
+            let a = &before[i..i + 4];
+            let b = &after[i..i + 4];
+            assert!(
+                a.iter().zip(b).all(|(p, q)| p.abs_diff(*q) <= 1),
+                "pixel ({x}, {y}): original {a:?}, exported {b:?}"
+            );
+            if inside {
+                assert_ne!(&a[..3], &[0, 0, 0], "pixel ({x}, {y}) should be drawn");
+                drawn += 1;
+            } else {
+                assert_eq!(&a[..3], &[0, 0, 0], "pixel ({x}, {y}) should be clipped");
+                clipped += 1;
+            }
+        }
+    }
+    say!("clip distances: {drawn} pixels drawn, {clipped} clipped, original and export alike");
 }

@@ -1,9 +1,11 @@
 //! Shaders in the style of real tutorials and engines (tests/shaders/tutorial,
 //! written for this project): interface blocks, material structs with
 //! samplers, light arrays, `#define` loops, multi-declarators, explicit
-//! locations. Every one is valid GL 3.3 (the driver compiles and links
-//! each pair), so the naga path must never reject one, and must check
-//! every one fully: `ok`, not `unchecked`.
+//! locations, geometry shaders reading input blocks. Every one is valid
+//! GL 3.3 (the driver compiles and links each pair), so the naga path must
+//! never reject one, and must check every one fully: `ok`, not `unchecked`
+//! (geometry shaders excepted: naga has no geometry stage). The driver
+//! links a geometry shader behind a vertex stage made from its inputs.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -27,6 +29,7 @@ fn shaders() -> Vec<(PathBuf, Stage)> {
             let stage = match path.extension()?.to_str()? {
                 "vert" => Stage::Vertex,
                 "frag" => Stage::Fragment,
+                "geom" => Stage::Geometry,
                 _ => return None,
             };
             Some((path, stage))
@@ -44,7 +47,13 @@ fn every_tutorial_shader_is_fully_checked_by_naga() {
     let mut failures = Vec::new();
     for (path, stage) in &files {
         let report = checker.check_file(path, *stage, false);
-        if report.verdict != Verdict::Ok {
+        // naga has no geometry stage: the only shaders that may be unchecked.
+        let expected = if *stage == Stage::Geometry {
+            Verdict::Unchecked
+        } else {
+            Verdict::Ok
+        };
+        if report.verdict != expected {
             let first = report
                 .diagnostics
                 .iter()

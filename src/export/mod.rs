@@ -307,18 +307,21 @@ pub fn exportable(
             .filter(|u| u.carrier == UniformCarrier::Sampler)
             .map(|u| (u.name.clone(), u.glsl_type.clone()))
             .collect(),
-        losses: losses(&validation.bridged),
+        losses: losses(&validation.bridged, stage),
     })
 }
 
 /// What the bridge made of the shader that no export carries.
-fn losses(bridged: &Bridged) -> Vec<String> {
+fn losses(bridged: &Bridged, stage: Stage) -> Vec<String> {
     let mut out = Vec::new();
-    if bridged
-        .text
-        .contains(&format!("{}ClipDistance", crate::glsl::bridge::PREFIX))
+    // A vertex shader's clip distances become the built-in output again
+    // (module::clip_distances); what a fragment shader reads of them does not.
+    if stage != Stage::Vertex
+        && bridged
+            .text
+            .contains(&format!("{}ClipDistance", crate::glsl::bridge::PREFIX))
     {
-        out.push("`gl_ClipDistance` is written to a private array for naga (docs/VALIDATION.md): the export clips nothing".into());
+        out.push("`gl_ClipDistance` is read from a private array for naga (docs/VALIDATION.md): the export reads zeros, not the interpolated distances".into());
     }
     out
 }
@@ -382,14 +385,19 @@ fn first_use_of_binding(
     first_use_of_globals(module, &names)
 }
 
-/// The earliest expression that names one of the globals `names`.
-fn first_use_of_globals(module: &naga::Module, names: &[&str]) -> Option<usize> {
-    let globals: Vec<Handle<naga::GlobalVariable>> = module
+/// The globals of the module named one of `names`.
+fn globals_named(module: &naga::Module, names: &[&str]) -> Vec<Handle<naga::GlobalVariable>> {
+    module
         .global_variables
         .iter()
         .filter(|(_, g)| g.name.as_deref().is_some_and(|n| names.contains(&n)))
         .map(|(h, _)| h)
-        .collect();
+        .collect()
+}
+
+/// The earliest expression that names one of the globals `names`.
+fn first_use_of_globals(module: &naga::Module, names: &[&str]) -> Option<usize> {
+    let globals = globals_named(module, names);
     let functions = module
         .functions
         .iter()
@@ -403,6 +411,41 @@ fn first_use_of_globals(module: &naga::Module, names: &[&str]) -> Option<usize> 
                 }
                 _ => None,
             })
+        })
+        .min()
+}
+
+/// The earliest access to one of the globals `names` in the user's functions
+/// (naga's GLSL front end puts the user's `main` in one; the entry point is
+/// its wrapper): a load, an index or a member of it, not the declaration
+/// (where the front end names a declared global in each function). The
+/// naming expression counts only in a function with no such access.
+fn first_access_of_globals(module: &naga::Module, names: &[&str]) -> Option<usize> {
+    use naga::Expression as E;
+    let globals = globals_named(module, names);
+    module
+        .functions
+        .iter()
+        .filter_map(|(_, f)| {
+            let start = |h| f.expressions.get_span(h).to_range().map(|r| r.start);
+            let named: Vec<Handle<E>> = f
+                .expressions
+                .iter()
+                .filter(|(_, e)| matches!(e, E::GlobalVariable(g) if globals.contains(g)))
+                .map(|(h, _)| h)
+                .collect();
+            let uses = f.expressions.iter().filter_map(|(h, e)| match *e {
+                E::Load { pointer: b }
+                | E::Access { base: b, .. }
+                | E::AccessIndex { base: b, .. }
+                    if named.contains(&b) =>
+                {
+                    start(h)
+                }
+                _ => None,
+            });
+            uses.min()
+                .or_else(|| named.iter().filter_map(|&h| start(h)).min())
         })
         .min()
 }

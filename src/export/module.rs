@@ -356,6 +356,7 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
         }
     }
 
+    clip_distances(&mut module);
     rename(&mut module);
     // The old blocks are unused now: dropped, with their types.
     naga::compact::compact(&mut module, naga::compact::KeepUnused::No);
@@ -392,6 +393,158 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
             .collect(),
         group,
     })
+}
+
+/// The bridge writes `gl_ClipDistance` to a private array
+/// (`_sl_ClipDistance[N]`, docs/VALIDATION.md): naga's GLSL front end has no
+/// sized built-in for it. An export makes the array what it is in GL: a
+/// vertex output with the `ClipDistance` built-in binding, a member added to
+/// the entry point's result, filled from the private array at each return.
+fn clip_distances(module: &mut Module) {
+    let name = format!("{PREFIX}ClipDistance");
+    let Some((global, array_ty)) = module
+        .global_variables
+        .iter()
+        .find(|(_, g)| g.space == AddressSpace::Private && g.name.as_deref() == Some(&name))
+        .map(|(h, g)| (h, g.ty))
+    else {
+        return;
+    };
+    let mut layouter = Layouter::default();
+    if layouter.update(module.to_ctx()).is_err() {
+        return;
+    }
+    let clip = layouter[array_ty];
+    for ep in &mut module.entry_points {
+        if ep.stage != naga::ShaderStage::Vertex {
+            continue;
+        }
+        let Some(result) = ep.function.result.clone() else {
+            continue;
+        };
+        // The result's members, and how to read each from a returned value.
+        let (mut members, name, old_span, old_align, fields) = match &module.types[result.ty] {
+            Type {
+                name,
+                inner: TypeInner::Struct { members, span },
+            } => {
+                let align = members
+                    .iter()
+                    .map(|m| layouter[m.ty].alignment)
+                    .max()
+                    .unwrap_or(Alignment::ONE);
+                let fields = members.len() as u32;
+                (members.clone(), name.clone(), *span, align, Some(fields))
+            }
+            _ => {
+                let only = StructMember {
+                    name: Some("value".into()),
+                    ty: result.ty,
+                    binding: result.binding.clone(),
+                    offset: 0,
+                };
+                let l = layouter[result.ty];
+                (vec![only], None, l.size, l.alignment, None)
+            }
+        };
+        let offset = clip.alignment.round_up(old_span);
+        members.push(StructMember {
+            name: Some("gl_ClipDistance".into()),
+            ty: array_ty,
+            binding: Some(naga::Binding::BuiltIn(naga::BuiltIn::ClipDistances)),
+            offset,
+        });
+        let span = old_align.max(clip.alignment).round_up(offset + clip.size);
+        let ty = module.types.insert(
+            Type {
+                name: name.or_else(|| Some("VertexOutput".into())),
+                inner: TypeInner::Struct { members, span },
+            },
+            Span::UNDEFINED,
+        );
+        let f = &mut ep.function;
+        f.result = Some(naga::FunctionResult { ty, binding: None });
+        let body = std::mem::take(&mut f.body);
+        f.body = with_clip_distances(f, body, global, ty, fields);
+    }
+}
+
+/// `body` with each `return value;` returning `value`'s members and the
+/// clip distances (`fields`: the old result's member count; `None` when the
+/// old result was one value, not a struct).
+fn with_clip_distances(
+    f: &mut naga::Function,
+    body: naga::Block,
+    global: Handle<GlobalVariable>,
+    ty: Handle<Type>,
+    fields: Option<u32>,
+) -> naga::Block {
+    let mut out = naga::Block::with_capacity(body.len());
+    for (statement, span) in body.span_into_iter() {
+        let statement = match statement {
+            Statement::Return { value: Some(value) } => {
+                let array = f
+                    .expressions
+                    .append(Expression::GlobalVariable(global), Span::UNDEFINED);
+                let first = f.expressions.len();
+                let mut components: Vec<Handle<Expression>> = match fields {
+                    Some(n) => (0..n)
+                        .map(|index| {
+                            f.expressions.append(
+                                Expression::AccessIndex { base: value, index },
+                                Span::UNDEFINED,
+                            )
+                        })
+                        .collect(),
+                    None => vec![value],
+                };
+                components.push(
+                    f.expressions
+                        .append(Expression::Load { pointer: array }, Span::UNDEFINED),
+                );
+                let composed = f
+                    .expressions
+                    .append(Expression::Compose { ty, components }, Span::UNDEFINED);
+                let emitted = f.expressions.range_from(first);
+                out.push(Statement::Emit(emitted), span);
+                Statement::Return {
+                    value: Some(composed),
+                }
+            }
+            Statement::Block(b) => Statement::Block(with_clip_distances(f, b, global, ty, fields)),
+            Statement::If {
+                condition,
+                accept,
+                reject,
+            } => Statement::If {
+                condition,
+                accept: with_clip_distances(f, accept, global, ty, fields),
+                reject: with_clip_distances(f, reject, global, ty, fields),
+            },
+            Statement::Loop {
+                body,
+                continuing,
+                break_if,
+            } => Statement::Loop {
+                body: with_clip_distances(f, body, global, ty, fields),
+                continuing,
+                break_if,
+            },
+            Statement::Switch { selector, cases } => Statement::Switch {
+                selector,
+                cases: cases
+                    .into_iter()
+                    .map(|c| naga::SwitchCase {
+                        body: with_clip_distances(f, c.body, global, ty, fields),
+                        ..c
+                    })
+                    .collect(),
+            },
+            other => other,
+        };
+        out.push(statement, span);
+    }
+    out
 }
 
 /// Where a value copied in at the start goes.

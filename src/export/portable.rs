@@ -64,14 +64,23 @@ pub fn warnings(validation: &Validation, expanded: &Expanded, stage: Stage) -> V
         .unwrap_or_default();
     let at_file = || crate::check::file_location(&file);
     let mut out = Vec::new();
-    // The baseline of each target: none of naga's optional capabilities.
-    let baseline = Validator::new(ValidationFlags::all(), Capabilities::empty()).validate(module);
+    let exported = exportable(validation, stage, &file);
+    // The baseline of each target: none of naga's optional capabilities,
+    // on the module as exported (its clip distances are the built-in).
+    let judged = exported.as_ref().map_or(module, |e| e.module());
+    let baseline = Validator::new(ValidationFlags::all(), Capabilities::empty()).validate(judged);
     let lacking = baseline.err().map(|e| {
+        // An entry point's built-in output has no span of its own: the
+        // clip distances are placed at the user's first use.
         let span = e
             .spans()
             .filter_map(|(s, _)| s.to_range())
             .last()
-            .map(|r| r.start);
+            .map(|r| r.start)
+            .or_else(|| {
+                let clip = format!("{}ClipDistance", crate::glsl::bridge::PREFIX);
+                super::first_access_of_globals(module, &[clip.as_str()])
+            });
         // The capability naga names, as a value; its own message only when
         // the error carries none.
         let message = match missing_capabilities(e.as_inner()) {
@@ -79,7 +88,7 @@ pub fn warnings(validation: &Validation, expanded: &Expanded, stage: Stage) -> V
             None => in_glsl_words(
                 &validation
                     .bridged
-                    .user_message(&naga_message::describe(e.as_inner(), module)),
+                    .user_message(&naga_message::describe(e.as_inner(), judged)),
             ),
         };
         (span, message)
@@ -101,7 +110,6 @@ pub fn warnings(validation: &Validation, expanded: &Expanded, stage: Stage) -> V
             location,
         );
     }
-    let exported = exportable(validation, stage, &file);
     for target in Target::ALL {
         let refused = match &exported {
             Ok(e) => e.write(target.format()).err(),
@@ -146,8 +154,11 @@ fn missing_capabilities(error: &(dyn std::error::Error + 'static)) -> Option<Str
                 _ => None,
             }
         } else if let Some(e) = e.downcast_ref::<EntryPointError>() {
+            // `Result` is transparent: its varying error is not on the chain.
             match e {
-                EntryPointError::UnsupportedCapability(c) => Some(*c),
+                EntryPointError::UnsupportedCapability(c)
+                | EntryPointError::Result(VaryingError::UnsupportedCapability(c))
+                | EntryPointError::Argument(_, VaryingError::UnsupportedCapability(c)) => Some(*c),
                 _ => None,
             }
         } else if let Some(e) = e.downcast_ref::<GlobalVariableError>() {

@@ -8,6 +8,7 @@ pub mod builtins;
 pub mod check;
 pub mod constant;
 pub mod edit;
+pub mod geometry;
 pub mod limits;
 pub mod lint;
 pub mod naga_message;

@@ -258,8 +258,22 @@ pub fn compile_job(gl: &std::rc::Rc<glow::Context>, job: &Job) -> Verdict {
     if !(job.link || geometry) {
         return verdict;
     }
-    if geometry && !job.stages.iter().any(|(s, _)| *s == Stage::Vertex) {
-        match gl::compile_shader(gl, Stage::Vertex, gl::pass_through_vertex_for_geometry()) {
+    let geometry_text = job
+        .stages
+        .iter()
+        .find(|(s, _)| *s == Stage::Geometry)
+        .map(|(_, text)| text.as_str());
+    if let Some(text) = geometry_text
+        && !job.stages.iter().any(|(s, _)| *s == Stage::Vertex)
+    {
+        // A vertex stage that writes what the geometry shader reads; if
+        // that does not compile (a construct it copies wrongly), the plain
+        // pass-through, which links wherever the inputs are built-ins.
+        let fed = crate::glsl::geometry::feeding_vertex_shader(text);
+        let helper = gl::compile_shader(gl, Stage::Vertex, &fed).or_else(|_| {
+            gl::compile_shader(gl, Stage::Vertex, gl::pass_through_vertex_for_geometry())
+        });
+        match helper {
             Ok(helper) => shaders.push(helper),
             Err(messages) => {
                 verdict
