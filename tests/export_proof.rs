@@ -163,18 +163,8 @@ fn every_preset_program_links_in_gles_from_its_exported_stages() {
         let preset = shadelab::preset::Preset::load(&path).unwrap();
         for pass in &preset.passes {
             let roots = preset.include_roots();
-            let [vs, fs] = validate::with_judge_stack(|| {
-                [
-                    (&pass.vertex, Stage::Vertex),
-                    (&pass.fragment, Stage::Fragment),
-                ]
-                .map(|(p, s)| {
-                    export::load(p, s, &roots)
-                        .and_then(|e| e.write(Format::GlslEs))
-                        .unwrap()
-                })
-            })
-            .unwrap();
+            let [vs, fs] =
+                validate::with_judge_stack(|| export_pass(pass, &roots, Format::GlslEs)).unwrap();
             let compile = |stage, out: &Exported| {
                 shadelab::gl::compile_shader(&gles.gl, stage, out.text().unwrap())
                     .unwrap_or_else(|e| panic!("{e:?}"))
@@ -694,96 +684,195 @@ void main() {
 /// exported GLSL 330 programs in place of the originals, the renderer
 /// feeding each exported block (per its sidecar) from the values it gives
 /// the loose uniforms, match the originals within 1/255 per channel.
-#[test]
-fn the_presets_render_the_same_from_their_exported_glsl_330_programs() {
+/// The two stages of a preset's pass, exported to `format`.
+fn export_pass(pass: &shadelab::preset::Pass, roots: &[PathBuf], format: Format) -> [Exported; 2] {
+    [
+        (&pass.vertex, Stage::Vertex),
+        (&pass.fragment, Stage::Fragment),
+    ]
+    .map(|(p, s)| {
+        export::load(p, s, roots)
+            .and_then(|e| e.write(format))
+            .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    })
+}
+
+/// A preset drawn twice, 320×180, top row first: with its own programs and
+/// with programs linked from its exported GLSL 330 stages, fed through the
+/// loose uniforms' blocks per the sidecars; `overrides` set by name in both.
+fn draw_original_and_exported(
+    gl: &std::rc::Rc<glow::Context>,
+    preset: &shadelab::preset::Preset,
+    overrides: &[(&str, Vec<f32>)],
+) -> (Vec<u8>, Vec<u8>) {
     use shadelab::gl::{Framebuffer, TextureFormat};
     use shadelab::glsl::source::{FsLoader, Rooted};
     use shadelab::render::Renderer;
     use shadelab::render::program::{self, Prepared};
-    disable_mesa_cache();
-    let ctx =
-        shadelab::platform::headless::HeadlessGl::new(shadelab::platform::headless::Profile::Core)
-            .expect("a headless GL 3.3 context");
-    let gl = ctx.gl();
+    let name = &preset.name;
     let (width, height) = (320, 180);
+    let roots = preset.include_roots();
+    let stages: Vec<(Prepared, Exported, Exported)> = validate::with_judge_stack(|| {
+        preset
+            .passes
+            .iter()
+            .map(|pass| {
+                let mut loader = Rooted {
+                    loader: &mut FsLoader,
+                    roots: &roots,
+                };
+                let prepared = program::prepare(&pass.vertex, &pass.fragment, &mut loader)
+                    .unwrap_or_else(|e| panic!("{e}"));
+                let [vs, fs] = export_pass(pass, &roots, Format::Glsl330);
+                (prepared, vs, fs)
+            })
+            .collect()
+    })
+    .unwrap();
+    let draw = |renderer: &mut Renderer| {
+        renderer.clock = Some((0.0, 0));
+        for (uniform, values) in overrides {
+            renderer.set_override(uniform, Some(values.clone()));
+        }
+        let target = Framebuffer::color_depth(gl, width, height, TextureFormat::Rgba8).unwrap();
+        renderer.render(Some(&target), width, height);
+        target.read_rgba8_top_down()
+    };
+    let mut original = Renderer::new(gl, preset, Default::default(), &mut FsLoader).unwrap();
+    let before = draw(&mut original);
+    let programs = stages
+        .iter()
+        .map(|(prepared, vs, fs)| {
+            program::link_exported(gl, prepared, vs, fs).unwrap_or_else(|e| panic!("{e:?}"))
+        })
+        .collect::<Vec<_>>();
+    // The values really go through the blocks: every program has one,
+    // and the engine's semantic values are block members there.
+    for p in &programs {
+        assert!(!p.blocks.is_empty(), "{name}: no block to feed");
+        assert!(
+            p.table
+                .semantic
+                .iter()
+                .any(|(_, slot, _)| matches!(slot, shadelab::render::semantic::Slot::Block(_))),
+            "{name}: no semantic value in a block"
+        );
+    }
+    let mut exported = Renderer::pane(&original, preset, programs, None).unwrap();
+    let after = draw(&mut exported);
+    (before, after)
+}
+
+/// Asserts two pictures equal within 1/255 and the first one not empty.
+fn assert_same_picture(name: &str, before: &[u8], after: &[u8]) {
+    let worst = before
+        .iter()
+        .zip(after)
+        .map(|(a, b)| a.abs_diff(*b))
+        .max()
+        .unwrap_or(0);
+    let differing = before
+        .iter()
+        .zip(after)
+        .filter(|(a, b)| a.abs_diff(**b) > 1)
+        .count();
+    let lit = before.chunks(4).filter(|p| p[..3] != before[..3]).count();
+    say!(
+        "{name}: exported GLSL 330 vs original: worst channel difference {worst}/255, {differing} channels past 1/255, {lit} pixels differ from the corner"
+    );
+    assert!(lit > 100, "{name}: the picture is empty");
+    assert!(
+        worst <= 1,
+        "{name}: {differing} channels differ by more than 1/255 (worst {worst})"
+    );
+}
+
+fn headless_core() -> shadelab::platform::headless::HeadlessGl {
+    shadelab::platform::headless::HeadlessGl::new(shadelab::platform::headless::Profile::Core)
+        .expect("a headless GL 3.3 context")
+}
+
+#[test]
+fn the_presets_render_the_same_from_their_exported_glsl_330_programs() {
+    disable_mesa_cache();
+    let ctx = headless_core();
     for name in ["blinn_phong", "flat", "pbr", "reflection", "shadow"] {
         let preset =
             shadelab::preset::Preset::load(root().join(format!("presets/{name}.toml"))).unwrap();
-        let roots = preset.include_roots();
-        let stages: Vec<(Prepared, Exported, Exported)> = validate::with_judge_stack(|| {
-            preset
-                .passes
-                .iter()
-                .map(|pass| {
-                    let mut loader = Rooted {
-                        loader: &mut FsLoader,
-                        roots: &roots,
-                    };
-                    let prepared = program::prepare(&pass.vertex, &pass.fragment, &mut loader)
-                        .unwrap_or_else(|e| panic!("{e}"));
-                    let [vs, fs] = [
-                        (&pass.vertex, Stage::Vertex),
-                        (&pass.fragment, Stage::Fragment),
-                    ]
-                    .map(|(p, s)| {
-                        export::load(p, s, &roots)
-                            .and_then(|e| e.write(Format::Glsl330))
-                            .unwrap()
-                    });
-                    (prepared, vs, fs)
-                })
-                .collect()
-        })
-        .unwrap();
-        let draw = |renderer: &mut Renderer| {
-            renderer.clock = Some((0.0, 0));
-            let target = Framebuffer::color_depth(gl, width, height, TextureFormat::Rgba8).unwrap();
-            renderer.render(Some(&target), width, height);
-            target.read_rgba8_top_down()
-        };
-        let mut original = Renderer::new(gl, &preset, Default::default(), &mut FsLoader).unwrap();
-        let before = draw(&mut original);
-        let programs = stages
-            .iter()
-            .map(|(prepared, vs, fs)| {
-                program::link_exported(gl, prepared, vs, fs).unwrap_or_else(|e| panic!("{e:?}"))
-            })
-            .collect::<Vec<_>>();
-        // The values really go through the blocks: every program has one,
-        // and the engine's semantic values are block members there.
-        for p in &programs {
-            assert!(!p.blocks.is_empty(), "{name}: no block to feed");
-            assert!(
-                p.table
-                    .semantic
-                    .iter()
-                    .any(|(_, slot, _)| matches!(slot, shadelab::render::semantic::Slot::Block(_))),
-                "{name}: no semantic value in a block"
-            );
-        }
-        let mut exported = Renderer::pane(&original, &preset, programs, None).unwrap();
-        let after = draw(&mut exported);
-        let worst = before
-            .iter()
-            .zip(&after)
-            .map(|(a, b)| a.abs_diff(*b))
-            .max()
-            .unwrap_or(0);
-        let differing = before
-            .iter()
-            .zip(&after)
-            .filter(|(a, b)| a.abs_diff(**b) > 1)
-            .count();
-        let lit = before.chunks(4).filter(|p| p[..3] != before[..3]).count();
-        say!(
-            "{name}: exported GLSL 330 vs original: worst channel difference {worst}/255, {differing} channels past 1/255, {lit} pixels differ from the corner"
-        );
-        assert!(lit > 100, "{name}: the picture is empty");
-        assert!(
-            worst <= 1,
-            "{name}: {differing} channels differ by more than 1/255 (worst {worst})"
-        );
+        let (before, after) = draw_original_and_exported(ctx.gl(), &preset, &[]);
+        assert_same_picture(name, &before, &after);
     }
+}
+
+/// Struct uniforms (`uniform Light key;`, `uniform Light fill[2];`) travel
+/// in the exported block as std140 structs; the renderer feeds each field
+/// under GL's name (`key.color`, `fill[1].direction`), so values set by
+/// name light the exported picture as they light the original.
+#[test]
+fn struct_uniforms_render_the_same_from_the_exported_block() {
+    disable_mesa_cache();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("lights.frag"),
+        "#version 330 core
+in vec3 worldPos;
+in mat3 TBN;
+in vec2 texCoord;
+struct Light {
+    vec3 color;
+    float intensity;
+    vec3 direction;
+};
+uniform Light key;
+uniform Light fill[2];
+out vec4 fragColor;
+vec3 lambert(Light l, vec3 n)
+{
+    return l.color * l.intensity * max(dot(normalize(l.direction), n), 0.0);
+}
+void main()
+{
+    vec3 n = normalize(TBN[2]);
+    vec3 c = lambert(key, n);
+    for (int i = 0; i < 2; i++)
+        c += lambert(fill[i], n);
+    fragColor = vec4(c, 1.0);
+}
+",
+    )
+    .unwrap();
+    let common = root().join("shaders/common.vert");
+    std::fs::write(
+        dir.path().join("lights.toml"),
+        format!(
+            "name = \"Struct lights\"\n[[pass]]\nkind = \"forward\"\nvertex = {:?}\nfragment = \"lights.frag\"\n[camera]\ntarget = [0, 0, 0]\ndistance = 4\n[[object]]\nshape = \"sphere\"\nradius = 1\n",
+            common.display().to_string()
+        ),
+    )
+    .unwrap();
+    let preset = shadelab::preset::Preset::load(dir.path().join("lights.toml")).unwrap();
+    let ctx = headless_core();
+    let overrides = [
+        ("key.color", vec![1.0, 0.6, 0.3]),
+        ("key.intensity", vec![0.8]),
+        ("key.direction", vec![0.3, 1.0, 0.5]),
+        ("fill[0].color", vec![0.1, 0.3, 0.9]),
+        ("fill[0].intensity", vec![0.5]),
+        ("fill[0].direction", vec![-1.0, 0.2, 0.3]),
+        ("fill[1].color", vec![0.2, 0.9, 0.2]),
+        ("fill[1].intensity", vec![0.4]),
+        ("fill[1].direction", vec![0.0, -1.0, 1.0]),
+    ];
+    let (before, after) = draw_original_and_exported(ctx.gl(), &preset, &overrides);
+    // The values set by name light the original: the sphere's centre is
+    // lit by the key light (red above its blue), not black.
+    let centre = 4 * (90 * 320 + 160);
+    assert!(
+        before[centre] > 60 && before[centre] > before[centre + 2],
+        "{:?}",
+        &before[centre..centre + 4]
+    );
+    assert_same_picture("struct lights", &before, &after);
 }
 
 /// `check --portable`: the shipped shaders are portable to WebGPU, WebGL 2

@@ -386,19 +386,19 @@ impl UniformTable {
                 bytes: RefCell::new(vec![0; block.size as usize]),
                 dirty: std::cell::Cell::new(true),
             }));
-            for m in &block.members {
+            for (name, m, offset) in block_leaves(&block.members) {
                 let declared = m.declared_type.as_deref().unwrap_or(&m.glsl_type);
                 let (element, size) = match declared.split_once('[') {
                     Some((e, n)) => (e, n.trim_end_matches(']').parse().unwrap_or(1)),
                     None => (declared, 1),
                 };
                 let Some(type_name) = VALUE_TYPES.iter().copied().find(|t| *t == element) else {
-                    continue; // a struct: no value of the engine's fits it
+                    continue; // no value of the engine's fits it
                 };
                 let array_stride = m.array_stride.unwrap_or(0);
                 let slot = BlockSlot {
                     block: index,
-                    offset: m.offset,
+                    offset,
                     array_stride,
                     // A padded `matCx2` is its columns as array elements.
                     column_stride: m
@@ -407,14 +407,7 @@ impl UniformTable {
                         .max(if type_name.starts_with("mat") { 16 } else { 0 }),
                     bool_as_uint: element.starts_with('b'),
                 };
-                classify(
-                    &mut table,
-                    m.name.clone(),
-                    type_name,
-                    size,
-                    Slot::Block(slot),
-                    None,
-                );
+                classify(&mut table, name, type_name, size, Slot::Block(slot), None);
             }
         }
         Ok((table, blocks))
@@ -427,4 +420,41 @@ impl UniformTable {
     pub fn user(&self, name: &str) -> Option<&UserUniform> {
         self.user.iter().find(|u| u.name == name)
     }
+}
+
+/// The members of an exported block that hold values, as GL names them
+/// (`light.color`, `lights[1].color`), each with its offset in the block:
+/// structs and arrays of structs are walked down to their fields.
+fn block_leaves(members: &[sidecar::Member]) -> Vec<(String, &sidecar::Member, u32)> {
+    fn walk<'m>(
+        name: String,
+        m: &'m sidecar::Member,
+        offset: u32,
+        out: &mut Vec<(String, &'m sidecar::Member, u32)>,
+    ) {
+        if m.fields.is_empty() {
+            out.push((name, m, offset));
+            return;
+        }
+        let count = m
+            .glsl_type
+            .rsplit_once('[')
+            .and_then(|(_, n)| n.trim_end_matches(']').parse::<u32>().ok());
+        let elements: Vec<(String, u32)> = match (count, m.array_stride) {
+            (Some(n), Some(stride)) => (0..n)
+                .map(|i| (format!("{name}[{i}]"), offset + i * stride))
+                .collect(),
+            _ => vec![(name, offset)],
+        };
+        for (element, at) in elements {
+            for f in &m.fields {
+                walk(format!("{element}.{}", f.name), f, at + f.offset, out);
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for m in members {
+        walk(m.name.clone(), m, m.offset, &mut out);
+    }
+    out
 }
