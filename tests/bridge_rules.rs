@@ -128,6 +128,38 @@ fn bool_and_matcx2_uniforms_become_private_globals() {
     );
 }
 
+/// A std140 block strides `float`, `int` and `vec2` array elements at 16
+/// bytes, so in one `uniform float w[3]` would be another type than a local
+/// `float[3]`: copied whole (to a local, or as an argument), naga would
+/// reject valid GLSL. Such arrays are private globals, as bools are.
+#[test]
+fn uniform_arrays_of_scalars_and_vec2s_copy_whole_into_locals_and_arguments() {
+    let out = accepts(
+        "#version 330 core\nuniform float weights[3];\nuniform vec2[2] offsets;\nuniform int ids[2], count;\nuniform vec4 wide[2];\nout vec4 c;\n\
+         float total(float w[3]) { return w[0] + w[1] + w[2]; }\n\
+         void main() {\n    float local[3] = weights;\n    vec2 o[2] = offsets;\n    int i[2] = ids;\n    vec4 v[2] = wide;\n\
+             c = vec4(total(weights) + local[1] + o[1].x + float(i[0] + count)) + v[1];\n}\n",
+        Stage::Fragment,
+    );
+    let line = |n: usize| out.lines().nth(n).unwrap().trim_start().to_string();
+    assert!(line(1).starts_with("float weights[3];"), "{}", line(1));
+    assert!(!line(2).contains("uniform"), "{}", line(2));
+    assert!(!line(3).contains("uniform"), "{}", line(3));
+    // A vec4 array has the same stride anywhere: it stays in its block.
+    assert!(line(4).contains("uniform _sl_u_wide"), "{}", line(4));
+}
+
+/// A local of an array type written before the name (`vec4[2] tex`) hides
+/// the sampler of its name: the tree says it is a declaration.
+#[test]
+fn a_local_of_an_array_type_hides_a_sampler_of_its_name() {
+    accepts(
+        "#version 330 core\nuniform sampler2D tex;\nin vec2 uv;\nout vec4 c;\n\
+         void main() {\n    c = texture(tex, uv);\n    { vec4[2] tex = vec4[2](vec4(1.0), vec4(2.0)); c += tex[0] + tex[1]; }\n}\n",
+        Stage::Fragment,
+    );
+}
+
 #[test]
 fn combined_samplers_split_through_functions_and_calls() {
     let out = accepts(

@@ -872,6 +872,21 @@ fn carrier(module: &mut Module, ty: Handle<Type>, name: &str) -> Result<Carrier,
                 rows: naga::VectorSize::Bi,
                 ..
             } => Err(refuse("arrays of `matCx2` have no block layout here")),
+            // Scalars and `vec2`s (private for naga: a block strides them
+            // wider): std140's 16 bytes each, as `vec4` slots.
+            TypeInner::Scalar(_)
+            | TypeInner::Vector {
+                size: naga::VectorSize::Bi,
+                ..
+            } => match padded_array(module, ty) {
+                Some((ty, count, width)) => Ok(Carrier::Elements {
+                    ty,
+                    count,
+                    width,
+                    to_bool: false,
+                }),
+                None => Ok(Carrier::Same),
+            },
             _ if holds_bool(module, base) => {
                 Err(refuse("a struct with a `bool` member has no block layout"))
             }

@@ -410,6 +410,17 @@ fn needs_private_global(t: &str) -> bool {
     )
 }
 
+/// Element types whose arrays std140 strides at 16 bytes, wider than the
+/// same array elsewhere: in a block, `uniform float w[3]` would be another
+/// type than a local `float[3]`, and copying it whole (`float k[3] = w;`,
+/// a `float[3]` argument) would fail naga's validation of valid GLSL.
+fn strided_wider_in_blocks(element: &str) -> bool {
+    matches!(
+        element,
+        "float" | "int" | "uint" | "vec2" | "ivec2" | "uvec2"
+    )
+}
+
 const STORAGE_QUALIFIERS: &[&str] = &[
     "const",
     "uniform",
@@ -656,6 +667,9 @@ struct Bridge<'a> {
     /// Array sizes the tree's constant expressions give, by the code
     /// position of the `[`.
     sizes: HashMap<usize, u32>,
+    /// The code position of every name the tree read as declared (global,
+    /// member, local, `for` initialiser).
+    declarators: HashSet<usize>,
 }
 
 impl<'a> Bridge<'a> {
@@ -700,6 +714,7 @@ impl<'a> Bridge<'a> {
             items: Vec::new(),
             decls: HashMap::default(),
             sizes: HashMap::default(),
+            declarators: HashSet::default(),
         };
         b.read_tree(parsed);
         b
@@ -749,6 +764,7 @@ impl<'a> Bridge<'a> {
         self.decls = found.decls;
         self.sizes = found.sizes;
         self.structs = found.structs;
+        self.declarators = found.declarators;
     }
 
     /// The code position of each preprocessed token the user wrote, and of
@@ -877,6 +893,9 @@ impl<'a> Bridge<'a> {
         self.register_sizes(r, &d.ty.array, found);
         for x in &d.declarators {
             self.register_sizes(r, &x.array, found);
+            if let Some(k) = r.at(x.at) {
+                found.declarators.insert(k);
+            }
         }
         self.register_lengths(d, found);
         let integer_type = matches!(d.ty.kind, TypeKind::Named("int" | "uint"));
@@ -1492,11 +1511,18 @@ impl<'a> Bridge<'a> {
     fn uniform(&mut self, d: &Decl) {
         let ty = d.ty_name.clone();
         let uniform_tok = *d.quals.iter().find(|&&k| self.t(k) == "uniform").unwrap();
+        // A loose uniform has no layout in GL; one that a std140 layout
+        // would make another type than its GLSL type is a private global
+        // (all of a declaration's names: they share its text).
+        let arrayed = d.type_array.is_some() || d.declarators.iter().any(|x| x.array.is_some());
+        let private = needs_private_global(&ty)
+            || self.struct_body(&ty).is_some()
+            || (arrayed && strided_wider_in_blocks(&ty));
         for dec in &d.declarators {
             let t = self.tok(dec.name);
             let carrier = if is_sampler_type(&ty) {
                 UniformCarrier::Sampler
-            } else if needs_private_global(&ty) || self.struct_body(&ty).is_some() {
+            } else if private {
                 UniformCarrier::Private
             } else {
                 UniformCarrier::Block
@@ -1573,7 +1599,7 @@ impl<'a> Bridge<'a> {
         }
         // A loose struct uniform has no layout in GL; any std140 layout naga
         // gave it could reject a valid shader, so it is a private global.
-        if needs_private_global(&ty) || self.struct_body(&ty).is_some() {
+        if private {
             self.replace(self.start(uniform_tok), self.end(uniform_tok), "");
             if let Some(members) = self.struct_samplers.get(&ty).cloned() {
                 self.struct_sampler_globals(d, &ty, &members);
@@ -2508,7 +2534,12 @@ impl<'a> Bridge<'a> {
     /// Whether the name at `k` is declared there (`vec4 Diffuse = …;`, or a
     /// later name of a list, `vec4 a, Diffuse;`); `statement` is where the
     /// statement starts and `nested` whether `k` is inside parentheses.
+    /// The tree says so where it read the statement (`vec4[2] Diffuse;`
+    /// too); by the tokens around it where it could not (a mistake).
     fn declares_local(&self, k: usize, statement: usize, nested: bool) -> bool {
+        if self.declarators.contains(&k) {
+            return true;
+        }
         if !matches!(self.t(k + 1), ";" | "=" | "," | "[") {
             return false;
         }
@@ -3652,6 +3683,7 @@ struct Found {
     lengths: HashMap<String, u64>,
     /// Sizes to write as their value: code range of the expression, value.
     written_sizes: Vec<(usize, usize, u32)>,
+    declarators: HashSet<usize>,
 }
 
 #[derive(Debug, Clone, Copy)]
