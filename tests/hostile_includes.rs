@@ -296,19 +296,30 @@ fn a_bom_is_accepted() {
     expect(&run, 1, &["bom.frag:1:1:"]);
 }
 
+/// Drivers ignore comments, so a Latin-1 `// café` is a valid shader: it is
+/// read (the byte as U+FFFD) with a warning at the byte. Outside a comment
+/// such a byte is an error at its line and column.
 #[test]
 fn bytes_that_are_not_utf8_are_named_by_line_and_column() {
     let text = b"#version 330 core\nout vec4 o;\n// caf\xE9\nvoid main() { o = vec4(1.0); }\n";
+    let code = b"#version 330 core\nout vec4 o;\n// caf\xE9\nvoid main() { o = vec4(1.0) \xE9; }\n";
     let dir = folder(&[
         ("latin1.frag", text),
+        ("code.frag", code),
         ("a.frag", &frag_with("#include \"latin1.glsl\"")),
         ("latin1.glsl", b"float x;\nfloat \xFFy;\n"),
     ]);
     let run = check(dir.path(), &["--format", "gcc", "latin1.frag"]);
     expect(
         &run,
+        0,
+        &["latin1.frag:3:7: warning: a byte that is not UTF-8 in a comment, read as U+FFFD"],
+    );
+    let run = check(dir.path(), &["--format", "gcc", "code.frag"]);
+    expect(
+        &run,
         1,
-        &["latin1.frag:3:7: error: cannot read latin1.frag: not UTF-8 (byte 0xe9)"],
+        &["code.frag:4:29: error: cannot read code.frag: not UTF-8 (byte 0xe9)"],
     );
     let run = check(dir.path(), &["--format", "gcc", "a.frag"]);
     expect(

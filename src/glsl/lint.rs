@@ -1056,6 +1056,41 @@ impl<'a> Linter<'a> {
                 "unterminated `/*` comment: it runs to the end of the file",
             );
         }
+        // Bytes that were not UTF-8 in comments were read as U+FFFD
+        // (`source::decode`): one warning, at the first.
+        let mut replaced = self.all.iter().filter(|t| {
+            matches!(t.kind, Kind::LineComment | Kind::BlockComment)
+                && t.text(self.src).contains('\u{fffd}')
+        });
+        if let Some(first) = replaced.next().copied() {
+            let more = replaced.count();
+            let text = first.text(self.src);
+            let at = text.find('\u{fffd}').unwrap_or(0);
+            let before = &text[..at];
+            let (line, column) = match before.rfind('\n') {
+                Some(nl) => (
+                    first.line + before.matches('\n').count() as u32,
+                    (at - nl) as u32,
+                ),
+                None => (first.line, first.column + at as u32),
+            };
+            let others = match more {
+                0 => String::new(),
+                1 => " (and in 1 more comment)".to_string(),
+                n => format!(" (and in {n} more comments)"),
+            };
+            let loc = user_location(self.expanded, line, column);
+            self.out.push(
+                Diagnostic::warning(
+                    Origin::Lint,
+                    format!(
+                        "a byte that is not UTF-8 in a comment{others}, read as U+FFFD: compilers ignore comments, but save the file as UTF-8"
+                    ),
+                )
+                .at(loc)
+                .with_length(3),
+            );
+        }
     }
 
     /// Global declarations: `const` without initialiser, initialised inputs

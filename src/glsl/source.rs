@@ -383,32 +383,91 @@ pub fn read_regular(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
     Ok(bytes)
 }
 
-/// UTF-8 bytes as text; otherwise an error naming the first bad byte's line
-/// and column (lines end at LF, CRLF or a lone CR, as [`expand`] counts them).
+/// UTF-8 bytes as text. Bytes that are not UTF-8 inside comments (a
+/// Latin-1 `// café` from an older editor) become U+FFFD, as drivers ignore
+/// comments (the lint warns of each); anywhere else the text is refused
+/// with the first such byte's line and column (lines end at LF, CRLF or a
+/// lone CR, as [`expand`] counts them).
 pub fn decode(bytes: Vec<u8>) -> std::io::Result<String> {
-    String::from_utf8(bytes).map_err(|e| {
-        let bytes = e.as_bytes();
-        let at = e.utf8_error().valid_up_to();
-        // Columns count from after a BOM, as in the expanded text.
-        let bom = if bytes.starts_with("\u{feff}".as_bytes()) {
-            3
-        } else {
-            0
-        };
-        let (mut line, mut line_start) = (1u32, bom);
-        for (i, &b) in bytes[..at].iter().enumerate() {
-            if b == b'\n' || (b == b'\r' && bytes.get(i + 1) != Some(&b'\n')) {
-                line += 1;
-                line_start = i + 1;
+    let e = match String::from_utf8(bytes) {
+        Ok(text) => return Ok(text),
+        Err(e) => e,
+    };
+    let bytes = e.as_bytes();
+    let in_comment = comment_bytes(bytes);
+    let mut at = e.utf8_error().valid_up_to();
+    let mut outside = None;
+    while at < bytes.len() {
+        match std::str::from_utf8(&bytes[at..]) {
+            Ok(_) => break,
+            Err(e) => {
+                let bad = at + e.valid_up_to();
+                if !in_comment[bad] {
+                    outside = Some(bad);
+                    break;
+                }
+                at = bad + e.error_len().unwrap_or(bytes.len() - bad);
             }
         }
-        ReadError::NotUtf8 {
-            line,
-            column: (at - line_start) as u32 + 1,
-            byte: bytes[at],
+    }
+    let Some(at) = outside else {
+        return Ok(String::from_utf8_lossy(bytes).into_owned());
+    };
+    // Columns count from after a BOM, as in the expanded text.
+    let bom = if bytes.starts_with("\u{feff}".as_bytes()) {
+        3
+    } else {
+        0
+    };
+    let (mut line, mut line_start) = (1u32, bom);
+    for (i, &b) in bytes[..at].iter().enumerate() {
+        if b == b'\n' || (b == b'\r' && bytes.get(i + 1) != Some(&b'\n')) {
+            line += 1;
+            line_start = i + 1;
         }
-        .into_io()
-    })
+    }
+    Err(ReadError::NotUtf8 {
+        line,
+        column: (at - line_start) as u32 + 1,
+        byte: bytes[at],
+    }
+    .into_io())
+}
+
+/// Which bytes are inside a `//` or `/* */` comment (ASCII delimiters mean
+/// the same in any ASCII-compatible encoding). A `//` comment goes on past
+/// a backslash-newline, as the tokenizer reads it.
+fn comment_bytes(bytes: &[u8]) -> Vec<bool> {
+    let mut mask = vec![false; bytes.len()];
+    let mut i = 0;
+    while i < bytes.len() {
+        match (bytes[i], bytes.get(i + 1)) {
+            (b'/', Some(b'/')) => {
+                let start = i;
+                while i < bytes.len() && bytes[i] != b'\n' && bytes[i] != b'\r' {
+                    if bytes[i] == b'\\' && matches!(bytes.get(i + 1), Some(b'\n' | b'\r')) {
+                        i += 1;
+                        if bytes[i] == b'\r' && bytes.get(i + 1) == Some(&b'\n') {
+                            i += 1;
+                        }
+                    }
+                    i += 1;
+                }
+                mask[start..i].fill(true);
+            }
+            (b'/', Some(b'*')) => {
+                let start = i;
+                i += 2;
+                while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/')) {
+                    i += 1;
+                }
+                i = (i + 2).min(bytes.len());
+                mask[start..i].fill(true);
+            }
+            _ => i += 1,
+        }
+    }
+    mask
 }
 
 /// A file's text as the expander reads it. A BOM is dropped (editors do not
@@ -1409,6 +1468,30 @@ mod tests {
                 ..
             })
         ));
+    }
+
+    #[test]
+    fn bytes_that_are_not_utf8_in_comments_are_read_as_replacement_characters() {
+        // Latin-1 `é` in a line comment and in a block comment: read.
+        let text = decode(b"// caf\xE9\nfloat x; /* na\xEFve\n \xFF */ float y;\n".to_vec())
+            .expect("only comments hold them");
+        assert_eq!(
+            text,
+            "// caf\u{fffd}\nfloat x; /* na\u{fffd}ve\n \u{fffd} */ float y;\n"
+        );
+        // Past the comment's end, the first byte outside is named.
+        let err = decode(b"// ok \xE9\nfloat \xE9x;\n".to_vec()).unwrap_err();
+        assert_eq!(
+            ReadError::of(&err),
+            Some(ReadError::NotUtf8 {
+                line: 2,
+                column: 7,
+                byte: 0xe9
+            })
+        );
+        // A backslash-newline continues a line comment; a closed block ends.
+        assert!(decode(b"// a \\\n b \xE9\n".to_vec()).is_ok());
+        assert!(decode(b"/* a */ \xE9".to_vec()).is_err());
     }
 
     #[cfg(unix)]
