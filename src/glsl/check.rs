@@ -1427,6 +1427,7 @@ impl<'t> Checker<'t> {
     }
 
     fn function(&mut self, f: &Function<'t>) {
+        self.return_qualifiers(f);
         let ret = self.type_of(&f.ret);
         let Some(body) = &f.body else {
             return;
@@ -1450,6 +1451,42 @@ impl<'t> Checker<'t> {
         self.struct_names.truncate(structs);
         self.ret = None;
         self.scopes.pop();
+    }
+
+    /// Only a precision may qualify a function's return type (Mesa: "return
+    /// type has qualifiers"). Qualifiers before a function are most often a
+    /// statement above whose `;` was dropped (`layout(std140) uniform`).
+    fn return_qualifiers(&mut self, f: &Function<'t>) {
+        let q = &f.qualifiers;
+        let precision = |w: &str| matches!(w, "highp" | "mediump" | "lowp" | "precise");
+        let mut wrong: Vec<(Tok, &str)> = q
+            .layout_spans
+            .iter()
+            .map(|s| (s.lo, "layout(…)"))
+            .chain(
+                q.words
+                    .iter()
+                    .filter(|(w, _)| !precision(w))
+                    .map(|&(w, at)| (at, w)),
+            )
+            .collect();
+        wrong.sort_by_key(|(at, _)| *at);
+        let (Some((first, _)), Some(last)) = (wrong.first(), q.words.iter().map(|w| w.1).max())
+        else {
+            return;
+        };
+        let names: Vec<&str> = wrong.iter().map(|&(_, n)| n).collect();
+        self.error(
+            Span {
+                lo: *first,
+                hi: last.max(*first) + 1,
+            },
+            format!(
+                "only a precision can qualify the return type of `{}` (here `{}`); if these qualifiers end a declaration above, it needs a `;`",
+                f.name,
+                names.join(" ")
+            ),
+        );
     }
 
     fn block(&mut self, body: &[Stmt<'t>]) {
@@ -2623,6 +2660,20 @@ mod tests {
                 2,
                 "no size until it is redeclared",
             ),
+            // A dropped `;` after a default block layout: its qualifiers
+            // fall onto the function below, at their own line.
+            (
+                v,
+                "layout(std140) uniform\n\nvoid main() {\n  gl_Position = vec4(0.0);\n}\n",
+                1,
+                "only a precision can qualify the return type of `main` (here `layout(…) uniform`)",
+            ),
+            (
+                f,
+                "out vec4 c;\nconst float g(float x);\nvoid main() { c = vec4(1.0); }\n",
+                2,
+                "(here `const`)",
+            ),
         ];
         for (stage, body, line, words) in cases {
             let src = format!("#version 330 core\n{body}");
@@ -2634,6 +2685,8 @@ mod tests {
             );
         }
         // Constants are constant: literals, `const`s, constructors, built-ins.
+        let precise = "#version 330 core\nout vec4 c;\nhighp float f(mediump float x) { return x; }\nvoid main() { c = vec4(f(1.0)); }\n";
+        assert_eq!(findings_in(precise, Stage::Fragment), []);
         let ok = "#version 330 core\nuniform sampler2D s[2];\nconst int k = 1;\nin vec2 uv;\nout vec4 c;\nvoid main() {\n  c = texture(s[k - 1], uv) + textureOffset(s[1], uv, ivec2(k, int(abs(-2.0))));\n}\n";
         assert_eq!(findings_in(ok, Stage::Fragment), []);
     }
