@@ -160,6 +160,22 @@ fn a_local_of_an_array_type_hides_a_sampler_of_its_name() {
     );
 }
 
+/// `void main() { … };` has a `;` alone at global scope: GLSL 4.60 allows
+/// it and Mesa accepts it at any version; naga's parser stops at it. The
+/// bridge blanks it; the lint warns (glslang rejects it before 4.60).
+#[test]
+fn a_semicolon_alone_at_global_scope_is_left_out() {
+    let src = "#version 330 core\nout vec4 c;\nfloat f(float x) { return x; };\nvoid main()\n{\n    c = vec4(f(1.0));\n};\n";
+    accepts(src, Stage::Fragment);
+    let v = judged(src, Stage::Fragment);
+    let warning = v
+        .diagnostics
+        .iter()
+        .find(|d| d.message.contains("a `;` with no declaration"))
+        .unwrap_or_else(|| panic!("{:#?}", v.diagnostics));
+    assert_eq!(warning.line(), Some(3), "{warning}");
+}
+
 #[test]
 fn combined_samplers_split_through_functions_and_calls() {
     let out = accepts(

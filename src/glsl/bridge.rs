@@ -1470,6 +1470,12 @@ impl<'a> Bridge<'a> {
         used_in: &HashSet<u32>,
         used_out: &HashSet<u32>,
     ) {
+        // A `;` alone at global scope (`void main() { … };`): GLSL 4.60
+        // allows it and Mesa accepts it at any version; naga's parser does not.
+        if from == to && self.t(from) == ";" {
+            self.replace(self.start(from), self.end(from), "");
+            return;
+        }
         // `layout(std140) uniform;` sets a default for later blocks. naga
         // gives every block std140 and ignores matrix order, so it gets none.
         if self.t(from) == "layout"

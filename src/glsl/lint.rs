@@ -57,6 +57,7 @@ pub fn lint(
     l.stage_interface();
     if let Some(parsed) = parsed {
         l.interface_blocks(parsed);
+        l.stray_semicolons(parsed);
     }
     l.literals();
     l.frag_coord_layouts();
@@ -825,6 +826,32 @@ impl<'a> Linter<'a> {
                 .at(loc)
                 .with_length((tok.end - tok.start) as u32),
         );
+    }
+
+    /// A `;` alone at global scope is GLSL 4.60's; before it the grammar has
+    /// none (glslang rejects it, Mesa accepts it): one warning, at the first.
+    fn stray_semicolons(&mut self, parsed: &Parsed) {
+        if self.version >= 460 {
+            return;
+        }
+        let stray = parsed.unit.items.iter().find_map(|item| match item {
+            External::Other(span) if span.hi == span.lo + 1 => {
+                let t = &parsed.tokens[span.lo as usize];
+                (t.text == ";").then_some(t)
+            }
+            _ => None,
+        });
+        if let Some(t) = stray {
+            let loc = user_location(self.expanded, t.line, t.column);
+            self.out.push(
+                Diagnostic::warning(
+                    Origin::Lint,
+                    "a `;` with no declaration: GLSL allows one at global scope only from 4.60 (Mesa accepts it, glslang rejects it)",
+                )
+                .at(loc)
+                .with_length(1),
+            );
+        }
     }
 
     /// Interface blocks (1.40 uniform blocks, 1.50 in/out blocks).
