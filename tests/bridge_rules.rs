@@ -176,6 +176,29 @@ fn a_semicolon_alone_at_global_scope_is_left_out() {
     assert_eq!(warning.line(), Some(3), "{warning}");
 }
 
+/// naga cannot write through a swizzle of a matrix column (`m[3].xyz = p;`,
+/// "Can't lookup field"), which GLSL allows and engines use to place a
+/// transform. The checker, which knows `m[3]` is a column, writes it for
+/// naga: one component as an index, components in order as the column.
+#[test]
+fn writes_through_a_swizzle_of_a_matrix_column_are_said_for_naga() {
+    let out = accepts(
+        "#version 330 core\nuniform vec3 offset;\nuniform int k;\nout vec4 c;\nvoid main() {\n    mat4 m = mat4(1.0);\n    m[3].xyz += offset * 2.0;\n    m[k].w = 0.5;\n    m[1].yz = offset.xy;\n    c = m[3] + m[1];\n}\n",
+        Stage::Fragment,
+    );
+    // Compared without spaces: the user's spacing stays around the value.
+    let line = |n: usize| out.lines().nth(n).unwrap().replace(' ', "");
+    assert_eq!(line(6), "m[3]=vec4(m[3].xyz+(offset*2.0),m[3].w);");
+    assert_eq!(line(7), "m[k][3]=0.5;");
+    assert_eq!(line(8), "m[1]=vec4(m[1].x,(offset.xy),m[1].w);");
+    // Out of order, the column cannot be written once: the driver decides.
+    let v = judged(
+        "#version 330 core\nout vec4 c;\nvoid main() {\n    mat4 m = mat4(1.0);\n    m[3].zx = vec2(1.0);\n    c = m[3];\n}\n",
+        Stage::Fragment,
+    );
+    assert_eq!(v.verdict, Verdict::Unchecked, "{:#?}", v.diagnostics);
+}
+
 #[test]
 fn combined_samplers_split_through_functions_and_calls() {
     let out = accepts(

@@ -476,6 +476,20 @@ fn edits(pp: &[PpToken], rewrite: &Rewrite) -> Option<Vec<Edit>> {
                 edit(tail_start, tail_end, close),
             ])
         }
+        Rewrite::Splice {
+            replace,
+            text,
+            after,
+            close,
+        } => {
+            let (start, end) = byte_range(pp, *replace)?;
+            let (_, after_end) = byte_range(pp, *after)?;
+            Some(vec![
+                edit(start, end, text),
+                edit(after_end, after_end, close),
+            ])
+        }
+        Rewrite::NotMade => None,
     }
 }
 
@@ -598,6 +612,35 @@ pub enum Rewrite {
         open: String,
         close: String,
     },
+    /// The tokens of `replace` become `text`, and `close` goes after the
+    /// tokens of `after` (`m[3].xyz += v` → `m[3] = vec4(m[3].xyz + (v), m[3].w)`).
+    Splice {
+        replace: Span,
+        text: String,
+        after: Span,
+        close: String,
+    },
+    /// No rewrite says it in naga's words: the shader stays `unchecked`.
+    NotMade,
+}
+
+/// The text of an expression that is names, members and indices by names
+/// or literals only (`m[3]`, `obj.model[i]`): one that reads the same, with
+/// no side effect, however often it is written.
+fn plain_text(e: &Expr) -> Option<String> {
+    match &e.kind {
+        ExprKind::Ident(name) => Some((*name).to_string()),
+        ExprKind::Int(v) | ExprKind::Uint(v) => Some(v.to_string()),
+        ExprKind::Field(base, name, _) => Some(format!("{}.{name}", plain_text(base)?)),
+        ExprKind::Index(base, index) => {
+            let index = match index.kind {
+                ExprKind::Ident(_) | ExprKind::Int(_) | ExprKind::Uint(_) => plain_text(index)?,
+                _ => return None,
+            };
+            Some(format!("{}[{index}]", plain_text(base)?))
+        }
+        _ => None,
+    }
 }
 
 /// Checks a parsed shader, and gives its uniforms as read on the way.
@@ -612,6 +655,7 @@ pub fn check_unit<'t>(unit: &Unit<'t>, stage: Stage, dialect: impl Into<Dialect>
         version: dialect.version,
         pack420: dialect.pack420,
         beyond_naga: Vec::new(),
+        matrix_columns: Vec::new(),
         fragment_writes: [None; 3],
         uniform_blocks: Vec::new(),
         block_names: Vec::new(),
@@ -686,6 +730,9 @@ struct Checker<'t> {
     /// 4.20's relaxations apply (see [`Dialect`]).
     pack420: bool,
     beyond_naga: Vec<BeyondNaga>,
+    /// Index expressions that take a matrix's column, with the column's
+    /// size (see [`Checker::column_swizzle_write`]).
+    matrix_columns: Vec<(Span, u8)>,
     /// The first writes of `gl_FragColor`, `gl_FragData` and an own output.
     fragment_writes: [Option<(Span, &'t str)>; 3],
     /// The struct ids of uniform blocks with an instance name.
@@ -1658,6 +1705,7 @@ impl<'t> Checker<'t> {
                 let tt = self.expr(target);
                 self.written(target);
                 let tv = self.expr(value);
+                self.column_swizzle_write(*op, target, value);
                 self.assigned(*op, target, value, tt, tv, e.span)
             }
             ExprKind::Ternary(cond, a, b) => {
@@ -1687,6 +1735,78 @@ impl<'t> Checker<'t> {
             }
             ExprKind::Call { callee, args } => self.call(callee, args, e.span),
         }
+    }
+
+    /// naga's GLSL front end cannot write through a swizzle of a matrix's
+    /// column (`m[3].xyz = p;`, `m[3].x += 1.0;`: "Can't lookup field"),
+    /// valid GLSL that reads it fine. One component becomes an index
+    /// (`m[3][0]`); components in order become the whole column
+    /// (`m[3] = vec4(p, m[3].w)`), when the column's expression is a plain
+    /// name and index that can be read twice. Anything else is left to the
+    /// driver (`unchecked`).
+    fn column_swizzle_write(&mut self, op: Option<BinOp>, target: &Expr<'t>, value: &Expr<'t>) {
+        let ExprKind::Field(column, swizzle, _) = &target.kind else {
+            return;
+        };
+        let Some(&(_, rows)) = self
+            .matrix_columns
+            .iter()
+            .find(|(span, _)| *span == column.span)
+        else {
+            return;
+        };
+        const SETS: [&str; 3] = ["xyzw", "rgba", "stpq"];
+        let Some(set) = SETS
+            .iter()
+            .find(|set| swizzle.chars().all(|c| set.contains(c)))
+        else {
+            return; // not a swizzle: the checker reports the field
+        };
+        let picked: Vec<usize> = swizzle.chars().filter_map(|c| set.find(c)).collect();
+        let tail = Span {
+            lo: column.span.hi,
+            hi: target.span.hi,
+        };
+        let what = "a write through a swizzle of a matrix column";
+        if let [one] = picked[..] {
+            let text = format!("[{one}]");
+            self.beyond_naga(target.span, what, Rewrite::Replace { span: tail, text });
+            return;
+        }
+        let first = picked[0];
+        let in_order = picked.iter().enumerate().all(|(i, &c)| c == first + i);
+        let (Some(a), true) = (plain_text(column), in_order) else {
+            self.beyond_naga(target.span, what, Rewrite::NotMade);
+            return;
+        };
+        let letters: Vec<char> = set.chars().collect();
+        let component = |i: usize| format!("{a}.{}", letters[i]);
+        let before: Vec<String> = (0..first).map(component).collect();
+        let after: Vec<String> = (first + picked.len()..rows as usize).map(component).collect();
+        let open = match op {
+            None => "(".to_string(),
+            Some(op) => format!("{a}.{swizzle} {} (", op.symbol()),
+        };
+        let lead = if before.is_empty() {
+            String::new()
+        } else {
+            before.join(", ") + ", "
+        };
+        let trail = if after.is_empty() {
+            String::new()
+        } else {
+            ", ".to_string() + &after.join(", ")
+        };
+        let rewrite = Rewrite::Splice {
+            replace: Span {
+                lo: target.span.lo,
+                hi: value.span.lo,
+            },
+            text: format!("{a} = vec{rows}({lead}{open}"),
+            after: value.span,
+            close: format!("){trail})"),
+        };
+        self.beyond_naga(target.span, what, rewrite);
     }
 
     #[inline(never)]
@@ -1737,6 +1857,13 @@ impl<'t> Checker<'t> {
 
     #[inline(never)]
     fn indexed(&mut self, base: &Expr<'t>, index: &Expr<'t>, tb: Ty<'t>, ti: Ty<'t>) -> Ty<'t> {
+        if let Ty::Matrix(_, rows) = tb {
+            let span = Span {
+                lo: base.span.lo,
+                hi: index.span.hi + 1,
+            };
+            self.matrix_columns.push((span, rows));
+        }
         if !ti.is_unknown() && !matches!(ti, Ty::Scalar(Scalar::Int | Scalar::Uint)) {
             self.error(
                 index.span,
