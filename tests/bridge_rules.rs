@@ -199,6 +199,22 @@ fn writes_through_a_swizzle_of_a_matrix_column_are_said_for_naga() {
     assert_eq!(v.verdict, Verdict::Unchecked, "{:#?}", v.diagnostics);
 }
 
+/// naga has no `gl_DepthRange`: a private struct of GL's type stands in,
+/// so that its fields read and type as GL's, and messages say its name.
+#[test]
+fn gl_depth_range_is_a_struct_of_its_fields() {
+    accepts(
+        "#version 330 core\nout vec4 c;\nvoid main() {\n    float d = (gl_FragCoord.z - gl_DepthRange.near) / gl_DepthRange.diff;\n    c = vec4(d, gl_DepthRange.far, 0.0, 1.0);\n}\n",
+        Stage::Fragment,
+    );
+    let d = first_error(
+        "#version 330 core\nout vec4 c;\nvoid main() {\n    c = vec4(gl_DepthRange.nearr);\n}\n",
+        Stage::Fragment,
+    );
+    assert_eq!(d.line(), Some(4), "{d}");
+    assert!(!d.message.contains("_sl_"), "{}", d.message);
+}
+
 #[test]
 fn combined_samplers_split_through_functions_and_calls() {
     let out = accepts(

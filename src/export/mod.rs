@@ -323,6 +323,12 @@ fn losses(bridged: &Bridged, stage: Stage) -> Vec<String> {
     {
         out.push("`gl_ClipDistance` is read from a private array for naga (docs/VALIDATION.md): the export reads zeros, not the interpolated distances".into());
     }
+    if bridged
+        .text
+        .contains(&format!("{}DepthRange", crate::glsl::bridge::PREFIX))
+    {
+        out.push("`gl_DepthRange` is a private struct for naga (docs/VALIDATION.md): the export reads zeros, not the depth range".into());
+    }
     out
 }
 

@@ -349,7 +349,6 @@ const UNMODELLED_BUILTINS: &[&str] = &[
     "gl_ClipPlane",
     "gl_PrimitiveID",
     "gl_PointCoord",
-    "gl_DepthRange",
     "gl_LightModel",
 ];
 
@@ -3413,6 +3412,23 @@ impl<'a> Bridge<'a> {
                     self.renames
                         .insert(format!("{PREFIX}FragColor"), "gl_FragColor".into());
                     self.need_global(format!("vec4 {PREFIX}FragColor;"));
+                }
+                // naga has no depth range: a private struct of its type, so
+                // that its fields read and type as GL's (their values are
+                // the application's, not naga's business).
+                "gl_DepthRange" => {
+                    let (ty, var) = (
+                        format!("{PREFIX}DepthRangeParameters"),
+                        format!("{PREFIX}DepthRange"),
+                    );
+                    self.replace(t.start, t.end, var.clone());
+                    self.renames.insert(var.clone(), "gl_DepthRange".into());
+                    self.renames
+                        .insert(ty.clone(), "gl_DepthRangeParameters".into());
+                    self.need_global(format!(
+                        "struct {ty} {{ float near; float far; float diff; }}; {ty} {var};"
+                    ));
+                    continue;
                 }
                 "gl_FragData" => {
                     self.replace(t.start, t.end, format!("{PREFIX}FragData"));

@@ -1782,7 +1782,9 @@ impl<'t> Checker<'t> {
         let letters: Vec<char> = set.chars().collect();
         let component = |i: usize| format!("{a}.{}", letters[i]);
         let before: Vec<String> = (0..first).map(component).collect();
-        let after: Vec<String> = (first + picked.len()..rows as usize).map(component).collect();
+        let after: Vec<String> = (first + picked.len()..rows as usize)
+            .map(component)
+            .collect();
         let open = match op {
             None => "(".to_string(),
             Some(op) => format!("{a}.{swizzle} {} (", op.symbol()),
