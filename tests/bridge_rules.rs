@@ -215,6 +215,33 @@ fn gl_depth_range_is_a_struct_of_its_fields() {
     assert!(!d.message.contains("_sl_"), "{}", d.message);
 }
 
+/// naga's std140 rules cannot lay out every block GL can (here an array of
+/// a struct whose members naga aligns otherwise). The rest of the shader is
+/// still checked, with the block as plain variables: a valid one is `ok`
+/// with a note at the block, a mistake elsewhere is an error at its line,
+/// and export refuses it (it would read other bytes).
+#[test]
+fn a_block_naga_cannot_lay_out_leaves_the_rest_of_the_shader_checked() {
+    let src = "#version 330 core\nstruct Light { bool on; float cutOff; vec3 pos; vec3 color; };\nlayout(std140) uniform Lights {\n    Light light[3];\n};\nout vec4 c;\nvoid main() {\n    vec3 sum = vec3(0.0);\n    for (int i = 0; i < 3; i++)\n        if (light[i].on) sum += light[i].color * light[i].cutOff;\n    c = vec4(sum, 1.0);\n}\n";
+    let v = judged(src, Stage::Fragment);
+    assert_eq!(v.verdict, Verdict::Ok, "{:#?}", v.diagnostics);
+    let note = &v.layouts_left_to_driver;
+    assert_eq!(note.len(), 1, "{:#?}", v.diagnostics);
+    assert_eq!(note[0].location.as_ref().map(|l| l.line), Some(3));
+    let broken = src.replace(
+        "light[i].color * light[i].cutOff",
+        "light[i].color * light[i].pos.xy",
+    );
+    let d = first_error(&broken, Stage::Fragment);
+    assert_eq!(d.line(), Some(10), "{d}");
+    let refused = shadelab::export::exportable(&v, Stage::Fragment, Path::new("t.frag"));
+    assert!(
+        matches!(refused, Err(shadelab::export::ExportError::BlockLayout(_))),
+        "{:?}",
+        refused.err()
+    );
+}
+
 #[test]
 fn combined_samplers_split_through_functions_and_calls() {
     let out = accepts(

@@ -118,6 +118,12 @@ pub enum ExportError {
     StandIn(String),
     #[error("geometry shaders cannot be exported: naga has no geometry stage")]
     Geometry,
+    /// naga checked it with a uniform block as plain variables: naga cannot
+    /// lay the block out as GL does, so an export would read other bytes.
+    #[error(
+        "naga cannot lay out {0} as GL does (it checked the shader with the block as plain variables), so an export would read other bytes than the application writes"
+    )]
+    BlockLayout(String),
     /// A loose uniform that no block can hold as the source declares it.
     #[error("the uniform `{name}` cannot be carried in the exported uniform block: {why}")]
     Uniform { name: String, why: String },
@@ -270,6 +276,13 @@ pub fn exportable(
             "{} (line {})",
             s.construct, s.line
         )));
+    }
+    if let Some(block) = validation.layouts_left_to_driver.first() {
+        let line = block
+            .location
+            .as_ref()
+            .map_or(String::new(), |l| format!(" (line {})", l.line));
+        return Err(ExportError::BlockLayout(format!("a uniform block{line}")));
     }
     let Some(module) = &validation.module else {
         return Err(ExportError::Invalid(

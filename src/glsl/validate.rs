@@ -53,6 +53,11 @@ pub struct Validation {
     pub module: Option<naga::Module>,
     /// Why the verdict is `unchecked` (empty otherwise).
     pub unchecked: Vec<Unchecked>,
+    /// Uniform blocks whose layout naga's std140 rules cannot give as GL
+    /// does: naga checked the rest of the shader with them as plain
+    /// variables (the verdict may be `ok`; `module` is `None`), and their
+    /// layout is the driver's to judge. Export refuses such a shader.
+    pub layouts_left_to_driver: Vec<Unchecked>,
     /// The global uniforms as the checker read them from the syntax tree
     /// (array lengths, constant initialisers); `None` when the tree could
     /// not be built (the preprocessor or the parser gave up).
@@ -261,6 +266,7 @@ fn past_the_limits(
         tokens,
         module: None,
         unchecked: Vec::new(),
+        layouts_left_to_driver: Vec::new(),
         declared: None,
     }
 }
@@ -281,6 +287,7 @@ fn internal_error(expanded: &Expanded, stage: Stage, why: &str) -> Validation {
         tokens,
         module: None,
         unchecked: Vec::new(),
+        layouts_left_to_driver: Vec::new(),
         declared: None,
     }
 }
@@ -361,6 +368,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
         (mine, naga_outcome)
     });
     let mut why = Vec::new();
+    let mut layouts_left_to_driver = Vec::new();
     if let Some(b) = too_long_for_naga {
         cannot_check(
             &mut diagnostics,
@@ -461,6 +469,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
             }
             Err(failure) => {
                 let in_validation = failure.in_validation;
+                let rest_checked = failure.rest_checked;
                 let errors = if checker_failed && in_validation {
                     Vec::new()
                 } else {
@@ -486,6 +495,31 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                     class,
                 } in errors
                 {
+                    let location = span.map(|(start, _)| {
+                        let (line, column) = position(&bridged, start);
+                        locate(expanded, line, column)
+                    });
+                    const BLOCK_LAYOUT: &str =
+                        "this uniform block's layout (naga's std140 rules differ from GL's)";
+                    if class == Class::BlockLayout && rest_checked {
+                        let what = BLOCK_LAYOUT;
+                        let mut d = Diagnostic::new(
+                            Severity::Note,
+                            Origin::Naga,
+                            format!(
+                                "naga cannot check {what}: the driver judges the layout; naga checked the rest of the shader with the block as plain variables"
+                            ),
+                        );
+                        if let Some(l) = &location {
+                            d = d.at(l.clone());
+                        }
+                        diagnostics.push(d);
+                        layouts_left_to_driver.push(Unchecked {
+                            what: what.into(),
+                            location,
+                        });
+                        continue;
+                    }
                     if matches!(
                         class,
                         Class::AggregateComparison | Class::BlockLayout | Class::Panic
@@ -493,17 +527,11 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                         // Valid GLSL that naga cannot type, or a crash of
                         // naga's own: the driver decides.
                         let what = match class {
-                            Class::BlockLayout => {
-                                "this uniform block's layout (naga's std140 rules differ from GL's)"
-                            }
+                            Class::BlockLayout => BLOCK_LAYOUT,
                             Class::Panic => "this shader: naga panicked on it",
                             _ => "`==`/`!=` on a struct or an array",
                         };
                         unchecked = true;
-                        let location = span.map(|(start, _)| {
-                            let (line, column) = position(&bridged, start);
-                            locate(expanded, line, column)
-                        });
                         cannot_check(&mut diagnostics, &mut why, what.into(), location);
                         continue;
                     }
@@ -629,6 +657,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
         tokens,
         module,
         unchecked: why,
+        layouts_left_to_driver,
         declared: typed.uniforms,
     }
 }
@@ -654,6 +683,10 @@ pub struct NagaFailure {
     pub errors: NagaErrors,
     /// The parse succeeded and the validator refused the module.
     pub in_validation: bool,
+    /// The refusal was a uniform block's layout, and the module validated
+    /// with its uniform blocks made plain (private) variables: the rest of
+    /// the shader is checked.
+    pub rest_checked: bool,
 }
 
 impl From<NagaErrors> for NagaFailure {
@@ -661,6 +694,7 @@ impl From<NagaErrors> for NagaFailure {
         NagaFailure {
             errors,
             in_validation: false,
+            rest_checked: false,
         }
     }
 }
@@ -748,13 +782,27 @@ pub fn run_naga(bridged: &Bridged, stage: Stage) -> Result<naga::Module, NagaFai
                         .filter_map(|(s, _)| s.to_range())
                         .last()
                         .map(|r| (r.start, r.end));
+                    let class = naga_message::validation_class(e.as_inner());
+                    // naga's std140 is not GL's: judge the rest of the
+                    // shader with the blocks as plain variables.
+                    let rest_checked = class == Class::BlockLayout && {
+                        let mut plain = module.clone();
+                        for (_, g) in plain.global_variables.iter_mut() {
+                            if g.space == naga::AddressSpace::Uniform {
+                                g.space = naga::AddressSpace::Private;
+                                g.binding = None;
+                            }
+                        }
+                        validator.validate(&plain).is_ok()
+                    };
                     Err(NagaFailure {
                         errors: vec![NagaError {
                             span,
                             message: naga_message::describe(e.as_inner(), &module),
-                            class: naga_message::validation_class(e.as_inner()),
+                            class,
                         }],
                         in_validation: true,
+                        rest_checked,
                     })
                 }
             }
