@@ -2015,8 +2015,12 @@ impl<'a> Bridge<'a> {
         });
         match kind {
             Some("uniform") => {
+                // A `bool` member naga's validator refuses in a block, and
+                // the shader is checked again with the block as plain
+                // variables (`validate::run_naga`); a `matCx2` it lays out
+                // otherwise even then.
                 for k in open + 1..close {
-                    if needs_private_global(self.t(k)) {
+                    if matrix_columns(self.t(k)).is_some_and(|(column, _)| column == "vec2") {
                         self.unsupported(k, format!("`{}` in a uniform block", self.t(k)));
                     }
                 }
