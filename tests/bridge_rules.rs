@@ -234,12 +234,15 @@ fn a_block_naga_cannot_lay_out_leaves_the_rest_of_the_shader_checked() {
     );
     let d = first_error(&broken, Stage::Fragment);
     assert_eq!(d.line(), Some(10), "{d}");
-    let refused = shadelab::export::exportable(&v, Stage::Fragment, Path::new("t.frag"));
-    assert!(
-        matches!(refused, Err(shadelab::export::ExportError::BlockLayout(_))),
-        "{:?}",
-        refused.err()
-    );
+    #[cfg(feature = "workbench")]
+    {
+        let refused = shadelab::export::exportable(&v, Stage::Fragment, Path::new("t.frag"));
+        assert!(
+            matches!(refused, Err(shadelab::export::ExportError::BlockLayout(_))),
+            "{:?}",
+            refused.err()
+        );
+    }
 }
 
 #[test]
