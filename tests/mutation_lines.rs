@@ -894,8 +894,14 @@ fn first_error_is_on_the_broken_line() {
     let mut unchecked_files = 0;
     let mut driver_checked = false;
     for source in &sources {
-        let original = std::fs::read_to_string(&source.path)
+        // As `check` reads it: bytes that are not UTF-8 only in comments
+        // are read; a file with them elsewhere is no valid shader to break.
+        let bytes = std::fs::read(&source.path)
             .unwrap_or_else(|e| panic!("{}: {e}", source.path.display()));
+        let Ok(original) = shadelab::glsl::source::decode(bytes) else {
+            say!("  not UTF-8 outside comments, left out: {}", source.name);
+            continue;
+        };
         let base = checker.check_file(&source.path, source.stage, source.link);
         match base.driver_ok {
             None if !driver_checked => {
