@@ -2063,7 +2063,20 @@ impl<'t> Checker<'t> {
                 self.error(span, message);
                 Ty::Unknown
             }
-            _ => Ty::Unknown,
+            Ty::Matrix(_, rows) => {
+                let hint = if swizzle(name, rows).is_ok() {
+                    format!(": a matrix is indexed by column first (`m[0].{name}`)")
+                } else {
+                    String::new()
+                };
+                self.error(span, format!("'{base}' has no field '{name}'{hint}"));
+                Ty::Unknown
+            }
+            Ty::Scalar(_) | Ty::Sampler(_) | Ty::Void | Ty::Array(..) => {
+                self.error(span, format!("'{base}' has no field '{name}'"));
+                Ty::Unknown
+            }
+            Ty::Unknown => Ty::Unknown,
         }
     }
 
@@ -2890,6 +2903,14 @@ void main() {
             (
                 "if (1.0) {}",
                 "the condition of 'if' must be a 'bool', not 'float'",
+            ),
+            (
+                "mat4 m = mat4(1.0); vec3 p = m.xyz;",
+                "'mat4' has no field 'xyz': a matrix is indexed by column first (`m[0].xyz`)",
+            ),
+            (
+                "float f = 1.0; float g = f.value;",
+                "'float' has no field 'value'",
             ),
         ];
         for (body, want) in cases {
