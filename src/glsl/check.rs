@@ -624,6 +624,17 @@ pub enum Rewrite {
     NotMade,
 }
 
+/// naga's GLSL front end lays out every struct by std140, so a struct's
+/// `float`, `int` or `vec2` array member strides 16 bytes: another type than
+/// the same array elsewhere. Moving one whole into or out of a member (a
+/// constructor's argument, an assignment, an initializer) is valid GLSL that
+/// naga refuses ("Composing 1's component type is not expected").
+const MEMBER_ARRAY: &str = "a whole array of `float`, `int` or `vec2` moved into or out of a struct member (naga strides arrays in structs as std140 does)";
+
+fn member_array_strides_differ(ty: &Ty) -> bool {
+    matches!(ty, Ty::Array(e, _) if matches!(**e, Ty::Scalar(_) | Ty::Vector(_, 2)))
+}
+
 /// The text of an expression that is names, members and indices by names
 /// or literals only (`m[3]`, `obj.model[i]`): one that reads the same, with
 /// no side effect, however often it is written.
@@ -1170,6 +1181,9 @@ impl<'t> Checker<'t> {
                     }
                     ty = Ty::Array(e.clone(), Some(*n));
                 }
+                if matches!(init.kind, ExprKind::Field(..)) && member_array_strides_differ(&ty) {
+                    self.beyond_naga(init.span, MEMBER_ARRAY, Rewrite::NotMade);
+                }
                 if !converts(&value, &ty) {
                     // From the name: the declared type is half of the
                     // mistake, and may stand a line above the value.
@@ -1706,6 +1720,10 @@ impl<'t> Checker<'t> {
                 self.written(target);
                 let tv = self.expr(value);
                 self.column_swizzle_write(*op, target, value);
+                let member = |e: &Expr| matches!(e.kind, ExprKind::Field(..));
+                if member(target) != member(value) && member_array_strides_differ(&tt) {
+                    self.beyond_naga(e.span, MEMBER_ARRAY, Rewrite::NotMade);
+                }
                 self.assigned(*op, target, value, tt, tv, e.span)
             }
             ExprKind::Ternary(cond, a, b) => {
@@ -2366,6 +2384,9 @@ impl<'t> Checker<'t> {
                     format!("member '{m}' of '{name}' is a '{mt}', not a '{t}'"),
                 );
                 return Ty::Unknown;
+            }
+            if member_array_strides_differ(mt) {
+                self.beyond_naga(arg.span, MEMBER_ARRAY, Rewrite::NotMade);
             }
         }
         Ty::Struct(id, name)
