@@ -252,11 +252,12 @@ fn a_block_naga_cannot_lay_out_leaves_the_rest_of_the_shader_checked() {
 /// `error`); indexing the member element by element is checked as usual.
 #[test]
 fn whole_scalar_arrays_moved_into_struct_members_are_left_to_the_driver() {
-    let head = "#version 330 core\nstruct Light { vec3 color; float k[2]; };\nout vec4 c;\nvoid main() {\n";
+    let head = "#version 330 core\nstruct Light { vec3 color; float k[2]; };\nfloat sum(float a[2]) { return a[0] + a[1]; }\nout vec4 c;\nvoid main() {\n";
     for body in [
         "    Light l = Light(vec3(1.0), float[2](0.5, 1.0));\n    c = vec4(l.color, l.k[1]);\n",
         "    Light l; l.k = float[2](0.5, 1.0);\n    c = vec4(l.k[0]);\n",
         "    Light l; l.k[0] = 1.0; float x[2] = l.k;\n    c = vec4(x[0]);\n",
+        "    Light l; l.k[0] = 1.0; l.k[1] = 2.0;\n    c = vec4(sum(l.k));\n",
     ] {
         let v = judged(&format!("{head}{body}}}\n"), Stage::Fragment);
         assert_eq!(

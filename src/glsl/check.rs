@@ -2219,6 +2219,15 @@ impl<'t> Checker<'t> {
     fn call(&mut self, callee: &Callee<'t>, args: &[Expr<'t>], span: Span) -> Ty<'t> {
         let types: Vec<Ty<'t>> = args.iter().map(|a| self.expr(a)).collect();
         if let Callee::Name(name, _) = callee
+            && self.functions.contains_key(name)
+        {
+            for (arg, t) in args.iter().zip(&types) {
+                if matches!(arg.kind, ExprKind::Field(..)) && member_array_strides_differ(t) {
+                    self.beyond_naga(arg.span, MEMBER_ARRAY, Rewrite::NotMade);
+                }
+            }
+        }
+        if let Callee::Name(name, _) = callee
             && !self.functions.contains_key(name)
             && let Some(&(_, at)) = OFFSET_ARGUMENT.iter().find(|(f, _)| f == name)
             && let Some(offset) = args.get(at)
