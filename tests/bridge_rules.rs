@@ -273,6 +273,23 @@ fn whole_scalar_arrays_moved_into_struct_members_are_left_to_the_driver() {
     );
 }
 
+/// `mat2(v)` of a `vec4` is valid GLSL that naga's front end refuses (no
+/// single vector for a matrix): the checker says it as the two columns.
+#[test]
+fn a_mat2_from_one_vec4_is_said_as_its_columns() {
+    let out = accepts(
+        "#version 330 core\nuniform vec4 packed;\nout vec4 c;\nvoid main() {\n    mat2 r = mat2(packed);\n    c = vec4(r * vec2(1.0), 0.0, 1.0);\n}\n",
+        Stage::Fragment,
+    );
+    assert!(
+        out.lines()
+            .nth(4)
+            .unwrap()
+            .contains("mat2(packed.xy, packed.zw)"),
+        "{out}"
+    );
+}
+
 #[test]
 fn combined_samplers_split_through_functions_and_calls() {
     let out = accepts(

@@ -2335,12 +2335,39 @@ impl<'t> Checker<'t> {
             self.error(span, format!("'{ty}(...)' needs arguments"));
             return Ty::Unknown;
         }
+        let got: u32 = types.iter().filter_map(Ty::components).sum();
         // One scalar fills a vector or a matrix's diagonal; one matrix
         // converts to another; a scalar takes a vector's first component.
+        // Any other single argument must have the components (`vec4(v3)`
+        // is an error; naga even folds a constant one without complaint).
         if types.len() == 1 {
+            let enough = match (&ty, &types[0]) {
+                (_, Ty::Scalar(_)) | (Ty::Scalar(_), _) | (Ty::Matrix(..), Ty::Matrix(..)) => true,
+                _ => got >= needed,
+            };
+            if !enough {
+                self.error(
+                    span,
+                    format!("'{ty}(...)' needs {needed} components, got {got}"),
+                );
+                return Ty::Unknown;
+            }
+            // naga takes no single vector for a matrix: `mat2(v)` of a
+            // `vec4` is said as its two columns.
+            if let (Ty::Matrix(..), Ty::Vector(..)) = (&ty, &types[0]) {
+                let what = "a matrix built from one vector";
+                let arg = &args[0];
+                let rewrite = match (plain_text(arg), &ty) {
+                    (Some(a), Ty::Matrix(2, 2)) => Rewrite::Replace {
+                        span: arg.span,
+                        text: format!("{a}.xy, {a}.zw"),
+                    },
+                    _ => Rewrite::NotMade,
+                };
+                self.beyond_naga(arg.span, what, rewrite);
+            }
             return ty;
         }
-        let got: u32 = types.iter().filter_map(Ty::components).sum();
         if got < needed {
             self.error(
                 span,
@@ -2941,6 +2968,11 @@ void main() {
             (
                 "float f = 1.0; float g = f.value;",
                 "'float' has no field 'value'",
+            ),
+            // One vector with too few components (naga folds a constant one).
+            (
+                "vec4 a = vec4(vec3(1.0));",
+                "'vec4(...)' needs 4 components, got 3",
             ),
         ];
         for (body, want) in cases {
