@@ -290,6 +290,25 @@ fn a_mat2_from_one_vec4_is_said_as_its_columns() {
     );
 }
 
+/// naga's front end finds no local `const` in an array size (`float w[N];`
+/// beside `const int N = 3;` in a function: "unknown identifier"). Every
+/// size that is not a literal is written as the value the tree folds.
+#[test]
+fn array_sizes_from_local_constants_are_written_as_their_values() {
+    let out = accepts(
+        "#version 330 core\nout vec4 c;\nvoid main() {\n    const int N = 3;\n    float w[N] = float[N](1.0, 2.0, 3.0);\n    vec2 p[N - 1];\n    p[1] = vec2(w[2]);\n    c = vec4(p[1], w[0], 1.0);\n}\n",
+        Stage::Fragment,
+    );
+    assert!(
+        out.lines()
+            .nth(4)
+            .unwrap()
+            .contains("float w[3] = float[3]("),
+        "{out}"
+    );
+    assert!(out.lines().nth(5).unwrap().contains("vec2 p[2];"), "{out}");
+}
+
 #[test]
 fn combined_samplers_split_through_functions_and_calls() {
     let out = accepts(

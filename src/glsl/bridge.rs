@@ -16,7 +16,7 @@ type HashSet<T> = FastHashSet<T>;
 use super::constant;
 use super::edit::{self, ColumnMap, Edit};
 use super::preprocess::{self, PpToken};
-use super::syntax::{self, External, Parsed, Stmt, Tok, TypeKind};
+use super::syntax::{self, ExprKind, External, Parsed, Stmt, Tok, TypeKind};
 use super::token::{self, Kind, Token};
 use crate::stage::Stage;
 
@@ -895,6 +895,9 @@ impl<'a> Bridge<'a> {
             if let Some(k) = r.at(x.at) {
                 found.declarators.insert(k);
             }
+            if let Some(init) = &x.init {
+                self.register_expr(r, init, found);
+            }
         }
         self.register_lengths(d, found);
         let integer_type = matches!(d.ty.kind, TypeKind::Named("int" | "uint"));
@@ -912,7 +915,9 @@ impl<'a> Bridge<'a> {
     }
 
     /// Folds array sizes. A size naga cannot fold (`int bins[colors.length()];`:
-    /// naga reads no `length()` of a local there) is written as its value.
+    /// naga reads no `length()` of a local there; `float a[N]` of a local
+    /// `const int N`, which naga's front end does not find) is written as its
+    /// value: every size that is not a literal, which is the same for naga.
     fn register_sizes(&self, r: &TreeReader, arrays: &[syntax::ArraySize], found: &mut Found) {
         for a in arrays {
             let Some(size) = &a.size else {
@@ -923,7 +928,8 @@ impl<'a> Bridge<'a> {
                 && let Ok(v) = u32::try_from(v)
             {
                 found.sizes.insert(open, v);
-                if constant::uses_length(size)
+                let literal = matches!(size.kind, ExprKind::Int(_) | ExprKind::Uint(_));
+                if !literal
                     && let (Some(lo), Some(hi)) = (r.at(size.span.lo), r.at(size.span.hi - 1))
                 {
                     found.written_sizes.push((lo, hi, v));
@@ -948,29 +954,73 @@ impl<'a> Bridge<'a> {
     fn register_statement(&self, r: &TreeReader, s: &Stmt, found: &mut Found) {
         match s {
             Stmt::Declaration(d) => self.register(r, d, found),
+            Stmt::Expr(e) | Stmt::Return(Some(e), _) => self.register_expr(r, e, found),
             Stmt::Block(body) | Stmt::Switch { body, .. } => {
                 for s in body {
                     self.register_statement(r, s, found);
                 }
             }
             Stmt::If {
-                then, otherwise, ..
+                cond,
+                then,
+                otherwise,
             } => {
+                self.register_expr(r, cond, found);
                 self.register_statement(r, then, found);
                 if let Some(o) = otherwise {
                     self.register_statement(r, o, found);
                 }
             }
-            Stmt::For { init, body, .. } => {
+            Stmt::For {
+                init,
+                cond,
+                step,
+                body,
+            } => {
                 if let Some(i) = init {
                     self.register_statement(r, i, found);
                 }
+                for e in cond.iter().chain(step) {
+                    self.register_expr(r, e, found);
+                }
                 self.register_statement(r, body, found);
             }
-            Stmt::While { body, .. } | Stmt::DoWhile { body, .. } => {
+            Stmt::While { cond, body } | Stmt::DoWhile { body, cond } => {
+                self.register_expr(r, cond, found);
                 self.register_statement(r, body, found)
             }
             _ => {}
+        }
+    }
+
+    /// The sizes of array constructors (`vec2[N](…)`) inside an expression.
+    fn register_expr(&self, r: &TreeReader, e: &syntax::Expr, found: &mut Found) {
+        use syntax::ExprKind as K;
+        match &e.kind {
+            K::Call { callee, args } => {
+                if let syntax::Callee::Array(spec) = callee {
+                    self.register_sizes(r, &spec.array, found);
+                }
+                for a in args {
+                    self.register_expr(r, a, found);
+                }
+            }
+            K::Unary(_, a) | K::Length(a) | K::Field(a, ..) => self.register_expr(r, a, found),
+            K::Binary(_, a, b) | K::Assign(_, a, b) | K::Index(a, b) | K::Comma(a, b) => {
+                self.register_expr(r, a, found);
+                self.register_expr(r, b, found);
+            }
+            K::Ternary(a, b, c) => {
+                for x in [a, b, c] {
+                    self.register_expr(r, x, found);
+                }
+            }
+            K::List(items) => {
+                for x in items {
+                    self.register_expr(r, x, found);
+                }
+            }
+            K::Ident(_) | K::Int(_) | K::Uint(_) | K::Float(_) | K::Bool(_) => {}
         }
     }
 

@@ -353,16 +353,6 @@ pub fn integer(e: &Expr, lookup: &dyn Fn(Named) -> Option<u64>) -> Option<u64> {
     }
 }
 
-/// Whether `e` asks for an array's `length()` anywhere.
-pub fn uses_length(e: &Expr) -> bool {
-    match &e.kind {
-        ExprKind::Length(_) => true,
-        ExprKind::Binary(_, a, b) => uses_length(a) || uses_length(b),
-        ExprKind::Unary(_, a) => uses_length(a),
-        _ => false,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
