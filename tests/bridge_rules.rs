@@ -309,6 +309,17 @@ fn array_sizes_from_local_constants_are_written_as_their_values() {
     assert!(out.lines().nth(5).unwrap().contains("vec2 p[2];"), "{out}");
 }
 
+/// `__LINE__` and `__FILE__` are macros of every GLSL version that no
+/// `#define` makes: our preprocessor gives the line of their use and
+/// source string 0, so the checker types them as `int`s.
+#[test]
+fn line_and_file_macros_are_integers() {
+    accepts(
+        "#version 330 core\nout vec4 c;\nvoid main() {\n    int line = __LINE__ + __FILE__;\n    c = vec4(float(line));\n}\n",
+        Stage::Fragment,
+    );
+}
+
 #[test]
 fn combined_samplers_split_through_functions_and_calls() {
     let out = accepts(

@@ -3454,6 +3454,18 @@ impl<'a> Bridge<'a> {
                 continue;
             }
             match text {
+                // naga's preprocessor has no `__FILE__` (the source string
+                // number, 0 in a file of its own) and makes `__LINE__` a
+                // `uint`; GLSL's are `int`s. In code, the line is the user's
+                // (the bridge keeps lines and blanks `#line`).
+                "__FILE__" => {
+                    self.replace(t.start, t.end, "0");
+                    continue;
+                }
+                "__LINE__" if !t.directive => {
+                    self.replace(t.start, t.end, t.line.to_string());
+                    continue;
+                }
                 "gl_VertexID" => self.replace(t.start, t.end, "int(gl_VertexIndex)"),
                 "gl_InstanceID" => self.replace(t.start, t.end, "int(gl_InstanceIndex)"),
                 // naga's is a uint.

@@ -681,6 +681,7 @@ pub fn check_unit<'t>(unit: &Unit<'t>, stage: Stage, dialect: impl Into<Dialect>
     c.builtin_variables();
     c.builtin_count = c.scopes[0].len();
     c.collect_functions(unit);
+    c.prototype_qualifiers(unit);
     for item in &unit.items {
         match item {
             External::Declaration(d) => c.declaration(d, true),
@@ -1512,6 +1513,63 @@ impl<'t> Checker<'t> {
         self.struct_names.truncate(structs);
         self.ret = None;
         self.scopes.pop();
+    }
+
+    /// A definition's parameters are qualified as its prototype's (`const`,
+    /// `in`, `out`, `inout`; Mesa: "qualifiers don't match prototype").
+    fn prototype_qualifiers(&mut self, unit: &Unit<'t>) {
+        let key = |f: &Function<'t>| -> Option<Vec<(&'t str, usize)>> {
+            f.params
+                .iter()
+                .map(|p| match p.ty.kind {
+                    TypeKind::Named(n) => Some((n, p.ty.array.len() + p.array.len())),
+                    _ => None,
+                })
+                .collect()
+        };
+        let words = |p: &syntax::Param<'t>| {
+            let mut w: Vec<&str> = p
+                .qualifiers
+                .words
+                .iter()
+                .map(|(w, _)| *w)
+                .filter(|w| matches!(*w, "const" | "out" | "inout"))
+                .collect();
+            w.sort_unstable();
+            w
+        };
+        let mut prototypes: Vec<(&'t str, Vec<(&'t str, usize)>, &Function<'t>)> = Vec::new();
+        for item in &unit.items {
+            let External::Function(f) = item else {
+                continue;
+            };
+            let Some(k) = key(f) else {
+                continue;
+            };
+            let earlier = prototypes
+                .iter()
+                .find(|(n, pk, _)| *n == f.name && *pk == k)
+                .map(|(_, _, p)| *p);
+            match earlier {
+                Some(proto) => {
+                    for (a, b) in proto.params.iter().zip(&f.params) {
+                        if words(a) != words(b) {
+                            self.error(
+                                b.span,
+                                format!(
+                                    "parameter {} of '{}' is qualified otherwise than in its prototype",
+                                    b.name.map_or("".to_string(), |(n, _)| format!("'{n}'")),
+                                    f.name
+                                ),
+                            );
+                            break;
+                        }
+                    }
+                }
+                None if f.body.is_none() => prototypes.push((f.name, k, f)),
+                None => {}
+            }
+        }
     }
 
     /// Only a precision may qualify a function's return type (Mesa: "return
@@ -2873,6 +2931,12 @@ mod tests {
                 2,
                 "(here `const`)",
             ),
+            (
+                f,
+                "out vec4 c;\nfloat g(float x);\nfloat g(const in float x) { return x; }\nvoid main() { c = vec4(g(1.0)); }\n",
+                3,
+                "parameter 'x' of 'g' is qualified otherwise than in its prototype",
+            ),
         ];
         for (stage, body, line, words) in cases {
             let src = format!("#version 330 core\n{body}");
@@ -2886,6 +2950,9 @@ mod tests {
         // Constants are constant: literals, `const`s, constructors, built-ins.
         let precise = "#version 330 core\nout vec4 c;\nhighp float f(mediump float x) { return x; }\nvoid main() { c = vec4(f(1.0)); }\n";
         assert_eq!(findings_in(precise, Stage::Fragment), []);
+        // `in` is the default; the same qualifiers in another order match.
+        let same = "#version 330 core\nout vec4 c;\nfloat f(float x, inout float y);\nfloat f(in float x, inout float y) { return x + y; }\nvoid main() { float y = 1.0; c = vec4(f(1.0, y)); }\n";
+        assert_eq!(findings_in(same, Stage::Fragment), []);
         let ok = "#version 330 core\nuniform sampler2D s[2];\nconst int k = 1;\nin vec2 uv;\nout vec4 c;\nvoid main() {\n  c = texture(s[k - 1], uv) + textureOffset(s[1], uv, ivec2(k, int(abs(-2.0))));\n}\n";
         assert_eq!(findings_in(ok, Stage::Fragment), []);
     }

@@ -362,7 +362,16 @@ impl<'a> Preprocessor<'a> {
                 .then(|| self.macros.get(&t.text))
                 .flatten();
             let Some(m) = macro_ else {
-                out.push(input[i].clone());
+                let mut t = input[i].clone();
+                // The built-in macros of every GLSL version that are no
+                // `#define`: the line of their use, and source string 0.
+                if t.kind == Kind::Ident && matches!(t.text.as_ref(), "__LINE__" | "__FILE__") {
+                    let value = if t.text == "__LINE__" { t.line } else { 0 };
+                    t.text = Cow::Owned(value.to_string());
+                    t.kind = Kind::Number;
+                    t.from_macro = true;
+                }
+                out.push(t);
                 self.count(1)?;
                 i += 1;
                 continue;
