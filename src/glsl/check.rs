@@ -1538,7 +1538,7 @@ impl<'t> Checker<'t> {
             w.sort_unstable();
             w
         };
-        let mut prototypes: Vec<(&'t str, Vec<(&'t str, usize)>, &Function<'t>)> = Vec::new();
+        let mut prototypes: Vec<&Function<'t>> = Vec::new();
         for item in &unit.items {
             let External::Function(f) = item else {
                 continue;
@@ -1548,8 +1548,8 @@ impl<'t> Checker<'t> {
             };
             let earlier = prototypes
                 .iter()
-                .find(|(n, pk, _)| *n == f.name && *pk == k)
-                .map(|(_, _, p)| *p);
+                .find(|p| p.name == f.name && key(p).as_ref() == Some(&k))
+                .copied();
             match earlier {
                 Some(proto) => {
                     for (a, b) in proto.params.iter().zip(&f.params) {
@@ -1566,7 +1566,7 @@ impl<'t> Checker<'t> {
                         }
                     }
                 }
-                None if f.body.is_none() => prototypes.push((f.name, k, f)),
+                None if f.body.is_none() => prototypes.push(f),
                 None => {}
             }
         }
