@@ -1402,6 +1402,33 @@ void main() {
 }
 "#).with_file("include/util.glsl", "float util(float x) { return x * x; } // <-\n")
             .error_in("include/util.glsl"),
+        // ---- built-ins of later versions (naga knows them) ----
+        case("packing_function_before_400", F, 4, "needs glsl 4.00", r#"#version 330 core
+out vec4 fragColor;
+void main() {
+    uint bits = packUnorm2x16(vec2(0.5)); // <-
+    fragColor = vec4(float(bits));
+}
+"#),
+        case("texture_gather_before_400", F, 5, "needs glsl 4.00", r#"#version 330 core
+uniform sampler2D tex;
+in vec2 uv;
+out vec4 fragColor;
+void main() { fragColor = textureGather(tex, uv); } // <-
+"#),
+        // ---- constructors ----
+        case("vector_from_a_shorter_vector", F, 4, "needs 4 components, got 3", r#"#version 330 core
+out vec4 fragColor;
+void main() {
+    fragColor = vec4(vec3(1.0)); // <-
+}
+"#),
+        case("prototype_qualifiers_differ", F, 3, "qualified otherwise than in its prototype", r#"#version 330 core
+float scale(float x);
+float scale(const in float x) { return 2.0 * x; } // <-
+out vec4 fragColor;
+void main() { fragColor = vec4(scale(0.5)); }
+"#),
     ]
 }
 

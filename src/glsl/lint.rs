@@ -71,6 +71,40 @@ pub fn lint(
     l.out
 }
 
+/// Built-in functions of later GLSL versions that naga knows (so it would
+/// accept them in a 3.30 shader): name, the version that brought them, and
+/// the extension that brings them earlier. An enabled extension we do not
+/// model leaves the shader to the driver, with these errors as notes.
+const LATER_FUNCTIONS: &[(&str, u32, &str)] = &[
+    ("packUnorm2x16", 400, "GL_ARB_shading_language_packing"),
+    ("unpackUnorm2x16", 400, "GL_ARB_shading_language_packing"),
+    ("packUnorm4x8", 400, "GL_ARB_shading_language_packing"),
+    ("unpackUnorm4x8", 400, "GL_ARB_shading_language_packing"),
+    ("packSnorm4x8", 400, "GL_ARB_shading_language_packing"),
+    ("unpackSnorm4x8", 400, "GL_ARB_shading_language_packing"),
+    ("packSnorm2x16", 420, "GL_ARB_shading_language_packing"),
+    ("unpackSnorm2x16", 420, "GL_ARB_shading_language_packing"),
+    ("packHalf2x16", 420, "GL_ARB_shading_language_packing"),
+    ("unpackHalf2x16", 420, "GL_ARB_shading_language_packing"),
+    ("fma", 400, "GL_ARB_gpu_shader5"),
+    ("bitfieldExtract", 400, "GL_ARB_gpu_shader5"),
+    ("bitfieldInsert", 400, "GL_ARB_gpu_shader5"),
+    ("bitfieldReverse", 400, "GL_ARB_gpu_shader5"),
+    ("bitCount", 400, "GL_ARB_gpu_shader5"),
+    ("findLSB", 400, "GL_ARB_gpu_shader5"),
+    ("findMSB", 400, "GL_ARB_gpu_shader5"),
+    ("uaddCarry", 400, "GL_ARB_gpu_shader5"),
+    ("usubBorrow", 400, "GL_ARB_gpu_shader5"),
+    ("umulExtended", 400, "GL_ARB_gpu_shader5"),
+    ("imulExtended", 400, "GL_ARB_gpu_shader5"),
+    ("textureGather", 400, "GL_ARB_texture_gather"),
+    ("textureGatherOffset", 400, "GL_ARB_texture_gather"),
+    ("textureGatherOffsets", 400, "GL_ARB_gpu_shader5"),
+    ("textureQueryLod", 400, "GL_ARB_texture_query_lod"),
+    ("textureQueryLevels", 430, "GL_ARB_texture_query_levels"),
+    ("textureSamples", 450, "GL_ARB_shader_texture_image_samples"),
+];
+
 struct Linter<'a> {
     src: &'a str,
     expanded: &'a Expanded,
@@ -596,6 +630,22 @@ impl<'a> Linter<'a> {
                 continue;
             }
             let text = tok.text(self.src);
+            if let Some(&(_, since, extension)) = LATER_FUNCTIONS.iter().find(|f| f.0 == text)
+                && self.version < since
+                && self.t(k + 1) == "("
+                && !self.declares_function(text)
+            {
+                let major = since / 100;
+                let minor = since % 100 / 10;
+                self.error_at(
+                    k,
+                    format!(
+                        "`{text}()` needs GLSL {major}.{minor:02} or `#extension {extension} : enable`; {} has no such built-in",
+                        self.ver()
+                    ),
+                );
+                continue;
+            }
             if !text.starts_with("gl_") {
                 continue;
             }
@@ -650,6 +700,17 @@ impl<'a> Linter<'a> {
                 ),
             );
         }
+    }
+
+    /// Whether the shader declares a function of this name (its own
+    /// `fma()` is no use of the built-in).
+    fn declares_function(&self, name: &str) -> bool {
+        (1..self.code.len()).any(|j| {
+            self.t(j) == name
+                && self.t(j + 1) == "("
+                && self.code[j - 1].kind == Kind::Ident
+                && self.t(j - 1) != "return"
+        })
     }
 
     /// Qualifier order (strict before 4.20), interpolation placement, and
