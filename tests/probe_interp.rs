@@ -861,7 +861,8 @@ void main() {
 #[test]
 fn more_built_ins_with_exact_values() {
     let c = compile(
-        "#version 330 core
+        // findMSB is GLSL 4.00's (or GL_ARB_gpu_shader5's).
+        "#version 400 core
 uniform float one;
 out vec4 o;
 void main() {
