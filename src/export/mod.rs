@@ -329,17 +329,10 @@ fn losses(bridged: &Bridged, stage: Stage) -> Vec<String> {
     let mut out = Vec::new();
     // A vertex shader's clip distances become the built-in output again
     // (module::clip_distances); what a fragment shader reads of them does not.
-    if stage != Stage::Vertex
-        && bridged
-            .text
-            .contains(&format!("{}ClipDistance", crate::glsl::bridge::PREFIX))
-    {
+    if stage != Stage::Vertex && bridged.made(crate::glsl::bridge::CLIP_DISTANCE) {
         out.push("`gl_ClipDistance` is read from a private array for naga (docs/VALIDATION.md): the export reads zeros, not the interpolated distances".into());
     }
-    if bridged
-        .text
-        .contains(&format!("{}DepthRange", crate::glsl::bridge::PREFIX))
-    {
+    if bridged.made(crate::glsl::bridge::DEPTH_RANGE) {
         out.push("`gl_DepthRange` is a private struct for naga (docs/VALIDATION.md): the export reads zeros, not the depth range".into());
     }
     out

@@ -21,7 +21,7 @@ use naga::{
 };
 
 use super::ExportError;
-use crate::glsl::bridge::{Bridged, PREFIX, UniformCarrier};
+use crate::glsl::bridge::{self, Bridged, PREFIX, UniformCarrier};
 use crate::stage::Stage;
 
 /// The name of the block that holds the loose uniforms.
@@ -401,11 +401,12 @@ pub fn prepare(module: &Module, bridged: &Bridged, stage: Stage) -> Result<Prepa
 /// vertex output with the `ClipDistance` built-in binding, a member added to
 /// the entry point's result, filled from the private array at each return.
 fn clip_distances(module: &mut Module) {
-    let name = format!("{PREFIX}ClipDistance");
     let Some((global, array_ty)) = module
         .global_variables
         .iter()
-        .find(|(_, g)| g.space == AddressSpace::Private && g.name.as_deref() == Some(&name))
+        .find(|(_, g)| {
+            g.space == AddressSpace::Private && g.name.as_deref() == Some(bridge::CLIP_DISTANCE)
+        })
         .map(|(h, g)| (h, g.ty))
     else {
         return;

@@ -70,20 +70,27 @@ pub fn warnings(validation: &Validation, expanded: &Expanded, stage: Stage) -> V
     let judged = exported.as_ref().map_or(module, |e| e.module());
     let baseline = Validator::new(ValidationFlags::all(), Capabilities::empty()).validate(judged);
     let lacking = baseline.err().map(|e| {
+        let missing = missing_capabilities(e.as_inner());
         // An entry point's built-in output has no span of its own: the
-        // clip distances are placed at the user's first use.
+        // clip distances are placed at the user's first use of them.
         let span = e
             .spans()
             .filter_map(|(s, _)| s.to_range())
             .last()
             .map(|r| r.start)
             .or_else(|| {
-                let clip = format!("{}ClipDistance", crate::glsl::bridge::PREFIX);
-                super::first_access_of_globals(module, &[clip.as_str()])
+                missing
+                    .filter(|c| c.contains(Capabilities::CLIP_DISTANCES))
+                    .and_then(|_| {
+                        super::first_access_of_globals(
+                            module,
+                            &[crate::glsl::bridge::CLIP_DISTANCE],
+                        )
+                    })
             });
         // The capability naga names, as a value; its own message only when
         // the error carries none.
-        let message = match missing_capabilities(e.as_inner()) {
+        let message = match missing.and_then(capability_list) {
             Some(words) => format!("{words}, an optional feature"),
             None => in_glsl_words(
                 &validation
@@ -138,10 +145,9 @@ pub fn of_file(path: &Path, stage: Stage, include_roots: &[PathBuf]) -> Vec<Diag
     }
 }
 
-/// The capabilities a baseline validation found missing, in GLSL's words,
-/// read from the typed errors along the chain (`None` when no error on it
-/// names one).
-fn missing_capabilities(error: &(dyn std::error::Error + 'static)) -> Option<String> {
+/// The capabilities a baseline validation found missing, read from the
+/// typed errors along the chain (`None` when no error on it names one).
+fn missing_capabilities(error: &(dyn std::error::Error + 'static)) -> Option<Capabilities> {
     use naga::valid::{
         EntryPointError, ExpressionError, FunctionError, GlobalVariableError, TypeError,
         VaryingError, WidthError,
@@ -188,16 +194,21 @@ fn missing_capabilities(error: &(dyn std::error::Error + 'static)) -> Option<Str
         } else {
             None
         };
-        if let Some(caps) = caps {
-            let words: Vec<String> = caps
-                .iter_names()
-                .map(|(n, _)| capability_words(n))
-                .collect();
-            return (!words.is_empty()).then(|| words.join(", "));
+        if caps.is_some() {
+            return caps;
         }
         at = e.source();
     }
     None
+}
+
+/// Capabilities in GLSL's words (`None` for none).
+fn capability_list(caps: Capabilities) -> Option<String> {
+    let words: Vec<String> = caps
+        .iter_names()
+        .map(|(n, _)| capability_words(n))
+        .collect();
+    (!words.is_empty()).then(|| words.join(", "))
 }
 
 /// A naga capability as the GLSL a user wrote.

@@ -86,6 +86,12 @@ pub struct Bridged {
 }
 
 impl Bridged {
+    /// Whether the bridge made a stand-in of this name (one of its
+    /// constants, [`CLIP_DISTANCE`], [`DEPTH_RANGE`]) for the shader.
+    pub fn made(&self, name: &str) -> bool {
+        self.renames.iter().any(|(bridged, _)| bridged == name)
+    }
+
     /// Rewrites a naga message so that it speaks of the user's names.
     pub fn user_message(&self, message: &str) -> String {
         let mut out = message.to_string();
@@ -108,6 +114,10 @@ impl Bridged {
 
 /// Prefix of every name the bridge invents, so they never clash with the user's.
 pub const PREFIX: &str = "_sl_";
+/// The private array that stands for `gl_ClipDistance` (see [`Bridged::made`]).
+pub const CLIP_DISTANCE: &str = "_sl_ClipDistance";
+/// The private struct that stands for `gl_DepthRange`.
+pub const DEPTH_RANGE: &str = "_sl_DepthRange";
 
 /// Texture functions removed from GLSL 450 and their modern forms.
 /// The bool says whether the old form returned vec4 from a shadow lookup.
@@ -449,10 +459,7 @@ const STORAGE_QUALIFIERS: &[&str] = &[
 pub fn bridge(src: &str, stage: Stage) -> Bridged {
     let tokens = token::tokenize(src);
     let predefined = predefined_macros(find_version(src, &tokens));
-    let pp = match preprocess::preprocess(src, &tokens, &predefined) {
-        Ok(pp) => pp,
-        Err(_) => preprocess::verbatim(src, &tokens),
-    };
+    let pp = preprocess::preprocess_or_verbatim(src, &tokens, &predefined);
     bridge_tokens(src, &tokens, stage, &syntax::parse_recovering(&pp))
 }
 
@@ -3092,7 +3099,7 @@ impl<'a> Bridge<'a> {
         if size == 0 || size > 8 {
             return; // the lint reports it
         }
-        let private = format!("{PREFIX}ClipDistance");
+        let private = CLIP_DISTANCE.to_string();
         self.renames.insert(private.clone(), NAME.into());
         match declared {
             Some((start, semi, _)) => {
@@ -3456,7 +3463,8 @@ impl<'a> Bridge<'a> {
             match text {
                 // naga's preprocessor has no `__FILE__` (the source string
                 // number, 0 in a file of its own) and makes `__LINE__` a
-                // `uint`; GLSL's are `int`s. In code, the line is the user's
+                // `uint`; GLSL's are `int`s. In code, the line of the use in
+                // the expanded text, as our preprocessor gives the checker
                 // (the bridge keeps lines and blanks `#line`).
                 "__FILE__" => {
                     self.replace(t.start, t.end, "0");
@@ -3483,10 +3491,7 @@ impl<'a> Bridge<'a> {
                 // that its fields read and type as GL's (their values are
                 // the application's, not naga's business).
                 "gl_DepthRange" => {
-                    let (ty, var) = (
-                        format!("{PREFIX}DepthRangeParameters"),
-                        format!("{PREFIX}DepthRange"),
-                    );
+                    let (ty, var) = (format!("{DEPTH_RANGE}Parameters"), DEPTH_RANGE.to_string());
                     self.replace(t.start, t.end, var.clone());
                     self.renames.insert(var.clone(), "gl_DepthRange".into());
                     self.renames

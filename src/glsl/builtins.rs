@@ -208,6 +208,50 @@ pub fn lookup(name: &str) -> Option<&'static Builtin> {
     BUILTINS.get(name)
 }
 
+/// Built-in functions of later GLSL versions (among [`KNOWN`]) that naga
+/// knows, so that it would accept them in a 3.30 shader: name, the version
+/// that brought them, and the extension that brings them earlier.
+const LATER_FUNCTIONS: &[(&str, u32, &str)] = &[
+    ("packUnorm2x16", 400, "GL_ARB_shading_language_packing"),
+    ("unpackUnorm2x16", 400, "GL_ARB_shading_language_packing"),
+    ("packUnorm4x8", 400, "GL_ARB_shading_language_packing"),
+    ("unpackUnorm4x8", 400, "GL_ARB_shading_language_packing"),
+    ("packSnorm4x8", 400, "GL_ARB_shading_language_packing"),
+    ("unpackSnorm4x8", 400, "GL_ARB_shading_language_packing"),
+    ("packSnorm2x16", 420, "GL_ARB_shading_language_packing"),
+    ("unpackSnorm2x16", 420, "GL_ARB_shading_language_packing"),
+    ("packHalf2x16", 420, "GL_ARB_shading_language_packing"),
+    ("unpackHalf2x16", 420, "GL_ARB_shading_language_packing"),
+    ("fma", 400, "GL_ARB_gpu_shader5"),
+    ("bitfieldExtract", 400, "GL_ARB_gpu_shader5"),
+    ("bitfieldInsert", 400, "GL_ARB_gpu_shader5"),
+    ("bitfieldReverse", 400, "GL_ARB_gpu_shader5"),
+    ("bitCount", 400, "GL_ARB_gpu_shader5"),
+    ("findLSB", 400, "GL_ARB_gpu_shader5"),
+    ("findMSB", 400, "GL_ARB_gpu_shader5"),
+    ("uaddCarry", 400, "GL_ARB_gpu_shader5"),
+    ("usubBorrow", 400, "GL_ARB_gpu_shader5"),
+    ("umulExtended", 400, "GL_ARB_gpu_shader5"),
+    ("imulExtended", 400, "GL_ARB_gpu_shader5"),
+    ("textureGather", 400, "GL_ARB_texture_gather"),
+    ("textureGatherOffset", 400, "GL_ARB_texture_gather"),
+    ("textureGatherOffsets", 400, "GL_ARB_gpu_shader5"),
+    ("textureQueryLod", 400, "GL_ARB_texture_query_lod"),
+    ("textureQueryLevels", 430, "GL_ARB_texture_query_levels"),
+    ("textureSamples", 450, "GL_ARB_shader_texture_image_samples"),
+];
+
+/// The version that brought the built-in function `name`, and the extension
+/// that brings it earlier, when it is one of GLSL 4.x's that naga knows (the
+/// lint reports it before then; an enabled extension we do not model leaves
+/// the shader to the driver, with that error as a note).
+pub fn introduced(name: &str) -> Option<(u32, &'static str)> {
+    LATER_FUNCTIONS
+        .iter()
+        .find(|f| f.0 == name)
+        .map(|&(_, since, extension)| (since, extension))
+}
+
 /// Whether `name` is a built-in function of some GLSL version or extension.
 pub fn is_known_name(name: &str) -> bool {
     KNOWN.contains(&name) || BUILTINS.contains_key(name)
@@ -331,6 +375,14 @@ fn resolve_with<'t>(o: &Overload, types: &[Ty<'t>], convert: bool) -> Option<Ty<
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn later_functions_are_known_names() {
+        for (name, since, _) in LATER_FUNCTIONS {
+            assert!(KNOWN.contains(name), "{name} is not in KNOWN");
+            assert!(*since > 330, "{name}");
+        }
+    }
 
     fn call(name: &str, args: &[&'static str]) -> Option<String> {
         let types: Vec<Ty> = args.iter().map(|a| Ty::builtin(a).unwrap()).collect();

@@ -1578,27 +1578,26 @@ impl<'t> Checker<'t> {
     fn return_qualifiers(&mut self, f: &Function<'t>) {
         let q = &f.qualifiers;
         let precision = |w: &str| matches!(w, "highp" | "mediump" | "lowp" | "precise");
-        let mut wrong: Vec<(Tok, &str)> = q
+        let mut wrong: Vec<(Span, &str)> = q
             .layout_spans
             .iter()
-            .map(|s| (s.lo, "layout(…)"))
+            .map(|&s| (s, "layout(…)"))
             .chain(
                 q.words
                     .iter()
                     .filter(|(w, _)| !precision(w))
-                    .map(|&(w, at)| (at, w)),
+                    .map(|&(w, at)| (Span { lo: at, hi: at + 1 }, w)),
             )
             .collect();
-        wrong.sort_by_key(|(at, _)| *at);
-        let (Some((first, _)), Some(last)) = (wrong.first(), q.words.iter().map(|w| w.1).max())
-        else {
+        wrong.sort_by_key(|(s, _)| s.lo);
+        let (Some((first, _)), Some((last, _))) = (wrong.first(), wrong.last()) else {
             return;
         };
         let names: Vec<&str> = wrong.iter().map(|&(_, n)| n).collect();
         self.error(
             Span {
-                lo: *first,
-                hi: last.max(*first) + 1,
+                lo: first.lo,
+                hi: last.hi,
             },
             format!(
                 "only a precision can qualify the return type of `{}` (here `{}`); if these qualifiers end a declaration above, it needs a `;`",
@@ -1797,6 +1796,9 @@ impl<'t> Checker<'t> {
             ExprKind::Index(base, index) => {
                 let tb = self.expr(base);
                 let ti = self.expr(index);
+                if let Ty::Matrix(_, rows) = tb {
+                    self.matrix_columns.push((e.span, rows));
+                }
                 self.indexed(base, index, tb, ti)
             }
             ExprKind::Length(base) => {
@@ -1831,12 +1833,9 @@ impl<'t> Checker<'t> {
         else {
             return;
         };
-        const SETS: [&str; 3] = ["xyzw", "rgba", "stpq"];
-        let Some(set) = SETS
-            .iter()
-            .find(|set| swizzle.chars().all(|c| set.contains(c)))
-        else {
-            return; // not a swizzle: the checker reports the field
+        // Not a swizzle of the column: the checker reports the field.
+        let (Ok(_), Some(set)) = (self::swizzle(swizzle, rows), swizzle_set(swizzle)) else {
+            return;
         };
         let picked: Vec<usize> = swizzle.chars().filter_map(|c| set.find(c)).collect();
         let tail = Span {
@@ -1935,13 +1934,6 @@ impl<'t> Checker<'t> {
 
     #[inline(never)]
     fn indexed(&mut self, base: &Expr<'t>, index: &Expr<'t>, tb: Ty<'t>, ti: Ty<'t>) -> Ty<'t> {
-        if let Ty::Matrix(_, rows) = tb {
-            let span = Span {
-                lo: base.span.lo,
-                hi: index.span.hi + 1,
-            };
-            self.matrix_columns.push((span, rows));
-        }
         if !ti.is_unknown() && !matches!(ti, Ty::Scalar(Scalar::Int | Scalar::Uint)) {
             self.error(
                 index.span,
@@ -2735,16 +2727,22 @@ enum SwizzleError {
 }
 
 /// The length of a swizzle on a vector of `n` components.
+const SWIZZLE_SETS: [&str; 3] = ["xyzw", "rgba", "stpq"];
+
+/// The letter set of a swizzle: the one its first letter is in.
+fn swizzle_set(name: &str) -> Option<&'static str> {
+    let first = name.chars().next()?;
+    SWIZZLE_SETS.iter().copied().find(|s| s.contains(first))
+}
+
 fn swizzle(name: &str, n: u8) -> Result<u8, SwizzleError> {
-    const SETS: [&str; 3] = ["xyzw", "rgba", "stpq"];
-    if !name.chars().all(|c| SETS.iter().any(|s| s.contains(c))) {
+    if !name
+        .chars()
+        .all(|c| SWIZZLE_SETS.iter().any(|s| s.contains(c)))
+    {
         return Err(SwizzleError::NotASwizzle);
     }
-    let first = name.chars().next().ok_or(SwizzleError::NotASwizzle)?;
-    let set = SETS
-        .iter()
-        .find(|s| s.contains(first))
-        .ok_or(SwizzleError::NotASwizzle)?;
+    let set = swizzle_set(name).ok_or(SwizzleError::NotASwizzle)?;
     if name.len() > 4 {
         return Err(SwizzleError::TooLong);
     }

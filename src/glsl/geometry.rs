@@ -20,8 +20,7 @@ pub fn feeding_vertex_shader(src: &str) -> String {
     let tokens = token::tokenize(src);
     let version = bridge::find_version(src, &tokens);
     let predefined = bridge::predefined_macros(version);
-    let pp = preprocess::preprocess(src, &tokens, &predefined)
-        .unwrap_or_else(|_| preprocess::verbatim(src, &tokens));
+    let pp = preprocess::preprocess_or_verbatim(src, &tokens, &predefined);
     let parsed = syntax::parse_recovering(&pp);
     let mut out = match version {
         Some(v) if v.compatibility => format!("#version {} compatibility\n", v.number),

@@ -12,6 +12,7 @@ use std::sync::LazyLock;
 use naga::{FastHashMap, FastHashSet};
 
 use super::bridge::{self, Bridged};
+use super::builtins;
 use super::check::{Dialect, PACK420};
 use super::preprocess::{self, PpToken};
 use super::source::Expanded;
@@ -70,40 +71,6 @@ pub fn lint(
     l.out.retain(|d| seen.insert((d.line(), d.message.clone())));
     l.out
 }
-
-/// Built-in functions of later GLSL versions that naga knows (so it would
-/// accept them in a 3.30 shader): name, the version that brought them, and
-/// the extension that brings them earlier. An enabled extension we do not
-/// model leaves the shader to the driver, with these errors as notes.
-const LATER_FUNCTIONS: &[(&str, u32, &str)] = &[
-    ("packUnorm2x16", 400, "GL_ARB_shading_language_packing"),
-    ("unpackUnorm2x16", 400, "GL_ARB_shading_language_packing"),
-    ("packUnorm4x8", 400, "GL_ARB_shading_language_packing"),
-    ("unpackUnorm4x8", 400, "GL_ARB_shading_language_packing"),
-    ("packSnorm4x8", 400, "GL_ARB_shading_language_packing"),
-    ("unpackSnorm4x8", 400, "GL_ARB_shading_language_packing"),
-    ("packSnorm2x16", 420, "GL_ARB_shading_language_packing"),
-    ("unpackSnorm2x16", 420, "GL_ARB_shading_language_packing"),
-    ("packHalf2x16", 420, "GL_ARB_shading_language_packing"),
-    ("unpackHalf2x16", 420, "GL_ARB_shading_language_packing"),
-    ("fma", 400, "GL_ARB_gpu_shader5"),
-    ("bitfieldExtract", 400, "GL_ARB_gpu_shader5"),
-    ("bitfieldInsert", 400, "GL_ARB_gpu_shader5"),
-    ("bitfieldReverse", 400, "GL_ARB_gpu_shader5"),
-    ("bitCount", 400, "GL_ARB_gpu_shader5"),
-    ("findLSB", 400, "GL_ARB_gpu_shader5"),
-    ("findMSB", 400, "GL_ARB_gpu_shader5"),
-    ("uaddCarry", 400, "GL_ARB_gpu_shader5"),
-    ("usubBorrow", 400, "GL_ARB_gpu_shader5"),
-    ("umulExtended", 400, "GL_ARB_gpu_shader5"),
-    ("imulExtended", 400, "GL_ARB_gpu_shader5"),
-    ("textureGather", 400, "GL_ARB_texture_gather"),
-    ("textureGatherOffset", 400, "GL_ARB_texture_gather"),
-    ("textureGatherOffsets", 400, "GL_ARB_gpu_shader5"),
-    ("textureQueryLod", 400, "GL_ARB_texture_query_lod"),
-    ("textureQueryLevels", 430, "GL_ARB_texture_query_levels"),
-    ("textureSamples", 450, "GL_ARB_shader_texture_image_samples"),
-];
 
 struct Linter<'a> {
     src: &'a str,
@@ -630,7 +597,7 @@ impl<'a> Linter<'a> {
                 continue;
             }
             let text = tok.text(self.src);
-            if let Some(&(_, since, extension)) = LATER_FUNCTIONS.iter().find(|f| f.0 == text)
+            if let Some((since, extension)) = builtins::introduced(text)
                 && self.version < since
                 && self.t(k + 1) == "("
                 && !self.declares_function(text)

@@ -138,6 +138,16 @@ pub fn surely_skipped(src: &str, tokens: &[Token], predefined: &[(String, String
     skipped
 }
 
+/// [`preprocess`], or, where it gives up, the tokens as written
+/// ([`verbatim`]): for a reader of the tree that needs no reason why.
+pub fn preprocess_or_verbatim<'a>(
+    src: &'a str,
+    tokens: &[Token],
+    predefined: &'a [(String, String)],
+) -> Vec<PpToken<'a>> {
+    preprocess(src, tokens, predefined).unwrap_or_else(|_| verbatim(src, tokens))
+}
+
 /// Preprocesses `tokens` of `src`. `predefined` are the version's macros
 /// (`__VERSION__`, `GL_core_profile`, …).
 pub fn preprocess<'a>(

@@ -86,6 +86,9 @@ impl Validation {
     }
 }
 
+/// What naga cannot check when its std140 rules refuse a uniform block.
+const BLOCK_LAYOUT: &str = "this uniform block's layout (naga's std140 rules differ from GL's)";
+
 /// Records that naga cannot check `what`: a warning for the user, and the
 /// typed reason for the UI.
 fn cannot_check(
@@ -499,15 +502,12 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                         let (line, column) = position(&bridged, start);
                         locate(expanded, line, column)
                     });
-                    const BLOCK_LAYOUT: &str =
-                        "this uniform block's layout (naga's std140 rules differ from GL's)";
                     if class == Class::BlockLayout && rest_checked {
-                        let what = BLOCK_LAYOUT;
                         let mut d = Diagnostic::new(
                             Severity::Note,
                             Origin::Naga,
                             format!(
-                                "naga cannot check {what}: the driver judges the layout; naga checked the rest of the shader with the block as plain variables"
+                                "naga cannot check {BLOCK_LAYOUT}: the driver judges the layout; naga checked the rest of the shader with the block as plain variables"
                             ),
                         );
                         if let Some(l) = &location {
@@ -515,7 +515,7 @@ fn judge(expanded: &Expanded, stage: Stage) -> Validation {
                         }
                         diagnostics.push(d);
                         layouts_left_to_driver.push(Unchecked {
-                            what: what.into(),
+                            what: BLOCK_LAYOUT.into(),
                             location,
                         });
                         continue;

@@ -254,16 +254,15 @@ pub fn compile_job(gl: &std::rc::Rc<glow::Context>, job: &Job) -> Verdict {
             }
         }
     }
-    let geometry = job.stages.iter().any(|(s, _)| *s == Stage::Geometry);
-    if !(job.link || geometry) {
-        return verdict;
-    }
-    let geometry_text = job
+    let geometry = job
         .stages
         .iter()
         .find(|(s, _)| *s == Stage::Geometry)
         .map(|(_, text)| text.as_str());
-    if let Some(text) = geometry_text
+    if !job.link && geometry.is_none() {
+        return verdict;
+    }
+    if let Some(text) = geometry
         && !job.stages.iter().any(|(s, _)| *s == Stage::Vertex)
     {
         // A vertex stage that writes what the geometry shader reads; if

@@ -436,15 +436,12 @@ fn block_leaves(members: &[sidecar::Member]) -> Vec<(String, &sidecar::Member, u
             out.push((name, m, offset));
             return;
         }
-        let count = m
-            .glsl_type
-            .rsplit_once('[')
-            .and_then(|(_, n)| n.trim_end_matches(']').parse::<u32>().ok());
-        let elements: Vec<(String, u32)> = match (count, m.array_stride) {
-            (Some(n), Some(stride)) => (0..n)
+        // An array of structs: std140 makes its size its elements' strides.
+        let elements: Vec<(String, u32)> = match m.array_stride.filter(|&s| s > 0) {
+            Some(stride) => (0..m.size / stride)
                 .map(|i| (format!("{name}[{i}]"), offset + i * stride))
                 .collect(),
-            _ => vec![(name, offset)],
+            None => vec![(name, offset)],
         };
         for (element, at) in elements {
             for f in &m.fields {
